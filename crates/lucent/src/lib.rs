@@ -1,0 +1,35 @@
+//! # lucent — an entity-component scene engine on bevy_ecs and wgpu
+//!
+//! This facade re-exports the engine's crates and holds the few helpers every front end
+//! needs (writing images safely, loading a scene or the showcase). The `lucent` binary
+//! (`src/main.rs`) is the command-line front end built on them.
+//!
+//! | crate | owns |
+//! |---|---|
+//! | [`scene`] (`lucent_scene`) | components, meshes, materials, lights, cameras, the RON scene file |
+//! | [`render`] (`lucent_render`) | wgpu device, typed pipelines, the render-graph systems, readback |
+
+pub use lucent_render as render;
+pub use lucent_scene as scene;
+
+mod output;
+pub use output::{OutputError, write_png};
+
+use bevy_ecs::world::World;
+use lucent_scene::{SceneError, SceneFile};
+use std::path::Path;
+
+/// Loads the scene file at `path`, or the built-in showcase when `path` is `None`.
+pub fn load_scene(path: Option<&Path>) -> Result<SceneFile, SceneError> {
+    match path {
+        Some(path) => SceneFile::load(path),
+        None => lucent_scene::showcase::showcase(),
+    }
+}
+
+/// A fresh world holding `scene`.
+pub fn world_from(scene: &SceneFile) -> World {
+    let mut world = World::new();
+    scene.spawn(&mut world);
+    world
+}

@@ -1,0 +1,184 @@
+//! The `lucent` command line: render scenes to PNG, list adapters.
+//!
+//! Exit status: 0 on success, 2 on bad input (unreadable or invalid scene, bad flag
+//! value, bad size or output path), 1 on any other failure (no GPU, a wgpu error).
+
+use clap::{Parser, Subcommand, ValueEnum};
+use lucent::render::{BackendChoice, GpuContext, RenderError, Renderer};
+use lucent::scene::Shading;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "lucent",
+    version,
+    about = "Lucent: render scenes with flat, Gouraud and Phong shading"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file (or the built-in showcase) to a PNG image.
+    Render(RenderArgs),
+    /// List the graphics adapters wgpu finds.
+    Info,
+}
+
+#[derive(clap::Args, Default)]
+struct RenderArgs {
+    /// Scene file (RON). Without it, the built-in showcase is rendered.
+    scene: Option<PathBuf>,
+    /// Output PNG path [default: showcase.png for the showcase, else the scene's name with .png]
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Image width in pixels.
+    #[arg(long, default_value_t = 800)]
+    width: u32,
+    /// Image height in pixels.
+    #[arg(long, default_value_t = 600)]
+    height: u32,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Override the shading model of every material.
+    #[arg(long, value_enum)]
+    shading: Option<ShadingArg>,
+}
+
+#[derive(Clone, Copy, Default, ValueEnum)]
+enum Backend {
+    /// Vulkan if available, else OpenGL (honours WGPU_BACKEND).
+    #[default]
+    Auto,
+    Vulkan,
+    Gl,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ShadingArg {
+    Flat,
+    Gouraud,
+    Phong,
+}
+
+/// A failure, with the exit status it maps to.
+struct Failure {
+    code: u8,
+    message: String,
+}
+
+impl Failure {
+    fn input(message: impl ToString) -> Self {
+        Self {
+            code: 2,
+            message: message.to_string(),
+        }
+    }
+    fn other(message: impl ToString) -> Self {
+        Self {
+            code: 1,
+            message: message.to_string(),
+        }
+    }
+}
+
+impl From<RenderError> for Failure {
+    fn from(e: RenderError) -> Self {
+        match e {
+            RenderError::BadSize { .. }
+            | RenderError::BadCamera { .. }
+            | RenderError::CameraCount { .. } => Failure::input(e),
+            _ => Failure::other(e),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => render(RenderArgs {
+            width: 800,
+            height: 600,
+            ..Default::default()
+        }),
+        Some(Command::Render(args)) => render(args),
+        Some(Command::Info) => info(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("lucent: error: {}", failure.message);
+            ExitCode::from(failure.code)
+        }
+    }
+}
+
+fn render(args: RenderArgs) -> Result<(), Failure> {
+    if args.width == 0 || args.height == 0 {
+        return Err(Failure::input(format!(
+            "image size {}×{} is invalid: width and height must be at least 1",
+            args.width, args.height
+        )));
+    }
+    let out = match (&args.out, &args.scene) {
+        (Some(out), _) => out.clone(),
+        (None, None) => PathBuf::from("showcase.png"),
+        (None, Some(scene)) => scene.with_extension("png"),
+    };
+    if !out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        return Err(Failure::input(format!(
+            "{}: output files are PNG; give the path a `.png` extension",
+            out.display()
+        )));
+    }
+    let mut scene = lucent::load_scene(args.scene.as_deref()).map_err(Failure::input)?;
+    if let Some(shading) = args.shading {
+        scene.override_shading(match shading {
+            ShadingArg::Flat => Shading::Flat,
+            ShadingArg::Gouraud => Shading::Gouraud,
+            ShadingArg::Phong => Shading::Phong,
+        });
+    }
+    let backend = match args.backend {
+        Backend::Auto => BackendChoice::Auto,
+        Backend::Vulkan => BackendChoice::Vulkan,
+        Backend::Gl => BackendChoice::Gl,
+    };
+    let gpu = GpuContext::new(backend)?;
+    let adapter = gpu.adapter.to_string();
+    let mut renderer = Renderer::new(gpu);
+    let mut world = lucent::world_from(&scene);
+    let start = Instant::now();
+    let image = renderer.render(&mut world, args.width, args.height)?;
+    let elapsed = start.elapsed();
+    lucent::write_png(&image, &out).map_err(Failure::input)?;
+    println!(
+        "rendered {} ({}×{}) on {adapter} in {:.1} ms",
+        out.display(),
+        args.width,
+        args.height,
+        elapsed.as_secs_f64() * 1e3
+    );
+    Ok(())
+}
+
+fn info() -> Result<(), Failure> {
+    let adapters = lucent::render::list_adapters();
+    if adapters.is_empty() {
+        return Err(Failure::other(
+            "no adapters found on Vulkan or GL (install Mesa's lavapipe or llvmpipe for software rendering)",
+        ));
+    }
+    for adapter in adapters {
+        println!("{adapter}");
+    }
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! Writing images whole or not at all.
+
+use image::RgbaImage;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    #[error("{path}: output files are PNG; give the path a `.png` extension")]
+    NotPng { path: PathBuf },
+    #[error("{path}: cannot write the image: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: cannot encode the image: {source}")]
+    Encode {
+        path: PathBuf,
+        source: image::ImageError,
+    },
+}
+
+/// Writes `image` as PNG to `path` through a temporary file in the same folder and a
+/// rename, so `path` ends up holding either the whole new image or what it held before.
+pub fn write_png(image: &RgbaImage, path: &Path) -> Result<(), OutputError> {
+    let is_png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !is_png {
+        return Err(OutputError::NotPng {
+            path: path.to_owned(),
+        });
+    }
+    let io = |source| OutputError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let file_name = path.file_name().ok_or_else(|| {
+        io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "the path names no file",
+        ))
+    })?;
+    let mut temp_name = std::ffi::OsString::from(".");
+    temp_name.push(file_name);
+    temp_name.push(format!(".{}.tmp", std::process::id()));
+    let temp = path.with_file_name(temp_name);
+
+    let result = (|| {
+        let file = std::fs::File::create(&temp).map_err(io)?;
+        let mut writer = std::io::BufWriter::new(file);
+        image
+            .write_to(&mut writer, image::ImageFormat::Png)
+            .map_err(|source| OutputError::Encode {
+                path: path.to_owned(),
+                source,
+            })?;
+        let file = writer.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        std::fs::rename(&temp, path).map_err(io)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_whole_png_and_rejects_other_extensions() {
+        let dir = std::env::temp_dir().join(format!("lucent-output-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let image = RgbaImage::from_pixel(3, 2, image::Rgba([1, 2, 3, 255]));
+        let path = dir.join("a.png");
+        write_png(&image, &path).unwrap();
+        assert_eq!(image::open(&path).unwrap().to_rgba8(), image);
+        let jpg = dir.join("a.jpg");
+        assert!(matches!(
+            write_png(&image, &jpg),
+            Err(OutputError::NotPng { .. })
+        ));
+        assert!(!jpg.exists());
+        // Nothing but the finished file is left behind.
+        let names: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("a.png")]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn unwritable_folder_is_an_error() {
+        let image = RgbaImage::new(1, 1);
+        let path = Path::new("/nonexistent-lucent-folder/out.png");
+        assert!(matches!(
+            write_png(&image, path),
+            Err(OutputError::Io { .. })
+        ));
+    }
+}

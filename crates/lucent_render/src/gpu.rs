@@ -1,0 +1,180 @@
+//! Instance, adapter and device: the renderer's connection to a GPU.
+//!
+//! [`GpuContext`] owns the wgpu device and queue and a sink for uncaptured wgpu errors;
+//! the renderer checks the sink after every frame and turns any validation error into a
+//! [`RenderError::Validation`], so a bad draw never passes silently.
+
+use crate::RenderError;
+use std::sync::{Arc, Mutex};
+
+/// Which graphics API to render through.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BackendChoice {
+    /// Vulkan when an adapter is found, else OpenGL. The `WGPU_BACKEND` environment
+    /// variable (`vulkan`, `gl`), when set, narrows the choice as wgpu documents.
+    #[default]
+    Auto,
+    Vulkan,
+    Gl,
+}
+
+impl BackendChoice {
+    fn backends(self) -> Vec<wgpu::Backends> {
+        match self {
+            BackendChoice::Vulkan => vec![wgpu::Backends::VULKAN],
+            BackendChoice::Gl => vec![wgpu::Backends::GL],
+            BackendChoice::Auto => {
+                let allowed = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+                [wgpu::Backends::VULKAN, wgpu::Backends::GL]
+                    .into_iter()
+                    .filter(|b| allowed.contains(*b))
+                    .collect()
+            }
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendChoice::Auto => "auto",
+            BackendChoice::Vulkan => "vulkan",
+            BackendChoice::Gl => "gl",
+        }
+    }
+}
+
+/// One adapter as `lucent info` lists it.
+#[derive(Clone, Debug)]
+pub struct AdapterSummary {
+    pub backend: wgpu::Backend,
+    pub name: String,
+    pub device_type: wgpu::DeviceType,
+    pub driver: String,
+}
+
+impl std::fmt::Display for AdapterSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{:?}: {} ({:?}; driver {})",
+            self.backend, self.name, self.device_type, self.driver
+        )
+    }
+}
+
+fn instance(backends: wgpu::Backends) -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = backends;
+    wgpu::Instance::new(desc)
+}
+
+fn summary(adapter: &wgpu::Adapter) -> AdapterSummary {
+    let info = adapter.get_info();
+    AdapterSummary {
+        backend: info.backend,
+        name: info.name,
+        device_type: info.device_type,
+        driver: format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_owned(),
+    }
+}
+
+/// Every adapter wgpu finds on the Vulkan and GL backends.
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    [wgpu::Backends::VULKAN, wgpu::Backends::GL]
+        .into_iter()
+        .flat_map(|b| pollster::block_on(instance(b).enumerate_adapters(b)))
+        .map(|a| summary(&a))
+        .collect()
+}
+
+/// Real GPUs before virtual and software ones.
+fn preference(device_type: wgpu::DeviceType) -> u8 {
+    match device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    }
+}
+
+/// A device, its queue and the adapter it came from. Cheap to clone (all handles).
+#[derive(Clone, Debug)]
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter: AdapterSummary,
+    errors: Arc<Mutex<Vec<String>>>,
+}
+
+impl GpuContext {
+    /// Opens a device on the best adapter of the chosen backend.
+    pub fn new(choice: BackendChoice) -> Result<Self, RenderError> {
+        for backends in choice.backends() {
+            let instance = instance(backends);
+            let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+            adapters.sort_by_key(|a| preference(a.get_info().device_type));
+            if let Some(adapter) = adapters.into_iter().next() {
+                return Self::from_adapter(&adapter);
+            }
+        }
+        Err(RenderError::NoAdapter {
+            backend: choice.name().to_owned(),
+        })
+    }
+
+    fn from_adapter(adapter: &wgpu::Adapter) -> Result<Self, RenderError> {
+        let summary = summary(adapter);
+        let downlevel = adapter.get_downlevel_capabilities();
+        if !downlevel
+            .flags
+            .contains(wgpu::DownlevelFlags::VERTEX_STORAGE)
+        {
+            return Err(RenderError::MissingCapability {
+                adapter: summary.to_string(),
+                what: "storage buffers in vertex shaders (the light list of Gouraud shading)"
+                    .into(),
+            });
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("lucent"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| RenderError::RequestDevice {
+            adapter: summary.to_string(),
+            reason: e.to_string(),
+        })?;
+        let errors = Arc::new(Mutex::new(Vec::new()));
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            if let Ok(mut sink) = sink.lock() {
+                sink.push(error.to_string());
+            }
+        }));
+        Ok(Self {
+            device,
+            queue,
+            adapter: summary,
+            errors,
+        })
+    }
+
+    /// Returns (and clears) the wgpu errors raised since the last call.
+    pub fn take_errors(&self) -> Vec<String> {
+        match self.errors.lock() {
+            Ok(mut errors) => std::mem::take(&mut *errors),
+            Err(poisoned) => std::mem::take(&mut *poisoned.into_inner()),
+        }
+    }
+
+    /// Fails with the first wgpu error raised since the last check, if any.
+    pub fn check_errors(&self) -> Result<(), RenderError> {
+        match self.take_errors().into_iter().next() {
+            Some(first) => Err(RenderError::Validation(first)),
+            None => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! GPU copies of the meshes in the scene's [`Meshes`] store.
+//!
+//! Meshes are immutable once stored, so each is uploaded at most once per vertex stream,
+//! and only the streams a visible material needs: the indexed smooth stream for Gouraud
+//! and Phong, the de-indexed flat stream (see `shaders/lit.wgsl`) for flat shading.
+
+use crate::gpu_types::{FlatVertex, SmoothVertex};
+use lucent_scene::{Mesh, MeshHandle, Shading};
+use std::collections::HashMap;
+use wgpu::util::DeviceExt;
+
+/// The indexed stream shared by Gouraud and Phong.
+pub(crate) struct SmoothBuffers {
+    pub vertices: wgpu::Buffer,
+    pub indices: wgpu::Buffer,
+    pub index_count: u32,
+}
+
+/// The de-indexed stream of flat shading: three vertices per triangle.
+pub(crate) struct FlatBuffers {
+    pub vertices: wgpu::Buffer,
+    pub vertex_count: u32,
+}
+
+#[derive(Default)]
+pub(crate) struct GpuMesh {
+    pub smooth: Option<SmoothBuffers>,
+    pub flat: Option<FlatBuffers>,
+}
+
+/// A draw's vertex source, borrowed from [`GpuMeshes`].
+pub(crate) enum MeshStream<'a> {
+    Smooth(&'a SmoothBuffers),
+    Flat(&'a FlatBuffers),
+}
+
+#[derive(Default)]
+pub(crate) struct GpuMeshes {
+    meshes: HashMap<MeshHandle, GpuMesh>,
+    /// Number of buffer uploads so far (each stream of each mesh counts once).
+    pub uploads: usize,
+}
+
+impl GpuMeshes {
+    /// Uploads the stream `shading` needs for `mesh` unless it is already there.
+    pub fn ensure(
+        &mut self,
+        device: &wgpu::Device,
+        handle: MeshHandle,
+        mesh: &Mesh,
+        shading: Shading,
+    ) {
+        let entry = self.meshes.entry(handle).or_default();
+        match shading {
+            Shading::Flat if entry.flat.is_none() => {
+                entry.flat = Some(upload_flat(device, mesh));
+                self.uploads += 1;
+            }
+            Shading::Gouraud | Shading::Phong if entry.smooth.is_none() => {
+                entry.smooth = Some(upload_smooth(device, mesh));
+                self.uploads += 1;
+            }
+            _ => {}
+        }
+    }
+
+    pub fn stream(&self, handle: MeshHandle, shading: Shading) -> Option<MeshStream<'_>> {
+        let mesh = self.meshes.get(&handle)?;
+        match shading {
+            Shading::Flat => mesh.flat.as_ref().map(MeshStream::Flat),
+            Shading::Gouraud | Shading::Phong => mesh.smooth.as_ref().map(MeshStream::Smooth),
+        }
+    }
+}
+
+fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> SmoothBuffers {
+    let vertices: Vec<SmoothVertex> = mesh
+        .positions()
+        .iter()
+        .zip(mesh.normals())
+        .map(|(p, n)| SmoothVertex {
+            position: p.to_array(),
+            normal: n.to_array(),
+        })
+        .collect();
+    SmoothBuffers {
+        vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(mesh.name()),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        }),
+        indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(mesh.name()),
+            contents: bytemuck::cast_slice(mesh.indices()),
+            usage: wgpu::BufferUsages::INDEX,
+        }),
+        index_count: mesh.indices().len() as u32,
+    }
+}
+
+/// Every vertex of triangle `(i0, i1, i2)` carries `[p_i0, p_i1, p_i2]` in index order,
+/// so the shader lights the triangle at its first vertex whichever vertex provokes.
+pub(crate) fn flat_vertices(mesh: &Mesh) -> Vec<FlatVertex> {
+    let p = mesh.positions();
+    mesh.indices()
+        .chunks_exact(3)
+        .flat_map(|tri| {
+            let corners = [tri[0], tri[1], tri[2]].map(|i| p[i as usize].to_array());
+            corners.map(|position| FlatVertex { position, corners })
+        })
+        .collect()
+}
+
+fn upload_flat(device: &wgpu::Device, mesh: &Mesh) -> FlatBuffers {
+    let vertices = flat_vertices(mesh);
+    FlatBuffers {
+        vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(mesh.name()),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        }),
+        vertex_count: vertices.len() as u32,
+    }
+}

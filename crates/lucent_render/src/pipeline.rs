@@ -1,0 +1,195 @@
+//! Typed pipeline variants and the cache that builds each one on first use.
+//!
+//! A [`PipelineKey`] names everything that makes two pipelines differ. Variants are
+//! chosen by WGSL entry point (never by editing shader text), and a pipeline is built
+//! only when a visible entity needs it: a scene without flat materials never compiles
+//! the flat pipeline.
+
+use crate::gpu_types::{FlatVertex, ObjectUniform, SmoothVertex};
+use lucent_scene::Shading;
+use std::collections::HashMap;
+
+/// The WGSL source of the lit shader (`shaders/lit.wgsl`).
+pub const LIT_WGSL: &str = include_str!("../../../shaders/lit.wgsl");
+
+/// Colour target format: linear 8-bit, no sRGB encoding (SPEC §1).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Everything that distinguishes one render pipeline from another.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PipelineKey {
+    pub shading: Shading,
+}
+
+impl PipelineKey {
+    /// Every key the renderer can ask for (naga validates each in a CPU test).
+    pub fn all() -> impl Iterator<Item = PipelineKey> {
+        Shading::ALL
+            .into_iter()
+            .map(|shading| PipelineKey { shading })
+    }
+
+    /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
+    pub fn entry_points(&self) -> (&'static str, &'static str) {
+        match self.shading {
+            Shading::Flat => ("vs_flat", "fs_flat"),
+            Shading::Gouraud => ("vs_gouraud", "fs_gouraud"),
+            Shading::Phong => ("vs_phong", "fs_phong"),
+        }
+    }
+}
+
+const SMOOTH_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+const FLAT_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3];
+
+/// Builds pipelines on demand and keeps them; holds the layouts they share.
+pub struct PipelineCache {
+    module: wgpu::ShaderModule,
+    pub(crate) frame_layout: wgpu::BindGroupLayout,
+    pub(crate) object_layout: wgpu::BindGroupLayout,
+    layout: wgpu::PipelineLayout,
+    pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+}
+
+impl PipelineCache {
+    pub fn new(device: &wgpu::Device) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("lit.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(LIT_WGSL.into()),
+        });
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("frame"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("object"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<ObjectUniform>() as u64
+                    ),
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lit"),
+            bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
+            immediate_size: 0,
+        });
+        Self {
+            module,
+            frame_layout,
+            object_layout,
+            layout,
+            pipelines: HashMap::new(),
+        }
+    }
+
+    /// The pipeline for `key`, built now if this is its first use.
+    pub fn get(&mut self, device: &wgpu::Device, key: PipelineKey) -> &wgpu::RenderPipeline {
+        let (module, layout) = (&self.module, &self.layout);
+        self.pipelines
+            .entry(key)
+            .or_insert_with(|| build_pipeline(device, module, layout, key))
+    }
+
+    /// The pipeline for `key` if it has been built.
+    pub fn built(&self, key: PipelineKey) -> Option<&wgpu::RenderPipeline> {
+        self.pipelines.get(&key)
+    }
+
+    /// How many pipelines have been built so far.
+    pub fn built_count(&self) -> usize {
+        self.pipelines.len()
+    }
+}
+
+fn build_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    key: PipelineKey,
+) -> wgpu::RenderPipeline {
+    let (vs, fs) = key.entry_points();
+    let vertex_layout = match key.shading {
+        Shading::Flat => wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<FlatVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &FLAT_ATTRIBUTES,
+        },
+        Shading::Gouraud | Shading::Phong => wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<SmoothVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &SMOOTH_ATTRIBUTES,
+        },
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(match key.shading {
+            Shading::Flat => "lit/flat",
+            Shading::Gouraud => "lit/gouraud",
+            Shading::Phong => "lit/phong",
+        }),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(vs),
+            compilation_options: Default::default(),
+            buffers: &[Some(vertex_layout)],
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            front_face: wgpu::FrontFace::Ccw,
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Less),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(fs),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}

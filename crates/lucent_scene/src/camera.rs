@@ -1,0 +1,138 @@
+//! The camera: where the eye is and how the world is projected.
+
+use bevy_ecs::component::Component;
+use glam::{Mat4, Vec3};
+
+/// How view space maps to clip space. Depth maps to [0, 1] (wgpu's convention).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Vertical field of view in degrees; the horizontal one follows from the aspect.
+    Perspective {
+        fov_y_degrees: f32,
+        near: f32,
+        far: f32,
+    },
+    /// `height` world units fit the image vertically; the width follows from the aspect.
+    Orthographic { height: f32, near: f32, far: f32 },
+}
+
+impl Default for Projection {
+    fn default() -> Self {
+        Projection::Perspective {
+            fov_y_degrees: 45.0,
+            near: 0.1,
+            far: 100.0,
+        }
+    }
+}
+
+/// A camera looking from `position` at `target`, with `up` fixing the roll.
+///
+/// A scene renders through exactly one camera; renderers report an error for none or
+/// several.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub projection: Projection,
+    pub position: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            projection: Projection::default(),
+            position: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+        }
+    }
+}
+
+/// Everything derived from a [`Camera`] for an image of a given aspect ratio.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    pub view: Mat4,
+    pub projection: Mat4,
+    pub view_projection: Mat4,
+    pub position: Vec3,
+    /// Unit vector along which the camera looks.
+    pub forward: Vec3,
+    pub orthographic: bool,
+}
+
+impl Camera {
+    /// Matrices for an image `width / height = aspect`. Right-handed, depth in [0, 1].
+    pub fn view(&self, aspect: f32) -> View {
+        let view = Mat4::look_at_rh(self.position, self.target, self.up);
+        let (projection, orthographic) = match self.projection {
+            Projection::Perspective {
+                fov_y_degrees,
+                near,
+                far,
+            } => (
+                Mat4::perspective_rh(fov_y_degrees.to_radians(), aspect, near, far),
+                false,
+            ),
+            Projection::Orthographic { height, near, far } => {
+                let half_h = height * 0.5;
+                let half_w = half_h * aspect;
+                (
+                    Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far),
+                    true,
+                )
+            }
+        };
+        View {
+            view,
+            projection,
+            view_projection: projection * view,
+            position: self.position,
+            forward: (self.target - self.position).normalize(),
+            orthographic,
+        }
+    }
+}
+
+impl Camera {
+    /// Checks the camera can form a view: finite values, `near > 0`, `far > near`, a field
+    /// of view in (0°, 180°), a positive orthographic height, `position ≠ target` and an
+    /// `up` not parallel to the viewing direction. Returns the reason when it cannot.
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let finite = self.position.is_finite() && self.target.is_finite() && self.up.is_finite();
+        if !finite {
+            return Err("camera position, target and up must be finite");
+        }
+        let (near, far) = match self.projection {
+            Projection::Perspective {
+                fov_y_degrees,
+                near,
+                far,
+            } => {
+                if !(fov_y_degrees > 0.0 && fov_y_degrees < 180.0) {
+                    return Err("fov_y_degrees must lie in (0, 180)");
+                }
+                (near, far)
+            }
+            Projection::Orthographic { height, near, far } => {
+                if !(height > 0.0 && height.is_finite()) {
+                    return Err("orthographic height must be positive and finite");
+                }
+                (near, far)
+            }
+        };
+        if !(near > 0.0 && far > near && far.is_finite()) {
+            return Err("the camera needs 0 < near < far, both finite");
+        }
+        let forward = self.target - self.position;
+        if forward.length_squared() <= f32::MIN_POSITIVE {
+            return Err("camera position and target coincide");
+        }
+        if forward.cross(self.up).length_squared()
+            <= 1e-12 * forward.length_squared() * self.up.length_squared().max(f32::MIN_POSITIVE)
+        {
+            return Err("camera up is zero or parallel to the viewing direction");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,36 @@
+//! # lucent_scene — the scene data model
+//!
+//! Everything a Lucent scene *is*, and nothing about how it is drawn: this crate has no
+//! wgpu dependency, so the GPU renderer (`lucent_render`) and the CPU reference renderer
+//! (`lucent_reference`) read the very same data.
+//!
+//! - [`Transform`], [`Material`], [`MeshHandle`], [`Camera`], [`PointLight`],
+//!   [`DirectionalLight`] are bevy_ecs components; [`Ambient`], [`ClearColor`] and the
+//!   mesh store [`Meshes`] are resources.
+//! - [`Mesh`] holds validated triangle data; [`primitives`] builds the cube, sphere, plane
+//!   and quad with exact normals.
+//! - [`scene_file`] is the user-facing RON format ([`SceneFile`]), parsed with precise
+//!   errors and spawned into a `World` by [`SceneFile::spawn`].
+//! - [`showcase`] is the built-in demo scene.
+//!
+//! The meaning of every field is fixed by `SPEC.md` at the workspace's shared folder;
+//! this crate stores values, it never evaluates the lighting equation.
+
+mod camera;
+mod light;
+mod material;
+mod mesh;
+pub mod primitives;
+pub mod scene_file;
+pub mod showcase;
+mod transform;
+
+pub use camera::{Camera, Projection, View};
+pub use light::{Ambient, ClearColor, DirectionalLight, PointLight};
+pub use material::{Material, Shading};
+pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
+pub use scene_file::{SceneError, SceneFile};
+pub use transform::Transform;
+
+/// Re-exported so users of the scene model need no direct glam dependency.
+pub use glam;

@@ -1,0 +1,233 @@
+//! Triangle meshes and the store that shares them between entities.
+
+use bevy_ecs::{component::Component, resource::Resource};
+use glam::{Mat4, Vec3};
+use thiserror::Error;
+
+/// A mesh could not be built from the data given.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum MeshError {
+    #[error("mesh `{mesh}`: {positions} positions but {normals} normals")]
+    LengthMismatch {
+        mesh: String,
+        positions: usize,
+        normals: usize,
+    },
+    #[error("mesh `{mesh}`: the index count {count} is not a multiple of 3")]
+    NotTriangles { mesh: String, count: usize },
+    #[error(
+        "mesh `{mesh}`: index {index} at position {at} is out of range for {vertices} vertices"
+    )]
+    IndexOutOfRange {
+        mesh: String,
+        index: u32,
+        at: usize,
+        vertices: usize,
+    },
+    #[error("mesh `{mesh}`: {what} {at} is not finite")]
+    NotFinite {
+        mesh: String,
+        what: &'static str,
+        at: usize,
+    },
+    #[error("mesh `{mesh}`: has no triangles")]
+    Empty { mesh: String },
+    #[error("mesh `{mesh}`: {reason}")]
+    BadParameter { mesh: String, reason: String },
+}
+
+/// Indexed triangles with one normal per vertex. Counter-clockwise triangles (seen from
+/// outside) are front faces.
+///
+/// A `Mesh` is validated on construction ([`Mesh::new`]): every index is in range,
+/// there is one normal per position, every value is finite. Normals are stored as given
+/// (renderers normalise after transforming); a zero normal shades with ambient only.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mesh {
+    name: String,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    indices: Vec<u32>,
+    bounds: Aabb,
+}
+
+impl Mesh {
+    /// Validates and builds a mesh; `name` appears in every error about it.
+    pub fn new(
+        name: impl Into<String>,
+        positions: Vec<Vec3>,
+        normals: Vec<Vec3>,
+        indices: Vec<u32>,
+    ) -> Result<Self, MeshError> {
+        let mesh = name.into();
+        if positions.len() != normals.len() {
+            return Err(MeshError::LengthMismatch {
+                mesh,
+                positions: positions.len(),
+                normals: normals.len(),
+            });
+        }
+        if indices.is_empty() {
+            return Err(MeshError::Empty { mesh });
+        }
+        if indices.len() % 3 != 0 {
+            return Err(MeshError::NotTriangles {
+                mesh,
+                count: indices.len(),
+            });
+        }
+        if let Some(at) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(MeshError::NotFinite {
+                mesh,
+                what: "position",
+                at,
+            });
+        }
+        if let Some(at) = normals.iter().position(|n| !n.is_finite()) {
+            return Err(MeshError::NotFinite {
+                mesh,
+                what: "normal",
+                at,
+            });
+        }
+        if let Some((at, &index)) = indices
+            .iter()
+            .enumerate()
+            .find(|&(_, &i)| i as usize >= positions.len())
+        {
+            return Err(MeshError::IndexOutOfRange {
+                mesh,
+                index,
+                at,
+                vertices: positions.len(),
+            });
+        }
+        let bounds = Aabb::from_points(&positions);
+        Ok(Self {
+            name: mesh,
+            positions,
+            normals,
+            indices,
+            bounds,
+        })
+    }
+
+    /// Builds a mesh whose vertex normals are the area-weighted average of the normals
+    /// of the triangles around each vertex.
+    pub fn with_computed_normals(
+        name: impl Into<String>,
+        positions: Vec<Vec3>,
+        indices: Vec<u32>,
+    ) -> Result<Self, MeshError> {
+        let name = name.into();
+        // Validate indices first so the normal computation can index freely.
+        let placeholder = vec![Vec3::ZERO; positions.len()];
+        let checked = Self::new(name, positions, placeholder, indices)?;
+        let mut normals = vec![Vec3::ZERO; checked.positions.len()];
+        for tri in checked.indices.chunks_exact(3) {
+            let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| checked.positions[i as usize]);
+            // |cross| is twice the area, so summing it weights by area.
+            let n = (b - a).cross(c - a);
+            for &i in tri {
+                normals[i as usize] += n;
+            }
+        }
+        let normals = normals.into_iter().map(|n| n.normalize_or_zero()).collect();
+        Self::new(checked.name, checked.positions, normals, checked.indices)
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+    /// Object-space bounding box of the positions.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+}
+
+/// An axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub fn from_points(points: &[Vec3]) -> Self {
+        let mut min = Vec3::splat(f32::INFINITY);
+        let mut max = Vec3::splat(f32::NEG_INFINITY);
+        for &p in points {
+            min = min.min(p);
+            max = max.max(p);
+        }
+        if points.is_empty() {
+            min = Vec3::ZERO;
+            max = Vec3::ZERO;
+        }
+        Self { min, max }
+    }
+
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    /// The world-space box enclosing this box after `matrix` (Arvo's method).
+    pub fn transformed(&self, matrix: &Mat4) -> Aabb {
+        let center = matrix.transform_point3(self.center());
+        let half = (self.max - self.min) * 0.5;
+        let abs = glam::Mat3::from_cols(
+            matrix.x_axis.truncate().abs(),
+            matrix.y_axis.truncate().abs(),
+            matrix.z_axis.truncate().abs(),
+        );
+        let extent = abs * half;
+        Aabb {
+            min: center - extent,
+            max: center + extent,
+        }
+    }
+}
+
+/// Which mesh of the [`Meshes`] store an entity draws. Many entities may share one.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct MeshHandle(pub u32);
+
+/// The mesh store: meshes are immutable once added and shared by handle, so renderers
+/// upload each one once.
+#[derive(Resource, Default, Debug)]
+pub struct Meshes {
+    meshes: Vec<Mesh>,
+}
+
+impl Meshes {
+    pub fn add(&mut self, mesh: Mesh) -> MeshHandle {
+        let handle = MeshHandle(self.meshes.len() as u32);
+        self.meshes.push(mesh);
+        handle
+    }
+
+    pub fn get(&self, handle: MeshHandle) -> Option<&Mesh> {
+        self.meshes.get(handle.0 as usize)
+    }
+
+    pub fn len(&self) -> usize {
+        self.meshes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.meshes.is_empty()
+    }
+}

@@ -1,0 +1,13 @@
+//! The built-in showcase scene: a flat cube, a Gouraud sphere and a Phong sphere side by
+//! side under a point and a directional light. Its source is `examples/showcase.ron`.
+
+use crate::{SceneError, SceneFile};
+
+/// The RON text of the showcase (`examples/showcase.ron`, compiled in).
+pub const SHOWCASE_RON: &str = include_str!("../../../examples/showcase.ron");
+
+/// The showcase, parsed. The file is part of the build and a test parses it, so an
+/// error here means that file was broken.
+pub fn showcase() -> Result<SceneFile, SceneError> {
+    SceneFile::parse(SHOWCASE_RON, "examples/showcase.ron")
+}

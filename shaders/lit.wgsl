@@ -1,0 +1,226 @@
+// Lucent's lit surface shader: the lighting equation of SPEC.md §2 evaluated at the
+// three frequencies of §3. One module, one entry-point pair per shading model:
+//   vs_flat / fs_flat        once per triangle, at its first vertex, geometric normal
+//   vs_gouraud / fs_gouraud  once per vertex, colour interpolated, clamped on write
+//   vs_phong / fs_phong      once per fragment, normal re-normalised
+//
+// Bindings
+//   group 0: Frame (uniform), lights (read-only storage array)
+//   group 1: Object (uniform, dynamic offset: one slot per drawn entity)
+//
+// NaN guards: every input is validated finite on the CPU, so the guards below compare
+// squared lengths and denominators against thresholds; none relies on `x != x`, which a
+// compiler may delete (SPEC §2).
+
+struct Frame {
+    view_proj: mat4x4<f32>,
+    // xyz: camera position; w: 1 for perspective, 0 for orthographic.
+    camera_position: vec4<f32>,
+    // xyz: unit forward axis of the camera.
+    camera_forward: vec4<f32>,
+    // rgb: I_a.
+    ambient: vec4<f32>,
+    // x: number of entries in `lights`.
+    light_count: vec4<u32>,
+};
+
+const LIGHT_POINT: u32 = 0u;
+const LIGHT_DIRECTIONAL: u32 = 1u;
+
+struct Light {
+    // xyz: world position (point lights).
+    position: vec4<f32>,
+    // xyz: unit direction the light travels along (directional lights).
+    direction: vec4<f32>,
+    // rgb: I_s.
+    intensity: vec4<f32>,
+    // x, y, z: k_c, k_l, k_q of att = 1 / (k_c + k_l d + k_q d²).
+    attenuation: vec4<f32>,
+    // x: LIGHT_POINT or LIGHT_DIRECTIONAL.
+    kind: vec4<u32>,
+};
+
+struct Object {
+    model: mat4x4<f32>,
+    // Inverse transpose of the model matrix's upper 3×3.
+    normal_matrix: mat3x3<f32>,
+    // rgb: ρ_a.
+    ambient: vec4<f32>,
+    // rgb: ρ_d.
+    diffuse: vec4<f32>,
+    // rgb: ρ_sp; w: shininess f.
+    specular: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var<storage, read> lights: array<Light>;
+@group(1) @binding(0) var<uniform> object: Object;
+
+// Squared lengths at or below this are treated as zero vectors.
+const TINY: f32 = 1e-20;
+
+// pow+(x, f) of SPEC §2: never evaluates pow on a non-positive base.
+fn pow_plus(x: f32, f: f32) -> f32 {
+    if f == 0.0 {
+        return 1.0;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    return pow(x, f);
+}
+
+// v̂: towards the eye (perspective) or against the forward axis (orthographic).
+fn view_vector(p: vec3<f32>) -> vec3<f32> {
+    if frame.camera_position.w == 0.0 {
+        return -frame.camera_forward.xyz;
+    }
+    let to_eye = frame.camera_position.xyz - p;
+    let len2 = dot(to_eye, to_eye);
+    if len2 <= TINY {
+        return vec3<f32>(0.0);
+    }
+    return to_eye * inverseSqrt(len2);
+}
+
+// I = I_a ρ_a + Σ att · [max(0, I_s ρ_d (ŝ·m̂)) + g · I_s ρ_sp · pow+(r̂·v̂, f)], unclamped.
+fn lighting(p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+    var color = frame.ambient.rgb * object.ambient.rgb;
+    let n2 = dot(normal, normal);
+    if n2 <= TINY {
+        return color;
+    }
+    let m = normal * inverseSqrt(n2);
+    let v = view_vector(p);
+    let shininess = object.specular.w;
+    for (var i = 0u; i < frame.light_count.x; i = i + 1u) {
+        let light = lights[i];
+        var s: vec3<f32>;
+        var att = 1.0;
+        if light.kind.x == LIGHT_DIRECTIONAL {
+            s = -light.direction.xyz;
+        } else {
+            let to_light = light.position.xyz - p;
+            let d2 = dot(to_light, to_light);
+            if d2 <= TINY {
+                continue;
+            }
+            let d = sqrt(d2);
+            s = to_light / d;
+            let k = light.attenuation.xyz;
+            let denominator = k.x + k.y * d + k.z * d2;
+            if denominator <= 0.0 {
+                continue;
+            }
+            att = 1.0 / denominator;
+        }
+        let sm = dot(s, m);
+        let diffuse = max(vec3<f32>(0.0), light.intensity.rgb * object.diffuse.rgb * sm);
+        var specular = vec3<f32>(0.0);
+        if sm > 0.0 {
+            let r = -s + 2.0 * sm * m;
+            let r2 = dot(r, r);
+            if r2 > TINY {
+                let rv = dot(r * inverseSqrt(r2), v);
+                specular = light.intensity.rgb * object.specular.rgb * pow_plus(rv, shininess);
+            }
+        }
+        color = color + att * (diffuse + specular);
+    }
+    return color;
+}
+
+fn world_point(p: vec3<f32>) -> vec3<f32> {
+    return (object.model * vec4<f32>(p, 1.0)).xyz;
+}
+
+fn to_clip(world: vec3<f32>) -> vec4<f32> {
+    return frame.view_proj * vec4<f32>(world, 1.0);
+}
+
+fn output(color: vec3<f32>) -> vec4<f32> {
+    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+}
+
+// ---- Flat -------------------------------------------------------------------------
+// The flat vertex stream is de-indexed: every vertex carries its own position and the
+// three corners of its triangle in index order. All three vertices compute the same
+// colour from the same inputs, so whichever vertex the API treats as provoking (first
+// on Vulkan, last on GL) yields the colour of the *first* vertex, as SPEC §3 demands.
+
+struct FlatVertex {
+    @location(0) position: vec3<f32>,
+    @location(1) corner0: vec3<f32>,
+    @location(2) corner1: vec3<f32>,
+    @location(3) corner2: vec3<f32>,
+};
+
+struct FlatVarying {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat, either) color: vec3<f32>,
+};
+
+@vertex
+fn vs_flat(in: FlatVertex) -> FlatVarying {
+    let p0 = world_point(in.corner0);
+    let p1 = world_point(in.corner1);
+    let p2 = world_point(in.corner2);
+    var out: FlatVarying;
+    out.clip = to_clip(world_point(in.position));
+    out.color = lighting(p0, cross(p1 - p0, p2 - p0));
+    return out;
+}
+
+@fragment
+fn fs_flat(in: FlatVarying) -> @location(0) vec4<f32> {
+    return output(in.color);
+}
+
+// ---- Gouraud and Phong share the indexed smooth vertex stream -----------------------
+
+struct SmoothVertex {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+};
+
+struct GouraudVarying {
+    @builtin(position) clip: vec4<f32>,
+    // Unclamped: the clamp happens on the framebuffer write (SPEC §3).
+    @location(0) color: vec3<f32>,
+};
+
+@vertex
+fn vs_gouraud(in: SmoothVertex) -> GouraudVarying {
+    let p = world_point(in.position);
+    var out: GouraudVarying;
+    out.clip = to_clip(p);
+    out.color = lighting(p, object.normal_matrix * in.normal);
+    return out;
+}
+
+@fragment
+fn fs_gouraud(in: GouraudVarying) -> @location(0) vec4<f32> {
+    return output(in.color);
+}
+
+struct PhongVarying {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world_position: vec3<f32>,
+    @location(1) world_normal: vec3<f32>,
+};
+
+@vertex
+fn vs_phong(in: SmoothVertex) -> PhongVarying {
+    let p = world_point(in.position);
+    var out: PhongVarying;
+    out.clip = to_clip(p);
+    out.world_position = p;
+    out.world_normal = object.normal_matrix * in.normal;
+    return out;
+}
+
+@fragment
+fn fs_phong(in: PhongVarying) -> @location(0) vec4<f32> {
+    // `lighting` re-normalises the interpolated normal.
+    return output(lighting(in.world_position, in.world_normal));
+}
