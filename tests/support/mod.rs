@@ -1,1 +1,99 @@
+//! Shared helpers of Lucent's integration tests: GPU access per backend (failing loudly
+//! when an adapter is missing), scene construction, pixel access and image dumps.
 
+use bevy_ecs::world::World;
+use image::RgbaImage;
+use lucent_render::{BackendChoice, GpuContext, Renderer};
+use lucent_scene::SceneFile;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The backends every GPU test must run on: `LUCENT_TEST_BACKENDS` (comma-separated,
+/// `vulkan` and/or `gl`), by default both. CI uses the default.
+pub fn backends() -> Vec<BackendChoice> {
+    let spec = std::env::var("LUCENT_TEST_BACKENDS").unwrap_or_else(|_| "vulkan,gl".into());
+    spec.split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| match s {
+            "vulkan" => BackendChoice::Vulkan,
+            "gl" => BackendChoice::Gl,
+            other => panic!("LUCENT_TEST_BACKENDS: unknown backend `{other}` (use vulkan, gl)"),
+        })
+        .collect()
+}
+
+/// The shared device of `backend`. Panics — never skips — when there is no adapter.
+pub fn gpu(backend: BackendChoice) -> GpuContext {
+    static VULKAN: OnceLock<Result<GpuContext, String>> = OnceLock::new();
+    static GL: OnceLock<Result<GpuContext, String>> = OnceLock::new();
+    let cell = match backend {
+        BackendChoice::Vulkan => &VULKAN,
+        BackendChoice::Gl => &GL,
+        BackendChoice::Auto => panic!("tests name their backend explicitly"),
+    };
+    match cell.get_or_init(|| GpuContext::new(backend).map_err(|e| e.to_string())) {
+        Ok(gpu) => gpu.clone(),
+        Err(e) => panic!(
+            "GPU test needs the {} backend and found none: {e}",
+            backend.name()
+        ),
+    }
+}
+
+/// Parses a scene written as RON text into a fresh world.
+pub fn world(ron: &str) -> World {
+    let scene = SceneFile::parse(ron, "test scene").unwrap_or_else(|e| panic!("{e}"));
+    let mut world = World::new();
+    scene.spawn(&mut world);
+    world
+}
+
+/// Renders `world` once on `backend`; a render error fails the test.
+pub fn render(backend: BackendChoice, world: &mut World, width: u32, height: u32) -> RgbaImage {
+    let gpu = gpu(backend);
+    let adapter = gpu.adapter.to_string();
+    let mut renderer = Renderer::new(gpu);
+    renderer
+        .render(world, width, height)
+        .unwrap_or_else(|e| panic!("render on {adapter} failed: {e}"))
+}
+
+/// Renders `ron` on every required backend, returning `(backend name, image)` pairs.
+pub fn render_each(ron: &str, width: u32, height: u32) -> Vec<(String, RgbaImage)> {
+    backends()
+        .into_iter()
+        .map(|backend| {
+            let mut w = world(ron);
+            let image = render(backend, &mut w, width, height);
+            eprintln!("rendered on {}", gpu(backend).adapter);
+            (gpu(backend).adapter.to_string(), image)
+        })
+        .collect()
+}
+
+/// `target/test-output/<name>`, created on demand.
+#[allow(dead_code)] // used by the accuracy tests that write difference images
+pub fn output_dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../target/test-output")
+        .join(name);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    dir
+}
+
+/// RGB of pixel `(x, y)` (row 0 at the top).
+pub fn rgb(image: &RgbaImage, x: u32, y: u32) -> [u8; 3] {
+    let p = image.get_pixel(x, y).0;
+    [p[0], p[1], p[2]]
+}
+
+/// `round(255 · clamp(c, 0, 1))` per channel: SPEC §1's 8-bit encoding.
+pub fn to_u8(c: [f64; 3]) -> [u8; 3] {
+    c.map(|v| (255.0 * v.clamp(0.0, 1.0)).round() as u8)
+}
+
+/// Largest per-channel distance between two RGB triples.
+pub fn channel_distance(a: [u8; 3], b: [u8; 3]) -> u8 {
+    (0..3).map(|i| a[i].abs_diff(b[i])).max().unwrap_or(0)
+}

@@ -545,8 +545,6 @@ fn readback(
         },
     );
     gpu.queue.submit([encoder.finish()]);
-    // Surface validation errors of the frame before waiting on its results.
-    gpu.check_errors()?;
 
     let slice = target.readback.slice(..);
     let (sender, receiver) = std::sync::mpsc::channel();

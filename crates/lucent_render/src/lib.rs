@@ -74,13 +74,18 @@ impl Renderer {
         world.insert_resource(FrameRequest { width, height });
         world.insert_resource(FrameErrors::default());
         world.resource_mut::<FrameOutput>().0 = None;
-        // Errors from before this frame are not this frame's.
-        self.gpu.take_errors();
+        // The scope is thread-local: it catches exactly this frame's validation errors,
+        // even while other threads render with the same device.
+        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         self.schedule.run(world);
+        let validation = pollster::block_on(scope.pop());
         if let Some(error) = world.resource_mut::<FrameErrors>().0.take() {
             // Drop a half-recorded frame so the next one starts clean.
             world.resource_mut::<FrameEncoder>().0 = None;
             return Err(error);
+        }
+        if let Some(error) = validation {
+            return Err(RenderError::Validation(error.to_string()));
         }
         self.gpu.check_errors()?;
         world

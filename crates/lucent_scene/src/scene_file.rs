@@ -118,7 +118,11 @@ impl SceneFile {
 
     /// Parses and validates scene text; `origin` names it in errors (a path, say).
     pub fn parse(text: &str, origin: &str) -> Result<Self, SceneError> {
-        let raw: raw::Scene = ron::from_str(text).map_err(|e| SceneError::Parse {
+        // `implicit_some`: optional fields are written plainly (`name: "cube"`);
+        // `Some(...)` is accepted too.
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let raw: raw::Scene = options.from_str(text).map_err(|e| SceneError::Parse {
             origin: origin.to_owned(),
             line: e.span.start.line,
             column: e.span.start.col,

@@ -1,0 +1,134 @@
+//! Scene files: defaults, the documented names, and errors that name what is wrong.
+
+use lucent_scene::scene_file::Light;
+use lucent_scene::{Projection, SceneError, SceneFile, Shading};
+
+fn parse(text: &str) -> Result<SceneFile, SceneError> {
+    SceneFile::parse(text, "test.ron")
+}
+
+fn error(text: &str) -> String {
+    match parse(text) {
+        Ok(_) => panic!("expected an error for:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn the_issue_example_parses_with_every_documented_name() {
+    let scene = parse(
+        r#"Scene(
+  clear_color: (0.0, 0.0, 0.0, 1.0),
+  ambient: (0.1, 0.1, 0.1),
+  camera: (
+    projection: Perspective(fov_y_degrees: 45.0, near: 0.1, far: 100.0),
+    position: (0.0, 0.0, 5.0), target: (0.0, 0.0, 0.0), up: (0.0, 1.0, 0.0),
+  ),
+  lights: [
+    Point(position: (2.0, 3.0, 4.0), intensity: (1.0, 1.0, 1.0)),
+    Directional(direction: (0.0, -1.0, -1.0), intensity: (0.5, 0.5, 0.5)),
+  ],
+  entities: [(
+    mesh: Sphere(radius: 1.0, sectors: 64, stacks: 32),
+    transform: (translation: (0.0, 0.0, 0.0), rotation_degrees: (0.0, 0.0, 0.0), scale: (1.0, 1.0, 1.0)),
+    material: (ambient: (1.0, 0.2, 0.2), diffuse: (1.0, 0.2, 0.2), specular: (1.0, 1.0, 1.0), shininess: 32.0, shading: Phong),
+  )],
+)"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.lights.len(), 2);
+    assert!(matches!(scene.lights[1], Light::Directional(_)));
+    assert_eq!(scene.entities[0].mesh.positions().len(), 65 * 33);
+    assert_eq!(scene.entities[0].material.shininess, 32.0);
+}
+
+#[test]
+fn empty_scene_takes_the_documented_defaults() {
+    let scene = parse("Scene()").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.clear_color.to_array(), [0.0, 0.0, 0.0, 1.0]);
+    assert_eq!(scene.ambient.to_array(), [0.0; 3]);
+    assert_eq!(scene.camera.position.to_array(), [0.0, 0.0, 5.0]);
+    assert_eq!(
+        scene.camera.projection,
+        Projection::Perspective { fov_y_degrees: 45.0, near: 0.1, far: 100.0 }
+    );
+    let scene = parse("Scene(entities: [(mesh: Cube(size: 2.0))])").unwrap_or_else(|e| panic!("{e}"));
+    let m = scene.entities[0].material;
+    assert_eq!((m.ambient.x, m.diffuse.x, m.specular.x, m.shininess), (0.2, 0.8, 0.0, 0.0));
+    assert_eq!(m.shading, Shading::Phong);
+}
+
+#[test]
+fn rotation_order_is_x_then_y_then_z() {
+    let scene = parse(
+        "Scene(entities: [(mesh: Cube(), transform: (rotation_degrees: (90.0, 90.0, 0.0)))])",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let r = scene.entities[0].transform.rotation;
+    // X first: +Y → +Z; then Y (90°): +Z → +X.
+    let v = r * glam::Vec3::Y;
+    assert!(v.abs_diff_eq(glam::Vec3::X, 1e-6), "{v}");
+}
+
+#[test]
+fn unknown_field_is_named_with_its_line() {
+    let e = error("Scene(\n  ambient: (0.1, 0.1, 0.1),\n  colour: (1.0, 0.0, 0.0),\n)");
+    assert!(e.contains("colour") && e.starts_with("test.ron:3:"), "{e}");
+    let e = error("Scene(entities: [(mesh: Cube(size: 1.0), material: (shine: 3.0))])");
+    assert!(e.contains("shine"), "{e}");
+    let e = error("Scene(entities: [(mesh: Cube(edge: 1.0))])");
+    assert!(e.contains("edge"), "{e}");
+}
+
+#[test]
+fn wrong_type_is_an_error_with_position() {
+    let e = error("Scene(\n  ambient: \"bright\",\n)");
+    assert!(e.starts_with("test.ron:2:"), "{e}");
+    let e = error("Scene(entities: [(mesh: Sphere(sectors: -3))])");
+    assert!(e.starts_with("test.ron:1:"), "{e}");
+}
+
+#[test]
+fn index_out_of_range_names_the_mesh() {
+    let e = error(
+        r#"Scene(entities: [(name: Some("wedge"), mesh: Triangles(
+            positions: [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)],
+            indices: [0, 1, 7]))])"#,
+    );
+    assert!(e.contains("wedge") && e.contains("index 7") && e.contains("3 vertices"), "{e}");
+}
+
+#[test]
+fn nan_and_out_of_range_values_are_rejected() {
+    let e = error("Scene(ambient: (NaN, 0.0, 0.0))");
+    assert!(e.contains("ambient") && e.contains("finite"), "{e}");
+    let e = error("Scene(entities: [(mesh: Cube(), material: (diffuse: (1.5, 0.0, 0.0)))])");
+    assert!(e.contains("entities[0].material.diffuse"), "{e}");
+    let e = error("Scene(entities: [(mesh: Cube(), transform: (scale: (1.0, 0.0, 1.0)))])");
+    assert!(e.contains("scale"), "{e}");
+    let e = error("Scene(lights: [Point(position: (0.0, inf, 0.0), intensity: (1.0, 1.0, 1.0))])");
+    assert!(e.contains("lights[0].position"), "{e}");
+    let e = error("Scene(camera: (position: (0.0, 0.0, 0.0)))");
+    assert!(e.contains("camera"), "{e}");
+    let e = error("Scene(entities: [(mesh: Triangles(positions: [(0.0, 0.0, 0.0)], normals: Some([]), indices: Some([0, 0, 0])))])");
+    assert!(e.contains("1 positions but 0 normals"), "{e}");
+}
+
+#[test]
+fn triangles_without_normals_get_area_weighted_ones() {
+    let scene = parse(
+        "Scene(entities: [(mesh: Triangles(positions: [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)]))])",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mesh = &scene.entities[0].mesh;
+    assert_eq!(mesh.indices(), &[0, 1, 2]);
+    assert!(mesh.normals().iter().all(|n| *n == glam::Vec3::Z));
+}
+
+#[test]
+fn showcase_parses() {
+    let scene = lucent_scene::showcase::showcase().unwrap_or_else(|e| panic!("{e}"));
+    let shadings: Vec<_> = scene.entities.iter().map(|e| e.material.shading).collect();
+    assert_eq!(shadings, [Shading::Flat, Shading::Gouraud, Shading::Phong]);
+    assert_eq!(scene.lights.len(), 2);
+}

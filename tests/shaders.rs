@@ -1,0 +1,48 @@
+//! Every WGSL file in `shaders/` parses and validates with naga, and every pipeline
+//! variant's entry points exist with the right stage. CPU only.
+
+use lucent_render::PipelineKey;
+use std::path::PathBuf;
+
+fn validate(name: &str, source: &str) -> naga::Module {
+    let module = naga::front::wgsl::parse_str(source)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+    module
+}
+
+#[test]
+fn every_wgsl_file_validates() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shaders");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).expect("shaders/ exists") {
+        let path = entry.expect("readable dir entry").path();
+        if path.extension().is_some_and(|e| e == "wgsl") {
+            let source = std::fs::read_to_string(&path).expect("readable shader");
+            validate(&path.display().to_string(), &source);
+            count += 1;
+        }
+    }
+    assert!(count > 0, "no .wgsl files found in {}", dir.display());
+}
+
+#[test]
+fn every_pipeline_variant_has_its_entry_points() {
+    let module = validate("lit.wgsl", lucent_render::LIT_WGSL);
+    let mut checked = 0;
+    for key in PipelineKey::all() {
+        let (vs, fs) = key.entry_points();
+        for (name, stage) in [(vs, naga::ShaderStage::Vertex), (fs, naga::ShaderStage::Fragment)] {
+            let found = module.entry_points.iter().find(|e| e.name == name);
+            let found = found.unwrap_or_else(|| panic!("{key:?}: entry point {name} missing"));
+            assert_eq!(found.stage, stage, "{key:?}: {name} has the wrong stage");
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 3, "one variant per shading model");
+}
