@@ -50,11 +50,19 @@ fn empty_scene_takes_the_documented_defaults() {
     assert_eq!(scene.camera.position.to_array(), [0.0, 0.0, 5.0]);
     assert_eq!(
         scene.camera.projection,
-        Projection::Perspective { fov_y_degrees: 45.0, near: 0.1, far: 100.0 }
+        Projection::Perspective {
+            fov_y_degrees: 45.0,
+            near: 0.1,
+            far: 100.0
+        }
     );
-    let scene = parse("Scene(entities: [(mesh: Cube(size: 2.0))])").unwrap_or_else(|e| panic!("{e}"));
+    let scene =
+        parse("Scene(entities: [(mesh: Cube(size: 2.0))])").unwrap_or_else(|e| panic!("{e}"));
     let m = scene.entities[0].material;
-    assert_eq!((m.ambient.x, m.diffuse.x, m.specular.x, m.shininess), (0.2, 0.8, 0.0, 0.0));
+    assert_eq!(
+        (m.ambient.x, m.diffuse.x, m.specular.x, m.shininess),
+        (0.2, 0.8, 0.0, 0.0)
+    );
     assert_eq!(m.shading, Shading::Phong);
 }
 
@@ -95,7 +103,10 @@ fn index_out_of_range_names_the_mesh() {
             positions: [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)],
             indices: [0, 1, 7]))])"#,
     );
-    assert!(e.contains("wedge") && e.contains("index 7") && e.contains("3 vertices"), "{e}");
+    assert!(
+        e.contains("wedge") && e.contains("index 7") && e.contains("3 vertices"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -110,7 +121,9 @@ fn nan_and_out_of_range_values_are_rejected() {
     assert!(e.contains("lights[0].position"), "{e}");
     let e = error("Scene(camera: (position: (0.0, 0.0, 0.0)))");
     assert!(e.contains("camera"), "{e}");
-    let e = error("Scene(entities: [(mesh: Triangles(positions: [(0.0, 0.0, 0.0)], normals: Some([]), indices: Some([0, 0, 0])))])");
+    let e = error(
+        "Scene(entities: [(mesh: Triangles(positions: [(0.0, 0.0, 0.0)], normals: Some([]), indices: Some([0, 0, 0])))])",
+    );
     assert!(e.contains("1 positions but 0 normals"), "{e}");
 }
 

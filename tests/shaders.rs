@@ -37,7 +37,10 @@ fn every_pipeline_variant_has_its_entry_points() {
     let mut checked = 0;
     for key in PipelineKey::all() {
         let (vs, fs) = key.entry_points();
-        for (name, stage) in [(vs, naga::ShaderStage::Vertex), (fs, naga::ShaderStage::Fragment)] {
+        for (name, stage) in [
+            (vs, naga::ShaderStage::Vertex),
+            (fs, naga::ShaderStage::Fragment),
+        ] {
             let found = module.entry_points.iter().find(|e| e.name == name);
             let found = found.unwrap_or_else(|| panic!("{key:?}: entry point {name} missing"));
             assert_eq!(found.stage, stage, "{key:?}: {name} has the wrong stage");

@@ -56,18 +56,32 @@ fn camera_facing_plane_matches_the_equation_by_hand() {
     }
 }
 
-/// The lecture's equation for one directional light, written out for these tests.
-fn one_light(ia_ra: DVec3, is: DVec3, rd: DVec3, rsp: DVec3, f: f64, s: DVec3, m: DVec3, v: DVec3) -> DVec3 {
-    let sm = s.dot(m);
-    let diffuse = (is * rd * sm).max(DVec3::ZERO);
-    let specular = if sm > 0.0 {
-        let r = (-s + 2.0 * sm * m).normalize();
-        let rv = r.dot(v);
-        if rv > 0.0 { is * rsp * rv.powf(f) } else { DVec3::ZERO }
-    } else {
-        DVec3::ZERO
-    };
-    ia_ra + diffuse + specular
+/// Material and light of a one-light test scene, in f64.
+struct OneLight {
+    ambient_term: DVec3,
+    intensity: DVec3,
+    diffuse: DVec3,
+    specular: DVec3,
+    shininess: f64,
+}
+
+impl OneLight {
+    /// The lecture's equation for one directional light, written out for these tests.
+    fn colour(&self, s: DVec3, m: DVec3, v: DVec3) -> DVec3 {
+        let sm = s.dot(m);
+        let diffuse = (self.intensity * self.diffuse * sm).max(DVec3::ZERO);
+        let specular = if sm > 0.0 {
+            let rv = (-s + 2.0 * sm * m).normalize().dot(v);
+            if rv > 0.0 {
+                self.intensity * self.specular * rv.powf(self.shininess)
+            } else {
+                DVec3::ZERO
+            }
+        } else {
+            DVec3::ZERO
+        };
+        self.ambient_term + diffuse + specular
+    }
 }
 
 #[test]
@@ -88,19 +102,14 @@ fn phong_sphere_highlight_and_known_normals_match_the_equation() {
     let (n, height) = (100u32, 2.5f64);
     let s = DVec3::new(1.0, 1.0, 2.0).normalize();
     let v = DVec3::Z;
-    let colour = |m: DVec3| {
-        let c = one_light(
-            DVec3::new(0.1, 0.05, 0.02),
-            DVec3::ONE,
-            DVec3::new(0.8, 0.4, 0.2),
-            DVec3::splat(0.6),
-            32.0,
-            s,
-            m,
-            v,
-        );
-        to_u8(c.to_array())
+    let light = OneLight {
+        ambient_term: DVec3::new(0.1, 0.05, 0.02),
+        intensity: DVec3::ONE,
+        diffuse: DVec3::new(0.8, 0.4, 0.2),
+        specular: DVec3::splat(0.6),
+        shininess: 32.0,
     };
+    let colour = |m: DVec3| to_u8(light.colour(s, m, v).to_array());
     let world_of = |px: u32, py: u32| {
         let pixel = height / n as f64;
         (
@@ -132,13 +141,22 @@ fn phong_sphere_highlight_and_known_normals_match_the_equation() {
                 checked += 1;
             }
         }
-        assert!(checked > 4000, "{backend}: only {checked} pixels inside the disc");
+        assert!(
+            checked > 4000,
+            "{backend}: only {checked} pixels inside the disc"
+        );
         let (x, y) = world_of(highlight, highlight_y);
         let m = DVec3::new(x, y, (1.0 - x * x - y * y).sqrt());
         let want = colour(m);
-        assert!(want[0] == 255 && want[1] > 200, "the highlight is bright: {want:?}");
+        assert!(
+            want[0] == 255 && want[1] > 200,
+            "the highlight is bright: {want:?}"
+        );
         let got = rgb(&image, highlight, highlight_y);
-        assert!(channel_distance(got, want) <= 2, "{backend}: highlight {got:?} vs {want:?}");
+        assert!(
+            channel_distance(got, want) <= 2,
+            "{backend}: highlight {got:?} vs {want:?}"
+        );
     }
 }
 
@@ -191,7 +209,10 @@ fn gouraud_loses_the_highlight_inside_a_large_triangle_and_phong_keeps_it() {
         let to_light = DVec3::new(0.96875, -0.96875, 0.5);
         let sm = 0.5 / to_light.length();
         let want = to_u8([0.2 * sm + sm.powi(50); 3]);
-        assert!(channel_distance(corner_pixel, want) <= 1, "{backend}: {corner_pixel:?} vs {want:?}");
+        assert!(
+            channel_distance(corner_pixel, want) <= 1,
+            "{backend}: {corner_pixel:?} vs {want:?}"
+        );
     }
 }
 
@@ -221,5 +242,8 @@ fn flat_shading_is_identical_on_vulkan_and_gl() {
         differing += usize::from(d > 0);
     }
     // SPEC §5: byte for byte, or within 1/255 where the backends' arithmetic differs.
-    assert!(worst <= 1, "flat Vulkan vs GL: max channel difference {worst}/255 ({differing} pixels differ)");
+    assert!(
+        worst <= 1,
+        "flat Vulkan vs GL: max channel difference {worst}/255 ({differing} pixels differ)"
+    );
 }

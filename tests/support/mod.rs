@@ -1,6 +1,8 @@
 //! Shared helpers of Lucent's integration tests: GPU access per backend (failing loudly
 //! when an adapter is missing), scene construction, pixel access and image dumps.
 
+pub mod accuracy;
+
 use bevy_ecs::world::World;
 use image::RgbaImage;
 use lucent_render::{BackendChoice, GpuContext, Renderer};
@@ -73,7 +75,6 @@ pub fn render_each(ron: &str, width: u32, height: u32) -> Vec<(String, RgbaImage
 }
 
 /// `target/test-output/<name>`, created on demand.
-#[allow(dead_code)] // used by the accuracy tests that write difference images
 pub fn output_dir(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../target/test-output")

@@ -8,10 +8,15 @@
 //! |---|---|
 //! | [`scene`] (`lucent_scene`) | components, meshes, materials, lights, cameras, the RON scene file |
 //! | [`render`] (`lucent_render`) | wgpu device, typed pipelines, the render-graph systems, readback |
+//! | [`reference`] (`lucent_reference`) | the CPU reference renderer (f64), the yardstick of every GPU image |
+//!
+//! [`compare`] holds the image metrics (`lucent diff`, the accuracy tests).
 
+pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;
 
+pub mod compare;
 mod output;
 pub use output::{OutputError, write_png};
 

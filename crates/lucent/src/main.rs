@@ -27,6 +27,29 @@ enum Command {
     Render(RenderArgs),
     /// List the graphics adapters wgpu finds.
     Info,
+    /// Compare two images: share of pixels within 1/255 and 2/255, max difference,
+    /// PSNR, FLIP mean. Exits 1 when a threshold is broken.
+    Diff(DiffArgs),
+}
+
+#[derive(clap::Args)]
+struct DiffArgs {
+    /// The expected (reference) image.
+    expected: PathBuf,
+    /// The image to check.
+    actual: PathBuf,
+    /// Fail when any channel of any pixel differs by more than this (in 1/255 steps).
+    #[arg(long)]
+    max_channel_diff: Option<u8>,
+    /// Fail when fewer than this percentage of pixels are within 2/255 (SPEC §5: 99.9).
+    #[arg(long, default_value_t = 99.9)]
+    min_within: f64,
+    /// Fail when the FLIP mean exceeds this (0 = identical, 1 = worst).
+    #[arg(long)]
+    flip_mean: Option<f32>,
+    /// Also write a difference image here (PNG; red where over --max-channel-diff).
+    #[arg(long)]
+    difference: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Default)]
@@ -57,6 +80,8 @@ enum Backend {
     Auto,
     Vulkan,
     Gl,
+    /// The CPU reference renderer (f64, SPEC.md literally); needs no GPU.
+    Reference,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -108,6 +133,7 @@ fn main() -> ExitCode {
         }),
         Some(Command::Render(args)) => render(args),
         Some(Command::Info) => info(),
+        Some(Command::Diff(args)) => diff(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -147,21 +173,37 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             ShadingArg::Phong => Shading::Phong,
         });
     }
-    let backend = match args.backend {
-        Backend::Auto => BackendChoice::Auto,
-        Backend::Vulkan => BackendChoice::Vulkan,
-        Backend::Gl => BackendChoice::Gl,
+    let world = lucent::world_from(&scene);
+    let (image, device, elapsed) = match args.backend {
+        Backend::Reference => {
+            let start = Instant::now();
+            let image = lucent::reference::render(&world, args.width, args.height)
+                .map_err(Failure::input)?
+                .rgba;
+            (
+                image,
+                "the CPU reference renderer".to_owned(),
+                start.elapsed(),
+            )
+        }
+        gpu_backend => {
+            let choice = match gpu_backend {
+                Backend::Vulkan => BackendChoice::Vulkan,
+                Backend::Gl => BackendChoice::Gl,
+                _ => BackendChoice::Auto,
+            };
+            let gpu = GpuContext::new(choice)?;
+            let adapter = gpu.adapter.to_string();
+            let mut renderer = Renderer::new(gpu);
+            let mut world = world;
+            let start = Instant::now();
+            let image = renderer.render(&mut world, args.width, args.height)?;
+            (image, adapter, start.elapsed())
+        }
     };
-    let gpu = GpuContext::new(backend)?;
-    let adapter = gpu.adapter.to_string();
-    let mut renderer = Renderer::new(gpu);
-    let mut world = lucent::world_from(&scene);
-    let start = Instant::now();
-    let image = renderer.render(&mut world, args.width, args.height)?;
-    let elapsed = start.elapsed();
     lucent::write_png(&image, &out).map_err(Failure::input)?;
     println!(
-        "rendered {} ({}×{}) on {adapter} in {:.1} ms",
+        "rendered {} ({}×{}) on {device} in {:.1} ms",
         out.display(),
         args.width,
         args.height,
@@ -181,4 +223,43 @@ fn info() -> Result<(), Failure> {
         println!("{adapter}");
     }
     Ok(())
+}
+
+fn read_image(path: &std::path::Path) -> Result<image::RgbaImage, Failure> {
+    image::open(path)
+        .map(|i| i.to_rgba8())
+        .map_err(|e| Failure::input(format!("{}: cannot read the image: {e}", path.display())))
+}
+
+fn diff(args: DiffArgs) -> Result<(), Failure> {
+    if !(0.0..=100.0).contains(&args.min_within) {
+        return Err(Failure::input(format!(
+            "--min-within {} is not a percentage in [0, 100]",
+            args.min_within
+        )));
+    }
+    let expected = read_image(&args.expected)?;
+    let actual = read_image(&args.actual)?;
+    let metrics = lucent::compare::compare(&expected, &actual).map_err(Failure::input)?;
+    println!("{metrics}");
+    if let Some(path) = &args.difference {
+        let highlight = args.max_channel_diff.unwrap_or(8);
+        let image = lucent::compare::difference_image(&expected, &actual, highlight);
+        lucent::write_png(&image, path).map_err(Failure::input)?;
+        println!("difference image: {}", path.display());
+    }
+    let thresholds = lucent::compare::Thresholds {
+        max_channel_diff: args.max_channel_diff,
+        min_within_2: Some(args.min_within / 100.0),
+        max_flip_mean: args.flip_mean,
+    };
+    let violations = thresholds.violations(&metrics);
+    if violations.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::other(format!(
+            "images differ: {}",
+            violations.join("; ")
+        )))
+    }
 }

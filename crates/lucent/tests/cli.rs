@@ -27,20 +27,45 @@ fn assert_bad_scene(name: &str, text: &str, needles: &[&str]) {
     let out = lucent(&["render", "bad.ron", "--out", "out.png"], &dir);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
-    let message: Vec<&str> = stderr.lines().filter(|l| l.starts_with("lucent: error:")).collect();
-    assert_eq!(message.len(), 1, "{name}: one error line expected:\n{stderr}");
+    let message: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("lucent: error:"))
+        .collect();
+    assert_eq!(
+        message.len(),
+        1,
+        "{name}: one error line expected:\n{stderr}"
+    );
     for needle in needles {
-        assert!(message[0].contains(needle), "{name}: `{needle}` missing in: {}", message[0]);
+        assert!(
+            message[0].contains(needle),
+            "{name}: `{needle}` missing in: {}",
+            message[0]
+        );
     }
-    assert!(!dir.join("out.png").exists(), "{name}: an output file was written");
-    let leftovers: Vec<_> = std::fs::read_dir(&dir).expect("dir").map(|e| e.expect("entry").file_name()).collect();
-    assert_eq!(leftovers, vec![std::ffi::OsString::from("bad.ron")], "{name}: stray files");
+    assert!(
+        !dir.join("out.png").exists(),
+        "{name}: an output file was written"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert_eq!(
+        leftovers,
+        vec![std::ffi::OsString::from("bad.ron")],
+        "{name}: stray files"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn unknown_field_exits_2_naming_it() {
-    assert_bad_scene("unknown", "Scene(\n  ambiance: (0.1, 0.1, 0.1),\n)", &["bad.ron:2:", "ambiance"]);
+    assert_bad_scene(
+        "unknown",
+        "Scene(\n  ambiance: (0.1, 0.1, 0.1),\n)",
+        &["bad.ron:2:", "ambiance"],
+    );
 }
 
 #[test]
@@ -59,7 +84,11 @@ fn index_out_of_range_exits_2() {
 
 #[test]
 fn nan_exits_2() {
-    assert_bad_scene("nan", "Scene(ambient: (0.1, NaN, 0.1))", &["ambient", "finite"]);
+    assert_bad_scene(
+        "nan",
+        "Scene(ambient: (0.1, NaN, 0.1))",
+        &["ambient", "finite"],
+    );
 }
 
 #[test]
@@ -83,7 +112,12 @@ fn bad_flags_exit_2() {
         &["frobnicate"],
     ] {
         let out = lucent(args, &dir);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
     let files: Vec<_> = std::fs::read_dir(&dir).expect("dir").collect();
     assert!(files.is_empty(), "no output for bad flags");

@@ -1,1 +1,91 @@
+//! # lucent_reference — the CPU reference renderer
+//!
+//! `SPEC.md` in executable form: a plain, readable rasteriser in `f64` that draws a
+//! bevy_ecs `World` of `lucent_scene` components exactly as the contract says, so that
+//! every GPU image can be checked against it. It shares the scene model with the GPU
+//! renderer and nothing else — no wgpu, no WGSL.
+//!
+//! - [`extract`] turns the world into an `f64` snapshot (camera, lights, draws).
+//! - [`lighting`] evaluates the lighting equation of SPEC §2 with its guards.
+//! - [`raster`] clips to the near and far planes, rasterises with pixel centres and the
+//!   top-left rule, interpolates perspective-correctly and depth-tests with `Less`.
+//!
+//! Conventions shared with the GPU: counter-clockwise front faces, back faces culled,
+//! flat shading at the first vertex with the geometric normal, Gouraud per vertex
+//! (unclamped colour interpolated), Phong per pixel with a re-normalised normal, output
+//! `round(255 · clamp(I, 0, 1))`. Rows of the image are split among threads (rayon);
+//! the result does not depend on how many.
+//!
+//! Not done here: blending and the transparent phase (the framebuffer already models
+//! the target's 8-bit precision per write, ready for it), textures, windowing.
 
+pub mod extract;
+pub mod lighting;
+pub mod raster;
+
+use bevy_ecs::world::World;
+use image::RgbaImage;
+
+pub use extract::ExtractError;
+
+/// What the reference produced for one frame.
+#[derive(Clone, Debug)]
+pub struct ReferenceImage {
+    pub width: u32,
+    pub height: u32,
+    /// The 8-bit image, as the GPU's `Rgba8Unorm` target would hold it.
+    pub rgba: RgbaImage,
+    /// The unclamped `f64` colour of each pixel (row-major); the clear colour where
+    /// nothing was drawn. For analytic comparisons.
+    pub linear: Vec<[f64; 4]>,
+    /// What covers each pixel: 0 for background, else `draw index + 1`.
+    pub entity: Vec<u32>,
+    /// Which triangle of that draw covers the pixel (meaningless for background).
+    pub triangle: Vec<u32>,
+    /// Whether the covering draw is flat shaded (its triangle edges are colour edges).
+    pub flat: Vec<bool>,
+}
+
+impl ReferenceImage {
+    /// Pixels on a coverage edge: a neighbour (8-connected) is covered by another draw
+    /// or the background, or — for flat-shaded draws — by another triangle. SPEC §5's
+    /// "silhouette edges", where the GPU's sub-pixel snapping may decide coverage
+    /// differently from exact arithmetic.
+    pub fn edge_mask(&self) -> Vec<bool> {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let at = |x: i64, y: i64| (y * w + x) as usize;
+        let mut mask = vec![false; self.entity.len()];
+        for y in 0..h {
+            for x in 0..w {
+                let i = at(x, y);
+                'neighbours: for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        let (nx, ny) = (x + dx, y + dy);
+                        if nx < 0 || ny < 0 || nx >= w || ny >= h {
+                            continue;
+                        }
+                        let j = at(nx, ny);
+                        let other_draw = self.entity[j] != self.entity[i];
+                        let other_face = self.entity[i] != 0
+                            && (self.flat[i] || self.flat[j])
+                            && self.triangle[j] != self.triangle[i];
+                        if other_draw || other_face {
+                            mask[i] = true;
+                            break 'neighbours;
+                        }
+                    }
+                }
+            }
+        }
+        mask
+    }
+}
+
+/// Renders `world` at `width × height` on the CPU.
+pub fn render(world: &World, width: u32, height: u32) -> Result<ReferenceImage, ExtractError> {
+    if width == 0 || height == 0 {
+        return Err(ExtractError::BadSize { width, height });
+    }
+    let snapshot = extract::extract(world, width as f64 / height as f64)?;
+    Ok(raster::rasterise(&snapshot, width, height))
+}

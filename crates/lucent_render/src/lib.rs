@@ -76,7 +76,10 @@ impl Renderer {
         world.resource_mut::<FrameOutput>().0 = None;
         // The scope is thread-local: it catches exactly this frame's validation errors,
         // even while other threads render with the same device.
-        let scope = self.gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let scope = self
+            .gpu
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
         self.schedule.run(world);
         let validation = pollster::block_on(scope.pop());
         if let Some(error) = world.resource_mut::<FrameErrors>().0.take() {

@@ -71,7 +71,7 @@ impl Mesh {
         if indices.is_empty() {
             return Err(MeshError::Empty { mesh });
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(MeshError::NotTriangles {
                 mesh,
                 count: indices.len(),

@@ -1,0 +1,233 @@
+//! From a `World` of scene components to an `f64` snapshot of one frame.
+
+use bevy_ecs::world::World;
+use glam::{DMat3, DMat4, DVec3, DVec4};
+use lucent_scene::{
+    Ambient, Camera, ClearColor, DirectionalLight, Material, MeshHandle, Meshes, PointLight,
+    Projection, Shading, Transform,
+};
+
+/// Why a world cannot be rendered.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ExtractError {
+    #[error("the scene has {0} cameras; exactly one is needed")]
+    CameraCount(usize),
+    #[error("invalid camera: {0}")]
+    BadCamera(&'static str),
+    #[error("an entity refers to mesh {0}, which is not in the mesh store")]
+    MissingMesh(u32),
+    #[error("image size {width}×{height} is invalid: both sides must be at least 1")]
+    BadSize { width: u32, height: u32 },
+}
+
+/// The camera in `f64`.
+#[derive(Clone, Copy, Debug)]
+pub struct ViewF64 {
+    pub view_projection: DMat4,
+    pub position: DVec3,
+    pub forward: DVec3,
+    pub orthographic: bool,
+}
+
+impl ViewF64 {
+    /// Same construction as `lucent_scene::Camera::view`, in `f64`.
+    pub fn new(camera: &Camera, aspect: f64) -> Self {
+        let position = camera.position.as_dvec3();
+        let target = camera.target.as_dvec3();
+        let view = DMat4::look_at_rh(position, target, camera.up.as_dvec3());
+        let (projection, orthographic) = match camera.projection {
+            Projection::Perspective {
+                fov_y_degrees,
+                near,
+                far,
+            } => (
+                DMat4::perspective_rh(
+                    (fov_y_degrees as f64).to_radians(),
+                    aspect,
+                    near as f64,
+                    far as f64,
+                ),
+                false,
+            ),
+            Projection::Orthographic { height, near, far } => {
+                let half_h = height as f64 * 0.5;
+                let half_w = half_h * aspect;
+                (
+                    DMat4::orthographic_rh(
+                        -half_w,
+                        half_w,
+                        -half_h,
+                        half_h,
+                        near as f64,
+                        far as f64,
+                    ),
+                    true,
+                )
+            }
+        };
+        Self {
+            view_projection: projection * view,
+            position,
+            forward: (target - position).normalize(),
+            orthographic,
+        }
+    }
+
+    /// `v̂` of SPEC §2 at `p`: towards the eye, or `−forward` for orthographic cameras.
+    /// Zero when `p` is the eye.
+    pub fn view_vector(&self, p: DVec3) -> DVec3 {
+        if self.orthographic {
+            -self.forward
+        } else {
+            (self.position - p).normalize_or_zero()
+        }
+    }
+}
+
+/// A light in `f64`.
+#[derive(Clone, Copy, Debug)]
+pub enum LightF64 {
+    Point { position: DVec3, intensity: DVec3 },
+    Directional { direction: DVec3, intensity: DVec3 },
+}
+
+/// Material coefficients in `f64`.
+#[derive(Clone, Copy, Debug)]
+pub struct MaterialF64 {
+    pub ambient: DVec3,
+    pub diffuse: DVec3,
+    pub specular: DVec3,
+    pub shininess: f64,
+    pub shading: Shading,
+}
+
+impl From<&Material> for MaterialF64 {
+    fn from(m: &Material) -> Self {
+        Self {
+            ambient: m.ambient.as_dvec3(),
+            diffuse: m.diffuse.as_dvec3(),
+            specular: m.specular.as_dvec3(),
+            shininess: m.shininess as f64,
+            shading: m.shading,
+        }
+    }
+}
+
+/// One entity to draw, in world space.
+#[derive(Clone, Debug)]
+pub struct DrawF64 {
+    pub positions: Vec<DVec3>,
+    /// Vertex normals times the normal matrix, not normalised.
+    pub normals: Vec<DVec3>,
+    pub indices: Vec<u32>,
+    pub material: MaterialF64,
+    /// View depth of the centre of the world-space bounding box.
+    pub depth: f64,
+}
+
+/// Everything one frame needs.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub view: ViewF64,
+    pub ambient: DVec3,
+    pub clear: DVec4,
+    pub lights: Vec<LightF64>,
+    pub draws: Vec<DrawF64>,
+}
+
+/// Reads the scene components of `world` into a snapshot for an image of `aspect`.
+pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
+    let cameras: Vec<Camera> = match world.try_query::<&Camera>() {
+        Some(mut q) => q.iter(world).copied().collect(),
+        None => Vec::new(),
+    };
+    let [camera] = cameras[..] else {
+        return Err(ExtractError::CameraCount(cameras.len()));
+    };
+    camera.validate().map_err(ExtractError::BadCamera)?;
+    let view = ViewF64::new(&camera, aspect);
+
+    let mut lights = Vec::new();
+    if let Some(mut q) = world.try_query::<&PointLight>() {
+        lights.extend(q.iter(world).map(|l| LightF64::Point {
+            position: l.position.as_dvec3(),
+            intensity: l.intensity.as_dvec3(),
+        }));
+    }
+    if let Some(mut q) = world.try_query::<&DirectionalLight>() {
+        lights.extend(q.iter(world).map(|l| LightF64::Directional {
+            direction: l.direction.as_dvec3().normalize_or_zero(),
+            intensity: l.intensity.as_dvec3(),
+        }));
+    }
+
+    let empty = Meshes::default();
+    let meshes = world.get_resource::<Meshes>().unwrap_or(&empty);
+    let mut draws = Vec::new();
+    if let Some(mut q) =
+        world.try_query::<(bevy_ecs::entity::Entity, &MeshHandle, &Transform, &Material)>()
+    {
+        let mut entities: Vec<_> = q.iter(world).collect();
+        // The GPU's opaque order: grouped by shading model, then front to back, ties by
+        // entity. Only coplanar overlaps could tell the difference.
+        let depth_of = |t: &Transform, h: &MeshHandle| {
+            meshes.get(*h).map(|m| {
+                let c = m.bounds().transformed(&t.matrix()).center().as_dvec3();
+                (c - view.position).dot(view.forward)
+            })
+        };
+        entities.sort_by(|a, b| {
+            let (da, db) = (
+                depth_of(a.2, a.1).unwrap_or(0.0),
+                depth_of(b.2, b.1).unwrap_or(0.0),
+            );
+            a.3.shading
+                .cmp(&b.3.shading)
+                .then(da.total_cmp(&db))
+                .then(a.0.cmp(&b.0))
+        });
+        for (_, handle, transform, material) in entities {
+            let mesh = meshes
+                .get(*handle)
+                .ok_or(ExtractError::MissingMesh(handle.0))?;
+            let model = transform.matrix().as_dmat4();
+            let normal_matrix: DMat3 = DMat3::from_mat4(model).inverse().transpose();
+            let center = mesh
+                .bounds()
+                .transformed(&transform.matrix())
+                .center()
+                .as_dvec3();
+            draws.push(DrawF64 {
+                positions: mesh
+                    .positions()
+                    .iter()
+                    .map(|p| model.transform_point3(p.as_dvec3()))
+                    .collect(),
+                normals: mesh
+                    .normals()
+                    .iter()
+                    .map(|n| normal_matrix * n.as_dvec3())
+                    .collect(),
+                indices: mesh.indices().to_vec(),
+                material: material.into(),
+                depth: (center - view.position).dot(view.forward),
+            });
+        }
+    }
+    Ok(Snapshot {
+        view,
+        ambient: world
+            .get_resource::<Ambient>()
+            .map(|a| a.0.as_dvec3())
+            .unwrap_or_default(),
+        clear: world
+            .get_resource::<ClearColor>()
+            .copied()
+            .unwrap_or_default()
+            .0
+            .as_dvec4(),
+        lights,
+        draws,
+    })
+}

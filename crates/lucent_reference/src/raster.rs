@@ -1,0 +1,310 @@
+//! Triangle setup, clipping and rasterisation.
+//!
+//! For each triangle, in draw order: evaluate what the shading model evaluates per
+//! vertex or per triangle (SPEC §3), transform to clip space, clip against the near
+//! (`z ≥ 0`) and far (`z ≤ w`) planes, project to pixels (`x` right, `y` down, pixel
+//! centres at `+½`), cull back faces (counter-clockwise in NDC is front), and cover
+//! every pixel centre inside under the top-left rule. Attributes are interpolated
+//! perspective-correctly; depth (`z/w`) linearly in screen space, tested with `Less`
+//! against a buffer cleared to 1.
+
+use crate::ReferenceImage;
+use crate::extract::{DrawF64, Snapshot};
+use crate::lighting::shade;
+use glam::{DVec3, DVec4};
+use lucent_scene::Shading;
+use rayon::prelude::*;
+
+/// What is interpolated across a triangle. Flat and Gouraud use `color`; Phong uses
+/// `world` and `normal`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Varying {
+    world: DVec3,
+    normal: DVec3,
+    color: DVec3,
+}
+
+impl Varying {
+    fn lerp(a: &Varying, b: &Varying, t: f64) -> Varying {
+        Varying {
+            world: a.world.lerp(b.world, t),
+            normal: a.normal.lerp(b.normal, t),
+            color: a.color.lerp(b.color, t),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct ClipVertex {
+    clip: DVec4,
+    varying: Varying,
+}
+
+/// A projected vertex: pixel coordinates, depth `z/w`, `1/w`, and the varyings.
+#[derive(Clone, Copy, Debug)]
+struct ScreenVertex {
+    x: f64,
+    y: f64,
+    z: f64,
+    inv_w: f64,
+    varying: Varying,
+}
+
+/// A front-facing, clipped triangle ready to cover pixels, oriented so its edge
+/// functions are positive inside.
+#[derive(Clone, Debug)]
+struct ScreenTriangle {
+    v: [ScreenVertex; 3],
+    area: f64,
+    draw: u32,
+    triangle: u32,
+    shading: Shading,
+    y_min: f64,
+    y_max: f64,
+}
+
+/// `E_ab(p)`: positive when `p` is on the inner side of edge `a → b`.
+fn edge(a: &ScreenVertex, b: &ScreenVertex, px: f64, py: f64) -> f64 {
+    (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x)
+}
+
+/// Top-left rule for an edge of a triangle with positive edge functions inside (`y`
+/// down): a top edge is horizontal with the inside below it (`dy = 0, dx > 0`); a left
+/// edge has the inside to its right (`dy < 0`). Pixel centres exactly on such an edge
+/// are covered; on other edges they are not.
+fn is_top_left(a: &ScreenVertex, b: &ScreenVertex) -> bool {
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    (dy == 0.0 && dx > 0.0) || dy < 0.0
+}
+
+/// Clips a convex polygon against the half-space `distance(v) ≥ 0`.
+fn clip_polygon(polygon: &[ClipVertex], distance: impl Fn(&DVec4) -> f64) -> Vec<ClipVertex> {
+    let mut out = Vec::with_capacity(polygon.len() + 1);
+    for (i, a) in polygon.iter().enumerate() {
+        let b = &polygon[(i + 1) % polygon.len()];
+        let (da, db) = (distance(&a.clip), distance(&b.clip));
+        if da >= 0.0 {
+            out.push(*a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            let t = da / (da - db);
+            out.push(ClipVertex {
+                clip: a.clip.lerp(b.clip, t),
+                varying: Varying::lerp(&a.varying, &b.varying, t),
+            });
+        }
+    }
+    out
+}
+
+fn project(v: &ClipVertex, width: f64, height: f64) -> ScreenVertex {
+    let inv_w = 1.0 / v.clip.w;
+    ScreenVertex {
+        x: (v.clip.x * inv_w + 1.0) * 0.5 * width,
+        y: (1.0 - v.clip.y * inv_w) * 0.5 * height,
+        z: v.clip.z * inv_w,
+        inv_w,
+        varying: v.varying,
+    }
+}
+
+/// Lights what the shading model lights before rasterisation and sets up the
+/// triangles of one draw.
+fn setup_draw(
+    s: &Snapshot,
+    draw_index: usize,
+    draw: &DrawF64,
+    width: f64,
+    height: f64,
+    out: &mut Vec<ScreenTriangle>,
+) {
+    let material = &draw.material;
+    let shading = material.shading;
+    let vertex_colors: Vec<DVec3> = if shading == Shading::Gouraud {
+        draw.positions
+            .iter()
+            .zip(&draw.normals)
+            .map(|(&p, &n)| shade(p, n, material, s.ambient, &s.lights, &s.view))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    for (t, tri) in draw.indices.chunks_exact(3).enumerate() {
+        let idx = [tri[0], tri[1], tri[2]].map(|i| i as usize);
+        let p = idx.map(|i| draw.positions[i]);
+        let flat_color = (shading == Shading::Flat).then(|| {
+            let geometric = (p[1] - p[0]).cross(p[2] - p[0]);
+            shade(p[0], geometric, material, s.ambient, &s.lights, &s.view)
+        });
+        let polygon: Vec<ClipVertex> = (0..3)
+            .map(|k| ClipVertex {
+                clip: s.view.view_projection * p[k].extend(1.0),
+                varying: Varying {
+                    world: p[k],
+                    normal: draw.normals[idx[k]],
+                    color: match shading {
+                        Shading::Flat => flat_color.unwrap_or_default(),
+                        Shading::Gouraud => vertex_colors[idx[k]],
+                        Shading::Phong => DVec3::ZERO,
+                    },
+                },
+            })
+            .collect();
+        let polygon = clip_polygon(&polygon, |c| c.z);
+        let polygon = clip_polygon(&polygon, |c| c.w - c.z);
+        if polygon.len() < 3 {
+            continue;
+        }
+        let screen: Vec<ScreenVertex> = polygon.iter().map(|v| project(v, width, height)).collect();
+        for k in 1..screen.len() - 1 {
+            let (a, mut b, mut c) = (screen[0], screen[k], screen[k + 1]);
+            let area = edge(&a, &b, c.x, c.y);
+            // y points down on screen, so counter-clockwise in NDC (front) has area < 0.
+            if area >= 0.0 {
+                continue; // back face (culled) or degenerate
+            }
+            std::mem::swap(&mut b, &mut c);
+            out.push(ScreenTriangle {
+                y_min: a.y.min(b.y).min(c.y),
+                y_max: a.y.max(b.y).max(c.y),
+                v: [a, b, c],
+                area: -area,
+                draw: draw_index as u32,
+                triangle: t as u32,
+                shading,
+            });
+        }
+    }
+}
+
+/// One band of rows of the framebuffer.
+struct Band<'a> {
+    y0: usize,
+    width: usize,
+    color: &'a mut [[f64; 4]],
+    depth: &'a mut [f64],
+    entity: &'a mut [u32],
+    triangle: &'a mut [u32],
+    flat: &'a mut [bool],
+}
+
+fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64]) {
+    let rows = band.depth.len() / band.width;
+    let [a, b, c] = &tri.v;
+    let top = ((tri.y_min - 0.5).ceil().max(band.y0 as f64)) as usize;
+    let bottom = ((tri.y_max - 0.5).floor().min((band.y0 + rows) as f64 - 1.0)).max(-1.0);
+    if bottom < top as f64 {
+        return;
+    }
+    let bottom = bottom as usize;
+    let x_min = a.x.min(b.x).min(c.x);
+    let x_max = a.x.max(b.x).max(c.x);
+    let left = (x_min - 0.5).ceil().max(0.0) as usize;
+    let right = (x_max - 0.5).floor().min(band.width as f64 - 1.0);
+    if right < left as f64 {
+        return;
+    }
+    let right = right as usize;
+    let (tl_a, tl_b, tl_c) = (is_top_left(b, c), is_top_left(c, a), is_top_left(a, b));
+    let inside = |w: f64, top_left: bool| w > 0.0 || (w == 0.0 && top_left);
+    let material = &draws[tri.draw as usize].material;
+    for y in top..=bottom {
+        let py = y as f64 + 0.5;
+        for x in left..=right {
+            let px = x as f64 + 0.5;
+            let (wa, wb, wc) = (edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py));
+            if !(inside(wa, tl_a) && inside(wb, tl_b) && inside(wc, tl_c)) {
+                continue;
+            }
+            let (ba, bb, bc) = (wa / tri.area, wb / tri.area, wc / tri.area);
+            let z = ba * a.z + bb * b.z + bc * c.z;
+            let i = (y - band.y0) * band.width + x;
+            // Depth test `Less`; depths are finite, so `>=` is its exact negation.
+            if z >= band.depth[i] {
+                continue;
+            }
+            // Perspective-correct weights.
+            let (qa, qb, qc) = (ba * a.inv_w, bb * b.inv_w, bc * c.inv_w);
+            let q = qa + qb + qc;
+            let mix = |f: fn(&Varying) -> DVec3| {
+                (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
+            };
+            let color = match tri.shading {
+                Shading::Flat => a.varying.color,
+                Shading::Gouraud => mix(|v| v.color),
+                Shading::Phong => shade(
+                    mix(|v| v.world),
+                    mix(|v| v.normal),
+                    material,
+                    s.ambient,
+                    &s.lights,
+                    &s.view,
+                ),
+            };
+            band.depth[i] = z;
+            band.color[i] = [color.x, color.y, color.z, 1.0];
+            band.entity[i] = tri.draw + 1;
+            band.triangle[i] = tri.triangle;
+            band.flat[i] = tri.shading == Shading::Flat;
+        }
+    }
+}
+
+/// `round(255 · clamp(v, 0, 1))`: SPEC §1's 8-bit encoding.
+pub fn to_unorm8(v: f64) -> u8 {
+    (255.0 * v.clamp(0.0, 1.0)).round() as u8
+}
+
+/// Draws the snapshot into a fresh framebuffer.
+pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
+    let (w, h) = (width as usize, height as usize);
+    let mut triangles = Vec::new();
+    for (i, draw) in s.draws.iter().enumerate() {
+        setup_draw(s, i, draw, width as f64, height as f64, &mut triangles);
+    }
+    let clear = s.clear.to_array();
+    let mut color = vec![clear; w * h];
+    let mut depth = vec![1.0f64; w * h];
+    let mut entity = vec![0u32; w * h];
+    let mut triangle = vec![0u32; w * h];
+    let mut flat = vec![false; w * h];
+    const BAND_ROWS: usize = 8;
+    let band_len = BAND_ROWS * w;
+    color
+        .par_chunks_mut(band_len)
+        .zip(depth.par_chunks_mut(band_len))
+        .zip(entity.par_chunks_mut(band_len))
+        .zip(triangle.par_chunks_mut(band_len))
+        .zip(flat.par_chunks_mut(band_len))
+        .enumerate()
+        .for_each(|(k, ((((color, depth), entity), triangle), flat))| {
+            let mut band = Band {
+                y0: k * BAND_ROWS,
+                width: w,
+                color,
+                depth,
+                entity,
+                triangle,
+                flat,
+            };
+            let (y0, y1) = (band.y0 as f64, (band.y0 + band.depth.len() / w) as f64);
+            for tri in &triangles {
+                if tri.y_max >= y0 && tri.y_min <= y1 {
+                    cover(&mut band, tri, s, &s.draws);
+                }
+            }
+        });
+    let mut rgba = image::RgbaImage::new(width, height);
+    for (pixel, c) in rgba.pixels_mut().zip(&color) {
+        pixel.0 = c.map(to_unorm8);
+    }
+    ReferenceImage {
+        width,
+        height,
+        rgba,
+        linear: color,
+        entity,
+        triangle,
+        flat,
+    }
+}

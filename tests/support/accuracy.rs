@@ -1,0 +1,103 @@
+//! The accuracy harness: renders a scene on a GPU backend and on the CPU reference and
+//! holds the GPU image to SPEC §5 — at least 99.9 % of pixels with every channel within
+//! 2/255, and none further than 8/255 away except on the reference's coverage edges.
+//! On failure it writes `actual.png`, `expected.png` and `difference.png` under
+//! `target/test-output/<case>/` and names them in the panic message.
+
+use super::{backends, gpu, output_dir};
+use bevy_ecs::world::World;
+use lucent::compare::{ImageDiff, compare, difference_image, pixel_differences};
+use lucent_render::Renderer;
+
+/// SPEC §5 limits.
+pub const WITHIN: u8 = 2;
+pub const MIN_SHARE_WITHIN: f64 = 0.999;
+pub const MAX_OFF_EDGE: u8 = 8;
+
+/// The measured agreement of one GPU image with the reference.
+#[derive(Debug)]
+pub struct Report {
+    pub case: String,
+    pub diff: ImageDiff,
+    /// Pixels more than 8/255 away that are not on a coverage edge.
+    pub off_edge_outliers: usize,
+    /// Pixels more than 8/255 away on coverage edges (allowed).
+    pub edge_outliers: usize,
+}
+
+impl std::fmt::Display for Report {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: {}; >8/255 off edges: {}, on edges: {}",
+            self.case, self.diff, self.off_edge_outliers, self.edge_outliers
+        )
+    }
+}
+
+/// Renders `make_world()` on every required backend and on the reference at
+/// `width × height`, checks each GPU image against SPEC §5 and returns the reports.
+pub fn check_against_reference(
+    case: &str,
+    make_world: impl Fn() -> World,
+    width: u32,
+    height: u32,
+) -> Vec<Report> {
+    let reference_world = make_world();
+    let expected = lucent_reference::render(&reference_world, width, height)
+        .unwrap_or_else(|e| panic!("{case}: reference render failed: {e}"));
+    let edges = expected.edge_mask();
+    let mut reports = Vec::new();
+    for backend in backends() {
+        let gpu = gpu(backend);
+        let label = format!("{case}-{}", backend.name());
+        let mut world = make_world();
+        let actual = Renderer::new(gpu.clone())
+            .render(&mut world, width, height)
+            .unwrap_or_else(|e| panic!("{label}: render on {} failed: {e}", gpu.adapter));
+        let diff = compare(&expected.rgba, &actual).unwrap_or_else(|e| panic!("{label}: {e}"));
+        let per_pixel = pixel_differences(&expected.rgba, &actual);
+        let (mut off_edge, mut on_edge) = (0, 0);
+        for (d, &edge) in per_pixel.iter().zip(&edges) {
+            if *d > MAX_OFF_EDGE {
+                if edge {
+                    on_edge += 1;
+                } else {
+                    off_edge += 1;
+                }
+            }
+        }
+        let report = Report {
+            case: format!("{label} on {}", gpu.adapter.name),
+            diff,
+            off_edge_outliers: off_edge,
+            edge_outliers: on_edge,
+        };
+        eprintln!("{report}");
+        if diff.within_2 < MIN_SHARE_WITHIN || off_edge > 0 {
+            let dir = output_dir(&label);
+            let paths = [
+                dir.join("actual.png"),
+                dir.join("expected.png"),
+                dir.join("difference.png"),
+            ];
+            let images = [
+                actual.clone(),
+                expected.rgba.clone(),
+                difference_image(&expected.rgba, &actual, MAX_OFF_EDGE),
+            ];
+            for (path, image) in paths.iter().zip(&images) {
+                lucent::write_png(image, path).unwrap_or_else(|e| panic!("{e}"));
+            }
+            panic!(
+                "{report}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 and no pixel > {MAX_OFF_EDGE}/255 off edges.\nwrote {}\n      {}\n      {}",
+                MIN_SHARE_WITHIN * 100.0,
+                paths[0].display(),
+                paths[1].display(),
+                paths[2].display()
+            );
+        }
+        reports.push(report);
+    }
+    reports
+}
