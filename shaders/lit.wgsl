@@ -8,6 +8,10 @@
 //   group 0: Frame (uniform), lights (read-only storage array)
 //   group 1: Object (uniform, dynamic offset: one slot per drawn entity)
 //
+// Pipeline-overridable constants (set per PipelineKey, never by editing this text)
+//   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
+//              back-face code is compiled out, so one-sided materials pay nothing.
+//
 // NaN guards: every input is validated finite on the CPU, so the guards below compare
 // squared lengths and denominators against thresholds; none relies on `x != x`, which a
 // compiler may delete (SPEC §2).
@@ -40,13 +44,15 @@ struct Light {
     kind: vec4<u32>,
 };
 
+override TWO_SIDED: bool = false;
+
 struct Object {
     model: mat4x4<f32>,
     // Inverse transpose of the model matrix's upper 3×3.
     normal_matrix: mat3x3<f32>,
     // rgb: ρ_a.
     ambient: vec4<f32>,
-    // rgb: ρ_d.
+    // rgb: ρ_d; w: alpha written to the target (1 for opaque materials).
     diffuse: vec4<f32>,
     // rgb: ρ_sp; w: shininess f.
     specular: vec4<f32>,
@@ -138,8 +144,17 @@ fn to_clip(world: vec3<f32>) -> vec4<f32> {
     return frame.view_proj * vec4<f32>(world, 1.0);
 }
 
+// Each fragment is clamped to [0, 1] before it is written or blended (SPEC §4).
 fn output(color: vec3<f32>) -> vec4<f32> {
-    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), object.diffuse.w);
+}
+
+// Flat and Gouraud light both sides in the vertex stage; the fragment picks one.
+fn pick_side(front: vec3<f32>, back: vec3<f32>, front_facing: bool) -> vec3<f32> {
+    if TWO_SIDED && !front_facing {
+        return back;
+    }
+    return front;
 }
 
 // ---- Flat -------------------------------------------------------------------------
@@ -158,6 +173,8 @@ struct FlatVertex {
 struct FlatVarying {
     @builtin(position) clip: vec4<f32>,
     @location(0) @interpolate(flat, either) color: vec3<f32>,
+    // The colour of the back face (TWO_SIDED only): lit with the negated normal.
+    @location(1) @interpolate(flat, either) back_color: vec3<f32>,
 };
 
 @vertex
@@ -167,13 +184,18 @@ fn vs_flat(in: FlatVertex) -> FlatVarying {
     let p2 = world_point(in.corner2);
     var out: FlatVarying;
     out.clip = to_clip(world_point(in.position));
-    out.color = lighting(p0, cross(p1 - p0, p2 - p0));
+    let normal = cross(p1 - p0, p2 - p0);
+    out.color = lighting(p0, normal);
+    out.back_color = vec3<f32>(0.0);
+    if TWO_SIDED {
+        out.back_color = lighting(p0, -normal);
+    }
     return out;
 }
 
 @fragment
-fn fs_flat(in: FlatVarying) -> @location(0) vec4<f32> {
-    return output(in.color);
+fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return output(pick_side(in.color, in.back_color, front_facing));
 }
 
 // ---- Gouraud and Phong share the indexed smooth vertex stream -----------------------
@@ -187,20 +209,27 @@ struct GouraudVarying {
     @builtin(position) clip: vec4<f32>,
     // Unclamped: the clamp happens on the framebuffer write (SPEC §3).
     @location(0) color: vec3<f32>,
+    // Back-face colour (TWO_SIDED only), also unclamped.
+    @location(1) back_color: vec3<f32>,
 };
 
 @vertex
 fn vs_gouraud(in: SmoothVertex) -> GouraudVarying {
     let p = world_point(in.position);
+    let normal = object.normal_matrix * in.normal;
     var out: GouraudVarying;
     out.clip = to_clip(p);
-    out.color = lighting(p, object.normal_matrix * in.normal);
+    out.color = lighting(p, normal);
+    out.back_color = vec3<f32>(0.0);
+    if TWO_SIDED {
+        out.back_color = lighting(p, -normal);
+    }
     return out;
 }
 
 @fragment
-fn fs_gouraud(in: GouraudVarying) -> @location(0) vec4<f32> {
-    return output(in.color);
+fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return output(pick_side(in.color, in.back_color, front_facing));
 }
 
 struct PhongVarying {
@@ -220,7 +249,11 @@ fn vs_phong(in: SmoothVertex) -> PhongVarying {
 }
 
 @fragment
-fn fs_phong(in: PhongVarying) -> @location(0) vec4<f32> {
+fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    var normal = in.world_normal;
+    if TWO_SIDED && !front_facing {
+        normal = -normal;
+    }
     // `lighting` re-normalises the interpolated normal.
-    return output(lighting(in.world_position, in.world_normal));
+    return output(lighting(in.world_position, normal));
 }

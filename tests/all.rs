@@ -4,6 +4,7 @@
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
 //! - `scene_file`: scene-file loading and its errors (CPU only);
 //! - `shading`: GPU images checked against the lighting equation worked by hand.
+//! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU).
 
 mod support;
 
@@ -12,3 +13,4 @@ mod analytic;
 mod scene_file;
 mod shaders;
 mod shading;
+mod transparency;

@@ -145,3 +145,34 @@ fn showcase_parses() {
     assert_eq!(shadings, [Shading::Flat, Shading::Gouraud, Shading::Phong]);
     assert_eq!(scene.lights.len(), 2);
 }
+
+#[test]
+fn alpha_and_alpha_mode_parse_and_are_checked() {
+    let scene = parse(
+        "Scene(camera: (transparency: Unsorted), entities: [(mesh: Cube(), material: (alpha: 0.25, alpha_mode: Blend, two_sided: true))])",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let m = scene.entities[0].material;
+    assert_eq!(
+        (m.alpha, m.alpha_mode, m.two_sided),
+        (0.25, lucent_scene::AlphaMode::Blend, true)
+    );
+    assert_eq!(
+        scene.camera.transparency,
+        lucent_scene::TransparencyMode::Unsorted
+    );
+    let default = parse("Scene(entities: [(mesh: Cube())])").unwrap_or_else(|e| panic!("{e}"));
+    let m = default.entities[0].material;
+    assert_eq!(
+        (m.alpha, m.alpha_mode, m.two_sided),
+        (1.0, lucent_scene::AlphaMode::Opaque, false)
+    );
+    for bad in ["1.5", "-0.1", "NaN"] {
+        let e = error(&format!(
+            "Scene(entities: [(mesh: Cube(), material: (alpha: {bad}))])"
+        ));
+        assert!(e.contains("entities[0].material.alpha"), "{bad}: {e}");
+    }
+    let e = error("Scene(entities: [(mesh: Cube(), material: (alpha_mode: Mask))])");
+    assert!(e.contains("Mask"), "{e}");
+}

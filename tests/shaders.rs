@@ -32,10 +32,27 @@ fn every_wgsl_file_validates() {
 }
 
 #[test]
-fn every_pipeline_variant_has_its_entry_points() {
+fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
     let module = validate("lit.wgsl", lucent_render::LIT_WGSL);
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .expect("validated above");
     let mut checked = 0;
     for key in PipelineKey::all() {
+        let mut constants = naga::back::PipelineConstants::default();
+        for (name, value) in key.constants() {
+            assert!(
+                module
+                    .overrides
+                    .iter()
+                    .any(|(_, o)| o.name.as_deref() == Some(name)),
+                "{key:?}: constant {name} is not an override of lit.wgsl"
+            );
+            constants.insert(name.to_owned(), value);
+        }
         let (vs, fs) = key.entry_points();
         for (name, stage) in [
             (vs, naga::ShaderStage::Vertex),
@@ -44,8 +61,33 @@ fn every_pipeline_variant_has_its_entry_points() {
             let found = module.entry_points.iter().find(|e| e.name == name);
             let found = found.unwrap_or_else(|| panic!("{key:?}: entry point {name} missing"));
             assert_eq!(found.stage, stage, "{key:?}: {name} has the wrong stage");
+            // Specialise exactly as the pipeline will be, re-validate, and emit SPIR-V.
+            let (specialised, specialised_info) =
+                naga::back::pipeline_constants::process_overrides(
+                    &module,
+                    &info,
+                    Some((stage, name)),
+                    &constants,
+                )
+                .unwrap_or_else(|e| panic!("{key:?} {name}: {e}"));
+            let pipeline = naga::back::spv::PipelineOptions {
+                shader_stage: stage,
+                entry_point: name.to_owned(),
+            };
+            let words = naga::back::spv::write_vec(
+                &specialised,
+                &specialised_info,
+                &naga::back::spv::Options::default(),
+                Some(&pipeline),
+            )
+            .unwrap_or_else(|e| panic!("{key:?} {name}: SPIR-V: {e}"));
+            assert!(
+                words.len() > 100,
+                "{key:?} {name}: suspiciously small SPIR-V"
+            );
         }
         checked += 1;
     }
-    assert_eq!(checked, 3, "one variant per shading model");
+    // Three shading models × opaque/blend × front/back/both faces.
+    assert_eq!(checked, 18);
 }

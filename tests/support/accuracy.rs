@@ -23,6 +23,8 @@ pub struct Report {
     pub off_edge_outliers: usize,
     /// Pixels more than 8/255 away on coverage edges (allowed).
     pub edge_outliers: usize,
+    /// Up to five off-edge outliers: `(x, y, expected RGBA, actual RGBA)`.
+    pub worst: Vec<(u32, u32, [u8; 4], [u8; 4])>,
 }
 
 impl std::fmt::Display for Report {
@@ -31,7 +33,14 @@ impl std::fmt::Display for Report {
             f,
             "{}: {}; >8/255 off edges: {}, on edges: {}",
             self.case, self.diff, self.off_edge_outliers, self.edge_outliers
-        )
+        )?;
+        for (x, y, e, a) in &self.worst {
+            write!(
+                f,
+                "\n  off-edge pixel ({x}, {y}): expected {e:?}, got {a:?}"
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -58,12 +67,22 @@ pub fn check_against_reference(
         let diff = compare(&expected.rgba, &actual).unwrap_or_else(|e| panic!("{label}: {e}"));
         let per_pixel = pixel_differences(&expected.rgba, &actual);
         let (mut off_edge, mut on_edge) = (0, 0);
-        for (d, &edge) in per_pixel.iter().zip(&edges) {
+        let mut worst = Vec::new();
+        for (i, (d, &edge)) in per_pixel.iter().zip(&edges).enumerate() {
             if *d > MAX_OFF_EDGE {
                 if edge {
                     on_edge += 1;
                 } else {
                     off_edge += 1;
+                    if worst.len() < 5 {
+                        let (x, y) = (i as u32 % width, i as u32 / width);
+                        worst.push((
+                            x,
+                            y,
+                            expected.rgba.get_pixel(x, y).0,
+                            actual.get_pixel(x, y).0,
+                        ));
+                    }
                 }
             }
         }
@@ -72,6 +91,7 @@ pub fn check_against_reference(
             diff,
             off_edge_outliers: off_edge,
             edge_outliers: on_edge,
+            worst,
         };
         eprintln!("{report}");
         if diff.within_2 < MIN_SHARE_WITHIN || off_edge > 0 {

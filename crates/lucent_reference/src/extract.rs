@@ -4,7 +4,7 @@ use bevy_ecs::world::World;
 use glam::{DMat3, DMat4, DVec3, DVec4};
 use lucent_scene::{
     Ambient, Camera, ClearColor, DirectionalLight, Material, MeshHandle, Meshes, PointLight,
-    Projection, Shading, Transform,
+    Projection, Shading, Transform, TransparencyMode,
 };
 
 /// Why a world cannot be rendered.
@@ -100,6 +100,9 @@ pub struct MaterialF64 {
     pub specular: DVec3,
     pub shininess: f64,
     pub shading: Shading,
+    /// `Some(α)` for `AlphaMode::Blend`, `None` for opaque.
+    pub blend: Option<f64>,
+    pub two_sided: bool,
 }
 
 impl From<&Material> for MaterialF64 {
@@ -110,6 +113,8 @@ impl From<&Material> for MaterialF64 {
             specular: m.specular.as_dvec3(),
             shininess: m.shininess as f64,
             shading: m.shading,
+            blend: m.is_blended().then_some(m.alpha as f64),
+            two_sided: m.two_sided,
         }
     }
 }
@@ -124,6 +129,8 @@ pub struct DrawF64 {
     pub material: MaterialF64,
     /// View depth of the centre of the world-space bounding box.
     pub depth: f64,
+    /// The entity's index, the tie-break of both phases' orders.
+    pub entity: u32,
 }
 
 /// Everything one frame needs.
@@ -133,6 +140,8 @@ pub struct Snapshot {
     pub ambient: DVec3,
     pub clear: DVec4,
     pub lights: Vec<LightF64>,
+    /// All opaque draws (in the GPU's opaque order), then all blended draws in the
+    /// camera's transparent order.
     pub draws: Vec<DrawF64>,
 }
 
@@ -168,26 +177,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     if let Some(mut q) =
         world.try_query::<(bevy_ecs::entity::Entity, &MeshHandle, &Transform, &Material)>()
     {
-        let mut entities: Vec<_> = q.iter(world).collect();
-        // The GPU's opaque order: grouped by shading model, then front to back, ties by
-        // entity. Only coplanar overlaps could tell the difference.
-        let depth_of = |t: &Transform, h: &MeshHandle| {
-            meshes.get(*h).map(|m| {
-                let c = m.bounds().transformed(&t.matrix()).center().as_dvec3();
-                (c - view.position).dot(view.forward)
-            })
-        };
-        entities.sort_by(|a, b| {
-            let (da, db) = (
-                depth_of(a.2, a.1).unwrap_or(0.0),
-                depth_of(b.2, b.1).unwrap_or(0.0),
-            );
-            a.3.shading
-                .cmp(&b.3.shading)
-                .then(da.total_cmp(&db))
-                .then(a.0.cmp(&b.0))
-        });
-        for (_, handle, transform, material) in entities {
+        for (entity, handle, transform, material) in q.iter(world) {
             let mesh = meshes
                 .get(*handle)
                 .ok_or(ExtractError::MissingMesh(handle.0))?;
@@ -212,9 +202,11 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 indices: mesh.indices().to_vec(),
                 material: material.into(),
                 depth: (center - view.position).dot(view.forward),
+                entity: entity.index_u32(),
             });
         }
     }
+    order_draws(&mut draws, camera.transparency);
     Ok(Snapshot {
         view,
         ambient: world
@@ -230,4 +222,30 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         lights,
         draws,
     })
+}
+
+/// SPEC §4's order: every opaque draw first — here grouped by shading and sidedness,
+/// then front to back, as the GPU's opaque phase does (only exact coplanar overlaps
+/// could tell) — then every blended draw back to front by view depth with ties broken
+/// by entity, or in entity (submission) order for `TransparencyMode::Unsorted`.
+pub fn order_draws(draws: &mut [DrawF64], mode: TransparencyMode) {
+    draws.sort_by(|a, b| {
+        let phase = a.material.blend.is_some().cmp(&b.material.blend.is_some());
+        let within = if a.material.blend.is_none() {
+            a.material
+                .shading
+                .cmp(&b.material.shading)
+                .then(a.material.two_sided.cmp(&b.material.two_sided))
+                .then(a.depth.total_cmp(&b.depth))
+                .then(a.entity.cmp(&b.entity))
+        } else {
+            match mode {
+                TransparencyMode::SortedBackToFront => {
+                    b.depth.total_cmp(&a.depth).then(a.entity.cmp(&b.entity))
+                }
+                TransparencyMode::Unsorted => a.entity.cmp(&b.entity),
+            }
+        };
+        phase.then(within)
+    });
 }

@@ -16,8 +16,11 @@
 //! `round(255 · clamp(I, 0, 1))`. Rows of the image are split among threads (rayon);
 //! the result does not depend on how many.
 //!
-//! Not done here: blending and the transparent phase (the framebuffer already models
-//! the target's 8-bit precision per write, ready for it), textures, windowing.
+//! Blended draws follow SPEC §4: after all opaque draws, back to front (or in entity
+//! order for `TransparencyMode::Unsorted`), depth test without writes, and every blend
+//! rounded to the 8-bit target as an `Rgba8Unorm` target does.
+//!
+//! Not done here: textures, windowing.
 
 pub mod extract;
 pub mod lighting;
@@ -38,8 +41,14 @@ pub struct ReferenceImage {
     /// The unclamped `f64` colour of each pixel (row-major); the clear colour where
     /// nothing was drawn. For analytic comparisons.
     pub linear: Vec<[f64; 4]>,
-    /// What covers each pixel: 0 for background, else `draw index + 1`.
+    /// The draw written last at each pixel: 0 for background, else `draw index + 1`.
     pub entity: Vec<u32>,
+    /// A signature of every draw that wrote the pixel since its last opaque write (0
+    /// for background): equal signatures mean the same stack of layers.
+    pub coverage: Vec<u64>,
+    /// Pixels whose centre lies within [`raster::AMBIGUITY`] of a triangle edge, where
+    /// a GPU's fixed-point rasteriser may decide coverage differently.
+    pub ambiguous: Vec<bool>,
     /// Which triangle of that draw covers the pixel (meaningless for background).
     pub triangle: Vec<u32>,
     /// Whether the covering draw is flat shaded (its triangle edges are colour edges).
@@ -47,10 +56,11 @@ pub struct ReferenceImage {
 }
 
 impl ReferenceImage {
-    /// Pixels on a coverage edge: a neighbour (8-connected) is covered by another draw
-    /// or the background, or — for flat-shaded draws — by another triangle. SPEC §5's
-    /// "silhouette edges", where the GPU's sub-pixel snapping may decide coverage
-    /// differently from exact arithmetic.
+    /// Pixels on a coverage edge, SPEC §5's "silhouette edges", where a GPU's sub-pixel
+    /// snapping may decide coverage differently from exact arithmetic: the centre is
+    /// [ambiguous](Self::ambiguous), or an 8-connected neighbour is covered by another
+    /// stack of draws (or the background), or — for flat-shaded draws — by another
+    /// triangle.
     pub fn edge_mask(&self) -> Vec<bool> {
         let (w, h) = (self.width as i64, self.height as i64);
         let at = |x: i64, y: i64| (y * w + x) as usize;
@@ -58,6 +68,10 @@ impl ReferenceImage {
         for y in 0..h {
             for x in 0..w {
                 let i = at(x, y);
+                if self.ambiguous[i] {
+                    mask[i] = true;
+                    continue;
+                }
                 'neighbours: for dy in -1..=1 {
                     for dx in -1..=1 {
                         let (nx, ny) = (x + dx, y + dy);
@@ -65,7 +79,7 @@ impl ReferenceImage {
                             continue;
                         }
                         let j = at(nx, ny);
-                        let other_draw = self.entity[j] != self.entity[i];
+                        let other_draw = self.coverage[j] != self.coverage[i];
                         let other_face = self.entity[i] != 0
                             && (self.flat[i] || self.flat[j])
                             && self.triangle[j] != self.triangle[i];

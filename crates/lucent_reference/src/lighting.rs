@@ -85,6 +85,8 @@ mod tests {
             specular: DVec3::ONE,
             shininess: 10.0,
             shading: Shading::Phong,
+            blend: None,
+            two_sided: false,
         }
     }
 

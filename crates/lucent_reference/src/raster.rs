@@ -3,10 +3,16 @@
 //! For each triangle, in draw order: evaluate what the shading model evaluates per
 //! vertex or per triangle (SPEC §3), transform to clip space, clip against the near
 //! (`z ≥ 0`) and far (`z ≤ w`) planes, project to pixels (`x` right, `y` down, pixel
-//! centres at `+½`), cull back faces (counter-clockwise in NDC is front), and cover
+//! centres at `+½`), cull back faces of one-sided materials (counter-clockwise in NDC
+//! is front; two-sided materials light back faces with the negated normal), and cover
 //! every pixel centre inside under the top-left rule. Attributes are interpolated
 //! perspective-correctly; depth (`z/w`) linearly in screen space, tested with `Less`
 //! against a buffer cleared to 1.
+//!
+//! Blended draws (SPEC §4) test depth without writing it and store
+//! `α·clamp(src) + (1 − α)·dst` on all four channels, rounded to the 8-bit target after
+//! every write, as an `Rgba8Unorm` target holds it. A two-sided blended draw covers its
+//! back faces first, then its front faces.
 
 use crate::ReferenceImage;
 use crate::extract::{DrawF64, Snapshot};
@@ -15,13 +21,14 @@ use glam::{DVec3, DVec4};
 use lucent_scene::Shading;
 use rayon::prelude::*;
 
-/// What is interpolated across a triangle. Flat and Gouraud use `color`; Phong uses
-/// `world` and `normal`.
+/// What is interpolated across a triangle. Flat and Gouraud use `color` (front face)
+/// and `back_color` (back face of a two-sided material); Phong uses `world` and `normal`.
 #[derive(Clone, Copy, Debug, Default)]
 struct Varying {
     world: DVec3,
     normal: DVec3,
     color: DVec3,
+    back_color: DVec3,
 }
 
 impl Varying {
@@ -30,6 +37,7 @@ impl Varying {
             world: a.world.lerp(b.world, t),
             normal: a.normal.lerp(b.normal, t),
             color: a.color.lerp(b.color, t),
+            back_color: a.back_color.lerp(b.back_color, t),
         }
     }
 }
@@ -59,6 +67,10 @@ struct ScreenTriangle {
     draw: u32,
     triangle: u32,
     shading: Shading,
+    /// Whether the triangle faces the camera (false only for two-sided materials).
+    front: bool,
+    /// `Some(α)` for blended draws.
+    blend: Option<f64>,
     y_min: f64,
     y_max: f64,
 }
@@ -120,34 +132,57 @@ fn setup_draw(
 ) {
     let material = &draw.material;
     let shading = material.shading;
-    let vertex_colors: Vec<DVec3> = if shading == Shading::Gouraud {
-        draw.positions
-            .iter()
-            .zip(&draw.normals)
-            .map(|(&p, &n)| shade(p, n, material, s.ambient, &s.lights, &s.view))
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let two_sided = material.two_sided;
+    let light = |p: DVec3, n: DVec3| shade(p, n, material, s.ambient, &s.lights, &s.view);
+    let (vertex_colors, back_vertex_colors): (Vec<DVec3>, Vec<DVec3>) =
+        if shading == Shading::Gouraud {
+            let pairs = draw.positions.iter().zip(&draw.normals);
+            (
+                pairs.clone().map(|(&p, &n)| light(p, n)).collect(),
+                if two_sided {
+                    pairs.map(|(&p, &n)| light(p, -n)).collect()
+                } else {
+                    Vec::new()
+                },
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+    // A blended two-sided draw covers its back faces before its front faces.
+    let mut back_faces = Vec::new();
     for (t, tri) in draw.indices.chunks_exact(3).enumerate() {
         let idx = [tri[0], tri[1], tri[2]].map(|i| i as usize);
         let p = idx.map(|i| draw.positions[i]);
-        let flat_color = (shading == Shading::Flat).then(|| {
+        let (flat_front, flat_back) = if shading == Shading::Flat {
             let geometric = (p[1] - p[0]).cross(p[2] - p[0]);
-            shade(p[0], geometric, material, s.ambient, &s.lights, &s.view)
-        });
+            let back = if two_sided {
+                light(p[0], -geometric)
+            } else {
+                DVec3::ZERO
+            };
+            (light(p[0], geometric), back)
+        } else {
+            (DVec3::ZERO, DVec3::ZERO)
+        };
         let polygon: Vec<ClipVertex> = (0..3)
-            .map(|k| ClipVertex {
-                clip: s.view.view_projection * p[k].extend(1.0),
-                varying: Varying {
-                    world: p[k],
-                    normal: draw.normals[idx[k]],
-                    color: match shading {
-                        Shading::Flat => flat_color.unwrap_or_default(),
-                        Shading::Gouraud => vertex_colors[idx[k]],
-                        Shading::Phong => DVec3::ZERO,
+            .map(|k| {
+                let (color, back_color) = match shading {
+                    Shading::Flat => (flat_front, flat_back),
+                    Shading::Gouraud => (
+                        vertex_colors[idx[k]],
+                        back_vertex_colors.get(idx[k]).copied().unwrap_or_default(),
+                    ),
+                    Shading::Phong => (DVec3::ZERO, DVec3::ZERO),
+                };
+                ClipVertex {
+                    clip: s.view.view_projection * p[k].extend(1.0),
+                    varying: Varying {
+                        world: p[k],
+                        normal: draw.normals[idx[k]],
+                        color,
+                        back_color,
                     },
-                },
+                }
             })
             .collect();
         let polygon = clip_polygon(&polygon, |c| c.z);
@@ -160,22 +195,47 @@ fn setup_draw(
             let (a, mut b, mut c) = (screen[0], screen[k], screen[k + 1]);
             let area = edge(&a, &b, c.x, c.y);
             // y points down on screen, so counter-clockwise in NDC (front) has area < 0.
-            if area >= 0.0 {
-                continue; // back face (culled) or degenerate
+            let front = area < 0.0;
+            if area == 0.0 || (!front && !two_sided) {
+                continue; // degenerate, or a culled back face
             }
-            std::mem::swap(&mut b, &mut c);
-            out.push(ScreenTriangle {
+            if front {
+                std::mem::swap(&mut b, &mut c);
+            }
+            let triangle = ScreenTriangle {
                 y_min: a.y.min(b.y).min(c.y),
                 y_max: a.y.max(b.y).max(c.y),
                 v: [a, b, c],
-                area: -area,
+                area: area.abs(),
                 draw: draw_index as u32,
                 triangle: t as u32,
                 shading,
-            });
+                front,
+                blend: material.blend,
+            };
+            if material.blend.is_some() && !front {
+                back_faces.push(triangle);
+            } else {
+                out.push(triangle);
+            }
         }
     }
+    if !back_faces.is_empty() {
+        // Front faces of this draw were pushed after everything before it; put the back
+        // faces in front of them.
+        let first_front = out
+            .iter()
+            .rposition(|t| t.draw != draw_index as u32)
+            .map_or(0, |i| i + 1);
+        out.splice(first_front..first_front, back_faces);
+    }
 }
+
+/// Pixel centres closer than this (in pixels) to a triangle edge are "ambiguous": a
+/// GPU snaps vertices to a sub-pixel grid (8 bits on Mesa's rasterisers) and computes
+/// edges in fixed point, so its coverage decision there may differ from exact
+/// arithmetic. 1/64 px is several snapping steps.
+pub const AMBIGUITY: f64 = 1.0 / 64.0;
 
 /// One band of rows of the framebuffer.
 struct Band<'a> {
@@ -184,6 +244,8 @@ struct Band<'a> {
     color: &'a mut [[f64; 4]],
     depth: &'a mut [f64],
     entity: &'a mut [u32],
+    coverage: &'a mut [u64],
+    ambiguous: &'a mut [bool],
     triangle: &'a mut [u32],
     flat: &'a mut [bool],
 }
@@ -191,28 +253,40 @@ struct Band<'a> {
 fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64]) {
     let rows = band.depth.len() / band.width;
     let [a, b, c] = &tri.v;
-    let top = ((tri.y_min - 0.5).ceil().max(band.y0 as f64)) as usize;
-    let bottom = ((tri.y_max - 0.5).floor().min((band.y0 + rows) as f64 - 1.0)).max(-1.0);
+    let top = ((tri.y_min - 0.5 - AMBIGUITY).ceil().max(band.y0 as f64)) as usize;
+    let bottom = ((tri.y_max - 0.5 + AMBIGUITY)
+        .floor()
+        .min((band.y0 + rows) as f64 - 1.0))
+    .max(-1.0);
     if bottom < top as f64 {
         return;
     }
     let bottom = bottom as usize;
     let x_min = a.x.min(b.x).min(c.x);
     let x_max = a.x.max(b.x).max(c.x);
-    let left = (x_min - 0.5).ceil().max(0.0) as usize;
-    let right = (x_max - 0.5).floor().min(band.width as f64 - 1.0);
+    let left = (x_min - 0.5 - AMBIGUITY).ceil().max(0.0) as usize;
+    let right = (x_max - 0.5 + AMBIGUITY)
+        .floor()
+        .min(band.width as f64 - 1.0);
     if right < left as f64 {
         return;
     }
     let right = right as usize;
     let (tl_a, tl_b, tl_c) = (is_top_left(b, c), is_top_left(c, a), is_top_left(a, b));
     let inside = |w: f64, top_left: bool| w > 0.0 || (w == 0.0 && top_left);
+    let length = |p: &ScreenVertex, q: &ScreenVertex| (q.x - p.x).hypot(q.y - p.y);
+    let (la, lb, lc) = (length(b, c), length(c, a), length(a, b));
     let material = &draws[tri.draw as usize].material;
     for y in top..=bottom {
         let py = y as f64 + 0.5;
         for x in left..=right {
             let px = x as f64 + 0.5;
             let (wa, wb, wc) = (edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py));
+            // Signed distances (pixels) of the centre from the three edges.
+            let (da, db, dc) = (wa / la, wb / lb, wc / lc);
+            if da.min(db).min(dc) > -AMBIGUITY && da.abs().min(db.abs()).min(dc.abs()) < AMBIGUITY {
+                band.ambiguous[(y - band.y0) * band.width + x] = true;
+            }
             if !(inside(wa, tl_a) && inside(wb, tl_b) && inside(wc, tl_c)) {
                 continue;
             }
@@ -229,20 +303,43 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let mix = |f: fn(&Varying) -> DVec3| {
                 (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
             };
-            let color = match tri.shading {
-                Shading::Flat => a.varying.color,
-                Shading::Gouraud => mix(|v| v.color),
-                Shading::Phong => shade(
-                    mix(|v| v.world),
-                    mix(|v| v.normal),
-                    material,
-                    s.ambient,
-                    &s.lights,
-                    &s.view,
-                ),
+            let color = match (tri.shading, tri.front) {
+                (Shading::Flat, true) => a.varying.color,
+                (Shading::Flat, false) => a.varying.back_color,
+                (Shading::Gouraud, true) => mix(|v| v.color),
+                (Shading::Gouraud, false) => mix(|v| v.back_color),
+                (Shading::Phong, front) => {
+                    let normal = mix(|v| v.normal);
+                    shade(
+                        mix(|v| v.world),
+                        if front { normal } else { -normal },
+                        material,
+                        s.ambient,
+                        &s.lights,
+                        &s.view,
+                    )
+                }
             };
-            band.depth[i] = z;
-            band.color[i] = [color.x, color.y, color.z, 1.0];
+            match tri.blend {
+                None => {
+                    band.depth[i] = z;
+                    band.color[i] = [color.x, color.y, color.z, 1.0];
+                    band.coverage[i] = tri.draw as u64 + 1;
+                }
+                Some(alpha) => {
+                    // The fragment is clamped, then blended with what the 8-bit target
+                    // holds, and the result is rounded back to 8 bits.
+                    let src = [color.x, color.y, color.z, alpha].map(|v| v.clamp(0.0, 1.0));
+                    let alpha = src[3];
+                    let dst = band.color[i].map(|v| to_unorm8(v) as f64 / 255.0);
+                    band.color[i] = std::array::from_fn(|c| {
+                        to_unorm8(alpha * src[c] + (1.0 - alpha) * dst[c]) as f64 / 255.0
+                    });
+                    band.coverage[i] = band.coverage[i]
+                        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                        .wrapping_add(tri.draw as u64 + 1);
+                }
+            }
             band.entity[i] = tri.draw + 1;
             band.triangle[i] = tri.triangle;
             band.flat[i] = tri.shading == Shading::Flat;
@@ -266,6 +363,8 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
     let mut color = vec![clear; w * h];
     let mut depth = vec![1.0f64; w * h];
     let mut entity = vec![0u32; w * h];
+    let mut coverage = vec![0u64; w * h];
+    let mut ambiguous = vec![false; w * h];
     let mut triangle = vec![0u32; w * h];
     let mut flat = vec![false; w * h];
     const BAND_ROWS: usize = 8;
@@ -274,26 +373,32 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
         .par_chunks_mut(band_len)
         .zip(depth.par_chunks_mut(band_len))
         .zip(entity.par_chunks_mut(band_len))
+        .zip(coverage.par_chunks_mut(band_len))
+        .zip(ambiguous.par_chunks_mut(band_len))
         .zip(triangle.par_chunks_mut(band_len))
         .zip(flat.par_chunks_mut(band_len))
         .enumerate()
-        .for_each(|(k, ((((color, depth), entity), triangle), flat))| {
-            let mut band = Band {
-                y0: k * BAND_ROWS,
-                width: w,
-                color,
-                depth,
-                entity,
-                triangle,
-                flat,
-            };
-            let (y0, y1) = (band.y0 as f64, (band.y0 + band.depth.len() / w) as f64);
-            for tri in &triangles {
-                if tri.y_max >= y0 && tri.y_min <= y1 {
-                    cover(&mut band, tri, s, &s.draws);
+        .for_each(
+            |(k, ((((((color, depth), entity), coverage), ambiguous), triangle), flat))| {
+                let mut band = Band {
+                    y0: k * BAND_ROWS,
+                    width: w,
+                    color,
+                    depth,
+                    entity,
+                    coverage,
+                    ambiguous,
+                    triangle,
+                    flat,
+                };
+                let (y0, y1) = (band.y0 as f64, (band.y0 + band.depth.len() / w) as f64);
+                for tri in &triangles {
+                    if tri.y_max >= y0 && tri.y_min <= y1 {
+                        cover(&mut band, tri, s, &s.draws);
+                    }
                 }
-            }
-        });
+            },
+        );
     let mut rgba = image::RgbaImage::new(width, height);
     for (pixel, c) in rgba.pixels_mut().zip(&color) {
         pixel.0 = c.map(to_unorm8);
@@ -304,6 +409,8 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
         rgba,
         linear: color,
         entity,
+        coverage,
+        ambiguous,
         triangle,
         flat,
     }

@@ -87,7 +87,15 @@ impl ObjectUniform {
                 normal.z_axis.extend(0.0).to_array(),
             ],
             ambient: material.ambient.extend(0.0).to_array(),
-            diffuse: material.diffuse.extend(0.0).to_array(),
+            // Alpha travels in diffuse.w; opaque materials ignore theirs (SPEC §4).
+            diffuse: material
+                .diffuse
+                .extend(if material.is_blended() {
+                    material.alpha
+                } else {
+                    1.0
+                })
+                .to_array(),
             specular: material.specular.extend(material.shininess).to_array(),
         }
     }

@@ -18,20 +18,25 @@ mod gpu;
 mod gpu_types;
 pub mod graph;
 mod mesh_buffers;
+mod passes;
 mod pipeline;
+mod prepare;
+mod queue;
 mod target;
+pub mod transparent;
 
 pub use error::RenderError;
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
 pub use graph::{FrameStats, RenderFrame, RenderSet};
-pub use pipeline::{COLOR_FORMAT, DEPTH_FORMAT, LIT_WGSL, PipelineKey};
+pub use pipeline::{COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, PipelineKey};
 
 use bevy_ecs::prelude::*;
 use graph::{
     ExtractedView, FrameBindings, FrameEncoder, FrameErrors, FrameOutput, FrameRequest,
-    MeshBuffers, ObjectBindings, OpaquePhase, Pipelines, RenderDevice, Target,
+    MeshBuffers, ObjectBindings, OpaquePhase, Pipelines, RenderDevice, Target, TransparentPhase,
 };
 use image::RgbaImage;
+use transparent::TransparentOrder;
 
 /// Renders worlds through one GPU device.
 ///
@@ -82,6 +87,8 @@ impl Renderer {
             .push_error_scope(wgpu::ErrorFilter::Validation);
         self.schedule.run(world);
         let validation = pollster::block_on(scope.pop());
+        // Change detection and removal events are per frame, as in a Bevy app.
+        world.clear_trackers();
         if let Some(error) = world.resource_mut::<FrameErrors>().0.take() {
             // Drop a half-recorded frame so the next one starts clean.
             world.resource_mut::<FrameEncoder>().0 = None;
@@ -121,6 +128,8 @@ impl Renderer {
         world.insert_resource(FrameBindings::default());
         world.insert_resource(ObjectBindings::default());
         world.insert_resource(OpaquePhase::default());
+        world.insert_resource(TransparentPhase::default());
+        world.insert_resource(TransparentOrder::default());
         world.insert_resource(FrameEncoder::default());
         world.insert_resource(FrameOutput::default());
         world.insert_resource(FrameStats::default());

@@ -38,10 +38,20 @@ pub(crate) enum MeshStream<'a> {
 pub(crate) struct GpuMeshes {
     meshes: HashMap<MeshHandle, GpuMesh>,
     /// Number of buffer uploads so far (each stream of each mesh counts once).
-    pub uploads: usize,
+    uploads: usize,
+    uploads_before_frame: usize,
 }
 
 impl GpuMeshes {
+    pub fn begin_frame(&mut self) {
+        self.uploads_before_frame = self.uploads;
+    }
+
+    /// Streams uploaded since [`GpuMeshes::begin_frame`].
+    pub fn uploads_this_frame(&self) -> usize {
+        self.uploads - self.uploads_before_frame
+    }
+
     /// Uploads the stream `shading` needs for `mesh` unless it is already there.
     pub fn ensure(
         &mut self,

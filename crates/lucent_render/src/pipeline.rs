@@ -6,7 +6,7 @@
 //! the flat pipeline.
 
 use crate::gpu_types::{FlatVertex, ObjectUniform, SmoothVertex};
-use lucent_scene::Shading;
+use lucent_scene::{AlphaMode, Shading};
 use std::collections::HashMap;
 
 /// The WGSL source of the lit shader (`shaders/lit.wgsl`).
@@ -16,18 +16,58 @@ pub const LIT_WGSL: &str = include_str!("../../../shaders/lit.wgsl");
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-/// Everything that distinguishes one render pipeline from another.
+/// Which faces a pipeline rasterises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Faces {
+    /// Front faces only (back faces culled): one-sided materials.
+    Front,
+    /// Back faces only: the first of the two draws of a two-sided transparent mesh.
+    Back,
+    /// Both faces in one draw: two-sided opaque materials.
+    Both,
+}
+
+impl Faces {
+    pub const ALL: [Faces; 3] = [Faces::Front, Faces::Back, Faces::Both];
+
+    fn cull_mode(self) -> Option<wgpu::Face> {
+        match self {
+            Faces::Front => Some(wgpu::Face::Back),
+            Faces::Back => Some(wgpu::Face::Front),
+            Faces::Both => None,
+        }
+    }
+
+    /// Whether back faces may be drawn, so the shader must light them (`TWO_SIDED`).
+    pub fn two_sided(self) -> bool {
+        self != Faces::Front
+    }
+}
+
+/// Everything that distinguishes one render pipeline from another. Ordered so that
+/// sorting draws by key groups them by pipeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct PipelineKey {
     pub shading: Shading,
+    /// `Blend` pipelines blend `α·src + (1 − α)·dst` and do not write depth.
+    pub alpha: AlphaMode,
+    pub faces: Faces,
 }
 
 impl PipelineKey {
     /// Every key the renderer can ask for (naga validates each in a CPU test).
     pub fn all() -> impl Iterator<Item = PipelineKey> {
-        Shading::ALL
-            .into_iter()
-            .map(|shading| PipelineKey { shading })
+        Shading::ALL.into_iter().flat_map(|shading| {
+            [AlphaMode::Opaque, AlphaMode::Blend]
+                .into_iter()
+                .flat_map(move |alpha| {
+                    Faces::ALL.into_iter().map(move |faces| PipelineKey {
+                        shading,
+                        alpha,
+                        faces,
+                    })
+                })
+        })
     }
 
     /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
@@ -37,6 +77,20 @@ impl PipelineKey {
             Shading::Gouraud => ("vs_gouraud", "fs_gouraud"),
             Shading::Phong => ("vs_phong", "fs_phong"),
         }
+    }
+
+    /// The pipeline-overridable constants of `lit.wgsl` for this key.
+    pub fn constants(&self) -> [(&'static str, f64); 1] {
+        [("TWO_SIDED", if self.faces.two_sided() { 1.0 } else { 0.0 })]
+    }
+
+    fn label(&self) -> String {
+        format!(
+            "lit/{}/{:?}/{:?}",
+            self.shading.name(),
+            self.alpha,
+            self.faces
+        )
     }
 }
 
@@ -140,6 +194,27 @@ fn build_pipeline(
     key: PipelineKey,
 ) -> wgpu::RenderPipeline {
     let (vs, fs) = key.entry_points();
+    let constants = key.constants();
+    let label = key.label();
+    let options = wgpu::PipelineCompilationOptions {
+        constants: &constants,
+        ..Default::default()
+    };
+    let blend = match key.alpha {
+        AlphaMode::Opaque => None,
+        // SPEC §4: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA) on all four channels.
+        AlphaMode::Blend => {
+            let lerp = wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::SrcAlpha,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            };
+            Some(wgpu::BlendState {
+                color: lerp,
+                alpha: lerp,
+            })
+        }
+    };
     let vertex_layout = match key.shading {
         Shading::Flat => wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<FlatVertex>() as u64,
@@ -153,27 +228,24 @@ fn build_pipeline(
         },
     };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(match key.shading {
-            Shading::Flat => "lit/flat",
-            Shading::Gouraud => "lit/gouraud",
-            Shading::Phong => "lit/phong",
-        }),
+        label: Some(&label),
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module,
             entry_point: Some(vs),
-            compilation_options: Default::default(),
+            compilation_options: options.clone(),
             buffers: &[Some(vertex_layout)],
         },
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
             front_face: wgpu::FrontFace::Ccw,
-            cull_mode: Some(wgpu::Face::Back),
+            cull_mode: key.faces.cull_mode(),
             ..Default::default()
         },
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
+            // Transparent draws test against depth but never write it (SPEC §4).
+            depth_write_enabled: Some(key.alpha == AlphaMode::Opaque),
             depth_compare: Some(wgpu::CompareFunction::Less),
             stencil: Default::default(),
             bias: Default::default(),
@@ -182,10 +254,10 @@ fn build_pipeline(
         fragment: Some(wgpu::FragmentState {
             module,
             entry_point: Some(fs),
-            compilation_options: Default::default(),
+            compilation_options: options,
             targets: &[Some(wgpu::ColorTargetState {
                 format: COLOR_FORMAT,
-                blend: None,
+                blend,
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),

@@ -2,6 +2,7 @@
 
 use bevy_ecs::component::Component;
 use glam::{Mat4, Vec3};
+use serde::Deserialize;
 
 /// How view space maps to clip space. Depth maps to [0, 1] (wgpu's convention).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,6 +27,18 @@ impl Default for Projection {
     }
 }
 
+/// How a camera orders the transparent (`AlphaMode::Blend`) entities it draws.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+pub enum TransparencyMode {
+    /// Back to front by the view depth of each entity's world-space bounding-box centre,
+    /// ties broken by entity, re-sorted whenever the camera or an entity moved (SPEC §4).
+    #[default]
+    SortedBackToFront,
+    /// The lecture's "fudge": submission (spawn) order, depth writes off. For
+    /// comparison only; order-dependent blending is then wrong where entities overlap.
+    Unsorted,
+}
+
 /// A camera looking from `position` at `target`, with `up` fixing the roll.
 ///
 /// A scene renders through exactly one camera; renderers report an error for none or
@@ -36,6 +49,7 @@ pub struct Camera {
     pub position: Vec3,
     pub target: Vec3,
     pub up: Vec3,
+    pub transparency: TransparencyMode,
 }
 
 impl Default for Camera {
@@ -45,6 +59,7 @@ impl Default for Camera {
             position: Vec3::new(0.0, 0.0, 5.0),
             target: Vec3::ZERO,
             up: Vec3::Y,
+            transparency: TransparencyMode::default(),
         }
     }
 }

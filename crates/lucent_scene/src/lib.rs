@@ -16,6 +16,7 @@
 //! The meaning of every field is fixed by `SPEC.md` at the workspace's shared folder;
 //! this crate stores values, it never evaluates the lighting equation.
 
+mod bounds;
 mod camera;
 mod light;
 mod material;
@@ -25,9 +26,10 @@ pub mod scene_file;
 pub mod showcase;
 mod transform;
 
-pub use camera::{Camera, Projection, View};
+pub use bounds::{WorldBounds, update_world_bounds};
+pub use camera::{Camera, Projection, TransparencyMode, View};
 pub use light::{Ambient, ClearColor, DirectionalLight, PointLight};
-pub use material::{Material, Shading};
+pub use material::{AlphaMode, Material, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{SceneError, SceneFile};
 pub use transform::Transform;

@@ -30,10 +30,24 @@ impl Shading {
     }
 }
 
-/// The lecture's material: `ρ_a`, `ρ_d`, `ρ_sp` (RGB in [0, 1]) and the shininess `f ≥ 0`.
+/// How a material's alpha is used (SPEC §4).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+pub enum AlphaMode {
+    /// Alpha is ignored; drawn in the opaque phase (glTF's `OPAQUE`).
+    #[default]
+    Opaque,
+    /// The "alpha flag": drawn after all opaque geometry, back to front, blended with
+    /// `dst ← α·src + (1 − α)·dst` on all four channels, depth writes off.
+    Blend,
+}
+
+/// The lecture's material: `ρ_a`, `ρ_d`, `ρ_sp` (RGB in [0, 1]) and the shininess `f ≥ 0`,
+/// plus its alpha and sidedness.
 ///
 /// The default is OpenGL's fixed-function default material (ambient 0.2, diffuse 0.8,
-/// no specular), shaded with Phong.
+/// no specular), shaded with Phong, opaque (`alpha` 1) and one-sided.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Material {
     pub ambient: Vec3,
@@ -41,6 +55,12 @@ pub struct Material {
     pub specular: Vec3,
     pub shininess: f32,
     pub shading: Shading,
+    /// Opacity in [0, 1]; only used with [`AlphaMode::Blend`].
+    pub alpha: f32,
+    pub alpha_mode: AlphaMode,
+    /// Both faces are drawn and back faces are lit with the negated normal (OpenGL's
+    /// `GL_LIGHT_MODEL_TWO_SIDE`). One-sided materials are back-face culled.
+    pub two_sided: bool,
 }
 
 impl Default for Material {
@@ -51,6 +71,9 @@ impl Default for Material {
             specular: Vec3::ZERO,
             shininess: 0.0,
             shading: Shading::Phong,
+            alpha: 1.0,
+            alpha_mode: AlphaMode::Opaque,
+            two_sided: false,
         }
     }
 }
@@ -64,6 +87,18 @@ impl Material {
             shading,
             ..Self::default()
         }
+    }
+
+    /// The same material, blended with opacity `alpha`.
+    pub fn blended(mut self, alpha: f32) -> Self {
+        self.alpha = alpha;
+        self.alpha_mode = AlphaMode::Blend;
+        self
+    }
+
+    /// Whether the material is drawn in the transparent phase.
+    pub fn is_blended(&self) -> bool {
+        self.alpha_mode == AlphaMode::Blend
     }
 
     pub fn with_specular(mut self, specular: Vec3, shininess: f32) -> Self {

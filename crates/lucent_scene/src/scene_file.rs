@@ -28,6 +28,8 @@
 //! | entity `name` | none (errors then name the entity by its index) |
 //! | entity `transform` | identity: `translation (0,0,0)`, `rotation_degrees (0,0,0)`, `scale (1,1,1)` |
 //! | entity `material` | OpenGL's default: `ambient 0.2`, `diffuse 0.8`, `specular 0`, `shininess 0`, `Phong` |
+//! | material `alpha` / `alpha_mode` / `two_sided` | `1` / `Opaque` / `false` (`alpha_mode: Blend` draws it transparent) |
+//! | `camera.transparency` | `SortedBackToFront` (or `Unsorted`, the lecture's fudge) |
 //! | `Cube(size)` | `1` |
 //! | `Sphere(radius, sectors, stacks)` | `1`, `32`, `16` |
 //! | `Plane(size)`, `Quad(width, height)` | `1`; `1`, `1` |
@@ -40,8 +42,8 @@
 //! scale, valid meshes and camera.
 
 use crate::{
-    Ambient, Camera, ClearColor, DirectionalLight, Material, Mesh, MeshError, Meshes, PointLight,
-    Projection, Shading, Transform, primitives,
+    AlphaMode, Ambient, Camera, ClearColor, DirectionalLight, Material, Mesh, MeshError, Meshes,
+    PointLight, Projection, Shading, Transform, TransparencyMode, primitives,
 };
 use bevy_ecs::world::World;
 use glam::{Vec3, Vec4};
@@ -200,6 +202,8 @@ mod raw {
         target: Rgb,
         #[serde(default = "default_up")]
         up: Rgb,
+        #[serde(default)]
+        transparency: TransparencyMode,
     }
 
     fn default_eye() -> Rgb {
@@ -216,6 +220,7 @@ mod raw {
                 position: default_eye(),
                 target: (0.0, 0.0, 0.0),
                 up: default_up(),
+                transparency: TransparencyMode::default(),
             }
         }
     }
@@ -362,6 +367,12 @@ mod raw {
         shininess: f32,
         #[serde(default)]
         shading: Shading,
+        #[serde(default = "one")]
+        alpha: f32,
+        #[serde(default)]
+        alpha_mode: AlphaMode,
+        #[serde(default)]
+        two_sided: bool,
     }
 
     fn gl_ambient() -> Rgb {
@@ -379,6 +390,9 @@ mod raw {
                 specular: (0.0, 0.0, 0.0),
                 shininess: 0.0,
                 shading: Shading::default(),
+                alpha: 1.0,
+                alpha_mode: AlphaMode::default(),
+                two_sided: false,
             }
         }
     }
@@ -494,6 +508,7 @@ mod raw {
                 position: c.vec3("camera.position", self.position)?,
                 target: c.vec3("camera.target", self.target)?,
                 up: c.vec3("camera.up", self.up)?,
+                transparency: self.transparency,
             };
             camera
                 .validate()
@@ -559,12 +574,20 @@ mod raw {
             if m.shininess < 0.0 {
                 return Err(c.invalid(&shininess_field, "must not be negative"));
             }
+            let alpha_field = format!("{field}.material.alpha");
+            c.finite(&alpha_field, &[m.alpha])?;
+            if !(0.0..=1.0).contains(&m.alpha) {
+                return Err(c.invalid(&alpha_field, format!("{} must lie in [0, 1]", m.alpha)));
+            }
             let material = Material {
                 ambient: c.unit_rgb(&format!("{field}.material.ambient"), m.ambient)?,
                 diffuse: c.unit_rgb(&format!("{field}.material.diffuse"), m.diffuse)?,
                 specular: c.unit_rgb(&format!("{field}.material.specular"), m.specular)?,
                 shininess: m.shininess,
                 shading: m.shading,
+                alpha: m.alpha,
+                alpha_mode: m.alpha_mode,
+                two_sided: m.two_sided,
             };
             Ok(EntityDescription {
                 name: self.name,

@@ -1,0 +1,243 @@
+//! The pass systems: opaque, transparent, and the readback that ends a frame.
+
+use crate::RenderError;
+use crate::graph::{
+    DrawItem, FrameBindings, FrameEncoder, FrameOutput, FrameStats, MeshBuffers, ObjectBindings,
+    OpaquePhase, Pipelines, RenderDevice, Target, TransparentPhase, missing,
+};
+use crate::mesh_buffers::{GpuMeshes, MeshStream};
+use crate::pipeline::{PipelineCache, PipelineKey};
+use bevy_ecs::prelude::*;
+use image::RgbaImage;
+use lucent_scene::ClearColor;
+
+/// Records `items` into `pass`, switching pipelines only when the key changes.
+/// Returns the number of pipeline switches.
+fn record_draws(
+    pass: &mut wgpu::RenderPass<'_>,
+    items: &[DrawItem],
+    pipelines: &PipelineCache,
+    meshes: &GpuMeshes,
+    objects: &ObjectBindings,
+) -> Result<usize, RenderError> {
+    let object_group = objects
+        .bind_group
+        .as_ref()
+        .ok_or_else(|| missing("object bind group"))?;
+    let mut bound: Option<PipelineKey> = None;
+    let mut switches = 0;
+    for item in items {
+        if bound != Some(item.key) {
+            let pipeline = pipelines
+                .built(item.key)
+                .ok_or_else(|| missing("pipeline"))?;
+            pass.set_pipeline(pipeline);
+            bound = Some(item.key);
+            switches += 1;
+        }
+        let offset = (item.slot as u64 * objects.stride) as u32;
+        pass.set_bind_group(1, object_group, &[offset]);
+        match meshes.stream(item.mesh, item.key.shading) {
+            Some(MeshStream::Smooth(b)) => {
+                pass.set_vertex_buffer(0, b.vertices.slice(..));
+                pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..b.index_count, 0, 0..1);
+            }
+            Some(MeshStream::Flat(b)) => {
+                pass.set_vertex_buffer(0, b.vertices.slice(..));
+                pass.draw(0..b.vertex_count, 0..1);
+            }
+            None => return Err(missing("mesh stream")),
+        }
+    }
+    Ok(switches)
+}
+
+fn encoder<'a>(slot: &'a mut FrameEncoder, device: &RenderDevice) -> &'a mut wgpu::CommandEncoder {
+    slot.0.get_or_insert_with(|| {
+        device
+            .0
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            })
+    })
+}
+
+/// Clears the target and draws the opaque phase (depth `Less`, depth writes on).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn opaque_pass(
+    device: Res<RenderDevice>,
+    clear: Option<Res<ClearColor>>,
+    target: Res<Target>,
+    pipelines: Res<Pipelines>,
+    mesh_buffers: Res<MeshBuffers>,
+    frame: Res<FrameBindings>,
+    objects: Res<ObjectBindings>,
+    phase: Res<OpaquePhase>,
+    mut frame_encoder: ResMut<FrameEncoder>,
+    mut stats: ResMut<FrameStats>,
+) -> Result<(), RenderError> {
+    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
+    let frame_group = frame
+        .bind_group
+        .as_ref()
+        .ok_or_else(|| missing("frame bind group"))?;
+    let c = clear.map(|c| c.0).unwrap_or(ClearColor::default().0);
+    let encoder = encoder(&mut frame_encoder, &device);
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("opaque"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &target.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: c.x as f64,
+                    g: c.y as f64,
+                    b: c.z as f64,
+                    a: c.w as f64,
+                }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &target.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_bind_group(0, frame_group, &[]);
+    stats.pipeline_switches =
+        record_draws(&mut pass, &phase.0, &pipelines.0, &mesh_buffers.0, &objects)?;
+    stats.opaque_draws = phase.0.len();
+    Ok(())
+}
+
+/// Blends the transparent phase over the opaque image, back to front, testing against
+/// the opaque depth without writing it. No pass at all when nothing is transparent.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn transparent_pass(
+    device: Res<RenderDevice>,
+    target: Res<Target>,
+    pipelines: Res<Pipelines>,
+    mesh_buffers: Res<MeshBuffers>,
+    frame: Res<FrameBindings>,
+    objects: Res<ObjectBindings>,
+    phase: Res<TransparentPhase>,
+    mut frame_encoder: ResMut<FrameEncoder>,
+    mut stats: ResMut<FrameStats>,
+) -> Result<(), RenderError> {
+    stats.transparent_draws = phase.0.len();
+    if phase.0.is_empty() {
+        return Ok(());
+    }
+    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
+    let frame_group = frame
+        .bind_group
+        .as_ref()
+        .ok_or_else(|| missing("frame bind group"))?;
+    let encoder = encoder(&mut frame_encoder, &device);
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("transparent"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &target.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &target.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_bind_group(0, frame_group, &[]);
+    stats.pipeline_switches +=
+        record_draws(&mut pass, &phase.0, &pipelines.0, &mesh_buffers.0, &objects)?;
+    Ok(())
+}
+
+pub(crate) fn readback(
+    device: Res<RenderDevice>,
+    target: Res<Target>,
+    mut frame_encoder: ResMut<FrameEncoder>,
+    mut output: ResMut<FrameOutput>,
+) -> Result<(), RenderError> {
+    let gpu = &device.0;
+    let target = target
+        .0
+        .as_ref()
+        .ok_or_else(|| RenderError::Readback("no render target".into()))?;
+    let mut encoder = frame_encoder.0.take().unwrap_or_else(|| {
+        gpu.device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            })
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: &target.color,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &target.readback,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(target.padded_row),
+                rows_per_image: Some(target.height),
+            },
+        },
+        wgpu::Extent3d {
+            width: target.width,
+            height: target.height,
+            depth_or_array_layers: 1,
+        },
+    );
+    gpu.queue.submit([encoder.finish()]);
+
+    let slice = target.readback.slice(..);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |result| {
+        let _ = sender.send(result);
+    });
+    gpu.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    receiver
+        .recv()
+        .map_err(|e| RenderError::Readback(e.to_string()))?
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let row = (4 * target.width) as usize;
+    let mut pixels = Vec::with_capacity(row * target.height as usize);
+    {
+        let mapped = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        for chunk in mapped.chunks_exact(target.padded_row as usize) {
+            pixels.extend_from_slice(&chunk[..row]);
+        }
+    }
+    target.readback.unmap();
+    let image = RgbaImage::from_raw(target.width, target.height, pixels)
+        .ok_or_else(|| RenderError::Readback("pixel count does not match the image size".into()))?;
+    output.0 = Some(image);
+    Ok(())
+}

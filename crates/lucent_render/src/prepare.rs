@@ -1,0 +1,124 @@
+//! The `Prepare` systems: render target, camera view, light buffer and frame uniform.
+
+use crate::RenderError;
+use crate::gpu_types::{FrameUniform, LightUniform};
+use crate::graph::{
+    ExtractedView, FrameBindings, FrameRequest, FrameStats, Pipelines, RenderDevice, Target,
+    missing,
+};
+use crate::target::RenderTarget;
+use bevy_ecs::prelude::*;
+use lucent_scene::{Ambient, Camera, DirectionalLight, PointLight};
+
+pub(crate) fn prepare_target(
+    request: Res<FrameRequest>,
+    device: Res<RenderDevice>,
+    mut target: ResMut<Target>,
+) -> Result<(), RenderError> {
+    let FrameRequest { width, height } = *request;
+    let max = device.0.device.limits().max_texture_dimension_2d;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(RenderError::BadSize {
+            width,
+            height,
+            reason: format!("each side must lie in 1..={max} on this adapter"),
+        });
+    }
+    let reuse = target
+        .0
+        .as_ref()
+        .is_some_and(|t| t.width == width && t.height == height);
+    if !reuse {
+        target.0 = Some(RenderTarget::new(&device.0.device, width, height));
+    }
+    Ok(())
+}
+
+pub(crate) fn prepare_view(
+    mut extracted: ResMut<ExtractedView>,
+    request: Res<FrameRequest>,
+    cameras: Query<&Camera>,
+) -> Result<(), RenderError> {
+    let count = cameras.iter().len();
+    let camera = match cameras.single() {
+        Ok(camera) => camera,
+        Err(_) => return Err(RenderError::CameraCount { count }),
+    };
+    camera
+        .validate()
+        .map_err(|reason| RenderError::BadCamera { reason })?;
+    let aspect = request.width as f32 / request.height as f32;
+    extracted.0 = Some(camera.view(aspect));
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn prepare_lights(
+    device: Res<RenderDevice>,
+    pipelines: Res<Pipelines>,
+    view: Res<ExtractedView>,
+    ambient: Option<Res<Ambient>>,
+    points: Query<&PointLight>,
+    directionals: Query<&DirectionalLight>,
+    mut bindings: ResMut<FrameBindings>,
+    mut stats: ResMut<FrameStats>,
+) -> Result<(), RenderError> {
+    let view = view.0.ok_or_else(|| missing("the camera view"))?;
+    let gpu = &device.0;
+    let mut lights: Vec<LightUniform> = points.iter().map(LightUniform::point).collect();
+    lights.extend(directionals.iter().map(LightUniform::directional));
+    stats.lights = lights.len();
+    let ambient = ambient.map(|a| a.0).unwrap_or_default();
+    let frame = FrameUniform::new(&view, ambient, lights.len() as u32);
+
+    let bindings = &mut *bindings;
+    let uniform = bindings.uniform.get_or_insert_with(|| {
+        gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("frame uniform"),
+            size: std::mem::size_of::<FrameUniform>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    });
+    gpu.queue
+        .write_buffer(uniform, 0, bytemuck::bytes_of(&frame));
+
+    // A storage binding cannot be empty: keep room for at least one light.
+    let needed = lights.len().max(1);
+    if bindings.lights.is_none() || bindings.light_capacity < needed {
+        let capacity = needed.next_power_of_two();
+        bindings.lights = Some(gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("lights"),
+            size: (capacity * std::mem::size_of::<LightUniform>()) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        }));
+        bindings.light_capacity = capacity;
+        bindings.bind_group = None;
+    }
+    let light_buffer = bindings
+        .lights
+        .as_ref()
+        .ok_or_else(|| missing("the light buffer"))?;
+    if !lights.is_empty() {
+        gpu.queue
+            .write_buffer(light_buffer, 0, bytemuck::cast_slice(&lights));
+    }
+    if bindings.bind_group.is_none() {
+        bindings.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("frame"),
+            layout: &pipelines.0.frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: light_buffer.as_entire_binding(),
+                },
+            ],
+        }));
+    }
+    Ok(())
+}
