@@ -122,3 +122,106 @@ fn bad_flags_exit_2() {
     let files: Vec<_> = std::fs::read_dir(&dir).expect("dir").collect();
     assert!(files.is_empty(), "no output for bad flags");
 }
+
+#[test]
+fn reference_backend_renders_the_showcase_without_a_gpu() {
+    let dir = scratch("reference");
+    let out = lucent(
+        &[
+            "render",
+            "--backend",
+            "reference",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--out",
+            "s.png",
+        ],
+        &dir,
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let image = image::open(dir.join("s.png")).expect("a PNG").to_rgba8();
+    assert_eq!(image.dimensions(), (160, 120));
+    let distinct: std::collections::HashSet<_> = image.pixels().map(|p| p.0).collect();
+    assert!(
+        distinct.len() > 50,
+        "the showcase is not blank: {} colours",
+        distinct.len()
+    );
+}
+
+#[test]
+fn diff_exits_0_when_alike_1_when_different_2_on_bad_input() {
+    let dir = scratch("diff");
+    let a = image::RgbaImage::from_pixel(20, 10, image::Rgba([10, 20, 30, 255]));
+    let mut b = a.clone();
+    for x in 0..20 {
+        b.get_pixel_mut(x, 0).0 = [200, 20, 30, 255];
+    }
+    a.save(dir.join("a.png")).expect("save");
+    b.save(dir.join("b.png")).expect("save");
+    image::RgbaImage::new(5, 5)
+        .save(dir.join("small.png"))
+        .expect("save");
+
+    let same = lucent(&["diff", "a.png", "a.png"], &dir);
+    assert_eq!(same.status.code(), Some(0));
+    let report = String::from_utf8_lossy(&same.stdout);
+    assert!(
+        report.contains("within 2/255 100.000%") && report.contains("FLIP mean"),
+        "{report}"
+    );
+
+    // 10 % of the pixels differ by 190: fails the default 99.9 % share.
+    let differ = lucent(&["diff", "a.png", "b.png", "--difference", "d.png"], &dir);
+    assert_eq!(
+        differ.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&differ.stderr)
+    );
+    assert!(dir.join("d.png").exists());
+    // ...but passes a 90 % share, and fails again on a channel limit.
+    assert_eq!(
+        lucent(&["diff", "a.png", "b.png", "--min-within", "90"], &dir)
+            .status
+            .code(),
+        Some(0)
+    );
+    let limited = lucent(
+        &[
+            "diff",
+            "a.png",
+            "b.png",
+            "--min-within",
+            "90",
+            "--max-channel-diff",
+            "8",
+        ],
+        &dir,
+    );
+    assert_eq!(limited.status.code(), Some(1));
+
+    assert_eq!(
+        lucent(&["diff", "a.png", "small.png"], &dir).status.code(),
+        Some(2)
+    );
+    assert_eq!(
+        lucent(&["diff", "a.png", "missing.png"], &dir)
+            .status
+            .code(),
+        Some(2)
+    );
+    assert_eq!(
+        lucent(&["diff", "a.png", "a.png", "--min-within", "120"], &dir)
+            .status
+            .code(),
+        Some(2)
+    );
+}
