@@ -11,6 +11,8 @@
 // Pipeline-overridable constants (set per PipelineKey, never by editing this text)
 //   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
 //              back-face code is compiled out, so one-sided materials pay nothing.
+//   HAS_POINT, HAS_DIRECTIONAL, HAS_SPOT: which light kinds the frame has.
+//   LIGHTING: the reflection model; UNLIT: no lighting.
 //
 // NaN guards: every input is validated finite on the CPU, so the guards below compare
 // squared lengths and denominators against thresholds; none relies on `x != x`, which a
@@ -24,27 +26,33 @@ struct Frame {
     camera_forward: vec4<f32>,
     // rgb: I_a.
     ambient: vec4<f32>,
-    // x: number of entries in `lights`.
+    // x: point lights, y: directional lights, z: spot lights, stored in `lights` in
+    // that order.
     light_count: vec4<u32>,
 };
 
-const LIGHT_POINT: u32 = 0u;
-const LIGHT_DIRECTIONAL: u32 = 1u;
-
 struct Light {
-    // xyz: world position (point lights).
+    // xyz: world position (point, spot).
     position: vec4<f32>,
-    // xyz: unit direction the light travels along (directional lights).
+    // xyz: unit direction the light travels along (directional, spot).
     direction: vec4<f32>,
     // rgb: I_s.
     intensity: vec4<f32>,
     // x, y, z: k_c, k_l, k_q of att = 1 / (k_c + k_l d + k_q d²).
     attenuation: vec4<f32>,
-    // x: LIGHT_POINT or LIGHT_DIRECTIONAL.
-    kind: vec4<u32>,
+    // Spot lights: x = cos(cutoff), y = exponent e.
+    spot: vec4<f32>,
 };
 
 override TWO_SIDED: bool = false;
+// Light kinds present in the frame; an absent kind's loop is compiled out.
+override HAS_POINT: bool = true;
+override HAS_DIRECTIONAL: bool = true;
+override HAS_SPOT: bool = true;
+// 0: Phong (r̂·v̂), 1: Blinn-Phong (m̂·ĥ), 2: Cook-Torrance (GGX, Smith, Schlick).
+override LIGHTING: u32 = 0u;
+// No lighting: the output is ρ_d.
+override UNLIT: bool = false;
 
 struct Object {
     model: mat4x4<f32>,
@@ -56,6 +64,8 @@ struct Object {
     diffuse: vec4<f32>,
     // rgb: ρ_sp; w: shininess f.
     specular: vec4<f32>,
+    // x: Cook-Torrance roughness, y: metallic.
+    pbr: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -64,6 +74,7 @@ struct Object {
 
 // Squared lengths at or below this are treated as zero vectors.
 const TINY: f32 = 1e-20;
+const PI: f32 = 3.14159265358979;
 
 // pow+(x, f) of SPEC §2: never evaluates pow on a non-positive base.
 fn pow_plus(x: f32, f: f32) -> f32 {
@@ -89,8 +100,96 @@ fn view_vector(p: vec3<f32>) -> vec3<f32> {
     return to_eye * inverseSqrt(len2);
 }
 
-// I = I_a ρ_a + Σ att · [max(0, I_s ρ_d (ŝ·m̂)) + g · I_s ρ_sp · pow+(r̂·v̂, f)], unclamped.
+// Smith's G₁ for GGX: 2x / (x + √(α² + (1 − α²) x²)).
+fn smith_g1(x: f32, a2: f32) -> f32 {
+    return 2.0 * x / (x + sqrt(a2 + (1.0 - a2) * x * x));
+}
+
+// diffuse + g · specular of one light with unit ŝ, m̂, v̂ (see `Lighting` in
+// lucent_scene for the formulas of the three models).
+fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>) -> vec3<f32> {
+    let sm = dot(s, m);
+    let shininess = object.specular.w;
+    if LIGHTING == 2u {
+        let roughness = object.pbr.x;
+        let metallic = object.pbr.y;
+        let diffuse = max(vec3<f32>(0.0), intensity * object.diffuse.rgb * (1.0 - metallic) * sm);
+        let nv = dot(m, v);
+        let h_raw = s + v;
+        let h2 = dot(h_raw, h_raw);
+        if sm <= 0.0 || nv <= 0.0 || h2 <= TINY {
+            return diffuse;
+        }
+        let h = h_raw * inverseSqrt(h2);
+        let a = roughness * roughness;
+        let a2 = a * a;
+        let nh = max(dot(m, h), 0.0);
+        let q = nh * nh * (a2 - 1.0) + 1.0;
+        let d = a2 / (PI * q * q);
+        let g = smith_g1(sm, a2) * smith_g1(nv, a2);
+        let f0 = mix(object.specular.rgb, object.diffuse.rgb, metallic);
+        let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - max(dot(h, v), 0.0), 5.0);
+        return diffuse + intensity * f * (d * g / (4.0 * nv));
+    }
+    let diffuse = max(vec3<f32>(0.0), intensity * object.diffuse.rgb * sm);
+    if sm <= 0.0 {
+        return diffuse;
+    }
+    var cosine = 0.0;
+    var defined = false;
+    if LIGHTING == 1u {
+        // Blinn-Phong: no half vector where ŝ = −v̂.
+        let h = s + v;
+        let h2 = dot(h, h);
+        if h2 > TINY {
+            cosine = dot(m, h * inverseSqrt(h2));
+            defined = true;
+        }
+    } else {
+        let r = -s + 2.0 * sm * m;
+        let r2 = dot(r, r);
+        if r2 > TINY {
+            cosine = dot(r * inverseSqrt(r2), v);
+            defined = true;
+        }
+    }
+    if !defined {
+        return diffuse;
+    }
+    return diffuse + intensity * object.specular.rgb * pow_plus(cosine, shininess);
+}
+
+// ŝ and the attenuation of a positional light at p; att = 0 means no contribution.
+struct Incidence {
+    s: vec3<f32>,
+    att: f32,
+};
+
+fn positional(light: Light, p: vec3<f32>) -> Incidence {
+    var out: Incidence;
+    out.s = vec3<f32>(0.0);
+    out.att = 0.0;
+    let to_light = light.position.xyz - p;
+    let d2 = dot(to_light, to_light);
+    if d2 <= TINY {
+        return out;
+    }
+    let d = sqrt(d2);
+    let k = light.attenuation.xyz;
+    let denominator = k.x + k.y * d + k.z * d2;
+    if denominator <= 0.0 {
+        return out;
+    }
+    out.s = to_light / d;
+    out.att = 1.0 / denominator;
+    return out;
+}
+
+// I = I_a ρ_a + Σ att · spot · [diffuse + g · specular], unclamped (SPEC §2).
 fn lighting(p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+    if UNLIT {
+        return object.diffuse.rgb;
+    }
     var color = frame.ambient.rgb * object.ambient.rgb;
     let n2 = dot(normal, normal);
     if n2 <= TINY {
@@ -98,40 +197,35 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
     }
     let m = normal * inverseSqrt(n2);
     let v = view_vector(p);
-    let shininess = object.specular.w;
-    for (var i = 0u; i < frame.light_count.x; i = i + 1u) {
-        let light = lights[i];
-        var s: vec3<f32>;
-        var att = 1.0;
-        if light.kind.x == LIGHT_DIRECTIONAL {
-            s = -light.direction.xyz;
-        } else {
-            let to_light = light.position.xyz - p;
-            let d2 = dot(to_light, to_light);
-            if d2 <= TINY {
-                continue;
-            }
-            let d = sqrt(d2);
-            s = to_light / d;
-            let k = light.attenuation.xyz;
-            let denominator = k.x + k.y * d + k.z * d2;
-            if denominator <= 0.0 {
-                continue;
-            }
-            att = 1.0 / denominator;
-        }
-        let sm = dot(s, m);
-        let diffuse = max(vec3<f32>(0.0), light.intensity.rgb * object.diffuse.rgb * sm);
-        var specular = vec3<f32>(0.0);
-        if sm > 0.0 {
-            let r = -s + 2.0 * sm * m;
-            let r2 = dot(r, r);
-            if r2 > TINY {
-                let rv = dot(r * inverseSqrt(r2), v);
-                specular = light.intensity.rgb * object.specular.rgb * pow_plus(rv, shininess);
+    let points = frame.light_count.x;
+    let directionals = frame.light_count.y;
+    let spots = frame.light_count.z;
+    if HAS_POINT {
+        for (var i = 0u; i < points; i = i + 1u) {
+            let light = lights[i];
+            let inc = positional(light, p);
+            if inc.att > 0.0 {
+                color = color + inc.att * reflect_light(inc.s, m, v, light.intensity.rgb);
             }
         }
-        color = color + att * (diffuse + specular);
+    }
+    if HAS_DIRECTIONAL {
+        for (var i = points; i < points + directionals; i = i + 1u) {
+            let light = lights[i];
+            color = color + reflect_light(-light.direction.xyz, m, v, light.intensity.rgb);
+        }
+    }
+    if HAS_SPOT {
+        for (var i = points + directionals; i < points + directionals + spots; i = i + 1u) {
+            let light = lights[i];
+            let inc = positional(light, p);
+            // Outside the cone (angle between −ŝ and the axis above the cutoff): nothing.
+            let cosine = dot(-inc.s, light.direction.xyz);
+            if inc.att > 0.0 && cosine >= light.spot.x {
+                let spot = pow_plus(max(cosine, 0.0), light.spot.y);
+                color = color + inc.att * spot * reflect_light(inc.s, m, v, light.intensity.rgb);
+            }
+        }
     }
     return color;
 }

@@ -3,8 +3,8 @@
 use bevy_ecs::world::World;
 use glam::{DMat3, DMat4, DVec3, DVec4};
 use lucent_scene::{
-    Ambient, Camera, ClearColor, DirectionalLight, Material, MeshHandle, Meshes, PointLight,
-    Projection, Shading, Transform, TransparencyMode,
+    Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material, MeshHandle,
+    Meshes, PointLight, Projection, Shading, SpotLight, Transform, TransparencyMode,
 };
 
 /// Why a world cannot be rendered.
@@ -85,11 +85,35 @@ impl ViewF64 {
     }
 }
 
+/// `(k_c, k_l, k_q)` in `f64`.
+pub type AttenuationF64 = DVec3;
+
 /// A light in `f64`.
 #[derive(Clone, Copy, Debug)]
 pub enum LightF64 {
-    Point { position: DVec3, intensity: DVec3 },
-    Directional { direction: DVec3, intensity: DVec3 },
+    Point {
+        position: DVec3,
+        intensity: DVec3,
+        attenuation: AttenuationF64,
+    },
+    Directional {
+        /// Unit direction the light travels along.
+        direction: DVec3,
+        intensity: DVec3,
+    },
+    Spot {
+        position: DVec3,
+        /// Unit axis of the cone.
+        direction: DVec3,
+        cos_cutoff: f64,
+        exponent: f64,
+        intensity: DVec3,
+        attenuation: AttenuationF64,
+    },
+}
+
+fn attenuation(a: &Attenuation) -> AttenuationF64 {
+    DVec3::new(a.constant as f64, a.linear as f64, a.quadratic as f64)
 }
 
 /// Material coefficients in `f64`.
@@ -103,6 +127,8 @@ pub struct MaterialF64 {
     /// `Some(α)` for `AlphaMode::Blend`, `None` for opaque.
     pub blend: Option<f64>,
     pub two_sided: bool,
+    pub lighting: Lighting,
+    pub unlit: bool,
 }
 
 impl From<&Material> for MaterialF64 {
@@ -115,6 +141,8 @@ impl From<&Material> for MaterialF64 {
             shading: m.shading,
             blend: m.is_blended().then_some(m.alpha as f64),
             two_sided: m.two_sided,
+            lighting: m.lighting,
+            unlit: m.unlit,
         }
     }
 }
@@ -162,6 +190,17 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         lights.extend(q.iter(world).map(|l| LightF64::Point {
             position: l.position.as_dvec3(),
             intensity: l.intensity.as_dvec3(),
+            attenuation: attenuation(&l.attenuation),
+        }));
+    }
+    if let Some(mut q) = world.try_query::<&SpotLight>() {
+        lights.extend(q.iter(world).map(|l| LightF64::Spot {
+            position: l.position.as_dvec3(),
+            direction: l.direction.as_dvec3().normalize_or_zero(),
+            cos_cutoff: (l.cutoff_degrees as f64).to_radians().cos(),
+            exponent: l.exponent as f64,
+            intensity: l.intensity.as_dvec3(),
+            attenuation: attenuation(&l.attenuation),
         }));
     }
     if let Some(mut q) = world.try_query::<&DirectionalLight>() {

@@ -1,16 +1,19 @@
 //! The lighting equation of SPEC §2, literally:
 //!
 //! ```text
-//! I = I_a ρ_a + Σ_lights att · [ max(0, I_s ρ_d (ŝ·m̂)) + g · I_s ρ_sp · pow+(r̂·v̂, f) ]
+//! I = I_a ρ_a + Σ_lights att · spot · [ diffuse + g · specular ]
 //! ```
 //!
-//! with `r = −ŝ + 2(ŝ·m̂)m̂` normalised, `g = 1` iff `ŝ·m̂ > 0`, `pow+` never taking a
-//! power of a non-positive base, and the guards: a zero normal, a light at the point or
-//! a zero `r` contribute nothing beyond ambient. Point and directional lights have
-//! `att = 1` (no attenuation terms exist yet).
+//! with the lecture's Phong terms `max(0, I_s ρ_d (ŝ·m̂))` and `I_s ρ_sp pow+(r̂·v̂, f)`,
+//! or Blinn-Phong's and Cook-Torrance's (formulas on `lucent_scene::Lighting`);
+//! `g = 1` iff `ŝ·m̂ > 0`; `att = 1/(k_c + k_l d + k_q d²)`; `spot = 0` outside the cone,
+//! else `max(0, −ŝ·axis)^e`; and the guards: a zero normal, a light at the point, a zero
+//! `r` or half vector, or a non-positive attenuation denominator contribute nothing
+//! beyond ambient. Unlit materials return `ρ_d`.
 
 use crate::extract::{LightF64, MaterialF64, ViewF64};
 use glam::DVec3;
+use lucent_scene::Lighting;
 
 /// `pow+(x, f)`: 1 for `f = 0`, 0 for `x ≤ 0`, else `x^f`.
 pub fn pow_plus(x: f64, f: f64) -> f64 {
@@ -23,6 +26,65 @@ pub fn pow_plus(x: f64, f: f64) -> f64 {
     }
 }
 
+/// Smith's `G₁(x) = 2x / (x + √(α² + (1 − α²) x²))` for GGX.
+fn smith_g1(x: f64, a2: f64) -> f64 {
+    2.0 * x / (x + (a2 + (1.0 - a2) * x * x).sqrt())
+}
+
+/// `diffuse + g · specular` of one light of intensity `i_s` with unit `s`, `m`, `v`.
+pub fn reflect_light(s: DVec3, m: DVec3, v: DVec3, i_s: DVec3, material: &MaterialF64) -> DVec3 {
+    let sm = s.dot(m);
+    match material.lighting {
+        Lighting::CookTorrance {
+            roughness,
+            metallic,
+        } => {
+            let (roughness, metallic) = (roughness as f64, metallic as f64);
+            let diffuse = (i_s * material.diffuse * (1.0 - metallic) * sm).max(DVec3::ZERO);
+            let nv = m.dot(v);
+            let Some(h) = (s + v).try_normalize() else {
+                return diffuse;
+            };
+            if sm <= 0.0 || nv <= 0.0 {
+                return diffuse;
+            }
+            let a2 = (roughness * roughness).powi(2);
+            let nh = m.dot(h).max(0.0);
+            let q = nh * nh * (a2 - 1.0) + 1.0;
+            let d = a2 / (std::f64::consts::PI * q * q);
+            let g = smith_g1(sm, a2) * smith_g1(nv, a2);
+            let f0 = material.specular * (1.0 - metallic) + material.diffuse * metallic;
+            let f = f0 + (DVec3::ONE - f0) * (1.0 - h.dot(v).max(0.0)).powi(5);
+            diffuse + i_s * f * (d * g / (4.0 * nv))
+        }
+        Lighting::Phong | Lighting::BlinnPhong => {
+            let diffuse = (i_s * material.diffuse * sm).max(DVec3::ZERO);
+            if sm <= 0.0 {
+                return diffuse;
+            }
+            let cosine = if material.lighting == Lighting::BlinnPhong {
+                (s + v).try_normalize().map(|h| m.dot(h))
+            } else {
+                (-s + 2.0 * sm * m).try_normalize().map(|r| r.dot(v))
+            };
+            match cosine {
+                Some(c) => diffuse + i_s * material.specular * pow_plus(c, material.shininess),
+                None => diffuse,
+            }
+        }
+    }
+}
+
+/// `(ŝ, att)` of a light at `position` seen from `p`; `None` when it contributes
+/// nothing (at the point, or a non-positive denominator).
+fn positional(position: DVec3, attenuation: DVec3, p: DVec3) -> Option<(DVec3, f64)> {
+    let to_light = position - p;
+    let d = to_light.length();
+    let s = to_light.try_normalize()?;
+    let denominator = attenuation.x + attenuation.y * d + attenuation.z * d * d;
+    (denominator > 0.0).then(|| (s, 1.0 / denominator))
+}
+
 /// The unclamped intensity at world point `p` with (not necessarily unit) normal `normal`.
 pub fn shade(
     p: DVec3,
@@ -32,34 +94,46 @@ pub fn shade(
     lights: &[LightF64],
     view: &ViewF64,
 ) -> DVec3 {
+    if material.unlit {
+        return material.diffuse;
+    }
     let mut color = ambient * material.ambient;
     let Some(m) = normal.try_normalize() else {
         return color;
     };
     let v = view.view_vector(p);
     for light in lights {
-        let (s, intensity) = match *light {
+        match *light {
             LightF64::Directional {
                 direction,
                 intensity,
-            } => (-direction, intensity),
+            } => color += reflect_light(-direction, m, v, intensity, material),
             LightF64::Point {
                 position,
                 intensity,
-            } => match (position - p).try_normalize() {
-                Some(s) => (s, intensity),
-                None => continue,
-            },
-        };
-        let sm = s.dot(m);
-        let diffuse = (intensity * material.diffuse * sm).max(DVec3::ZERO);
-        let mut specular = DVec3::ZERO;
-        if sm > 0.0
-            && let Some(r) = (-s + 2.0 * sm * m).try_normalize()
-        {
-            specular = intensity * material.specular * pow_plus(r.dot(v), material.shininess);
+                attenuation,
+            } => {
+                if let Some((s, att)) = positional(position, attenuation, p) {
+                    color += att * reflect_light(s, m, v, intensity, material);
+                }
+            }
+            LightF64::Spot {
+                position,
+                direction,
+                cos_cutoff,
+                exponent,
+                intensity,
+                attenuation,
+            } => {
+                if let Some((s, att)) = positional(position, attenuation, p) {
+                    let cosine = (-s).dot(direction);
+                    if cosine >= cos_cutoff {
+                        let spot = pow_plus(cosine.max(0.0), exponent);
+                        color += att * spot * reflect_light(s, m, v, intensity, material);
+                    }
+                }
+            }
         }
-        color += diffuse + specular;
     }
     color
 }
@@ -87,6 +161,8 @@ mod tests {
             shading: Shading::Phong,
             blend: None,
             two_sided: false,
+            lighting: Lighting::Phong,
+            unlit: false,
         }
     }
 
@@ -103,6 +179,7 @@ mod tests {
         let lights = [LightF64::Point {
             position: DVec3::ZERO,
             intensity: DVec3::ONE,
+            attenuation: DVec3::X,
         }];
         let ambient = DVec3::splat(0.2);
         // Zero normal.
@@ -159,5 +236,57 @@ mod tests {
             &view(),
         );
         assert!((c - DVec3::splat(0.5)).abs().max_element() < 1e-15);
+    }
+}
+
+#[cfg(test)]
+mod model_tests {
+    use super::*;
+    use lucent_scene::Shading;
+
+    fn material(lighting: Lighting) -> MaterialF64 {
+        MaterialF64 {
+            ambient: DVec3::ZERO,
+            diffuse: DVec3::splat(0.5),
+            specular: DVec3::splat(0.5),
+            shininess: 8.0,
+            shading: Shading::Phong,
+            blend: None,
+            two_sided: false,
+            lighting,
+            unlit: false,
+        }
+    }
+
+    #[test]
+    fn blinn_phong_with_light_opposite_the_viewer_is_finite() {
+        // ŝ = −v̂ exactly: no half vector, so no specular, and nothing non-finite.
+        let m = DVec3::Z;
+        let v = DVec3::new(0.0, 0.6, 0.8);
+        let c = reflect_light(-v, m, v, DVec3::ONE, &material(Lighting::BlinnPhong));
+        assert!(c.is_finite());
+        assert_eq!(c, DVec3::ZERO, "ŝ·m̂ < 0 here, so nothing at all");
+    }
+
+    #[test]
+    fn cook_torrance_head_on_matches_the_formulas() {
+        // ŝ = v̂ = m̂: n_l = n_v = n_h = 1, so D = 1/(π α²), G = 1, F = F₀.
+        let (roughness, metallic) = (0.5f64, 0.25f64);
+        let lighting = Lighting::CookTorrance {
+            roughness: 0.5,
+            metallic: 0.25,
+        };
+        let c = reflect_light(
+            DVec3::Z,
+            DVec3::Z,
+            DVec3::Z,
+            DVec3::ONE,
+            &material(lighting),
+        );
+        let a2 = roughness.powi(4);
+        let d = 1.0 / (std::f64::consts::PI * a2);
+        let f0 = 0.5; // (1 − m)·0.5 + m·0.5
+        let want = 0.5 * (1.0 - metallic) + f0 * d / 4.0;
+        assert!((c.x - want).abs() < 1e-12, "{} vs {want}", c.x);
     }
 }

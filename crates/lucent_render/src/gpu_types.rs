@@ -2,7 +2,9 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Vec3};
-use lucent_scene::{DirectionalLight, Material, PointLight, Transform, View};
+use lucent_scene::{
+    Attenuation, DirectionalLight, Material, PointLight, SpotLight, Transform, View,
+};
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
@@ -11,11 +13,12 @@ pub(crate) struct FrameUniform {
     pub camera_position: [f32; 4],
     pub camera_forward: [f32; 4],
     pub ambient: [f32; 4],
+    /// Point, directional and spot lights, stored in that order in the light buffer.
     pub light_count: [u32; 4],
 }
 
 impl FrameUniform {
-    pub fn new(view: &View, ambient: Vec3, light_count: u32) -> Self {
+    pub fn new(view: &View, ambient: Vec3, light_count: [u32; 3]) -> Self {
         Self {
             view_proj: view.view_projection.to_cols_array_2d(),
             camera_position: view
@@ -24,22 +27,27 @@ impl FrameUniform {
                 .to_array(),
             camera_forward: view.forward.extend(0.0).to_array(),
             ambient: ambient.extend(0.0).to_array(),
-            light_count: [light_count, 0, 0, 0],
+            light_count: [light_count[0], light_count[1], light_count[2], 0],
         }
     }
 }
 
-pub(crate) const LIGHT_POINT: u32 = 0;
-pub(crate) const LIGHT_DIRECTIONAL: u32 = 1;
-
+/// One light of any kind; which kind follows from its place in the buffer.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct LightUniform {
     pub position: [f32; 4],
+    /// Unit direction the light travels along (directional, spot).
     pub direction: [f32; 4],
     pub intensity: [f32; 4],
+    /// k_c, k_l, k_q.
     pub attenuation: [f32; 4],
-    pub kind: [u32; 4],
+    /// Spot lights: cos(cutoff), exponent.
+    pub spot: [f32; 4],
+}
+
+fn attenuation(a: &Attenuation) -> [f32; 4] {
+    [a.constant, a.linear, a.quadratic, 0.0]
 }
 
 impl LightUniform {
@@ -48,8 +56,8 @@ impl LightUniform {
             position: light.position.extend(1.0).to_array(),
             direction: [0.0; 4],
             intensity: light.intensity.extend(0.0).to_array(),
-            attenuation: [1.0, 0.0, 0.0, 0.0],
-            kind: [LIGHT_POINT, 0, 0, 0],
+            attenuation: attenuation(&light.attenuation),
+            spot: [0.0; 4],
         }
     }
 
@@ -58,8 +66,23 @@ impl LightUniform {
             position: [0.0; 4],
             direction: light.direction.normalize_or_zero().extend(0.0).to_array(),
             intensity: light.intensity.extend(0.0).to_array(),
-            attenuation: [1.0, 0.0, 0.0, 0.0],
-            kind: [LIGHT_DIRECTIONAL, 0, 0, 0],
+            attenuation: attenuation(&Attenuation::NONE),
+            spot: [0.0; 4],
+        }
+    }
+
+    pub fn spot(light: &SpotLight) -> Self {
+        Self {
+            position: light.position.extend(1.0).to_array(),
+            direction: light.direction.normalize_or_zero().extend(0.0).to_array(),
+            intensity: light.intensity.extend(0.0).to_array(),
+            attenuation: attenuation(&light.attenuation),
+            spot: [
+                light.cutoff_degrees.to_radians().cos(),
+                light.exponent,
+                0.0,
+                0.0,
+            ],
         }
     }
 }
@@ -73,6 +96,8 @@ pub(crate) struct ObjectUniform {
     pub ambient: [f32; 4],
     pub diffuse: [f32; 4],
     pub specular: [f32; 4],
+    /// Cook-Torrance roughness, metallic.
+    pub pbr: [f32; 4],
 }
 
 impl ObjectUniform {
@@ -97,6 +122,10 @@ impl ObjectUniform {
                 })
                 .to_array(),
             specular: material.specular.extend(material.shininess).to_array(),
+            pbr: {
+                let (roughness, metallic) = material.lighting.parameters();
+                [roughness, metallic, 0.0, 0.0]
+            },
         }
     }
 }

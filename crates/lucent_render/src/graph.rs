@@ -97,6 +97,10 @@ pub(crate) struct Target(pub Option<RenderTarget>);
 #[derive(Resource, Clone, Copy, Default)]
 pub(crate) struct ExtractedView(pub Option<View>);
 
+/// Which light kinds this frame has (a pipeline-key axis), set by `prepare_lights`.
+#[derive(Resource, Clone, Copy, Default)]
+pub(crate) struct FrameLightKinds(pub crate::pipeline::LightKinds);
+
 /// Frame uniform, light buffer and their bind group (group 0).
 #[derive(Resource, Default)]
 pub(crate) struct FrameBindings {

@@ -28,7 +28,7 @@ pub mod transparent;
 pub use error::RenderError;
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
 pub use graph::{FrameStats, RenderFrame, RenderSet};
-pub use pipeline::{COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, PipelineKey};
+pub use pipeline::{COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, LightKinds, PipelineKey};
 
 use bevy_ecs::prelude::*;
 use graph::{
@@ -125,6 +125,7 @@ impl Renderer {
         world.insert_resource(MeshBuffers::default());
         world.insert_resource(Target::default());
         world.insert_resource(ExtractedView::default());
+        world.insert_resource(graph::FrameLightKinds::default());
         world.insert_resource(FrameBindings::default());
         world.insert_resource(ObjectBindings::default());
         world.insert_resource(OpaquePhase::default());

@@ -6,7 +6,7 @@
 //! the flat pipeline.
 
 use crate::gpu_types::{FlatVertex, ObjectUniform, SmoothVertex};
-use lucent_scene::{AlphaMode, Shading};
+use lucent_scene::{AlphaMode, LightingModel, Shading};
 use std::collections::HashMap;
 
 /// The WGSL source of the lit shader (`shaders/lit.wgsl`).
@@ -44,30 +44,98 @@ impl Faces {
     }
 }
 
+/// Which kinds of light the frame has. A kind that is absent is compiled out of the
+/// shader (override constants `HAS_POINT`, `HAS_DIRECTIONAL`, `HAS_SPOT`), so it costs
+/// nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LightKinds {
+    pub point: bool,
+    pub directional: bool,
+    pub spot: bool,
+}
+
+impl LightKinds {
+    pub const NONE: LightKinds = LightKinds {
+        point: false,
+        directional: false,
+        spot: false,
+    };
+
+    /// All eight combinations.
+    pub fn all() -> impl Iterator<Item = LightKinds> {
+        (0..8u8).map(|bits| LightKinds {
+            point: bits & 1 != 0,
+            directional: bits & 2 != 0,
+            spot: bits & 4 != 0,
+        })
+    }
+}
+
 /// Everything that distinguishes one render pipeline from another. Ordered so that
 /// sorting draws by key groups them by pipeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct PipelineKey {
     pub shading: Shading,
+    pub lighting: LightingModel,
+    /// Unlit pipelines output `ρ_d` and ignore `lighting` and `lights`.
+    pub unlit: bool,
+    pub lights: LightKinds,
     /// `Blend` pipelines blend `α·src + (1 − α)·dst` and do not write depth.
     pub alpha: AlphaMode,
     pub faces: Faces,
 }
 
 impl PipelineKey {
-    /// Every key the renderer can ask for (naga validates each in a CPU test).
+    /// A key for the given material axes; unlit keys are canonical (no light kinds, the
+    /// Phong model), so unlit materials share one pipeline per shading, alpha and faces.
+    pub fn new(
+        shading: Shading,
+        lighting: LightingModel,
+        unlit: bool,
+        lights: LightKinds,
+        alpha: AlphaMode,
+        faces: Faces,
+    ) -> Self {
+        let (lighting, lights) = if unlit {
+            (LightingModel::Phong, LightKinds::NONE)
+        } else {
+            (lighting, lights)
+        };
+        Self {
+            shading,
+            lighting,
+            unlit,
+            lights,
+            alpha,
+            faces,
+        }
+    }
+
+    /// Every distinct key the renderer can ask for (naga validates each in a CPU test).
     pub fn all() -> impl Iterator<Item = PipelineKey> {
-        Shading::ALL.into_iter().flat_map(|shading| {
-            [AlphaMode::Opaque, AlphaMode::Blend]
-                .into_iter()
-                .flat_map(move |alpha| {
-                    Faces::ALL.into_iter().map(move |faces| PipelineKey {
-                        shading,
-                        alpha,
-                        faces,
-                    })
-                })
-        })
+        let mut keys = Vec::new();
+        for shading in Shading::ALL {
+            for lighting in [
+                LightingModel::Phong,
+                LightingModel::BlinnPhong,
+                LightingModel::CookTorrance,
+            ] {
+                for unlit in [false, true] {
+                    for lights in LightKinds::all() {
+                        for alpha in [AlphaMode::Opaque, AlphaMode::Blend] {
+                            for faces in Faces::ALL {
+                                keys.push(PipelineKey::new(
+                                    shading, lighting, unlit, lights, alpha, faces,
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        keys.sort();
+        keys.dedup();
+        keys.into_iter()
     }
 
     /// The (vertex, fragment) entry points of `lit.wgsl` for this key.

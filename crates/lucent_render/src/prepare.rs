@@ -3,12 +3,13 @@
 use crate::RenderError;
 use crate::gpu_types::{FrameUniform, LightUniform};
 use crate::graph::{
-    ExtractedView, FrameBindings, FrameRequest, FrameStats, Pipelines, RenderDevice, Target,
-    missing,
+    ExtractedView, FrameBindings, FrameLightKinds, FrameRequest, FrameStats, Pipelines,
+    RenderDevice, Target, missing,
 };
+use crate::pipeline::LightKinds;
 use crate::target::RenderTarget;
 use bevy_ecs::prelude::*;
-use lucent_scene::{Ambient, Camera, DirectionalLight, PointLight};
+use lucent_scene::{Ambient, Camera, DirectionalLight, PointLight, SpotLight};
 
 pub(crate) fn prepare_target(
     request: Res<FrameRequest>,
@@ -60,16 +61,28 @@ pub(crate) fn prepare_lights(
     ambient: Option<Res<Ambient>>,
     points: Query<&PointLight>,
     directionals: Query<&DirectionalLight>,
+    spots: Query<&SpotLight>,
+    mut kinds: ResMut<FrameLightKinds>,
     mut bindings: ResMut<FrameBindings>,
     mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
     let view = view.0.ok_or_else(|| missing("the camera view"))?;
     let gpu = &device.0;
+    // One buffer, grouped by kind: points, then directionals, then spots.
     let mut lights: Vec<LightUniform> = points.iter().map(LightUniform::point).collect();
+    let point_count = lights.len() as u32;
     lights.extend(directionals.iter().map(LightUniform::directional));
+    let directional_count = lights.len() as u32 - point_count;
+    lights.extend(spots.iter().map(LightUniform::spot));
+    let spot_count = lights.len() as u32 - point_count - directional_count;
+    kinds.0 = LightKinds {
+        point: point_count > 0,
+        directional: directional_count > 0,
+        spot: spot_count > 0,
+    };
     stats.lights = lights.len();
     let ambient = ambient.map(|a| a.0).unwrap_or_default();
-    let frame = FrameUniform::new(&view, ambient, lights.len() as u32);
+    let frame = FrameUniform::new(&view, ambient, [point_count, directional_count, spot_count]);
 
     let bindings = &mut *bindings;
     let uniform = bindings.uniform.get_or_insert_with(|| {

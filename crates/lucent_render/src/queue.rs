@@ -7,10 +7,10 @@
 use crate::RenderError;
 use crate::gpu_types::ObjectUniform;
 use crate::graph::{
-    DrawItem, ExtractedView, FrameStats, MeshBuffers, ObjectBindings, OpaquePhase, Pipelines,
-    RenderDevice, TransparentPhase, missing,
+    DrawItem, ExtractedView, FrameLightKinds, FrameStats, MeshBuffers, ObjectBindings, OpaquePhase,
+    Pipelines, RenderDevice, TransparentPhase, missing,
 };
-use crate::pipeline::{Faces, PipelineKey};
+use crate::pipeline::{Faces, LightKinds, PipelineKey};
 use crate::transparent::{
     SortInputs, TransparentItem, TransparentOrder, by_entity, sort_back_to_front,
 };
@@ -43,6 +43,22 @@ impl ObjectBindings {
     }
 }
 
+fn material_key(
+    material: &Material,
+    lights: LightKinds,
+    alpha: AlphaMode,
+    faces: Faces,
+) -> PipelineKey {
+    PipelineKey::new(
+        material.shading,
+        material.lighting.model(),
+        material.unlit,
+        lights,
+        alpha,
+        faces,
+    )
+}
+
 /// Makes sure the mesh stream and pipeline `key` needs exist for `handle`.
 fn prepare_draw(
     device: &wgpu::Device,
@@ -65,6 +81,7 @@ fn prepare_draw(
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn queue_opaque(
     device: Res<RenderDevice>,
+    kinds: Res<FrameLightKinds>,
     meshes: Option<Res<Meshes>>,
     view: Res<ExtractedView>,
     entities: Query<(
@@ -91,15 +108,12 @@ pub(crate) fn queue_opaque(
         if material.is_blended() {
             continue;
         }
-        let key = PipelineKey {
-            shading: material.shading,
-            alpha: AlphaMode::Opaque,
-            faces: if material.two_sided {
-                Faces::Both
-            } else {
-                Faces::Front
-            },
+        let faces = if material.two_sided {
+            Faces::Both
+        } else {
+            Faces::Front
         };
+        let key = material_key(material, kinds.0, AlphaMode::Opaque, faces);
         prepare_draw(
             &gpu.device,
             meshes,
@@ -134,21 +148,28 @@ pub(crate) fn queue_opaque(
     Ok(())
 }
 
+/// What changed in the scene since the transparent phase last looked.
+#[derive(bevy_ecs::system::SystemParam)]
+pub(crate) struct SceneChanges<'w, 's> {
+    moved: Query<'w, 's, &'static Material, Changed<WorldBounds>>,
+    added: Query<'w, 's, &'static Material, Added<WorldBounds>>,
+    retinted: Query<'w, 's, (), Changed<Material>>,
+    removed_materials: RemovedComponents<'w, 's, Material>,
+    removed_meshes: RemovedComponents<'w, 's, MeshHandle>,
+}
+
 /// Sorts the transparent entities back to front (or in submission order for
 /// `TransparencyMode::Unsorted`) — only when the camera moved or a transparent entity
 /// was added, removed, moved or changed material; otherwise last frame's order is kept.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub(crate) fn queue_transparent(
     device: Res<RenderDevice>,
+    kinds: Res<FrameLightKinds>,
     meshes: Option<Res<Meshes>>,
     view: Res<ExtractedView>,
     cameras: Query<&Camera>,
     entities: Query<(Entity, &MeshHandle, &Transform, &Material, &WorldBounds)>,
-    moved: Query<&Material, Changed<WorldBounds>>,
-    added: Query<&Material, Added<WorldBounds>>,
-    retinted: Query<(), Changed<Material>>,
-    mut removed_materials: RemovedComponents<Material>,
-    mut removed_meshes: RemovedComponents<MeshHandle>,
+    mut changes: SceneChanges,
     mut order: ResMut<TransparentOrder>,
     mut pipelines: ResMut<Pipelines>,
     mut mesh_buffers: ResMut<MeshBuffers>,
@@ -165,14 +186,15 @@ pub(crate) fn queue_transparent(
         mode,
     };
     // Every reader must be drained, so no `||` short-circuit here.
-    let removed = removed_materials.read().count() + removed_meshes.read().count() > 0;
+    let removed =
+        changes.removed_materials.read().count() + changes.removed_meshes.read().count() > 0;
     let membership_changed = order.inputs.is_none()
-        || added.iter().any(Material::is_blended)
-        || !retinted.is_empty()
+        || changes.added.iter().any(Material::is_blended)
+        || !changes.retinted.is_empty()
         || removed;
     let dirty = membership_changed
         || order.inputs != Some(inputs)
-        || moved.iter().any(Material::is_blended);
+        || changes.moved.iter().any(Material::is_blended);
     stats.transparent_sorted = false;
     if dirty {
         let order = &mut *order;
@@ -225,11 +247,7 @@ pub(crate) fn queue_transparent(
             &[Faces::Front]
         };
         for &faces in passes {
-            let key = PipelineKey {
-                shading: material.shading,
-                alpha: AlphaMode::Blend,
-                faces,
-            };
+            let key = material_key(material, kinds.0, AlphaMode::Blend, faces);
             prepare_draw(
                 &gpu.device,
                 meshes,

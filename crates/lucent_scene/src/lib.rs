@@ -5,7 +5,7 @@
 //! (`lucent_reference`) read the very same data.
 //!
 //! - [`Transform`], [`Material`], [`MeshHandle`], [`Camera`], [`PointLight`],
-//!   [`DirectionalLight`] are bevy_ecs components; [`Ambient`], [`ClearColor`] and the
+//!   [`DirectionalLight`], [`SpotLight`] are bevy_ecs components; [`Ambient`], [`ClearColor`] and the
 //!   mesh store [`Meshes`] are resources.
 //! - [`Mesh`] holds validated triangle data; [`primitives`] builds the cube, sphere, plane
 //!   and quad with exact normals.
@@ -28,8 +28,8 @@ mod transform;
 
 pub use bounds::{WorldBounds, update_world_bounds};
 pub use camera::{Camera, Projection, TransparencyMode, View};
-pub use light::{Ambient, ClearColor, DirectionalLight, PointLight};
-pub use material::{AlphaMode, Material, Shading};
+pub use light::{Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight};
+pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{SceneError, SceneFile};
 pub use transform::Transform;

@@ -3,11 +3,85 @@
 use bevy_ecs::{component::Component, resource::Resource};
 use glam::{Vec3, Vec4};
 
-/// A point light at `position` with RGB intensity `I_s` (SPEC §2, `att = 1`).
+/// OpenGL's distance attenuation `att = 1 / (k_c + k_l·d + k_q·d²)` (SPEC §2). The
+/// default `(1, 0, 0)` is the lecture's unattenuated light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Attenuation {
+    pub constant: f32,
+    pub linear: f32,
+    pub quadratic: f32,
+}
+
+impl Default for Attenuation {
+    fn default() -> Self {
+        Self::NONE
+    }
+}
+
+impl Attenuation {
+    /// `(1, 0, 0)`: no attenuation.
+    pub const NONE: Attenuation = Attenuation {
+        constant: 1.0,
+        linear: 0.0,
+        quadratic: 0.0,
+    };
+
+    /// Finite, non-negative terms, not all zero (so the denominator is positive for
+    /// every `d > 0`).
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let terms = [self.constant, self.linear, self.quadratic];
+        if terms.iter().any(|t| !t.is_finite() || *t < 0.0) {
+            return Err("attenuation terms must be finite and not negative");
+        }
+        if terms.iter().all(|t| *t == 0.0) {
+            return Err("attenuation (0, 0, 0) would divide by zero");
+        }
+        Ok(())
+    }
+
+    /// `att(d)`; 0 where the denominator is not positive (SPEC §2's guard).
+    pub fn factor(&self, d: f32) -> f32 {
+        let denominator = self.constant + self.linear * d + self.quadratic * d * d;
+        if denominator > 0.0 {
+            1.0 / denominator
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A point light at `position` with RGB intensity `I_s` and distance attenuation.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct PointLight {
     pub position: Vec3,
     pub intensity: Vec3,
+    pub attenuation: Attenuation,
+}
+
+impl PointLight {
+    /// An unattenuated point light.
+    pub fn new(position: Vec3, intensity: Vec3) -> Self {
+        Self {
+            position,
+            intensity,
+            attenuation: Attenuation::NONE,
+        }
+    }
+}
+
+/// OpenGL's spot light: a point light whose light is confined to a cone about
+/// `direction` (need not be unit length). `spot = 0` where the angle between `−ŝ` and
+/// the axis exceeds `cutoff_degrees`, else `max(0, −ŝ·axis)^exponent` (SPEC §2).
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct SpotLight {
+    pub position: Vec3,
+    pub direction: Vec3,
+    /// Half-angle of the cone in degrees, in (0, 90].
+    pub cutoff_degrees: f32,
+    /// OpenGL's spot exponent `e ≥ 0`: how fast the light falls off towards the edge.
+    pub exponent: f32,
+    pub intensity: Vec3,
+    pub attenuation: Attenuation,
 }
 
 /// A light infinitely far away shining along `direction` (need not be unit length;

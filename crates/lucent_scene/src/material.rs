@@ -30,6 +30,67 @@ impl Shading {
     }
 }
 
+/// The reflection model, independent of where it is evaluated ([`Shading`]).
+///
+/// With `ŝ`, `m̂`, `v̂` as in SPEC §2 and `g = 1` iff `ŝ·m̂ > 0`, each light contributes
+/// `att · spot · (diffuse + g · specular)`:
+///
+/// - `Phong` (the lecture's): diffuse `max(0, I_s ρ_d (ŝ·m̂))`, specular
+///   `I_s ρ_sp pow+(r̂·v̂, f)` with `r = −ŝ + 2(ŝ·m̂)m̂`.
+/// - `BlinnPhong`: the same diffuse, specular `I_s ρ_sp pow+(m̂·ĥ, f)` with the half
+///   vector `ĥ = normalize(ŝ + v̂)`; no specular where `ŝ + v̂ = 0` (light exactly
+///   opposite the viewer), so no NaN.
+/// - `CookTorrance { roughness, metallic }`: diffuse `max(0, I_s ρ_d (1 − metallic)(ŝ·m̂))`;
+///   where `ŝ·m̂ > 0` and `n_v = m̂·v̂ > 0`, specular `I_s · D · G · F / (4 n_v)` with
+///   `α = roughness²`, `n_h = max(0, m̂·ĥ)`, `n_l = ŝ·m̂`,
+///   GGX `D = α² / (π (n_h² (α² − 1) + 1)²)`,
+///   Smith `G = G₁(n_l) G₁(n_v)`, `G₁(x) = 2x / (x + √(α² + (1 − α²) x²))`,
+///   Schlick `F = F₀ + (1 − F₀)(1 − max(0, ĥ·v̂))⁵` per channel with
+///   `F₀ = (1 − metallic) ρ_sp + metallic ρ_d`. (`D G F / (4 n_l n_v)` is the BRDF;
+///   times the cosine `n_l` it leaves `/(4 n_v)`.) Shininess is not used.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Lighting {
+    #[default]
+    Phong,
+    BlinnPhong,
+    CookTorrance {
+        /// In [0.01, 1]: perceptual roughness; `α = roughness²`.
+        roughness: f32,
+        /// In [0, 1]: 0 dielectric, 1 metal.
+        metallic: f32,
+    },
+}
+
+/// The reflection model without its parameters: a pipeline-key axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum LightingModel {
+    #[default]
+    Phong,
+    BlinnPhong,
+    CookTorrance,
+}
+
+impl Lighting {
+    pub fn model(&self) -> LightingModel {
+        match self {
+            Lighting::Phong => LightingModel::Phong,
+            Lighting::BlinnPhong => LightingModel::BlinnPhong,
+            Lighting::CookTorrance { .. } => LightingModel::CookTorrance,
+        }
+    }
+
+    /// `(roughness, metallic)`; `(1, 0)` for the models that have none.
+    pub fn parameters(&self) -> (f32, f32) {
+        match *self {
+            Lighting::CookTorrance {
+                roughness,
+                metallic,
+            } => (roughness, metallic),
+            _ => (1.0, 0.0),
+        }
+    }
+}
+
 /// How a material's alpha is used (SPEC §4).
 #[derive(
     Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
@@ -61,6 +122,10 @@ pub struct Material {
     /// Both faces are drawn and back faces are lit with the negated normal (OpenGL's
     /// `GL_LIGHT_MODEL_TWO_SIDE`). One-sided materials are back-face culled.
     pub two_sided: bool,
+    /// The reflection model (default: the lecture's Phong).
+    pub lighting: Lighting,
+    /// No lighting at all: the output is `ρ_d`.
+    pub unlit: bool,
 }
 
 impl Default for Material {
@@ -74,6 +139,8 @@ impl Default for Material {
             alpha: 1.0,
             alpha_mode: AlphaMode::Opaque,
             two_sided: false,
+            lighting: Lighting::Phong,
+            unlit: false,
         }
     }
 }

@@ -30,6 +30,10 @@
 //! | entity `material` | OpenGL's default: `ambient 0.2`, `diffuse 0.8`, `specular 0`, `shininess 0`, `Phong` |
 //! | material `alpha` / `alpha_mode` / `two_sided` | `1` / `Opaque` / `false` (`alpha_mode: Blend` draws it transparent) |
 //! | `camera.transparency` | `SortedBackToFront` (or `Unsorted`, the lecture's fudge) |
+//! | `Point(attenuation)`, `Spot(attenuation)` | `(1, 0, 0)`: `(k_c, k_l, k_q)` of `1/(k_c + k_l d + k_q d²)` |
+//! | `Spot(exponent)` (`cutoff_degrees` is required, in (0, 90]) | `0` |
+//! | material `lighting` | `Phong` (or `BlinnPhong`, `CookTorrance(roughness: 0.5, metallic: 0)`) |
+//! | material `unlit` | `false` (`true`: the output is `ρ_d`, no lighting) |
 //! | `Cube(size)` | `1` |
 //! | `Sphere(radius, sectors, stacks)` | `1`, `32`, `16` |
 //! | `Plane(size)`, `Quad(width, height)` | `1`; `1`, `1` |
@@ -42,8 +46,9 @@
 //! scale, valid meshes and camera.
 
 use crate::{
-    AlphaMode, Ambient, Camera, ClearColor, DirectionalLight, Material, Mesh, MeshError, Meshes,
-    PointLight, Projection, Shading, Transform, TransparencyMode, primitives,
+    AlphaMode, Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material,
+    Mesh, MeshError, Meshes, PointLight, Projection, Shading, SpotLight, Transform,
+    TransparencyMode, primitives,
 };
 use bevy_ecs::world::World;
 use glam::{Vec3, Vec4};
@@ -86,6 +91,7 @@ pub enum SceneError {
 pub enum Light {
     Point(PointLight),
     Directional(DirectionalLight),
+    Spot(SpotLight),
 }
 
 /// One entity of a loaded scene file.
@@ -143,6 +149,7 @@ impl SceneFile {
             match *light {
                 Light::Point(l) => world.spawn(l),
                 Light::Directional(l) => world.spawn(l),
+                Light::Spot(l) => world.spawn(l),
             };
         }
         world.init_resource::<Meshes>();
@@ -272,8 +279,47 @@ mod raw {
     #[derive(Deserialize)]
     #[serde(deny_unknown_fields)]
     pub enum LightDesc {
-        Point { position: Rgb, intensity: Rgb },
-        Directional { direction: Rgb, intensity: Rgb },
+        Point {
+            position: Rgb,
+            intensity: Rgb,
+            #[serde(default = "no_attenuation")]
+            attenuation: Rgb,
+        },
+        Directional {
+            direction: Rgb,
+            intensity: Rgb,
+        },
+        Spot {
+            position: Rgb,
+            direction: Rgb,
+            cutoff_degrees: f32,
+            #[serde(default)]
+            exponent: f32,
+            intensity: Rgb,
+            #[serde(default = "no_attenuation")]
+            attenuation: Rgb,
+        },
+    }
+
+    fn no_attenuation() -> Rgb {
+        (1.0, 0.0, 0.0)
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub enum LightingDesc {
+        Phong,
+        BlinnPhong,
+        CookTorrance {
+            #[serde(default = "half")]
+            roughness: f32,
+            #[serde(default)]
+            metallic: f32,
+        },
+    }
+
+    fn half() -> f32 {
+        0.5
     }
 
     #[derive(Deserialize)]
@@ -373,6 +419,14 @@ mod raw {
         alpha_mode: AlphaMode,
         #[serde(default)]
         two_sided: bool,
+        #[serde(default = "phong_lighting")]
+        lighting: LightingDesc,
+        #[serde(default)]
+        unlit: bool,
+    }
+
+    fn phong_lighting() -> LightingDesc {
+        LightingDesc::Phong
     }
 
     fn gl_ambient() -> Rgb {
@@ -393,6 +447,8 @@ mod raw {
                 alpha: 1.0,
                 alpha_mode: AlphaMode::default(),
                 two_sided: false,
+                lighting: LightingDesc::Phong,
+                unlit: false,
             }
         }
     }
@@ -517,28 +573,72 @@ mod raw {
         }
     }
 
+    impl Checker<'_> {
+        fn attenuation(&self, field: &str, t: Rgb) -> Result<Attenuation, SceneError> {
+            let a = Attenuation {
+                constant: t.0,
+                linear: t.1,
+                quadratic: t.2,
+            };
+            a.validate().map_err(|reason| self.invalid(field, reason))?;
+            Ok(a)
+        }
+
+        fn direction(&self, field: &str, t: Rgb) -> Result<Vec3, SceneError> {
+            let direction = self.vec3(field, t)?;
+            if direction.length_squared() <= f32::MIN_POSITIVE {
+                return Err(self.invalid(field, "must not be zero"));
+            }
+            Ok(direction)
+        }
+    }
+
     impl LightDesc {
         fn validate(self, c: &Checker, field: &str) -> Result<Light, SceneError> {
+            let f = |name: &str| format!("{field}.{name}");
             Ok(match self {
                 LightDesc::Point {
                     position,
                     intensity,
+                    attenuation,
                 } => Light::Point(PointLight {
-                    position: c.vec3(&format!("{field}.position"), position)?,
-                    intensity: c.intensity(&format!("{field}.intensity"), intensity)?,
+                    position: c.vec3(&f("position"), position)?,
+                    intensity: c.intensity(&f("intensity"), intensity)?,
+                    attenuation: c.attenuation(&f("attenuation"), attenuation)?,
                 }),
                 LightDesc::Directional {
                     direction,
                     intensity,
+                } => Light::Directional(DirectionalLight {
+                    direction: c.direction(&f("direction"), direction)?,
+                    intensity: c.intensity(&f("intensity"), intensity)?,
+                }),
+                LightDesc::Spot {
+                    position,
+                    direction,
+                    cutoff_degrees,
+                    exponent,
+                    intensity,
+                    attenuation,
                 } => {
-                    let dir_field = format!("{field}.direction");
-                    let direction = c.vec3(&dir_field, direction)?;
-                    if direction.length_squared() <= f32::MIN_POSITIVE {
-                        return Err(c.invalid(&dir_field, "must not be zero"));
+                    c.finite(&f("cutoff_degrees"), &[cutoff_degrees])?;
+                    if !(cutoff_degrees > 0.0 && cutoff_degrees <= 90.0) {
+                        return Err(c.invalid(
+                            &f("cutoff_degrees"),
+                            format!("{cutoff_degrees} must lie in (0, 90]"),
+                        ));
                     }
-                    Light::Directional(DirectionalLight {
-                        direction,
-                        intensity: c.intensity(&format!("{field}.intensity"), intensity)?,
+                    c.finite(&f("exponent"), &[exponent])?;
+                    if exponent < 0.0 {
+                        return Err(c.invalid(&f("exponent"), "must not be negative"));
+                    }
+                    Light::Spot(SpotLight {
+                        position: c.vec3(&f("position"), position)?,
+                        direction: c.direction(&f("direction"), direction)?,
+                        cutoff_degrees,
+                        exponent,
+                        intensity: c.intensity(&f("intensity"), intensity)?,
+                        attenuation: c.attenuation(&f("attenuation"), attenuation)?,
                     })
                 }
             })
@@ -588,6 +688,32 @@ mod raw {
                 alpha: m.alpha,
                 alpha_mode: m.alpha_mode,
                 two_sided: m.two_sided,
+                lighting: match m.lighting {
+                    LightingDesc::Phong => Lighting::Phong,
+                    LightingDesc::BlinnPhong => Lighting::BlinnPhong,
+                    LightingDesc::CookTorrance {
+                        roughness,
+                        metallic,
+                    } => {
+                        let rf = format!("{field}.material.lighting.roughness");
+                        let mf = format!("{field}.material.lighting.metallic");
+                        c.finite(&rf, &[roughness])?;
+                        c.finite(&mf, &[metallic])?;
+                        if !(0.01..=1.0).contains(&roughness) {
+                            return Err(
+                                c.invalid(&rf, format!("{roughness} must lie in [0.01, 1]"))
+                            );
+                        }
+                        if !(0.0..=1.0).contains(&metallic) {
+                            return Err(c.invalid(&mf, format!("{metallic} must lie in [0, 1]")));
+                        }
+                        Lighting::CookTorrance {
+                            roughness,
+                            metallic,
+                        }
+                    }
+                },
+                unlit: m.unlit,
             };
             Ok(EntityDescription {
                 name: self.name,
