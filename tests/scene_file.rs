@@ -176,3 +176,73 @@ fn alpha_and_alpha_mode_parse_and_are_checked() {
     let e = error("Scene(entities: [(mesh: Cube(), material: (alpha_mode: Mask))])");
     assert!(e.contains("Mask"), "{e}");
 }
+
+#[test]
+fn lights_and_lighting_models_parse_with_defaults() {
+    let scene = parse(
+        r#"Scene(lights: [
+            Point(position: (0.0, 1.0, 0.0), intensity: (1.0, 1.0, 1.0), attenuation: (1.0, 0.5, 0.25)),
+            Spot(position: (0.0, 2.0, 0.0), direction: (0.0, -1.0, 0.0), cutoff_degrees: 30.0, intensity: (1.0, 1.0, 1.0)),
+        ], entities: [
+            (mesh: Cube(), material: (lighting: CookTorrance(roughness: 0.3))),
+            (mesh: Cube(), material: (lighting: BlinnPhong, unlit: true)),
+        ])"#,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let Light::Point(point) = scene.lights[0] else {
+        panic!("a point light")
+    };
+    assert_eq!(
+        (point.attenuation.linear, point.attenuation.quadratic),
+        (0.5, 0.25)
+    );
+    let Light::Spot(spot) = scene.lights[1] else {
+        panic!("a spot light")
+    };
+    assert_eq!(
+        (spot.exponent, spot.attenuation),
+        (0.0, lucent_scene::Attenuation::NONE)
+    );
+    assert_eq!(
+        scene.entities[0].material.lighting,
+        lucent_scene::Lighting::CookTorrance {
+            roughness: 0.3,
+            metallic: 0.0
+        }
+    );
+    assert!(scene.entities[1].material.unlit);
+}
+
+#[test]
+fn out_of_range_light_values_name_the_light() {
+    let spot = |cutoff: &str, extra: &str| {
+        format!(
+            "Scene(lights: [Point(position: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0)), Spot(position: (0.0, 0.0, 0.0), direction: (0.0, -1.0, 0.0), cutoff_degrees: {cutoff}, intensity: (1.0, 1.0, 1.0){extra})])"
+        )
+    };
+    for (text, needle) in [
+        (spot("0.0", ""), "lights[1].cutoff_degrees"),
+        (spot("90.5", ""), "lights[1].cutoff_degrees"),
+        (spot("45.0", ", attenuation: (0.0, 0.0, 0.0)"), "lights[1].attenuation"),
+        (spot("45.0", ", exponent: -1.0"), "lights[1].exponent"),
+        (
+            "Scene(lights: [Point(position: (0.0, 0.0, 0.0), intensity: (1.0, -0.5, 1.0))])".to_owned(),
+            "lights[0].intensity",
+        ),
+        (
+            "Scene(lights: [Point(position: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0), attenuation: (1.0, -1.0, 0.0))])".to_owned(),
+            "lights[0].attenuation",
+        ),
+        (
+            "Scene(entities: [(mesh: Cube(), material: (lighting: CookTorrance(roughness: 0.0)))])".to_owned(),
+            "roughness",
+        ),
+        (
+            "Scene(entities: [(mesh: Cube(), material: (lighting: CookTorrance(metallic: 2.0)))])".to_owned(),
+            "metallic",
+        ),
+    ] {
+        let e = error(&text);
+        assert!(e.contains(needle), "`{needle}` missing in: {e}");
+    }
+}

@@ -148,14 +148,32 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 1] {
-        [("TWO_SIDED", if self.faces.two_sided() { 1.0 } else { 0.0 })]
+    pub fn constants(&self) -> [(&'static str, f64); 6] {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        [
+            ("TWO_SIDED", flag(self.faces.two_sided())),
+            ("HAS_POINT", flag(self.lights.point)),
+            ("HAS_DIRECTIONAL", flag(self.lights.directional)),
+            ("HAS_SPOT", flag(self.lights.spot)),
+            (
+                "LIGHTING",
+                match self.lighting {
+                    LightingModel::Phong => 0.0,
+                    LightingModel::BlinnPhong => 1.0,
+                    LightingModel::CookTorrance => 2.0,
+                },
+            ),
+            ("UNLIT", flag(self.unlit)),
+        ]
     }
 
     fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/{:?}",
+            "lit/{}/{:?}/unlit={}/{:?}/{:?}/{:?}",
             self.shading.name(),
+            self.lighting,
+            self.unlit,
+            self.lights,
             self.alpha,
             self.faces
         )
