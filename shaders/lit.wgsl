@@ -12,7 +12,11 @@
 //   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
 //              back-face code is compiled out, so one-sided materials pay nothing.
 //   HAS_POINT, HAS_DIRECTIONAL, HAS_SPOT: which light kinds the frame has.
-//   LIGHTING: the reflection model; UNLIT: no lighting.
+//   LIGHTING: the reflection model; UNLIT: no lighting; TEXTURED: sample the texture.
+//
+// Modulation (see lucent_scene::Material): lighting is split into `base` (ambient +
+// diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular`. The
+// fragment writes clamp(texture · base + specular).
 //
 // NaN guards: every input is validated finite on the CPU, so the guards below compare
 // squared lengths and denominators against thresholds; none relies on `x != x`, which a
@@ -53,6 +57,8 @@ override HAS_SPOT: bool = true;
 override LIGHTING: u32 = 0u;
 // No lighting: the output is ρ_d.
 override UNLIT: bool = false;
+// The material samples `diffuse_texture` (group 2); untextured pipelines never sample.
+override TEXTURED: bool = false;
 
 struct Object {
     model: mat4x4<f32>,
@@ -71,6 +77,8 @@ struct Object {
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(1) @binding(0) var<uniform> object: Object;
+@group(2) @binding(0) var diffuse_texture: texture_2d<f32>;
+@group(2) @binding(1) var diffuse_sampler: sampler;
 
 // Squared lengths at or below this are treated as zero vectors.
 const TINY: f32 = 1e-20;
@@ -105,20 +113,37 @@ fn smith_g1(x: f32, a2: f32) -> f32 {
     return 2.0 * x / (x + sqrt(a2 + (1.0 - a2) * x * x));
 }
 
-// diffuse + g · specular of one light with unit ŝ, m̂, v̂ (see `Lighting` in
-// lucent_scene for the formulas of the three models).
-fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>) -> vec3<f32> {
+// The two parts of a lit colour: `base` is multiplied by the texture, `specular` not.
+struct Lit {
+    base: vec3<f32>,
+    specular: vec3<f32>,
+};
+
+fn lit(base: vec3<f32>, specular: vec3<f32>) -> Lit {
+    var out: Lit;
+    out.base = base;
+    out.specular = specular;
+    return out;
+}
+
+fn add(a: Lit, b: Lit, weight: f32) -> Lit {
+    return lit(a.base + weight * b.base, a.specular + weight * b.specular);
+}
+
+// diffuse and g · specular of one light with unit ŝ, m̂, v̂; `rho_d` is the tinted ρ_d
+// (see `Lighting` in lucent_scene for the formulas of the three models).
+fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>, rho_d: vec3<f32>) -> Lit {
     let sm = dot(s, m);
     let shininess = object.specular.w;
     if LIGHTING == 2u {
         let roughness = object.pbr.x;
         let metallic = object.pbr.y;
-        let diffuse = max(vec3<f32>(0.0), intensity * object.diffuse.rgb * (1.0 - metallic) * sm);
+        let diffuse = max(vec3<f32>(0.0), intensity * rho_d * (1.0 - metallic) * sm);
         let nv = dot(m, v);
         let h_raw = s + v;
         let h2 = dot(h_raw, h_raw);
         if sm <= 0.0 || nv <= 0.0 || h2 <= TINY {
-            return diffuse;
+            return lit(diffuse, vec3<f32>(0.0));
         }
         let h = h_raw * inverseSqrt(h2);
         let a = roughness * roughness;
@@ -127,13 +152,13 @@ fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>)
         let q = nh * nh * (a2 - 1.0) + 1.0;
         let d = a2 / (PI * q * q);
         let g = smith_g1(sm, a2) * smith_g1(nv, a2);
-        let f0 = mix(object.specular.rgb, object.diffuse.rgb, metallic);
+        let f0 = mix(object.specular.rgb, rho_d, metallic);
         let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - max(dot(h, v), 0.0), 5.0);
-        return diffuse + intensity * f * (d * g / (4.0 * nv));
+        return lit(diffuse, intensity * f * (d * g / (4.0 * nv)));
     }
-    let diffuse = max(vec3<f32>(0.0), intensity * object.diffuse.rgb * sm);
+    let diffuse = max(vec3<f32>(0.0), intensity * rho_d * sm);
     if sm <= 0.0 {
-        return diffuse;
+        return lit(diffuse, vec3<f32>(0.0));
     }
     var cosine = 0.0;
     var defined = false;
@@ -154,9 +179,9 @@ fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>)
         }
     }
     if !defined {
-        return diffuse;
+        return lit(diffuse, vec3<f32>(0.0));
     }
-    return diffuse + intensity * object.specular.rgb * pow_plus(cosine, shininess);
+    return lit(diffuse, intensity * object.specular.rgb * pow_plus(cosine, shininess));
 }
 
 // ŝ and the attenuation of a positional light at p; att = 0 means no contribution.
@@ -185,12 +210,14 @@ fn positional(light: Light, p: vec3<f32>) -> Incidence {
     return out;
 }
 
-// I = I_a ρ_a + Σ att · spot · [diffuse + g · specular], unclamped (SPEC §2).
-fn lighting(p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+// I = I_a ρ_a + Σ att · spot · [diffuse + g · specular] with ρ_a, ρ_d tinted by the
+// vertex colour, split into base and specular, unclamped (SPEC §2).
+fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>) -> Lit {
+    let rho_d = tint * object.diffuse.rgb;
     if UNLIT {
-        return object.diffuse.rgb;
+        return lit(rho_d, vec3<f32>(0.0));
     }
-    var color = frame.ambient.rgb * object.ambient.rgb;
+    var color = lit(frame.ambient.rgb * tint * object.ambient.rgb, vec3<f32>(0.0));
     let n2 = dot(normal, normal);
     if n2 <= TINY {
         return color;
@@ -205,14 +232,14 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
             let light = lights[i];
             let inc = positional(light, p);
             if inc.att > 0.0 {
-                color = color + inc.att * reflect_light(inc.s, m, v, light.intensity.rgb);
+                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d), inc.att);
             }
         }
     }
     if HAS_DIRECTIONAL {
         for (var i = points; i < points + directionals; i = i + 1u) {
             let light = lights[i];
-            color = color + reflect_light(-light.direction.xyz, m, v, light.intensity.rgb);
+            color = add(color, reflect_light(-light.direction.xyz, m, v, light.intensity.rgb, rho_d), 1.0);
         }
     }
     if HAS_SPOT {
@@ -223,7 +250,7 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
             let cosine = dot(-inc.s, light.direction.xyz);
             if inc.att > 0.0 && cosine >= light.spot.x {
                 let spot = pow_plus(max(cosine, 0.0), light.spot.y);
-                color = color + inc.att * spot * reflect_light(inc.s, m, v, light.intensity.rgb);
+                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d), inc.att * spot);
             }
         }
     }
@@ -238,8 +265,13 @@ fn to_clip(world: vec3<f32>) -> vec4<f32> {
     return frame.view_proj * vec4<f32>(world, 1.0);
 }
 
-// Each fragment is clamped to [0, 1] before it is written or blended (SPEC §4).
-fn output(color: vec3<f32>) -> vec4<f32> {
+// texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
+fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>) -> vec4<f32> {
+    var t = vec3<f32>(1.0);
+    if TEXTURED {
+        t = textureSample(diffuse_texture, diffuse_sampler, uv).rgb;
+    }
+    let color = t * base + specular;
     return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), object.diffuse.w);
 }
 
@@ -252,23 +284,29 @@ fn pick_side(front: vec3<f32>, back: vec3<f32>, front_facing: bool) -> vec3<f32>
 }
 
 // ---- Flat -------------------------------------------------------------------------
-// The flat vertex stream is de-indexed: every vertex carries its own position and the
-// three corners of its triangle in index order. All three vertices compute the same
-// colour from the same inputs, so whichever vertex the API treats as provoking (first
-// on Vulkan, last on GL) yields the colour of the *first* vertex, as SPEC §3 demands.
+// The flat vertex stream is de-indexed: every vertex carries its own position and
+// texture coordinate, the three corners of its triangle in index order and the colour
+// of the first corner. All three vertices compute the same colour from the same inputs,
+// so whichever vertex the API treats as provoking (first on Vulkan, last on GL) yields
+// the colour of the *first* vertex, as SPEC §3 demands.
 
 struct FlatVertex {
     @location(0) position: vec3<f32>,
     @location(1) corner0: vec3<f32>,
     @location(2) corner1: vec3<f32>,
     @location(3) corner2: vec3<f32>,
+    @location(4) uv: vec2<f32>,
+    @location(5) tint0: vec3<f32>,
 };
 
 struct FlatVarying {
     @builtin(position) clip: vec4<f32>,
-    @location(0) @interpolate(flat, either) color: vec3<f32>,
-    // The colour of the back face (TWO_SIDED only): lit with the negated normal.
-    @location(1) @interpolate(flat, either) back_color: vec3<f32>,
+    @location(0) @interpolate(flat, either) base: vec3<f32>,
+    @location(1) @interpolate(flat, either) specular: vec3<f32>,
+    // The back face (TWO_SIDED only): lit with the negated normal.
+    @location(2) @interpolate(flat, either) back_base: vec3<f32>,
+    @location(3) @interpolate(flat, either) back_specular: vec3<f32>,
+    @location(4) uv: vec2<f32>,
 };
 
 @vertex
@@ -278,18 +316,28 @@ fn vs_flat(in: FlatVertex) -> FlatVarying {
     let p2 = world_point(in.corner2);
     var out: FlatVarying;
     out.clip = to_clip(world_point(in.position));
+    out.uv = in.uv;
     let normal = cross(p1 - p0, p2 - p0);
-    out.color = lighting(p0, normal);
-    out.back_color = vec3<f32>(0.0);
+    let front = lighting(p0, normal, in.tint0);
+    out.base = front.base;
+    out.specular = front.specular;
+    out.back_base = vec3<f32>(0.0);
+    out.back_specular = vec3<f32>(0.0);
     if TWO_SIDED {
-        out.back_color = lighting(p0, -normal);
+        let back = lighting(p0, -normal, in.tint0);
+        out.back_base = back.base;
+        out.back_specular = back.specular;
     }
     return out;
 }
 
 @fragment
 fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    return output(pick_side(in.color, in.back_color, front_facing));
+    return output(
+        pick_side(in.base, in.back_base, front_facing),
+        pick_side(in.specular, in.back_specular, front_facing),
+        in.uv,
+    );
 }
 
 // ---- Gouraud and Phong share the indexed smooth vertex stream -----------------------
@@ -297,14 +345,19 @@ fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @locat
 struct SmoothVertex {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) tint: vec3<f32>,
 };
 
 struct GouraudVarying {
     @builtin(position) clip: vec4<f32>,
     // Unclamped: the clamp happens on the framebuffer write (SPEC §3).
-    @location(0) color: vec3<f32>,
-    // Back-face colour (TWO_SIDED only), also unclamped.
-    @location(1) back_color: vec3<f32>,
+    @location(0) base: vec3<f32>,
+    @location(1) specular: vec3<f32>,
+    // Back face (TWO_SIDED only), also unclamped.
+    @location(2) back_base: vec3<f32>,
+    @location(3) back_specular: vec3<f32>,
+    @location(4) uv: vec2<f32>,
 };
 
 @vertex
@@ -313,23 +366,35 @@ fn vs_gouraud(in: SmoothVertex) -> GouraudVarying {
     let normal = object.normal_matrix * in.normal;
     var out: GouraudVarying;
     out.clip = to_clip(p);
-    out.color = lighting(p, normal);
-    out.back_color = vec3<f32>(0.0);
+    out.uv = in.uv;
+    let front = lighting(p, normal, in.tint);
+    out.base = front.base;
+    out.specular = front.specular;
+    out.back_base = vec3<f32>(0.0);
+    out.back_specular = vec3<f32>(0.0);
     if TWO_SIDED {
-        out.back_color = lighting(p, -normal);
+        let back = lighting(p, -normal, in.tint);
+        out.back_base = back.base;
+        out.back_specular = back.specular;
     }
     return out;
 }
 
 @fragment
 fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    return output(pick_side(in.color, in.back_color, front_facing));
+    return output(
+        pick_side(in.base, in.back_base, front_facing),
+        pick_side(in.specular, in.back_specular, front_facing),
+        in.uv,
+    );
 }
 
 struct PhongVarying {
     @builtin(position) clip: vec4<f32>,
     @location(0) world_position: vec3<f32>,
     @location(1) world_normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) tint: vec3<f32>,
 };
 
 @vertex
@@ -339,6 +404,8 @@ fn vs_phong(in: SmoothVertex) -> PhongVarying {
     out.clip = to_clip(p);
     out.world_position = p;
     out.world_normal = object.normal_matrix * in.normal;
+    out.uv = in.uv;
+    out.tint = in.tint;
     return out;
 }
 
@@ -349,5 +416,6 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
         normal = -normal;
     }
     // `lighting` re-normalises the interpolated normal.
-    return output(lighting(in.world_position, normal));
+    let c = lighting(in.world_position, normal, in.tint);
+    return output(c.base, c.specular, in.uv);
 }

@@ -5,6 +5,7 @@
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
 //! - `scene_file`: scene-file loading and its errors (CPU only);
 //! - `shading`: GPU images checked against the lighting equation worked by hand.
+//! - `textures`: diffuse textures and vertex colours (GPU), texture loading errors;
 //! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU).
 
 mod support;
@@ -15,4 +16,5 @@ mod lights;
 mod scene_file;
 mod shaders;
 mod shading;
+mod textures;
 mod transparency;

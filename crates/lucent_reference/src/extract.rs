@@ -4,7 +4,8 @@ use bevy_ecs::world::World;
 use glam::{DMat3, DMat4, DVec3, DVec4};
 use lucent_scene::{
     Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material, MeshHandle,
-    Meshes, PointLight, Projection, Shading, SpotLight, Transform, TransparencyMode,
+    Meshes, PointLight, Projection, Shading, SpotLight, Texture, Textures, Transform,
+    TransparencyMode,
 };
 
 /// Why a world cannot be rendered.
@@ -17,6 +18,10 @@ pub enum ExtractError {
     BadCamera(&'static str),
     #[error("an entity refers to mesh {0}, which is not in the mesh store")]
     MissingMesh(u32),
+    #[error("a material refers to texture {0}, which is not in the texture store")]
+    MissingTexture(u32),
+    #[error("mesh `{0}` has a textured material but no texture coordinates")]
+    MissingUvs(String),
     #[error("image size {width}×{height} is invalid: both sides must be at least 1")]
     BadSize { width: u32, height: u32 },
 }
@@ -117,7 +122,7 @@ fn attenuation(a: &Attenuation) -> AttenuationF64 {
 }
 
 /// Material coefficients in `f64`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct MaterialF64 {
     pub ambient: DVec3,
     pub diffuse: DVec3,
@@ -129,9 +134,31 @@ pub struct MaterialF64 {
     pub two_sided: bool,
     pub lighting: Lighting,
     pub unlit: bool,
+    /// The diffuse texture, shared with the scene's store.
+    pub texture: Option<std::sync::Arc<Texture>>,
+}
+
+impl MaterialF64 {
+    /// The material with its texture looked up in `textures`.
+    pub fn new(m: &Material, textures: Option<&Textures>) -> Result<Self, ExtractError> {
+        let texture = match m.diffuse_texture {
+            None => None,
+            Some(handle) => Some(std::sync::Arc::new(
+                textures
+                    .and_then(|t| t.get(handle))
+                    .cloned()
+                    .ok_or(ExtractError::MissingTexture(handle.0))?,
+            )),
+        };
+        Ok(Self {
+            texture,
+            ..Self::from(m)
+        })
+    }
 }
 
 impl From<&Material> for MaterialF64 {
+    /// The material without its texture.
     fn from(m: &Material) -> Self {
         Self {
             ambient: m.ambient.as_dvec3(),
@@ -143,6 +170,7 @@ impl From<&Material> for MaterialF64 {
             two_sided: m.two_sided,
             lighting: m.lighting,
             unlit: m.unlit,
+            texture: None,
         }
     }
 }
@@ -154,6 +182,9 @@ pub struct DrawF64 {
     /// Vertex normals times the normal matrix, not normalised.
     pub normals: Vec<DVec3>,
     pub indices: Vec<u32>,
+    /// Texture coordinates (zero without them) and colours (white without them).
+    pub uvs: Vec<glam::DVec2>,
+    pub colors: Vec<DVec3>,
     pub material: MaterialF64,
     /// View depth of the centre of the world-space bounding box.
     pub depth: f64,
@@ -212,6 +243,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
 
     let empty = Meshes::default();
     let meshes = world.get_resource::<Meshes>().unwrap_or(&empty);
+    let textures = world.get_resource::<Textures>();
     let mut draws = Vec::new();
     if let Some(mut q) =
         world.try_query::<(bevy_ecs::entity::Entity, &MeshHandle, &Transform, &Material)>()
@@ -239,7 +271,18 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                     .map(|n| normal_matrix * n.as_dvec3())
                     .collect(),
                 indices: mesh.indices().to_vec(),
-                material: material.into(),
+                uvs: match mesh.uvs() {
+                    Some(uvs) => uvs.iter().map(|uv| uv.as_dvec2()).collect(),
+                    None if material.diffuse_texture.is_some() => {
+                        return Err(ExtractError::MissingUvs(mesh.name().to_owned()));
+                    }
+                    None => vec![glam::DVec2::ZERO; mesh.positions().len()],
+                },
+                colors: match mesh.colors() {
+                    Some(colors) => colors.iter().map(|c| c.as_dvec3()).collect(),
+                    None => vec![DVec3::ONE; mesh.positions().len()],
+                },
+                material: MaterialF64::new(material, textures)?,
                 depth: (center - view.position).dot(view.forward),
                 entity: entity.index_u32(),
             });

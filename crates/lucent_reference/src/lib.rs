@@ -25,6 +25,7 @@
 pub mod extract;
 pub mod lighting;
 pub mod raster;
+pub mod sampling;
 
 use bevy_ecs::world::World;
 use image::RgbaImage;

@@ -31,8 +31,37 @@ fn smith_g1(x: f64, a2: f64) -> f64 {
     2.0 * x / (x + (a2 + (1.0 - a2) * x * x).sqrt())
 }
 
-/// `diffuse + g · specular` of one light of intensity `i_s` with unit `s`, `m`, `v`.
-pub fn reflect_light(s: DVec3, m: DVec3, v: DVec3, i_s: DVec3, material: &MaterialF64) -> DVec3 {
+/// A lit colour in two parts: `base` (ambient + diffuse) is multiplied by the texture,
+/// `specular` is added after (see `lucent_scene::Material`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Lit {
+    pub base: DVec3,
+    pub specular: DVec3,
+}
+
+impl Lit {
+    /// `t · base + specular`, unclamped.
+    pub fn with_texture(&self, t: DVec3) -> DVec3 {
+        t * self.base + self.specular
+    }
+
+    fn add(&mut self, other: Lit, weight: f64) {
+        self.base += weight * other.base;
+        self.specular += weight * other.specular;
+    }
+}
+
+/// Diffuse and `g · specular` of one light of intensity `i_s` with unit `s`, `m`, `v`;
+/// `rho_d` is the material's `ρ_d` times the vertex colour.
+pub fn reflect_light(
+    s: DVec3,
+    m: DVec3,
+    v: DVec3,
+    i_s: DVec3,
+    rho_d: DVec3,
+    material: &MaterialF64,
+) -> Lit {
+    let lit = |base: DVec3, specular: DVec3| Lit { base, specular };
     let sm = s.dot(m);
     match material.lighting {
         Lighting::CookTorrance {
@@ -40,27 +69,27 @@ pub fn reflect_light(s: DVec3, m: DVec3, v: DVec3, i_s: DVec3, material: &Materi
             metallic,
         } => {
             let (roughness, metallic) = (roughness as f64, metallic as f64);
-            let diffuse = (i_s * material.diffuse * (1.0 - metallic) * sm).max(DVec3::ZERO);
+            let diffuse = (i_s * rho_d * (1.0 - metallic) * sm).max(DVec3::ZERO);
             let nv = m.dot(v);
             let Some(h) = (s + v).try_normalize() else {
-                return diffuse;
+                return lit(diffuse, DVec3::ZERO);
             };
             if sm <= 0.0 || nv <= 0.0 {
-                return diffuse;
+                return lit(diffuse, DVec3::ZERO);
             }
             let a2 = (roughness * roughness).powi(2);
             let nh = m.dot(h).max(0.0);
             let q = nh * nh * (a2 - 1.0) + 1.0;
             let d = a2 / (std::f64::consts::PI * q * q);
             let g = smith_g1(sm, a2) * smith_g1(nv, a2);
-            let f0 = material.specular * (1.0 - metallic) + material.diffuse * metallic;
+            let f0 = material.specular * (1.0 - metallic) + rho_d * metallic;
             let f = f0 + (DVec3::ONE - f0) * (1.0 - h.dot(v).max(0.0)).powi(5);
-            diffuse + i_s * f * (d * g / (4.0 * nv))
+            lit(diffuse, i_s * f * (d * g / (4.0 * nv)))
         }
         Lighting::Phong | Lighting::BlinnPhong => {
-            let diffuse = (i_s * material.diffuse * sm).max(DVec3::ZERO);
+            let diffuse = (i_s * rho_d * sm).max(DVec3::ZERO);
             if sm <= 0.0 {
-                return diffuse;
+                return lit(diffuse, DVec3::ZERO);
             }
             let cosine = if material.lighting == Lighting::BlinnPhong {
                 (s + v).try_normalize().map(|h| m.dot(h))
@@ -68,8 +97,11 @@ pub fn reflect_light(s: DVec3, m: DVec3, v: DVec3, i_s: DVec3, material: &Materi
                 (-s + 2.0 * sm * m).try_normalize().map(|r| r.dot(v))
             };
             match cosine {
-                Some(c) => diffuse + i_s * material.specular * pow_plus(c, material.shininess),
-                None => diffuse,
+                Some(c) => lit(
+                    diffuse,
+                    i_s * material.specular * pow_plus(c, material.shininess),
+                ),
+                None => lit(diffuse, DVec3::ZERO),
             }
         }
     }
@@ -85,19 +117,28 @@ fn positional(position: DVec3, attenuation: DVec3, p: DVec3) -> Option<(DVec3, f
     (denominator > 0.0).then(|| (s, 1.0 / denominator))
 }
 
-/// The unclamped intensity at world point `p` with (not necessarily unit) normal `normal`.
-pub fn shade(
+/// The unclamped intensity at world point `p` with (not necessarily unit) normal
+/// `normal`, with `ρ_a` and `ρ_d` tinted by the vertex colour `tint`, in two parts.
+pub fn shade_tinted(
     p: DVec3,
     normal: DVec3,
+    tint: DVec3,
     material: &MaterialF64,
     ambient: DVec3,
     lights: &[LightF64],
     view: &ViewF64,
-) -> DVec3 {
+) -> Lit {
+    let rho_d = tint * material.diffuse;
     if material.unlit {
-        return material.diffuse;
+        return Lit {
+            base: rho_d,
+            specular: DVec3::ZERO,
+        };
     }
-    let mut color = ambient * material.ambient;
+    let mut color = Lit {
+        base: ambient * tint * material.ambient,
+        specular: DVec3::ZERO,
+    };
     let Some(m) = normal.try_normalize() else {
         return color;
     };
@@ -107,14 +148,17 @@ pub fn shade(
             LightF64::Directional {
                 direction,
                 intensity,
-            } => color += reflect_light(-direction, m, v, intensity, material),
+            } => color.add(
+                reflect_light(-direction, m, v, intensity, rho_d, material),
+                1.0,
+            ),
             LightF64::Point {
                 position,
                 intensity,
                 attenuation,
             } => {
                 if let Some((s, att)) = positional(position, attenuation, p) {
-                    color += att * reflect_light(s, m, v, intensity, material);
+                    color.add(reflect_light(s, m, v, intensity, rho_d, material), att);
                 }
             }
             LightF64::Spot {
@@ -129,13 +173,28 @@ pub fn shade(
                     let cosine = (-s).dot(direction);
                     if cosine >= cos_cutoff {
                         let spot = pow_plus(cosine.max(0.0), exponent);
-                        color += att * spot * reflect_light(s, m, v, intensity, material);
+                        color.add(
+                            reflect_light(s, m, v, intensity, rho_d, material),
+                            att * spot,
+                        );
                     }
                 }
             }
         }
     }
     color
+}
+
+/// [`shade_tinted`] without vertex colour or texture: the plain equation of SPEC §2.
+pub fn shade(
+    p: DVec3,
+    normal: DVec3,
+    material: &MaterialF64,
+    ambient: DVec3,
+    lights: &[LightF64],
+    view: &ViewF64,
+) -> DVec3 {
+    shade_tinted(p, normal, DVec3::ONE, material, ambient, lights, view).with_texture(DVec3::ONE)
 }
 
 #[cfg(test)]
@@ -163,6 +222,7 @@ mod tests {
             two_sided: false,
             lighting: Lighting::Phong,
             unlit: false,
+            texture: None,
         }
     }
 
@@ -255,6 +315,7 @@ mod model_tests {
             two_sided: false,
             lighting,
             unlit: false,
+            texture: None,
         }
     }
 
@@ -263,9 +324,14 @@ mod model_tests {
         // ŝ = −v̂ exactly: no half vector, so no specular, and nothing non-finite.
         let m = DVec3::Z;
         let v = DVec3::new(0.0, 0.6, 0.8);
-        let c = reflect_light(-v, m, v, DVec3::ONE, &material(Lighting::BlinnPhong));
-        assert!(c.is_finite());
-        assert_eq!(c, DVec3::ZERO, "ŝ·m̂ < 0 here, so nothing at all");
+        let material = material(Lighting::BlinnPhong);
+        let c = reflect_light(-v, m, v, DVec3::ONE, material.diffuse, &material);
+        assert!(c.base.is_finite() && c.specular.is_finite());
+        assert_eq!(c, Lit::default(), "ŝ·m̂ < 0 here, so nothing at all");
+        // With the normal flipped towards the light, ŝ·m̂ > 0 but ŝ + v̂ = 0: diffuse only.
+        let c = reflect_light(-v, -v, v, DVec3::ONE, material.diffuse, &material);
+        assert_eq!(c.specular, DVec3::ZERO);
+        assert!(c.base.is_finite() && c.base.x > 0.0);
     }
 
     #[test]
@@ -276,13 +342,16 @@ mod model_tests {
             roughness: 0.5,
             metallic: 0.25,
         };
+        let material = material(lighting);
         let c = reflect_light(
             DVec3::Z,
             DVec3::Z,
             DVec3::Z,
             DVec3::ONE,
-            &material(lighting),
+            material.diffuse,
+            &material,
         );
+        let c = c.with_texture(DVec3::ONE);
         let a2 = roughness.powi(4);
         let d = 1.0 / (std::f64::consts::PI * a2);
         let f0 = 0.5; // (1 − m)·0.5 + m·0.5

@@ -16,19 +16,31 @@
 
 use crate::ReferenceImage;
 use crate::extract::{DrawF64, Snapshot};
-use crate::lighting::shade;
+use crate::lighting::{Lit, shade_tinted};
+use crate::sampling::sample_bilinear;
+use glam::DVec2;
 use glam::{DVec3, DVec4};
 use lucent_scene::Shading;
 use rayon::prelude::*;
 
-/// What is interpolated across a triangle. Flat and Gouraud use `color` (front face)
-/// and `back_color` (back face of a two-sided material); Phong uses `world` and `normal`.
+/// What is interpolated across a triangle. Flat and Gouraud use `front` and `back` (the
+/// lit colour of each face, in two parts); Phong uses `world`, `normal` and `tint`; all
+/// sample the texture at `uv`.
 #[derive(Clone, Copy, Debug, Default)]
 struct Varying {
     world: DVec3,
     normal: DVec3,
-    color: DVec3,
-    back_color: DVec3,
+    uv: DVec2,
+    tint: DVec3,
+    front: Lit,
+    back: Lit,
+}
+
+fn lerp_lit(a: &Lit, b: &Lit, t: f64) -> Lit {
+    Lit {
+        base: a.base.lerp(b.base, t),
+        specular: a.specular.lerp(b.specular, t),
+    }
 }
 
 impl Varying {
@@ -36,8 +48,10 @@ impl Varying {
         Varying {
             world: a.world.lerp(b.world, t),
             normal: a.normal.lerp(b.normal, t),
-            color: a.color.lerp(b.color, t),
-            back_color: a.back_color.lerp(b.back_color, t),
+            uv: a.uv.lerp(b.uv, t),
+            tint: a.tint.lerp(b.tint, t),
+            front: lerp_lit(&a.front, &b.front, t),
+            back: lerp_lit(&a.back, &b.back, t),
         }
     }
 }
@@ -133,21 +147,22 @@ fn setup_draw(
     let material = &draw.material;
     let shading = material.shading;
     let two_sided = material.two_sided;
-    let light = |p: DVec3, n: DVec3| shade(p, n, material, s.ambient, &s.lights, &s.view);
-    let (vertex_colors, back_vertex_colors): (Vec<DVec3>, Vec<DVec3>) =
-        if shading == Shading::Gouraud {
-            let pairs = draw.positions.iter().zip(&draw.normals);
-            (
-                pairs.clone().map(|(&p, &n)| light(p, n)).collect(),
-                if two_sided {
-                    pairs.map(|(&p, &n)| light(p, -n)).collect()
-                } else {
-                    Vec::new()
-                },
-            )
-        } else {
-            (Vec::new(), Vec::new())
+    let light = |p: DVec3, n: DVec3, tint: DVec3| {
+        shade_tinted(p, n, tint, material, s.ambient, &s.lights, &s.view)
+    };
+    let (vertex_front, vertex_back): (Vec<Lit>, Vec<Lit>) = if shading == Shading::Gouraud {
+        let lit_all = |sign: f64| -> Vec<Lit> {
+            (0..draw.positions.len())
+                .map(|i| light(draw.positions[i], sign * draw.normals[i], draw.colors[i]))
+                .collect()
         };
+        (
+            lit_all(1.0),
+            if two_sided { lit_all(-1.0) } else { Vec::new() },
+        )
+    } else {
+        (Vec::new(), Vec::new())
+    };
     // A blended two-sided draw covers its back faces before its front faces.
     let mut back_faces = Vec::new();
     for (t, tri) in draw.indices.chunks_exact(3).enumerate() {
@@ -155,32 +170,35 @@ fn setup_draw(
         let p = idx.map(|i| draw.positions[i]);
         let (flat_front, flat_back) = if shading == Shading::Flat {
             let geometric = (p[1] - p[0]).cross(p[2] - p[0]);
+            let tint = draw.colors[idx[0]];
             let back = if two_sided {
-                light(p[0], -geometric)
+                light(p[0], -geometric, tint)
             } else {
-                DVec3::ZERO
+                Lit::default()
             };
-            (light(p[0], geometric), back)
+            (light(p[0], geometric, tint), back)
         } else {
-            (DVec3::ZERO, DVec3::ZERO)
+            (Lit::default(), Lit::default())
         };
         let polygon: Vec<ClipVertex> = (0..3)
             .map(|k| {
-                let (color, back_color) = match shading {
+                let (front, back) = match shading {
                     Shading::Flat => (flat_front, flat_back),
                     Shading::Gouraud => (
-                        vertex_colors[idx[k]],
-                        back_vertex_colors.get(idx[k]).copied().unwrap_or_default(),
+                        vertex_front[idx[k]],
+                        vertex_back.get(idx[k]).copied().unwrap_or_default(),
                     ),
-                    Shading::Phong => (DVec3::ZERO, DVec3::ZERO),
+                    Shading::Phong => (Lit::default(), Lit::default()),
                 };
                 ClipVertex {
                     clip: s.view.view_projection * p[k].extend(1.0),
                     varying: Varying {
                         world: p[k],
                         normal: draw.normals[idx[k]],
-                        color,
-                        back_color,
+                        uv: draw.uvs[idx[k]],
+                        tint: draw.colors[idx[k]],
+                        front,
+                        back,
                     },
                 }
             })
@@ -303,16 +321,23 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let mix = |f: fn(&Varying) -> DVec3| {
                 (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
             };
-            let color = match (tri.shading, tri.front) {
-                (Shading::Flat, true) => a.varying.color,
-                (Shading::Flat, false) => a.varying.back_color,
-                (Shading::Gouraud, true) => mix(|v| v.color),
-                (Shading::Gouraud, false) => mix(|v| v.back_color),
+            let lit = match (tri.shading, tri.front) {
+                (Shading::Flat, true) => a.varying.front,
+                (Shading::Flat, false) => a.varying.back,
+                (Shading::Gouraud, true) => Lit {
+                    base: mix(|v| v.front.base),
+                    specular: mix(|v| v.front.specular),
+                },
+                (Shading::Gouraud, false) => Lit {
+                    base: mix(|v| v.back.base),
+                    specular: mix(|v| v.back.specular),
+                },
                 (Shading::Phong, front) => {
                     let normal = mix(|v| v.normal);
-                    shade(
+                    shade_tinted(
                         mix(|v| v.world),
                         if front { normal } else { -normal },
+                        mix(|v| v.tint),
                         material,
                         s.ambient,
                         &s.lights,
@@ -320,6 +345,14 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                     )
                 }
             };
+            let texel = match &material.texture {
+                Some(texture) => {
+                    let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
+                    sample_bilinear(texture, uv)
+                }
+                None => DVec3::ONE,
+            };
+            let color = lit.with_texture(texel);
             match tri.blend {
                 None => {
                     band.depth[i] = z;

@@ -26,6 +26,12 @@ pub enum RenderError {
     BadCamera { reason: &'static str },
     #[error("entity {entity} refers to mesh {mesh}, which is not in the mesh store")]
     MissingMesh { entity: String, mesh: u32 },
+    #[error("entity {entity} uses texture {texture}, which is not in the texture store")]
+    MissingTexture { entity: String, texture: u32 },
+    #[error(
+        "entity {entity} has a diffuse texture but its mesh `{mesh}` has no texture coordinates"
+    )]
+    MissingUvs { entity: String, mesh: String },
     #[error("wgpu validation error: {0}")]
     Validation(String),
     #[error("GPU readback failed: {0}")]

@@ -130,18 +130,24 @@ impl ObjectUniform {
     }
 }
 
-/// Vertex of the indexed stream used by Gouraud and Phong.
+/// Vertex of the indexed stream used by Gouraud and Phong. Meshes without texture
+/// coordinates get `(0, 0)`, without colours white.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct SmoothVertex {
     pub position: [f32; 3],
     pub normal: [f32; 3],
+    pub uv: [f32; 2],
+    pub tint: [f32; 3],
 }
 
-/// Vertex of the de-indexed flat stream: its own position and its triangle's corners.
+/// Vertex of the de-indexed flat stream: its own position and texture coordinate, its
+/// triangle's corners in index order, and the colour of the first corner.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct FlatVertex {
     pub position: [f32; 3],
     pub corners: [[f32; 3]; 3],
+    pub uv: [f32; 2],
+    pub tint0: [f32; 3],
 }

@@ -90,6 +90,9 @@ pub(crate) struct Pipelines(pub PipelineCache);
 #[derive(Resource, Default)]
 pub(crate) struct MeshBuffers(pub GpuMeshes);
 
+#[derive(Resource)]
+pub(crate) struct TextureBindings(pub crate::textures::GpuTextures);
+
 #[derive(Resource, Default)]
 pub(crate) struct Target(pub Option<RenderTarget>);
 
@@ -126,6 +129,8 @@ pub(crate) struct ObjectBindings {
 pub(crate) struct DrawItem {
     pub key: PipelineKey,
     pub mesh: MeshHandle,
+    /// The diffuse texture, for `key.textured` draws.
+    pub texture: Option<lucent_scene::TextureHandle>,
     /// Slot in the object uniform buffer.
     pub slot: u32,
 }

@@ -23,6 +23,7 @@ mod pipeline;
 mod prepare;
 mod queue;
 mod target;
+mod textures;
 pub mod transparent;
 
 pub use error::RenderError;
@@ -123,6 +124,12 @@ impl Renderer {
         world.insert_resource(RenderDevice(self.gpu.clone()));
         world.insert_resource(Pipelines(pipeline::PipelineCache::new(&self.gpu.device)));
         world.insert_resource(MeshBuffers::default());
+        let textures = textures::GpuTextures::new(
+            &self.gpu.device,
+            &self.gpu.queue,
+            &world.resource::<Pipelines>().0.texture_layout,
+        );
+        world.insert_resource(graph::TextureBindings(textures));
         world.insert_resource(Target::default());
         world.insert_resource(ExtractedView::default());
         world.insert_resource(graph::FrameLightKinds::default());

@@ -84,13 +84,12 @@ impl GpuMeshes {
 }
 
 fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> SmoothBuffers {
-    let vertices: Vec<SmoothVertex> = mesh
-        .positions()
-        .iter()
-        .zip(mesh.normals())
-        .map(|(p, n)| SmoothVertex {
-            position: p.to_array(),
-            normal: n.to_array(),
+    let vertices: Vec<SmoothVertex> = (0..mesh.positions().len())
+        .map(|i| SmoothVertex {
+            position: mesh.positions()[i].to_array(),
+            normal: mesh.normals()[i].to_array(),
+            uv: uv(mesh, i),
+            tint: tint(mesh, i),
         })
         .collect();
     SmoothBuffers {
@@ -108,15 +107,31 @@ fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> SmoothBuffers {
     }
 }
 
-/// Every vertex of triangle `(i0, i1, i2)` carries `[p_i0, p_i1, p_i2]` in index order,
-/// so the shader lights the triangle at its first vertex whichever vertex provokes.
+fn uv(mesh: &Mesh, i: usize) -> [f32; 2] {
+    mesh.uvs().map_or([0.0; 2], |uvs| uvs[i].to_array())
+}
+
+fn tint(mesh: &Mesh, i: usize) -> [f32; 3] {
+    mesh.colors()
+        .map_or([1.0; 3], |colors| colors[i].to_array())
+}
+
+/// Every vertex of triangle `(i0, i1, i2)` carries `[p_i0, p_i1, p_i2]` in index order
+/// and the colour of `i0`, so the shader lights the triangle at its first vertex
+/// whichever vertex provokes.
 pub(crate) fn flat_vertices(mesh: &Mesh) -> Vec<FlatVertex> {
     let p = mesh.positions();
     mesh.indices()
         .chunks_exact(3)
         .flat_map(|tri| {
             let corners = [tri[0], tri[1], tri[2]].map(|i| p[i as usize].to_array());
-            corners.map(|position| FlatVertex { position, corners })
+            let tint0 = tint(mesh, tri[0] as usize);
+            [tri[0], tri[1], tri[2]].map(|i| FlatVertex {
+                position: p[i as usize].to_array(),
+                corners,
+                uv: uv(mesh, i as usize),
+                tint0,
+            })
         })
         .collect()
 }

@@ -3,10 +3,11 @@
 use crate::RenderError;
 use crate::graph::{
     DrawItem, FrameBindings, FrameEncoder, FrameOutput, FrameStats, MeshBuffers, ObjectBindings,
-    OpaquePhase, Pipelines, RenderDevice, Target, TransparentPhase, missing,
+    OpaquePhase, Pipelines, RenderDevice, Target, TextureBindings, TransparentPhase, missing,
 };
 use crate::mesh_buffers::{GpuMeshes, MeshStream};
 use crate::pipeline::{PipelineCache, PipelineKey};
+use crate::textures::GpuTextures;
 use bevy_ecs::prelude::*;
 use image::RgbaImage;
 use lucent_scene::ClearColor;
@@ -19,12 +20,14 @@ fn record_draws(
     pipelines: &PipelineCache,
     meshes: &GpuMeshes,
     objects: &ObjectBindings,
+    textures: &GpuTextures,
 ) -> Result<usize, RenderError> {
     let object_group = objects
         .bind_group
         .as_ref()
         .ok_or_else(|| missing("object bind group"))?;
     let mut bound: Option<PipelineKey> = None;
+    let mut bound_texture = None;
     let mut switches = 0;
     for item in items {
         if bound != Some(item.key) {
@@ -34,6 +37,13 @@ fn record_draws(
             pass.set_pipeline(pipeline);
             bound = Some(item.key);
             switches += 1;
+        }
+        if bound_texture != Some(item.texture) {
+            let group = textures
+                .group(item.texture)
+                .ok_or_else(|| missing("texture"))?;
+            pass.set_bind_group(2, group, &[]);
+            bound_texture = Some(item.texture);
         }
         let offset = (item.slot as u64 * objects.stride) as u32;
         pass.set_bind_group(1, object_group, &[offset]);
@@ -72,6 +82,7 @@ pub(crate) fn opaque_pass(
     target: Res<Target>,
     pipelines: Res<Pipelines>,
     mesh_buffers: Res<MeshBuffers>,
+    textures: Res<TextureBindings>,
     frame: Res<FrameBindings>,
     objects: Res<ObjectBindings>,
     phase: Res<OpaquePhase>,
@@ -114,8 +125,14 @@ pub(crate) fn opaque_pass(
         multiview_mask: None,
     });
     pass.set_bind_group(0, frame_group, &[]);
-    stats.pipeline_switches =
-        record_draws(&mut pass, &phase.0, &pipelines.0, &mesh_buffers.0, &objects)?;
+    stats.pipeline_switches = record_draws(
+        &mut pass,
+        &phase.0,
+        &pipelines.0,
+        &mesh_buffers.0,
+        &objects,
+        &textures.0,
+    )?;
     stats.opaque_draws = phase.0.len();
     Ok(())
 }
@@ -128,6 +145,7 @@ pub(crate) fn transparent_pass(
     target: Res<Target>,
     pipelines: Res<Pipelines>,
     mesh_buffers: Res<MeshBuffers>,
+    textures: Res<TextureBindings>,
     frame: Res<FrameBindings>,
     objects: Res<ObjectBindings>,
     phase: Res<TransparentPhase>,
@@ -168,8 +186,14 @@ pub(crate) fn transparent_pass(
         multiview_mask: None,
     });
     pass.set_bind_group(0, frame_group, &[]);
-    stats.pipeline_switches +=
-        record_draws(&mut pass, &phase.0, &pipelines.0, &mesh_buffers.0, &objects)?;
+    stats.pipeline_switches += record_draws(
+        &mut pass,
+        &phase.0,
+        &pipelines.0,
+        &mesh_buffers.0,
+        &objects,
+        &textures.0,
+    )?;
     Ok(())
 }
 

@@ -80,6 +80,8 @@ pub struct PipelineKey {
     /// Unlit pipelines output `ρ_d` and ignore `lighting` and `lights`.
     pub unlit: bool,
     pub lights: LightKinds,
+    /// Samples the material's diffuse texture (`TEXTURED`).
+    pub textured: bool,
     /// `Blend` pipelines blend `α·src + (1 − α)·dst` and do not write depth.
     pub alpha: AlphaMode,
     pub faces: Faces,
@@ -93,6 +95,7 @@ impl PipelineKey {
         lighting: LightingModel,
         unlit: bool,
         lights: LightKinds,
+        textured: bool,
         alpha: AlphaMode,
         faces: Faces,
     ) -> Self {
@@ -106,6 +109,7 @@ impl PipelineKey {
             lighting,
             unlit,
             lights,
+            textured,
             alpha,
             faces,
         }
@@ -122,11 +126,13 @@ impl PipelineKey {
             ] {
                 for unlit in [false, true] {
                     for lights in LightKinds::all() {
-                        for alpha in [AlphaMode::Opaque, AlphaMode::Blend] {
-                            for faces in Faces::ALL {
-                                keys.push(PipelineKey::new(
-                                    shading, lighting, unlit, lights, alpha, faces,
-                                ));
+                        for textured in [false, true] {
+                            for alpha in [AlphaMode::Opaque, AlphaMode::Blend] {
+                                for faces in Faces::ALL {
+                                    keys.push(PipelineKey::new(
+                                        shading, lighting, unlit, lights, textured, alpha, faces,
+                                    ));
+                                }
                             }
                         }
                     }
@@ -148,7 +154,7 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 6] {
+    pub fn constants(&self) -> [(&'static str, f64); 7] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -164,32 +170,36 @@ impl PipelineKey {
                 },
             ),
             ("UNLIT", flag(self.unlit)),
+            ("TEXTURED", flag(self.textured)),
         ]
     }
 
     fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/unlit={}/{:?}/{:?}/{:?}",
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/{:?}/{:?}",
             self.shading.name(),
             self.lighting,
             self.unlit,
             self.lights,
+            self.textured,
             self.alpha,
             self.faces
         )
     }
 }
 
-const SMOOTH_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-const FLAT_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3];
+const SMOOTH_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x3];
+const FLAT_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3, 4 => Float32x2, 5 => Float32x3
+];
 
 /// Builds pipelines on demand and keeps them; holds the layouts they share.
 pub struct PipelineCache {
     module: wgpu::ShaderModule,
     pub(crate) frame_layout: wgpu::BindGroupLayout,
     pub(crate) object_layout: wgpu::BindGroupLayout,
+    pub(crate) texture_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
 }
@@ -240,15 +250,41 @@ impl PipelineCache {
                 count: None,
             }],
         });
+        let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("diffuse texture"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("lit"),
-            bind_group_layouts: &[Some(&frame_layout), Some(&object_layout)],
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&object_layout),
+                Some(&texture_layout),
+            ],
             immediate_size: 0,
         });
         Self {
             module,
             frame_layout,
             object_layout,
+            texture_layout,
             layout,
             pipelines: HashMap::new(),
         }

@@ -8,7 +8,7 @@ use crate::RenderError;
 use crate::gpu_types::ObjectUniform;
 use crate::graph::{
     DrawItem, ExtractedView, FrameLightKinds, FrameStats, MeshBuffers, ObjectBindings, OpaquePhase,
-    Pipelines, RenderDevice, TransparentPhase, missing,
+    Pipelines, RenderDevice, TextureBindings, TransparentPhase, missing,
 };
 use crate::pipeline::{Faces, LightKinds, PipelineKey};
 use crate::transparent::{
@@ -16,7 +16,8 @@ use crate::transparent::{
 };
 use bevy_ecs::prelude::*;
 use lucent_scene::{
-    AlphaMode, Camera, Material, MeshHandle, Meshes, Transform, TransparencyMode, View, WorldBounds,
+    AlphaMode, Camera, Material, MeshHandle, Meshes, Textures, Transform, TransparencyMode, View,
+    WorldBounds,
 };
 
 /// View depth of a world point: distance along the camera's forward axis.
@@ -54,27 +55,88 @@ fn material_key(
         material.lighting.model(),
         material.unlit,
         lights,
+        material.diffuse_texture.is_some(),
         alpha,
         faces,
     )
 }
 
-/// Makes sure the mesh stream and pipeline `key` needs exist for `handle`.
-fn prepare_draw(
-    device: &wgpu::Device,
-    meshes: &Meshes,
-    handle: MeshHandle,
-    key: PipelineKey,
+/// The scene's texture store and its GPU copies.
+#[derive(bevy_ecs::system::SystemParam)]
+pub(crate) struct TextureAccess<'w> {
+    textures: Option<Res<'w, Textures>>,
+    gpu: ResMut<'w, TextureBindings>,
+}
+
+impl TextureAccess<'_> {
+    /// Uploads the material's texture if it has one and it is not on the GPU yet.
+    fn ensure(
+        &mut self,
+        device: &RenderDevice,
+        layout: &wgpu::BindGroupLayout,
+        material: &Material,
+        mesh: &lucent_scene::Mesh,
+        entity: Entity,
+    ) -> Result<(), RenderError> {
+        let Some(handle) = material.diffuse_texture else {
+            return Ok(());
+        };
+        if mesh.uvs().is_none() {
+            return Err(RenderError::MissingUvs {
+                entity: format!("{entity}"),
+                mesh: mesh.name().to_owned(),
+            });
+        }
+        let texture = self
+            .textures
+            .as_deref()
+            .and_then(|t| t.get(handle))
+            .ok_or_else(|| RenderError::MissingTexture {
+                entity: format!("{entity}"),
+                texture: handle.0,
+            })?;
+        let gpu = &device.0;
+        self.gpu
+            .0
+            .ensure(&gpu.device, &gpu.queue, layout, handle, texture);
+        Ok(())
+    }
+}
+
+/// One draw to prepare: what it draws with which pipeline.
+struct DrawRequest<'a> {
     entity: Entity,
+    mesh: MeshHandle,
+    material: &'a Material,
+    key: PipelineKey,
+}
+
+/// Makes sure the mesh stream, texture and pipeline a draw needs exist.
+fn prepare_draw(
+    device: &RenderDevice,
+    meshes: &Meshes,
+    draw: DrawRequest,
     mesh_buffers: &mut MeshBuffers,
     pipelines: &mut Pipelines,
+    textures: &mut TextureAccess,
 ) -> Result<(), RenderError> {
-    let mesh = meshes.get(handle).ok_or_else(|| RenderError::MissingMesh {
-        entity: format!("{entity}"),
-        mesh: handle.0,
-    })?;
-    mesh_buffers.0.ensure(device, handle, mesh, key.shading);
-    pipelines.0.get(device, key);
+    let mesh = meshes
+        .get(draw.mesh)
+        .ok_or_else(|| RenderError::MissingMesh {
+            entity: format!("{}", draw.entity),
+            mesh: draw.mesh.0,
+        })?;
+    mesh_buffers
+        .0
+        .ensure(&device.0.device, draw.mesh, mesh, draw.key.shading);
+    textures.ensure(
+        device,
+        &pipelines.0.texture_layout,
+        draw.material,
+        mesh,
+        draw.entity,
+    )?;
+    pipelines.0.get(&device.0.device, draw.key);
     Ok(())
 }
 
@@ -95,6 +157,7 @@ pub(crate) fn queue_opaque(
     mut mesh_buffers: ResMut<MeshBuffers>,
     mut objects: ResMut<ObjectBindings>,
     mut phase: ResMut<OpaquePhase>,
+    mut textures: TextureAccess,
 ) -> Result<(), RenderError> {
     let gpu = &device.0;
     let view = view.0.ok_or_else(|| missing("the camera view"))?;
@@ -114,14 +177,19 @@ pub(crate) fn queue_opaque(
             Faces::Front
         };
         let key = material_key(material, kinds.0, AlphaMode::Opaque, faces);
-        prepare_draw(
-            &gpu.device,
-            meshes,
-            handle,
-            key,
+        let request = DrawRequest {
             entity,
+            mesh: handle,
+            material,
+            key,
+        };
+        prepare_draw(
+            &device,
+            meshes,
+            request,
             &mut mesh_buffers,
             &mut pipelines,
+            &mut textures,
         )?;
         let slot = objects.push(transform, material);
         let depth = bounds.map_or(0.0, |b| view_depth(&view, b.0.center()));
@@ -129,6 +197,7 @@ pub(crate) fn queue_opaque(
             DrawItem {
                 key,
                 mesh: handle,
+                texture: material.diffuse_texture,
                 slot,
             },
             depth,
@@ -176,8 +245,8 @@ pub(crate) fn queue_transparent(
     mut objects: ResMut<ObjectBindings>,
     mut phase: ResMut<TransparentPhase>,
     mut stats: ResMut<FrameStats>,
+    mut textures: TextureAccess,
 ) -> Result<(), RenderError> {
-    let gpu = &device.0;
     let view = view.0.ok_or_else(|| missing("the camera view"))?;
     let mode = cameras.single().map(|c| c.transparency).unwrap_or_default();
     let inputs = SortInputs {
@@ -248,18 +317,24 @@ pub(crate) fn queue_transparent(
         };
         for &faces in passes {
             let key = material_key(material, kinds.0, AlphaMode::Blend, faces);
-            prepare_draw(
-                &gpu.device,
-                meshes,
-                handle,
+            let request = DrawRequest {
+                entity: item.entity,
+                mesh: handle,
+                material,
                 key,
-                item.entity,
+            };
+            prepare_draw(
+                &device,
+                meshes,
+                request,
                 &mut mesh_buffers,
                 &mut pipelines,
+                &mut textures,
             )?;
             phase.0.push(DrawItem {
                 key,
                 mesh: handle,
+                texture: material.diffuse_texture,
                 slot,
             });
         }

@@ -24,6 +24,7 @@ mod mesh;
 pub mod primitives;
 pub mod scene_file;
 pub mod showcase;
+mod texture;
 mod transform;
 
 pub use bounds::{WorldBounds, update_world_bounds};
@@ -32,6 +33,7 @@ pub use light::{Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, 
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{SceneError, SceneFile};
+pub use texture::{Texture, TextureError, TextureHandle, Textures};
 pub use transform::Transform;
 
 /// Re-exported so users of the scene model need no direct glam dependency.

@@ -1,5 +1,6 @@
 //! Surface reflection coefficients and the shading model.
 
+use crate::TextureHandle;
 use bevy_ecs::component::Component;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -109,6 +110,17 @@ pub enum AlphaMode {
 ///
 /// The default is OpenGL's fixed-function default material (ambient 0.2, diffuse 0.8,
 /// no specular), shaded with Phong, opaque (`alpha` 1) and one-sided.
+///
+/// **Modulation by vertex colours and the texture.** Vertex colours `c` (when the mesh
+/// has them) replace `ρ_a` and `ρ_d` by `c·ρ_a` and `c·ρ_d` wherever the equation is
+/// evaluated: at the first vertex (flat), at each vertex (Gouraud), or per fragment with
+/// `c` interpolated (Phong). The diffuse texture `t`, sampled per fragment, multiplies
+/// the ambient-plus-diffuse part of the result; the specular part is added after
+/// (OpenGL's `GL_MODULATE` with a separate specular colour):
+/// `I = t · [I_a c ρ_a + Σ att·spot·max(0, I_s c ρ_d (ŝ·m̂))] + Σ att·spot·g·specular`.
+/// For Phong this is exactly the equation with `ρ` multiplied by `c·t`. Unlit
+/// materials output `t · c · ρ_d`. Cook-Torrance's `F₀` uses the tinted `c·ρ_d` but
+/// not the texture (it is part of the specular term).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Material {
     pub ambient: Vec3,
@@ -124,8 +136,11 @@ pub struct Material {
     pub two_sided: bool,
     /// The reflection model (default: the lecture's Phong).
     pub lighting: Lighting,
-    /// No lighting at all: the output is `ρ_d`.
+    /// No lighting at all: the output is `ρ_d` (times the texture and vertex colour).
     pub unlit: bool,
+    /// A texture whose colour, sampled per fragment at the interpolated texture
+    /// coordinates, multiplies `ρ_a` and `ρ_d` (see [`Material`] for where).
+    pub diffuse_texture: Option<TextureHandle>,
 }
 
 impl Default for Material {
@@ -141,6 +156,7 @@ impl Default for Material {
             two_sided: false,
             lighting: Lighting::Phong,
             unlit: false,
+            diffuse_texture: None,
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Triangle meshes and the store that shares them between entities.
 
 use bevy_ecs::{component::Component, resource::Resource};
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3};
 use thiserror::Error;
 
 /// A mesh could not be built from the data given.
@@ -35,6 +35,19 @@ pub enum MeshError {
     Empty { mesh: String },
     #[error("mesh `{mesh}`: {reason}")]
     BadParameter { mesh: String, reason: String },
+    #[error("mesh `{mesh}`: {count} {what} for {vertices} vertices")]
+    AttributeCount {
+        mesh: String,
+        what: &'static str,
+        count: usize,
+        vertices: usize,
+    },
+    #[error("mesh `{mesh}`: colour {at} is {value:?}; components must lie in [0, 1]")]
+    ColorRange {
+        mesh: String,
+        at: usize,
+        value: [f32; 3],
+    },
 }
 
 /// Indexed triangles with one normal per vertex. Counter-clockwise triangles (seen from
@@ -43,12 +56,18 @@ pub enum MeshError {
 /// A `Mesh` is validated on construction ([`Mesh::new`]): every index is in range,
 /// there is one normal per position, every value is finite. Normals are stored as given
 /// (renderers normalise after transforming); a zero normal shades with ambient only.
+///
+/// Optional per-vertex attributes: texture coordinates ([`Mesh::with_uvs`]; `(0, 0)` is
+/// the top-left of the image, `u` right, `v` down, repeating outside [0, 1]) and colours
+/// ([`Mesh::with_colors`], RGB in [0, 1], modulating `ρ_a` and `ρ_d`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     name: String,
     positions: Vec<Vec3>,
     normals: Vec<Vec3>,
     indices: Vec<u32>,
+    uvs: Option<Vec<Vec2>>,
+    colors: Option<Vec<Vec3>>,
     bounds: Aabb,
 }
 
@@ -109,6 +128,8 @@ impl Mesh {
             positions,
             normals,
             indices,
+            uvs: None,
+            colors: None,
             bounds,
         })
     }
@@ -135,6 +156,58 @@ impl Mesh {
         }
         let normals = normals.into_iter().map(|n| n.normalize_or_zero()).collect();
         Self::new(checked.name, checked.positions, normals, checked.indices)
+    }
+
+    /// Adds one texture coordinate per vertex.
+    pub fn with_uvs(mut self, uvs: Vec<Vec2>) -> Result<Self, MeshError> {
+        self.check_count("texture coordinates", uvs.len())?;
+        if let Some(at) = uvs.iter().position(|uv| !uv.is_finite()) {
+            return Err(MeshError::NotFinite {
+                mesh: self.name,
+                what: "texture coordinate",
+                at,
+            });
+        }
+        self.uvs = Some(uvs);
+        Ok(self)
+    }
+
+    /// Adds one RGB colour per vertex, each component in [0, 1].
+    pub fn with_colors(mut self, colors: Vec<Vec3>) -> Result<Self, MeshError> {
+        self.check_count("colours", colors.len())?;
+        let bad = |c: &Vec3| !c.is_finite() || c.min_element() < 0.0 || c.max_element() > 1.0;
+        if let Some(at) = colors.iter().position(bad) {
+            return Err(MeshError::ColorRange {
+                mesh: self.name,
+                at,
+                value: colors[at].to_array(),
+            });
+        }
+        self.colors = Some(colors);
+        Ok(self)
+    }
+
+    fn check_count(&self, what: &'static str, count: usize) -> Result<(), MeshError> {
+        if count == self.positions.len() {
+            Ok(())
+        } else {
+            Err(MeshError::AttributeCount {
+                mesh: self.name.clone(),
+                what,
+                count,
+                vertices: self.positions.len(),
+            })
+        }
+    }
+
+    /// Per-vertex texture coordinates, if the mesh has them.
+    pub fn uvs(&self) -> Option<&[Vec2]> {
+        self.uvs.as_deref()
+    }
+
+    /// Per-vertex colours, if the mesh has them.
+    pub fn colors(&self) -> Option<&[Vec3]> {
+        self.colors.as_deref()
     }
 
     pub fn name(&self) -> &str {

@@ -1,8 +1,8 @@
-//! Mesh primitives with exact normals. Every primitive is counter-clockwise seen from
-//! outside (front faces), and every normal is unit length.
+//! Mesh primitives with exact normals and texture coordinates. Every primitive is
+//! counter-clockwise seen from outside (front faces), and every normal is unit length.
 
 use crate::mesh::{Mesh, MeshError};
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 
 fn positive(mesh: &str, what: &str, value: f32) -> Result<(), MeshError> {
@@ -16,36 +16,54 @@ fn positive(mesh: &str, what: &str, value: f32) -> Result<(), MeshError> {
     }
 }
 
-/// Appends a rectangle centred at `center` spanning `±u` and `±v`; its normal is
-/// `normal = normalize(u × v)`, so the two triangles are counter-clockwise seen from there.
-fn push_rect(
-    positions: &mut Vec<Vec3>,
-    normals: &mut Vec<Vec3>,
-    indices: &mut Vec<u32>,
-    center: Vec3,
-    u: Vec3,
-    v: Vec3,
-) {
-    let normal = u.cross(v).normalize();
-    let base = positions.len() as u32;
-    for corner in [
-        center - u - v,
-        center + u - v,
-        center + u + v,
-        center - u + v,
-    ] {
-        positions.push(corner);
-        normals.push(normal);
+/// Vertex data being assembled.
+#[derive(Default)]
+struct Builder {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    uvs: Vec<Vec2>,
+    indices: Vec<u32>,
+}
+
+impl Builder {
+    /// Appends a rectangle centred at `center` spanning `±u` and `±v`; its normal is
+    /// `normalize(u × v)`, so the two triangles are counter-clockwise seen from there.
+    /// The image maps upright onto it seen from the front: `(0, 0)` at `center − u + v`.
+    fn rect(&mut self, center: Vec3, u: Vec3, v: Vec3) {
+        let normal = u.cross(v).normalize();
+        let base = self.positions.len() as u32;
+        let corners = [
+            center - u - v,
+            center + u - v,
+            center + u + v,
+            center - u + v,
+        ];
+        let uvs = [
+            Vec2::new(0.0, 1.0),
+            Vec2::ONE,
+            Vec2::new(1.0, 0.0),
+            Vec2::ZERO,
+        ];
+        for (corner, uv) in corners.into_iter().zip(uvs) {
+            self.positions.push(corner);
+            self.normals.push(normal);
+            self.uvs.push(uv);
+        }
+        self.indices
+            .extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
     }
-    indices.extend_from_slice(&[base, base + 1, base + 2, base, base + 2, base + 3]);
+
+    fn build(self, name: &str) -> Result<Mesh, MeshError> {
+        Mesh::new(name, self.positions, self.normals, self.indices)?.with_uvs(self.uvs)
+    }
 }
 
 /// A cube of edge `size` centred at the origin: 24 vertices (4 per face, each with the
-/// face normal) and 12 triangles.
+/// face normal and the whole image) and 12 triangles.
 pub fn cube(size: f32) -> Result<Mesh, MeshError> {
     positive("Cube", "size", size)?;
     let h = size * 0.5;
-    let (mut p, mut n, mut i) = (Vec::new(), Vec::new(), Vec::new());
+    let mut b = Builder::default();
     for normal in [
         Vec3::X,
         Vec3::NEG_X,
@@ -61,47 +79,37 @@ pub fn cube(size: f32) -> Result<Mesh, MeshError> {
         };
         // u = v × n makes u × v = n for orthonormal u, v, n.
         let u = v.cross(normal);
-        push_rect(&mut p, &mut n, &mut i, normal * h, u * h, v * h);
+        b.rect(normal * h, u * h, v * h);
     }
-    Mesh::new("Cube", p, n, i)
+    b.build("Cube")
 }
 
 /// A square of edge `size` in the XZ plane, facing +Y.
 pub fn plane(size: f32) -> Result<Mesh, MeshError> {
     positive("Plane", "size", size)?;
     let h = size * 0.5;
-    let (mut p, mut n, mut i) = (Vec::new(), Vec::new(), Vec::new());
-    push_rect(
-        &mut p,
-        &mut n,
-        &mut i,
-        Vec3::ZERO,
-        Vec3::X * h,
-        Vec3::NEG_Z * h,
-    );
-    Mesh::new("Plane", p, n, i)
+    let mut b = Builder::default();
+    b.rect(Vec3::ZERO, Vec3::X * h, Vec3::NEG_Z * h);
+    b.build("Plane")
 }
 
 /// A `width × height` rectangle in the XY plane, facing +Z.
 pub fn quad(width: f32, height: f32) -> Result<Mesh, MeshError> {
     positive("Quad", "width", width)?;
     positive("Quad", "height", height)?;
-    let (mut p, mut n, mut i) = (Vec::new(), Vec::new(), Vec::new());
-    push_rect(
-        &mut p,
-        &mut n,
-        &mut i,
+    let mut b = Builder::default();
+    b.rect(
         Vec3::ZERO,
         Vec3::X * (width * 0.5),
         Vec3::Y * (height * 0.5),
     );
-    Mesh::new("Quad", p, n, i)
+    b.build("Quad")
 }
 
 /// A UV sphere: `stacks` bands from the +Y pole to the −Y pole, `sectors` slices around
 /// Y. Vertex normals are the exact unit normals `(sin φ cos θ, cos φ, −sin φ sin θ)`;
-/// positions are `radius` times them. The seam and the poles have duplicated vertices;
-/// degenerate pole triangles are left out.
+/// positions are `radius` times them. Texture coordinates are `(θ / 2π, φ / π)`. The
+/// seam and the poles have duplicated vertices; degenerate pole triangles are left out.
 pub fn sphere(radius: f32, sectors: u32, stacks: u32) -> Result<Mesh, MeshError> {
     positive("Sphere", "radius", radius)?;
     if !(3..=4096).contains(&sectors) || !(2..=4096).contains(&stacks) {
@@ -112,8 +120,10 @@ pub fn sphere(radius: f32, sectors: u32, stacks: u32) -> Result<Mesh, MeshError>
             ),
         });
     }
-    let mut positions = Vec::with_capacity(((stacks + 1) * (sectors + 1)) as usize);
-    let mut normals = Vec::with_capacity(positions.capacity());
+    let count = ((stacks + 1) * (sectors + 1)) as usize;
+    let mut positions = Vec::with_capacity(count);
+    let mut normals = Vec::with_capacity(count);
+    let mut uvs = Vec::with_capacity(count);
     for i in 0..=stacks {
         let phi = PI * i as f32 / stacks as f32;
         let (sin_phi, cos_phi) = if i == 0 {
@@ -126,10 +136,13 @@ pub fn sphere(radius: f32, sectors: u32, stacks: u32) -> Result<Mesh, MeshError>
         for j in 0..=sectors {
             let theta = 2.0 * PI * (j % sectors) as f32 / sectors as f32;
             let (sin_theta, cos_theta) = theta.sin_cos();
-            let n = Vec3::new(sin_phi * cos_theta, cos_phi, -sin_phi * sin_theta);
-            let n = n.normalize();
+            let n = Vec3::new(sin_phi * cos_theta, cos_phi, -sin_phi * sin_theta).normalize();
             normals.push(n);
             positions.push(n * radius);
+            uvs.push(Vec2::new(
+                j as f32 / sectors as f32,
+                i as f32 / stacks as f32,
+            ));
         }
     }
     let row = sectors + 1;
@@ -148,7 +161,7 @@ pub fn sphere(radius: f32, sectors: u32, stacks: u32) -> Result<Mesh, MeshError>
             }
         }
     }
-    Mesh::new("Sphere", positions, normals, indices)
+    Mesh::new("Sphere", positions, normals, indices)?.with_uvs(uvs)
 }
 
 #[cfg(test)]

@@ -34,6 +34,8 @@
 //! | `Spot(exponent)` (`cutoff_degrees` is required, in (0, 90]) | `0` |
 //! | material `lighting` | `Phong` (or `BlinnPhong`, `CookTorrance(roughness: 0.5, metallic: 0)`) |
 //! | material `unlit` | `false` (`true`: the output is `ρ_d`, no lighting) |
+//! | material `diffuse_texture` | none; a path relative to the scene file (PNG, used as linear RGB) |
+//! | `Triangles(uvs)`, `Triangles(colors)` | none (the primitives have texture coordinates) |
 //! | `Cube(size)` | `1` |
 //! | `Sphere(radius, sectors, stacks)` | `1`, `32`, `16` |
 //! | `Plane(size)`, `Quad(width, height)` | `1`; `1`, `1` |
@@ -47,8 +49,8 @@
 
 use crate::{
     AlphaMode, Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material,
-    Mesh, MeshError, Meshes, PointLight, Projection, Shading, SpotLight, Transform,
-    TransparencyMode, primitives,
+    Mesh, MeshError, Meshes, PointLight, Projection, Shading, SpotLight, Texture, TextureHandle,
+    Textures, Transform, TransparencyMode, primitives,
 };
 use bevy_ecs::world::World;
 use glam::{Vec3, Vec4};
@@ -111,6 +113,9 @@ pub struct SceneFile {
     pub camera: Camera,
     pub lights: Vec<Light>,
     pub entities: Vec<EntityDescription>,
+    /// The images the materials refer to; `TextureHandle(i)` in an entity's material
+    /// is `textures[i]` until [`SceneFile::spawn`] moves them into the world's store.
+    pub textures: Vec<Texture>,
 }
 
 impl SceneFile {
@@ -121,11 +126,18 @@ impl SceneFile {
             origin: origin.clone(),
             source,
         })?;
-        Self::parse(&text, &origin)
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::parse_in(&text, &origin, base)
     }
 
     /// Parses and validates scene text; `origin` names it in errors (a path, say).
+    /// Texture paths are relative to the current directory.
     pub fn parse(text: &str, origin: &str) -> Result<Self, SceneError> {
+        Self::parse_in(text, origin, Path::new("."))
+    }
+
+    /// Parses and validates scene text whose texture paths are relative to `base`.
+    pub fn parse_in(text: &str, origin: &str, base: &Path) -> Result<Self, SceneError> {
         // `implicit_some`: optional fields are written plainly (`name: "cube"`);
         // `Some(...)` is accepted too.
         let options = ron::Options::default()
@@ -136,7 +148,7 @@ impl SceneFile {
             column: e.span.start.col,
             message: e.code.to_string(),
         })?;
-        raw.validate(origin)
+        raw.validate(origin, base)
     }
 
     /// Spawns the camera, lights and entities into `world` and sets its [`Ambient`] and
@@ -153,9 +165,18 @@ impl SceneFile {
             };
         }
         world.init_resource::<Meshes>();
+        world.init_resource::<Textures>();
+        let handles: Vec<TextureHandle> = {
+            let mut store = world.resource_mut::<Textures>();
+            self.textures.iter().map(|t| store.add(t.clone())).collect()
+        };
         for entity in &self.entities {
             let handle = world.resource_mut::<Meshes>().add(entity.mesh.clone());
-            world.spawn((handle, entity.transform, entity.material));
+            let mut material = entity.material;
+            material.diffuse_texture = material
+                .diffuse_texture
+                .and_then(|local| handles.get(local.0 as usize).copied());
+            world.spawn((handle, entity.transform, material));
         }
     }
 
@@ -365,6 +386,10 @@ mod raw {
             normals: Option<Vec<Rgb>>,
             #[serde(default)]
             indices: Option<Vec<u32>>,
+            #[serde(default)]
+            uvs: Option<Vec<(f32, f32)>>,
+            #[serde(default)]
+            colors: Option<Vec<Rgb>>,
         },
     }
 
@@ -423,6 +448,8 @@ mod raw {
         lighting: LightingDesc,
         #[serde(default)]
         unlit: bool,
+        #[serde(default)]
+        diffuse_texture: Option<String>,
     }
 
     fn phong_lighting() -> LightingDesc {
@@ -449,6 +476,7 @@ mod raw {
                 two_sided: false,
                 lighting: LightingDesc::Phong,
                 unlit: false,
+                diffuse_texture: None,
             }
         }
     }
@@ -456,6 +484,10 @@ mod raw {
     /// Collects the checks of one file so each error names its field path.
     struct Checker<'a> {
         origin: &'a str,
+        /// Folder that texture paths are relative to.
+        base: &'a Path,
+        /// Textures loaded so far, by the path written in the file (each loaded once).
+        textures: std::cell::RefCell<Vec<(String, Texture)>>,
     }
 
     impl Checker<'_> {
@@ -505,8 +537,12 @@ mod raw {
     }
 
     impl Scene {
-        pub fn validate(self, origin: &str) -> Result<SceneFile, SceneError> {
-            let c = Checker { origin };
+        pub fn validate(self, origin: &str, base: &Path) -> Result<SceneFile, SceneError> {
+            let c = Checker {
+                origin,
+                base,
+                textures: Default::default(),
+            };
             let cc = self.clear_color;
             c.finite("clear_color", &[cc.0, cc.1, cc.2, cc.3])?;
             let clear_color = Vec4::new(cc.0, cc.1, cc.2, cc.3);
@@ -539,6 +575,12 @@ mod raw {
                 camera,
                 lights,
                 entities,
+                textures: c
+                    .textures
+                    .into_inner()
+                    .into_iter()
+                    .map(|(_, t)| t)
+                    .collect(),
             })
         }
     }
@@ -582,6 +624,18 @@ mod raw {
             };
             a.validate().map_err(|reason| self.invalid(field, reason))?;
             Ok(a)
+        }
+
+        /// Loads (once per path) the texture at `path`, relative to the scene's folder.
+        fn texture(&self, field: &str, path: &str) -> Result<TextureHandle, SceneError> {
+            let mut textures = self.textures.borrow_mut();
+            if let Some(i) = textures.iter().position(|(p, _)| p == path) {
+                return Ok(TextureHandle(i as u32));
+            }
+            let texture = Texture::load(&self.base.join(path))
+                .map_err(|e| self.invalid(field, e.to_string()))?;
+            textures.push((path.to_owned(), texture));
+            Ok(TextureHandle(textures.len() as u32 - 1))
         }
 
         fn direction(&self, field: &str, t: Rgb) -> Result<Vec3, SceneError> {
@@ -714,6 +768,19 @@ mod raw {
                     }
                 },
                 unlit: m.unlit,
+                diffuse_texture: match m.diffuse_texture {
+                    None => None,
+                    Some(path) => {
+                        let texture_field = format!("{field}.material.diffuse_texture");
+                        if mesh.uvs().is_none() {
+                            return Err(c.invalid(
+                                &texture_field,
+                                "the mesh has no texture coordinates (give Triangles `uvs`)",
+                            ));
+                        }
+                        Some(c.texture(&texture_field, &path)?)
+                    }
+                },
             };
             Ok(EntityDescription {
                 name: self.name,
@@ -739,11 +806,13 @@ mod raw {
                     positions,
                     normals,
                     indices,
+                    uvs,
+                    colors,
                 } => {
                     let mesh_name = name.unwrap_or(field).to_owned();
                     let positions: Vec<Vec3> = positions.into_iter().map(v3).collect();
                     let indices = indices.unwrap_or_else(|| (0..positions.len() as u32).collect());
-                    match normals {
+                    let mesh = match normals {
                         Some(n) => Mesh::new(
                             mesh_name,
                             positions,
@@ -751,6 +820,20 @@ mod raw {
                             indices,
                         ),
                         None => Mesh::with_computed_normals(mesh_name, positions, indices),
+                    };
+                    let mesh = match (mesh, uvs) {
+                        (Ok(m), Some(uvs)) => m.with_uvs(
+                            uvs.into_iter()
+                                .map(|(u, v)| glam::Vec2::new(u, v))
+                                .collect(),
+                        ),
+                        (mesh, _) => mesh,
+                    };
+                    match (mesh, colors) {
+                        (Ok(m), Some(colors)) => {
+                            m.with_colors(colors.into_iter().map(v3).collect())
+                        }
+                        (mesh, _) => mesh,
                     }
                 }
             };
