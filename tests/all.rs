@@ -1,6 +1,7 @@
 //! Lucent's integration tests, one binary (links once). Modules by area:
 //! - `analytic`: the exact ray–sphere oracle and the convergence of Phong (CPU + GPU);
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
+//! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
 //! - `scene_file`: scene-file loading and its errors (CPU only);
@@ -12,6 +13,7 @@ mod support;
 
 mod accuracy;
 mod analytic;
+mod frame;
 mod lights;
 mod scene_file;
 mod shaders;

@@ -1,0 +1,78 @@
+//! What a frame does and skips (`FrameStats`), and that wgpu validation errors surface
+//! as errors instead of passing silently.
+
+use crate::support::{backends, gpu, world};
+use lucent_render::{RenderError, Renderer};
+
+#[test]
+fn pipelines_and_uploads_happen_once_and_only_when_needed() {
+    let showcase = lucent_scene::showcase::SHOWCASE_RON;
+    for backend in backends() {
+        let mut w = world(showcase);
+        let mut renderer = Renderer::new(gpu(backend));
+        renderer
+            .render(&mut w, 64, 48)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let first = Renderer::stats(&w);
+        // One flat cube, one Gouraud and one Phong sphere: three pipelines, and three
+        // mesh streams (flat cube, two smooth spheres — each sphere its own mesh).
+        assert_eq!(first.pipelines_built, 3, "{first:?}");
+        assert_eq!(first.mesh_uploads, 3, "{first:?}");
+        assert_eq!((first.opaque_draws, first.transparent_draws), (3, 0));
+        assert!(
+            !first.transparent_sorted,
+            "nothing transparent, nothing sorted"
+        );
+        assert_eq!(first.lights, 2);
+        renderer
+            .render(&mut w, 64, 48)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let second = Renderer::stats(&w);
+        assert_eq!(second.mesh_uploads, 0, "meshes are uploaded once");
+        assert_eq!(second.pipelines_built, 3, "no new pipelines");
+        // Grouped by pipeline: one switch per pipeline.
+        assert_eq!(second.pipeline_switches, 3);
+    }
+}
+
+#[test]
+fn wgpu_validation_errors_are_reported_not_swallowed() {
+    for backend in backends() {
+        // A device of its own: the deliberate error must not reach other tests' frames.
+        let gpu = lucent_render::GpuContext::new(backend).unwrap_or_else(|e| panic!("{e}"));
+        // MAP_READ may only be combined with COPY_DST: an invalid buffer.
+        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let _ = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("deliberately invalid"),
+            size: 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let error = pollster::block_on(scope.pop());
+        assert!(
+            error.is_some(),
+            "{}: the error scope saw nothing",
+            backend.name()
+        );
+        // Outside any scope, the context's handler records it and check_errors fails.
+        let _ = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("deliberately invalid, uncaptured"),
+            size: 16,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        match gpu.check_errors() {
+            Err(RenderError::Validation(message)) => {
+                eprintln!("{}: {message}", backend.name());
+                assert!(
+                    message.contains("deliberately invalid, uncaptured"),
+                    "{message}"
+                );
+            }
+            other => panic!(
+                "{}: expected a validation error, got {other:?}",
+                backend.name()
+            ),
+        }
+    }
+}
