@@ -1,25 +1,11 @@
 //! The accuracy matrix: flat, Gouraud and Phong × seven scenes, every GPU image held to
 //! the CPU reference by SPEC §5 on Vulkan and GL (see `support::accuracy`).
 
-use crate::support::accuracy::check_against_reference;
-use bevy_ecs::world::World;
-use lucent_scene::{SceneFile, Shading};
+use crate::support::accuracy::check_all_shadings;
+use lucent_scene::SceneFile;
 
 const W: u32 = 160;
 const H: u32 = 120;
-
-fn check_all_shadings(case: &str, scene: &SceneFile) {
-    for shading in Shading::ALL {
-        let mut scene = scene.clone();
-        scene.override_shading(shading);
-        let make = || {
-            let mut world = World::new();
-            scene.spawn(&mut world);
-            world
-        };
-        check_against_reference(&format!("{case}-{}", shading.name()), make, W, H);
-    }
-}
 
 fn parse(text: &str) -> SceneFile {
     SceneFile::parse(text, "accuracy scene").unwrap_or_else(|e| panic!("{e}"))
@@ -28,7 +14,7 @@ fn parse(text: &str) -> SceneFile {
 #[test]
 fn showcase() {
     let scene = lucent_scene::showcase::showcase().unwrap_or_else(|e| panic!("{e}"));
-    check_all_shadings("showcase", &scene);
+    check_all_shadings("showcase", &scene, W, H);
 }
 
 #[test]
@@ -43,6 +29,8 @@ fn point_light_close_to_the_surface() {
             entities: [(mesh: Sphere(radius: 1.0, sectors: 48, stacks: 24),
                 material: (ambient: (0.5, 0.5, 0.5), diffuse: (0.7, 0.5, 0.3), specular: (0.6, 0.6, 0.6), shininess: 24.0))])"#,
         ),
+        W,
+        H,
     );
 }
 
@@ -61,6 +49,8 @@ fn high_shininess_and_zero_shininess() {
                material: (diffuse: (0.3, 0.8, 0.3), specular: (0.3, 0.3, 0.3), shininess: 0.0)),
             ])"#,
         ),
+        W,
+        H,
     );
 }
 
@@ -81,6 +71,8 @@ fn grazing_light() {
                  material: (diffuse: (0.04, 0.04, 0.04), specular: (0.02, 0.02, 0.02), shininess: 4.0)),
             ])"#,
         ),
+        W,
+        H,
     );
 }
 
@@ -104,6 +96,8 @@ fn coloured_lights_whose_sum_clamps() {
                material: (ambient: (0.8, 0.8, 0.8), diffuse: (0.9, 0.9, 0.9), specular: (1.0, 1.0, 1.0), shininess: 5.0)),
             ])"#,
         ),
+        W,
+        H,
     );
 }
 
@@ -134,6 +128,8 @@ fn orthographic_and_perspective_cameras() {
                   (mesh: Plane(size: 5.0), transform: (translation: (0.0, -0.8, 0.0))),
                 ])"#
             )),
+            W,
+            H,
         );
     }
 }
@@ -150,5 +146,7 @@ fn non_uniformly_scaled_sphere_uses_the_normal_matrix() {
                 transform: (rotation_degrees: (0.0, 0.0, 30.0), scale: (2.0, 0.6, 1.0)),
                 material: (ambient: (0.4, 0.6, 0.4), diffuse: (0.4, 0.6, 0.4), specular: (0.9, 0.9, 0.9), shininess: 30.0))])"#,
         ),
+        W,
+        H,
     );
 }

@@ -2,7 +2,7 @@
 //! two-sided lighting, Blinn-Phong, Cook-Torrance and unlit — each against the CPU
 //! reference (SPEC §5) on every backend, plus pixels worked out by hand.
 
-use crate::support::accuracy::check_against_reference;
+use crate::support::accuracy::{check_against_reference, check_all_shadings};
 use crate::support::{channel_distance, render_each, rgb, to_u8};
 use bevy_ecs::world::World;
 use glam::{DVec3, Vec3};
@@ -16,19 +16,6 @@ const H: u32 = 120;
 
 fn parse(text: &str) -> SceneFile {
     SceneFile::parse(text, "lights scene").unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn check_all_shadings(case: &str, scene: &SceneFile) {
-    for shading in Shading::ALL {
-        let mut scene = scene.clone();
-        scene.override_shading(shading);
-        let make = || {
-            let mut world = World::new();
-            scene.spawn(&mut world);
-            world
-        };
-        check_against_reference(&format!("{case}-{}", shading.name()), make, W, H);
-    }
 }
 
 /// A 4×4 quad facing the orthographic camera on +Z (4 units over 64 pixels), lit by
@@ -99,6 +86,8 @@ fn spot_cutoff_inside_and_just_outside_by_hand() {
             "Quad(width: 4.0, height: 4.0)",
             "Sphere(radius: 1.5, sectors: 48, stacks: 24)",
         )),
+        W,
+        H,
     );
     // The cone edge on a finely tessellated plane, seen in perspective.
     check_all_shadings(
@@ -111,6 +100,8 @@ fn spot_cutoff_inside_and_just_outside_by_hand() {
             entities: [(mesh: Plane(size: 8.0),
                 material: (diffuse: (0.8, 0.8, 0.8), specular: (0.4, 0.4, 0.4), shininess: 16.0))])"#,
         ),
+        W,
+        H,
     );
 }
 
@@ -148,6 +139,8 @@ fn attenuation_at_a_known_distance_by_hand_for_each_term() {
                   (mesh: Plane(size: 6.0), transform: (translation: (0.0, -1.0, 0.0))),
                 ])"#
             )),
+            W,
+            H,
         );
     }
 }
@@ -303,6 +296,8 @@ fn blinn_phong_and_cook_torrance_spheres() {
                    material: (ambient: (0.3, 0.5, 0.9), diffuse: (0.3, 0.5, 0.9), specular: (0.6, 0.6, 0.6), shininess: 12.0, lighting: {lighting})),
                 ])"#
             )),
+            W,
+            H,
         );
     }
 }
@@ -317,7 +312,7 @@ fn blinn_phong_with_the_light_exactly_opposite_the_viewer_has_no_nan() {
         entities: [(mesh: Sphere(radius: 1.0, sectors: 32, stacks: 16),
             material: (ambient: (0.5, 0.5, 0.5), diffuse: (0.8, 0.8, 0.8), specular: (1.0, 1.0, 1.0), shininess: 10.0,
                        lighting: BlinnPhong, two_sided: true))])"#;
-    check_all_shadings("blinn-opposite", &parse(text));
+    check_all_shadings("blinn-opposite", &parse(text), W, H);
     // The front of the sphere faces away from the light: ambient only, 0.2 · 0.5 = 0.1.
     for (backend, image) in render_each(text, 48, 48) {
         assert_eq!(rgb(&image, 24, 24), to_u8([0.1; 3]), "{backend}");
@@ -331,7 +326,7 @@ fn unlit_shows_the_diffuse_colour() {
         lights: [Point(position: (2.0, 2.0, 2.0), intensity: (1.0, 1.0, 1.0))],
         entities: [(mesh: Sphere(radius: 1.0, sectors: 24, stacks: 12),
             material: (ambient: (1.0, 0.0, 0.0), diffuse: (0.2, 0.4, 0.6), specular: (1.0, 1.0, 1.0), shininess: 8.0, unlit: true))])"#;
-    check_all_shadings("unlit", &parse(text));
+    check_all_shadings("unlit", &parse(text), W, H);
     for (backend, image) in render_each(text, 48, 48) {
         assert_eq!(rgb(&image, 24, 24), to_u8([0.2, 0.4, 0.6]), "{backend}");
     }

@@ -2,10 +2,10 @@
 //! modulates ρ_a and ρ_d), against the reference on every backend, plus the loading
 //! errors.
 
-use crate::support::accuracy::check_against_reference;
+use crate::support::accuracy::{check_against_reference, check_all_shadings};
 use crate::support::{output_dir, render_each, rgb, to_u8};
 use bevy_ecs::world::World;
-use lucent_scene::{SceneFile, Shading};
+use lucent_scene::SceneFile;
 
 /// A 16×16 RGB pattern with smooth gradients and hard texel edges.
 fn write_texture(dir: &std::path::Path) {
@@ -22,19 +22,6 @@ fn load(dir: &std::path::Path, text: &str) -> SceneFile {
     let path = dir.join("scene.ron");
     std::fs::write(&path, text).expect("write the scene");
     SceneFile::load(&path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn check_all_shadings(case: &str, scene: &SceneFile) {
-    for shading in Shading::ALL {
-        let mut scene = scene.clone();
-        scene.override_shading(shading);
-        let make = || {
-            let mut world = World::new();
-            scene.spawn(&mut world);
-            world
-        };
-        check_against_reference(&format!("{case}-{}", shading.name()), make, 160, 120);
-    }
 }
 
 #[test]
@@ -55,7 +42,7 @@ fn textured_cube_and_sphere_match_the_reference() {
         ])"#,
     );
     assert_eq!(scene.textures.len(), 1, "one file, loaded once");
-    check_all_shadings("textured", &scene);
+    check_all_shadings("textured", &scene, 160, 120);
 }
 
 #[test]

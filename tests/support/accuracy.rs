@@ -9,6 +9,29 @@ use bevy_ecs::world::World;
 use lucent::compare::{ImageDiff, compare, difference_image, pixel_differences};
 use lucent_render::Renderer;
 
+/// [`check_against_reference`] for `scene` with every material overridden to each
+/// shading model in turn.
+pub fn check_all_shadings(
+    case: &str,
+    scene: &lucent_scene::SceneFile,
+    width: u32,
+    height: u32,
+) -> Vec<Report> {
+    let mut reports = Vec::new();
+    for shading in lucent_scene::Shading::ALL {
+        let mut scene = scene.clone();
+        scene.override_shading(shading);
+        let make = || {
+            let mut world = World::new();
+            scene.spawn(&mut world);
+            world
+        };
+        let case = format!("{case}-{}", shading.name());
+        reports.extend(check_against_reference(&case, make, width, height));
+    }
+    reports
+}
+
 /// SPEC §5 limits.
 pub const WITHIN: u8 = 2;
 pub const MIN_SHARE_WITHIN: f64 = 0.999;

@@ -7,6 +7,7 @@ use crate::graph::{
 };
 use crate::mesh_buffers::{GpuMeshes, MeshStream};
 use crate::pipeline::{PipelineCache, PipelineKey};
+use crate::target::RenderTarget;
 use crate::textures::GpuTextures;
 use bevy_ecs::prelude::*;
 use image::RgbaImage;
@@ -74,6 +75,43 @@ fn encoder<'a>(slot: &'a mut FrameEncoder, device: &RenderDevice) -> &'a mut wgp
     })
 }
 
+/// A render pass on the frame's colour and depth targets: cleared to `clear` (colour)
+/// and 1 (depth), or loading what earlier passes drew when `clear` is `None`.
+fn begin_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    target: &RenderTarget,
+    label: &str,
+    clear: Option<wgpu::Color>,
+) -> wgpu::RenderPass<'e> {
+    let (color_load, depth_load) = match clear {
+        Some(color) => (wgpu::LoadOp::Clear(color), wgpu::LoadOp::Clear(1.0)),
+        None => (wgpu::LoadOp::Load, wgpu::LoadOp::Load),
+    };
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: &target.color_view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: color_load,
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &target.depth_view,
+            depth_ops: Some(wgpu::Operations {
+                load: depth_load,
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
+}
+
 /// Clears the target and draws the opaque phase (depth `Less`, depth writes on).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn opaque_pass(
@@ -96,34 +134,13 @@ pub(crate) fn opaque_pass(
         .ok_or_else(|| missing("frame bind group"))?;
     let c = clear.map(|c| c.0).unwrap_or(ClearColor::default().0);
     let encoder = encoder(&mut frame_encoder, &device);
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("opaque"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: &target.color_view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color {
-                    r: c.x as f64,
-                    g: c.y as f64,
-                    b: c.z as f64,
-                    a: c.w as f64,
-                }),
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &target.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: None,
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
+    let clear = wgpu::Color {
+        r: c.x as f64,
+        g: c.y as f64,
+        b: c.z as f64,
+        a: c.w as f64,
+    };
+    let mut pass = begin_pass(encoder, target, "opaque", Some(clear));
     pass.set_bind_group(0, frame_group, &[]);
     stats.pipeline_switches = record_draws(
         &mut pass,
@@ -162,29 +179,7 @@ pub(crate) fn transparent_pass(
         .as_ref()
         .ok_or_else(|| missing("frame bind group"))?;
     let encoder = encoder(&mut frame_encoder, &device);
-    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-        label: Some("transparent"),
-        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-            view: &target.color_view,
-            depth_slice: None,
-            resolve_target: None,
-            ops: wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            },
-        })],
-        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-            view: &target.depth_view,
-            depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Load,
-                store: wgpu::StoreOp::Store,
-            }),
-            stencil_ops: None,
-        }),
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
+    let mut pass = begin_pass(encoder, target, "transparent", None);
     pass.set_bind_group(0, frame_group, &[]);
     stats.pipeline_switches += record_draws(
         &mut pass,

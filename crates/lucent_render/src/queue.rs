@@ -1,8 +1,9 @@
 //! The `Queue` systems: per-entity work that turns the scene into draw lists.
 //!
-//! Both phases make sure the mesh stream and the pipeline each draw needs exist (built
-//! on first use, then cached), and append one object-uniform slot per entity;
-//! `upload_objects` sends all slots of the frame in one buffer write.
+//! Both phases go through [`DrawPreparer`], which makes sure the mesh stream, texture
+//! and pipeline of each draw exist (built on first use, then cached), and append one
+//! object-uniform slot per entity; `upload_objects` sends all slots of the frame in
+//! one buffer write.
 
 use crate::RenderError;
 use crate::gpu_types::ObjectUniform;
@@ -10,11 +11,12 @@ use crate::graph::{
     DrawItem, ExtractedView, FrameLightKinds, FrameStats, MeshBuffers, ObjectBindings, OpaquePhase,
     Pipelines, RenderDevice, TextureBindings, TransparentPhase, missing,
 };
-use crate::pipeline::{Faces, LightKinds, PipelineKey};
+use crate::pipeline::{Faces, PipelineKey};
 use crate::transparent::{
     SortInputs, TransparentItem, TransparentOrder, by_entity, sort_back_to_front,
 };
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
 use lucent_scene::{
     AlphaMode, Camera, Material, MeshHandle, Meshes, Textures, Transform, TransparencyMode, View,
     WorldBounds,
@@ -44,107 +46,83 @@ impl ObjectBindings {
     }
 }
 
-fn material_key(
-    material: &Material,
-    lights: LightKinds,
-    alpha: AlphaMode,
-    faces: Faces,
-) -> PipelineKey {
-    PipelineKey::new(
-        material.shading,
-        material.lighting.model(),
-        material.unlit,
-        lights,
-        material.diffuse_texture.is_some(),
-        alpha,
-        faces,
-    )
-}
-
-/// The scene's texture store and its GPU copies.
-#[derive(bevy_ecs::system::SystemParam)]
-pub(crate) struct TextureAccess<'w> {
+/// Everything needed to turn an entity into a ready draw: the mesh and texture stores,
+/// their GPU copies, the pipeline cache and the frame's light kinds.
+#[derive(SystemParam)]
+pub(crate) struct DrawPreparer<'w> {
+    device: Res<'w, RenderDevice>,
+    kinds: Res<'w, FrameLightKinds>,
+    meshes: Option<Res<'w, Meshes>>,
     textures: Option<Res<'w, Textures>>,
-    gpu: ResMut<'w, TextureBindings>,
+    pipelines: ResMut<'w, Pipelines>,
+    mesh_buffers: ResMut<'w, MeshBuffers>,
+    gpu_textures: ResMut<'w, TextureBindings>,
 }
 
-impl TextureAccess<'_> {
-    /// Uploads the material's texture if it has one and it is not on the GPU yet.
-    fn ensure(
+impl DrawPreparer<'_> {
+    /// Makes sure the mesh stream, texture and pipeline for drawing `entity` with
+    /// `material`, `alpha` and `faces` exist, and returns the draw using object `slot`.
+    fn draw(
         &mut self,
-        device: &RenderDevice,
-        layout: &wgpu::BindGroupLayout,
-        material: &Material,
-        mesh: &lucent_scene::Mesh,
         entity: Entity,
-    ) -> Result<(), RenderError> {
-        let Some(handle) = material.diffuse_texture else {
-            return Ok(());
-        };
-        if mesh.uvs().is_none() {
-            return Err(RenderError::MissingUvs {
-                entity: format!("{entity}"),
-                mesh: mesh.name().to_owned(),
-            });
-        }
-        let texture = self
-            .textures
+        mesh: MeshHandle,
+        material: &Material,
+        alpha: AlphaMode,
+        faces: Faces,
+        slot: u32,
+    ) -> Result<DrawItem, RenderError> {
+        let key = PipelineKey::new(
+            material.shading,
+            material.lighting.model(),
+            material.unlit,
+            self.kinds.0,
+            material.diffuse_texture.is_some(),
+            alpha,
+            faces,
+        );
+        let gpu = &self.device.0;
+        let data = self
+            .meshes
             .as_deref()
-            .and_then(|t| t.get(handle))
-            .ok_or_else(|| RenderError::MissingTexture {
+            .and_then(|m| m.get(mesh))
+            .ok_or_else(|| RenderError::MissingMesh {
                 entity: format!("{entity}"),
-                texture: handle.0,
+                mesh: mesh.0,
             })?;
-        let gpu = &device.0;
-        self.gpu
+        self.mesh_buffers
             .0
-            .ensure(&gpu.device, &gpu.queue, layout, handle, texture);
-        Ok(())
+            .ensure(&gpu.device, mesh, data, key.shading);
+        if let Some(handle) = material.diffuse_texture {
+            if data.uvs().is_none() {
+                return Err(RenderError::MissingUvs {
+                    entity: format!("{entity}"),
+                    mesh: data.name().to_owned(),
+                });
+            }
+            let texture = self
+                .textures
+                .as_deref()
+                .and_then(|t| t.get(handle))
+                .ok_or_else(|| RenderError::MissingTexture {
+                    entity: format!("{entity}"),
+                    texture: handle.0,
+                })?;
+            let layout = &self.pipelines.0.texture_layout;
+            self.gpu_textures
+                .0
+                .ensure(&gpu.device, &gpu.queue, layout, handle, texture);
+        }
+        self.pipelines.0.get(&gpu.device, key);
+        Ok(DrawItem {
+            key,
+            mesh,
+            texture: material.diffuse_texture,
+            slot,
+        })
     }
 }
 
-/// One draw to prepare: what it draws with which pipeline.
-struct DrawRequest<'a> {
-    entity: Entity,
-    mesh: MeshHandle,
-    material: &'a Material,
-    key: PipelineKey,
-}
-
-/// Makes sure the mesh stream, texture and pipeline a draw needs exist.
-fn prepare_draw(
-    device: &RenderDevice,
-    meshes: &Meshes,
-    draw: DrawRequest,
-    mesh_buffers: &mut MeshBuffers,
-    pipelines: &mut Pipelines,
-    textures: &mut TextureAccess,
-) -> Result<(), RenderError> {
-    let mesh = meshes
-        .get(draw.mesh)
-        .ok_or_else(|| RenderError::MissingMesh {
-            entity: format!("{}", draw.entity),
-            mesh: draw.mesh.0,
-        })?;
-    mesh_buffers
-        .0
-        .ensure(&device.0.device, draw.mesh, mesh, draw.key.shading);
-    textures.ensure(
-        device,
-        &pipelines.0.texture_layout,
-        draw.material,
-        mesh,
-        draw.entity,
-    )?;
-    pipelines.0.get(&device.0.device, draw.key);
-    Ok(())
-}
-
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn queue_opaque(
-    device: Res<RenderDevice>,
-    kinds: Res<FrameLightKinds>,
-    meshes: Option<Res<Meshes>>,
     view: Res<ExtractedView>,
     entities: Query<(
         Entity,
@@ -153,21 +131,16 @@ pub(crate) fn queue_opaque(
         &Material,
         Option<&WorldBounds>,
     )>,
-    mut pipelines: ResMut<Pipelines>,
-    mut mesh_buffers: ResMut<MeshBuffers>,
+    mut preparer: DrawPreparer,
     mut objects: ResMut<ObjectBindings>,
     mut phase: ResMut<OpaquePhase>,
-    mut textures: TextureAccess,
 ) -> Result<(), RenderError> {
-    let gpu = &device.0;
     let view = view.0.ok_or_else(|| missing("the camera view"))?;
-    let empty = Meshes::default();
-    let meshes = meshes.as_deref().unwrap_or(&empty);
-    mesh_buffers.0.begin_frame();
-    objects.begin(&gpu.device);
+    preparer.mesh_buffers.0.begin_frame();
+    objects.begin(&preparer.device.0.device);
 
     let mut items: Vec<(DrawItem, f32, Entity)> = Vec::new();
-    for (entity, &handle, transform, material, bounds) in &entities {
+    for (entity, &mesh, transform, material, bounds) in &entities {
         if material.is_blended() {
             continue;
         }
@@ -176,33 +149,10 @@ pub(crate) fn queue_opaque(
         } else {
             Faces::Front
         };
-        let key = material_key(material, kinds.0, AlphaMode::Opaque, faces);
-        let request = DrawRequest {
-            entity,
-            mesh: handle,
-            material,
-            key,
-        };
-        prepare_draw(
-            &device,
-            meshes,
-            request,
-            &mut mesh_buffers,
-            &mut pipelines,
-            &mut textures,
-        )?;
         let slot = objects.push(transform, material);
+        let item = preparer.draw(entity, mesh, material, AlphaMode::Opaque, faces, slot)?;
         let depth = bounds.map_or(0.0, |b| view_depth(&view, b.0.center()));
-        items.push((
-            DrawItem {
-                key,
-                mesh: handle,
-                texture: material.diffuse_texture,
-                slot,
-            },
-            depth,
-            entity,
-        ));
+        items.push((item, depth, entity));
     }
     // Group by pipeline to save state changes, then front to back so early depth
     // rejection skips hidden fragments; the entity breaks ties so the order is stable.
@@ -218,7 +168,7 @@ pub(crate) fn queue_opaque(
 }
 
 /// What changed in the scene since the transparent phase last looked.
-#[derive(bevy_ecs::system::SystemParam)]
+#[derive(SystemParam)]
 pub(crate) struct SceneChanges<'w, 's> {
     moved: Query<'w, 's, &'static Material, Changed<WorldBounds>>,
     added: Query<'w, 's, &'static Material, Added<WorldBounds>>,
@@ -230,22 +180,17 @@ pub(crate) struct SceneChanges<'w, 's> {
 /// Sorts the transparent entities back to front (or in submission order for
 /// `TransparencyMode::Unsorted`) — only when the camera moved or a transparent entity
 /// was added, removed, moved or changed material; otherwise last frame's order is kept.
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn queue_transparent(
-    device: Res<RenderDevice>,
-    kinds: Res<FrameLightKinds>,
-    meshes: Option<Res<Meshes>>,
     view: Res<ExtractedView>,
     cameras: Query<&Camera>,
     entities: Query<(Entity, &MeshHandle, &Transform, &Material, &WorldBounds)>,
     mut changes: SceneChanges,
     mut order: ResMut<TransparentOrder>,
-    mut pipelines: ResMut<Pipelines>,
-    mut mesh_buffers: ResMut<MeshBuffers>,
+    mut preparer: DrawPreparer,
     mut objects: ResMut<ObjectBindings>,
     mut phase: ResMut<TransparentPhase>,
     mut stats: ResMut<FrameStats>,
-    mut textures: TextureAccess,
 ) -> Result<(), RenderError> {
     let view = view.0.ok_or_else(|| missing("the camera view"))?;
     let mode = cameras.single().map(|c| c.transparency).unwrap_or_default();
@@ -300,11 +245,9 @@ pub(crate) fn queue_transparent(
         stats.transparent_sorted = !order.items.is_empty();
     }
 
-    let empty = Meshes::default();
-    let meshes = meshes.as_deref().unwrap_or(&empty);
     phase.0.clear();
     for item in &order.items {
-        let (_, &handle, transform, material, _) = entities
+        let (entity, &mesh, transform, material, _) = entities
             .get(item.entity)
             .map_err(|_| missing("a sorted transparent entity"))?;
         let slot = objects.push(transform, material);
@@ -316,27 +259,8 @@ pub(crate) fn queue_transparent(
             &[Faces::Front]
         };
         for &faces in passes {
-            let key = material_key(material, kinds.0, AlphaMode::Blend, faces);
-            let request = DrawRequest {
-                entity: item.entity,
-                mesh: handle,
-                material,
-                key,
-            };
-            prepare_draw(
-                &device,
-                meshes,
-                request,
-                &mut mesh_buffers,
-                &mut pipelines,
-                &mut textures,
-            )?;
-            phase.0.push(DrawItem {
-                key,
-                mesh: handle,
-                texture: material.diffuse_texture,
-                slot,
-            });
+            let draw = preparer.draw(entity, mesh, material, AlphaMode::Blend, faces, slot)?;
+            phase.0.push(draw);
         }
     }
     Ok(())
