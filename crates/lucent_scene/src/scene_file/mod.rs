@@ -1,0 +1,193 @@
+//! The RON scene file: Lucent's user-facing scene description.
+//!
+//! ```ron
+//! Scene(
+//!   clear_color: (0.0, 0.0, 0.0, 1.0),
+//!   ambient: (0.1, 0.1, 0.1),
+//!   camera: (
+//!     projection: Perspective(fov_y_degrees: 45.0, near: 0.1, far: 100.0),
+//!     position: (0.0, 0.0, 5.0), target: (0.0, 0.0, 0.0), up: (0.0, 1.0, 0.0),
+//!   ),
+//!   lights: [ Point(position: (2.0, 3.0, 4.0), intensity: (1.0, 1.0, 1.0)) ],
+//!   entities: [(
+//!     mesh: Sphere(radius: 1.0, sectors: 64, stacks: 32),
+//!     material: (diffuse: (1.0, 0.2, 0.2), shading: Phong),
+//!   )],
+//! )
+//! ```
+//!
+//! Defaults (every field may be left out):
+//!
+//! | field | default |
+//! |---|---|
+//! | `clear_color` | `(0, 0, 0, 1)`, opaque black |
+//! | `ambient` | `(0, 0, 0)`, no ambient light |
+//! | `camera.projection` | `Perspective(fov_y_degrees: 45, near: 0.1, far: 100)` |
+//! | `camera.position` / `target` / `up` | `(0, 0, 5)` / `(0, 0, 0)` / `(0, 1, 0)` |
+//! | `lights`, `entities` | empty |
+//! | entity `name` | none (errors then name the entity by its index) |
+//! | entity `transform` | identity: `translation (0,0,0)`, `rotation_degrees (0,0,0)`, `scale (1,1,1)` |
+//! | entity `material` | OpenGL's default: `ambient 0.2`, `diffuse 0.8`, `specular 0`, `shininess 0`, `Phong` |
+//! | material `alpha` / `alpha_mode` / `two_sided` | `1` / `Opaque` / `false` (`alpha_mode: Blend` draws it transparent) |
+//! | `camera.transparency` | `SortedBackToFront` (or `Unsorted`, the lecture's fudge) |
+//! | `Point(attenuation)`, `Spot(attenuation)` | `(1, 0, 0)`: `(k_c, k_l, k_q)` of `1/(k_c + k_l d + k_q d²)` |
+//! | `Spot(exponent)` (`cutoff_degrees` is required, in (0, 90]) | `0` |
+//! | material `lighting` | `Phong` (or `BlinnPhong`, `CookTorrance(roughness: 0.5, metallic: 0)`) |
+//! | material `unlit` | `false` (`true`: the output is `ρ_d`, no lighting) |
+//! | material `diffuse_texture` | none; a path relative to the scene file (PNG, used as linear RGB) |
+//! | `Triangles(uvs)`, `Triangles(colors)` | none (the primitives have texture coordinates) |
+//! | `Cube(size)` | `1` |
+//! | `Sphere(radius, sectors, stacks)` | `1`, `32`, `16` |
+//! | `Plane(size)`, `Quad(width, height)` | `1`; `1`, `1` |
+//! | `Triangles(normals)` | computed: area-weighted vertex normals |
+//! | `Triangles(indices)` | `0, 1, 2, …` (one triangle per three positions) |
+//!
+//! `rotation_degrees: (x, y, z)` rotates first about the world X axis, then Y, then Z.
+//! Unknown fields are errors that name the field and its line. Values are checked when
+//! the file is loaded: colours in [0, 1], intensities ≥ 0, finite numbers, non-zero
+//! scale, valid meshes and camera.
+
+use crate::{
+    AlphaMode, Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material,
+    Mesh, MeshError, Meshes, PointLight, Projection, Shading, SpotLight, Texture, TextureHandle,
+    Textures, Transform, TransparencyMode, primitives,
+};
+use bevy_ecs::world::World;
+use glam::{Vec3, Vec4};
+use serde::Deserialize;
+use std::path::Path;
+use thiserror::Error;
+
+/// A scene file could not be loaded. Every variant names the file (`origin`).
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    #[error("{origin}: cannot read the scene file: {source}")]
+    Io {
+        origin: String,
+        source: std::io::Error,
+    },
+    #[error("{origin}:{line}:{column}: {message}")]
+    Parse {
+        origin: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{origin}: {field}: {reason}")]
+    Invalid {
+        origin: String,
+        field: String,
+        reason: String,
+    },
+    #[error("{origin}: {field}: {source}")]
+    Mesh {
+        origin: String,
+        field: String,
+        source: MeshError,
+    },
+}
+
+/// A light as written in a scene file.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    Point(PointLight),
+    Directional(DirectionalLight),
+    Spot(SpotLight),
+}
+
+/// One entity of a loaded scene file.
+#[derive(Clone, Debug)]
+pub struct EntityDescription {
+    pub name: Option<String>,
+    pub mesh: Mesh,
+    pub transform: Transform,
+    pub material: Material,
+}
+
+/// A loaded and validated scene file; [`SceneFile::spawn`] puts it into a `World`.
+#[derive(Clone, Debug)]
+pub struct SceneFile {
+    pub clear_color: Vec4,
+    pub ambient: Vec3,
+    pub camera: Camera,
+    pub lights: Vec<Light>,
+    pub entities: Vec<EntityDescription>,
+    /// The images the materials refer to; `TextureHandle(i)` in an entity's material
+    /// is `textures[i]` until [`SceneFile::spawn`] moves them into the world's store.
+    pub textures: Vec<Texture>,
+}
+
+impl SceneFile {
+    /// Reads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            origin: origin.clone(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::parse_in(&text, &origin, base)
+    }
+
+    /// Parses and validates scene text; `origin` names it in errors (a path, say).
+    /// Texture paths are relative to the current directory.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, SceneError> {
+        Self::parse_in(text, origin, Path::new("."))
+    }
+
+    /// Parses and validates scene text whose texture paths are relative to `base`.
+    pub fn parse_in(text: &str, origin: &str, base: &Path) -> Result<Self, SceneError> {
+        // `implicit_some`: optional fields are written plainly (`name: "cube"`);
+        // `Some(...)` is accepted too.
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let raw: raw::Scene = options.from_str(text).map_err(|e| SceneError::Parse {
+            origin: origin.to_owned(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        raw.validate(origin, base)
+    }
+
+    /// Spawns the camera, lights and entities into `world` and sets its [`Ambient`] and
+    /// [`ClearColor`] resources. Meshes are added to the world's [`Meshes`] store.
+    pub fn spawn(&self, world: &mut World) {
+        world.insert_resource(Ambient(self.ambient));
+        world.insert_resource(ClearColor(self.clear_color));
+        world.spawn(self.camera);
+        for light in &self.lights {
+            match *light {
+                Light::Point(l) => world.spawn(l),
+                Light::Directional(l) => world.spawn(l),
+                Light::Spot(l) => world.spawn(l),
+            };
+        }
+        world.init_resource::<Meshes>();
+        world.init_resource::<Textures>();
+        let handles: Vec<TextureHandle> = {
+            let mut store = world.resource_mut::<Textures>();
+            self.textures.iter().map(|t| store.add(t.clone())).collect()
+        };
+        for entity in &self.entities {
+            let handle = world.resource_mut::<Meshes>().add(entity.mesh.clone());
+            let mut material = entity.material;
+            material.diffuse_texture = material
+                .diffuse_texture
+                .and_then(|local| handles.get(local.0 as usize).copied());
+            world.spawn((handle, entity.transform, material));
+        }
+    }
+
+    /// Replaces the shading model of every material (the CLI's `--shading`).
+    pub fn override_shading(&mut self, shading: Shading) {
+        for entity in &mut self.entities {
+            entity.material.shading = shading;
+        }
+    }
+}
+
+/// The serde mirror of the file. Kept private: the public [`SceneFile`] only ever holds
+/// validated values.
+mod raw;

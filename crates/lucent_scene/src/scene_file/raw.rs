@@ -1,0 +1,294 @@
+//! The serde mirror of the scene file: field names, defaults, and nothing else.
+//! `validate` turns it into the public, checked `SceneFile`.
+
+use super::*;
+
+mod validate;
+
+pub type Rgb = (f32, f32, f32);
+pub type Rgba = (f32, f32, f32, f32);
+
+fn v3(t: Rgb) -> Vec3 {
+    Vec3::new(t.0, t.1, t.2)
+}
+
+#[derive(Deserialize)]
+#[serde(rename = "Scene", deny_unknown_fields)]
+pub struct Scene {
+    #[serde(default = "opaque_black")]
+    clear_color: Rgba,
+    #[serde(default)]
+    ambient: Rgb,
+    #[serde(default)]
+    camera: CameraDesc,
+    #[serde(default)]
+    lights: Vec<LightDesc>,
+    #[serde(default)]
+    entities: Vec<EntityDesc>,
+}
+
+fn opaque_black() -> Rgba {
+    (0.0, 0.0, 0.0, 1.0)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDesc {
+    #[serde(default)]
+    projection: ProjectionDesc,
+    #[serde(default = "default_eye")]
+    position: Rgb,
+    #[serde(default)]
+    target: Rgb,
+    #[serde(default = "default_up")]
+    up: Rgb,
+    #[serde(default)]
+    transparency: TransparencyMode,
+}
+
+fn default_eye() -> Rgb {
+    (0.0, 0.0, 5.0)
+}
+fn default_up() -> Rgb {
+    (0.0, 1.0, 0.0)
+}
+
+impl Default for CameraDesc {
+    fn default() -> Self {
+        Self {
+            projection: ProjectionDesc::default(),
+            position: default_eye(),
+            target: (0.0, 0.0, 0.0),
+            up: default_up(),
+            transparency: TransparencyMode::default(),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ProjectionDesc {
+    Perspective {
+        #[serde(default = "default_fov")]
+        fov_y_degrees: f32,
+        #[serde(default = "default_near")]
+        near: f32,
+        #[serde(default = "default_far")]
+        far: f32,
+    },
+    Orthographic {
+        #[serde(default = "one")]
+        height: f32,
+        #[serde(default = "default_near")]
+        near: f32,
+        #[serde(default = "default_far")]
+        far: f32,
+    },
+}
+
+fn default_fov() -> f32 {
+    45.0
+}
+fn default_near() -> f32 {
+    0.1
+}
+fn default_far() -> f32 {
+    100.0
+}
+fn one() -> f32 {
+    1.0
+}
+
+impl Default for ProjectionDesc {
+    fn default() -> Self {
+        ProjectionDesc::Perspective {
+            fov_y_degrees: default_fov(),
+            near: default_near(),
+            far: default_far(),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum LightDesc {
+    Point {
+        position: Rgb,
+        intensity: Rgb,
+        #[serde(default = "no_attenuation")]
+        attenuation: Rgb,
+    },
+    Directional {
+        direction: Rgb,
+        intensity: Rgb,
+    },
+    Spot {
+        position: Rgb,
+        direction: Rgb,
+        cutoff_degrees: f32,
+        #[serde(default)]
+        exponent: f32,
+        intensity: Rgb,
+        #[serde(default = "no_attenuation")]
+        attenuation: Rgb,
+    },
+}
+
+fn no_attenuation() -> Rgb {
+    (1.0, 0.0, 0.0)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum LightingDesc {
+    Phong,
+    BlinnPhong,
+    CookTorrance {
+        #[serde(default = "half")]
+        roughness: f32,
+        #[serde(default)]
+        metallic: f32,
+    },
+}
+
+fn half() -> f32 {
+    0.5
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EntityDesc {
+    #[serde(default)]
+    name: Option<String>,
+    mesh: MeshDesc,
+    #[serde(default)]
+    transform: TransformDesc,
+    #[serde(default)]
+    material: MaterialDesc,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum MeshDesc {
+    Cube {
+        #[serde(default = "one")]
+        size: f32,
+    },
+    Sphere {
+        #[serde(default = "one")]
+        radius: f32,
+        #[serde(default = "default_sectors")]
+        sectors: u32,
+        #[serde(default = "default_stacks")]
+        stacks: u32,
+    },
+    Plane {
+        #[serde(default = "one")]
+        size: f32,
+    },
+    Quad {
+        #[serde(default = "one")]
+        width: f32,
+        #[serde(default = "one")]
+        height: f32,
+    },
+    Triangles {
+        positions: Vec<Rgb>,
+        #[serde(default)]
+        normals: Option<Vec<Rgb>>,
+        #[serde(default)]
+        indices: Option<Vec<u32>>,
+        #[serde(default)]
+        uvs: Option<Vec<(f32, f32)>>,
+        #[serde(default)]
+        colors: Option<Vec<Rgb>>,
+    },
+}
+
+fn default_sectors() -> u32 {
+    32
+}
+fn default_stacks() -> u32 {
+    16
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransformDesc {
+    #[serde(default)]
+    translation: Rgb,
+    #[serde(default)]
+    rotation_degrees: Rgb,
+    #[serde(default = "unit_scale")]
+    scale: Rgb,
+}
+
+fn unit_scale() -> Rgb {
+    (1.0, 1.0, 1.0)
+}
+
+impl Default for TransformDesc {
+    fn default() -> Self {
+        Self {
+            translation: (0.0, 0.0, 0.0),
+            rotation_degrees: (0.0, 0.0, 0.0),
+            scale: unit_scale(),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialDesc {
+    #[serde(default = "gl_ambient")]
+    ambient: Rgb,
+    #[serde(default = "gl_diffuse")]
+    diffuse: Rgb,
+    #[serde(default)]
+    specular: Rgb,
+    #[serde(default)]
+    shininess: f32,
+    #[serde(default)]
+    shading: Shading,
+    #[serde(default = "one")]
+    alpha: f32,
+    #[serde(default)]
+    alpha_mode: AlphaMode,
+    #[serde(default)]
+    two_sided: bool,
+    #[serde(default = "phong_lighting")]
+    lighting: LightingDesc,
+    #[serde(default)]
+    unlit: bool,
+    #[serde(default)]
+    diffuse_texture: Option<String>,
+}
+
+fn phong_lighting() -> LightingDesc {
+    LightingDesc::Phong
+}
+
+fn gl_ambient() -> Rgb {
+    (0.2, 0.2, 0.2)
+}
+fn gl_diffuse() -> Rgb {
+    (0.8, 0.8, 0.8)
+}
+
+impl Default for MaterialDesc {
+    fn default() -> Self {
+        Self {
+            ambient: gl_ambient(),
+            diffuse: gl_diffuse(),
+            specular: (0.0, 0.0, 0.0),
+            shininess: 0.0,
+            shading: Shading::default(),
+            alpha: 1.0,
+            alpha_mode: AlphaMode::default(),
+            two_sided: false,
+            lighting: LightingDesc::Phong,
+            unlit: false,
+            diffuse_texture: None,
+        }
+    }
+}

@@ -1,0 +1,359 @@
+//! Checks of one scene file: every value in range, every field named in errors.
+
+use super::*;
+
+/// Collects the checks of one file so each error names its field path.
+struct Checker<'a> {
+    origin: &'a str,
+    /// Folder that texture paths are relative to.
+    base: &'a Path,
+    /// Textures loaded so far, by the path written in the file (each loaded once).
+    textures: std::cell::RefCell<Vec<(String, Texture)>>,
+}
+
+impl Checker<'_> {
+    fn invalid(&self, field: &str, reason: impl Into<String>) -> SceneError {
+        SceneError::Invalid {
+            origin: self.origin.to_owned(),
+            field: field.to_owned(),
+            reason: reason.into(),
+        }
+    }
+
+    fn finite(&self, field: &str, values: &[f32]) -> Result<(), SceneError> {
+        match values.iter().find(|v| !v.is_finite()) {
+            Some(v) => Err(self.invalid(field, format!("{v} is not a finite number"))),
+            None => Ok(()),
+        }
+    }
+
+    fn vec3(&self, field: &str, t: Rgb) -> Result<Vec3, SceneError> {
+        self.finite(field, &[t.0, t.1, t.2])?;
+        Ok(v3(t))
+    }
+
+    fn unit_rgb(&self, field: &str, t: Rgb) -> Result<Vec3, SceneError> {
+        let v = self.vec3(field, t)?;
+        if v.min_element() < 0.0 || v.max_element() > 1.0 {
+            return Err(self.invalid(field, format!("{t:?} must lie in [0, 1]")));
+        }
+        Ok(v)
+    }
+
+    fn intensity(&self, field: &str, t: Rgb) -> Result<Vec3, SceneError> {
+        let v = self.vec3(field, t)?;
+        if v.min_element() < 0.0 {
+            return Err(self.invalid(field, format!("{t:?} must not be negative")));
+        }
+        Ok(v)
+    }
+
+    fn mesh(&self, field: &str, result: Result<Mesh, MeshError>) -> Result<Mesh, SceneError> {
+        result.map_err(|source| SceneError::Mesh {
+            origin: self.origin.to_owned(),
+            field: field.to_owned(),
+            source,
+        })
+    }
+}
+
+impl Scene {
+    pub fn validate(self, origin: &str, base: &Path) -> Result<SceneFile, SceneError> {
+        let c = Checker {
+            origin,
+            base,
+            textures: Default::default(),
+        };
+        let cc = self.clear_color;
+        c.finite("clear_color", &[cc.0, cc.1, cc.2, cc.3])?;
+        let clear_color = Vec4::new(cc.0, cc.1, cc.2, cc.3);
+        if clear_color.min_element() < 0.0 || clear_color.max_element() > 1.0 {
+            return Err(c.invalid("clear_color", format!("{cc:?} must lie in [0, 1]")));
+        }
+        let ambient = c.intensity("ambient", self.ambient)?;
+        let camera = self.camera.validate(&c)?;
+        let lights = self
+            .lights
+            .into_iter()
+            .enumerate()
+            .map(|(i, l)| l.validate(&c, &format!("lights[{i}]")))
+            .collect::<Result<_, _>>()?;
+        let entities = self
+            .entities
+            .into_iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let field = match &e.name {
+                    Some(name) => format!("entities[{i}] `{name}`"),
+                    None => format!("entities[{i}]"),
+                };
+                e.validate(&c, &field)
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(SceneFile {
+            clear_color,
+            ambient,
+            camera,
+            lights,
+            entities,
+            textures: c
+                .textures
+                .into_inner()
+                .into_iter()
+                .map(|(_, t)| t)
+                .collect(),
+        })
+    }
+}
+
+impl CameraDesc {
+    fn validate(self, c: &Checker) -> Result<Camera, SceneError> {
+        let projection = match self.projection {
+            ProjectionDesc::Perspective {
+                fov_y_degrees,
+                near,
+                far,
+            } => Projection::Perspective {
+                fov_y_degrees,
+                near,
+                far,
+            },
+            ProjectionDesc::Orthographic { height, near, far } => {
+                Projection::Orthographic { height, near, far }
+            }
+        };
+        let camera = Camera {
+            projection,
+            position: c.vec3("camera.position", self.position)?,
+            target: c.vec3("camera.target", self.target)?,
+            up: c.vec3("camera.up", self.up)?,
+            transparency: self.transparency,
+        };
+        camera
+            .validate()
+            .map_err(|reason| c.invalid("camera", reason))?;
+        Ok(camera)
+    }
+}
+
+impl Checker<'_> {
+    fn attenuation(&self, field: &str, t: Rgb) -> Result<Attenuation, SceneError> {
+        let a = Attenuation {
+            constant: t.0,
+            linear: t.1,
+            quadratic: t.2,
+        };
+        a.validate().map_err(|reason| self.invalid(field, reason))?;
+        Ok(a)
+    }
+
+    /// Loads (once per path) the texture at `path`, relative to the scene's folder.
+    fn texture(&self, field: &str, path: &str) -> Result<TextureHandle, SceneError> {
+        let mut textures = self.textures.borrow_mut();
+        if let Some(i) = textures.iter().position(|(p, _)| p == path) {
+            return Ok(TextureHandle(i as u32));
+        }
+        let texture =
+            Texture::load(&self.base.join(path)).map_err(|e| self.invalid(field, e.to_string()))?;
+        textures.push((path.to_owned(), texture));
+        Ok(TextureHandle(textures.len() as u32 - 1))
+    }
+
+    fn direction(&self, field: &str, t: Rgb) -> Result<Vec3, SceneError> {
+        let direction = self.vec3(field, t)?;
+        if direction.length_squared() <= f32::MIN_POSITIVE {
+            return Err(self.invalid(field, "must not be zero"));
+        }
+        Ok(direction)
+    }
+}
+
+impl LightDesc {
+    fn validate(self, c: &Checker, field: &str) -> Result<Light, SceneError> {
+        let f = |name: &str| format!("{field}.{name}");
+        Ok(match self {
+            LightDesc::Point {
+                position,
+                intensity,
+                attenuation,
+            } => Light::Point(PointLight {
+                position: c.vec3(&f("position"), position)?,
+                intensity: c.intensity(&f("intensity"), intensity)?,
+                attenuation: c.attenuation(&f("attenuation"), attenuation)?,
+            }),
+            LightDesc::Directional {
+                direction,
+                intensity,
+            } => Light::Directional(DirectionalLight {
+                direction: c.direction(&f("direction"), direction)?,
+                intensity: c.intensity(&f("intensity"), intensity)?,
+            }),
+            LightDesc::Spot {
+                position,
+                direction,
+                cutoff_degrees,
+                exponent,
+                intensity,
+                attenuation,
+            } => {
+                c.finite(&f("cutoff_degrees"), &[cutoff_degrees])?;
+                if !(cutoff_degrees > 0.0 && cutoff_degrees <= 90.0) {
+                    return Err(c.invalid(
+                        &f("cutoff_degrees"),
+                        format!("{cutoff_degrees} must lie in (0, 90]"),
+                    ));
+                }
+                c.finite(&f("exponent"), &[exponent])?;
+                if exponent < 0.0 {
+                    return Err(c.invalid(&f("exponent"), "must not be negative"));
+                }
+                Light::Spot(SpotLight {
+                    position: c.vec3(&f("position"), position)?,
+                    direction: c.direction(&f("direction"), direction)?,
+                    cutoff_degrees,
+                    exponent,
+                    intensity: c.intensity(&f("intensity"), intensity)?,
+                    attenuation: c.attenuation(&f("attenuation"), attenuation)?,
+                })
+            }
+        })
+    }
+}
+
+impl EntityDesc {
+    fn validate(self, c: &Checker, field: &str) -> Result<EntityDescription, SceneError> {
+        let mesh_field = format!("{field}.mesh");
+        let mesh = self.mesh.build(c, &mesh_field, self.name.as_deref())?;
+        let t = self.transform;
+        let scale = c.vec3(&format!("{field}.transform.scale"), t.scale)?;
+        if scale.abs().min_element() <= f32::MIN_POSITIVE {
+            return Err(c.invalid(
+                &format!("{field}.transform.scale"),
+                format!(
+                    "{:?} has a zero component (the normal matrix would not exist)",
+                    t.scale
+                ),
+            ));
+        }
+        let transform = Transform {
+            translation: c.vec3(&format!("{field}.transform.translation"), t.translation)?,
+            rotation: Transform::from_euler_degrees(c.vec3(
+                &format!("{field}.transform.rotation_degrees"),
+                t.rotation_degrees,
+            )?),
+            scale,
+        };
+        let m = self.material;
+        let shininess_field = format!("{field}.material.shininess");
+        c.finite(&shininess_field, &[m.shininess])?;
+        if m.shininess < 0.0 {
+            return Err(c.invalid(&shininess_field, "must not be negative"));
+        }
+        let alpha_field = format!("{field}.material.alpha");
+        c.finite(&alpha_field, &[m.alpha])?;
+        if !(0.0..=1.0).contains(&m.alpha) {
+            return Err(c.invalid(&alpha_field, format!("{} must lie in [0, 1]", m.alpha)));
+        }
+        let material = Material {
+            ambient: c.unit_rgb(&format!("{field}.material.ambient"), m.ambient)?,
+            diffuse: c.unit_rgb(&format!("{field}.material.diffuse"), m.diffuse)?,
+            specular: c.unit_rgb(&format!("{field}.material.specular"), m.specular)?,
+            shininess: m.shininess,
+            shading: m.shading,
+            alpha: m.alpha,
+            alpha_mode: m.alpha_mode,
+            two_sided: m.two_sided,
+            lighting: match m.lighting {
+                LightingDesc::Phong => Lighting::Phong,
+                LightingDesc::BlinnPhong => Lighting::BlinnPhong,
+                LightingDesc::CookTorrance {
+                    roughness,
+                    metallic,
+                } => {
+                    let rf = format!("{field}.material.lighting.roughness");
+                    let mf = format!("{field}.material.lighting.metallic");
+                    c.finite(&rf, &[roughness])?;
+                    c.finite(&mf, &[metallic])?;
+                    if !(0.01..=1.0).contains(&roughness) {
+                        return Err(c.invalid(&rf, format!("{roughness} must lie in [0.01, 1]")));
+                    }
+                    if !(0.0..=1.0).contains(&metallic) {
+                        return Err(c.invalid(&mf, format!("{metallic} must lie in [0, 1]")));
+                    }
+                    Lighting::CookTorrance {
+                        roughness,
+                        metallic,
+                    }
+                }
+            },
+            unlit: m.unlit,
+            diffuse_texture: match m.diffuse_texture {
+                None => None,
+                Some(path) => {
+                    let texture_field = format!("{field}.material.diffuse_texture");
+                    if mesh.uvs().is_none() {
+                        return Err(c.invalid(
+                            &texture_field,
+                            "the mesh has no texture coordinates (give Triangles `uvs`)",
+                        ));
+                    }
+                    Some(c.texture(&texture_field, &path)?)
+                }
+            },
+        };
+        Ok(EntityDescription {
+            name: self.name,
+            mesh,
+            transform,
+            material,
+        })
+    }
+}
+
+impl MeshDesc {
+    fn build(self, c: &Checker, field: &str, name: Option<&str>) -> Result<Mesh, SceneError> {
+        let built = match self {
+            MeshDesc::Cube { size } => primitives::cube(size),
+            MeshDesc::Sphere {
+                radius,
+                sectors,
+                stacks,
+            } => primitives::sphere(radius, sectors, stacks),
+            MeshDesc::Plane { size } => primitives::plane(size),
+            MeshDesc::Quad { width, height } => primitives::quad(width, height),
+            MeshDesc::Triangles {
+                positions,
+                normals,
+                indices,
+                uvs,
+                colors,
+            } => {
+                let mesh_name = name.unwrap_or(field).to_owned();
+                let positions: Vec<Vec3> = positions.into_iter().map(v3).collect();
+                let indices = indices.unwrap_or_else(|| (0..positions.len() as u32).collect());
+                let mesh = match normals {
+                    Some(n) => Mesh::new(
+                        mesh_name,
+                        positions,
+                        n.into_iter().map(v3).collect(),
+                        indices,
+                    ),
+                    None => Mesh::with_computed_normals(mesh_name, positions, indices),
+                };
+                let mesh = match (mesh, uvs) {
+                    (Ok(m), Some(uvs)) => m.with_uvs(
+                        uvs.into_iter()
+                            .map(|(u, v)| glam::Vec2::new(u, v))
+                            .collect(),
+                    ),
+                    (mesh, _) => mesh,
+                };
+                match (mesh, colors) {
+                    (Ok(m), Some(colors)) => m.with_colors(colors.into_iter().map(v3).collect()),
+                    (mesh, _) => mesh,
+                }
+            }
+        };
+        c.mesh(field, built)
+    }
+}
