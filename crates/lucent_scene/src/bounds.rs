@@ -39,3 +39,38 @@ pub fn update_world_bounds(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitives;
+    use bevy_ecs::schedule::Schedule;
+    use glam::Vec3;
+
+    #[test]
+    fn only_moved_entities_get_new_bounds() {
+        let mut world = World::new();
+        let mut meshes = Meshes::default();
+        let cube = meshes.add(primitives::cube(2.0).unwrap());
+        world.insert_resource(meshes);
+        let still = world.spawn((cube, Transform::IDENTITY)).id();
+        let moving = world.spawn((cube, Transform::IDENTITY)).id();
+        let mut schedule = Schedule::default();
+        schedule.add_systems(update_world_bounds);
+        schedule.run(&mut world);
+        let first = world.get::<WorldBounds>(moving).copied().unwrap();
+        assert_eq!(first.0.max, Vec3::ONE);
+
+        world.get_mut::<Transform>(moving).unwrap().translation = Vec3::new(3.0, 0.0, 0.0);
+        world.clear_trackers();
+        schedule.run(&mut world);
+        // The moved entity's box followed it; the still one's box was not touched.
+        assert_eq!(
+            world.get::<WorldBounds>(moving).unwrap().0.center(),
+            Vec3::new(3.0, 0.0, 0.0)
+        );
+        let mut changed = world.query_filtered::<Entity, Changed<WorldBounds>>();
+        let changed: Vec<Entity> = changed.iter(&world).collect();
+        assert_eq!(changed, vec![moving], "{still} must keep its cached bounds");
+    }
+}
