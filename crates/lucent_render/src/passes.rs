@@ -10,6 +10,7 @@ use crate::pipeline::{PipelineCache, PipelineKey};
 use crate::target::RenderTarget;
 use crate::textures::GpuTextures;
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
 use image::RgbaImage;
 use lucent_scene::ClearColor;
 
@@ -64,17 +65,6 @@ fn record_draws(
     Ok(switches)
 }
 
-fn encoder<'a>(slot: &'a mut FrameEncoder, device: &RenderDevice) -> &'a mut wgpu::CommandEncoder {
-    slot.0.get_or_insert_with(|| {
-        device
-            .0
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            })
-    })
-}
-
 /// A render pass on the frame's colour and depth targets: cleared to `clear` (colour)
 /// and 1 (depth), or loading what earlier passes drew when `clear` is `None`.
 fn begin_pass<'e>(
@@ -112,83 +102,84 @@ fn begin_pass<'e>(
     })
 }
 
+/// What every phase pass reads: targets, pipelines, GPU meshes and textures, the bind
+/// groups, and the frame's encoder.
+#[derive(SystemParam)]
+pub(crate) struct PassResources<'w> {
+    device: Res<'w, RenderDevice>,
+    target: Res<'w, Target>,
+    pipelines: Res<'w, Pipelines>,
+    mesh_buffers: Res<'w, MeshBuffers>,
+    textures: Res<'w, TextureBindings>,
+    frame: Res<'w, FrameBindings>,
+    objects: Res<'w, ObjectBindings>,
+    encoder: ResMut<'w, FrameEncoder>,
+}
+
+impl PassResources<'_> {
+    /// Records one pass drawing `items` (cleared to `clear`, or loading earlier passes
+    /// when `None`); returns the number of pipeline switches.
+    fn record(
+        &mut self,
+        label: &str,
+        clear: Option<wgpu::Color>,
+        items: &[DrawItem],
+    ) -> Result<usize, RenderError> {
+        let target = self.target.0.as_ref().ok_or_else(|| missing("target"))?;
+        let frame_group = self
+            .frame
+            .bind_group
+            .as_ref()
+            .ok_or_else(|| missing("frame bind group"))?;
+        let device = &self.device.0.device;
+        let encoder = self.encoder.0.get_or_insert_with(|| {
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            })
+        });
+        let mut pass = begin_pass(encoder, target, label, clear);
+        pass.set_bind_group(0, frame_group, &[]);
+        record_draws(
+            &mut pass,
+            items,
+            &self.pipelines.0,
+            &self.mesh_buffers.0,
+            &self.objects,
+            &self.textures.0,
+        )
+    }
+}
+
 /// Clears the target and draws the opaque phase (depth `Less`, depth writes on).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn opaque_pass(
-    device: Res<RenderDevice>,
     clear: Option<Res<ClearColor>>,
-    target: Res<Target>,
-    pipelines: Res<Pipelines>,
-    mesh_buffers: Res<MeshBuffers>,
-    textures: Res<TextureBindings>,
-    frame: Res<FrameBindings>,
-    objects: Res<ObjectBindings>,
     phase: Res<OpaquePhase>,
-    mut frame_encoder: ResMut<FrameEncoder>,
+    mut resources: PassResources,
     mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
-    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
-    let frame_group = frame
-        .bind_group
-        .as_ref()
-        .ok_or_else(|| missing("frame bind group"))?;
     let c = clear.map(|c| c.0).unwrap_or(ClearColor::default().0);
-    let encoder = encoder(&mut frame_encoder, &device);
     let clear = wgpu::Color {
         r: c.x as f64,
         g: c.y as f64,
         b: c.z as f64,
         a: c.w as f64,
     };
-    let mut pass = begin_pass(encoder, target, "opaque", Some(clear));
-    pass.set_bind_group(0, frame_group, &[]);
-    stats.pipeline_switches = record_draws(
-        &mut pass,
-        &phase.0,
-        &pipelines.0,
-        &mesh_buffers.0,
-        &objects,
-        &textures.0,
-    )?;
+    stats.pipeline_switches = resources.record("opaque", Some(clear), &phase.0)?;
     stats.opaque_draws = phase.0.len();
     Ok(())
 }
 
 /// Blends the transparent phase over the opaque image, back to front, testing against
 /// the opaque depth without writing it. No pass at all when nothing is transparent.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn transparent_pass(
-    device: Res<RenderDevice>,
-    target: Res<Target>,
-    pipelines: Res<Pipelines>,
-    mesh_buffers: Res<MeshBuffers>,
-    textures: Res<TextureBindings>,
-    frame: Res<FrameBindings>,
-    objects: Res<ObjectBindings>,
     phase: Res<TransparentPhase>,
-    mut frame_encoder: ResMut<FrameEncoder>,
+    mut resources: PassResources,
     mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
     stats.transparent_draws = phase.0.len();
-    if phase.0.is_empty() {
-        return Ok(());
+    if !phase.0.is_empty() {
+        stats.pipeline_switches += resources.record("transparent", None, &phase.0)?;
     }
-    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
-    let frame_group = frame
-        .bind_group
-        .as_ref()
-        .ok_or_else(|| missing("frame bind group"))?;
-    let encoder = encoder(&mut frame_encoder, &device);
-    let mut pass = begin_pass(encoder, target, "transparent", None);
-    pass.set_bind_group(0, frame_group, &[]);
-    stats.pipeline_switches += record_draws(
-        &mut pass,
-        &phase.0,
-        &pipelines.0,
-        &mesh_buffers.0,
-        &objects,
-        &textures.0,
-    )?;
     Ok(())
 }
 
