@@ -70,6 +70,9 @@ impl Renderer {
 
     /// Draws one frame of `world` at `width × height` and returns the image (RGBA8, row 0
     /// at the top). The world's render caches are created on first use and kept.
+    ///
+    /// A frame ends like a Bevy app's update: `World::clear_trackers` runs, so change
+    /// detection (`Changed`, `Added`, removals) is relative to the previous frame.
     pub fn render(
         &mut self,
         world: &mut World,
