@@ -223,10 +223,11 @@ fn two_hundred_random_quads_match_the_reference_and_a_direct_composite() {
             mismatches += usize::from(got != c);
         }
     }
-    // Pixel centres on a quad edge may go either way; allow a handful.
-    assert!(
-        mismatches <= 8,
-        "reference vs direct composite: {mismatches} pixels differ"
+    // Exact: no pixel centre of this scene lies on a quad edge (where the reference's
+    // top-left rule and the test's strict inequality could disagree).
+    assert_eq!(
+        mismatches, 0,
+        "reference vs direct composite: pixels differ"
     );
     // Every GPU against the reference, SPEC §5.
     check_against_reference("random-quads", make, n, n);
