@@ -276,6 +276,22 @@ fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>) -> vec4<f32> {
 }
 
 // Flat and Gouraud light both sides in the vertex stage; the fragment picks one.
+struct Sides {
+    front: Lit,
+    // Lit with the negated normal; zero unless TWO_SIDED.
+    back: Lit,
+};
+
+fn light_sides(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>) -> Sides {
+    var out: Sides;
+    out.front = lighting(p, normal, tint);
+    out.back = lit(vec3<f32>(0.0), vec3<f32>(0.0));
+    if TWO_SIDED {
+        out.back = lighting(p, -normal, tint);
+    }
+    return out;
+}
+
 fn pick_side(front: vec3<f32>, back: vec3<f32>, front_facing: bool) -> vec3<f32> {
     if TWO_SIDED && !front_facing {
         return back;
@@ -317,17 +333,11 @@ fn vs_flat(in: FlatVertex) -> FlatVarying {
     var out: FlatVarying;
     out.clip = to_clip(world_point(in.position));
     out.uv = in.uv;
-    let normal = cross(p1 - p0, p2 - p0);
-    let front = lighting(p0, normal, in.tint0);
-    out.base = front.base;
-    out.specular = front.specular;
-    out.back_base = vec3<f32>(0.0);
-    out.back_specular = vec3<f32>(0.0);
-    if TWO_SIDED {
-        let back = lighting(p0, -normal, in.tint0);
-        out.back_base = back.base;
-        out.back_specular = back.specular;
-    }
+    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0);
+    out.base = sides.front.base;
+    out.specular = sides.front.specular;
+    out.back_base = sides.back.base;
+    out.back_specular = sides.back.specular;
     return out;
 }
 
@@ -363,20 +373,14 @@ struct GouraudVarying {
 @vertex
 fn vs_gouraud(in: SmoothVertex) -> GouraudVarying {
     let p = world_point(in.position);
-    let normal = object.normal_matrix * in.normal;
     var out: GouraudVarying;
     out.clip = to_clip(p);
     out.uv = in.uv;
-    let front = lighting(p, normal, in.tint);
-    out.base = front.base;
-    out.specular = front.specular;
-    out.back_base = vec3<f32>(0.0);
-    out.back_specular = vec3<f32>(0.0);
-    if TWO_SIDED {
-        let back = lighting(p, -normal, in.tint);
-        out.back_base = back.base;
-        out.back_specular = back.specular;
-    }
+    let sides = light_sides(p, object.normal_matrix * in.normal, in.tint);
+    out.base = sides.front.base;
+    out.specular = sides.front.specular;
+    out.back_base = sides.back.base;
+    out.back_specular = sides.back.specular;
     return out;
 }
 
