@@ -18,7 +18,7 @@ pub use lucent_scene as scene;
 
 pub mod compare;
 mod output;
-pub use output::{OutputError, write_png};
+pub use output::{OutputError, require_png, write_png};
 
 use bevy_ecs::world::World;
 use lucent_scene::{SceneError, SceneFile};

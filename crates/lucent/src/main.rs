@@ -156,15 +156,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         (None, None) => PathBuf::from("showcase.png"),
         (None, Some(scene)) => scene.with_extension("png"),
     };
-    if !out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
-    {
-        return Err(Failure::input(format!(
-            "{}: output files are PNG; give the path a `.png` extension",
-            out.display()
-        )));
-    }
+    lucent::require_png(&out).map_err(Failure::input)?;
     let mut scene = lucent::load_scene(args.scene.as_deref()).map_err(Failure::input)?;
     if let Some(shading) = args.shading {
         scene.override_shading(match shading {

@@ -21,17 +21,25 @@ pub enum OutputError {
     },
 }
 
-/// Writes `image` as PNG to `path` through a temporary file in the same folder and a
-/// rename, so `path` ends up holding either the whole new image or what it held before.
-pub fn write_png(image: &RgbaImage, path: &Path) -> Result<(), OutputError> {
+/// Fails unless `path` ends in `.png` (any case): what [`write_png`] accepts, checkable
+/// before spending time on a render.
+pub fn require_png(path: &Path) -> Result<(), OutputError> {
     let is_png = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if !is_png {
-        return Err(OutputError::NotPng {
+    if is_png {
+        Ok(())
+    } else {
+        Err(OutputError::NotPng {
             path: path.to_owned(),
-        });
+        })
     }
+}
+
+/// Writes `image` as PNG to `path` through a temporary file in the same folder and a
+/// rename, so `path` ends up holding either the whole new image or what it held before.
+pub fn write_png(image: &RgbaImage, path: &Path) -> Result<(), OutputError> {
+    require_png(path)?;
     let io = |source| OutputError::Io {
         path: path.to_owned(),
         source,
