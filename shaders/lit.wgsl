@@ -6,13 +6,18 @@
 //
 // Bindings
 //   group 0: Frame (uniform), lights (read-only storage array)
-//   group 1: Object (uniform, dynamic offset: one slot per drawn entity)
+//   group 1: instances (one per drawable entity), materials (one per distinct material),
+//            draw_list (this frame's instance slots: draw i of an instanced draw reads
+//            instance draw_list[instance_index]; instanced draws are ranges of it)
+//   group 2: the diffuse texture and its sampler (TEXTURED only)
 //
 // Pipeline-overridable constants (set per PipelineKey, never by editing this text)
 //   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
 //              back-face code is compiled out, so one-sided materials pay nothing.
 //   HAS_POINT, HAS_DIRECTIONAL, HAS_SPOT: which light kinds the frame has.
 //   LIGHTING: the reflection model; UNLIT: no lighting; TEXTURED: sample the texture.
+//   SPECULAR: false when ρ_sp = 0 under Phong or Blinn-Phong, so the specular term is
+//             never evaluated (it would be exactly 0).
 //
 // Modulation (see lucent_scene::Material): lighting is split into `base` (ambient +
 // diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular`. The
@@ -59,11 +64,18 @@ override LIGHTING: u32 = 0u;
 override UNLIT: bool = false;
 // The material samples `diffuse_texture` (group 2); untextured pipelines never sample.
 override TEXTURED: bool = false;
+// The material has a specular term (see the header).
+override SPECULAR: bool = true;
 
-struct Object {
+struct Instance {
     model: mat4x4<f32>,
     // Inverse transpose of the model matrix's upper 3×3.
     normal_matrix: mat3x3<f32>,
+    // x: slot in `materials`.
+    material: vec4<u32>,
+};
+
+struct MaterialData {
     // rgb: ρ_a.
     ambient: vec4<f32>,
     // rgb: ρ_d; w: alpha written to the target (1 for opaque materials).
@@ -76,7 +88,9 @@ struct Object {
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
-@group(1) @binding(0) var<uniform> object: Object;
+@group(1) @binding(0) var<storage, read> instances: array<Instance>;
+@group(1) @binding(1) var<storage, read> materials: array<MaterialData>;
+@group(1) @binding(2) var<storage, read> draw_list: array<u32>;
 @group(2) @binding(0) var diffuse_texture: texture_2d<f32>;
 @group(2) @binding(1) var diffuse_sampler: sampler;
 
@@ -132,12 +146,12 @@ fn add(a: Lit, b: Lit, weight: f32) -> Lit {
 
 // diffuse and g · specular of one light with unit ŝ, m̂, v̂; `rho_d` is the tinted ρ_d
 // (see `Lighting` in lucent_scene for the formulas of the three models).
-fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>, rho_d: vec3<f32>) -> Lit {
+fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>, rho_d: vec3<f32>, material: MaterialData) -> Lit {
     let sm = dot(s, m);
-    let shininess = object.specular.w;
+    let shininess = material.specular.w;
     if LIGHTING == 2u {
-        let roughness = object.pbr.x;
-        let metallic = object.pbr.y;
+        let roughness = material.pbr.x;
+        let metallic = material.pbr.y;
         let diffuse = max(vec3<f32>(0.0), intensity * rho_d * (1.0 - metallic) * sm);
         let nv = dot(m, v);
         let h_raw = s + v;
@@ -152,12 +166,12 @@ fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>,
         let q = nh * nh * (a2 - 1.0) + 1.0;
         let d = a2 / (PI * q * q);
         let g = smith_g1(sm, a2) * smith_g1(nv, a2);
-        let f0 = mix(object.specular.rgb, rho_d, metallic);
+        let f0 = mix(material.specular.rgb, rho_d, metallic);
         let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - max(dot(h, v), 0.0), 5.0);
         return lit(diffuse, intensity * f * (d * g / (4.0 * nv)));
     }
     let diffuse = max(vec3<f32>(0.0), intensity * rho_d * sm);
-    if sm <= 0.0 {
+    if !SPECULAR || sm <= 0.0 {
         return lit(diffuse, vec3<f32>(0.0));
     }
     var cosine = 0.0;
@@ -181,7 +195,7 @@ fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>,
     if !defined {
         return lit(diffuse, vec3<f32>(0.0));
     }
-    return lit(diffuse, intensity * object.specular.rgb * pow_plus(cosine, shininess));
+    return lit(diffuse, intensity * material.specular.rgb * pow_plus(cosine, shininess));
 }
 
 // ŝ and the attenuation of a positional light at p; att = 0 means no contribution.
@@ -212,12 +226,12 @@ fn positional(light: Light, p: vec3<f32>) -> Incidence {
 
 // I = I_a ρ_a + Σ att · spot · [diffuse + g · specular] with ρ_a, ρ_d tinted by the
 // vertex colour, split into base and specular, unclamped (SPEC §2).
-fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>) -> Lit {
-    let rho_d = tint * object.diffuse.rgb;
+fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData) -> Lit {
+    let rho_d = tint * material.diffuse.rgb;
     if UNLIT {
         return lit(rho_d, vec3<f32>(0.0));
     }
-    var color = lit(frame.ambient.rgb * tint * object.ambient.rgb, vec3<f32>(0.0));
+    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb, vec3<f32>(0.0));
     let n2 = dot(normal, normal);
     if n2 <= TINY {
         return color;
@@ -232,14 +246,14 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>) -> Lit {
             let light = lights[i];
             let inc = positional(light, p);
             if inc.att > 0.0 {
-                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d), inc.att);
+                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material), inc.att);
             }
         }
     }
     if HAS_DIRECTIONAL {
         for (var i = points; i < points + directionals; i = i + 1u) {
             let light = lights[i];
-            color = add(color, reflect_light(-light.direction.xyz, m, v, light.intensity.rgb, rho_d), 1.0);
+            color = add(color, reflect_light(-light.direction.xyz, m, v, light.intensity.rgb, rho_d, material), 1.0);
         }
     }
     if HAS_SPOT {
@@ -250,15 +264,20 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>) -> Lit {
             let cosine = dot(-inc.s, light.direction.xyz);
             if inc.att > 0.0 && cosine >= light.spot.x {
                 let spot = pow_plus(max(cosine, 0.0), light.spot.y);
-                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d), inc.att * spot);
+                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material), inc.att * spot);
             }
         }
     }
     return color;
 }
 
-fn world_point(p: vec3<f32>) -> vec3<f32> {
-    return (object.model * vec4<f32>(p, 1.0)).xyz;
+// The instance that draw `instance_index` of the current instanced draw renders.
+fn instance_at(instance_index: u32) -> Instance {
+    return instances[draw_list[instance_index]];
+}
+
+fn world_point(instance: Instance, p: vec3<f32>) -> vec3<f32> {
+    return (instance.model * vec4<f32>(p, 1.0)).xyz;
 }
 
 fn to_clip(world: vec3<f32>) -> vec4<f32> {
@@ -266,13 +285,14 @@ fn to_clip(world: vec3<f32>) -> vec4<f32> {
 }
 
 // texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
-fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>) -> vec4<f32> {
+// `material` is the slot passed from the vertex stage; its diffuse.w is the alpha.
+fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>, material: u32) -> vec4<f32> {
     var t = vec3<f32>(1.0);
     if TEXTURED {
         t = textureSample(diffuse_texture, diffuse_sampler, uv).rgb;
     }
     let color = t * base + specular;
-    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), object.diffuse.w);
+    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), materials[material].diffuse.w);
 }
 
 // Flat and Gouraud light both sides in the vertex stage; the fragment picks one.
@@ -282,12 +302,12 @@ struct Sides {
     back: Lit,
 };
 
-fn light_sides(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>) -> Sides {
+fn light_sides(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData) -> Sides {
     var out: Sides;
-    out.front = lighting(p, normal, tint);
+    out.front = lighting(p, normal, tint, material);
     out.back = lit(vec3<f32>(0.0), vec3<f32>(0.0));
     if TWO_SIDED {
-        out.back = lighting(p, -normal, tint);
+        out.back = lighting(p, -normal, tint, material);
     }
     return out;
 }
@@ -323,17 +343,22 @@ struct FlatVarying {
     @location(2) @interpolate(flat, either) back_base: vec3<f32>,
     @location(3) @interpolate(flat, either) back_specular: vec3<f32>,
     @location(4) uv: vec2<f32>,
+    // Slot of the material (the same on every vertex of an instance).
+    @location(5) @interpolate(flat, either) material: u32,
 };
 
 @vertex
-fn vs_flat(in: FlatVertex) -> FlatVarying {
-    let p0 = world_point(in.corner0);
-    let p1 = world_point(in.corner1);
-    let p2 = world_point(in.corner2);
+fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> FlatVarying {
+    let instance = instance_at(instance_index);
+    let material = materials[instance.material.x];
+    let p0 = world_point(instance, in.corner0);
+    let p1 = world_point(instance, in.corner1);
+    let p2 = world_point(instance, in.corner2);
     var out: FlatVarying;
-    out.clip = to_clip(world_point(in.position));
+    out.clip = to_clip(world_point(instance, in.position));
     out.uv = in.uv;
-    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0);
+    out.material = instance.material.x;
+    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
     out.back_base = sides.back.base;
@@ -347,6 +372,7 @@ fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @locat
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
         in.uv,
+        in.material,
     );
 }
 
@@ -368,15 +394,18 @@ struct GouraudVarying {
     @location(2) back_base: vec3<f32>,
     @location(3) back_specular: vec3<f32>,
     @location(4) uv: vec2<f32>,
+    @location(5) @interpolate(flat, either) material: u32,
 };
 
 @vertex
-fn vs_gouraud(in: SmoothVertex) -> GouraudVarying {
-    let p = world_point(in.position);
+fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
+    let instance = instance_at(instance_index);
+    let p = world_point(instance, in.position);
     var out: GouraudVarying;
     out.clip = to_clip(p);
     out.uv = in.uv;
-    let sides = light_sides(p, object.normal_matrix * in.normal, in.tint);
+    out.material = instance.material.x;
+    let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint, materials[instance.material.x]);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
     out.back_base = sides.back.base;
@@ -390,6 +419,7 @@ fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> 
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
         in.uv,
+        in.material,
     );
 }
 
@@ -399,15 +429,18 @@ struct PhongVarying {
     @location(1) world_normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(3) tint: vec3<f32>,
+    @location(4) @interpolate(flat, either) material: u32,
 };
 
 @vertex
-fn vs_phong(in: SmoothVertex) -> PhongVarying {
-    let p = world_point(in.position);
+fn vs_phong(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> PhongVarying {
+    let instance = instance_at(instance_index);
+    let p = world_point(instance, in.position);
     var out: PhongVarying;
     out.clip = to_clip(p);
     out.world_position = p;
-    out.world_normal = object.normal_matrix * in.normal;
+    out.world_normal = instance.normal_matrix * in.normal;
+    out.material = instance.material.x;
     out.uv = in.uv;
     out.tint = in.tint;
     return out;
@@ -420,6 +453,6 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
         normal = -normal;
     }
     // `lighting` re-normalises the interpolated normal.
-    let c = lighting(in.world_position, normal, in.tint);
-    return output(c.base, c.specular, in.uv);
+    let c = lighting(in.world_position, normal, in.tint, materials[in.material]);
+    return output(c.base, c.specular, in.uv, in.material);
 }

@@ -14,11 +14,13 @@ fn pipelines_and_uploads_happen_once_and_only_when_needed() {
             .render(&mut w, 64, 48)
             .unwrap_or_else(|e| panic!("{e}"));
         let first = Renderer::stats(&w);
-        // One flat cube, one Gouraud and one Phong sphere: three pipelines, and three
-        // mesh streams (flat cube, two smooth spheres — each sphere its own mesh).
-        assert_eq!(first.pipelines_built, 3, "{first:?}");
-        assert_eq!(first.mesh_uploads, 3, "{first:?}");
-        assert_eq!((first.opaque_draws, first.transparent_draws), (3, 0));
+        // One flat cube, one Gouraud and one Phong sphere: three pipelines, and two
+        // mesh streams (flat cube; the two identical spheres share one mesh and so
+        // one smooth stream).
+        assert_eq!(first.pipelines_created, 3, "{first:?}");
+        assert_eq!(first.pipelines_cached, 3, "{first:?}");
+        assert_eq!(first.mesh_uploads, 2, "{first:?}");
+        assert_eq!((first.draws, first.instances), (3, 3), "{first:?}");
         assert!(
             !first.transparent_sorted,
             "nothing transparent, nothing sorted"
@@ -29,7 +31,8 @@ fn pipelines_and_uploads_happen_once_and_only_when_needed() {
             .unwrap_or_else(|e| panic!("{e}"));
         let second = Renderer::stats(&w);
         assert_eq!(second.mesh_uploads, 0, "meshes are uploaded once");
-        assert_eq!(second.pipelines_built, 3, "no new pipelines");
+        assert_eq!(second.pipelines_created, 0, "no new pipelines");
+        assert_eq!(second.pipelines_cached, 3);
         // Grouped by pipeline: one switch per pipeline.
         assert_eq!(second.pipeline_switches, 3);
     }

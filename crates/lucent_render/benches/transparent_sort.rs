@@ -25,6 +25,7 @@ fn items(n: usize) -> Vec<TransparentItem> {
             // 2^20 distinct depths over [0, 100): ties appear at the larger sizes.
             depth: (next() >> 12) as f32 * (100.0 / (1u32 << 20) as f32),
             entity: Entity::from_raw_u32(i).expect("index below u32::MAX"),
+            slot: i,
         })
         .collect();
     // Already ascending by entity; `by_entity` states the invariant the frame keeps.

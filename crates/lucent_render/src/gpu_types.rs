@@ -7,7 +7,7 @@ use lucent_scene::{
 };
 
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct FrameUniform {
     pub view_proj: [[f32; 4]; 4],
     pub camera_position: [f32; 4],
@@ -34,7 +34,7 @@ impl FrameUniform {
 
 /// One light of any kind; which kind follows from its place in the buffer.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct LightUniform {
     pub position: [f32; 4],
     /// Unit direction the light travels along (directional, spot).
@@ -87,21 +87,20 @@ impl LightUniform {
     }
 }
 
+/// One drawable entity's placement and its material's slot: element of the instance
+/// storage buffer (WGSL `Instance`), 128 bytes.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
-pub(crate) struct ObjectUniform {
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct InstanceData {
     pub model: [[f32; 4]; 4],
     /// WGSL `mat3x3<f32>`: three columns, each padded to 16 bytes.
     pub normal_matrix: [[f32; 4]; 3],
-    pub ambient: [f32; 4],
-    pub diffuse: [f32; 4],
-    pub specular: [f32; 4],
-    /// Cook-Torrance roughness, metallic.
-    pub pbr: [f32; 4],
+    /// x: slot in the material buffer; y, z, w: padding.
+    pub material: [u32; 4],
 }
 
-impl ObjectUniform {
-    pub fn new(transform: &Transform, material: &Material) -> Self {
+impl InstanceData {
+    pub fn new(transform: &Transform, material_slot: u32) -> Self {
         let model: Mat4 = transform.matrix();
         let normal: Mat3 = transform.normal_matrix();
         Self {
@@ -111,6 +110,28 @@ impl ObjectUniform {
                 normal.y_axis.extend(0.0).to_array(),
                 normal.z_axis.extend(0.0).to_array(),
             ],
+            material: [material_slot, 0, 0, 0],
+        }
+    }
+}
+
+/// A material's coefficients: element of the material storage buffer (WGSL
+/// `MaterialData`), 64 bytes. Entities with equal materials share one slot.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct MaterialData {
+    pub ambient: [f32; 4],
+    /// rgb: ρ_d; w: the alpha written to the target (1 for opaque materials).
+    pub diffuse: [f32; 4],
+    /// rgb: ρ_sp; w: shininess.
+    pub specular: [f32; 4],
+    /// Cook-Torrance roughness, metallic.
+    pub pbr: [f32; 4],
+}
+
+impl MaterialData {
+    pub fn new(material: &Material) -> Self {
+        Self {
             ambient: material.ambient.extend(0.0).to_array(),
             // Alpha travels in diffuse.w; opaque materials ignore theirs (SPEC §4).
             diffuse: material
@@ -127,6 +148,12 @@ impl ObjectUniform {
                 [roughness, metallic, 0.0, 0.0]
             },
         }
+    }
+
+    /// The exact bits, for sharing equal materials (`-0.0` and `0.0` stay distinct,
+    /// which only costs a slot).
+    pub fn bits(&self) -> [u32; 16] {
+        bytemuck::cast(*self)
     }
 }
 

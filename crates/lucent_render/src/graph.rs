@@ -1,29 +1,30 @@
-//! The render graph: a frame is a fixed sequence of plain ECS systems.
+//! The render graph: a frame is a fixed sequence of plain ECS systems. This module only
+//! orders them; what they share lives in [`crate::resources`].
 //!
 //! ```text
-//! RenderSet::Prepare      update_world_bounds, prepare_target, prepare_view, prepare_lights
-//! RenderSet::Queue        queue_opaque, queue_transparent, upload_objects
+//! RenderSet::Prepare      begin_frame, update_world_bounds, sync_instances,
+//!                         prepare_target, prepare_view, prepare_lights
+//! RenderSet::Queue        cull_instances, queue_opaque, queue_transparent, upload_instances
 //! RenderSet::Opaque       opaque_pass       (clear; depth Less, writes on)
 //! RenderSet::Transparent  transparent_pass  (depth Less, writes off, blend; skipped if empty)
-//! RenderSet::Readback     readback          (copy to a buffer, map, un-pad into an image)
+//! RenderSet::Submit       submit            (one command buffer; no wait, no readback)
 //! ```
 //!
 //! Systems return `Result<(), RenderError>`; [`record_error`] stores the first failure in
 //! [`FrameErrors`] and every later system is skipped by the [`frame_ok`] run condition,
-//! so one error yields one clear message instead of a cascade.
+//! so one error yields one clear message instead of a cascade. After each system a
+//! `lap` records its CPU time in `FrameStats::cpu_us` under the system's name.
 
 use crate::RenderError;
-use crate::gpu::GpuContext;
-use crate::mesh_buffers::GpuMeshes;
-use crate::passes::{opaque_pass, readback, transparent_pass};
-use crate::pipeline::{PipelineCache, PipelineKey};
-use crate::prepare::{prepare_lights, prepare_target, prepare_view};
-use crate::queue::{queue_opaque, queue_transparent, upload_objects};
-use crate::target::RenderTarget;
+use crate::instances::sync_instances;
+use crate::passes::{opaque_pass, submit, transparent_pass};
+use crate::prepare::{begin_frame, prepare_lights, prepare_target, prepare_view};
+use crate::queue::{cull_instances, queue_opaque, queue_transparent, upload_instances};
+use crate::resources::FrameErrors;
+use crate::stats::FrameStats;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
-use image::RgbaImage;
-use lucent_scene::{MeshHandle, View};
+use std::time::Instant;
 
 /// The schedule that draws one frame.
 #[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
@@ -32,126 +33,16 @@ pub struct RenderFrame;
 /// The phases of a frame, run in this order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum RenderSet {
-    /// World bounds, targets, camera matrices, light list.
+    /// Frame statistics, world bounds, the instance store, targets, camera, lights.
     Prepare,
-    /// Per-entity work: mesh uploads, pipelines, object uniforms, sorted draw lists.
+    /// Visibility, draw lists and uploads.
     Queue,
     /// The opaque phase.
     Opaque,
     /// The transparent phase, back to front.
     Transparent,
-    /// Copy the colour target back to the CPU.
-    Readback,
-}
-
-/// The GPU device, as a resource of the world being rendered.
-#[derive(Resource, Clone)]
-pub struct RenderDevice(pub GpuContext);
-
-/// Size of the image the next frame renders.
-#[derive(Resource, Clone, Copy, Debug)]
-pub struct FrameRequest {
-    pub width: u32,
-    pub height: u32,
-}
-
-/// The first error of the current frame, if any.
-#[derive(Resource, Default, Debug)]
-pub struct FrameErrors(pub Option<RenderError>);
-
-/// The image the last frame produced.
-#[derive(Resource, Default)]
-pub struct FrameOutput(pub Option<RgbaImage>);
-
-/// What the last frame did, to show which work was skipped.
-#[derive(Resource, Default, Clone, Copy, Debug, PartialEq, Eq)]
-pub struct FrameStats {
-    /// Draw calls of the opaque phase.
-    pub opaque_draws: usize,
-    /// Draw calls of the transparent phase (a two-sided transparent entity draws twice:
-    /// back faces, then front faces).
-    pub transparent_draws: usize,
-    /// Whether the transparent phase was sorted this frame (false when the camera and
-    /// every transparent entity kept still, or when there is nothing to sort).
-    pub transparent_sorted: bool,
-    /// Pipelines bound (a change of pipeline between consecutive draws counts once).
-    pub pipeline_switches: usize,
-    /// Pipelines built so far (lazily, on first use).
-    pub pipelines_built: usize,
-    /// Mesh streams uploaded this frame.
-    pub mesh_uploads: usize,
-    /// Lights in the frame's light buffer.
-    pub lights: usize,
-}
-
-#[derive(Resource)]
-pub(crate) struct Pipelines(pub PipelineCache);
-
-#[derive(Resource, Default)]
-pub(crate) struct MeshBuffers(pub GpuMeshes);
-
-#[derive(Resource)]
-pub(crate) struct TextureBindings(pub crate::textures::GpuTextures);
-
-#[derive(Resource, Default)]
-pub(crate) struct Target(pub Option<RenderTarget>);
-
-/// The camera of this frame, derived in `prepare_view`.
-#[derive(Resource, Clone, Copy, Default)]
-pub(crate) struct ExtractedView(pub Option<View>);
-
-/// Which light kinds this frame has (a pipeline-key axis), set by `prepare_lights`.
-#[derive(Resource, Clone, Copy, Default)]
-pub(crate) struct FrameLightKinds(pub crate::pipeline::LightKinds);
-
-/// Frame uniform, light buffer and their bind group (group 0).
-#[derive(Resource, Default)]
-pub(crate) struct FrameBindings {
-    pub uniform: Option<wgpu::Buffer>,
-    pub lights: Option<wgpu::Buffer>,
-    pub light_capacity: usize,
-    pub bind_group: Option<wgpu::BindGroup>,
-}
-
-/// One uniform slot per draw, addressed by dynamic offset (group 1). The queue systems
-/// append slots to `staging`; `upload_objects` sends them in one write.
-#[derive(Resource, Default)]
-pub(crate) struct ObjectBindings {
-    pub buffer: Option<wgpu::Buffer>,
-    pub capacity: usize,
-    pub stride: u64,
-    pub bind_group: Option<wgpu::BindGroup>,
-    pub staging: Vec<u8>,
-}
-
-/// One draw call.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct DrawItem {
-    pub key: PipelineKey,
-    pub mesh: MeshHandle,
-    /// The diffuse texture, for `key.textured` draws.
-    pub texture: Option<lucent_scene::TextureHandle>,
-    /// Slot in the object uniform buffer.
-    pub slot: u32,
-}
-
-/// Draws of the opaque phase: grouped by pipeline, front to back.
-#[derive(Resource, Default)]
-pub(crate) struct OpaquePhase(pub Vec<DrawItem>);
-
-/// Draws of the transparent phase, back to front.
-#[derive(Resource, Default)]
-pub(crate) struct TransparentPhase(pub Vec<DrawItem>);
-
-/// The command encoder the passes of this frame record into.
-#[derive(Resource, Default)]
-pub(crate) struct FrameEncoder(pub Option<wgpu::CommandEncoder>);
-
-/// An internal ordering bug (a system ran before what it needs), never user error.
-pub(crate) fn missing(what: &str) -> RenderError {
-    RenderError::Validation(format!(
-        "internal: {what} is missing; the render graph ran out of order"
-    ))
+    /// Hand the frame's commands to the GPU.
+    Submit,
 }
 
 /// Run condition: no system of this frame has failed yet.
@@ -168,6 +59,32 @@ pub fn record_error(In(result): In<Result<(), RenderError>>, mut errors: ResMut<
     }
 }
 
+/// When the last lap ended.
+#[derive(Resource)]
+pub(crate) struct FrameClock(pub Instant);
+
+/// A system that charges the time since the previous lap to `name`.
+fn lap(name: &'static str) -> impl FnMut(ResMut<FrameClock>, ResMut<FrameStats>) {
+    move |mut clock: ResMut<FrameClock>, mut stats: ResMut<FrameStats>| {
+        let now = Instant::now();
+        stats
+            .cpu_us
+            .add(name, (now - clock.0).as_secs_f64() * 1e6);
+        clock.0 = now;
+    }
+}
+
+/// `system` piped into [`record_error`], then its lap.
+macro_rules! timed {
+    ($system:ident) => {
+        (
+            $system.pipe(record_error).run_if(frame_ok),
+            lap(stringify!($system)),
+        )
+            .chain()
+    };
+}
+
 /// Builds the frame schedule.
 pub fn build_schedule() -> Schedule {
     let mut schedule = Schedule::new(RenderFrame);
@@ -180,49 +97,39 @@ pub fn build_schedule() -> Schedule {
             RenderSet::Queue,
             RenderSet::Opaque,
             RenderSet::Transparent,
-            RenderSet::Readback,
+            RenderSet::Submit,
         )
             .chain(),
     );
     schedule.add_systems(
         (
-            // Inserts bounds through commands; the chain applies them before queueing.
-            lucent_scene::update_world_bounds,
-            prepare_target.pipe(record_error),
-            prepare_view.pipe(record_error),
-            prepare_lights.pipe(record_error),
+            begin_frame,
+            // Inserts bounds through commands; the chain applies them before syncing.
+            (
+                lucent_scene::update_world_bounds.run_if(frame_ok),
+                lap("update_world_bounds"),
+            )
+                .chain(),
+            timed!(sync_instances),
+            timed!(prepare_target),
+            timed!(prepare_view),
+            timed!(prepare_lights),
         )
             .chain()
-            .distributive_run_if(frame_ok)
             .in_set(RenderSet::Prepare),
     );
     schedule.add_systems(
         (
-            queue_opaque.pipe(record_error),
-            queue_transparent.pipe(record_error),
-            upload_objects.pipe(record_error),
+            timed!(cull_instances),
+            timed!(queue_opaque),
+            timed!(queue_transparent),
+            timed!(upload_instances),
         )
             .chain()
-            .distributive_run_if(frame_ok)
             .in_set(RenderSet::Queue),
     );
-    schedule.add_systems(
-        opaque_pass
-            .pipe(record_error)
-            .run_if(frame_ok)
-            .in_set(RenderSet::Opaque),
-    );
-    schedule.add_systems(
-        transparent_pass
-            .pipe(record_error)
-            .run_if(frame_ok)
-            .in_set(RenderSet::Transparent),
-    );
-    schedule.add_systems(
-        readback
-            .pipe(record_error)
-            .run_if(frame_ok)
-            .in_set(RenderSet::Readback),
-    );
+    schedule.add_systems(timed!(opaque_pass).in_set(RenderSet::Opaque));
+    schedule.add_systems(timed!(transparent_pass).in_set(RenderSet::Transparent));
+    schedule.add_systems(timed!(submit).in_set(RenderSet::Submit));
     schedule
 }

@@ -6,38 +6,52 @@
 //! of `lucent_scene` and never changes them.
 //!
 //! A frame is the [`RenderFrame`] schedule: plain systems ordered by [`RenderSet`]
-//! (see [`graph`]). Render state lives as resources in the same world, so the renderer
-//! keeps its caches (pipelines, uploaded meshes, targets) from frame to frame.
+//! (see [`graph`]). Render state lives as resources in the same world (see
+//! [`resources`]), so the renderer keeps its caches (pipelines, uploaded meshes, the
+//! instance store, targets) from frame to frame and uploads only what changed.
+//!
+//! Rendering and reading back are separate: [`Renderer::render_frame`] submits a frame
+//! without waiting for it (the CPU prepares the next frame while the GPU draws this
+//! one), [`Renderer::read_image`] waits and copies the last frame out, and
+//! [`Renderer::render`] does both.
 //!
 //! What it does *not* do: load files (see `lucent_scene::scene_file`), open windows, or
 //! define what a pixel should be — that is SPEC.md, checked by the CPU reference
 //! renderer in `lucent_reference`.
 
 mod error;
+mod frustum;
 mod gpu;
+mod gpu_array;
 mod gpu_types;
 pub mod graph;
+mod instances;
 mod mesh_buffers;
 mod passes;
 mod pipeline;
 mod prepare;
 mod queue;
+pub mod resources;
+mod stats;
 mod target;
 mod textures;
 pub mod transparent;
 
 pub use error::RenderError;
+pub use frustum::Frustum;
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
-pub use graph::{FrameStats, RenderFrame, RenderSet};
+pub use graph::{RenderFrame, RenderSet};
 pub use pipeline::{COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, LightKinds, PipelineKey};
+pub use resources::RenderOptions;
+pub use stats::{FrameStats, Timings};
 
 use bevy_ecs::prelude::*;
-use graph::{
-    ExtractedView, FrameBindings, FrameEncoder, FrameErrors, FrameOutput, FrameRequest,
-    MeshBuffers, ObjectBindings, OpaquePhase, Pipelines, RenderDevice, Target, TransparentPhase,
-};
 use image::RgbaImage;
-use transparent::TransparentOrder;
+use resources::{
+    ExtractedView, FrameBindings, FrameCount, FrameEncoder, FrameErrors, FrameLightKinds,
+    FrameRequest, MeshBuffers, OpaquePhase, Pipelines, RenderDevice, Target,
+    TextureBindings, TransparentPhase,
+};
 
 /// Renders worlds through one GPU device.
 ///
@@ -47,42 +61,72 @@ use transparent::TransparentOrder;
 /// let mut world = bevy_ecs::world::World::new();
 /// lucent_scene::showcase::showcase()?.spawn(&mut world);
 /// let mut renderer = Renderer::new(GpuContext::new(BackendChoice::Auto)?);
-/// let image = renderer.render(&mut world, 800, 600)?;
+/// for _ in 0..10 {
+///     renderer.render_frame(&mut world, 800, 600)?; // no readback, no wait
+/// }
+/// let image = renderer.read_image(&mut world)?; // waits for the last frame
 /// image.save("showcase.png")?;
 /// # Ok(()) }
 /// ```
 pub struct Renderer {
     gpu: GpuContext,
     schedule: Schedule,
+    frames_in_flight: usize,
+    options: RenderOptions,
+    /// Submissions not yet known to be complete, oldest first.
+    in_flight: std::collections::VecDeque<wgpu::SubmissionIndex>,
 }
 
 impl Renderer {
+    /// A renderer on `gpu` with default options and two frames in flight.
     pub fn new(gpu: GpuContext) -> Self {
         Self {
             gpu,
             schedule: graph::build_schedule(),
+            frames_in_flight: 2,
+            options: RenderOptions::default(),
+            in_flight: Default::default(),
         }
     }
 
+    /// The device this renderer draws with.
     pub fn gpu(&self) -> &GpuContext {
         &self.gpu
     }
 
-    /// Draws one frame of `world` at `width × height` and returns the image (RGBA8, row 0
-    /// at the top). The world's render caches are created on first use and kept.
+    /// How draws are recorded (see [`RenderOptions`]); applies from the next frame.
+    pub fn set_options(&mut self, options: RenderOptions) {
+        self.options = options;
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> RenderOptions {
+        self.options
+    }
+
+    /// How many frames may be queued on the GPU at once (at least 1). With 2, the
+    /// default, [`Renderer::render_frame`] returns as soon as the frame is submitted and
+    /// the frame before it has finished, so the CPU prepares frame k + 1 while the GPU
+    /// draws frame k. With 1 it waits for its own frame.
+    pub fn set_frames_in_flight(&mut self, frames: usize) {
+        self.frames_in_flight = frames.max(1);
+    }
+
+    /// Draws one frame of `world` at `width × height` and submits it, without reading
+    /// it back. The world's render caches are created on first use and kept.
     ///
     /// A frame ends like a Bevy app's update: `World::clear_trackers` runs, so change
     /// detection (`Changed`, `Added`, removals) is relative to the previous frame.
-    pub fn render(
+    pub fn render_frame(
         &mut self,
         world: &mut World,
         width: u32,
         height: u32,
-    ) -> Result<RgbaImage, RenderError> {
+    ) -> Result<(), RenderError> {
         self.install(world);
         world.insert_resource(FrameRequest { width, height });
         world.insert_resource(FrameErrors::default());
-        world.resource_mut::<FrameOutput>().0 = None;
+        world.insert_resource(self.options);
         // The scope is thread-local: it catches exactly this frame's validation errors,
         // even while other threads render with the same device.
         let scope = self
@@ -101,20 +145,60 @@ impl Renderer {
         if let Some(error) = validation {
             return Err(RenderError::Validation(error.to_string()));
         }
+        if let Some(index) = world.resource_mut::<passes::Submitted>().0.take() {
+            self.in_flight.push_back(index);
+        }
+        while self.in_flight.len() >= self.frames_in_flight {
+            if let Some(oldest) = self.in_flight.pop_front() {
+                self.gpu
+                    .device
+                    .poll(wgpu::PollType::Wait {
+                        submission_index: Some(oldest),
+                        timeout: None,
+                    })
+                    .map_err(|e| RenderError::Validation(format!("waiting for the GPU: {e}")))?;
+            }
+        }
+        self.gpu.check_errors()
+    }
+
+    /// Waits for the last frame rendered into `world` and returns its image (RGBA8,
+    /// row 0 at the top).
+    pub fn read_image(&mut self, world: &mut World) -> Result<RgbaImage, RenderError> {
+        let target = world
+            .get_resource::<Target>()
+            .and_then(|t| t.0.as_ref())
+            .ok_or_else(|| RenderError::Readback("no frame has been rendered yet".into()))?;
+        let image = passes::read_target(&self.gpu, target)?;
+        self.in_flight.clear();
         self.gpu.check_errors()?;
-        world
-            .resource_mut::<FrameOutput>()
-            .0
-            .take()
-            .ok_or_else(|| RenderError::Readback("the frame produced no image".into()))
+        Ok(image)
+    }
+
+    /// Waits until the GPU has finished every submitted frame.
+    pub fn wait_idle(&mut self) -> Result<(), RenderError> {
+        self.gpu
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Validation(format!("waiting for the GPU: {e}")))?;
+        self.in_flight.clear();
+        Ok(())
+    }
+
+    /// [`Renderer::render_frame`] then [`Renderer::read_image`]: one frame's image.
+    pub fn render(
+        &mut self,
+        world: &mut World,
+        width: u32,
+        height: u32,
+    ) -> Result<RgbaImage, RenderError> {
+        self.render_frame(world, width, height)?;
+        self.read_image(world)
     }
 
     /// Statistics of the last frame rendered into `world`.
     pub fn stats(world: &World) -> FrameStats {
-        world
-            .get_resource::<FrameStats>()
-            .copied()
-            .unwrap_or_default()
+        world.get_resource::<FrameStats>().cloned().unwrap_or_default()
     }
 
     fn install(&self, world: &mut World) {
@@ -132,17 +216,37 @@ impl Renderer {
             &self.gpu.queue,
             &world.resource::<Pipelines>().0.texture_layout,
         );
-        world.insert_resource(graph::TextureBindings(textures));
+        world.insert_resource(TextureBindings(textures));
         world.insert_resource(Target::default());
         world.insert_resource(ExtractedView::default());
-        world.insert_resource(graph::FrameLightKinds::default());
+        world.insert_resource(FrameLightKinds::default());
         world.insert_resource(FrameBindings::default());
-        world.insert_resource(ObjectBindings::default());
+        // A new device: every entity is uploaded again.
+        world.insert_resource(instances::Instances::default());
+        world.insert_resource(queue::Visibility::default());
+        world.insert_resource(queue::OpaqueGroups::default());
+        world.insert_resource(queue::DrawList::default());
+        world.insert_resource(queue::TransparentOrder::default());
         world.insert_resource(OpaquePhase::default());
         world.insert_resource(TransparentPhase::default());
-        world.insert_resource(TransparentOrder::default());
         world.insert_resource(FrameEncoder::default());
-        world.insert_resource(FrameOutput::default());
         world.insert_resource(FrameStats::default());
+        world.insert_resource(FrameCount::default());
+        world.insert_resource(passes::Submitted::default());
+        world.insert_resource(graph::FrameClock(std::time::Instant::now()));
+        // Entities that existed before this renderer must be seen as added.
+        let entities: Vec<Entity> = world
+            .query_filtered::<Entity, (
+                With<lucent_scene::MeshHandle>,
+                With<lucent_scene::Transform>,
+                With<lucent_scene::Material>,
+            )>()
+            .iter(world)
+            .collect();
+        for entity in entities {
+            if let Some(mut material) = world.get_mut::<lucent_scene::Material>(entity) {
+                material.set_changed();
+            }
+        }
     }
 }

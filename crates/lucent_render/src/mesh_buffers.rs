@@ -37,21 +37,17 @@ pub(crate) enum MeshStream<'a> {
 #[derive(Default)]
 pub(crate) struct GpuMeshes {
     meshes: HashMap<MeshHandle, GpuMesh>,
-    /// Number of buffer uploads so far (each stream of each mesh counts once).
-    uploads: usize,
-    uploads_before_frame: usize,
+}
+
+/// What one [`GpuMeshes::ensure`] call uploaded.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct MeshUpload {
+    /// Streams created (0 or 1).
+    pub streams: usize,
+    pub bytes: u64,
 }
 
 impl GpuMeshes {
-    pub fn begin_frame(&mut self) {
-        self.uploads_before_frame = self.uploads;
-    }
-
-    /// Streams uploaded since [`GpuMeshes::begin_frame`].
-    pub fn uploads_this_frame(&self) -> usize {
-        self.uploads - self.uploads_before_frame
-    }
-
     /// Uploads the stream `shading` needs for `mesh` unless it is already there.
     pub fn ensure(
         &mut self,
@@ -59,19 +55,26 @@ impl GpuMeshes {
         handle: MeshHandle,
         mesh: &Mesh,
         shading: Shading,
-    ) {
+    ) -> MeshUpload {
         let entry = self.meshes.entry(handle).or_default();
         match shading {
             Shading::Flat if entry.flat.is_none() => {
-                entry.flat = Some(upload_flat(device, mesh));
-                self.uploads += 1;
+                let (buffers, bytes) = upload_flat(device, mesh);
+                entry.flat = Some(buffers);
+                MeshUpload { streams: 1, bytes }
             }
             Shading::Gouraud | Shading::Phong if entry.smooth.is_none() => {
-                entry.smooth = Some(upload_smooth(device, mesh));
-                self.uploads += 1;
+                let (buffers, bytes) = upload_smooth(device, mesh);
+                entry.smooth = Some(buffers);
+                MeshUpload { streams: 1, bytes }
             }
-            _ => {}
+            _ => MeshUpload::default(),
         }
+    }
+
+    /// Whether the stream `shading` needs for `handle` is on the GPU.
+    pub fn has(&self, handle: MeshHandle, shading: Shading) -> bool {
+        self.stream(handle, shading).is_some()
     }
 
     pub fn stream(&self, handle: MeshHandle, shading: Shading) -> Option<MeshStream<'_>> {
@@ -83,7 +86,7 @@ impl GpuMeshes {
     }
 }
 
-fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> SmoothBuffers {
+fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> (SmoothBuffers, u64) {
     let vertices: Vec<SmoothVertex> = (0..mesh.positions().len())
         .map(|i| SmoothVertex {
             position: mesh.positions()[i].to_array(),
@@ -92,7 +95,8 @@ fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> SmoothBuffers {
             tint: tint(mesh, i),
         })
         .collect();
-    SmoothBuffers {
+    let bytes = std::mem::size_of_val(vertices.as_slice()) + std::mem::size_of_val(mesh.indices());
+    let buffers = SmoothBuffers {
         vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(mesh.name()),
             contents: bytemuck::cast_slice(&vertices),
@@ -104,7 +108,8 @@ fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> SmoothBuffers {
             usage: wgpu::BufferUsages::INDEX,
         }),
         index_count: mesh.indices().len() as u32,
-    }
+    };
+    (buffers, bytes as u64)
 }
 
 fn uv(mesh: &Mesh, i: usize) -> [f32; 2] {
@@ -136,14 +141,26 @@ pub(crate) fn flat_vertices(mesh: &Mesh) -> Vec<FlatVertex> {
         .collect()
 }
 
-fn upload_flat(device: &wgpu::Device, mesh: &Mesh) -> FlatBuffers {
+fn upload_flat(device: &wgpu::Device, mesh: &Mesh) -> (FlatBuffers, u64) {
     let vertices = flat_vertices(mesh);
-    FlatBuffers {
+    let bytes = std::mem::size_of_val(vertices.as_slice()) as u64;
+    let buffers = FlatBuffers {
         vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(mesh.name()),
             contents: bytemuck::cast_slice(&vertices),
             usage: wgpu::BufferUsages::VERTEX,
         }),
         vertex_count: vertices.len() as u32,
+    };
+    (buffers, bytes)
+}
+
+impl MeshStream<'_> {
+    /// Triangles of one instance of this stream.
+    pub fn triangles(&self) -> u64 {
+        match self {
+            MeshStream::Smooth(b) => b.index_count as u64 / 3,
+            MeshStream::Flat(b) => b.vertex_count as u64 / 3,
+        }
     }
 }

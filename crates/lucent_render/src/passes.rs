@@ -1,36 +1,44 @@
-//! The pass systems: opaque, transparent, and the readback that ends a frame.
+//! The pass systems (opaque, transparent), the submit that ends a frame, and the
+//! readback that [`crate::Renderer::read_image`] runs on request.
 
 use crate::RenderError;
-use crate::graph::{
-    DrawItem, FrameBindings, FrameEncoder, FrameOutput, FrameStats, MeshBuffers, ObjectBindings,
-    OpaquePhase, Pipelines, RenderDevice, Target, TextureBindings, TransparentPhase, missing,
-};
 use crate::mesh_buffers::{GpuMeshes, MeshStream};
 use crate::pipeline::{PipelineCache, PipelineKey};
+use crate::queue::DrawList;
+use crate::resources::{
+    DrawItem, FrameBindings, FrameEncoder, MeshBuffers, OpaquePhase, Pipelines, RenderDevice,
+    Target, TextureBindings, TransparentPhase, missing,
+};
+use crate::stats::FrameStats;
 use crate::target::RenderTarget;
 use crate::textures::GpuTextures;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use image::RgbaImage;
-use lucent_scene::ClearColor;
+use lucent_scene::{ClearColor, MeshHandle};
 
-/// Records `items` into `pass`, switching pipelines only when the key changes.
-/// Returns the number of pipeline switches.
+/// What recording a list of draws did.
+#[derive(Default)]
+struct Recorded {
+    switches: usize,
+    instances: usize,
+    triangles: u64,
+}
+
+/// Records `items` into `pass` (their instance ranges offset by `base` in the draw
+/// list), setting the pipeline, texture and vertex buffers only when they change.
 fn record_draws(
     pass: &mut wgpu::RenderPass<'_>,
     items: &[DrawItem],
+    base: u32,
     pipelines: &PipelineCache,
     meshes: &GpuMeshes,
-    objects: &ObjectBindings,
     textures: &GpuTextures,
-) -> Result<usize, RenderError> {
-    let object_group = objects
-        .bind_group
-        .as_ref()
-        .ok_or_else(|| missing("object bind group"))?;
+) -> Result<Recorded, RenderError> {
     let mut bound: Option<PipelineKey> = None;
     let mut bound_texture = None;
-    let mut switches = 0;
+    let mut bound_mesh: Option<(MeshHandle, bool)> = None;
+    let mut recorded = Recorded::default();
     for item in items {
         if bound != Some(item.key) {
             let pipeline = pipelines
@@ -38,7 +46,7 @@ fn record_draws(
                 .ok_or_else(|| missing("pipeline"))?;
             pass.set_pipeline(pipeline);
             bound = Some(item.key);
-            switches += 1;
+            recorded.switches += 1;
         }
         if bound_texture != Some(item.texture) {
             let group = textures
@@ -47,22 +55,33 @@ fn record_draws(
             pass.set_bind_group(2, group, &[]);
             bound_texture = Some(item.texture);
         }
-        let offset = (item.slot as u64 * objects.stride) as u32;
-        pass.set_bind_group(1, object_group, &[offset]);
-        match meshes.stream(item.mesh, item.key.shading) {
-            Some(MeshStream::Smooth(b)) => {
-                pass.set_vertex_buffer(0, b.vertices.slice(..));
-                pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..b.index_count, 0, 0..1);
+        let stream = meshes
+            .stream(item.mesh, item.key.shading)
+            .ok_or_else(|| missing("mesh stream"))?;
+        let flat = matches!(stream, MeshStream::Flat(_));
+        let instances = item.instances.start + base..item.instances.end + base;
+        let count = item.instances.len();
+        recorded.instances += count;
+        recorded.triangles += stream.triangles() * count as u64;
+        let rebind = bound_mesh != Some((item.mesh, flat));
+        bound_mesh = Some((item.mesh, flat));
+        match stream {
+            MeshStream::Smooth(b) => {
+                if rebind {
+                    pass.set_vertex_buffer(0, b.vertices.slice(..));
+                    pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
+                }
+                pass.draw_indexed(0..b.index_count, 0, instances);
             }
-            Some(MeshStream::Flat(b)) => {
-                pass.set_vertex_buffer(0, b.vertices.slice(..));
-                pass.draw(0..b.vertex_count, 0..1);
+            MeshStream::Flat(b) => {
+                if rebind {
+                    pass.set_vertex_buffer(0, b.vertices.slice(..));
+                }
+                pass.draw(0..b.vertex_count, instances);
             }
-            None => return Err(missing("mesh stream")),
         }
     }
-    Ok(switches)
+    Ok(recorded)
 }
 
 /// A render pass on the frame's colour and depth targets: cleared to `clear` (colour)
@@ -112,25 +131,32 @@ pub(crate) struct PassResources<'w> {
     mesh_buffers: Res<'w, MeshBuffers>,
     textures: Res<'w, TextureBindings>,
     frame: Res<'w, FrameBindings>,
-    objects: Res<'w, ObjectBindings>,
+    list: Res<'w, DrawList>,
     encoder: ResMut<'w, FrameEncoder>,
+    stats: ResMut<'w, FrameStats>,
 }
 
 impl PassResources<'_> {
     /// Records one pass drawing `items` (cleared to `clear`, or loading earlier passes
-    /// when `None`); returns the number of pipeline switches.
+    /// when `None`) and adds what it drew to the frame's statistics.
     fn record(
         &mut self,
-        label: &str,
+        label: &'static str,
         clear: Option<wgpu::Color>,
         items: &[DrawItem],
-    ) -> Result<usize, RenderError> {
+        base: u32,
+    ) -> Result<(), RenderError> {
         let target = self.target.0.as_ref().ok_or_else(|| missing("target"))?;
         let frame_group = self
             .frame
             .bind_group
             .as_ref()
             .ok_or_else(|| missing("frame bind group"))?;
+        let instance_group = self
+            .list
+            .bind_group
+            .as_ref()
+            .ok_or_else(|| missing("instance bind group"))?;
         let device = &self.device.0.device;
         let encoder = self.encoder.0.get_or_insert_with(|| {
             device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -139,23 +165,31 @@ impl PassResources<'_> {
         });
         let mut pass = begin_pass(encoder, target, label, clear);
         pass.set_bind_group(0, frame_group, &[]);
-        record_draws(
+        pass.set_bind_group(1, instance_group, &[]);
+        let recorded = record_draws(
             &mut pass,
             items,
+            base,
             &self.pipelines.0,
             &self.mesh_buffers.0,
-            &self.objects,
             &self.textures.0,
-        )
+        )?;
+        let stats = &mut *self.stats;
+        stats.passes_run.push(label);
+        stats.draws += items.len();
+        stats.instances += recorded.instances;
+        stats.triangles += recorded.triangles;
+        stats.pipeline_switches += recorded.switches;
+        Ok(())
     }
 }
 
-/// Clears the target and draws the opaque phase (depth `Less`, depth writes on).
+/// Clears the target and draws the opaque phase (depth `Less`, depth writes on). It
+/// always runs: with nothing opaque in view it is the frame's clear.
 pub(crate) fn opaque_pass(
     clear: Option<Res<ClearColor>>,
     phase: Res<OpaquePhase>,
     mut resources: PassResources,
-    mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
     let c = clear.map(|c| c.0).unwrap_or(ClearColor::default().0);
     let clear = wgpu::Color {
@@ -164,42 +198,60 @@ pub(crate) fn opaque_pass(
         b: c.z as f64,
         a: c.w as f64,
     };
-    stats.pipeline_switches = resources.record("opaque", Some(clear), &phase.0)?;
-    stats.opaque_draws = phase.0.len();
-    Ok(())
+    resources.record("opaque", Some(clear), &phase.0, 0)
 }
 
 /// Blends the transparent phase over the opaque image, back to front, testing against
-/// the opaque depth without writing it. No pass at all when nothing is transparent.
+/// the opaque depth without writing it. No pass at all when nothing blended is visible.
 pub(crate) fn transparent_pass(
     phase: Res<TransparentPhase>,
+    instances: Res<crate::instances::Instances>,
     mut resources: PassResources,
-    mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
-    stats.transparent_draws = phase.0.len();
-    if !phase.0.is_empty() {
-        stats.pipeline_switches += resources.record("transparent", None, &phase.0)?;
+    if phase.0.is_empty() {
+        let any_blended = instances
+            .records
+            .iter()
+            .flatten()
+            .any(|record| record.blended);
+        let reason = if any_blended {
+            "transparent: nothing blended in view"
+        } else {
+            "transparent: nothing blended"
+        };
+        resources.stats.passes_skipped.push(reason.to_owned());
+        return Ok(());
     }
+    let base = resources.list.opaque.len() as u32;
+    resources.record("transparent", None, &phase.0, base)
+}
+
+/// The last submitted frame's GPU work.
+#[derive(Resource, Default)]
+pub(crate) struct Submitted(pub Option<wgpu::SubmissionIndex>);
+
+/// Hands the frame's command buffer to the GPU without waiting for it.
+pub(crate) fn submit(
+    device: Res<RenderDevice>,
+    mut encoder: ResMut<FrameEncoder>,
+    mut submitted: ResMut<Submitted>,
+) -> Result<(), RenderError> {
+    let encoder = encoder.0.take().ok_or_else(|| missing("the frame's commands"))?;
+    submitted.0 = Some(device.0.queue.submit([encoder.finish()]));
     Ok(())
 }
 
-pub(crate) fn readback(
-    device: Res<RenderDevice>,
-    target: Res<Target>,
-    mut frame_encoder: ResMut<FrameEncoder>,
-    mut output: ResMut<FrameOutput>,
-) -> Result<(), RenderError> {
-    let gpu = &device.0;
-    let target = target
-        .0
-        .as_ref()
-        .ok_or_else(|| RenderError::Readback("no render target".into()))?;
-    let mut encoder = frame_encoder.0.take().unwrap_or_else(|| {
-        gpu.device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            })
-    });
+/// Copies the colour target of the last frame into an image (RGBA8, row 0 at the top),
+/// waiting for the GPU to finish it.
+pub(crate) fn read_target(
+    gpu: &crate::GpuContext,
+    target: &RenderTarget,
+) -> Result<RgbaImage, RenderError> {
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("readback"),
+        });
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture: &target.color,
@@ -246,8 +298,6 @@ pub(crate) fn readback(
         }
     }
     target.readback.unmap();
-    let image = RgbaImage::from_raw(target.width, target.height, pixels)
-        .ok_or_else(|| RenderError::Readback("pixel count does not match the image size".into()))?;
-    output.0 = Some(image);
-    Ok(())
+    RgbaImage::from_raw(target.width, target.height, pixels)
+        .ok_or_else(|| RenderError::Readback("pixel count does not match the image size".into()))
 }

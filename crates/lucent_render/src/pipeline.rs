@@ -5,8 +5,8 @@
 //! only when a visible entity needs it: a scene without flat materials never compiles
 //! the flat pipeline.
 
-use crate::gpu_types::{FlatVertex, ObjectUniform, SmoothVertex};
-use lucent_scene::{AlphaMode, LightingModel, Shading};
+use crate::gpu_types::{FlatVertex, SmoothVertex};
+use lucent_scene::{AlphaMode, LightingModel, Material, Shading};
 use std::collections::HashMap;
 
 /// The WGSL source of the lit shader (`shaders/lit.wgsl`).
@@ -82,27 +82,38 @@ pub struct PipelineKey {
     pub lights: LightKinds,
     /// Samples the material's diffuse texture (`TEXTURED`).
     pub textured: bool,
+    /// Evaluates a specular term (`SPECULAR`): false for unlit materials and for
+    /// Phong and Blinn-Phong materials with `ρ_sp = 0`, whose specular term is exactly 0.
+    /// Cook-Torrance always has one (its Fresnel term is non-zero even for `F₀ = 0`).
+    pub specular: bool,
     /// `Blend` pipelines blend `α·src + (1 − α)·dst` and do not write depth.
     pub alpha: AlphaMode,
     pub faces: Faces,
 }
 
 impl PipelineKey {
-    /// A key for the given material axes; unlit keys are canonical (no light kinds, the
-    /// Phong model), so unlit materials share one pipeline per shading, alpha and faces.
+    /// A key for the given material axes. Keys are canonical: unlit keys have no light
+    /// kinds, the Phong model and no specular term, and Cook-Torrance keys always have
+    /// a specular term, so materials that draw alike share one pipeline.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         shading: Shading,
         lighting: LightingModel,
         unlit: bool,
         lights: LightKinds,
         textured: bool,
+        specular: bool,
         alpha: AlphaMode,
         faces: Faces,
     ) -> Self {
-        let (lighting, lights) = if unlit {
-            (LightingModel::Phong, LightKinds::NONE)
+        let (lighting, lights, specular) = if unlit {
+            (LightingModel::Phong, LightKinds::NONE, false)
         } else {
-            (lighting, lights)
+            (
+                lighting,
+                lights,
+                specular || lighting == LightingModel::CookTorrance,
+            )
         };
         Self {
             shading,
@@ -110,9 +121,29 @@ impl PipelineKey {
             unlit,
             lights,
             textured,
+            specular,
             alpha,
             faces,
         }
+    }
+
+    /// The key that draws `material` with the frame's light kinds, as `alpha` and `faces`.
+    pub fn for_material(
+        material: &Material,
+        lights: LightKinds,
+        alpha: AlphaMode,
+        faces: Faces,
+    ) -> Self {
+        Self::new(
+            material.shading,
+            material.lighting.model(),
+            material.unlit,
+            lights,
+            material.diffuse_texture.is_some(),
+            material.specular != glam::Vec3::ZERO,
+            alpha,
+            faces,
+        )
     }
 
     /// Every distinct key the renderer can ask for (naga validates each in a CPU test).
@@ -127,11 +158,14 @@ impl PipelineKey {
                 for unlit in [false, true] {
                     for lights in LightKinds::all() {
                         for textured in [false, true] {
-                            for alpha in [AlphaMode::Opaque, AlphaMode::Blend] {
-                                for faces in Faces::ALL {
-                                    keys.push(PipelineKey::new(
-                                        shading, lighting, unlit, lights, textured, alpha, faces,
-                                    ));
+                            for specular in [false, true] {
+                                for alpha in [AlphaMode::Opaque, AlphaMode::Blend] {
+                                    for faces in Faces::ALL {
+                                        keys.push(PipelineKey::new(
+                                            shading, lighting, unlit, lights, textured, specular,
+                                            alpha, faces,
+                                        ));
+                                    }
                                 }
                             }
                         }
@@ -154,7 +188,7 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 7] {
+    pub fn constants(&self) -> [(&'static str, f64); 8] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -171,17 +205,19 @@ impl PipelineKey {
             ),
             ("UNLIT", flag(self.unlit)),
             ("TEXTURED", flag(self.textured)),
+            ("SPECULAR", flag(self.specular)),
         ]
     }
 
     fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/unlit={}/{:?}/textured={}/{:?}/{:?}",
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/specular={}/{:?}/{:?}",
             self.shading.name(),
             self.lighting,
             self.unlit,
             self.lights,
             self.textured,
+            self.specular,
             self.alpha,
             self.faces
         )
@@ -198,7 +234,7 @@ const FLAT_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
 pub struct PipelineCache {
     module: wgpu::ShaderModule,
     pub(crate) frame_layout: wgpu::BindGroupLayout,
-    pub(crate) object_layout: wgpu::BindGroupLayout,
+    pub(crate) instance_layout: wgpu::BindGroupLayout,
     pub(crate) texture_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
@@ -235,20 +271,24 @@ impl PipelineCache {
                 },
             ],
         });
-        let object_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("object"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(
-                        std::mem::size_of::<ObjectUniform>() as u64
-                    ),
-                },
-                count: None,
-            }],
+        // Instances and the draw list are read per vertex, materials also per fragment.
+        let storage = |binding, visibility| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let instance_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("instances"),
+            entries: &[
+                storage(0, wgpu::ShaderStages::VERTEX),
+                storage(1, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                storage(2, wgpu::ShaderStages::VERTEX),
+            ],
         });
         let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("diffuse texture"),
@@ -275,7 +315,7 @@ impl PipelineCache {
             label: Some("lit"),
             bind_group_layouts: &[
                 Some(&frame_layout),
-                Some(&object_layout),
+                Some(&instance_layout),
                 Some(&texture_layout),
             ],
             immediate_size: 0,
@@ -283,19 +323,21 @@ impl PipelineCache {
         Self {
             module,
             frame_layout,
-            object_layout,
+            instance_layout,
             texture_layout,
             layout,
             pipelines: HashMap::new(),
         }
     }
 
-    /// The pipeline for `key`, built now if this is its first use.
-    pub fn get(&mut self, device: &wgpu::Device, key: PipelineKey) -> &wgpu::RenderPipeline {
-        let (module, layout) = (&self.module, &self.layout);
-        self.pipelines
-            .entry(key)
-            .or_insert_with(|| build_pipeline(device, module, layout, key))
+    /// Builds the pipeline for `key` unless it exists; returns whether it was built now.
+    pub fn ensure(&mut self, device: &wgpu::Device, key: PipelineKey) -> bool {
+        if self.pipelines.contains_key(&key) {
+            return false;
+        }
+        let pipeline = build_pipeline(device, &self.module, &self.layout, key);
+        self.pipelines.insert(key, pipeline);
+        true
     }
 
     /// The pipeline for `key` if it has been built.

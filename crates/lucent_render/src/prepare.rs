@@ -1,15 +1,48 @@
-//! The `Prepare` systems: render target, camera view, light buffer and frame uniform.
+//! The `Prepare` systems: frame statistics, render target, camera view, light buffer
+//! and frame uniform.
 
 use crate::RenderError;
 use crate::gpu_types::{FrameUniform, LightUniform};
-use crate::graph::{
-    ExtractedView, FrameBindings, FrameLightKinds, FrameRequest, FrameStats, Pipelines,
+use crate::graph::FrameClock;
+use crate::pipeline::LightKinds;
+use crate::resources::{
+    ExtractedView, FrameBindings, FrameCount, FrameLightKinds, FrameRequest, Pipelines,
     RenderDevice, Target, missing,
 };
-use crate::pipeline::LightKinds;
+use crate::stats::FrameStats;
 use crate::target::RenderTarget;
 use bevy_ecs::prelude::*;
 use lucent_scene::{Ambient, Camera, DirectionalLight, PointLight, SpotLight};
+
+/// Starts the frame's statistics and its CPU clock.
+pub(crate) fn begin_frame(
+    mut count: ResMut<FrameCount>,
+    mut stats: ResMut<FrameStats>,
+    mut clock: ResMut<FrameClock>,
+) {
+    *stats = FrameStats {
+        frame: count.0,
+        ..FrameStats::default()
+    };
+    count.0 += 1;
+    clock.0 = std::time::Instant::now();
+}
+
+/// Writes `bytes` to `buffer` unless `last` already holds them; returns the bytes sent.
+fn write_if_changed(
+    queue: &wgpu::Queue,
+    buffer: &wgpu::Buffer,
+    last: &mut Vec<u8>,
+    bytes: &[u8],
+) -> u64 {
+    if last.as_slice() == bytes {
+        return 0;
+    }
+    queue.write_buffer(buffer, 0, bytes);
+    last.clear();
+    last.extend_from_slice(bytes);
+    bytes.len() as u64
+}
 
 pub(crate) fn prepare_target(
     request: Res<FrameRequest>,
@@ -85,6 +118,7 @@ pub(crate) fn prepare_lights(
     let frame = FrameUniform::new(&view, ambient, [point_count, directional_count, spot_count]);
 
     let bindings = &mut *bindings;
+    let new_uniform = bindings.uniform.is_none();
     let uniform = bindings.uniform.get_or_insert_with(|| {
         gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("frame uniform"),
@@ -93,8 +127,15 @@ pub(crate) fn prepare_lights(
             mapped_at_creation: false,
         })
     });
-    gpu.queue
-        .write_buffer(uniform, 0, bytemuck::bytes_of(&frame));
+    if new_uniform {
+        bindings.uniform_contents.clear();
+    }
+    stats.bytes_uploaded += write_if_changed(
+        &gpu.queue,
+        uniform,
+        &mut bindings.uniform_contents,
+        bytemuck::bytes_of(&frame),
+    );
 
     // A storage binding cannot be empty: keep room for at least one light.
     let needed = lights.len().max(1);
@@ -107,16 +148,19 @@ pub(crate) fn prepare_lights(
             mapped_at_creation: false,
         }));
         bindings.light_capacity = capacity;
+        bindings.light_contents.clear();
         bindings.bind_group = None;
     }
     let light_buffer = bindings
         .lights
         .as_ref()
         .ok_or_else(|| missing("the light buffer"))?;
-    if !lights.is_empty() {
-        gpu.queue
-            .write_buffer(light_buffer, 0, bytemuck::cast_slice(&lights));
-    }
+    stats.bytes_uploaded += write_if_changed(
+        &gpu.queue,
+        light_buffer,
+        &mut bindings.light_contents,
+        bytemuck::cast_slice(&lights),
+    );
     if bindings.bind_group.is_none() {
         bindings.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),

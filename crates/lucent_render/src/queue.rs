@@ -1,312 +1,470 @@
-//! The `Queue` systems: per-entity work that turns the scene into draw lists.
+//! The `Queue` systems: visibility, draw lists and uploads.
 //!
-//! Both phases go through [`DrawPreparer`], which makes sure the mesh stream, texture
-//! and pipeline of each draw exist (built on first use, then cached), and append one
-//! object-uniform slot per entity; `upload_objects` sends all slots of the frame in
-//! one buffer write.
+//! ```text
+//! cull_instances      frustum test of every instance's world box → visible slots
+//! queue_opaque        visible opaque slots grouped by (pipeline, mesh, texture), front
+//!                     to back inside a group → one instanced draw per group
+//! queue_transparent   visible blended slots back to front (radix sort, ties by entity);
+//!                     runs of equal (pipeline, mesh, texture) → one instanced draw each
+//! upload_instances    changed instances and materials, and the changed span of the
+//!                     draw list, to the GPU
+//! ```
+//!
+//! Each step reuses last frame's result when nothing it depends on changed (camera,
+//! light kinds, options, the instances it reads), so a static frame does no per-entity
+//! work and uploads nothing.
 
 use crate::RenderError;
-use crate::gpu_types::ObjectUniform;
-use crate::graph::{
-    DrawItem, ExtractedView, FrameLightKinds, FrameStats, MeshBuffers, ObjectBindings, OpaquePhase,
-    Pipelines, RenderDevice, TextureBindings, TransparentPhase, missing,
-};
+use crate::gpu_array::GpuArray;
+use crate::instances::{InstanceRecord, Instances};
 use crate::pipeline::{Faces, PipelineKey};
-use crate::transparent::{
-    SortInputs, TransparentItem, TransparentOrder, by_entity, sort_back_to_front,
+use crate::resources::{
+    DrawItem, ExtractedView, FrameLightKinds, MeshBuffers, OpaquePhase, Pipelines, RenderDevice,
+    RenderOptions, TextureBindings, TransparentPhase, missing,
 };
+use crate::stats::FrameStats;
+use crate::transparent::{TransparentItem, by_entity, sort_back_to_front};
+use crate::frustum::Frustum;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
-use lucent_scene::{
-    AlphaMode, Camera, Material, MeshHandle, Meshes, Textures, Transform, TransparencyMode, View,
-    WorldBounds,
-};
+use lucent_scene::{Camera, MeshHandle, Meshes, TextureHandle, Textures, TransparencyMode, View};
+use std::collections::HashMap;
 
 /// View depth of a world point: distance along the camera's forward axis.
 pub(crate) fn view_depth(view: &View, point: glam::Vec3) -> f32 {
     (point - view.position).dot(view.forward)
 }
 
-impl ObjectBindings {
-    /// Starts the frame's slots; the stride honours the adapter's offset alignment.
-    fn begin(&mut self, device: &wgpu::Device) {
-        let align = device.limits().min_uniform_buffer_offset_alignment as u64;
-        self.stride = (std::mem::size_of::<ObjectUniform>() as u64).div_ceil(align) * align;
-        self.staging.clear();
-    }
+/// What every queue result depends on besides the instances.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct QueueInputs {
+    view: View,
+    lights: crate::pipeline::LightKinds,
+    mode: TransparencyMode,
+    options: RenderOptions,
+}
 
-    /// Appends a slot for `transform` and `material`; returns its index.
-    fn push(&mut self, transform: &Transform, material: &Material) -> u32 {
-        let slot = (self.staging.len() as u64 / self.stride) as u32;
-        let uniform = ObjectUniform::new(transform, material);
-        self.staging.extend_from_slice(bytemuck::bytes_of(&uniform));
-        let pad = self.stride as usize - std::mem::size_of::<ObjectUniform>();
-        self.staging.extend(std::iter::repeat_n(0u8, pad));
-        slot
+/// The visible instances of this frame and what their lists were computed for.
+#[derive(Resource, Default)]
+pub(crate) struct Visibility {
+    inputs: Option<QueueInputs>,
+    /// `inputs` differs from last frame's.
+    pub inputs_changed: bool,
+    /// Visible opaque slots, ascending.
+    pub opaque: Vec<u32>,
+    /// Visible blended slots, ascending.
+    pub blended: Vec<u32>,
+    pub culled: usize,
+}
+
+/// This frame's instance slots in draw order: opaque groups, then the transparent
+/// order. Draws are ranges of it; the shader reads `instances[draw_list[i]]`.
+#[derive(Resource)]
+pub(crate) struct DrawList {
+    pub opaque: Vec<u32>,
+    pub transparent: Vec<u32>,
+    combined: Vec<u32>,
+    pub gpu: GpuArray<u32>,
+    pub bind_group: Option<wgpu::BindGroup>,
+}
+
+impl Default for DrawList {
+    fn default() -> Self {
+        Self {
+            opaque: Vec::new(),
+            transparent: Vec::new(),
+            combined: Vec::new(),
+            gpu: GpuArray::new("draw list"),
+            bind_group: None,
+        }
     }
 }
 
-/// Everything needed to turn an entity into a ready draw: the mesh and texture stores,
-/// their GPU copies, the pipeline cache and the frame's light kinds.
+/// Tests every instance's world box against the view frustum — only when the camera,
+/// the options or some instance changed; otherwise last frame's lists stand.
+pub(crate) fn cull_instances(
+    view: Res<ExtractedView>,
+    cameras: Query<&Camera>,
+    kinds: Res<FrameLightKinds>,
+    options: Res<RenderOptions>,
+    instances: Res<Instances>,
+    mut visibility: ResMut<Visibility>,
+    mut stats: ResMut<FrameStats>,
+) -> Result<(), RenderError> {
+    let view = view.0.ok_or_else(|| missing("the camera view"))?;
+    let inputs = QueueInputs {
+        view,
+        lights: kinds.0,
+        mode: cameras.single().map(|c| c.transparency).unwrap_or_default(),
+        options: *options,
+    };
+    let visibility = &mut *visibility;
+    visibility.inputs_changed = visibility.inputs != Some(inputs);
+    let instances_changed = instances.opaque_changed
+        || instances.transparent_moved
+        || instances.transparent_membership_changed;
+    if visibility.inputs_changed || instances_changed {
+        visibility.inputs = Some(inputs);
+        let frustum = Frustum::from_view_projection(&view.view_projection);
+        visibility.opaque.clear();
+        visibility.blended.clear();
+        visibility.culled = 0;
+        for (slot, record) in instances.records.iter().enumerate() {
+            let Some(record) = record else { continue };
+            if !frustum.intersects(&record.bounds) {
+                visibility.culled += 1;
+            } else if record.blended {
+                visibility.blended.push(slot as u32);
+            } else {
+                visibility.opaque.push(slot as u32);
+            }
+        }
+    }
+    stats.entities_culled = visibility.culled;
+    stats.entities_visible = visibility.opaque.len() + visibility.blended.len();
+    Ok(())
+}
+
+/// Everything needed to make a draw ready: the mesh and texture stores, their GPU
+/// copies and the pipeline cache. Each is built on first use, then cached.
 #[derive(SystemParam)]
 pub(crate) struct DrawPreparer<'w> {
     device: Res<'w, RenderDevice>,
-    kinds: Res<'w, FrameLightKinds>,
     meshes: Option<Res<'w, Meshes>>,
     textures: Option<Res<'w, Textures>>,
     pipelines: ResMut<'w, Pipelines>,
     mesh_buffers: ResMut<'w, MeshBuffers>,
     gpu_textures: ResMut<'w, TextureBindings>,
+    stats: ResMut<'w, FrameStats>,
 }
 
 impl DrawPreparer<'_> {
-    /// Makes sure the mesh stream, texture and pipeline for drawing `entity` with
-    /// `material`, `alpha` and `faces` exist, and returns the draw using object `slot`.
-    fn draw(
+    /// Makes sure the mesh stream, texture and pipeline of a draw exist; `record` names
+    /// the entity in errors.
+    fn prepare(
         &mut self,
-        entity: Entity,
+        record: &InstanceRecord,
+        key: PipelineKey,
         mesh: MeshHandle,
-        material: &Material,
-        alpha: AlphaMode,
-        faces: Faces,
-        slot: u32,
-    ) -> Result<DrawItem, RenderError> {
-        let key = PipelineKey::new(
-            material.shading,
-            material.lighting.model(),
-            material.unlit,
-            self.kinds.0,
-            material.diffuse_texture.is_some(),
-            alpha,
-            faces,
-        );
+        texture: Option<TextureHandle>,
+    ) -> Result<(), RenderError> {
         let gpu = &self.device.0;
-        let data = self
-            .meshes
-            .as_deref()
-            .and_then(|m| m.get(mesh))
-            .ok_or_else(|| RenderError::MissingMesh {
-                entity: format!("{entity}"),
-                mesh: mesh.0,
-            })?;
-        self.mesh_buffers
-            .0
-            .ensure(&gpu.device, mesh, data, key.shading);
-        if let Some(handle) = material.diffuse_texture {
-            if data.uvs().is_none() {
-                return Err(RenderError::MissingUvs {
-                    entity: format!("{entity}"),
-                    mesh: data.name().to_owned(),
-                });
-            }
-            let texture = self
-                .textures
+        let entity = || format!("{}", record.entity);
+        if !self.mesh_buffers.0.has(mesh, key.shading) || texture.is_some() {
+            let data = self
+                .meshes
                 .as_deref()
-                .and_then(|t| t.get(handle))
-                .ok_or_else(|| RenderError::MissingTexture {
-                    entity: format!("{entity}"),
-                    texture: handle.0,
+                .and_then(|m| m.get(mesh))
+                .ok_or_else(|| RenderError::MissingMesh {
+                    entity: entity(),
+                    mesh: mesh.0,
                 })?;
-            let layout = &self.pipelines.0.texture_layout;
-            self.gpu_textures
+            let upload = self
+                .mesh_buffers
                 .0
-                .ensure(&gpu.device, &gpu.queue, layout, handle, texture);
+                .ensure(&gpu.device, mesh, data, key.shading);
+            self.stats.mesh_uploads += upload.streams;
+            self.stats.bytes_uploaded += upload.bytes;
+            if let Some(handle) = texture {
+                if data.uvs().is_none() {
+                    return Err(RenderError::MissingUvs {
+                        entity: entity(),
+                        mesh: data.name().to_owned(),
+                    });
+                }
+                let image = self
+                    .textures
+                    .as_deref()
+                    .and_then(|t| t.get(handle))
+                    .ok_or_else(|| RenderError::MissingTexture {
+                        entity: entity(),
+                        texture: handle.0,
+                    })?;
+                let layout = &self.pipelines.0.texture_layout;
+                self.stats.bytes_uploaded +=
+                    self.gpu_textures
+                        .0
+                        .ensure(&gpu.device, &gpu.queue, layout, handle, image);
+            }
         }
-        self.pipelines.0.get(&gpu.device, key);
-        Ok(DrawItem {
-            key,
-            mesh,
-            texture: material.diffuse_texture,
-            slot,
-        })
+        if self.pipelines.0.ensure(&gpu.device, key) {
+            self.stats.pipelines_created += 1;
+        }
+        Ok(())
     }
 }
 
+/// One (pipeline, mesh, texture) group of visible opaque instances.
+struct Group {
+    key: Option<PipelineKey>,
+    mesh: MeshHandle,
+    texture: Option<TextureHandle>,
+    /// (view depth, slot), in slot order until sorted.
+    members: Vec<(f32, u32)>,
+}
+
+/// Group storage kept between frames so regrouping allocates nothing.
+#[derive(Resource, Default)]
+pub(crate) struct OpaqueGroups {
+    index: HashMap<(PipelineKey, MeshHandle, Option<TextureHandle>), usize>,
+    groups: Vec<Group>,
+}
+
+/// Groups the visible opaque instances into one instanced draw per (pipeline, mesh,
+/// texture), sorted by pipeline; inside a draw the instances go front to back (nearest
+/// box centre first) so the depth test rejects hidden fragments early.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn queue_opaque(
     view: Res<ExtractedView>,
-    entities: Query<(
-        Entity,
-        &MeshHandle,
-        &Transform,
-        &Material,
-        Option<&WorldBounds>,
-    )>,
+    kinds: Res<FrameLightKinds>,
+    options: Res<RenderOptions>,
+    instances: Res<Instances>,
+    visibility: Res<Visibility>,
+    mut cache: ResMut<OpaqueGroups>,
     mut preparer: DrawPreparer,
-    mut objects: ResMut<ObjectBindings>,
+    mut list: ResMut<DrawList>,
     mut phase: ResMut<OpaquePhase>,
 ) -> Result<(), RenderError> {
-    let view = view.0.ok_or_else(|| missing("the camera view"))?;
-    preparer.mesh_buffers.0.begin_frame();
-    objects.begin(&preparer.device.0.device);
-
-    let mut items: Vec<(DrawItem, f32, Entity)> = Vec::new();
-    for (entity, &mesh, transform, material, bounds) in &entities {
-        if material.is_blended() {
-            continue;
-        }
-        let faces = if material.two_sided {
-            Faces::Both
-        } else {
-            Faces::Front
-        };
-        let slot = objects.push(transform, material);
-        let item = preparer.draw(entity, mesh, material, AlphaMode::Opaque, faces, slot)?;
-        let depth = bounds.map_or(0.0, |b| view_depth(&view, b.0.center()));
-        items.push((item, depth, entity));
+    if !visibility.inputs_changed && !instances.opaque_changed {
+        return Ok(());
     }
-    // Group by pipeline to save state changes, then front to back so early depth
-    // rejection skips hidden fragments; the entity breaks ties so the order is stable.
-    items.sort_unstable_by(|a, b| {
-        a.0.key
-            .cmp(&b.0.key)
-            .then(a.1.total_cmp(&b.1))
-            .then(a.2.cmp(&b.2))
-    });
+    let view = view.0.ok_or_else(|| missing("the camera view"))?;
+    let cache = &mut *cache;
+    cache.index.clear();
+    for group in &mut cache.groups {
+        group.members.clear();
+        group.key = None;
+    }
+    let mut used = 0;
+    for &slot in &visibility.opaque {
+        let record = instances
+            .record(slot)
+            .ok_or_else(|| missing("a visible instance"))?;
+        let key = record.draw_key(kinds.0);
+        let id = (key, record.mesh, record.texture);
+        let index = *cache.index.entry(id).or_insert_with(|| {
+            used += 1;
+            used - 1
+        });
+        if index == cache.groups.len() {
+            cache.groups.push(Group {
+                key: None,
+                mesh: record.mesh,
+                texture: None,
+                members: Vec::new(),
+            });
+        }
+        let group = &mut cache.groups[index];
+        if group.key.is_none() {
+            group.key = Some(key);
+            group.mesh = record.mesh;
+            group.texture = record.texture;
+            preparer.prepare(record, key, record.mesh, record.texture)?;
+        }
+        let depth = view_depth(&view, record.bounds.center());
+        group.members.push((depth, slot));
+    }
+    let groups = &mut cache.groups[..used];
+    groups.sort_unstable_by_key(|g| (g.key, g.mesh, g.texture));
+    list.opaque.clear();
     phase.0.clear();
-    phase.0.extend(items.iter().map(|(item, _, _)| *item));
+    for group in groups.iter_mut() {
+        if options.opaque_front_to_back {
+            // Stable: equal depths stay in slot order.
+            radsort::sort_by_key(&mut group.members, |&(depth, _)| depth + 0.0);
+        }
+        let key = group.key.ok_or_else(|| missing("a group's pipeline"))?;
+        let start = list.opaque.len() as u32;
+        list.opaque.extend(group.members.iter().map(|&(_, slot)| slot));
+        push_draws(&mut phase.0, key, group.mesh, group.texture, start, group.members.len(), options.batching);
+    }
     Ok(())
 }
 
-/// What changed in the scene since the transparent phase last looked.
-#[derive(SystemParam)]
-pub(crate) struct SceneChanges<'w, 's> {
-    moved: Query<'w, 's, &'static Material, Changed<WorldBounds>>,
-    added: Query<'w, 's, &'static Material, Added<WorldBounds>>,
-    retinted: Query<'w, 's, (), Changed<Material>>,
-    removed_materials: RemovedComponents<'w, 's, Material>,
-    removed_meshes: RemovedComponents<'w, 's, MeshHandle>,
+/// Appends the draws of `count` consecutive draw-list entries from `start`: one
+/// instanced draw, or one draw each without batching.
+fn push_draws(
+    draws: &mut Vec<DrawItem>,
+    key: PipelineKey,
+    mesh: MeshHandle,
+    texture: Option<TextureHandle>,
+    start: u32,
+    count: usize,
+    batching: bool,
+) {
+    let end = start + count as u32;
+    if batching {
+        draws.push(DrawItem {
+            key,
+            mesh,
+            texture,
+            instances: start..end,
+        });
+    } else {
+        draws.extend((start..end).map(|i| DrawItem {
+            key,
+            mesh,
+            texture,
+            instances: i..i + 1,
+        }));
+    }
 }
 
-/// Sorts the transparent entities back to front (or in submission order for
-/// `TransparencyMode::Unsorted`) — only when the camera moved or a transparent entity
-/// was added, removed, moved or changed material; otherwise last frame's order is kept.
+/// The last transparent order and what it was computed for.
+#[derive(Resource, Default)]
+pub(crate) struct TransparentOrder {
+    /// This frame's order.
+    pub items: Vec<TransparentItem>,
+}
+
+/// Orders the visible blended instances back to front (or by entity for
+/// `TransparencyMode::Unsorted`) — only when the camera, the light kinds or options
+/// changed or a blended instance was added, removed, moved or changed; otherwise last
+/// frame's order and draws are kept. Consecutive instances with the same pipeline,
+/// mesh and texture become one instanced draw, so the order is exactly the sorted one.
+/// A two-sided instance draws its back faces, then its front faces, so a convex one (a
+/// glass sphere) composites correctly without user action.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn queue_transparent(
     view: Res<ExtractedView>,
-    cameras: Query<&Camera>,
-    entities: Query<(Entity, &MeshHandle, &Transform, &Material, &WorldBounds)>,
-    mut changes: SceneChanges,
+    kinds: Res<FrameLightKinds>,
+    options: Res<RenderOptions>,
+    instances: Res<Instances>,
+    visibility: Res<Visibility>,
     mut order: ResMut<TransparentOrder>,
     mut preparer: DrawPreparer,
-    mut objects: ResMut<ObjectBindings>,
+    mut list: ResMut<DrawList>,
     mut phase: ResMut<TransparentPhase>,
-    mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
-    let view = view.0.ok_or_else(|| missing("the camera view"))?;
-    let mode = cameras.single().map(|c| c.transparency).unwrap_or_default();
-    let inputs = SortInputs {
-        eye: view.position,
-        forward: view.forward,
-        mode,
-    };
-    // Every reader must be drained, so no `||` short-circuit here.
-    let removed =
-        changes.removed_materials.read().count() + changes.removed_meshes.read().count() > 0;
-    let membership_changed = order.inputs.is_none()
-        || changes.added.iter().any(Material::is_blended)
-        || !changes.retinted.is_empty()
-        || removed;
-    let dirty = membership_changed
-        || order.inputs != Some(inputs)
-        || changes.moved.iter().any(Material::is_blended);
-    stats.transparent_sorted = false;
-    if dirty {
-        let order = &mut *order;
-        if membership_changed {
-            order.items.clear();
-            order
-                .items
-                .extend(entities.iter().filter_map(|(entity, _, _, material, _)| {
-                    material
-                        .is_blended()
-                        .then_some(TransparentItem { depth: 0.0, entity })
-                }));
-            by_entity(&mut order.items);
-            order.members.clear();
-            order
-                .members
-                .extend(order.items.iter().map(|item| item.entity));
-        }
-        // Depths in entity order, so the stable sort breaks ties by entity.
-        order.items.clear();
-        for &entity in &order.members {
-            let (.., bounds) = entities
-                .get(entity)
-                .map_err(|_| missing("a transparent entity"))?;
-            order.items.push(TransparentItem {
-                depth: view_depth(&view, bounds.0.center()),
-                entity,
-            });
-        }
-        if mode == TransparencyMode::SortedBackToFront {
-            sort_back_to_front(&mut order.items);
-        }
-        order.inputs = Some(inputs);
-        stats.transparent_sorted = !order.items.is_empty();
+    let dirty = visibility.inputs_changed
+        || instances.transparent_membership_changed
+        || instances.transparent_moved;
+    if !dirty {
+        return Ok(());
     }
-
+    let view = view.0.ok_or_else(|| missing("the camera view"))?;
+    let mode = visibility
+        .inputs
+        .map(|i| i.mode)
+        .ok_or_else(|| missing("the frame's inputs"))?;
+    let items = &mut order.items;
+    items.clear();
+    for &slot in &visibility.blended {
+        let record = instances
+            .record(slot)
+            .ok_or_else(|| missing("a visible instance"))?;
+        items.push(TransparentItem {
+            depth: view_depth(&view, record.bounds.center()),
+            entity: record.entity,
+            slot,
+        });
+    }
+    // Entity order first: the submission order of `Unsorted`, and the tie-break of
+    // the stable back-to-front sort.
+    by_entity(items);
+    if mode == TransparencyMode::SortedBackToFront {
+        sort_back_to_front(items);
+        preparer.stats.transparent_sorted = !items.is_empty();
+    }
+    list.transparent.clear();
     phase.0.clear();
-    for item in &order.items {
-        let (entity, &mesh, transform, material, _) = entities
-            .get(item.entity)
-            .map_err(|_| missing("a sorted transparent entity"))?;
-        let slot = objects.push(transform, material);
-        // A two-sided mesh draws its back faces first, then its front faces, so a
-        // convex one (a glass sphere) composites correctly without user action.
-        let passes: &[Faces] = if material.two_sided {
-            &[Faces::Back, Faces::Front]
-        } else {
-            &[Faces::Front]
-        };
-        for &faces in passes {
-            let draw = preparer.draw(entity, mesh, material, AlphaMode::Blend, faces, slot)?;
-            phase.0.push(draw);
+    // Whether the last draw may grow by the next instance (not one of a two-sided pair).
+    let mut open = false;
+    for (i, item) in items.iter().enumerate() {
+        let record = instances
+            .record(item.slot)
+            .ok_or_else(|| missing("a sorted instance"))?;
+        list.transparent.push(item.slot);
+        let i = i as u32;
+        let front = record.draw_key(kinds.0);
+        if record.two_sided {
+            let back = record.back_key(kinds.0);
+            preparer.prepare(record, back, record.mesh, record.texture)?;
+            preparer.prepare(record, front, record.mesh, record.texture)?;
+            for key in [back, front] {
+                push_draws(&mut phase.0, key, record.mesh, record.texture, i, 1, true);
+            }
+            open = false;
+            continue;
         }
+        if let Some(last) = phase.0.last_mut()
+            && open
+            && options.batching
+            && last.key == front
+            && last.mesh == record.mesh
+            && last.texture == record.texture
+        {
+            last.instances.end = i + 1;
+            continue;
+        }
+        preparer.prepare(record, front, record.mesh, record.texture)?;
+        push_draws(&mut phase.0, front, record.mesh, record.texture, i, 1, true);
+        open = true;
     }
     Ok(())
 }
 
-/// Sends the frame's object slots to the GPU in one write (growing the buffer when
-/// needed) and finishes the upload statistics.
-pub(crate) fn upload_objects(
+/// Sends this frame's changes to the GPU: the instances and materials that changed,
+/// the span of the draw list that differs from last frame's, and (re)builds the
+/// instance bind group when a buffer grew.
+pub(crate) fn upload_instances(
     device: Res<RenderDevice>,
     pipelines: Res<Pipelines>,
-    mesh_buffers: Res<MeshBuffers>,
-    mut objects: ResMut<ObjectBindings>,
+    mut instances: ResMut<Instances>,
+    mut list: ResMut<DrawList>,
     mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
     let gpu = &device.0;
-    let objects = &mut *objects;
-    let needed = (objects.staging.len() as u64 / objects.stride.max(1)).max(1) as usize;
-    if objects.buffer.is_none() || objects.capacity < needed {
-        let capacity = needed.next_power_of_two();
-        let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("object uniforms"),
-            size: capacity as u64 * objects.stride,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        objects.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("object"),
-            layout: &pipelines.0.object_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &buffer,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(std::mem::size_of::<ObjectUniform>() as u64),
-                }),
-            }],
+    let instances = &mut *instances;
+    let list = &mut *list;
+    let a = instances.data.flush(&gpu.device, &gpu.queue);
+    let b = instances.materials.gpu.flush(&gpu.device, &gpu.queue);
+    list.combined.clear();
+    list.combined.extend_from_slice(&list.opaque);
+    list.combined.extend_from_slice(&list.transparent);
+    list.gpu.replace(&list.combined);
+    let c = list.gpu.flush(&gpu.device, &gpu.queue);
+    stats.bytes_uploaded += a.bytes + b.bytes + c.bytes;
+    if a.reallocated || b.reallocated || c.reallocated || list.bind_group.is_none() {
+        let (Some(data), Some(materials), Some(slots)) = (
+            instances.data.buffer(),
+            instances.materials.gpu.buffer(),
+            list.gpu.buffer(),
+        ) else {
+            return Err(missing("an instance buffer"));
+        };
+        list.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("instances"),
+            layout: &pipelines.0.instance_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: data.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: materials.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: slots.as_entire_binding(),
+                },
+            ],
         }));
-        objects.buffer = Some(buffer);
-        objects.capacity = capacity;
     }
-    if !objects.staging.is_empty()
-        && let Some(buffer) = &objects.buffer
-    {
-        gpu.queue.write_buffer(buffer, 0, &objects.staging);
-    }
-    stats.mesh_uploads = mesh_buffers.0.uploads_this_frame();
-    stats.pipelines_built = pipelines.0.built_count();
+    stats.pipelines_cached = pipelines.0.built_count();
     Ok(())
+}
+
+/// Faces of the back-face draw of a two-sided blended instance.
+impl InstanceRecord {
+    /// The pipeline of this instance's (front or only) draw under the frame's lights.
+    pub fn draw_key(&self, lights: crate::pipeline::LightKinds) -> PipelineKey {
+        self.key(lights, self.key.faces)
+    }
+
+    /// The back-face pipeline of a two-sided blended instance.
+    pub fn back_key(&self, lights: crate::pipeline::LightKinds) -> PipelineKey {
+        self.key(lights, Faces::Back)
+    }
 }

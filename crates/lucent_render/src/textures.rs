@@ -10,8 +10,6 @@ pub(crate) struct GpuTextures {
     /// Bound for untextured draws (their pipelines never sample it).
     pub white: wgpu::BindGroup,
     uploaded: HashMap<TextureHandle, wgpu::BindGroup>,
-    /// Textures uploaded so far.
-    pub uploads: usize,
 }
 
 /// RGBA8 texels to upload.
@@ -105,11 +103,11 @@ impl GpuTextures {
             sampler,
             white,
             uploaded: HashMap::new(),
-            uploads: 0,
         }
     }
 
-    /// Uploads `texture` as `handle` unless it is already on the GPU.
+    /// Uploads `texture` as `handle` unless it is already on the GPU; returns the bytes
+    /// uploaded (0 when it was there).
     pub fn ensure(
         &mut self,
         device: &wgpu::Device,
@@ -117,9 +115,9 @@ impl GpuTextures {
         layout: &wgpu::BindGroupLayout,
         handle: TextureHandle,
         texture: &Texture,
-    ) {
+    ) -> u64 {
         if self.uploaded.contains_key(&handle) {
-            return;
+            return 0;
         }
         let texels = Texels {
             name: texture.name(),
@@ -129,7 +127,7 @@ impl GpuTextures {
         };
         let group = upload(device, queue, layout, &self.sampler, texels);
         self.uploaded.insert(handle, group);
-        self.uploads += 1;
+        texture.rgba().len() as u64
     }
 
     /// The bind group for a draw: its texture, or white for untextured draws.

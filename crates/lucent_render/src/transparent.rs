@@ -8,15 +8,16 @@
 //! so equal-depth entities keep one order from frame to frame.
 
 use bevy_ecs::entity::Entity;
-use glam::Vec3;
-use lucent_scene::TransparencyMode;
 
 /// One transparent entity and its sort key.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TransparentItem {
     /// View depth of the bounding-box centre (larger is farther).
     pub depth: f32,
+    /// The entity, whose index breaks ties.
     pub entity: Entity,
+    /// The caller's payload, carried along (the renderer's instance slot).
+    pub slot: u32,
 }
 
 /// Sorts back to front: descending depth, ties in input order.
@@ -37,26 +38,6 @@ pub fn by_entity(items: &mut [TransparentItem]) {
     radsort::sort_by_key(items, |item| item.entity.index_u32());
 }
 
-/// What the cached order was computed for.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct SortInputs {
-    pub eye: Vec3,
-    pub forward: Vec3,
-    pub mode: TransparencyMode,
-}
-
-/// The last frame's transparent order, reused while neither the camera nor any
-/// transparent entity changed.
-#[derive(bevy_ecs::resource::Resource, Default)]
-pub(crate) struct TransparentOrder {
-    pub inputs: Option<SortInputs>,
-    /// The transparent entities in ascending entity order; rebuilt only when one was
-    /// added, removed or changed material.
-    pub members: Vec<Entity>,
-    /// This frame's draw order.
-    pub items: Vec<TransparentItem>,
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -71,26 +52,32 @@ mod tests {
             TransparentItem {
                 depth: 1.0,
                 entity: entity(5),
+                slot: 0,
             },
             TransparentItem {
                 depth: 3.0,
                 entity: entity(1),
+                slot: 0,
             },
             TransparentItem {
                 depth: 1.0,
                 entity: entity(2),
+                slot: 0,
             },
             TransparentItem {
                 depth: -2.0,
                 entity: entity(9),
+                slot: 0,
             },
             TransparentItem {
                 depth: 0.0,
                 entity: entity(4),
+                slot: 0,
             },
             TransparentItem {
                 depth: -0.0,
                 entity: entity(3),
+                slot: 0,
             },
         ];
         by_entity(&mut items);
@@ -113,6 +100,7 @@ mod tests {
             .map(|i| TransparentItem {
                 depth: (next() % 64) as f32 * 0.25 - 8.0,
                 entity: entity(i),
+                slot: i,
             })
             .collect();
         // Shuffle so that ties are not already in entity order.

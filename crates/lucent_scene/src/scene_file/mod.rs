@@ -49,13 +49,15 @@
 
 use crate::{
     AlphaMode, Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material,
-    Mesh, MeshError, Meshes, PointLight, Projection, Shading, SpotLight, Texture, TextureHandle,
+    Mesh, MeshError, MeshHandle, Meshes, PointLight, Projection, Shading, SpotLight, Texture, TextureHandle,
     Textures, Transform, TransparencyMode, primitives,
 };
 use bevy_ecs::world::World;
 use glam::{Vec3, Vec4};
 use serde::Deserialize;
+use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// A scene file could not be loaded. Every variant names the file (`origin`).
@@ -100,7 +102,10 @@ pub enum Light {
 #[derive(Clone, Debug)]
 pub struct EntityDescription {
     pub name: Option<String>,
-    pub mesh: Mesh,
+    /// Shared between entities whose primitives are identical (same kind and
+    /// parameters), so [`SceneFile::spawn`] stores one mesh for all of them and the
+    /// renderer instances them.
+    pub mesh: Arc<Mesh>,
     pub transform: Transform,
     pub material: Material,
 }
@@ -170,8 +175,12 @@ impl SceneFile {
             let mut store = world.resource_mut::<Textures>();
             self.textures.iter().map(|t| store.add(t.clone())).collect()
         };
+        // One store entry per distinct mesh: entities that share an `Arc` share a handle.
+        let mut shared: HashMap<*const Mesh, MeshHandle> = HashMap::new();
         for entity in &self.entities {
-            let handle = world.resource_mut::<Meshes>().add(entity.mesh.clone());
+            let handle = *shared
+                .entry(Arc::as_ptr(&entity.mesh))
+                .or_insert_with(|| world.resource_mut::<Meshes>().add((*entity.mesh).clone()));
             let mut material = entity.material;
             material.diffuse_texture = material
                 .diffuse_texture

@@ -9,6 +9,18 @@ struct Checker<'a> {
     base: &'a Path,
     /// Textures loaded so far, by the path written in the file (each loaded once).
     textures: std::cell::RefCell<Vec<(String, Texture)>>,
+    /// Primitives built so far, by kind and parameters (bit patterns): identical
+    /// primitives share one mesh.
+    primitives: std::cell::RefCell<std::collections::HashMap<PrimitiveKey, Arc<Mesh>>>,
+}
+
+/// A primitive's kind and parameters, as exact bit patterns.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+enum PrimitiveKey {
+    Cube(u32),
+    Sphere(u32, u32, u32),
+    Plane(u32),
+    Quad(u32, u32),
 }
 
 impl Checker<'_> {
@@ -63,6 +75,7 @@ impl Scene {
             origin,
             base,
             textures: Default::default(),
+            primitives: Default::default(),
         };
         let cc = self.clear_color;
         c.finite("clear_color", &[cc.0, cc.1, cc.2, cc.3])?;
@@ -311,7 +324,31 @@ impl EntityDesc {
 }
 
 impl MeshDesc {
-    fn build(self, c: &Checker, field: &str, name: Option<&str>) -> Result<Mesh, SceneError> {
+    fn build(self, c: &Checker, field: &str, name: Option<&str>) -> Result<Arc<Mesh>, SceneError> {
+        let key = match self {
+            MeshDesc::Cube { size } => Some(PrimitiveKey::Cube(size.to_bits())),
+            MeshDesc::Sphere {
+                radius,
+                sectors,
+                stacks,
+            } => Some(PrimitiveKey::Sphere(radius.to_bits(), sectors, stacks)),
+            MeshDesc::Plane { size } => Some(PrimitiveKey::Plane(size.to_bits())),
+            MeshDesc::Quad { width, height } => {
+                Some(PrimitiveKey::Quad(width.to_bits(), height.to_bits()))
+            }
+            MeshDesc::Triangles { .. } => None,
+        };
+        if let Some(mesh) = key.and_then(|k| c.primitives.borrow().get(&k).cloned()) {
+            return Ok(mesh);
+        }
+        let mesh = Arc::new(self.build_new(c, field, name)?);
+        if let Some(key) = key {
+            c.primitives.borrow_mut().insert(key, mesh.clone());
+        }
+        Ok(mesh)
+    }
+
+    fn build_new(self, c: &Checker, field: &str, name: Option<&str>) -> Result<Mesh, SceneError> {
         let built = match self {
             MeshDesc::Cube { size } => primitives::cube(size),
             MeshDesc::Sphere {

@@ -1,0 +1,129 @@
+//! [`GpuArray`]: a CPU array mirrored in a GPU storage buffer, written only where it
+//! changed.
+
+use bytemuck::Pod;
+use std::ops::Range;
+
+/// A typed array kept on the CPU and mirrored in a GPU buffer. Writes through
+/// [`GpuArray::set`] and [`GpuArray::replace`] mark exactly the changed elements;
+/// [`GpuArray::flush`] sends those (coalesced into contiguous runs) and nothing else.
+/// The buffer grows to the next power of two when the array outgrows it, and is then
+/// written whole.
+pub(crate) struct GpuArray<T> {
+    label: &'static str,
+    usage: wgpu::BufferUsages,
+    cpu: Vec<T>,
+    buffer: Option<wgpu::Buffer>,
+    capacity: usize,
+    dirty: Vec<Range<u32>>,
+}
+
+/// What one [`GpuArray::flush`] did.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Flush {
+    pub bytes: u64,
+    /// A new buffer was made: bind groups that use it must be rebuilt.
+    pub reallocated: bool,
+}
+
+impl<T: Pod + PartialEq> GpuArray<T> {
+    pub fn new(label: &'static str) -> Self {
+        Self {
+            label,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            cpu: Vec::new(),
+            buffer: None,
+            capacity: 0,
+            dirty: Vec::new(),
+        }
+    }
+
+    pub fn as_slice(&self) -> &[T] {
+        &self.cpu
+    }
+
+    /// Sets element `index` (growing the array with `fill` as needed); marks it for
+    /// upload only when its value changed.
+    pub fn set(&mut self, index: u32, value: T, fill: T) {
+        let i = index as usize;
+        if i >= self.cpu.len() {
+            self.cpu.resize(i + 1, fill);
+        } else if self.cpu[i] == value {
+            return;
+        }
+        self.cpu[i] = value;
+        self.dirty.push(index..index + 1);
+    }
+
+    /// Makes the array equal to `values`, marking only the span between the first and
+    /// the last element that differ.
+    pub fn replace(&mut self, values: &[T]) {
+        let common = self.cpu.len().min(values.len());
+        let first = (0..common).find(|&i| self.cpu[i] != values[i]);
+        let last = (0..common).rev().find(|&i| self.cpu[i] != values[i]);
+        if let (Some(first), Some(last)) = (first, last) {
+            self.cpu[first..=last].copy_from_slice(&values[first..=last]);
+            self.dirty.push(first as u32..last as u32 + 1);
+        }
+        if values.len() > common {
+            self.cpu.extend_from_slice(&values[common..]);
+            self.dirty.push(common as u32..values.len() as u32);
+        } else {
+            // Elements past the new end are never read again; no upload needed.
+            self.cpu.truncate(values.len());
+        }
+    }
+
+    /// The GPU buffer (after the first [`GpuArray::flush`]).
+    pub fn buffer(&self) -> Option<&wgpu::Buffer> {
+        self.buffer.as_ref()
+    }
+
+    /// Sends the changed elements to the GPU.
+    pub fn flush(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> Flush {
+        let size = std::mem::size_of::<T>();
+        // A storage binding cannot be empty: keep room for at least one element.
+        let needed = self.cpu.len().max(1);
+        if self.buffer.is_none() || self.capacity < needed {
+            self.capacity = needed.next_power_of_two();
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(self.label),
+                size: (self.capacity * size) as u64,
+                usage: self.usage,
+                mapped_at_creation: false,
+            });
+            queue.write_buffer(&buffer, 0, bytemuck::cast_slice(&self.cpu));
+            self.buffer = Some(buffer);
+            self.dirty.clear();
+            return Flush {
+                bytes: std::mem::size_of_val(self.cpu.as_slice()) as u64,
+                reallocated: true,
+            };
+        }
+        let Some(buffer) = &self.buffer else {
+            return Flush::default();
+        };
+        self.dirty.sort_unstable_by_key(|r| r.start);
+        let mut bytes = 0;
+        let mut runs = self.dirty.drain(..).peekable();
+        while let Some(mut run) = runs.next() {
+            while let Some(next) = runs.peek()
+                && next.start <= run.end
+            {
+                run.end = run.end.max(next.end);
+                runs.next();
+            }
+            let end = (run.end as usize).min(self.cpu.len());
+            let start = run.start as usize;
+            if start < end {
+                let data = bytemuck::cast_slice(&self.cpu[start..end]);
+                queue.write_buffer(buffer, (start * size) as u64, data);
+                bytes += data.len() as u64;
+            }
+        }
+        Flush {
+            bytes,
+            reallocated: false,
+        }
+    }
+}

@@ -1,0 +1,300 @@
+//! The retained instance store: one slot per drawable entity, updated only where the
+//! scene changed.
+//!
+//! An entity is drawable when it has a [`MeshHandle`], a [`Transform`] and a
+//! [`Material`]. [`sync_instances`] runs every frame, but touches only entities whose
+//! components were added, changed or removed since the last frame (bevy_ecs change
+//! detection): each gets an [`InstanceRecord`] (what the queue systems need: mesh,
+//! pipeline axes, world bounds) and its 128-byte [`InstanceData`] in the instance
+//! buffer. Materials are shared: equal materials use one slot of the material buffer
+//! (reference-counted), so entities that differ only in colour share a pipeline and
+//! a static scene with four colours uploads four materials, once.
+//!
+//! What it does not do: decide visibility or order (that is `queue`), or upload meshes
+//! (that is `mesh_buffers`, on first use by a visible draw).
+
+use crate::RenderError;
+use crate::gpu_array::GpuArray;
+use crate::gpu_types::{InstanceData, MaterialData};
+use crate::pipeline::{Faces, LightKinds, PipelineKey};
+use bevy_ecs::entity::EntityHashMap;
+use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
+use lucent_scene::{
+    Aabb, AlphaMode, Material, MeshHandle, Meshes, TextureHandle, Transform, WorldBounds,
+};
+use std::collections::HashMap;
+
+/// What the queue systems need to know about one drawable entity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct InstanceRecord {
+    pub entity: Entity,
+    pub mesh: MeshHandle,
+    /// The pipeline of its (first) draw, without the frame's light kinds (see
+    /// [`InstanceRecord::key`]). Blended two-sided entities draw twice: back faces with
+    /// `faces = Back`, then this key's front faces.
+    pub key: PipelineKey,
+    pub texture: Option<TextureHandle>,
+    pub blended: bool,
+    pub two_sided: bool,
+    pub bounds: Aabb,
+    material_slot: u32,
+}
+
+impl InstanceRecord {
+    /// The pipeline drawing this instance's `faces` under the frame's light kinds.
+    pub fn key(&self, lights: LightKinds, faces: Faces) -> PipelineKey {
+        let mut key = self.key;
+        if !key.unlit {
+            key.lights = lights;
+        }
+        key.faces = faces;
+        key
+    }
+}
+
+/// Materials by value, each stored once in the material buffer.
+pub(crate) struct MaterialTable {
+    pub gpu: GpuArray<MaterialData>,
+    by_bits: HashMap<[u32; 16], u32>,
+    refs: Vec<u32>,
+    free: Vec<u32>,
+}
+
+impl Default for MaterialTable {
+    fn default() -> Self {
+        Self {
+            gpu: GpuArray::new("materials"),
+            by_bits: HashMap::new(),
+            refs: Vec::new(),
+            free: Vec::new(),
+        }
+    }
+}
+
+impl MaterialTable {
+    /// The slot holding `data`, stored now if no entity uses it yet.
+    fn acquire(&mut self, data: MaterialData) -> u32 {
+        let bits = data.bits();
+        if let Some(&slot) = self.by_bits.get(&bits) {
+            self.refs[slot as usize] += 1;
+            return slot;
+        }
+        let slot = self.free.pop().unwrap_or(self.refs.len() as u32);
+        if slot as usize == self.refs.len() {
+            self.refs.push(0);
+        }
+        self.refs[slot as usize] = 1;
+        self.by_bits.insert(bits, slot);
+        self.gpu.set(slot, data, data);
+        slot
+    }
+
+    fn release(&mut self, slot: u32) {
+        let refs = &mut self.refs[slot as usize];
+        *refs -= 1;
+        if *refs == 0 {
+            let bits = self.gpu.as_slice()[slot as usize].bits();
+            self.by_bits.remove(&bits);
+            self.free.push(slot);
+        }
+    }
+}
+
+/// Every drawable entity's slot, record and GPU data.
+#[derive(Resource)]
+pub(crate) struct Instances {
+    /// By slot; `None` for a free slot.
+    pub records: Vec<Option<InstanceRecord>>,
+    slots: EntityHashMap<u32>,
+    free: Vec<u32>,
+    pub data: GpuArray<InstanceData>,
+    pub materials: MaterialTable,
+    /// A blended instance was added, removed or changed material this frame (the
+    /// transparent membership must be rebuilt).
+    pub transparent_membership_changed: bool,
+    /// A blended instance moved this frame (its sort key changed).
+    pub transparent_moved: bool,
+    /// An opaque instance was added, removed, moved or changed this frame.
+    pub opaque_changed: bool,
+    /// Entities that could not be drawn last frame, checked again every frame.
+    invalid: Vec<Entity>,
+}
+
+impl Default for Instances {
+    fn default() -> Self {
+        Self {
+            records: Vec::new(),
+            slots: EntityHashMap::default(),
+            free: Vec::new(),
+            data: GpuArray::new("instances"),
+            materials: MaterialTable::default(),
+            transparent_membership_changed: false,
+            transparent_moved: false,
+            opaque_changed: false,
+            invalid: Vec::new(),
+        }
+    }
+}
+
+impl Instances {
+    /// The record of `slot` (which the queue systems only take from live records).
+    pub fn record(&self, slot: u32) -> Option<&InstanceRecord> {
+        self.records.get(slot as usize).and_then(Option::as_ref)
+    }
+
+    fn remove(&mut self, entity: Entity) {
+        let Some(slot) = self.slots.remove(&entity) else {
+            return;
+        };
+        if let Some(record) = self.records[slot as usize].take() {
+            self.materials.release(record.material_slot);
+            self.note_change(&record, true);
+        }
+        self.free.push(slot);
+    }
+
+    fn note_change(&mut self, record: &InstanceRecord, membership: bool) {
+        if record.blended {
+            if membership {
+                self.transparent_membership_changed = true;
+            } else {
+                self.transparent_moved = true;
+            }
+        } else {
+            self.opaque_changed = true;
+        }
+    }
+
+    fn upsert(&mut self, record: InstanceRecord, transform: &Transform, material: &Material) {
+        let material_slot = self.materials.acquire(MaterialData::new(material));
+        let record = InstanceRecord {
+            material_slot,
+            ..record
+        };
+        let slot = match self.slots.get(&record.entity) {
+            Some(&slot) => slot,
+            None => {
+                let slot = self.free.pop().unwrap_or(self.records.len() as u32);
+                if slot as usize == self.records.len() {
+                    self.records.push(None);
+                }
+                self.slots.insert(record.entity, slot);
+                slot
+            }
+        };
+        match self.records[slot as usize].replace(record) {
+            Some(old) => {
+                self.materials.release(old.material_slot);
+                let membership = old.blended != record.blended
+                    || old.key != record.key
+                    || old.mesh != record.mesh
+                    || old.texture != record.texture;
+                self.note_change(&old, membership);
+                self.note_change(&record, membership);
+            }
+            None => self.note_change(&record, true),
+        }
+        let data = InstanceData::new(transform, material_slot);
+        self.data.set(slot, data, data);
+    }
+}
+
+/// Removals of any component that makes an entity drawable.
+#[derive(SystemParam)]
+pub(crate) struct Removals<'w, 's> {
+    meshes: RemovedComponents<'w, 's, MeshHandle>,
+    transforms: RemovedComponents<'w, 's, Transform>,
+    materials: RemovedComponents<'w, 's, Material>,
+}
+
+/// Brings the instance store up to date with the entities added, changed or removed
+/// since the last frame; every other entity costs nothing here.
+///
+/// An entity that cannot be drawn (its mesh is not in the store) fails the frame with
+/// an error naming it, every frame until it is fixed; the other entities are still
+/// brought up to date.
+#[allow(clippy::type_complexity)]
+pub(crate) fn sync_instances(
+    meshes: Option<Res<Meshes>>,
+    drawables: Query<(
+        Entity,
+        &MeshHandle,
+        &Transform,
+        &Material,
+        Option<&WorldBounds>,
+    )>,
+    changed: Query<
+        Entity,
+        (
+            With<MeshHandle>,
+            With<Transform>,
+            With<Material>,
+            Or<(
+                Changed<MeshHandle>,
+                Changed<Transform>,
+                Changed<Material>,
+                Changed<WorldBounds>,
+            )>,
+        ),
+    >,
+    mut removals: Removals,
+    mut instances: ResMut<Instances>,
+) -> Result<(), RenderError> {
+    let instances = &mut *instances;
+    instances.transparent_membership_changed = false;
+    instances.transparent_moved = false;
+    instances.opaque_changed = false;
+    let removed: Vec<Entity> = removals
+        .meshes
+        .read()
+        .chain(removals.transforms.read())
+        .chain(removals.materials.read())
+        .collect();
+    for entity in removed {
+        if !drawables.contains(entity) {
+            instances.remove(entity);
+        }
+    }
+    let pending = std::mem::take(&mut instances.invalid);
+    let mut first_error = None;
+    for entity in changed.iter().chain(pending) {
+        let Ok((entity, &mesh, transform, material, bounds)) = drawables.get(entity) else {
+            continue;
+        };
+        let Some(data) = meshes.as_deref().and_then(|m| m.get(mesh)) else {
+            // Not drawable: forget any earlier record and ask again next frame.
+            instances.remove(entity);
+            if !instances.invalid.contains(&entity) {
+                instances.invalid.push(entity);
+            }
+            first_error.get_or_insert(RenderError::MissingMesh {
+                entity: format!("{entity}"),
+                mesh: mesh.0,
+            });
+            continue;
+        };
+        let bounds = match bounds {
+            Some(b) => b.0,
+            None => data.bounds().transformed(&transform.matrix()),
+        };
+        let blended = material.is_blended();
+        let (alpha, faces) = match (blended, material.two_sided) {
+            (false, false) => (AlphaMode::Opaque, Faces::Front),
+            (false, true) => (AlphaMode::Opaque, Faces::Both),
+            (true, _) => (AlphaMode::Blend, Faces::Front),
+        };
+        let record = InstanceRecord {
+            entity,
+            mesh,
+            key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces),
+            texture: material.diffuse_texture,
+            blended,
+            two_sided: material.two_sided,
+            bounds,
+            material_slot: 0,
+        };
+        instances.upsert(record, transform, material);
+    }
+    first_error.map_or(Ok(()), Err)
+}

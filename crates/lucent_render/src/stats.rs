@@ -1,0 +1,89 @@
+//! [`FrameStats`]: what a frame did and what it skipped — the proof that a static scene
+//! uploads nothing, that culled entities cost nothing and that instancing batches.
+
+use bevy_ecs::resource::Resource;
+use serde::Serialize;
+use serde::ser::SerializeMap;
+
+/// Named durations in microseconds, in the order they were measured (serialised as a
+/// JSON object in that order).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Timings(pub Vec<(&'static str, f64)>);
+
+impl Timings {
+    /// The duration recorded under `name`, if any.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.0.iter().find(|(n, _)| *n == name).map(|&(_, us)| us)
+    }
+
+    /// The sum of all durations.
+    pub fn total(&self) -> f64 {
+        self.0.iter().map(|&(_, us)| us).sum()
+    }
+
+    /// Adds `us` to `name`'s entry (creating it).
+    pub fn add(&mut self, name: &'static str, us: f64) {
+        match self.0.iter_mut().find(|(n, _)| *n == name) {
+            Some(entry) => entry.1 += us,
+            None => self.0.push((name, us)),
+        }
+    }
+}
+
+impl Serialize for Timings {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (name, us) in &self.0 {
+            map.serialize_entry(name, us)?;
+        }
+        map.end()
+    }
+}
+
+/// What the last frame did, filled by the render systems every frame. The field names
+/// are also the JSON keys of `lucent render --stats`.
+#[derive(Resource, Clone, Debug, Default, PartialEq, Serialize)]
+pub struct FrameStats {
+    /// Frames rendered into this world before this one (0 for the first).
+    pub frame: u64,
+    /// Draw calls, both phases (a two-sided transparent entity draws twice: back
+    /// faces, then front faces).
+    pub draws: usize,
+    /// Instances drawn, both phases (two-sided transparent instances count twice).
+    pub instances: usize,
+    /// Triangles submitted: each draw's mesh triangles times its instances.
+    pub triangles: u64,
+    /// Pipelines built this frame (lazily, on first use of a key).
+    pub pipelines_created: usize,
+    /// Pipelines in the cache after this frame.
+    pub pipelines_cached: usize,
+    /// Bytes written to GPU buffers and textures this frame (uniforms, lights,
+    /// instances, materials, the draw list, meshes, textures). 0 for a frame in which
+    /// nothing changed.
+    pub bytes_uploaded: u64,
+    /// Drawable entities inside the view frustum.
+    pub entities_visible: usize,
+    /// Drawable entities outside it: neither drawn nor sorted.
+    pub entities_culled: usize,
+    /// Whether the transparent phase was sorted this frame (false when the camera and
+    /// every transparent entity kept still, or when nothing visible is transparent).
+    pub transparent_sorted: bool,
+    /// Passes recorded this frame, in order.
+    pub passes_run: Vec<&'static str>,
+    /// Passes not recorded, each as `"name: reason"`.
+    pub passes_skipped: Vec<String>,
+    /// CPU time of each render system this frame, µs, by system name.
+    pub cpu_us: Timings,
+    /// GPU time of each pass, µs, from timestamp queries; `None` where the adapter has
+    /// none. Timestamps are read when the frame's GPU work is known to be complete, so
+    /// this is the frame numbered [`FrameStats::gpu_frame`], usually the previous one.
+    pub gpu_us: Option<Timings>,
+    /// The frame `gpu_us` belongs to.
+    pub gpu_frame: Option<u64>,
+    /// Pipeline changes between consecutive draws (the first bind counts once).
+    pub pipeline_switches: usize,
+    /// Lights in the frame's light buffer.
+    pub lights: usize,
+    /// Mesh vertex streams uploaded this frame.
+    pub mesh_uploads: usize,
+}
