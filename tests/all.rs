@@ -3,6 +3,7 @@
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
+//! - `scale`: instancing, change-driven uploads, culling, shared meshes, `FrameStats` (GPU);
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
 //! - `scene_file`: scene-file loading and its errors (CPU only);
 //! - `shading`: GPU images checked against the lighting equation worked by hand.
@@ -15,6 +16,7 @@ mod accuracy;
 mod analytic;
 mod frame;
 mod lights;
+mod scale;
 mod scene_file;
 mod shaders;
 mod shading;

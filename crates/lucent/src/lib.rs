@@ -16,9 +16,10 @@ pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;
 
+pub mod bench;
 pub mod compare;
 mod output;
-pub use output::{OutputError, require_png, write_png};
+pub use output::{OutputError, require_png, write_png, write_text};
 
 use bevy_ecs::world::World;
 use lucent_scene::{SceneError, SceneFile};

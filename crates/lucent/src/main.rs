@@ -30,6 +30,39 @@ enum Command {
     /// Compare two images: share of pixels within 1/255 and 2/255, max difference,
     /// PSNR, FLIP mean. Exits 1 when a threshold is broken.
     Diff(DiffArgs),
+    /// Benchmarks (a table on stdout).
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// Many shared-mesh cubes (half of them blended) under an orbiting camera, for
+    /// N = 1k, 10k, 100k at 1280×720 and 320×180: frame time, CPU time by system,
+    /// draws, uploads and memory per entity. The scene of shared/anchors/bevy_many.
+    Scale(ScaleArgs),
+}
+
+#[derive(clap::Args)]
+struct ScaleArgs {
+    /// Fewer frames, and N = 1k and 10k only (under a minute on a software GPU).
+    #[arg(long)]
+    quick: bool,
+    /// Also write the results as CSV here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Measured frames per configuration [default: 40, 10 with --quick].
+    #[arg(long)]
+    frames: Option<u32>,
+    /// Entity counts to run (comma-separated) instead of the default set.
+    #[arg(long, value_delimiter = ',')]
+    entities: Option<Vec<u32>>,
+    /// Frames kept in flight (1: wait for every frame; 2: pipelined, the default).
+    #[arg(long, default_value_t = 2)]
+    frames_in_flight: usize,
 }
 
 #[derive(clap::Args)]
@@ -71,9 +104,20 @@ struct RenderArgs {
     /// Override the shading model of every material.
     #[arg(long, value_enum)]
     shading: Option<ShadingArg>,
+    /// Render this many frames; the image is the last one.
+    #[arg(long, default_value_t = 1)]
+    frames: u32,
+    /// Orbit the camera about its target (around its up axis) by this many degrees
+    /// per frame.
+    #[arg(long, default_value_t = 0.0)]
+    orbit: f32,
+    /// Write each frame's statistics as one JSON object per line to this file, or to
+    /// stdout with `-` (the summary line then goes to stderr).
+    #[arg(long)]
+    stats: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, Default, ValueEnum)]
+#[derive(Clone, Copy, Default, PartialEq, ValueEnum)]
 enum Backend {
     /// Vulkan if available, else OpenGL (honours WGPU_BACKEND).
     #[default]
@@ -129,11 +173,13 @@ fn main() -> ExitCode {
         None => render(RenderArgs {
             width: 800,
             height: 600,
+            frames: 1,
             ..Default::default()
         }),
         Some(Command::Render(args)) => render(args),
         Some(Command::Info) => info(),
         Some(Command::Diff(args)) => diff(args),
+        Some(Command::Bench(BenchCommand::Scale(args))) => bench_scale(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -157,6 +203,20 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         (None, Some(scene)) => scene.with_extension("png"),
     };
     lucent::require_png(&out).map_err(Failure::input)?;
+    if args.frames == 0 {
+        return Err(Failure::input("--frames must be at least 1"));
+    }
+    if !args.orbit.is_finite() {
+        return Err(Failure::input(format!(
+            "--orbit {} is not a finite number of degrees",
+            args.orbit
+        )));
+    }
+    if args.backend == Backend::Reference && (args.stats.is_some() || args.frames > 1) {
+        return Err(Failure::input(
+            "--frames and --stats need a GPU backend (the reference renderer draws one frame)",
+        ));
+    }
     let mut scene = lucent::load_scene(args.scene.as_deref()).map_err(Failure::input)?;
     if let Some(shading) = args.shading {
         scene.override_shading(match shading {
@@ -188,19 +248,150 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             let adapter = gpu.adapter.to_string();
             let mut renderer = Renderer::new(gpu);
             let mut world = world;
+            let mut lines = String::new();
             let start = Instant::now();
-            let image = renderer.render(&mut world, args.width, args.height)?;
-            (image, adapter, start.elapsed())
+            let mut camera0 = None;
+            for frame in 0..args.frames {
+                if args.orbit != 0.0 {
+                    orbit(&mut world, &mut camera0, frame, args.orbit);
+                }
+                renderer.render_frame(&mut world, args.width, args.height)?;
+                if args.stats.is_some() {
+                    let stats = Renderer::stats(&world);
+                    let line = serde_json::to_string(&stats)
+                        .map_err(|e| Failure::other(format!("frame statistics: {e}")))?;
+                    lines.push_str(&line);
+                    lines.push('\n');
+                }
+            }
+            let image = renderer.read_image(&mut world)?;
+            let elapsed = start.elapsed();
+            match args.stats.as_deref() {
+                Some(path) if path == std::path::Path::new("-") => print!("{lines}"),
+                Some(path) => lucent::write_text(&lines, path).map_err(Failure::input)?,
+                None => {}
+            }
+            (image, adapter, elapsed)
         }
     };
     lucent::write_png(&image, &out).map_err(Failure::input)?;
-    println!(
-        "rendered {} ({}×{}) on {device} in {:.1} ms",
+    let stats_on_stdout = args.stats.as_deref() == Some(std::path::Path::new("-"));
+    let summary = format!(
+        "rendered {} ({}×{}, {} frame{}) on {device} in {:.1} ms",
         out.display(),
         args.width,
         args.height,
+        args.frames,
+        if args.frames == 1 { "" } else { "s" },
         elapsed.as_secs_f64() * 1e3
     );
+    if stats_on_stdout {
+        eprintln!("{summary}");
+    } else {
+        println!("{summary}");
+    }
+    Ok(())
+}
+
+/// Turns the world's camera to `frame · degrees` about its target, from where it was
+/// at frame 0.
+fn orbit(world: &mut bevy_ecs::world::World, start: &mut Option<lucent::scene::Camera>, frame: u32, degrees: f32) {
+    let mut query = world.query::<&mut lucent::scene::Camera>();
+    for mut camera in query.iter_mut(world) {
+        let first = *start.get_or_insert(*camera);
+        *camera = first.orbited(degrees * frame as f32);
+    }
+}
+
+fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
+    use lucent::bench::{ScaleResult, ScaleScene, TABLE_HEADER, measure};
+    if args.frames == Some(0) {
+        return Err(Failure::input("--frames must be at least 1"));
+    }
+    if args.frames_in_flight == 0 {
+        return Err(Failure::input("--frames-in-flight must be at least 1"));
+    }
+    if let Some(path) = &args.csv
+        && path.extension().is_none_or(|e| !e.eq_ignore_ascii_case("csv"))
+    {
+        return Err(Failure::input(format!(
+            "{}: the CSV output path must end in .csv",
+            path.display()
+        )));
+    }
+    let choice = match args.backend {
+        Backend::Vulkan => BackendChoice::Vulkan,
+        Backend::Gl => BackendChoice::Gl,
+        Backend::Auto => BackendChoice::Auto,
+        Backend::Reference => {
+            return Err(Failure::input(
+                "bench scale measures a GPU backend; --backend reference has no frames to time",
+            ));
+        }
+    };
+    let counts = args.entities.clone().unwrap_or_else(|| {
+        if args.quick {
+            vec![1_000, 10_000]
+        } else {
+            vec![1_000, 10_000, 100_000]
+        }
+    });
+    if counts.contains(&0) {
+        return Err(Failure::input("--entities must all be at least 1"));
+    }
+    let frames = args.frames.unwrap_or(if args.quick { 10 } else { 40 });
+    let warmup = if args.quick { 3 } else { 10 };
+    let sizes = [(1280u32, 720u32), (320, 180)];
+    let gpu = GpuContext::new(choice)?;
+    let adapter = gpu.adapter.to_string();
+    println!(
+        "lucent bench scale on {adapter}: {frames} frames after {warmup} of warm-up, {} frame(s) in flight",
+        args.frames_in_flight
+    );
+    let per_config = (warmup + frames + (frames / 2).max(3)) as u64;
+    let bar = indicatif::ProgressBar::new(per_config * (counts.len() * sizes.len()) as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames {msg} [{elapsed}]")
+            .map_err(|e| Failure::other(e.to_string()))?,
+    );
+    let mut results: Vec<ScaleResult> = Vec::new();
+    for &(width, height) in &sizes {
+        for &n in &counts {
+            bar.set_message(format!("N = {n}, {width}×{height}"));
+            let scene = ScaleScene::new(n, 0.5);
+            let mut renderer = Renderer::new(gpu.clone());
+            renderer.set_frames_in_flight(args.frames_in_flight);
+            let result = measure(&mut renderer, &scene, width, height, warmup, frames, || {
+                bar.inc(1)
+            })?;
+            results.push(result);
+        }
+    }
+    bar.finish_and_clear();
+    println!("{TABLE_HEADER}");
+    for r in &results {
+        println!("{}", r.row());
+    }
+    println!();
+    println!("Lucent CPU µs per frame by system (median):");
+    for r in &results {
+        let systems: Vec<String> = r
+            .cpu_by_system
+            .iter()
+            .map(|(n, us)| format!("{n} {us:.0}"))
+            .collect();
+        println!("  N = {} {}×{}: {}", r.entities, r.width, r.height, systems.join(", "));
+    }
+    if let Some(path) = &args.csv {
+        let mut text = String::from(ScaleResult::CSV_HEADER);
+        text.push('\n');
+        for r in &results {
+            text.push_str(&r.csv());
+            text.push('\n');
+        }
+        lucent::write_text(&text, path).map_err(Failure::input)?;
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }
 

@@ -1,4 +1,4 @@
-//! Writing images whole or not at all.
+//! Writing images and reports whole or not at all.
 
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
@@ -40,6 +40,33 @@ pub fn require_png(path: &Path) -> Result<(), OutputError> {
 /// rename, so `path` ends up holding either the whole new image or what it held before.
 pub fn write_png(image: &RgbaImage, path: &Path) -> Result<(), OutputError> {
     require_png(path)?;
+    write_atomically(path, |writer| {
+        image
+            .write_to(writer, image::ImageFormat::Png)
+            .map_err(|source| OutputError::Encode {
+                path: path.to_owned(),
+                source,
+            })
+    })
+}
+
+/// Writes `text` to `path` whole or not at all (as [`write_png`] does).
+pub fn write_text(text: &str, path: &Path) -> Result<(), OutputError> {
+    write_atomically(path, |writer| {
+        use std::io::Write;
+        writer.write_all(text.as_bytes()).map_err(|source| OutputError::Io {
+            path: path.to_owned(),
+            source,
+        })
+    })
+}
+
+/// Runs `write` on a temporary file beside `path`, then renames it over `path`; on any
+/// failure the temporary file is removed and `path` is untouched.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> Result<(), OutputError>,
+) -> Result<(), OutputError> {
     let io = |source| OutputError::Io {
         path: path.to_owned(),
         source,
@@ -58,12 +85,7 @@ pub fn write_png(image: &RgbaImage, path: &Path) -> Result<(), OutputError> {
     let result = (|| {
         let file = std::fs::File::create(&temp).map_err(io)?;
         let mut writer = std::io::BufWriter::new(file);
-        image
-            .write_to(&mut writer, image::ImageFormat::Png)
-            .map_err(|source| OutputError::Encode {
-                path: path.to_owned(),
-                source,
-            })?;
+        write(&mut writer)?;
         let file = writer.into_inner().map_err(|e| io(e.into_error()))?;
         file.sync_all().map_err(io)?;
         std::fs::rename(&temp, path).map_err(io)

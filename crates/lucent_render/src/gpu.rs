@@ -162,6 +162,13 @@ impl GpuContext {
         })
     }
 
+    /// Whether `other` is this very device (a clone of this context). wgpu's own
+    /// `Device` equality compares ids, which repeat across instances: a Vulkan and a GL
+    /// device can compare equal.
+    pub fn same_device(&self, other: &GpuContext) -> bool {
+        Arc::ptr_eq(&self.errors, &other.errors)
+    }
+
     /// Returns (and clears) the wgpu errors raised since the last call.
     pub fn take_errors(&self) -> Vec<String> {
         match self.errors.lock() {

@@ -74,6 +74,15 @@ impl<T: Pod + PartialEq> GpuArray<T> {
         }
     }
 
+    /// Bytes held on the CPU (the mirror's capacity) and on the GPU (the buffer).
+    pub fn memory(&self) -> (u64, u64) {
+        let size = std::mem::size_of::<T>() as u64;
+        (
+            self.cpu.capacity() as u64 * size,
+            self.buffer.as_ref().map_or(0, |b| b.size()),
+        )
+    }
+
     /// The GPU buffer (after the first [`GpuArray::flush`]).
     pub fn buffer(&self) -> Option<&wgpu::Buffer> {
         self.buffer.as_ref()

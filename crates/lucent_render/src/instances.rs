@@ -115,8 +115,12 @@ pub(crate) struct Instances {
     pub transparent_membership_changed: bool,
     /// A blended instance moved this frame (its sort key changed).
     pub transparent_moved: bool,
-    /// An opaque instance was added, removed, moved or changed this frame.
-    pub opaque_changed: bool,
+    /// An opaque instance was added, removed or changed pipeline, mesh or texture this
+    /// frame (the opaque groups must be rebuilt).
+    pub opaque_membership_changed: bool,
+    /// An opaque instance moved or changed colour this frame (only its instance data
+    /// changes, unless it entered or left the view).
+    pub opaque_moved: bool,
     /// Entities that could not be drawn last frame, checked again every frame.
     invalid: Vec<Entity>,
 }
@@ -131,13 +135,33 @@ impl Default for Instances {
             materials: MaterialTable::default(),
             transparent_membership_changed: false,
             transparent_moved: false,
-            opaque_changed: false,
+            opaque_membership_changed: false,
+            opaque_moved: false,
             invalid: Vec::new(),
         }
     }
 }
 
 impl Instances {
+    /// Drawable entities.
+    pub fn count(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Bytes this store holds on the CPU and on the GPU.
+    pub fn memory(&self) -> (u64, u64) {
+        let records = self.records.capacity() * std::mem::size_of::<Option<InstanceRecord>>();
+        // An entity → slot entry, with hashbrown's control byte.
+        let map = self.slots.capacity() * (std::mem::size_of::<(Entity, u32)>() + 1);
+        let free = self.free.capacity() * 4;
+        let (data_cpu, data_gpu) = self.data.memory();
+        let (material_cpu, material_gpu) = self.materials.gpu.memory();
+        (
+            (records + map + free) as u64 + data_cpu + material_cpu,
+            data_gpu + material_gpu,
+        )
+    }
+
     /// The record of `slot` (which the queue systems only take from live records).
     pub fn record(&self, slot: u32) -> Option<&InstanceRecord> {
         self.records.get(slot as usize).and_then(Option::as_ref)
@@ -161,8 +185,10 @@ impl Instances {
             } else {
                 self.transparent_moved = true;
             }
+        } else if membership {
+            self.opaque_membership_changed = true;
         } else {
-            self.opaque_changed = true;
+            self.opaque_moved = true;
         }
     }
 
@@ -244,7 +270,8 @@ pub(crate) fn sync_instances(
     let instances = &mut *instances;
     instances.transparent_membership_changed = false;
     instances.transparent_moved = false;
-    instances.opaque_changed = false;
+    instances.opaque_membership_changed = false;
+    instances.opaque_moved = false;
     let removed: Vec<Entity> = removals
         .meshes
         .read()

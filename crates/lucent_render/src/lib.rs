@@ -43,7 +43,7 @@ pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
 pub use graph::{RenderFrame, RenderSet};
 pub use pipeline::{COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, LightKinds, PipelineKey};
 pub use resources::RenderOptions;
-pub use stats::{FrameStats, Timings};
+pub use stats::{FrameStats, MemoryStats, Timings};
 
 use bevy_ecs::prelude::*;
 use image::RgbaImage;
@@ -201,10 +201,43 @@ impl Renderer {
         world.get_resource::<FrameStats>().cloned().unwrap_or_default()
     }
 
+    /// The pipelines built so far for `world`, in key order.
+    pub fn pipeline_keys(world: &World) -> Vec<PipelineKey> {
+        world
+            .get_resource::<Pipelines>()
+            .map(|p| p.0.keys())
+            .unwrap_or_default()
+    }
+
+    /// Memory held for `world`'s entities (instance store, transparent order, draw list).
+    pub fn memory(world: &World) -> MemoryStats {
+        let Some(instances) = world.get_resource::<instances::Instances>() else {
+            return MemoryStats::default();
+        };
+        let (mut cpu, mut gpu) = instances.memory();
+        if let Some(list) = world.get_resource::<queue::DrawList>() {
+            let (c, g) = list.memory();
+            cpu += c;
+            gpu += g;
+        }
+        if let Some(order) = world.get_resource::<queue::TransparentOrder>() {
+            cpu += (order.items.capacity() * std::mem::size_of::<transparent::TransparentItem>())
+                as u64;
+        }
+        if let Some(visibility) = world.get_resource::<queue::Visibility>() {
+            cpu += ((visibility.opaque.capacity() + visibility.blended.capacity()) * 4) as u64;
+        }
+        MemoryStats {
+            entities: instances.count(),
+            cpu_bytes: cpu,
+            gpu_bytes: gpu,
+        }
+    }
+
     fn install(&self, world: &mut World) {
         let installed = world
             .get_resource::<RenderDevice>()
-            .is_some_and(|d| d.0.device == self.gpu.device);
+            .is_some_and(|d| d.0.same_device(&self.gpu));
         if installed {
             return;
         }

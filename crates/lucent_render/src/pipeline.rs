@@ -345,6 +345,13 @@ impl PipelineCache {
         self.pipelines.get(&key)
     }
 
+    /// The keys of the pipelines built so far, sorted.
+    pub fn keys(&self) -> Vec<PipelineKey> {
+        let mut keys: Vec<PipelineKey> = self.pipelines.keys().copied().collect();
+        keys.sort();
+        keys
+    }
+
     /// How many pipelines have been built so far.
     pub fn built_count(&self) -> usize {
         self.pipelines.len()

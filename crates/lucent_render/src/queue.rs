@@ -52,6 +52,9 @@ pub(crate) struct Visibility {
     pub inputs_changed: bool,
     /// Visible opaque slots, ascending.
     pub opaque: Vec<u32>,
+    /// `opaque` differs from last frame's.
+    pub opaque_changed: bool,
+    previous_opaque: Vec<u32>,
     /// Visible blended slots, ascending.
     pub blended: Vec<u32>,
     pub culled: usize,
@@ -66,6 +69,15 @@ pub(crate) struct DrawList {
     combined: Vec<u32>,
     pub gpu: GpuArray<u32>,
     pub bind_group: Option<wgpu::BindGroup>,
+}
+
+impl DrawList {
+    /// Bytes held on the CPU (the phase lists and the mirror) and on the GPU.
+    pub fn memory(&self) -> (u64, u64) {
+        let lists = (self.opaque.capacity() + self.transparent.capacity() + self.combined.capacity()) * 4;
+        let (cpu, gpu) = self.gpu.memory();
+        (lists as u64 + cpu, gpu)
+    }
 }
 
 impl Default for DrawList {
@@ -100,12 +112,14 @@ pub(crate) fn cull_instances(
     };
     let visibility = &mut *visibility;
     visibility.inputs_changed = visibility.inputs != Some(inputs);
-    let instances_changed = instances.opaque_changed
+    let instances_changed = instances.opaque_membership_changed
+        || instances.opaque_moved
         || instances.transparent_moved
         || instances.transparent_membership_changed;
     if visibility.inputs_changed || instances_changed {
         visibility.inputs = Some(inputs);
         let frustum = Frustum::from_view_projection(&view.view_projection);
+        std::mem::swap(&mut visibility.opaque, &mut visibility.previous_opaque);
         visibility.opaque.clear();
         visibility.blended.clear();
         visibility.culled = 0;
@@ -119,6 +133,9 @@ pub(crate) fn cull_instances(
                 visibility.opaque.push(slot as u32);
             }
         }
+        visibility.opaque_changed = visibility.opaque != visibility.previous_opaque;
+    } else {
+        visibility.opaque_changed = false;
     }
     stats.entities_culled = visibility.culled;
     stats.entities_visible = visibility.opaque.len() + visibility.blended.len();
@@ -213,6 +230,13 @@ pub(crate) struct OpaqueGroups {
 /// Groups the visible opaque instances into one instanced draw per (pipeline, mesh,
 /// texture), sorted by pipeline; inside a draw the instances go front to back (nearest
 /// box centre first) so the depth test rejects hidden fragments early.
+///
+/// Regrouped only when the camera, light kinds or options changed, an opaque instance
+/// was added, removed or changed pipeline, mesh or texture, or the visible set changed.
+/// An instance that merely moved keeps its place in the list (the draw list holds
+/// slots, so its new transform is all that is uploaded); the front-to-back order is then
+/// refreshed with the next camera move. The order only affects how much hidden work the
+/// depth test saves, never the image (short of exactly coplanar opaque surfaces).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn queue_opaque(
     view: Res<ExtractedView>,
@@ -225,7 +249,10 @@ pub(crate) fn queue_opaque(
     mut list: ResMut<DrawList>,
     mut phase: ResMut<OpaquePhase>,
 ) -> Result<(), RenderError> {
-    if !visibility.inputs_changed && !instances.opaque_changed {
+    if !visibility.inputs_changed
+        && !instances.opaque_membership_changed
+        && !visibility.opaque_changed
+    {
         return Ok(());
     }
     let view = view.0.ok_or_else(|| missing("the camera view"))?;

@@ -34,9 +34,35 @@ impl Serialize for Timings {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         let mut map = serializer.serialize_map(Some(self.0.len()))?;
         for (name, us) in &self.0 {
-            map.serialize_entry(name, us)?;
+            // Tenths of a microsecond: finer is noise.
+            map.serialize_entry(name, &((us * 10.0).round() / 10.0))?;
         }
         map.end()
+    }
+}
+
+/// Memory the renderer holds for a world's entities (see [`crate::Renderer::memory`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct MemoryStats {
+    /// Drawable entities in the instance store.
+    pub entities: usize,
+    /// CPU bytes: instance records, the entity → slot map, the CPU mirrors of the
+    /// instance, material and draw-list buffers, the sort and draw lists.
+    pub cpu_bytes: u64,
+    /// GPU bytes of the instance, material and draw-list buffers (meshes, textures and
+    /// targets are shared, not per entity, and not counted).
+    pub gpu_bytes: u64,
+}
+
+impl MemoryStats {
+    /// CPU bytes per drawable entity.
+    pub fn cpu_per_entity(&self) -> f64 {
+        self.cpu_bytes as f64 / self.entities.max(1) as f64
+    }
+
+    /// GPU bytes per drawable entity.
+    pub fn gpu_per_entity(&self) -> f64 {
+        self.gpu_bytes as f64 / self.entities.max(1) as f64
     }
 }
 

@@ -110,6 +110,21 @@ impl Camera {
 }
 
 impl Camera {
+    /// The camera turned about the axis through `target` along `up` by `degrees`
+    /// (counter-clockwise seen from above): an orbit step. Distance to the target,
+    /// height along `up` and the projection are kept.
+    pub fn orbited(&self, degrees: f32) -> Camera {
+        let axis = self.up.normalize_or_zero();
+        if axis == Vec3::ZERO {
+            return *self;
+        }
+        let rotation = glam::Quat::from_axis_angle(axis, degrees.to_radians());
+        Camera {
+            position: self.target + rotation * (self.position - self.target),
+            ..*self
+        }
+    }
+
     /// Checks the camera can form a view: finite values, `near > 0`, `far > near`, a field
     /// of view in (0°, 180°), a positive orthographic height, `position ≠ target` and an
     /// `up` not parallel to the viewing direction. Returns the reason when it cannot.

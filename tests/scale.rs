@@ -1,0 +1,312 @@
+//! Scale: instancing, change-driven uploads, culling and what `FrameStats` proves about
+//! them (GPU, every backend). The scenes are `lucent::bench::ScaleScene`, the scene of
+//! `lucent bench scale` and of the Bevy anchor.
+
+use crate::support::accuracy::check_against_reference;
+use crate::support::{backends, gpu, world};
+use bevy_ecs::prelude::*;
+use lucent::bench::ScaleScene;
+use lucent_render::{FrameStats, RenderOptions, Renderer};
+use lucent_scene::{AlphaMode, Material, MeshHandle, Meshes, Shading, Transform};
+
+/// Size of one entity's record in the instance buffer (`InstanceData` in WGSL: model
+/// matrix 64 B, normal matrix 48 B, material slot and padding 16 B).
+const INSTANCE_BYTES: u64 = 128;
+
+fn frame(renderer: &mut Renderer, world: &mut World, width: u32, height: u32) -> FrameStats {
+    renderer
+        .render_frame(world, width, height)
+        .unwrap_or_else(|e| panic!("{}: {e}", renderer.gpu().adapter));
+    Renderer::stats(world)
+}
+
+#[test]
+fn no_blended_entity_means_no_transparent_pass_sort_or_blend_pipeline() {
+    for backend in backends() {
+        let scene = ScaleScene::new(1000, 0.0);
+        let mut w = scene.world();
+        let mut renderer = Renderer::new(gpu(backend));
+        for f in 0..3 {
+            scene.set_frame(&mut w, f);
+            let stats = frame(&mut renderer, &mut w, 64, 36);
+            assert_eq!(stats.passes_run, ["opaque"], "{}: {stats:?}", backend.name());
+            assert_eq!(stats.passes_skipped, ["transparent: nothing blended"]);
+            assert!(!stats.transparent_sorted);
+        }
+        let keys = Renderer::pipeline_keys(&w);
+        assert!(!keys.is_empty());
+        assert!(
+            keys.iter().all(|k| k.alpha == AlphaMode::Opaque),
+            "{}: {keys:?}",
+            backend.name()
+        );
+    }
+}
+
+#[test]
+fn a_static_scene_uploads_nothing_and_builds_nothing_from_the_second_frame() {
+    for backend in backends() {
+        let scene = ScaleScene::new(1000, 0.5);
+        let mut w = scene.world();
+        let mut renderer = Renderer::new(gpu(backend));
+        let first = frame(&mut renderer, &mut w, 64, 36);
+        assert!(first.bytes_uploaded >= 1000 * INSTANCE_BYTES, "{first:?}");
+        assert!(first.pipelines_created > 0);
+        assert!(first.transparent_sorted);
+        for _ in 0..4 {
+            let stats = frame(&mut renderer, &mut w, 64, 36);
+            assert_eq!(stats.bytes_uploaded, 0, "{}: {stats:?}", backend.name());
+            assert_eq!(stats.pipelines_created, 0);
+            assert!(!stats.transparent_sorted, "nothing moved: no sort");
+            assert_eq!(stats.draws, first.draws);
+            assert_eq!(stats.instances, first.instances);
+            assert_eq!(stats.passes_run, ["opaque", "transparent"]);
+        }
+    }
+}
+
+/// An entity of `scene` that is blended (or not) and in view.
+fn pick(w: &mut World, blended: bool) -> Entity {
+    let mut query = w.query::<(Entity, &Material, &Transform)>();
+    query
+        .iter(w)
+        .filter(|(_, m, _)| m.is_blended() == blended)
+        .min_by(|a, b| {
+            // Near the grid's centre, so it stays in view after a small move.
+            a.2.translation
+                .length()
+                .total_cmp(&b.2.translation.length())
+        })
+        .map(|(e, ..)| e)
+        .expect("the scene has such an entity")
+}
+
+#[test]
+fn moving_one_of_ten_thousand_uploads_only_that_entity() {
+    for backend in backends() {
+        let scene = ScaleScene::new(10_000, 0.5);
+        let mut w = scene.world();
+        let mut renderer = Renderer::new(gpu(backend));
+        frame(&mut renderer, &mut w, 64, 36);
+        frame(&mut renderer, &mut w, 64, 36);
+
+        let opaque = pick(&mut w, false);
+        w.get_mut::<Transform>(opaque).unwrap().translation.x += 0.25;
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(
+            stats.bytes_uploaded,
+            INSTANCE_BYTES,
+            "{}: an opaque move uploads its instance only: {stats:?}",
+            backend.name()
+        );
+        assert!(!stats.transparent_sorted);
+
+        let blended = pick(&mut w, true);
+        w.get_mut::<Transform>(blended).unwrap().translation.x += 0.25;
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        let transparent_list = 4 * 5_000;
+        assert!(stats.transparent_sorted);
+        assert!(
+            stats.bytes_uploaded >= INSTANCE_BYTES
+                && stats.bytes_uploaded <= INSTANCE_BYTES + transparent_list,
+            "{}: a blended move uploads its instance and at most the sorted list: {stats:?}",
+            backend.name()
+        );
+        let still = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(still.bytes_uploaded, 0);
+    }
+}
+
+#[test]
+fn a_camera_looking_away_draws_nothing_and_clears() {
+    for backend in backends() {
+        let scene = ScaleScene::new(1000, 0.5);
+        let mut w = scene.world();
+        scene.look_away(&mut w);
+        let mut renderer = Renderer::new(gpu(backend));
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(stats.draws, 0, "{}: {stats:?}", backend.name());
+        assert_eq!(stats.instances, 0);
+        assert_eq!(stats.entities_visible, 0);
+        assert_eq!(stats.entities_culled, 1000);
+        assert!(!stats.transparent_sorted, "culled entities are not sorted");
+        assert_eq!(stats.passes_run, ["opaque"]);
+        assert_eq!(
+            stats.passes_skipped,
+            ["transparent: nothing blended in view"]
+        );
+        let image = renderer.read_image(&mut w).unwrap();
+        assert!(
+            image.pixels().all(|p| p.0 == [0, 0, 0, 255]),
+            "{}: only the clear colour",
+            backend.name()
+        );
+    }
+}
+
+#[test]
+fn culling_keeps_everything_that_shows() {
+    // A camera inside the grid sees part of it; the culled image must still equal the
+    // reference, which draws everything.
+    let scene = ScaleScene::new(1000, 0.5);
+    let make = || {
+        let mut w = scene.world();
+        let mut query = w.query::<&mut lucent_scene::Camera>();
+        for mut camera in query.iter_mut(&mut w) {
+            camera.position = glam::Vec3::new(0.3, 0.2, 6.5);
+            camera.target = glam::Vec3::new(2.0, -1.0, 0.0);
+        }
+        w
+    };
+    let mut probe = make();
+    let mut renderer = Renderer::new(gpu(backends()[0]));
+    let stats = frame(&mut renderer, &mut probe, 96, 54);
+    assert!(
+        stats.entities_culled > 300 && stats.entities_visible > 50,
+        "the view must cut the grid: {stats:?}"
+    );
+    check_against_reference("scale-culled", make, 96, 54);
+}
+
+#[test]
+fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
+    let scene = ScaleScene::new(10_000, 1.0);
+    for backend in backends() {
+        let mut batched = scene.world();
+        let mut renderer = Renderer::new(gpu(backend));
+        let image = renderer.render(&mut batched, 96, 54).unwrap();
+        let stats = Renderer::stats(&batched);
+        assert!(stats.transparent_sorted);
+        // One mesh, one pipeline: the whole back-to-front order is one instanced draw.
+        assert_eq!(stats.draws, 1, "{}: {stats:?}", backend.name());
+        assert_eq!(stats.instances, stats.entities_visible);
+
+        let mut single = scene.world();
+        let mut renderer = Renderer::new(gpu(backend));
+        renderer.set_options(RenderOptions {
+            batching: false,
+            ..RenderOptions::default()
+        });
+        let reference_image = renderer.render(&mut single, 96, 54).unwrap();
+        let single_stats = Renderer::stats(&single);
+        assert_eq!(single_stats.draws, stats.entities_visible);
+        let differing = image
+            .pixels()
+            .zip(reference_image.pixels())
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(
+            differing,
+            0,
+            "{}: instanced and per-entity draws must give the same image",
+            backend.name()
+        );
+    }
+    // Against the reference at a depth of layering where 8-bit blending stays within
+    // SPEC §5 (10 000 cubes stack up to ~40 layers per pixel; each blend rounds, and the
+    // rounding of llvmpipe's blender drifts from the reference's by about 1/255 per
+    // few layers: measured 99.6 % within 2/255 there, none > 8/255 off edges).
+    check_against_reference(
+        "scale-1k-blended",
+        || ScaleScene::new(1000, 1.0).world(),
+        256,
+        144,
+    );
+}
+
+#[test]
+fn adding_a_new_shading_model_at_run_time_creates_exactly_one_pipeline() {
+    for backend in backends() {
+        let scene = ScaleScene::new(100, 0.0);
+        let mut w = scene.world();
+        let mut renderer = Renderer::new(gpu(backend));
+        frame(&mut renderer, &mut w, 64, 36);
+        frame(&mut renderer, &mut w, 64, 36);
+        let mesh = *w.query::<&MeshHandle>().iter(&w).next().unwrap();
+        w.spawn((
+            mesh,
+            Transform::IDENTITY,
+            Material::colored(glam::Vec3::new(0.5, 0.5, 0.5), Shading::Gouraud),
+        ));
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(stats.pipelines_created, 1, "{}: {stats:?}", backend.name());
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(stats.pipelines_created, 0);
+    }
+}
+
+#[test]
+fn removed_entities_free_their_slots() {
+    for backend in backends() {
+        let scene = ScaleScene::new(200, 0.5);
+        let mut w = scene.world();
+        let mut renderer = Renderer::new(gpu(backend));
+        let first = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(Renderer::memory(&w).entities, 200);
+        let victims: Vec<Entity> = w
+            .query_filtered::<Entity, With<MeshHandle>>()
+            .iter(&w)
+            .step_by(3)
+            .collect();
+        assert!(victims.len() == 67);
+        for &e in &victims {
+            w.despawn(e);
+        }
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(Renderer::memory(&w).entities, 133, "{}", backend.name());
+        assert_eq!(stats.entities_visible + stats.entities_culled, 133);
+        // Every third entity alternates blended and opaque: both kinds were removed.
+        assert!(stats.transparent_sorted, "blended members left: re-sorted");
+        // Freed slots are reused: 100 new entities take no new instance memory.
+        let before = Renderer::memory(&w);
+        let (mesh, material) = w
+            .query::<(&MeshHandle, &Material)>()
+            .iter(&w)
+            .map(|(m, mat)| (*m, *mat))
+            .next()
+            .unwrap();
+        for i in 0..67 {
+            w.spawn((
+                mesh,
+                Transform::from_translation(glam::Vec3::new(i as f32 * 0.1, 0.0, 0.0)),
+                material,
+            ));
+        }
+        frame(&mut renderer, &mut w, 64, 36);
+        let after = Renderer::memory(&w);
+        assert_eq!(after.entities, 200);
+        // (Same mesh, an existing material: no new material slot either.)
+        assert_eq!(after.gpu_bytes, before.gpu_bytes, "{}", backend.name());
+        assert!(first.instances > 0);
+    }
+}
+
+#[test]
+fn scene_file_primitives_share_one_mesh_and_instance() {
+    let mut ron = String::from(
+        "Scene(camera: (position: (0.0, 30.0, 60.0), target: (0.0, 0.0, 0.0)), lights: [Directional(direction: (0.0, -1.0, -1.0), intensity: (1.0, 1.0, 1.0))], entities: [",
+    );
+    for i in 0..10_000 {
+        let (x, z) = ((i % 100) as f32 - 50.0, (i / 100) as f32 - 50.0);
+        ron.push_str(&format!(
+            "(mesh: Cube(size: 0.5), transform: (translation: ({x}, 0.0, {z}))),"
+        ));
+    }
+    ron.push_str("])");
+    let mut w = world(&ron);
+    assert_eq!(w.resource::<Meshes>().len(), 1, "10 000 identical cubes, one mesh");
+    for backend in backends() {
+        let mut renderer = Renderer::new(gpu(backend));
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(stats.draws, 1, "{}: {stats:?}", backend.name());
+        assert_eq!(stats.instances, stats.entities_visible);
+        // The second backend renders the same world with a device of its own: every
+        // entity is uploaded again.
+        assert!(stats.entities_visible > 1000);
+        assert!(
+            stats.bytes_uploaded >= stats.entities_visible as u64 * INSTANCE_BYTES,
+            "{}: {stats:?}",
+            backend.name()
+        );
+    }
+}
