@@ -29,7 +29,12 @@ fn no_blended_entity_means_no_transparent_pass_sort_or_blend_pipeline() {
         for f in 0..3 {
             scene.set_frame(&mut w, f);
             let stats = frame(&mut renderer, &mut w, 64, 36);
-            assert_eq!(stats.passes_run, ["opaque"], "{}: {stats:?}", backend.name());
+            assert_eq!(
+                stats.passes_run,
+                ["opaque"],
+                "{}: {stats:?}",
+                backend.name()
+            );
             assert_eq!(stats.passes_skipped, ["transparent: nothing blended"]);
             assert!(!stats.transparent_sorted);
         }
@@ -294,7 +299,11 @@ fn scene_file_primitives_share_one_mesh_and_instance() {
     }
     ron.push_str("])");
     let mut w = world(&ron);
-    assert_eq!(w.resource::<Meshes>().len(), 1, "10 000 identical cubes, one mesh");
+    assert_eq!(
+        w.resource::<Meshes>().len(),
+        1,
+        "10 000 identical cubes, one mesh"
+    );
     for backend in backends() {
         let mut renderer = Renderer::new(gpu(backend));
         let stats = frame(&mut renderer, &mut w, 64, 36);

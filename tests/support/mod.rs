@@ -14,7 +14,8 @@ use std::sync::OnceLock;
 /// `vulkan` and/or `gl`), by default both. CI uses the default.
 pub fn backends() -> Vec<BackendChoice> {
     let spec = std::env::var("LUCENT_TEST_BACKENDS").unwrap_or_else(|_| "vulkan,gl".into());
-    spec.split(',')
+    let list = spec
+        .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .map(|s| match s {
@@ -22,7 +23,13 @@ pub fn backends() -> Vec<BackendChoice> {
             "gl" => BackendChoice::Gl,
             other => panic!("LUCENT_TEST_BACKENDS: unknown backend `{other}` (use vulkan, gl)"),
         })
-        .collect()
+        .collect::<Vec<_>>();
+    // An empty list would make every GPU test pass without rendering anything.
+    assert!(
+        !list.is_empty(),
+        "LUCENT_TEST_BACKENDS=`{spec}` names no backend (use vulkan, gl)"
+    );
+    list
 }
 
 /// The shared device of `backend`. Panics — never skips — when there is no adapter.

@@ -92,8 +92,8 @@ impl ScaleScene {
                 let (x, y, z) = (i % side, (i / side) % side, i / (side * side));
                 let blended = ((i as f64 + 1.0) * f).floor() > (i as f64 * f).floor();
                 let color = palette[(hash_u32(i) % 4) as usize];
-                let material = Material::colored(color, Shading::Phong)
-                    .with_specular(Vec3::splat(0.3), 16.0);
+                let material =
+                    Material::colored(color, Shading::Phong).with_specular(Vec3::splat(0.3), 16.0);
                 let material = if blended {
                     material.blended(0.5)
                 } else {

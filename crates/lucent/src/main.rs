@@ -295,7 +295,12 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
 
 /// Turns the world's camera to `frame · degrees` about its target, from where it was
 /// at frame 0.
-fn orbit(world: &mut bevy_ecs::world::World, start: &mut Option<lucent::scene::Camera>, frame: u32, degrees: f32) {
+fn orbit(
+    world: &mut bevy_ecs::world::World,
+    start: &mut Option<lucent::scene::Camera>,
+    frame: u32,
+    degrees: f32,
+) {
     let mut query = world.query::<&mut lucent::scene::Camera>();
     for mut camera in query.iter_mut(world) {
         let first = *start.get_or_insert(*camera);
@@ -312,7 +317,9 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
         return Err(Failure::input("--frames-in-flight must be at least 1"));
     }
     if let Some(path) = &args.csv
-        && path.extension().is_none_or(|e| !e.eq_ignore_ascii_case("csv"))
+        && path
+            .extension()
+            .is_none_or(|e| !e.eq_ignore_ascii_case("csv"))
     {
         return Err(Failure::input(format!(
             "{}: the CSV output path must end in .csv",
@@ -380,7 +387,13 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
             .iter()
             .map(|(n, us)| format!("{n} {us:.0}"))
             .collect();
-        println!("  N = {} {}×{}: {}", r.entities, r.width, r.height, systems.join(", "));
+        println!(
+            "  N = {} {}×{}: {}",
+            r.entities,
+            r.width,
+            r.height,
+            systems.join(", ")
+        );
     }
     if let Some(path) = &args.csv {
         let mut text = String::from(ScaleResult::CSV_HEADER);

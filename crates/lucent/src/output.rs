@@ -54,10 +54,12 @@ pub fn write_png(image: &RgbaImage, path: &Path) -> Result<(), OutputError> {
 pub fn write_text(text: &str, path: &Path) -> Result<(), OutputError> {
     write_atomically(path, |writer| {
         use std::io::Write;
-        writer.write_all(text.as_bytes()).map_err(|source| OutputError::Io {
-            path: path.to_owned(),
-            source,
-        })
+        writer
+            .write_all(text.as_bytes())
+            .map_err(|source| OutputError::Io {
+                path: path.to_owned(),
+                source,
+            })
     })
 }
 

@@ -1,5 +1,7 @@
 //! The `lucent` binary as a user runs it: exit statuses, messages, output files.
-//! GPU-free cases only; rendering is covered by the `lucent_tests` crate.
+//! Mostly GPU-free; images are checked by the `lucent_tests` crate. The multi-frame
+//! `render --stats` and `bench scale` cases run on every backend of
+//! `LUCENT_TEST_BACKENDS` (default: vulkan and gl) and fail when one is missing.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -224,4 +226,182 @@ fn diff_exits_0_when_alike_1_when_different_2_on_bad_input() {
             .code(),
         Some(2)
     );
+}
+
+/// The GPU backends the GPU cases run on (as `lucent_tests` reads them).
+fn gpu_backends() -> Vec<String> {
+    let spec = std::env::var("LUCENT_TEST_BACKENDS").unwrap_or_else(|_| "vulkan,gl".into());
+    let backends: Vec<String> = spec
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::to_owned)
+        .collect();
+    assert!(
+        !backends.is_empty(),
+        "LUCENT_TEST_BACKENDS names no backend: GPU cases would test nothing"
+    );
+    backends
+}
+
+fn showcase_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/showcase.ron")
+}
+
+#[test]
+fn render_frames_prints_one_json_object_per_frame() {
+    let dir = scratch("frames");
+    let scene = showcase_path();
+    for backend in gpu_backends() {
+        let out = lucent(
+            &[
+                "render",
+                scene.to_str().unwrap(),
+                "--frames",
+                "30",
+                "--orbit",
+                "1",
+                "--stats",
+                "-",
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--out",
+                "out.png",
+                "--backend",
+                &backend,
+            ],
+            &dir,
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{backend}: {stderr}");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let lines: Vec<serde_json::Value> = stdout
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{backend}: {e}: {l}")))
+            .collect();
+        assert_eq!(lines.len(), 30, "{backend}: {stdout}");
+        for (i, line) in lines.iter().enumerate() {
+            assert_eq!(line["frame"], i as u64, "{backend}");
+            assert_eq!(line["draws"], 3, "{backend}: {line}");
+            for key in [
+                "instances",
+                "triangles",
+                "pipelines_created",
+                "pipelines_cached",
+                "bytes_uploaded",
+                "entities_visible",
+                "entities_culled",
+                "transparent_sorted",
+                "passes_run",
+                "passes_skipped",
+                "cpu_us",
+                "gpu_us",
+            ] {
+                assert!(
+                    line.get(key).is_some(),
+                    "{backend}: {key} missing in {line}"
+                );
+            }
+        }
+        // The camera orbits: every frame after the first uploads its new frame uniform,
+        // and nothing else (the entities keep still).
+        assert_eq!(lines[0]["pipelines_created"], 3);
+        for line in &lines[1..] {
+            assert_eq!(line["pipelines_created"], 0, "{backend}");
+            assert_eq!(line["bytes_uploaded"], 128, "{backend}: {line}");
+        }
+        assert!(stderr.contains("30 frames"), "{backend}: {stderr}");
+        assert!(image::open(dir.join("out.png")).is_ok());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn render_stats_to_a_file_and_bad_frame_flags() {
+    let dir = scratch("stats-file");
+    let scene = showcase_path();
+    let scene = scene.to_str().unwrap();
+    let backend = &gpu_backends()[0];
+    let out = lucent(
+        &[
+            "render",
+            scene,
+            "--frames",
+            "3",
+            "--stats",
+            "stats.jsonl",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--out",
+            "out.png",
+            "--backend",
+            backend,
+        ],
+        &dir,
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("stats.jsonl")).expect("stats file");
+    assert_eq!(text.lines().count(), 3);
+    for bad in [
+        vec!["render", scene, "--frames", "0"],
+        vec!["render", scene, "--orbit", "nan"],
+        vec!["render", scene, "--backend", "reference", "--frames", "2"],
+    ] {
+        let out = lucent(&bad, &dir);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_scale_prints_a_table_and_writes_csv() {
+    let dir = scratch("bench-scale");
+    for backend in gpu_backends() {
+        let out = lucent(
+            &[
+                "bench",
+                "scale",
+                "--entities",
+                "100,300",
+                "--frames",
+                "2",
+                "--csv",
+                "scale.csv",
+                "--backend",
+                &backend,
+            ],
+            &dir,
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{backend}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let rows: Vec<&str> = stdout
+            .lines()
+            .filter(|l| l.starts_with("| 100 |") || l.starts_with("| 300 |"))
+            .collect();
+        assert_eq!(rows.len(), 4, "{backend}: 2 sizes × 2 counts:\n{stdout}");
+        let csv = std::fs::read_to_string(dir.join("scale.csv")).expect("csv");
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 5, "{backend}: {csv}");
+        let columns = lines[0].split(',').count();
+        assert!(lines.iter().all(|l| l.split(',').count() == columns));
+    }
+    let out = lucent(&["bench", "scale", "--csv", "scale.txt"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let out = lucent(&["bench", "scale", "--entities", "0"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -133,13 +133,13 @@ impl GpuContext {
         {
             return Err(RenderError::MissingCapability {
                 adapter: summary.to_string(),
-                what: "storage buffers in vertex shaders (the light list of Gouraud shading)"
-                    .into(),
+                what: "storage buffers in vertex shaders (instances, materials, lights)".into(),
             });
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("lucent"),
-            required_features: wgpu::Features::empty(),
+            // Pass timings (`FrameStats::gpu_us`) where the adapter can measure them.
+            required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
@@ -160,6 +160,13 @@ impl GpuContext {
             adapter: summary,
             errors,
         })
+    }
+
+    /// Whether the device records GPU timestamps (`FrameStats::gpu_us`).
+    pub fn has_timestamps(&self) -> bool {
+        self.device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
     }
 
     /// Whether `other` is this very device (a clone of this context). wgpu's own

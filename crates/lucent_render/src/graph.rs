@@ -67,9 +67,7 @@ pub(crate) struct FrameClock(pub Instant);
 fn lap(name: &'static str) -> impl FnMut(ResMut<FrameClock>, ResMut<FrameStats>) {
     move |mut clock: ResMut<FrameClock>, mut stats: ResMut<FrameStats>| {
         let now = Instant::now();
-        stats
-            .cpu_us
-            .add(name, (now - clock.0).as_secs_f64() * 1e6);
+        stats.cpu_us.add(name, (now - clock.0).as_secs_f64() * 1e6);
         clock.0 = now;
     }
 }

@@ -35,6 +35,7 @@ pub mod resources;
 mod stats;
 mod target;
 mod textures;
+mod timing;
 pub mod transparent;
 
 pub use error::RenderError;
@@ -49,8 +50,8 @@ use bevy_ecs::prelude::*;
 use image::RgbaImage;
 use resources::{
     ExtractedView, FrameBindings, FrameCount, FrameEncoder, FrameErrors, FrameLightKinds,
-    FrameRequest, MeshBuffers, OpaquePhase, Pipelines, RenderDevice, Target,
-    TextureBindings, TransparentPhase,
+    FrameRequest, MeshBuffers, OpaquePhase, Pipelines, RenderDevice, Target, TextureBindings,
+    TransparentPhase,
 };
 
 /// Renders worlds through one GPU device.
@@ -159,7 +160,20 @@ impl Renderer {
                     .map_err(|e| RenderError::Validation(format!("waiting for the GPU: {e}")))?;
             }
         }
+        self.harvest_timings(world);
         self.gpu.check_errors()
+    }
+
+    /// Moves the newest finished frame's GPU pass timings into the frame statistics.
+    fn harvest_timings(&self, world: &mut World) {
+        let Some(mut timer) = world.get_resource_mut::<timing::GpuTimer>() else {
+            return;
+        };
+        if let Some((frame, timings)) = timer.harvest() {
+            let mut stats = world.resource_mut::<FrameStats>();
+            stats.gpu_us = Some(timings);
+            stats.gpu_frame = Some(frame);
+        }
     }
 
     /// Waits for the last frame rendered into `world` and returns its image (RGBA8,
@@ -171,6 +185,7 @@ impl Renderer {
             .ok_or_else(|| RenderError::Readback("no frame has been rendered yet".into()))?;
         let image = passes::read_target(&self.gpu, target)?;
         self.in_flight.clear();
+        self.harvest_timings(world);
         self.gpu.check_errors()?;
         Ok(image)
     }
@@ -198,7 +213,10 @@ impl Renderer {
 
     /// Statistics of the last frame rendered into `world`.
     pub fn stats(world: &World) -> FrameStats {
-        world.get_resource::<FrameStats>().cloned().unwrap_or_default()
+        world
+            .get_resource::<FrameStats>()
+            .cloned()
+            .unwrap_or_default()
     }
 
     /// The pipelines built so far for `world`, in key order.
@@ -265,6 +283,12 @@ impl Renderer {
         world.insert_resource(FrameEncoder::default());
         world.insert_resource(FrameStats::default());
         world.insert_resource(FrameCount::default());
+        match timing::GpuTimer::new(&self.gpu.device, &self.gpu.queue) {
+            Some(timer) => world.insert_resource(timer),
+            None => {
+                world.remove_resource::<timing::GpuTimer>();
+            }
+        }
         world.insert_resource(passes::Submitted::default());
         world.insert_resource(graph::FrameClock(std::time::Instant::now()));
         // Entities that existed before this renderer must be seen as added.

@@ -12,6 +12,7 @@ use crate::resources::{
 use crate::stats::FrameStats;
 use crate::target::RenderTarget;
 use crate::textures::GpuTextures;
+use crate::timing::GpuTimer;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use image::RgbaImage;
@@ -91,6 +92,7 @@ fn begin_pass<'e>(
     target: &RenderTarget,
     label: &str,
     clear: Option<wgpu::Color>,
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
 ) -> wgpu::RenderPass<'e> {
     let (color_load, depth_load) = match clear {
         Some(color) => (wgpu::LoadOp::Clear(color), wgpu::LoadOp::Clear(1.0)),
@@ -115,7 +117,7 @@ fn begin_pass<'e>(
             }),
             stencil_ops: None,
         }),
-        timestamp_writes: None,
+        timestamp_writes,
         occlusion_query_set: None,
         multiview_mask: None,
     })
@@ -134,6 +136,7 @@ pub(crate) struct PassResources<'w> {
     list: Res<'w, DrawList>,
     encoder: ResMut<'w, FrameEncoder>,
     stats: ResMut<'w, FrameStats>,
+    timer: Option<ResMut<'w, GpuTimer>>,
 }
 
 impl PassResources<'_> {
@@ -163,7 +166,8 @@ impl PassResources<'_> {
                 label: Some("frame"),
             })
         });
-        let mut pass = begin_pass(encoder, target, label, clear);
+        let writes = self.timer.as_mut().and_then(|t| t.pass_writes(label));
+        let mut pass = begin_pass(encoder, target, label, clear, writes);
         pass.set_bind_group(0, frame_group, &[]);
         pass.set_bind_group(1, instance_group, &[]);
         let recorded = record_draws(
@@ -233,11 +237,22 @@ pub(crate) struct Submitted(pub Option<wgpu::SubmissionIndex>);
 /// Hands the frame's command buffer to the GPU without waiting for it.
 pub(crate) fn submit(
     device: Res<RenderDevice>,
+    stats: Res<FrameStats>,
+    mut timer: Option<ResMut<GpuTimer>>,
     mut encoder: ResMut<FrameEncoder>,
     mut submitted: ResMut<Submitted>,
 ) -> Result<(), RenderError> {
-    let encoder = encoder.0.take().ok_or_else(|| missing("the frame's commands"))?;
+    let mut encoder = encoder
+        .0
+        .take()
+        .ok_or_else(|| missing("the frame's commands"))?;
+    if let Some(timer) = timer.as_mut() {
+        timer.resolve(&mut encoder, stats.frame);
+    }
     submitted.0 = Some(device.0.queue.submit([encoder.finish()]));
+    if let Some(timer) = timer.as_mut() {
+        timer.request_maps();
+    }
     Ok(())
 }
 

@@ -15,6 +15,7 @@
 //! work and uploads nothing.
 
 use crate::RenderError;
+use crate::frustum::Frustum;
 use crate::gpu_array::GpuArray;
 use crate::instances::{InstanceRecord, Instances};
 use crate::pipeline::{Faces, PipelineKey};
@@ -24,7 +25,6 @@ use crate::resources::{
 };
 use crate::stats::FrameStats;
 use crate::transparent::{TransparentItem, by_entity, sort_back_to_front};
-use crate::frustum::Frustum;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use lucent_scene::{Camera, MeshHandle, Meshes, TextureHandle, Textures, TransparencyMode, View};
@@ -74,7 +74,8 @@ pub(crate) struct DrawList {
 impl DrawList {
     /// Bytes held on the CPU (the phase lists and the mirror) and on the GPU.
     pub fn memory(&self) -> (u64, u64) {
-        let lists = (self.opaque.capacity() + self.transparent.capacity() + self.combined.capacity()) * 4;
+        let lists =
+            (self.opaque.capacity() + self.transparent.capacity() + self.combined.capacity()) * 4;
         let (cpu, gpu) = self.gpu.memory();
         (lists as u64 + cpu, gpu)
     }
@@ -302,8 +303,17 @@ pub(crate) fn queue_opaque(
         }
         let key = group.key.ok_or_else(|| missing("a group's pipeline"))?;
         let start = list.opaque.len() as u32;
-        list.opaque.extend(group.members.iter().map(|&(_, slot)| slot));
-        push_draws(&mut phase.0, key, group.mesh, group.texture, start, group.members.len(), options.batching);
+        list.opaque
+            .extend(group.members.iter().map(|&(_, slot)| slot));
+        push_draws(
+            &mut phase.0,
+            key,
+            group.mesh,
+            group.texture,
+            start,
+            group.members.len(),
+            options.batching,
+        );
     }
     Ok(())
 }
