@@ -63,6 +63,34 @@ struct ScaleArgs {
     /// Frames kept in flight (1: wait for every frame; 2: pipelined, the default).
     #[arg(long, default_value_t = 2)]
     frames_in_flight: usize,
+    /// Share of the cubes that are blended (alpha 0.5).
+    #[arg(long, default_value_t = 0.5)]
+    transparent_fraction: f32,
+    /// Image sizes to run (comma-separated `WxH`) instead of 1280x720 and 320x180.
+    #[arg(long, value_delimiter = ',', value_parser = parse_size)]
+    sizes: Option<Vec<(u32, u32)>>,
+    /// Draw every instance with its own draw call (the baseline instancing is
+    /// measured against).
+    #[arg(long)]
+    no_batching: bool,
+    /// Keep opaque instances in a fixed order instead of front to back.
+    #[arg(long)]
+    no_front_to_back: bool,
+}
+
+/// `WxH` with both sides at least 1.
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text
+        .split_once(['x', '×'])
+        .ok_or_else(|| format!("`{text}` is not WxH"))?;
+    let side = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| format!("`{text}`: sides must be whole numbers ≥ 1"))
+    };
+    Ok((side(w)?, side(h)?))
 }
 
 #[derive(clap::Args)]
@@ -348,7 +376,16 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     }
     let frames = args.frames.unwrap_or(if args.quick { 10 } else { 40 });
     let warmup = if args.quick { 3 } else { 10 };
-    let sizes = [(1280u32, 720u32), (320, 180)];
+    if !(0.0..=1.0).contains(&args.transparent_fraction) {
+        return Err(Failure::input(format!(
+            "--transparent-fraction {} must lie in [0, 1]",
+            args.transparent_fraction
+        )));
+    }
+    let sizes = args
+        .sizes
+        .clone()
+        .unwrap_or_else(|| vec![(1280, 720), (320, 180)]);
     let gpu = GpuContext::new(choice)?;
     let adapter = gpu.adapter.to_string();
     println!(
@@ -365,9 +402,13 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     for &(width, height) in &sizes {
         for &n in &counts {
             bar.set_message(format!("N = {n}, {width}×{height}"));
-            let scene = ScaleScene::new(n, 0.5);
+            let scene = ScaleScene::new(n, args.transparent_fraction);
             let mut renderer = Renderer::new(gpu.clone());
             renderer.set_frames_in_flight(args.frames_in_flight);
+            renderer.set_options(lucent::render::RenderOptions {
+                batching: !args.no_batching,
+                opaque_front_to_back: !args.no_front_to_back,
+            });
             let result = measure(&mut renderer, &scene, width, height, warmup, frames, || {
                 bar.inc(1)
             })?;

@@ -101,11 +101,36 @@ impl MaterialTable {
     }
 }
 
+/// What culling reads per slot, packed densely so the per-frame frustum loop streams
+/// through memory.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct CullEntry {
+    pub bounds: Aabb,
+    pub kind: SlotKind,
+    /// Instances with equal classes draw alike (same pipeline key without lights,
+    /// mesh, texture and sidedness), so consecutive ones can share an instanced draw.
+    pub class: u32,
+}
+
+/// Whether a slot is free, opaque or blended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum SlotKind {
+    Free,
+    Opaque,
+    Blended,
+}
+
 /// Every drawable entity's slot, record and GPU data.
 #[derive(Resource)]
 pub(crate) struct Instances {
     /// By slot; `None` for a free slot.
     pub records: Vec<Option<InstanceRecord>>,
+    /// By slot, parallel to `records`.
+    pub cull: Vec<CullEntry>,
+    /// Blended instances.
+    pub blended: usize,
+    /// Draw classes by what they are (never freed: one per distinct combination).
+    classes: HashMap<(PipelineKey, MeshHandle, Option<TextureHandle>, bool), u32>,
     slots: EntityHashMap<u32>,
     free: Vec<u32>,
     pub data: GpuArray<InstanceData>,
@@ -129,6 +154,9 @@ impl Default for Instances {
     fn default() -> Self {
         Self {
             records: Vec::new(),
+            cull: Vec::new(),
+            blended: 0,
+            classes: HashMap::new(),
             slots: EntityHashMap::default(),
             free: Vec::new(),
             data: GpuArray::new("instances"),
@@ -150,7 +178,8 @@ impl Instances {
 
     /// Bytes this store holds on the CPU and on the GPU.
     pub fn memory(&self) -> (u64, u64) {
-        let records = self.records.capacity() * std::mem::size_of::<Option<InstanceRecord>>();
+        let records = self.records.capacity() * std::mem::size_of::<Option<InstanceRecord>>()
+            + self.cull.capacity() * std::mem::size_of::<CullEntry>();
         // An entity → slot entry, with hashbrown's control byte.
         let map = self.slots.capacity() * (std::mem::size_of::<(Entity, u32)>() + 1);
         let free = self.free.capacity() * 4;
@@ -174,7 +203,9 @@ impl Instances {
         if let Some(record) = self.records[slot as usize].take() {
             self.materials.release(record.material_slot);
             self.note_change(&record, true);
+            self.blended -= record.blended as usize;
         }
+        self.cull[slot as usize].kind = SlotKind::Free;
         self.free.push(slot);
     }
 
@@ -204,13 +235,34 @@ impl Instances {
                 let slot = self.free.pop().unwrap_or(self.records.len() as u32);
                 if slot as usize == self.records.len() {
                     self.records.push(None);
+                    self.cull.push(CullEntry {
+                        bounds: record.bounds,
+                        kind: SlotKind::Free,
+                        class: 0,
+                    });
                 }
                 self.slots.insert(record.entity, slot);
                 slot
             }
         };
+        let next = self.classes.len() as u32;
+        let class = *self
+            .classes
+            .entry((record.key, record.mesh, record.texture, record.two_sided))
+            .or_insert(next);
+        self.cull[slot as usize] = CullEntry {
+            class,
+            bounds: record.bounds,
+            kind: if record.blended {
+                SlotKind::Blended
+            } else {
+                SlotKind::Opaque
+            },
+        };
+        self.blended += record.blended as usize;
         match self.records[slot as usize].replace(record) {
             Some(old) => {
+                self.blended -= old.blended as usize;
                 self.materials.release(old.material_slot);
                 let membership = old.blended != record.blended
                     || old.key != record.key

@@ -239,11 +239,11 @@ impl Renderer {
             gpu += g;
         }
         if let Some(order) = world.get_resource::<queue::TransparentOrder>() {
-            cpu += (order.items.capacity() * std::mem::size_of::<transparent::TransparentItem>())
-                as u64;
+            cpu += order.memory();
         }
         if let Some(visibility) = world.get_resource::<queue::Visibility>() {
-            cpu += ((visibility.opaque.capacity() + visibility.blended.capacity()) * 4) as u64;
+            cpu +=
+                (visibility.opaque.capacity() * 4 + visibility.blended_visible.capacity()) as u64;
         }
         MemoryStats {
             entities: instances.count(),

@@ -213,12 +213,7 @@ pub(crate) fn transparent_pass(
     mut resources: PassResources,
 ) -> Result<(), RenderError> {
     if phase.0.is_empty() {
-        let any_blended = instances
-            .records
-            .iter()
-            .flatten()
-            .any(|record| record.blended);
-        let reason = if any_blended {
+        let reason = if instances.blended > 0 {
             "transparent: nothing blended in view"
         } else {
             "transparent: nothing blended"

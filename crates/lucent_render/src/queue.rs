@@ -17,7 +17,7 @@
 use crate::RenderError;
 use crate::frustum::Frustum;
 use crate::gpu_array::GpuArray;
-use crate::instances::{InstanceRecord, Instances};
+use crate::instances::{InstanceRecord, Instances, SlotKind};
 use crate::pipeline::{Faces, PipelineKey};
 use crate::resources::{
     DrawItem, ExtractedView, FrameLightKinds, MeshBuffers, OpaquePhase, Pipelines, RenderDevice,
@@ -55,8 +55,10 @@ pub(crate) struct Visibility {
     /// `opaque` differs from last frame's.
     pub opaque_changed: bool,
     previous_opaque: Vec<u32>,
-    /// Visible blended slots, ascending.
-    pub blended: Vec<u32>,
+    /// Whether each slot's blended instance is visible (by slot).
+    pub blended_visible: Vec<bool>,
+    /// Visible blended instances.
+    pub blended: usize,
     pub culled: usize,
 }
 
@@ -122,14 +124,21 @@ pub(crate) fn cull_instances(
         let frustum = Frustum::from_view_projection(&view.view_projection);
         std::mem::swap(&mut visibility.opaque, &mut visibility.previous_opaque);
         visibility.opaque.clear();
-        visibility.blended.clear();
+        visibility.blended_visible.clear();
+        visibility
+            .blended_visible
+            .resize(instances.cull.len(), false);
+        visibility.blended = 0;
         visibility.culled = 0;
-        for (slot, record) in instances.records.iter().enumerate() {
-            let Some(record) = record else { continue };
-            if !frustum.intersects(&record.bounds) {
+        for (slot, entry) in instances.cull.iter().enumerate() {
+            if entry.kind == SlotKind::Free {
+                continue;
+            }
+            if !frustum.intersects(&entry.bounds) {
                 visibility.culled += 1;
-            } else if record.blended {
-                visibility.blended.push(slot as u32);
+            } else if entry.kind == SlotKind::Blended {
+                visibility.blended_visible[slot] = true;
+                visibility.blended += 1;
             } else {
                 visibility.opaque.push(slot as u32);
             }
@@ -139,7 +148,7 @@ pub(crate) fn cull_instances(
         visibility.opaque_changed = false;
     }
     stats.entities_culled = visibility.culled;
-    stats.entities_visible = visibility.opaque.len() + visibility.blended.len();
+    stats.entities_visible = visibility.opaque.len() + visibility.blended;
     Ok(())
 }
 
@@ -221,10 +230,13 @@ struct Group {
     members: Vec<(f32, u32)>,
 }
 
+/// What makes two opaque instances share a draw.
+type GroupId = (PipelineKey, MeshHandle, Option<TextureHandle>);
+
 /// Group storage kept between frames so regrouping allocates nothing.
 #[derive(Resource, Default)]
 pub(crate) struct OpaqueGroups {
-    index: HashMap<(PipelineKey, MeshHandle, Option<TextureHandle>), usize>,
+    index: HashMap<GroupId, usize>,
     groups: Vec<Group>,
 }
 
@@ -264,16 +276,22 @@ pub(crate) fn queue_opaque(
         group.key = None;
     }
     let mut used = 0;
+    // Neighbouring slots mostly share a group: skip the hash when the id repeats.
+    let mut last: Option<(GroupId, usize)> = None;
     for &slot in &visibility.opaque {
         let record = instances
             .record(slot)
             .ok_or_else(|| missing("a visible instance"))?;
         let key = record.draw_key(kinds.0);
         let id = (key, record.mesh, record.texture);
-        let index = *cache.index.entry(id).or_insert_with(|| {
-            used += 1;
-            used - 1
-        });
+        let index = match last {
+            Some((last_id, index)) if last_id == id => index,
+            _ => *cache.index.entry(id).or_insert_with(|| {
+                used += 1;
+                used - 1
+            }),
+        };
+        last = Some((id, index));
         if index == cache.groups.len() {
             cache.groups.push(Group {
                 key: None,
@@ -347,11 +365,23 @@ fn push_draws(
     }
 }
 
-/// The last transparent order and what it was computed for.
+/// The transparent order: the blended instances in entity order (rebuilt only when
+/// one was added, removed or changed pipeline, mesh or texture) and this frame's order.
 #[derive(Resource, Default)]
 pub(crate) struct TransparentOrder {
+    /// Every blended instance, ascending by entity: the submission order of
+    /// `Unsorted` and the tie-break of the stable back-to-front sort.
+    members: Vec<TransparentItem>,
     /// This frame's order.
     pub items: Vec<TransparentItem>,
+}
+
+impl TransparentOrder {
+    /// CPU bytes held.
+    pub fn memory(&self) -> u64 {
+        ((self.members.capacity() + self.items.capacity()) * std::mem::size_of::<TransparentItem>())
+            as u64
+    }
 }
 
 /// Orders the visible blended instances back to front (or by entity for
@@ -384,21 +414,38 @@ pub(crate) fn queue_transparent(
         .inputs
         .map(|i| i.mode)
         .ok_or_else(|| missing("the frame's inputs"))?;
+    let order = &mut *order;
+    if instances.transparent_membership_changed || order.members.is_empty() {
+        order.members.clear();
+        for (slot, record) in instances.records.iter().enumerate() {
+            if let Some(record) = record
+                && record.blended
+            {
+                order.members.push(TransparentItem {
+                    depth: 0.0,
+                    entity: record.entity,
+                    slot: slot as u32,
+                });
+            }
+        }
+        by_entity(&mut order.members);
+    }
     let items = &mut order.items;
     items.clear();
-    for &slot in &visibility.blended {
-        let record = instances
-            .record(slot)
-            .ok_or_else(|| missing("a visible instance"))?;
-        items.push(TransparentItem {
-            depth: view_depth(&view, record.bounds.center()),
-            entity: record.entity,
-            slot,
-        });
+    for member in &order.members {
+        if visibility
+            .blended_visible
+            .get(member.slot as usize)
+            .copied()
+            .unwrap_or(false)
+        {
+            let bounds = &instances.cull[member.slot as usize].bounds;
+            items.push(TransparentItem {
+                depth: view_depth(&view, bounds.center()),
+                ..*member
+            });
+        }
     }
-    // Entity order first: the submission order of `Unsorted`, and the tie-break of
-    // the stable back-to-front sort.
-    by_entity(items);
     if mode == TransparencyMode::SortedBackToFront {
         sort_back_to_front(items);
         preparer.stats.transparent_sorted = !items.is_empty();
@@ -407,12 +454,21 @@ pub(crate) fn queue_transparent(
     phase.0.clear();
     // Whether the last draw may grow by the next instance (not one of a two-sided pair).
     let mut open = false;
+    let mut last_class = u32::MAX;
     for (i, item) in items.iter().enumerate() {
+        list.transparent.push(item.slot);
+        let i = i as u32;
+        let class = instances.cull[item.slot as usize].class;
+        if open && options.batching && class == last_class {
+            if let Some(last) = phase.0.last_mut() {
+                last.instances.end = i + 1;
+            }
+            continue;
+        }
+        last_class = class;
         let record = instances
             .record(item.slot)
             .ok_or_else(|| missing("a sorted instance"))?;
-        list.transparent.push(item.slot);
-        let i = i as u32;
         let front = record.draw_key(kinds.0);
         if record.two_sided {
             let back = record.back_key(kinds.0);
@@ -422,16 +478,6 @@ pub(crate) fn queue_transparent(
                 push_draws(&mut phase.0, key, record.mesh, record.texture, i, 1, true);
             }
             open = false;
-            continue;
-        }
-        if let Some(last) = phase.0.last_mut()
-            && open
-            && options.batching
-            && last.key == front
-            && last.mesh == record.mesh
-            && last.texture == record.texture
-        {
-            last.instances.end = i + 1;
             continue;
         }
         preparer.prepare(record, front, record.mesh, record.texture)?;
