@@ -151,8 +151,12 @@ pub struct ScaleResult {
     pub p95_ms: f64,
     /// Median wall time of a clear-only frame at the same size (camera turned away).
     pub empty_ms: f64,
-    /// Median of Lucent's CPU time per frame (all render systems), µs.
+    /// Median of Lucent's CPU time per frame, µs: every render system except
+    /// `submit`, whose time is the driver's (lavapipe runs the GPU work inside
+    /// `vkQueueSubmit`).
     pub cpu_us: f64,
+    /// Median time of the `submit` system, µs.
+    pub submit_us: f64,
     /// Median CPU time per system, µs, in schedule order.
     pub cpu_by_system: Vec<(&'static str, f64)>,
     /// Median GPU time per frame (both passes), µs, where timestamps exist.
@@ -201,6 +205,7 @@ pub fn measure(
     let mut world = scene.world();
     let mut wall = Vec::new();
     let mut cpu = Vec::new();
+    let mut submit = Vec::new();
     let mut gpu = Vec::new();
     let mut draws = Vec::new();
     let mut bytes = Vec::new();
@@ -217,7 +222,9 @@ pub fn measure(
         }
         let stats = Renderer::stats(&world);
         wall.push(elapsed);
-        cpu.push(stats.cpu_us.total());
+        let submit_us = stats.cpu_us.get("submit").unwrap_or(0.0);
+        cpu.push(stats.cpu_us.total() - submit_us);
+        submit.push(submit_us);
         if let Some(g) = &stats.gpu_us {
             gpu.push(g.total());
         }
@@ -251,6 +258,7 @@ pub fn measure(
         p95_ms: percentile(&mut wall, 95.0),
         empty_ms: median(&mut empty),
         cpu_us: median(&mut cpu),
+        submit_us: median(&mut submit),
         cpu_by_system: systems
             .into_iter()
             .map(|(name, mut v)| (name, median(&mut v)))
@@ -264,13 +272,13 @@ pub fn measure(
 }
 
 /// The table header of [`ScaleResult::row`].
-pub const TABLE_HEADER: &str = "| N | size | wall ms/frame (median) | p95 | clear-only frame ms | Lucent CPU µs/frame | GPU µs | draws | bytes uploaded/frame | CPU B/entity | GPU B/entity |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+pub const TABLE_HEADER: &str = "| N | size | wall ms/frame (median) | p95 | clear-only frame ms | Lucent CPU µs/frame | submit µs | GPU µs (timestamps) | draws | bytes uploaded/frame | CPU B/entity | GPU B/entity |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
 
 impl ScaleResult {
     /// One Markdown table row.
     pub fn row(&self) -> String {
         format!(
-            "| {} | {}×{} | {:.2} | {:.2} | {:.2} | {:.0} | {} | {} | {} | {:.0} | {:.0} |",
+            "| {} | {}×{} | {:.2} | {:.2} | {:.2} | {:.0} | {:.0} | {} | {} | {} | {:.0} | {:.0} |",
             self.entities,
             self.width,
             self.height,
@@ -278,6 +286,7 @@ impl ScaleResult {
             self.p95_ms,
             self.empty_ms,
             self.cpu_us,
+            self.submit_us,
             self.gpu_us.map_or("—".to_owned(), |g| format!("{g:.0}")),
             self.draws,
             self.bytes_per_frame,
@@ -287,7 +296,7 @@ impl ScaleResult {
     }
 
     /// The CSV header of [`ScaleResult::csv`].
-    pub const CSV_HEADER: &'static str = "entities,width,height,median_ms,p95_ms,empty_ms,cpu_us,gpu_us,draws,bytes_per_frame,cpu_bytes_per_entity,gpu_bytes_per_entity,cpu_us_by_system";
+    pub const CSV_HEADER: &'static str = "entities,width,height,median_ms,p95_ms,empty_ms,cpu_us,submit_us,gpu_us,draws,bytes_per_frame,cpu_bytes_per_entity,gpu_bytes_per_entity,cpu_us_by_system";
 
     /// One CSV line; the per-system times as `name=µs` pairs separated by `;`.
     pub fn csv(&self) -> String {
@@ -297,7 +306,7 @@ impl ScaleResult {
             .map(|(n, us)| format!("{n}={us:.1}"))
             .collect();
         format!(
-            "{},{},{},{:.3},{:.3},{:.3},{:.1},{},{},{},{:.1},{:.1},{}",
+            "{},{},{},{:.3},{:.3},{:.3},{:.1},{:.1},{},{},{},{:.1},{:.1},{}",
             self.entities,
             self.width,
             self.height,
@@ -305,6 +314,7 @@ impl ScaleResult {
             self.p95_ms,
             self.empty_ms,
             self.cpu_us,
+            self.submit_us,
             self.gpu_us.map_or(String::new(), |g| format!("{g:.1}")),
             self.draws,
             self.bytes_per_frame,
