@@ -167,7 +167,9 @@ fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>,
         let d = a2 / (PI * q * q);
         let g = smith_g1(sm, a2) * smith_g1(nv, a2);
         let f0 = mix(material.specular.rgb, rho_d, metallic);
-        let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - max(dot(h, v), 0.0), 5.0);
+        // Rounding can put ĥ·v̂ a little above 1: clamp, so pow never sees a negative
+        // base (undefined in WGSL, SPEC §2).
+        let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - clamp(dot(h, v), 0.0, 1.0), 5.0);
         return lit(diffuse, intensity * f * (d * g / (4.0 * nv)));
     }
     let diffuse = max(vec3<f32>(0.0), intensity * rho_d * sm);

@@ -2,6 +2,7 @@
 //! - `analytic`: the exact ray–sphere oracle and the convergence of Phong (CPU + GPU);
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
+//! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
 //! - `scale`: instancing, change-driven uploads, culling, shared meshes, `FrameStats` (GPU);
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
@@ -15,6 +16,7 @@ mod support;
 mod accuracy;
 mod analytic;
 mod frame;
+mod hardening;
 mod lights;
 mod scale;
 mod scene_file;

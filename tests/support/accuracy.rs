@@ -42,6 +42,11 @@ pub const MAX_OFF_EDGE: u8 = 8;
 pub struct Report {
     pub case: String,
     pub diff: ImageDiff,
+    /// Share of the pixels the reference covers (not background) whose every channel is
+    /// within 2/255: the share above, without the easy background pixels.
+    pub covered_within_2: f64,
+    /// Pixels the reference covers.
+    pub covered: usize,
     /// Pixels more than 8/255 away that are not on a coverage edge.
     pub off_edge_outliers: usize,
     /// Pixels more than 8/255 away on coverage edges (allowed).
@@ -54,8 +59,13 @@ impl std::fmt::Display for Report {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{}: {}; >8/255 off edges: {}, on edges: {}",
-            self.case, self.diff, self.off_edge_outliers, self.edge_outliers
+            "{}: {}; covered pixels within 2/255 {:.3}% of {}; >8/255 off edges: {}, on edges: {}",
+            self.case,
+            self.diff,
+            self.covered_within_2 * 100.0,
+            self.covered,
+            self.off_edge_outliers,
+            self.edge_outliers
         )?;
         for (x, y, e, a) in &self.worst {
             write!(
@@ -90,6 +100,14 @@ pub fn check_against_reference(
         let diff = compare(&expected.rgba, &actual).unwrap_or_else(|e| panic!("{label}: {e}"));
         let per_pixel = pixel_differences(&expected.rgba, &actual);
         let (mut off_edge, mut on_edge) = (0, 0);
+        let (mut covered, mut covered_within) = (0usize, 0usize);
+        for (d, &draw) in per_pixel.iter().zip(&expected.entity) {
+            if draw != 0 {
+                covered += 1;
+                covered_within += (*d <= WITHIN) as usize;
+            }
+        }
+        let covered_within_2 = covered_within as f64 / covered.max(1) as f64;
         let mut worst = Vec::new();
         for (i, (d, &edge)) in per_pixel.iter().zip(&edges).enumerate() {
             if *d > MAX_OFF_EDGE {
@@ -112,11 +130,15 @@ pub fn check_against_reference(
         let report = Report {
             case: format!("{label} on {}", gpu.adapter.name),
             diff,
+            covered_within_2,
+            covered,
             off_edge_outliers: off_edge,
             edge_outliers: on_edge,
             worst,
         };
         eprintln!("{report}");
+        // SPEC §5's share is over all pixels; the covered share is reported beside it
+        // (coverage-edge pixels weigh more there, so it is not held to 99.9 %).
         if diff.within_2 < MIN_SHARE_WITHIN || off_edge > 0 {
             let dir = output_dir(&label);
             let paths = [

@@ -14,6 +14,12 @@ use std::sync::OnceLock;
 /// `vulkan` and/or `gl`), by default both. CI uses the default.
 pub fn backends() -> Vec<BackendChoice> {
     let spec = std::env::var("LUCENT_TEST_BACKENDS").unwrap_or_else(|_| "vulkan,gl".into());
+    parse_backends(&spec)
+}
+
+/// The backends named in `spec` (comma-separated); panics on an unknown name or on a
+/// list that names none, which would let every GPU test pass without rendering.
+pub fn parse_backends(spec: &str) -> Vec<BackendChoice> {
     let list = spec
         .split(',')
         .map(str::trim)

@@ -22,6 +22,8 @@ pub enum ExtractError {
     MissingTexture(u32),
     #[error("mesh `{0}` has a textured material but no texture coordinates")]
     MissingUvs(String),
+    #[error("entity {entity}: {reason}")]
+    InvalidComponent { entity: String, reason: String },
     #[error("image size {width}×{height} is invalid: both sides must be at least 1")]
     BadSize { width: u32, height: u32 },
 }
@@ -252,6 +254,13 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
             let mesh = meshes
                 .get(*handle)
                 .ok_or(ExtractError::MissingMesh(handle.0))?;
+            transform
+                .validate()
+                .and_then(|()| material.validate())
+                .map_err(|reason| ExtractError::InvalidComponent {
+                    entity: format!("{entity}"),
+                    reason,
+                })?;
             let model = transform.matrix().as_dmat4();
             let normal_matrix: DMat3 = DMat3::from_mat4(model).inverse().transpose();
             let center = mesh

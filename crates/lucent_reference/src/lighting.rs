@@ -83,7 +83,7 @@ pub fn reflect_light(
             let d = a2 / (std::f64::consts::PI * q * q);
             let g = smith_g1(sm, a2) * smith_g1(nv, a2);
             let f0 = material.specular * (1.0 - metallic) + rho_d * metallic;
-            let f = f0 + (DVec3::ONE - f0) * (1.0 - h.dot(v).max(0.0)).powi(5);
+            let f = f0 + (DVec3::ONE - f0) * (1.0 - h.dot(v).clamp(0.0, 1.0)).powi(5);
             lit(diffuse, i_s * f * (d * g / (4.0 * nv)))
         }
         Lighting::Phong | Lighting::BlinnPhong => {

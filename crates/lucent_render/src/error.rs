@@ -32,6 +32,8 @@ pub enum RenderError {
         "entity {entity} has a diffuse texture but its mesh `{mesh}` has no texture coordinates"
     )]
     MissingUvs { entity: String, mesh: String },
+    #[error("entity {entity}: {reason}")]
+    InvalidComponent { entity: String, reason: String },
     #[error("wgpu validation error: {0}")]
     Validation(String),
     #[error("GPU readback failed: {0}")]

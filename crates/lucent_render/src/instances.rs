@@ -289,9 +289,9 @@ pub(crate) struct Removals<'w, 's> {
 /// Brings the instance store up to date with the entities added, changed or removed
 /// since the last frame; every other entity costs nothing here.
 ///
-/// An entity that cannot be drawn (its mesh is not in the store) fails the frame with
-/// an error naming it, every frame until it is fixed; the other entities are still
-/// brought up to date.
+/// An entity that cannot be drawn (its mesh is not in the store, or its transform or
+/// material fails `validate`) fails the frame with an error naming it, every frame
+/// until it is fixed; the other entities are still brought up to date.
 #[allow(clippy::type_complexity)]
 pub(crate) fn sync_instances(
     meshes: Option<Res<Meshes>>,
@@ -341,16 +341,30 @@ pub(crate) fn sync_instances(
         let Ok((entity, &mesh, transform, material, bounds)) = drawables.get(entity) else {
             continue;
         };
-        let Some(data) = meshes.as_deref().and_then(|m| m.get(mesh)) else {
+        let data = meshes.as_deref().and_then(|m| m.get(mesh));
+        let problem = match data {
+            None => Some(RenderError::MissingMesh {
+                entity: format!("{entity}"),
+                mesh: mesh.0,
+            }),
+            Some(_) => transform
+                .validate()
+                .and_then(|()| material.validate())
+                .err()
+                .map(|reason| RenderError::InvalidComponent {
+                    entity: format!("{entity}"),
+                    reason,
+                }),
+        };
+        let (Some(data), None) = (data, &problem) else {
             // Not drawable: forget any earlier record and ask again next frame.
             instances.remove(entity);
             if !instances.invalid.contains(&entity) {
                 instances.invalid.push(entity);
             }
-            first_error.get_or_insert(RenderError::MissingMesh {
-                entity: format!("{entity}"),
-                mesh: mesh.0,
-            });
+            if let Some(problem) = problem {
+                first_error.get_or_insert(problem);
+            }
             continue;
         };
         let bounds = match bounds {

@@ -90,6 +90,14 @@ impl Renderer {
         }
     }
 
+    /// The frame schedule, to add systems of your own to a [`RenderSet`] (as in a Bevy
+    /// app). They run on the rendering thread with the frame's resources (see
+    /// [`resources`]); a wgpu validation error they cause fails the frame with
+    /// [`RenderError::Validation`].
+    pub fn schedule_mut(&mut self) -> &mut Schedule {
+        &mut self.schedule
+    }
+
     /// The device this renderer draws with.
     pub fn gpu(&self) -> &GpuContext {
         &self.gpu

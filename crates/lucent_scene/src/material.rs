@@ -46,7 +46,7 @@ impl Shading {
 ///   `α = roughness²`, `n_h = max(0, m̂·ĥ)`, `n_l = ŝ·m̂`,
 ///   GGX `D = α² / (π (n_h² (α² − 1) + 1)²)`,
 ///   Smith `G = G₁(n_l) G₁(n_v)`, `G₁(x) = 2x / (x + √(α² + (1 − α²) x²))`,
-///   Schlick `F = F₀ + (1 − F₀)(1 − max(0, ĥ·v̂))⁵` per channel with
+///   Schlick `F = F₀ + (1 − F₀)(1 − clamp(ĥ·v̂, 0, 1))⁵` per channel with
 ///   `F₀ = (1 − metallic) ρ_sp + metallic ρ_d`. (`D G F / (4 n_l n_v)` is the BRDF;
 ///   times the cosine `n_l` it leaves `/(4 n_v)`.) Shininess is not used.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -162,6 +162,49 @@ impl Default for Material {
 }
 
 impl Material {
+    /// Checks the values a renderer relies on: reflection coefficients finite and in
+    /// [0, 1], shininess finite and ≥ 0, alpha in [0, 1], Cook-Torrance roughness in
+    /// [0.01, 1] (0 would divide 0 by 0 in GGX) and metallic in [0, 1]. Scene files are
+    /// checked field by field when loaded; this is the same rule for components made
+    /// through the API, applied by both renderers where an entity enters a frame.
+    pub fn validate(&self) -> Result<(), String> {
+        for (name, v) in [
+            ("ambient", self.ambient),
+            ("diffuse", self.diffuse),
+            ("specular", self.specular),
+        ] {
+            if !v.is_finite() || v.min_element() < 0.0 || v.max_element() > 1.0 {
+                return Err(format!("material {name} {v} must lie in [0, 1]"));
+            }
+        }
+        if !(self.shininess.is_finite() && self.shininess >= 0.0) {
+            return Err(format!(
+                "material shininess {} must be finite and ≥ 0",
+                self.shininess
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.alpha) {
+            return Err(format!("material alpha {} must lie in [0, 1]", self.alpha));
+        }
+        if let Lighting::CookTorrance {
+            roughness,
+            metallic,
+        } = self.lighting
+        {
+            if !(0.01..=1.0).contains(&roughness) {
+                return Err(format!(
+                    "Cook-Torrance roughness {roughness} must lie in [0.01, 1]"
+                ));
+            }
+            if !(0.0..=1.0).contains(&metallic) {
+                return Err(format!(
+                    "Cook-Torrance metallic {metallic} must lie in [0, 1]"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// A material whose ambient and diffuse coefficients are both `color`.
     pub fn colored(color: Vec3, shading: Shading) -> Self {
         Self {

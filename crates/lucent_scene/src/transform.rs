@@ -52,6 +52,26 @@ impl Transform {
         self
     }
 
+    /// Checks that the transform maps space invertibly: finite values, a rotation of
+    /// non-zero length (it is normalised) and every scale factor non-zero, so the
+    /// normal matrix (an inverse) exists. Both renderers apply it where an entity
+    /// enters a frame.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.translation.is_finite() && self.rotation.is_finite() && self.scale.is_finite()) {
+            return Err("transform values must be finite".into());
+        }
+        if self.rotation.length_squared() < 1e-12 {
+            return Err("transform rotation is a zero quaternion".into());
+        }
+        if self.scale.abs().min_element() <= f32::MIN_POSITIVE {
+            return Err(format!(
+                "transform scale {} has a zero factor: the normal matrix is singular",
+                self.scale
+            ));
+        }
+        Ok(())
+    }
+
     /// The model matrix `T · R · S`.
     pub fn matrix(&self) -> Mat4 {
         Mat4::from_scale_rotation_translation(self.scale, self.rotation, self.translation)

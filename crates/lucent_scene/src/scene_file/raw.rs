@@ -12,6 +12,33 @@ fn v3(t: Rgb) -> Vec3 {
     Vec3::new(t.0, t.1, t.2)
 }
 
+fn rgb(v: Vec3) -> Rgb {
+    (v.x, v.y, v.z)
+}
+
+// Defaults come from the components themselves (`Camera::default`, `Projection::
+// default`, `Material::default`): one source for the API and the file.
+
+fn camera() -> Camera {
+    Camera::default()
+}
+
+fn material() -> Material {
+    Material::default()
+}
+
+/// `(fov_y_degrees, near, far)` of the default perspective projection.
+fn perspective() -> (f32, f32, f32) {
+    match Projection::default() {
+        Projection::Perspective {
+            fov_y_degrees,
+            near,
+            far,
+        } => (fov_y_degrees, near, far),
+        Projection::Orthographic { near, far, .. } => (45.0, near, far),
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(rename = "Scene", deny_unknown_fields)]
 pub struct Scene {
@@ -38,19 +65,25 @@ pub struct CameraDesc {
     projection: ProjectionDesc,
     #[serde(default = "default_eye")]
     position: Rgb,
-    #[serde(default)]
+    #[serde(default = "default_target")]
     target: Rgb,
     #[serde(default = "default_up")]
     up: Rgb,
-    #[serde(default)]
+    #[serde(default = "default_transparency")]
     transparency: TransparencyMode,
 }
 
 fn default_eye() -> Rgb {
-    (0.0, 0.0, 5.0)
+    rgb(camera().position)
+}
+fn default_target() -> Rgb {
+    rgb(camera().target)
 }
 fn default_up() -> Rgb {
-    (0.0, 1.0, 0.0)
+    rgb(camera().up)
+}
+fn default_transparency() -> TransparencyMode {
+    camera().transparency
 }
 
 impl Default for CameraDesc {
@@ -58,9 +91,9 @@ impl Default for CameraDesc {
         Self {
             projection: ProjectionDesc::default(),
             position: default_eye(),
-            target: (0.0, 0.0, 0.0),
+            target: default_target(),
             up: default_up(),
-            transparency: TransparencyMode::default(),
+            transparency: default_transparency(),
         }
     }
 }
@@ -87,13 +120,13 @@ pub enum ProjectionDesc {
 }
 
 fn default_fov() -> f32 {
-    45.0
+    perspective().0
 }
 fn default_near() -> f32 {
-    0.1
+    perspective().1
 }
 fn default_far() -> f32 {
-    100.0
+    perspective().2
 }
 fn one() -> f32 {
     1.0
@@ -244,35 +277,65 @@ pub struct MaterialDesc {
     ambient: Rgb,
     #[serde(default = "gl_diffuse")]
     diffuse: Rgb,
-    #[serde(default)]
+    #[serde(default = "default_specular")]
     specular: Rgb,
-    #[serde(default)]
+    #[serde(default = "default_shininess")]
     shininess: f32,
-    #[serde(default)]
+    #[serde(default = "default_shading")]
     shading: Shading,
-    #[serde(default = "one")]
+    #[serde(default = "default_alpha")]
     alpha: f32,
-    #[serde(default)]
+    #[serde(default = "default_alpha_mode")]
     alpha_mode: AlphaMode,
-    #[serde(default)]
+    #[serde(default = "default_two_sided")]
     two_sided: bool,
-    #[serde(default = "phong_lighting")]
+    #[serde(default = "default_lighting")]
     lighting: LightingDesc,
-    #[serde(default)]
+    #[serde(default = "default_unlit")]
     unlit: bool,
     #[serde(default)]
     diffuse_texture: Option<String>,
 }
 
-fn phong_lighting() -> LightingDesc {
-    LightingDesc::Phong
+fn default_lighting() -> LightingDesc {
+    match material().lighting {
+        Lighting::Phong => LightingDesc::Phong,
+        Lighting::BlinnPhong => LightingDesc::BlinnPhong,
+        Lighting::CookTorrance {
+            roughness,
+            metallic,
+        } => LightingDesc::CookTorrance {
+            roughness,
+            metallic,
+        },
+    }
 }
-
 fn gl_ambient() -> Rgb {
-    (0.2, 0.2, 0.2)
+    rgb(material().ambient)
 }
 fn gl_diffuse() -> Rgb {
-    (0.8, 0.8, 0.8)
+    rgb(material().diffuse)
+}
+fn default_specular() -> Rgb {
+    rgb(material().specular)
+}
+fn default_shininess() -> f32 {
+    material().shininess
+}
+fn default_shading() -> Shading {
+    material().shading
+}
+fn default_alpha() -> f32 {
+    material().alpha
+}
+fn default_alpha_mode() -> AlphaMode {
+    material().alpha_mode
+}
+fn default_two_sided() -> bool {
+    material().two_sided
+}
+fn default_unlit() -> bool {
+    material().unlit
 }
 
 impl Default for MaterialDesc {
@@ -280,14 +343,14 @@ impl Default for MaterialDesc {
         Self {
             ambient: gl_ambient(),
             diffuse: gl_diffuse(),
-            specular: (0.0, 0.0, 0.0),
-            shininess: 0.0,
-            shading: Shading::default(),
-            alpha: 1.0,
-            alpha_mode: AlphaMode::default(),
-            two_sided: false,
-            lighting: LightingDesc::Phong,
-            unlit: false,
+            specular: default_specular(),
+            shininess: default_shininess(),
+            shading: default_shading(),
+            alpha: default_alpha(),
+            alpha_mode: default_alpha_mode(),
+            two_sided: default_two_sided(),
+            lighting: default_lighting(),
+            unlit: default_unlit(),
             diffuse_texture: None,
         }
     }

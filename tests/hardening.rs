@@ -1,0 +1,233 @@
+//! Hardening: bad components made through the API are clear errors naming the entity
+//! (never NaN pixels), a frame's wgpu validation errors reach the caller, every example
+//! parses and the images in `docs/` are what the code renders now (GPU, every backend).
+
+use crate::support::accuracy::check_against_reference;
+use crate::support::{backends, gpu, parse_backends, world};
+use bevy_ecs::prelude::*;
+use lucent_render::resources::RenderDevice;
+use lucent_render::{RenderError, RenderSet, Renderer};
+use lucent_scene::{Lighting, Material, MeshHandle, SceneFile, Transform};
+use std::path::{Path, PathBuf};
+
+const SHOWCASE: &str = lucent_scene::showcase::SHOWCASE_RON;
+
+/// Spawns a cube of the showcase's mesh store with `transform` and `material`.
+fn spawn_bad(w: &mut World, transform: Transform, material: Material) -> Entity {
+    let mesh = *w.query::<&MeshHandle>().iter(w).next().unwrap();
+    w.spawn((mesh, transform, material)).id()
+}
+
+#[test]
+fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
+    let good = Material::default();
+    let cases: Vec<(&str, Transform, Material)> = vec![
+        (
+            "zero scale",
+            Transform::IDENTITY.with_scale(glam::Vec3::new(1.0, 0.0, 1.0)),
+            good,
+        ),
+        (
+            "NaN translation",
+            Transform::from_translation(glam::Vec3::new(f32::NAN, 0.0, 0.0)),
+            good,
+        ),
+        (
+            "Cook-Torrance roughness 0",
+            Transform::IDENTITY,
+            Material {
+                lighting: Lighting::CookTorrance {
+                    roughness: 0.0,
+                    metallic: 0.0,
+                },
+                ..good
+            },
+        ),
+        (
+            "negative shininess",
+            Transform::IDENTITY,
+            good.with_specular(glam::Vec3::ONE, -1.0),
+        ),
+        ("alpha 1.5", Transform::IDENTITY, good.blended(1.5)),
+        (
+            "diffuse above 1",
+            Transform::IDENTITY,
+            Material {
+                diffuse: glam::Vec3::splat(2.0),
+                ..good
+            },
+        ),
+    ];
+    for backend in backends() {
+        for (case, transform, material) in &cases {
+            let mut w = world(SHOWCASE);
+            let bad = spawn_bad(&mut w, *transform, *material);
+            let mut renderer = Renderer::new(gpu(backend));
+            let name = format!("{bad}");
+            for _ in 0..2 {
+                // Reported every frame until fixed, not once.
+                match renderer.render(&mut w, 32, 24) {
+                    Err(RenderError::InvalidComponent { entity, reason }) => {
+                        assert_eq!(entity, name, "{case}");
+                        eprintln!("{case}: {reason}");
+                    }
+                    other => panic!(
+                        "{} {case}: expected an error, got {other:?}",
+                        backend.name()
+                    ),
+                }
+            }
+            match lucent_reference::render(&w, 32, 24) {
+                Err(lucent_reference::ExtractError::InvalidComponent { entity, .. }) => {
+                    assert_eq!(entity, name, "reference, {case}")
+                }
+                other => panic!("reference {case}: expected an error, got {other:?}"),
+            }
+            // Fixed: the next frame draws, and the entity with it.
+            *w.get_mut::<Transform>(bad).unwrap() = Transform::IDENTITY;
+            *w.get_mut::<Material>(bad).unwrap() = Material::default();
+            renderer
+                .render(&mut w, 32, 24)
+                .unwrap_or_else(|e| panic!("{case}, fixed: {e}"));
+            assert_eq!(Renderer::stats(&w).instances, 4, "{case}");
+        }
+    }
+}
+
+#[test]
+fn an_unknown_mesh_is_the_same_error_opaque_or_blended() {
+    for backend in backends() {
+        for material in [Material::default(), Material::default().blended(0.5)] {
+            let mut w = world(SHOWCASE);
+            w.spawn((MeshHandle(99), Transform::IDENTITY, material));
+            let mut renderer = Renderer::new(gpu(backend));
+            match renderer.render(&mut w, 32, 24) {
+                Err(RenderError::MissingMesh { mesh: 99, .. }) => {}
+                other => panic!(
+                    "{} blended={}: expected MissingMesh, got {other:?}",
+                    backend.name(),
+                    material.is_blended()
+                ),
+            }
+            assert!(matches!(
+                lucent_reference::render(&w, 32, 24),
+                Err(lucent_reference::ExtractError::MissingMesh(99))
+            ));
+        }
+    }
+}
+
+/// A system that makes an invalid buffer (MAP_READ may only go with COPY_DST).
+fn invalid_buffer(device: Res<RenderDevice>) {
+    let _ = device.0.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("deliberately invalid, in a frame"),
+        size: 16,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+}
+
+#[test]
+fn a_validation_error_during_a_frame_fails_that_frame() {
+    for backend in backends() {
+        // A device of its own: the deliberate error must not reach other tests' frames.
+        let gpu = lucent_render::GpuContext::new(backend).unwrap_or_else(|e| panic!("{e}"));
+        let mut renderer = Renderer::new(gpu);
+        renderer
+            .schedule_mut()
+            .add_systems(invalid_buffer.in_set(RenderSet::Queue));
+        let mut w = world(SHOWCASE);
+        match renderer.render(&mut w, 32, 24) {
+            Err(RenderError::Validation(message)) => assert!(
+                message.contains("deliberately invalid, in a frame"),
+                "{}: {message}",
+                backend.name()
+            ),
+            other => panic!(
+                "{}: expected a validation error, got {other:?}",
+                backend.name()
+            ),
+        }
+    }
+}
+
+#[test]
+#[should_panic(expected = "names no backend")]
+fn an_empty_backend_list_fails_instead_of_testing_nothing() {
+    parse_backends(" , ");
+}
+
+#[test]
+fn named_backends_parse() {
+    assert_eq!(parse_backends("gl").len(), 1);
+    assert_eq!(parse_backends("vulkan, gl").len(), 2);
+}
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples")
+}
+
+#[test]
+fn every_example_scene_parses() {
+    let mut parsed = 0;
+    for entry in std::fs::read_dir(examples()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let scene = SceneFile::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(!scene.entities.is_empty(), "{}", path.display());
+            parsed += 1;
+        }
+    }
+    assert!(parsed >= 3, "examples/*.ron: found {parsed}");
+}
+
+#[test]
+fn the_images_in_docs_are_what_the_code_renders_now() {
+    for name in ["showcase", "glass", "lights"] {
+        let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs");
+        let expected = image::open(docs.join(format!("{name}.png")))
+            .unwrap_or_else(|e| panic!("docs/{name}.png: {e}"))
+            .to_rgba8();
+        let scene = SceneFile::load(&examples().join(format!("{name}.ron")))
+            .unwrap_or_else(|e| panic!("{e}"));
+        for backend in backends() {
+            let mut w = World::new();
+            scene.spawn(&mut w);
+            let actual = Renderer::new(gpu(backend))
+                .render(&mut w, expected.width(), expected.height())
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let diff = lucent::compare::compare(&expected, &actual).unwrap();
+            eprintln!("docs/{name}.png vs {}: {diff}", backend.name());
+            assert!(
+                diff.within_2 >= 0.999,
+                "docs/{name}.png is stale against {}: {diff} (regenerate it with `lucent render examples/{name}.ron --out docs/{name}.png`)",
+                backend.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn cook_torrance_with_light_and_view_nearly_equal_stays_finite() {
+    // The light sits at the eye: ĥ = v̂ = ŝ, where rounding can put ĥ·v̂ above 1 and
+    // an unclamped Schlick term takes pow of a negative base. Minimum roughness makes
+    // the highlight as sharp as it gets.
+    let scene = r#"Scene(ambient: (0.1, 0.1, 0.1),
+        camera: (position: (0.0, 0.0, 4.0)),
+        lights: [Point(position: (0.0, 0.0, 4.0), intensity: (1.0, 1.0, 1.0))],
+        entities: [(mesh: Sphere(radius: 1.0, sectors: 64, stacks: 32),
+            material: (diffuse: (0.6, 0.3, 0.2), specular: (0.9, 0.9, 0.9),
+                       lighting: CookTorrance(roughness: 0.01, metallic: 0.5)))])"#;
+    for shading in ["Phong", "Gouraud", "Flat"] {
+        let text = scene.replace(
+            "metallic: 0.5)",
+            &format!("metallic: 0.5), shading: {shading}"),
+        );
+        check_against_reference(
+            &format!("cook-torrance-light-at-eye-{shading}"),
+            || world(&text),
+            96,
+            96,
+        );
+    }
+}
