@@ -151,26 +151,67 @@ fn a_camera_looking_away_draws_nothing_and_clears() {
 
 #[test]
 fn culling_keeps_everything_that_shows() {
-    // A camera inside the grid sees part of it; the culled image must still equal the
-    // reference, which draws everything.
+    // Two cameras that cut the grid: one just outside it, one inside it (so boxes
+    // straddle the near plane and the side planes). The culled images must still equal
+    // the reference, which culls nothing.
     let scene = ScaleScene::new(1000, 0.5);
-    let make = || {
+    for (case, position, target) in [
+        (
+            "outside",
+            glam::Vec3::new(0.3, 0.2, 6.5),
+            glam::Vec3::new(2.0, -1.0, 0.0),
+        ),
+        (
+            "inside",
+            glam::Vec3::new(0.3, 0.2, 1.6),
+            glam::Vec3::new(2.0, -1.0, -3.0),
+        ),
+    ] {
+        let make = || {
+            let mut w = scene.world();
+            let mut query = w.query::<&mut lucent_scene::Camera>();
+            for mut camera in query.iter_mut(&mut w) {
+                camera.position = position;
+                camera.target = target;
+            }
+            w
+        };
+        let mut probe = make();
+        let mut renderer = Renderer::new(gpu(backends()[0]));
+        let stats = frame(&mut renderer, &mut probe, 96, 54);
+        assert!(
+            stats.entities_culled > 300 && stats.entities_visible > 50,
+            "{case}: the view must cut the grid: {stats:?}"
+        );
+        check_against_reference(&format!("scale-culled-{case}"), make, 96, 54);
+    }
+}
+
+#[test]
+fn a_failed_frame_loses_no_scene_change() {
+    for backend in backends() {
+        let scene = ScaleScene::new(100, 0.5);
         let mut w = scene.world();
-        let mut query = w.query::<&mut lucent_scene::Camera>();
-        for mut camera in query.iter_mut(&mut w) {
-            camera.position = glam::Vec3::new(0.3, 0.2, 6.5);
-            camera.target = glam::Vec3::new(2.0, -1.0, 0.0);
-        }
-        w
-    };
-    let mut probe = make();
-    let mut renderer = Renderer::new(gpu(backends()[0]));
-    let stats = frame(&mut renderer, &mut probe, 96, 54);
-    assert!(
-        stats.entities_culled > 300 && stats.entities_visible > 50,
-        "the view must cut the grid: {stats:?}"
-    );
-    check_against_reference("scale-culled", make, 96, 54);
+        let mut renderer = Renderer::new(gpu(backend));
+        frame(&mut renderer, &mut w, 64, 36);
+        let before = Renderer::stats(&w).instances;
+        // One good and one broken entity in the same frame: the frame fails...
+        let (mesh, material) = w
+            .query::<(&MeshHandle, &Material)>()
+            .iter(&w)
+            .map(|(m, mat)| (*m, *mat))
+            .next()
+            .unwrap();
+        w.spawn((mesh, Transform::IDENTITY, material));
+        let broken = w
+            .spawn((MeshHandle(999), Transform::IDENTITY, Material::default()))
+            .id();
+        assert!(renderer.render_frame(&mut w, 64, 36).is_err());
+        // ...and once the broken one is gone, the good one is drawn, camera unmoved.
+        w.despawn(broken);
+        let stats = frame(&mut renderer, &mut w, 64, 36);
+        assert_eq!(stats.instances, before + 1, "{}: {stats:?}", backend.name());
+    }
 }
 
 #[test]
@@ -207,10 +248,31 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
             backend.name()
         );
     }
-    // Against the reference at a depth of layering where 8-bit blending stays within
-    // SPEC §5 (10 000 cubes stack up to ~40 layers per pixel; each blend rounds, and the
-    // rounding of llvmpipe's blender drifts from the reference's by about 1/255 per
-    // few layers: measured 99.6 % within 2/255 there, none > 8/255 off edges).
+    // The 10 000-cube order against the reference. Up to ~40 layers stack per pixel
+    // here and every blend rounds to 8 bits; llvmpipe's blender rounds a little
+    // differently from the reference's model, so SPEC §5's 99.9 % within 2/255 is out of
+    // reach at this depth (measured 99.6 %). Its other clause holds and is what a wrong
+    // order breaks: no pixel further than 8/255 away except on coverage edges.
+    let expected = lucent_reference::render(&scene.world(), 96, 54).unwrap();
+    let edges = expected.edge_mask();
+    for backend in backends() {
+        let mut w = scene.world();
+        let actual = Renderer::new(gpu(backend)).render(&mut w, 96, 54).unwrap();
+        let differences = lucent::compare::pixel_differences(&expected.rgba, &actual);
+        let off_edge = differences
+            .iter()
+            .zip(&edges)
+            .filter(|&(&d, &edge)| d > 8 && !edge)
+            .count();
+        let diff = lucent::compare::compare(&expected.rgba, &actual).unwrap();
+        eprintln!(
+            "10k blended vs reference on {}: {diff}; off-edge > 8/255: {off_edge}",
+            backend.name()
+        );
+        assert_eq!(off_edge, 0, "{}: {diff}", backend.name());
+        assert!(diff.within_2 > 0.99, "{}: {diff}", backend.name());
+    }
+    // And at a depth where SPEC §5 holds in full.
     check_against_reference(
         "scale-1k-blended",
         || ScaleScene::new(1000, 1.0).world(),
@@ -262,7 +324,7 @@ fn removed_entities_free_their_slots() {
         assert_eq!(stats.entities_visible + stats.entities_culled, 133);
         // Every third entity alternates blended and opaque: both kinds were removed.
         assert!(stats.transparent_sorted, "blended members left: re-sorted");
-        // Freed slots are reused: 100 new entities take no new instance memory.
+        // Freed slots are reused: 67 new entities take no new instance memory.
         let before = Renderer::memory(&w);
         let (mesh, material) = w
             .query::<(&MeshHandle, &Material)>()

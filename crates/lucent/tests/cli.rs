@@ -297,7 +297,6 @@ fn render_frames_prints_one_json_object_per_frame() {
                 "passes_run",
                 "passes_skipped",
                 "cpu_us",
-                "gpu_us",
             ] {
                 assert!(
                     line.get(key).is_some(),
@@ -312,6 +311,16 @@ fn render_frames_prints_one_json_object_per_frame() {
             assert_eq!(line["pipelines_created"], 0, "{backend}");
             assert_eq!(line["bytes_uploaded"], 128, "{backend}: {line}");
         }
+        // lavapipe and llvmpipe have timestamp queries: GPU pass times must appear
+        // (for an earlier frame, named by gpu_frame).
+        let timed = lines
+            .iter()
+            .filter(|l| l["gpu_us"]["opaque"].as_f64().is_some_and(|us| us > 0.0))
+            .count();
+        assert!(
+            timed >= 25,
+            "{backend}: only {timed} of 30 frames have GPU times"
+        );
         assert!(stderr.contains("30 frames"), "{backend}: {stderr}");
         assert!(image::open(dir.join("out.png")).is_ok());
     }
@@ -399,6 +408,21 @@ fn bench_scale_prints_a_table_and_writes_csv() {
         let columns = lines[0].split(',').count();
         assert!(lines.iter().all(|l| l.split(',').count() == columns));
     }
+    // The quick run of the issue (timed by hand: a few seconds here), on one backend.
+    let backend = &gpu_backends()[0];
+    let out = lucent(&["bench", "scale", "--quick", "--backend", backend], &dir);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("| 1")).count(),
+        4,
+        "{stdout}"
+    );
     let out = lucent(&["bench", "scale", "--csv", "scale.txt"], &dir);
     assert_eq!(out.status.code(), Some(2));
     let out = lucent(&["bench", "scale", "--entities", "0"], &dir);

@@ -47,7 +47,11 @@ impl<T: Pod + PartialEq> GpuArray<T> {
     pub fn set(&mut self, index: u32, value: T, fill: T) {
         let i = index as usize;
         if i >= self.cpu.len() {
+            // The filler elements are marked too, so the GPU never holds what the CPU
+            // mirror does not.
+            let old = self.cpu.len() as u32;
             self.cpu.resize(i + 1, fill);
+            self.dirty.push(old..index);
         } else if self.cpu[i] == value {
             return;
         }

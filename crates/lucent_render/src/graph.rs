@@ -20,7 +20,7 @@ use crate::instances::sync_instances;
 use crate::passes::{opaque_pass, submit, transparent_pass};
 use crate::prepare::{begin_frame, prepare_lights, prepare_target, prepare_view};
 use crate::queue::{cull_instances, queue_opaque, queue_transparent, upload_instances};
-use crate::resources::FrameErrors;
+use crate::resources::{FrameClock, FrameErrors};
 use crate::stats::FrameStats;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
@@ -58,10 +58,6 @@ pub fn record_error(In(result): In<Result<(), RenderError>>, mut errors: ResMut<
         errors.0 = Some(e);
     }
 }
-
-/// When the last lap ended.
-#[derive(Resource)]
-pub(crate) struct FrameClock(pub Instant);
 
 /// A system that charges the time since the previous lap to `name`.
 fn lap(name: &'static str) -> impl FnMut(ResMut<FrameClock>, ResMut<FrameStats>) {

@@ -191,6 +191,15 @@ impl Instances {
         )
     }
 
+    /// Forgets the changes of the last frame; called once a frame has used them. A
+    /// failed frame keeps them, so the next frame still reacts.
+    pub fn clear_changes(&mut self) {
+        self.transparent_membership_changed = false;
+        self.transparent_moved = false;
+        self.opaque_membership_changed = false;
+        self.opaque_moved = false;
+    }
+
     /// The record of `slot` (which the queue systems only take from live records).
     pub fn record(&self, slot: u32) -> Option<&InstanceRecord> {
         self.records.get(slot as usize).and_then(Option::as_ref)
@@ -320,10 +329,6 @@ pub(crate) fn sync_instances(
     mut instances: ResMut<Instances>,
 ) -> Result<(), RenderError> {
     let instances = &mut *instances;
-    instances.transparent_membership_changed = false;
-    instances.transparent_moved = false;
-    instances.opaque_membership_changed = false;
-    instances.opaque_moved = false;
     let removed: Vec<Entity> = removals
         .meshes
         .read()

@@ -3,7 +3,8 @@
 //! Owns everything GPU: the device ([`GpuContext`]), the typed pipeline cache
 //! ([`PipelineKey`] → pipeline, built lazily), GPU copies of meshes, the offscreen target
 //! and the readback. It reads the scene from a bevy_ecs `World` through the components
-//! of `lucent_scene` and never changes them.
+//! of `lucent_scene` and never changes their values (when a world moves to a new device,
+//! its drawable entities are marked changed so they upload again).
 //!
 //! A frame is the [`RenderFrame`] schedule: plain systems ordered by [`RenderSet`]
 //! (see [`graph`]). Render state lives as resources in the same world (see
@@ -146,17 +147,26 @@ impl Renderer {
         let validation = pollster::block_on(scope.pop());
         // Change detection and removal events are per frame, as in a Bevy app.
         world.clear_trackers();
-        if let Some(error) = world.resource_mut::<FrameErrors>().0.take() {
-            // Drop a half-recorded frame so the next one starts clean.
-            world.resource_mut::<FrameEncoder>().0 = None;
-            return Err(error);
-        }
-        if let Some(error) = validation {
-            return Err(RenderError::Validation(error.to_string()));
-        }
         if let Some(index) = world.resource_mut::<passes::Submitted>().0.take() {
             self.in_flight.push_back(index);
         }
+        let failure = match (world.resource_mut::<FrameErrors>().0.take(), validation) {
+            (Some(error), _) => Some(error),
+            (None, Some(error)) => Some(RenderError::Validation(error.to_string())),
+            (None, None) => None,
+        };
+        if let Some(error) = failure {
+            // Drop a half-recorded frame, keep the scene changes it did not get to
+            // upload, and queue everything afresh next frame.
+            world.resource_mut::<FrameEncoder>().0 = None;
+            queue::invalidate(world);
+            if let Some(mut timer) = world.get_resource_mut::<timing::GpuTimer>() {
+                timer.passes.clear();
+            }
+            return Err(error);
+        }
+        // The changes this frame reacted to are done with.
+        world.resource_mut::<instances::Instances>().clear_changes();
         while self.in_flight.len() >= self.frames_in_flight {
             if let Some(oldest) = self.in_flight.pop_front() {
                 self.gpu
@@ -298,7 +308,7 @@ impl Renderer {
             }
         }
         world.insert_resource(passes::Submitted::default());
-        world.insert_resource(graph::FrameClock(std::time::Instant::now()));
+        world.insert_resource(resources::FrameClock(std::time::Instant::now()));
         // Entities that existed before this renderer must be seen as added.
         let entities: Vec<Entity> = world
             .query_filtered::<Entity, (

@@ -3,10 +3,9 @@
 
 use crate::RenderError;
 use crate::gpu_types::{FrameUniform, LightUniform};
-use crate::graph::FrameClock;
 use crate::pipeline::LightKinds;
 use crate::resources::{
-    ExtractedView, FrameBindings, FrameCount, FrameLightKinds, FrameRequest, Pipelines,
+    ExtractedView, FrameBindings, FrameClock, FrameCount, FrameLightKinds, FrameRequest, Pipelines,
     RenderDevice, Target, missing,
 };
 use crate::stats::FrameStats;

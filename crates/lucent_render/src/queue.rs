@@ -11,8 +11,10 @@
 //! ```
 //!
 //! Each step reuses last frame's result when nothing it depends on changed (camera,
-//! light kinds, options, the instances it reads), so a static frame does no per-entity
-//! work and uploads nothing.
+//! light kinds, options, the instances it reads), so a static frame culls, groups and
+//! sorts nothing and uploads nothing; what is left per entity is bevy's change-tick
+//! check in `sync_instances` and a compare of the draw list (4 bytes per visible
+//! instance) in `upload_instances`.
 
 use crate::RenderError;
 use crate::frustum::Frustum;
@@ -92,6 +94,17 @@ impl Default for DrawList {
             gpu: GpuArray::new("draw list"),
             bind_group: None,
         }
+    }
+}
+
+/// Makes the next frame cull, group and sort everything afresh (after a failed frame,
+/// whose partial results must not be reused).
+pub(crate) fn invalidate(world: &mut World) {
+    if let Some(mut visibility) = world.get_resource_mut::<Visibility>() {
+        visibility.inputs = None;
+    }
+    if let Some(mut order) = world.get_resource_mut::<TransparentOrder>() {
+        order.members.clear();
     }
 }
 
@@ -416,6 +429,7 @@ pub(crate) fn queue_transparent(
         .ok_or_else(|| missing("the frame's inputs"))?;
     let order = &mut *order;
     if instances.transparent_membership_changed || order.members.is_empty() {
+        // (Rebuilt as well after `invalidate`, and while there are no members.)
         order.members.clear();
         for (slot, record) in instances.records.iter().enumerate() {
             if let Some(record) = record

@@ -26,6 +26,10 @@ pub struct FrameRequest {
     pub height: u32,
 }
 
+/// When the last `lap` of the frame schedule ended (see [`crate::graph`]).
+#[derive(Resource)]
+pub(crate) struct FrameClock(pub std::time::Instant);
+
 /// Frames rendered into this world so far.
 #[derive(Resource, Clone, Copy, Default, Debug)]
 pub(crate) struct FrameCount(pub u64);

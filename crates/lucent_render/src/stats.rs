@@ -103,8 +103,10 @@ pub struct FrameStats {
     /// GPU time of each pass, µs, from timestamp queries; `None` where the adapter has
     /// none. Timestamps are read when the frame's GPU work is known to be complete, so
     /// this is the frame numbered [`FrameStats::gpu_frame`], usually the previous one.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub gpu_us: Option<Timings>,
     /// The frame `gpu_us` belongs to.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub gpu_frame: Option<u64>,
     /// Pipeline changes between consecutive draws (the first bind counts once).
     pub pipeline_switches: usize,

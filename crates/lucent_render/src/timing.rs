@@ -35,7 +35,7 @@ pub(crate) struct GpuTimer {
     resolve: wgpu::Buffer,
     slots: [Slot; 2],
     period_ns: f32,
-    /// Passes timed in the frame being recorded.
+    /// Passes timed in the frame being recorded (cleared when a frame fails).
     pub passes: Vec<&'static str>,
 }
 

@@ -93,6 +93,40 @@ pub fn plane(size: f32) -> Result<Mesh, MeshError> {
     b.build("Plane")
 }
 
+/// A `size × size` square in the XZ plane facing +Y (like [`plane`]) split into
+/// `divisions × divisions` cells of two triangles each, with shared vertices: a plane
+/// whose Gouraud and flat shading sample the lighting at `(divisions + 1)²` points.
+pub fn grid(size: f32, divisions: u32) -> Result<Mesh, MeshError> {
+    positive("Grid", "size", size)?;
+    if !(1..=4096).contains(&divisions) {
+        return Err(MeshError::BadParameter {
+            mesh: "Grid".into(),
+            reason: format!("divisions must lie in 1..=4096, got {divisions}"),
+        });
+    }
+    let n = divisions;
+    let mut positions = Vec::with_capacity(((n + 1) * (n + 1)) as usize);
+    let mut uvs = Vec::with_capacity(positions.capacity());
+    for i in 0..=n {
+        for j in 0..=n {
+            let (u, v) = (j as f32 / n as f32, i as f32 / n as f32);
+            positions.push(Vec3::new((u - 0.5) * size, 0.0, (v - 0.5) * size));
+            uvs.push(Vec2::new(u, v));
+        }
+    }
+    let mut indices = Vec::with_capacity((6 * n * n) as usize);
+    for i in 0..n {
+        for j in 0..n {
+            let a = i * (n + 1) + j;
+            let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
+            // Counter-clockwise seen from +Y (x right, z towards the viewer).
+            indices.extend_from_slice(&[a, c, b, b, c, d]);
+        }
+    }
+    let normals = vec![Vec3::Y; positions.len()];
+    Mesh::new("Grid", positions, normals, indices)?.with_uvs(uvs)
+}
+
 /// A `width × height` rectangle in the XY plane, facing +Z.
 pub fn quad(width: f32, height: f32) -> Result<Mesh, MeshError> {
     positive("Quad", "width", width)?;
@@ -214,6 +248,23 @@ mod tests {
         }
         // Two triangles per cell except one per cell in the two pole bands.
         assert_eq!(s.triangle_count(), (12 * 2 * 7 - 2 * 12) as usize);
+    }
+
+    #[test]
+    fn grid_faces_up_with_two_triangles_per_cell() {
+        let g = grid(2.0, 4).unwrap();
+        assert_eq!(g.triangle_count(), 32);
+        assert_eq!(g.positions().len(), 25);
+        assert_outward_up(&g);
+        assert_eq!(g.bounds().min, Vec3::new(-1.0, 0.0, -1.0));
+        assert!(grid(1.0, 0).is_err());
+    }
+
+    fn assert_outward_up(mesh: &Mesh) {
+        for tri in mesh.indices().chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| mesh.positions()[tri[k] as usize]);
+            assert!((b - a).cross(c - a).normalize().abs_diff_eq(Vec3::Y, 1e-6));
+        }
     }
 
     #[test]
