@@ -133,10 +133,11 @@ fn a_validation_error_during_a_frame_fails_that_frame() {
         // A device of its own: the deliberate error must not reach other tests' frames.
         let gpu = lucent_render::GpuContext::new(backend).unwrap_or_else(|e| panic!("{e}"));
         let mut renderer = Renderer::new(gpu);
-        renderer
-            .schedule_mut()
-            .add_systems(invalid_buffer.in_set(RenderSet::Queue));
         let mut w = world(SHOWCASE);
+        renderer.attach(&mut w);
+        w.schedule_scope(lucent_render::RenderFrame, |_, schedule| {
+            schedule.add_systems(invalid_buffer.in_set(RenderSet::Queue));
+        });
         match renderer.render(&mut w, 32, 24) {
             Err(RenderError::Validation(message)) => assert!(
                 message.contains("deliberately invalid, in a frame"),

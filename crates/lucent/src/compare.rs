@@ -85,7 +85,9 @@ fn rgb_bytes(image: &RgbaImage) -> Vec<u8> {
         .collect()
 }
 
-fn flip_mean(expected: &RgbaImage, actual: &RgbaImage) -> f32 {
+/// The mean of NVIDIA's FLIP error map of `actual` against `expected` (RGB, 67 pixels per
+/// degree): 0 for identical images, up to 1.
+pub fn flip_mean(expected: &RgbaImage, actual: &RgbaImage) -> f32 {
     let (w, h) = expected.dimensions();
     if w == 0 || h == 0 {
         return 0.0;

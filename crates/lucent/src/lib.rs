@@ -16,6 +16,7 @@ pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;
 
+pub mod accuracy;
 pub mod bench;
 pub mod compare;
 mod output;

@@ -41,6 +41,27 @@ enum BenchCommand {
     /// N = 1k, 10k, 100k at 1280×720 and 320×180: frame time, CPU time by system,
     /// draws, uploads and memory per entity. The scene of shared/anchors/bevy_many.
     Scale(ScaleArgs),
+    /// Run time against error: scenes with an exact answer per pixel (a sphere, an
+    /// ellipsoid, a plane under a spot light) for every shading model, tessellation and
+    /// image size; a table, a CSV, a plot of error against time, and the cheapest
+    /// configuration for each error target.
+    Accuracy(AccuracyArgs),
+}
+
+#[derive(clap::Args)]
+struct AccuracyArgs {
+    /// A small sweep (tessellations 8–64, 256² only) that finishes within 30 s here.
+    #[arg(long)]
+    quick: bool,
+    /// Also write the results as CSV here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Where to write the plot (PNG).
+    #[arg(long, default_value = "accuracy.png")]
+    plot: PathBuf,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
 }
 
 #[derive(clap::Args)]
@@ -208,6 +229,7 @@ fn main() -> ExitCode {
         Some(Command::Info) => info(),
         Some(Command::Diff(args)) => diff(args),
         Some(Command::Bench(BenchCommand::Scale(args))) => bench_scale(args),
+        Some(Command::Bench(BenchCommand::Accuracy(args))) => bench_accuracy(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -344,26 +366,8 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     if args.frames_in_flight == 0 {
         return Err(Failure::input("--frames-in-flight must be at least 1"));
     }
-    if let Some(path) = &args.csv
-        && path
-            .extension()
-            .is_none_or(|e| !e.eq_ignore_ascii_case("csv"))
-    {
-        return Err(Failure::input(format!(
-            "{}: the CSV output path must end in .csv",
-            path.display()
-        )));
-    }
-    let choice = match args.backend {
-        Backend::Vulkan => BackendChoice::Vulkan,
-        Backend::Gl => BackendChoice::Gl,
-        Backend::Auto => BackendChoice::Auto,
-        Backend::Reference => {
-            return Err(Failure::input(
-                "bench scale measures a GPU backend; --backend reference has no frames to time",
-            ));
-        }
-    };
+    require_csv(&args.csv)?;
+    let choice = gpu_choice(args.backend, "bench scale")?;
     let counts = args.entities.clone().unwrap_or_else(|| {
         if args.quick {
             vec![1_000, 10_000]
@@ -446,6 +450,114 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
         lucent::write_text(&text, path).map_err(Failure::input)?;
         println!("wrote {}", path.display());
     }
+    Ok(())
+}
+
+fn gpu_choice(backend: Backend, command: &str) -> Result<BackendChoice, Failure> {
+    match backend {
+        Backend::Vulkan => Ok(BackendChoice::Vulkan),
+        Backend::Gl => Ok(BackendChoice::Gl),
+        Backend::Auto => Ok(BackendChoice::Auto),
+        Backend::Reference => Err(Failure::input(format!(
+            "{command} measures a GPU backend; --backend reference has no frames to time"
+        ))),
+    }
+}
+
+fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
+    match path {
+        Some(path)
+            if path
+                .extension()
+                .is_none_or(|e| !e.eq_ignore_ascii_case("csv")) =>
+        {
+            Err(Failure::input(format!(
+                "{}: the CSV output path must end in .csv",
+                path.display()
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn bench_accuracy(args: AccuracyArgs) -> Result<(), Failure> {
+    use lucent::accuracy::{
+        CSV_HEADER, CellSpec, ExactScene, TABLE_HEADER, conclusions, measure_cell, plot,
+    };
+    require_csv(&args.csv)?;
+    lucent::require_png(&args.plot).map_err(Failure::input)?;
+    let choice = gpu_choice(args.backend, "bench accuracy")?;
+    let (tessellations, sizes, warmup, frames): (&[u32], &[u32], u32, u32) = if args.quick {
+        (&[8, 16, 32, 64], &[256], 1, 3)
+    } else {
+        (&[8, 16, 32, 64, 128, 256], &[256, 1024], 2, 9)
+    };
+    let gpu = GpuContext::new(choice)?;
+    let adapter = gpu.adapter.to_string();
+    let timing = if gpu.has_timestamps() {
+        "GPU time from timestamp queries"
+    } else {
+        "wall time of submit-and-wait (no timestamp queries on this adapter)"
+    };
+    println!(
+        "lucent bench accuracy on {adapter}: median of {frames} frames after {warmup} of warm-up; {timing}"
+    );
+    let cells_total = ExactScene::ALL.len() * sizes.len() * tessellations.len() * 3;
+    let bar = indicatif::ProgressBar::new(cells_total as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} cells {msg} [{elapsed}]")
+            .map_err(|e| Failure::other(e.to_string()))?,
+    );
+    let mut renderer = Renderer::new(gpu);
+    let mut cells = Vec::new();
+    for scene in ExactScene::ALL {
+        for &size in sizes {
+            for &t in tessellations {
+                // The exact answer does not depend on the shading model.
+                let reference_world = scene
+                    .world(t, Shading::Phong)
+                    .map_err(|e| Failure::other(e.to_string()))?;
+                let exact = scene
+                    .exact(&reference_world, t, size)
+                    .map_err(Failure::other)?;
+                for shading in Shading::ALL {
+                    bar.set_message(format!("{} {} t={t} {size}²", scene.name(), shading.name()));
+                    let spec = CellSpec {
+                        scene,
+                        shading,
+                        tessellation: t,
+                        size,
+                    };
+                    let cell = measure_cell(&mut renderer, spec, warmup, frames, &exact)?;
+                    cells.push(cell);
+                    bar.inc(1);
+                }
+            }
+        }
+    }
+    bar.finish_and_clear();
+    println!("{TABLE_HEADER}");
+    for cell in &cells {
+        println!("{}", cell.row());
+    }
+    println!();
+    for sentence in conclusions(&cells, &[1.0, 4.0]) {
+        println!("{sentence}");
+    }
+    if let Some(path) = &args.csv {
+        let mut text = String::from(CSV_HEADER);
+        text.push('\n');
+        for cell in &cells {
+            text.push_str(&cell.csv());
+            text.push('\n');
+        }
+        lucent::write_text(&text, path).map_err(Failure::input)?;
+        println!("wrote {}", path.display());
+    }
+    let largest = sizes.iter().copied().max().unwrap_or(256);
+    let title = format!("Lucent: mean error against frame time at {largest}², {adapter}");
+    plot(&cells, largest, &title, &args.plot).map_err(Failure::other)?;
+    println!("wrote {}", args.plot.display());
     Ok(())
 }
 

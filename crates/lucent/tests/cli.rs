@@ -429,3 +429,69 @@ fn bench_scale_prints_a_table_and_writes_csv() {
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bench_accuracy_quick_writes_table_csv_plot_and_conclusions() {
+    let dir = scratch("bench-accuracy");
+    for backend in gpu_backends() {
+        let out = lucent(
+            &[
+                "bench",
+                "accuracy",
+                "--quick",
+                "--csv",
+                "accuracy.csv",
+                "--plot",
+                "accuracy.png",
+                "--backend",
+                &backend,
+            ],
+            &dir,
+        );
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{backend}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        // 3 scenes × 4 tessellations × 3 shading models at 256².
+        let rows = stdout.lines().filter(|l| l.contains("| 256² |")).count();
+        assert_eq!(rows, 36, "{backend}:\n{stdout}");
+        let sentences = stdout
+            .lines()
+            .filter(|l| l.contains("mean error ≤"))
+            .count();
+        assert_eq!(
+            sentences, 6,
+            "{backend}: two targets × three scenes:\n{stdout}"
+        );
+        let csv = std::fs::read_to_string(dir.join("accuracy.csv")).expect("csv");
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (scene, shading, t, mean) = (
+            column("scene"),
+            column("shading"),
+            column("tessellation"),
+            column("mean_error_255"),
+        );
+        let mut phong: Vec<(u32, f64)> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[scene] == "sphere" && f[shading] == "phong")
+            .map(|f| (f[t].parse().unwrap(), f[mean].parse().unwrap()))
+            .collect();
+        phong.sort_by_key(|p| p.0);
+        assert_eq!(phong.len(), 4, "{backend}: {csv}");
+        // The lecture's claim, measured: Phong's error falls with every refinement.
+        for pair in phong.windows(2) {
+            assert!(pair[1].1 < pair[0].1, "{backend}: Phong error {phong:?}");
+        }
+        let plot = image::open(dir.join("accuracy.png")).expect("the plot is a PNG");
+        assert!(plot.width() >= 1000 && plot.height() >= 400);
+    }
+    let out = lucent(&["bench", "accuracy", "--plot", "plot.jpg"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -72,7 +72,6 @@ use resources::{
 /// ```
 pub struct Renderer {
     gpu: GpuContext,
-    schedule: Schedule,
     frames_in_flight: usize,
     options: RenderOptions,
     /// Submissions not yet known to be complete, oldest first.
@@ -84,19 +83,23 @@ impl Renderer {
     pub fn new(gpu: GpuContext) -> Self {
         Self {
             gpu,
-            schedule: graph::build_schedule(),
             frames_in_flight: 2,
             options: RenderOptions::default(),
             in_flight: Default::default(),
         }
     }
 
-    /// The frame schedule, to add systems of your own to a [`RenderSet`] (as in a Bevy
-    /// app). They run on the rendering thread with the frame's resources (see
-    /// [`resources`]); a wgpu validation error they cause fails the frame with
-    /// [`RenderError::Validation`].
-    pub fn schedule_mut(&mut self) -> &mut Schedule {
-        &mut self.schedule
+    /// Installs this renderer's resources and the [`RenderFrame`] schedule into `world`
+    /// ([`Renderer::render_frame`] does it on first use). The schedule lives in the
+    /// world, as in a Bevy app, so one renderer draws any number of worlds, and systems
+    /// of your own join a [`RenderSet`] with
+    /// `world.schedule_scope(RenderFrame, |_, s| { s.add_systems(my_system.in_set(RenderSet::Queue)); })`.
+    /// They run on the rendering thread with the frame's resources (see [`resources`]);
+    /// a wgpu validation error they cause fails the frame with
+    /// [`RenderError::Validation`]. Moving a world to another renderer's device replaces
+    /// its schedule (and with it such systems).
+    pub fn attach(&self, world: &mut World) {
+        self.install(world);
     }
 
     /// The device this renderer draws with.
@@ -143,7 +146,7 @@ impl Renderer {
             .gpu
             .device
             .push_error_scope(wgpu::ErrorFilter::Validation);
-        self.schedule.run(world);
+        world.run_schedule(RenderFrame);
         let validation = pollster::block_on(scope.pop());
         // Change detection and removal events are per frame, as in a Bevy app.
         world.clear_trackers();
@@ -278,6 +281,7 @@ impl Renderer {
             return;
         }
         world.insert_resource(RenderDevice(self.gpu.clone()));
+        world.add_schedule(graph::build_schedule());
         world.insert_resource(Pipelines(pipeline::PipelineCache::new(&self.gpu.device)));
         world.insert_resource(MeshBuffers::default());
         let textures = textures::GpuTextures::new(

@@ -1,0 +1,636 @@
+//! `lucent bench accuracy`: run time against error for the three shading models.
+//!
+//! Three scenes have an exact answer per pixel, computed here without any renderer: the
+//! lighting equation of SPEC §2 (evaluated in `f64` by `lucent_reference::lighting`)
+//! at the exact surface point and normal that the pixel centre's ray hits.
+//!
+//! - [`ExactScene::Sphere`]: the unit sphere, orthographic camera, a directional and a
+//!   point light. Hit `P = (x, y, √(1 − x² − y²))`, normal `P`.
+//! - [`ExactScene::Ellipsoid`]: the unit sphere scaled `(1.5, 1, 0.6)` and rotated, under
+//!   a point light. The ray is solved in the sphere's own space; the normal is the
+//!   implicit surface's gradient, `(M⁻¹)ᵀ P'`.
+//! - [`ExactScene::SpotPlane`]: a 20 × 20 plane seen in perspective under a spot light;
+//!   the ray through the pixel centre meets `y = 0`, normal `+Y`.
+//!
+//! A tessellation `t` is a sphere of `t` sectors and `t / 2` stacks, or a plane grid of
+//! `t × t` cells. Error is measured over covered pixels only: for the sphere and
+//! ellipsoid, rays passing the centre (in the sphere's own space) within
+//! `0.95 · cos(2π / t)` — inside the inscribed mesh's silhouette, whose vertices are
+//! `2π / t` apart in latitude, so the mesh covers every such pixel and the error is
+//! shading, not coverage —; for the plane, `|x|, |z| ≤ 9.5`.
+
+use crate::render::{RenderError, Renderer};
+use crate::scene::{
+    Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Material, Meshes, PointLight,
+    Projection, Shading, SpotLight, Transform, primitives,
+};
+use bevy_ecs::world::World;
+use glam::{DMat4, DVec3, DVec4, Vec3, Vec4};
+use image::RgbaImage;
+use lucent_reference::extract::{Snapshot, extract};
+use lucent_reference::lighting::shade;
+use std::time::Instant;
+
+/// A scene with an exact colour per pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExactScene {
+    /// Unit sphere, orthographic, directional and point light.
+    Sphere,
+    /// Scaled and rotated sphere, orthographic, point light.
+    Ellipsoid,
+    /// Large plane in perspective under a spot light.
+    SpotPlane,
+}
+
+/// Height of the orthographic view of the sphere and ellipsoid, world units.
+const ORTHO_HEIGHT: f32 = 3.4;
+/// Covered pixels: inside this share of the silhouette radius.
+const R_MAX: f64 = 0.95;
+/// Covered pixels of the plane: `|x|, |z|` up to this (the plane reaches 10).
+const PLANE_COVERED: f64 = 9.5;
+
+impl ExactScene {
+    /// All scenes, in table order.
+    pub const ALL: [ExactScene; 3] = [
+        ExactScene::Sphere,
+        ExactScene::Ellipsoid,
+        ExactScene::SpotPlane,
+    ];
+
+    /// The name in tables and file names.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExactScene::Sphere => "sphere",
+            ExactScene::Ellipsoid => "ellipsoid",
+            ExactScene::SpotPlane => "spot-plane",
+        }
+    }
+
+    fn transform(self) -> Transform {
+        match self {
+            ExactScene::Ellipsoid => Transform::IDENTITY
+                .with_rotation(Transform::from_euler_degrees(Vec3::new(30.0, 40.0, 0.0)))
+                .with_scale(Vec3::new(1.5, 1.0, 0.6)),
+            _ => Transform::IDENTITY,
+        }
+    }
+
+    /// The scene at tessellation `t`, every material shaded with `shading`.
+    pub fn world(self, t: u32, shading: Shading) -> Result<World, crate::scene::MeshError> {
+        let mut world = World::new();
+        world.insert_resource(ClearColor(Vec4::new(0.0, 0.0, 0.0, 1.0)));
+        let mut meshes = Meshes::default();
+        let orthographic = Camera {
+            projection: Projection::Orthographic {
+                height: ORTHO_HEIGHT,
+                near: 0.1,
+                far: 20.0,
+            },
+            position: Vec3::new(0.0, 0.0, 5.0),
+            ..Camera::default()
+        };
+        let (mesh, material, camera) = match self {
+            ExactScene::Sphere | ExactScene::Ellipsoid => (
+                primitives::sphere(1.0, t.max(3), (t / 2).max(2))?,
+                Material::colored(Vec3::new(0.8, 0.5, 0.3), shading)
+                    .with_specular(Vec3::splat(0.5), 20.0),
+                orthographic,
+            ),
+            ExactScene::SpotPlane => (
+                primitives::grid(20.0, t.max(1))?,
+                Material::colored(Vec3::splat(0.8), shading).with_specular(Vec3::splat(0.3), 10.0),
+                Camera {
+                    projection: Projection::Perspective {
+                        fov_y_degrees: 45.0,
+                        near: 0.1,
+                        far: 100.0,
+                    },
+                    position: Vec3::new(0.0, 5.0, 9.0),
+                    ..Camera::default()
+                },
+            ),
+        };
+        let handle = meshes.add(mesh);
+        world.insert_resource(meshes);
+        world.spawn((handle, self.transform(), material));
+        world.spawn(camera);
+        match self {
+            ExactScene::Sphere => {
+                world.insert_resource(Ambient(Vec3::splat(0.1)));
+                world.spawn(DirectionalLight {
+                    direction: Vec3::new(-1.0, -1.0, -2.0),
+                    intensity: Vec3::splat(0.7),
+                });
+                world.spawn(PointLight::new(Vec3::new(2.0, 2.0, 3.0), Vec3::splat(0.5)));
+            }
+            ExactScene::Ellipsoid => {
+                world.insert_resource(Ambient(Vec3::splat(0.1)));
+                world.spawn(PointLight::new(Vec3::new(2.0, 1.5, 3.0), Vec3::ONE));
+            }
+            ExactScene::SpotPlane => {
+                world.insert_resource(Ambient(Vec3::splat(0.05)));
+                world.spawn(SpotLight {
+                    position: Vec3::new(1.0, 4.0, 0.0),
+                    direction: Vec3::new(-0.2, -1.0, 0.1),
+                    cutoff_degrees: 60.0,
+                    exponent: 12.0,
+                    intensity: Vec3::splat(1.5),
+                    attenuation: Attenuation {
+                        constant: 1.0,
+                        linear: 0.0,
+                        quadratic: 0.02,
+                    },
+                });
+            }
+        }
+        Ok(world)
+    }
+
+    /// Triangles of the mesh at tessellation `t`.
+    pub fn triangles(self, t: u32) -> usize {
+        match self {
+            ExactScene::Sphere | ExactScene::Ellipsoid => {
+                primitives::sphere(1.0, t.max(3), (t / 2).max(2)).map_or(0, |m| m.triangle_count())
+            }
+            ExactScene::SpotPlane => 2 * t.max(1) as usize * t.max(1) as usize,
+        }
+    }
+
+    /// The exact surface point and normal seen through the centre of pixel `(px, py)`
+    /// of a `size × size` image, or `None` outside the covered area.
+    fn hit(
+        self,
+        snapshot: &Snapshot,
+        t: u32,
+        px: u32,
+        py: u32,
+        size: u32,
+    ) -> Option<(DVec3, DVec3)> {
+        let ndc_x = (px as f64 + 0.5) / size as f64 * 2.0 - 1.0;
+        let ndc_y = 1.0 - (py as f64 + 0.5) / size as f64 * 2.0;
+        let inverse = snapshot.view.view_projection.inverse();
+        let unproject = |z: f64| {
+            let p: DVec4 = inverse * DVec4::new(ndc_x, ndc_y, z, 1.0);
+            p.truncate() / p.w
+        };
+        let (near, far) = (unproject(0.0), unproject(1.0));
+        let direction = far - near;
+        match self {
+            ExactScene::Sphere | ExactScene::Ellipsoid => {
+                let model: DMat4 = self.transform().matrix().as_dmat4();
+                let to_object = model.inverse();
+                let o = to_object.transform_point3(near);
+                let d = to_object.transform_vector3(direction);
+                // |o + t d|² = 1; the closest approach to the centre decides coverage.
+                let (a, b, c) = (d.dot(d), 2.0 * o.dot(d), o.dot(o) - 1.0);
+                let closest2 = c + 1.0 - b * b / (4.0 * a);
+                let radius = R_MAX * (2.0 * std::f64::consts::PI / t.max(3) as f64).cos();
+                if closest2 > radius * radius {
+                    return None;
+                }
+                let t = (-b - (b * b - 4.0 * a * c).sqrt()) / (2.0 * a);
+                let on_sphere = o + t * d;
+                let point = model.transform_point3(on_sphere);
+                let normal_matrix = glam::DMat3::from_mat4(model).inverse().transpose();
+                Some((point, normal_matrix * on_sphere))
+            }
+            ExactScene::SpotPlane => {
+                if direction.y.abs() < 1e-12 {
+                    return None;
+                }
+                let t = -near.y / direction.y;
+                let point = near + t * direction;
+                (t > 0.0 && point.x.abs() <= PLANE_COVERED && point.z.abs() <= PLANE_COVERED)
+                    .then_some((point, DVec3::Y))
+            }
+        }
+    }
+
+    /// The exact, unclamped colour of every covered pixel of a `size × size` image of
+    /// the scene at tessellation `t` (which only decides which pixels count as covered).
+    pub fn exact(self, world: &World, t: u32, size: u32) -> Result<Vec<Option<DVec3>>, String> {
+        let snapshot = extract(world, 1.0).map_err(|e| e.to_string())?;
+        let material = &snapshot
+            .draws
+            .first()
+            .ok_or("the scene has no entity")?
+            .material;
+        let mut out = Vec::with_capacity((size * size) as usize);
+        for py in 0..size {
+            for px in 0..size {
+                out.push(self.hit(&snapshot, t, px, py, size).map(|(p, n)| {
+                    shade(
+                        p,
+                        n,
+                        material,
+                        snapshot.ambient,
+                        &snapshot.lights,
+                        &snapshot.view,
+                    )
+                }));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Error of an 8-bit image against the exact colours, over covered pixels.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExactError {
+    /// Covered pixels.
+    pub covered: usize,
+    /// Mean over covered pixels of the largest channel error, in 1/255 units.
+    pub mean: f64,
+    /// Largest channel error of any covered pixel, in 1/255 units.
+    pub max: f64,
+    /// PSNR over the covered pixels' RGB, dB (infinite when exact).
+    pub psnr: f64,
+    /// FLIP mean of the image against the exact image (uncovered pixels copied, so
+    /// only covered pixels differ).
+    pub flip_mean: f32,
+}
+
+/// Measures `image` against `exact` (from [`ExactScene::exact`], same size).
+pub fn exact_error(image: &RgbaImage, exact: &[Option<DVec3>]) -> ExactError {
+    let mut expected = image.clone();
+    let (mut sum, mut max, mut squares, mut covered) = (0.0, 0.0f64, 0.0, 0usize);
+    for ((pixel, want), expected_pixel) in image.pixels().zip(exact).zip(expected.pixels_mut()) {
+        let Some(want) = want else { continue };
+        covered += 1;
+        let target = want.to_array().map(|c| 255.0 * c.clamp(0.0, 1.0));
+        let mut worst = 0.0f64;
+        for (c, &want) in target.iter().enumerate() {
+            let e = pixel.0[c] as f64 - want;
+            worst = worst.max(e.abs());
+            squares += e * e;
+            expected_pixel.0[c] = want.round() as u8;
+        }
+        sum += worst;
+        max = max.max(worst);
+    }
+    let mse = squares / (3 * covered.max(1)) as f64;
+    ExactError {
+        covered,
+        mean: sum / covered.max(1) as f64,
+        max,
+        psnr: if mse == 0.0 {
+            f64::INFINITY
+        } else {
+            10.0 * (255.0 * 255.0 / mse).log10()
+        },
+        flip_mean: crate::compare::flip_mean(&expected, image),
+    }
+}
+
+/// One cell of the sweep.
+#[derive(Clone, Debug)]
+pub struct AccuracyCell {
+    /// The scene.
+    pub scene: ExactScene,
+    /// The shading model.
+    pub shading: Shading,
+    /// Sphere sectors or grid cells per side.
+    pub tessellation: u32,
+    /// Image side, pixels (square images).
+    pub size: u32,
+    /// Triangles drawn.
+    pub triangles: usize,
+    /// Median frame time, ms: GPU time from timestamp queries where the adapter has
+    /// them ([`AccuracyCell::gpu_timed`]), else wall time of submit-and-wait.
+    pub frame_ms: f64,
+    /// Whether `frame_ms` comes from GPU timestamps.
+    pub gpu_timed: bool,
+    /// Median wall time of `render_frame` with one frame in flight (submit and wait), ms.
+    pub wall_ms: f64,
+    /// Median of Lucent's CPU time per frame (render systems except `submit`), µs.
+    pub cpu_us: f64,
+    /// Error against the exact answer.
+    pub error: ExactError,
+}
+
+/// One configuration of the sweep.
+#[derive(Clone, Copy, Debug)]
+pub struct CellSpec {
+    /// The scene.
+    pub scene: ExactScene,
+    /// The shading model of its material.
+    pub shading: Shading,
+    /// Sphere sectors or grid cells per side.
+    pub tessellation: u32,
+    /// Image side, pixels.
+    pub size: u32,
+}
+
+/// Renders `spec`: `warmup` frames, then `frames` timed ones, then the image is read
+/// back and measured against `exact` (from [`ExactScene::exact`]).
+pub fn measure_cell(
+    renderer: &mut Renderer,
+    spec: CellSpec,
+    warmup: u32,
+    frames: u32,
+    exact: &[Option<DVec3>],
+) -> Result<AccuracyCell, RenderError> {
+    let CellSpec {
+        scene,
+        shading,
+        tessellation: t,
+        size,
+    } = spec;
+    let mut world = scene
+        .world(t, shading)
+        .map_err(|e| RenderError::InvalidComponent {
+            entity: scene.name().into(),
+            reason: e.to_string(),
+        })?;
+    renderer.set_frames_in_flight(1);
+    let (mut wall, mut gpu, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
+    for frame in 0..warmup + frames {
+        let start = Instant::now();
+        renderer.render_frame(&mut world, size, size)?;
+        let elapsed = start.elapsed().as_secs_f64() * 1e3;
+        if frame < warmup {
+            continue;
+        }
+        let stats = Renderer::stats(&world);
+        wall.push(elapsed);
+        if let Some(g) = &stats.gpu_us {
+            gpu.push(g.total() / 1e3);
+        }
+        cpu.push(stats.cpu_us.total() - stats.cpu_us.get("submit").unwrap_or(0.0));
+    }
+    let image = renderer.read_image(&mut world)?;
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    let gpu_timed = gpu.len() * 2 >= frames as usize;
+    let wall_ms = median(&mut wall);
+    Ok(AccuracyCell {
+        scene,
+        shading,
+        tessellation: t,
+        size,
+        triangles: scene.triangles(t),
+        frame_ms: if gpu_timed { median(&mut gpu) } else { wall_ms },
+        gpu_timed,
+        wall_ms,
+        cpu_us: median(&mut cpu),
+        error: exact_error(&image, exact),
+    })
+}
+
+/// The table header of [`AccuracyCell::row`].
+pub const TABLE_HEADER: &str = "| scene | shading | tessellation | size | triangles | frame ms | timed by | CPU µs | mean err (1/255) | max err (1/255) | PSNR dB | FLIP mean |\n|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|";
+
+/// The CSV header of [`AccuracyCell::csv`].
+pub const CSV_HEADER: &str = "scene,shading,tessellation,size,triangles,frame_ms,timed_by,wall_ms,cpu_us,covered_pixels,mean_error_255,max_error_255,psnr_db,flip_mean";
+
+impl AccuracyCell {
+    fn timed_by(&self) -> &'static str {
+        if self.gpu_timed { "gpu" } else { "wall" }
+    }
+
+    /// One Markdown table row.
+    pub fn row(&self) -> String {
+        format!(
+            "| {} | {} | {} | {}² | {} | {:.3} | {} | {:.0} | {:.3} | {:.2} | {:.1} | {:.4} |",
+            self.scene.name(),
+            self.shading.name(),
+            self.tessellation,
+            self.size,
+            self.triangles,
+            self.frame_ms,
+            self.timed_by(),
+            self.cpu_us,
+            self.error.mean,
+            self.error.max,
+            self.error.psnr,
+            self.error.flip_mean,
+        )
+    }
+
+    /// One CSV line.
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{:.4},{},{:.4},{:.1},{},{:.5},{:.4},{:.3},{:.5}",
+            self.scene.name(),
+            self.shading.name(),
+            self.tessellation,
+            self.size,
+            self.triangles,
+            self.frame_ms,
+            self.timed_by(),
+            self.wall_ms,
+            self.cpu_us,
+            self.error.covered,
+            self.error.mean,
+            self.error.max,
+            self.error.psnr,
+            self.error.flip_mean,
+        )
+    }
+}
+
+/// For each scene and image size, the cheapest cell (least frame time) whose mean
+/// error is at most `target` (1/255 units), as a sentence; or why there is none.
+pub fn conclusions(cells: &[AccuracyCell], targets: &[f64]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut keys: Vec<(ExactScene, u32)> = cells.iter().map(|c| (c.scene, c.size)).collect();
+    keys.dedup();
+    for (scene, size) in keys {
+        for &target in targets {
+            let best = cells
+                .iter()
+                .filter(|c| c.scene == scene && c.size == size && c.error.mean <= target)
+                .min_by(|a, b| a.frame_ms.total_cmp(&b.frame_ms));
+            out.push(match best {
+                Some(c) => format!(
+                    "{} at {size}²: the cheapest configuration with mean error ≤ {target}/255 is {} shading at tessellation {} ({:.3} ms {}, mean {:.3}/255, max {:.2}/255).",
+                    scene.name(),
+                    c.shading.name(),
+                    c.tessellation,
+                    c.frame_ms,
+                    if c.gpu_timed { "GPU" } else { "wall" },
+                    c.error.mean,
+                    c.error.max,
+                ),
+                None => format!(
+                    "{} at {size}²: no configuration in the sweep reaches mean error ≤ {target}/255.",
+                    scene.name()
+                ),
+            });
+        }
+    }
+    out
+}
+
+/// Draws error against frame time (log–log), one panel per scene at image size
+/// `size`, one curve per shading model (its points are the tessellations, finest last),
+/// and writes it as a PNG to `path` (whole or not at all). Text needs a TrueType font:
+/// DejaVu Sans (Debian's `fonts-dejavu-core`) or the file named by `LUCENT_PLOT_FONT`.
+pub fn plot(
+    cells: &[AccuracyCell],
+    size: u32,
+    title: &str,
+    path: &std::path::Path,
+) -> Result<(), String> {
+    use plotters::prelude::*;
+    register_font()?;
+    let temp = path.with_extension("tmp.png");
+    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::new(&temp, (1500, 560)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(title, ("sans-serif", 22))?;
+        let panels = root.split_evenly((1, ExactScene::ALL.len()));
+        for (panel, scene) in panels.iter().zip(ExactScene::ALL) {
+            let mine: Vec<&AccuracyCell> = cells
+                .iter()
+                .filter(|c| c.scene == scene && c.size == size)
+                .collect();
+            if mine.is_empty() {
+                continue;
+            }
+            let positive = |v: f64| v.max(1e-3);
+            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, 0.0f64, f64::MAX, 0.0f64);
+            for c in &mine {
+                x0 = x0.min(positive(c.frame_ms));
+                x1 = x1.max(positive(c.frame_ms));
+                y0 = y0.min(positive(c.error.mean));
+                y1 = y1.max(positive(c.error.mean));
+            }
+            let mut chart = ChartBuilder::on(panel)
+                .caption(scene.name(), ("sans-serif", 18))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(
+                    (x0 * 0.8..x1 * 1.25).log_scale(),
+                    (y0 * 0.7..y1 * 1.4).log_scale(),
+                )?;
+            chart
+                .configure_mesh()
+                .x_desc(if mine[0].gpu_timed {
+                    "GPU ms per frame"
+                } else {
+                    "ms per frame (wall)"
+                })
+                .y_desc("mean error, 1/255")
+                .label_style(("sans-serif", 13))
+                .draw()?;
+            for (shading, color) in [
+                (Shading::Flat, RED),
+                (Shading::Gouraud, BLUE),
+                (Shading::Phong, RGBColor(0, 150, 0)),
+            ] {
+                // In tessellation order: the curve a user moves along by refining.
+                let mut curve: Vec<&&AccuracyCell> =
+                    mine.iter().filter(|c| c.shading == shading).collect();
+                curve.sort_by_key(|c| c.tessellation);
+                let points: Vec<(f64, f64)> = curve
+                    .iter()
+                    .map(|c| (positive(c.frame_ms), positive(c.error.mean)))
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))?
+                    .label(shading.name())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                    });
+                chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()?;
+        }
+        root.present()?;
+        Ok(())
+    })();
+    match result {
+        Ok(()) => std::fs::rename(&temp, path).map_err(|e| format!("{}: {e}", path.display())),
+        Err(e) => {
+            let _ = std::fs::remove_file(&temp);
+            Err(format!("{}: cannot draw the plot: {e}", path.display()))
+        }
+    }
+}
+
+/// Makes a TrueType font available to plotters as "sans-serif" (once per process).
+fn register_font() -> Result<(), String> {
+    static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            let candidates: Vec<std::path::PathBuf> = std::env::var_os("LUCENT_PLOT_FONT")
+                .map(std::path::PathBuf::from)
+                .into_iter()
+                .chain(
+                    [
+                        "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+                        "/usr/share/fonts/TTF/DejaVuSans.ttf",
+                        "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+                    ]
+                    .map(std::path::PathBuf::from),
+                )
+                .collect();
+            let bytes = candidates
+                .iter()
+                .find_map(|p| std::fs::read(p).ok())
+                .ok_or_else(|| {
+                    "no TrueType font for the plot's text: install DejaVu Sans (Debian: fonts-dejavu-core) or set LUCENT_PLOT_FONT to a .ttf file".to_owned()
+                })?;
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
+                .map_err(|_| "the plot font is not a valid TrueType font".to_owned())
+        })
+        .clone()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_answers_hit_the_surfaces() {
+        // The sphere's centre pixel sees the pole facing the camera; the plane's
+        // covered pixels lie on y = 0 inside the covered square.
+        let world = ExactScene::Sphere.world(16, Shading::Phong).unwrap();
+        let snapshot = extract(&world, 1.0).unwrap();
+        let (p, n) = ExactScene::Sphere.hit(&snapshot, 256, 32, 32, 65).unwrap();
+        assert!((p - DVec3::Z).length() < 1e-9 && (n - DVec3::Z).length() < 1e-9);
+        assert!(ExactScene::Sphere.hit(&snapshot, 256, 0, 0, 65).is_none());
+        let world = ExactScene::Ellipsoid.world(16, Shading::Phong).unwrap();
+        let snapshot = extract(&world, 1.0).unwrap();
+        let model = ExactScene::Ellipsoid.transform().matrix().as_dmat4();
+        for (px, py) in [(32, 32), (25, 40), (40, 28)] {
+            let (p, n) = ExactScene::Ellipsoid
+                .hit(&snapshot, 256, px, py, 65)
+                .unwrap();
+            // On the surface: back in the sphere's space it has length 1, and the
+            // normal is perpendicular to the surface's tangents there.
+            let q = model.inverse().transform_point3(p);
+            assert!((q.length() - 1.0).abs() < 1e-9, "{q}");
+            let tangent = model.transform_vector3(q.any_orthonormal_vector());
+            assert!(n.normalize().dot(tangent.normalize()).abs() < 1e-9);
+        }
+        let world = ExactScene::SpotPlane.world(4, Shading::Phong).unwrap();
+        let snapshot = extract(&world, 1.0).unwrap();
+        let (p, n) = ExactScene::SpotPlane.hit(&snapshot, 4, 32, 40, 65).unwrap();
+        assert!(p.y.abs() < 1e-9 && n == DVec3::Y);
+    }
+
+    #[test]
+    fn error_is_zero_for_the_exact_image_and_counts_channel_steps() {
+        let exact = vec![Some(DVec3::new(0.5, 0.25, 1.5)), None];
+        let mut image = RgbaImage::new(2, 1);
+        image.get_pixel_mut(0, 0).0 = [128, 64, 255, 255];
+        image.get_pixel_mut(1, 0).0 = [9, 9, 9, 255];
+        let e = exact_error(&image, &exact);
+        assert_eq!(e.covered, 1);
+        // |128 − 127.5| = 0.5, |64 − 63.75| = 0.25, |255 − 255| = 0.
+        assert!((e.max - 0.5).abs() < 1e-12 && (e.mean - 0.5).abs() < 1e-12);
+        image.get_pixel_mut(0, 0).0 = [131, 64, 255, 255];
+        assert!((exact_error(&image, &exact).max - 3.5).abs() < 1e-12);
+    }
+}
