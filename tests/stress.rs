@@ -1,0 +1,219 @@
+//! Numerical stress: degenerate geometry, extreme materials, lights and cameras, and
+//! the transparent order under jitter. Every case either renders like the reference
+//! (SPEC §5; the reference guards every NaN source, so a NaN on the GPU shows as a
+//! mismatch) or is a clear error (GPU, every backend).
+
+use crate::support::accuracy::{check_against_reference, check_all_shadings};
+use crate::support::{backends, gpu, world};
+use bevy_ecs::prelude::*;
+use lucent_render::{RenderError, Renderer};
+use lucent_scene::{Mesh, MeshError, SceneError, SceneFile};
+
+const W: u32 = 96;
+const H: u32 = 72;
+
+fn parse(text: &str) -> SceneFile {
+    SceneFile::parse(text, "stress scene").unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn degenerate_triangles_and_normals_render_like_the_reference() {
+    // A quad of two good triangles, a zero-area triangle (two equal corners), a
+    // collinear one, a duplicated vertex, a zero-length normal and a long non-unit one.
+    let scene = r#"Scene(ambient: (0.2, 0.2, 0.2),
+        camera: (position: (0.0, 0.0, 4.0)),
+        lights: [Point(position: (1.0, 2.0, 3.0), intensity: (1.0, 1.0, 1.0))],
+        entities: [(mesh: Triangles(
+            positions: [(-1.0, -1.0, 0.0), (1.0, -1.0, 0.0), (1.0, 1.0, 0.0), (-1.0, 1.0, 0.0),
+                        (0.5, 0.5, 0.0), (0.5, 0.5, 0.0), (-0.5, -0.5, 0.0), (0.0, 0.0, 0.0), (0.5, 0.5, 0.0),
+                        (-1.0, -1.0, 0.0)],
+            normals: [(0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 7.0), (0.3, 0.0, 1.0),
+                      (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (0.0, 0.0, 1.0),
+                      (0.0, 0.0, 1.0)],
+            indices: [0, 1, 2, 9, 2, 3, 4, 5, 1, 6, 7, 8]),
+            material: (diffuse: (0.8, 0.6, 0.4), specular: (0.5, 0.5, 0.5), shininess: 16.0, two_sided: true))])"#;
+    check_all_shadings("degenerate-geometry", &parse(scene), W, H);
+}
+
+#[test]
+fn a_mesh_without_triangles_is_a_clear_error() {
+    assert!(matches!(
+        Mesh::new("empty", vec![], vec![], vec![]),
+        Err(MeshError::Empty { .. })
+    ));
+    let text = r#"Scene(entities: [(name: "nothing", mesh: Triangles(positions: []))])"#;
+    match SceneFile::parse(text, "empty.ron") {
+        Err(error @ SceneError::Mesh { .. }) => {
+            let message = error.to_string();
+            assert!(
+                message.contains("nothing") && message.contains("no triangles"),
+                "{message}"
+            )
+        }
+        other => panic!("expected a mesh error, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_million_triangles_in_one_mesh() {
+    // 1000 sectors × 500 stacks: 998 000 triangles.
+    let scene = r#"Scene(ambient: (0.1, 0.1, 0.1),
+        camera: (position: (0.0, 0.0, 3.0)),
+        lights: [Directional(direction: (-1.0, -1.0, -1.0), intensity: (1.0, 1.0, 1.0))],
+        entities: [(mesh: Sphere(radius: 1.0, sectors: 1000, stacks: 500),
+            material: (diffuse: (0.7, 0.7, 0.7), specular: (0.4, 0.4, 0.4), shininess: 30.0))])"#;
+    let reports = check_against_reference("million-triangles", || world(scene), 64, 64);
+    assert!(!reports.is_empty());
+    for backend in backends() {
+        let mut w = world(scene);
+        let mut renderer = Renderer::new(gpu(backend));
+        renderer.render(&mut w, 16, 16).unwrap();
+        assert_eq!(Renderer::stats(&w).triangles, 998_000);
+    }
+}
+
+#[test]
+fn extreme_shininess_and_intensity() {
+    for (case, material, intensity) in [
+        (
+            "shininess-0",
+            "specular: (0.5, 0.5, 0.5), shininess: 0.0",
+            0.8,
+        ),
+        (
+            "shininess-1e-3",
+            "specular: (0.5, 0.5, 0.5), shininess: 0.001",
+            0.8,
+        ),
+        (
+            "shininess-1e4",
+            "specular: (1.0, 1.0, 1.0), shininess: 10000.0",
+            0.8,
+        ),
+        (
+            "intensity-0",
+            "specular: (0.5, 0.5, 0.5), shininess: 20.0",
+            0.0,
+        ),
+        (
+            "intensity-1e6",
+            "specular: (0.5, 0.5, 0.5), shininess: 20.0",
+            1e6,
+        ),
+    ] {
+        let scene = format!(
+            r#"Scene(ambient: (0.1, 0.1, 0.1),
+            camera: (position: (0.0, 0.0, 4.0)),
+            lights: [Point(position: (1.5, 1.5, 3.0), intensity: ({intensity}, {intensity}, {intensity}))],
+            entities: [(mesh: Sphere(radius: 1.0, sectors: 48, stacks: 24),
+                material: (diffuse: (0.6, 0.4, 0.3), {material}))])"#
+        );
+        check_all_shadings(case, &parse(&scene), W, H);
+    }
+}
+
+#[test]
+fn a_light_on_the_surface_and_a_light_inside_a_closed_mesh() {
+    // On the surface: the light sits exactly on a vertex of the plane (d = 0 there).
+    let on_surface = r#"Scene(ambient: (0.1, 0.1, 0.1),
+        camera: (position: (0.0, 3.0, 3.0)),
+        lights: [Point(position: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0), attenuation: (0.0, 0.0, 1.0))],
+        entities: [(mesh: Plane(size: 4.0), material: (diffuse: (0.8, 0.8, 0.8), specular: (0.5, 0.5, 0.5), shininess: 8.0))])"#;
+    check_all_shadings("light-on-surface", &parse(on_surface), W, H);
+    // Inside a closed cube, seen from outside: the outside is unlit, ambient only.
+    let inside = r#"Scene(ambient: (0.2, 0.2, 0.2),
+        camera: (position: (2.0, 2.0, 3.0)),
+        lights: [Point(position: (0.1, 0.0, 0.0), intensity: (1.0, 1.0, 1.0))],
+        entities: [(mesh: Cube(size: 1.0), material: (diffuse: (0.8, 0.3, 0.3), specular: (0.5, 0.5, 0.5), shininess: 8.0))])"#;
+    check_all_shadings("light-inside-mesh", &parse(inside), W, H);
+}
+
+#[test]
+fn a_camera_inside_an_object() {
+    // Inside a two-sided sphere, looking at its lit inner wall.
+    let scene = r#"Scene(ambient: (0.1, 0.1, 0.1),
+        camera: (position: (0.0, 0.0, 0.2), target: (0.0, 0.0, -1.0)),
+        lights: [Point(position: (0.3, 0.3, 0.0), intensity: (1.0, 1.0, 1.0))],
+        entities: [(mesh: Sphere(radius: 2.0, sectors: 48, stacks: 24),
+            material: (diffuse: (0.5, 0.7, 0.9), specular: (0.3, 0.3, 0.3), shininess: 10.0, two_sided: true))])"#;
+    check_all_shadings("camera-inside", &parse(scene), W, H);
+}
+
+#[test]
+fn up_parallel_to_the_view_is_a_clear_error_not_a_nan_matrix() {
+    let text = r#"Scene(camera: (position: (0.0, 5.0, 0.0), target: (0.0, 0.0, 0.0), up: (0.0, 1.0, 0.0)),
+        entities: [(mesh: Cube(size: 1.0))])"#;
+    // The scene file rejects it when loading...
+    assert!(SceneFile::parse(text, "up.ron").is_err());
+    // ...and a camera made through the API is rejected by both renderers.
+    let mut w = world("Scene(entities: [(mesh: Cube(size: 1.0))])");
+    let mut q = w.query::<&mut lucent_scene::Camera>();
+    for mut camera in q.iter_mut(&mut w) {
+        camera.position = glam::Vec3::new(0.0, 5.0, 0.0);
+        camera.target = glam::Vec3::ZERO;
+        camera.up = glam::Vec3::Y;
+    }
+    for backend in backends() {
+        match Renderer::new(gpu(backend)).render(&mut w, 16, 16) {
+            Err(RenderError::BadCamera { reason }) => {
+                assert!(reason.contains("parallel"), "{reason}")
+            }
+            other => panic!("{}: expected BadCamera, got {other:?}", backend.name()),
+        }
+    }
+    assert!(lucent_reference::render(&w, 16, 16).is_err());
+}
+
+#[test]
+fn jittered_equal_depths_never_reorder_between_frames() {
+    // Eight blended quads at the same depth, side by side and overlapping; each frame
+    // every quad moves by a random amount along the view axis that cancels out
+    // (+ε then −ε), so the depths stay exactly tied. The image must never change.
+    let scene = r#"Scene(ambient: (1.0, 1.0, 1.0),
+        camera: (projection: Orthographic(height: 4.0, near: 0.1, far: 20.0), position: (0.0, 0.0, 5.0)),
+        entities: [
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (-1.4, 0.0, 0.0)), material: (ambient: (1.0, 0.0, 0.0), alpha: 0.5, alpha_mode: Blend)),
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (-1.0, 0.0, 0.0)), material: (ambient: (0.0, 1.0, 0.0), alpha: 0.5, alpha_mode: Blend)),
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (-0.6, 0.0, 0.0)), material: (ambient: (0.0, 0.0, 1.0), alpha: 0.5, alpha_mode: Blend)),
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (-0.2, 0.0, 0.0)), material: (ambient: (1.0, 1.0, 0.0), alpha: 0.5, alpha_mode: Blend)),
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (0.2, 0.0, 0.0)), material: (ambient: (0.0, 1.0, 1.0), alpha: 0.5, alpha_mode: Blend)),
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (0.6, 0.0, 0.0)), material: (ambient: (1.0, 0.0, 1.0), alpha: 0.5, alpha_mode: Blend)),
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (1.0, 0.0, 0.0)), material: (ambient: (1.0, 1.0, 1.0), alpha: 0.5, alpha_mode: Blend)),
+            (mesh: Quad(width: 1.5, height: 1.5), transform: (translation: (1.4, 0.0, 0.0)), material: (ambient: (0.5, 0.5, 0.5), alpha: 0.5, alpha_mode: Blend)),
+        ])"#;
+    for backend in backends() {
+        let mut w = world(scene);
+        let mut renderer = Renderer::new(gpu(backend));
+        let first = renderer.render(&mut w, 64, 32).unwrap();
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let entities: Vec<Entity> = w
+            .query_filtered::<Entity, With<lucent_scene::Material>>()
+            .iter(&w)
+            .collect();
+        for frame in 0..20 {
+            for &e in &entities {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let jitter = (state % 1000) as f32 * 1e-4 + 1e-4;
+                let mut t = w.get_mut::<lucent_scene::Transform>(e).unwrap();
+                // Two moves that cancel: a change, and exactly the same depth after.
+                let z = t.translation.z;
+                t.translation.z = z + jitter;
+                t.translation.z = z;
+            }
+            let image = renderer.render(&mut w, 64, 32).unwrap();
+            assert!(
+                Renderer::stats(&w).transparent_sorted,
+                "{}: marked moved, so re-sorted",
+                backend.name()
+            );
+            assert_eq!(
+                image,
+                first,
+                "{}: frame {frame} reordered ties",
+                backend.name()
+            );
+        }
+    }
+}
