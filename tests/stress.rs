@@ -217,3 +217,85 @@ fn jittered_equal_depths_never_reorder_between_frames() {
         }
     }
 }
+
+/// Two overlapping quads at distance 100 under a near 1e-4 / far 1e6 camera, the
+/// green one `gap` nearer and drawn last (opaque instances in spawn order, red first):
+/// if the depth test cannot tell them apart, the strict test rejects green and red
+/// shows. Returns the share of green pixels.
+fn nearer_wins(backend: lucent_render::BackendChoice, gap: f32) -> f64 {
+    let scene = format!(
+        r#"Scene(ambient: (1.0, 1.0, 1.0),
+        camera: (projection: Perspective(fov_y_degrees: 2.0, near: 0.0001, far: 1000000.0), position: (0.0, 0.0, 0.0), target: (0.0, 0.0, -1.0)),
+        entities: [
+            (name: "red, farther", mesh: Quad(width: 10.0, height: 10.0), transform: (translation: (0.0, 0.0, -100.0)), material: (ambient: (1.0, 0.0, 0.0))),
+            (name: "green, nearer", mesh: Quad(width: 10.0, height: 10.0), transform: (translation: (0.0, 0.0, {z})), material: (ambient: (0.0, 1.0, 0.0))),
+        ])"#,
+        z = -100.0 + gap
+    );
+    let mut w = world(&scene);
+    let mut renderer = Renderer::new(gpu(backend));
+    renderer.set_options(lucent_render::RenderOptions {
+        opaque_front_to_back: false,
+        ..Default::default()
+    });
+    let image = renderer.render(&mut w, 32, 32).unwrap();
+    let green = image.pixels().filter(|p| p.0[..3] == [0, 255, 0]).count();
+    green as f64 / (32.0 * 32.0)
+}
+
+#[test]
+fn near_1e_minus_4_far_1e6_keeps_surfaces_1e_minus_3_apart_in_order() {
+    // With a standard [0, 1] depth range the two depths differ by ~1e-11 near 1, far
+    // below f32's resolution there; reversed-Z puts them near 1e-6, where f32 resolves
+    // ~1e-13. That holds where the depth written is the shader's z/w: Vulkan. wgpu's GL
+    // backend rewrites every vertex shader to `gl_Position.z = 2z − w` (mapping [0, 1]
+    // to GL's [−1, 1]) in f32, which at w = 100 keeps only ~8e-6 of z: there the two
+    // surfaces need to be several units apart at this distance, whatever the depth
+    // convention. So GL is held to a 10-unit gap and the 1e-3 gap is reported.
+    for backend in backends() {
+        match backend {
+            lucent_render::BackendChoice::Gl => {
+                let fine = nearer_wins(backend, 1e-3);
+                eprintln!(
+                    "gl: 1e-3 apart at distance 100: nearer surface on {:.1}% of pixels",
+                    fine * 100.0
+                );
+                assert_eq!(nearer_wins(backend, 10.0), 1.0, "gl: 10 units apart");
+            }
+            _ => assert_eq!(
+                nearer_wins(backend, 1e-3),
+                1.0,
+                "{}: the nearer surface must win everywhere",
+                backend.name()
+            ),
+        }
+    }
+    let scene = r#"Scene(ambient: (1.0, 1.0, 1.0),
+        camera: (projection: Perspective(fov_y_degrees: 2.0, near: 0.0001, far: 1000000.0), position: (0.0, 0.0, 0.0), target: (0.0, 0.0, -1.0)),
+        entities: [
+            (mesh: Quad(width: 10.0, height: 10.0), transform: (translation: (0.0, 0.0, -100.0)), material: (ambient: (1.0, 0.0, 0.0))),
+            (mesh: Quad(width: 10.0, height: 10.0), transform: (translation: (0.0, 0.0, -99.999)), material: (ambient: (0.0, 1.0, 0.0))),
+        ])"#;
+    // Why reversed-Z: the two depths in f32 under each convention.
+    let depth = |projection: glam::Mat4, z: f32| {
+        let clip = projection * glam::Vec4::new(0.0, 0.0, z, 1.0);
+        clip.z / clip.w
+    };
+    let fov = 2f32.to_radians();
+    let standard = glam::Mat4::perspective_rh(fov, 1.0, 1e-4, 1e6);
+    let reversed = glam::Mat4::perspective_rh(fov, 1.0, 1e6, 1e-4);
+    assert_eq!(
+        depth(standard, -100.0),
+        depth(standard, -99.999),
+        "standard: tied in f32"
+    );
+    assert!(
+        depth(reversed, -99.999) > depth(reversed, -100.0),
+        "reversed: nearer is greater"
+    );
+    let reference = lucent_reference::render(&world(scene), 32, 32).unwrap();
+    assert!(
+        reference.rgba.pixels().all(|p| p.0[..3] == [0, 255, 0]),
+        "reference"
+    );
+}

@@ -173,7 +173,8 @@ impl ExactScene {
             let p: DVec4 = inverse * DVec4::new(ndc_x, ndc_y, z, 1.0);
             p.truncate() / p.w
         };
-        let (near, far) = (unproject(0.0), unproject(1.0));
+        // Reversed-Z: depth 1 is the near plane, 0 the far one.
+        let (near, far) = (unproject(1.0), unproject(0.0));
         let direction = far - near;
         match self {
             ExactScene::Sphere | ExactScene::Ellipsoid => {
@@ -515,6 +516,10 @@ pub fn plot(
                     "ms per frame (wall)"
                 })
                 .y_desc("mean error, 1/255")
+                .x_labels(6)
+                .y_labels(6)
+                .x_label_formatter(&|x| format!("{x:.3}"))
+                .y_label_formatter(&|y| format!("{y:.3}"))
                 .label_style(("sans-serif", 13))
                 .draw()?;
             for (shading, color) in [

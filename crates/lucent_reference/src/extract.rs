@@ -49,11 +49,12 @@ impl ViewF64 {
                 near,
                 far,
             } => (
+                // Reversed-Z, as the GPU: depth 1 at the near plane, 0 at the far one.
                 DMat4::perspective_rh(
                     (fov_y_degrees as f64).to_radians(),
                     aspect,
-                    near as f64,
                     far as f64,
+                    near as f64,
                 ),
                 false,
             ),
@@ -66,8 +67,8 @@ impl ViewF64 {
                         half_w,
                         -half_h,
                         half_h,
-                        near as f64,
                         far as f64,
+                        near as f64,
                     ),
                     true,
                 )

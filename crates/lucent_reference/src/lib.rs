@@ -8,7 +8,7 @@
 //! - [`extract`] turns the world into an `f64` snapshot (camera, lights, draws).
 //! - [`lighting`] evaluates the lighting equation of SPEC §2 with its guards.
 //! - [`raster`] clips to the near and far planes, rasterises with pixel centres and the
-//!   top-left rule, interpolates perspective-correctly and depth-tests with `Less`.
+//!   top-left rule, interpolates perspective-correctly and depth-tests with `Greater` (reversed-Z).
 //!
 //! Conventions shared with the GPU: counter-clockwise front faces, back faces culled,
 //! flat shading at the first vertex with the geometric normal, Gouraud per vertex

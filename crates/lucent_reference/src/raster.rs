@@ -2,12 +2,12 @@
 //!
 //! For each triangle, in draw order: evaluate what the shading model evaluates per
 //! vertex or per triangle (SPEC §3), transform to clip space, clip against the near
-//! (`z ≥ 0`) and far (`z ≤ w`) planes, project to pixels (`x` right, `y` down, pixel
+//! (`z ≤ w`) and far (`z ≥ 0`) planes (reversed-Z), project to pixels (`x` right, `y` down, pixel
 //! centres at `+½`), cull back faces of one-sided materials (counter-clockwise in NDC
 //! is front; two-sided materials light back faces with the negated normal), and cover
 //! every pixel centre inside under the top-left rule. Attributes are interpolated
-//! perspective-correctly; depth (`z/w`) linearly in screen space, tested with `Less`
-//! against a buffer cleared to 1.
+//! perspective-correctly; depth (`z/w`) linearly in screen space, tested with `Greater`
+//! against a buffer cleared to 0 (reversed-Z: depth 1 at the near plane).
 //!
 //! Blended draws (SPEC §4) test depth without writing it and store
 //! `α·clamp(src) + (1 − α)·dst` on all four channels, rounded to the 8-bit target after
@@ -311,8 +311,9 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let (ba, bb, bc) = (wa / tri.area, wb / tri.area, wc / tri.area);
             let z = ba * a.z + bb * b.z + bc * c.z;
             let i = (y - band.y0) * band.width + x;
-            // Depth test `Less`; depths are finite, so `>=` is its exact negation.
-            if z >= band.depth[i] {
+            // Depth test `Greater` (reversed-Z); depths are finite, so `<=` is its
+            // exact negation.
+            if z <= band.depth[i] {
                 continue;
             }
             // Perspective-correct weights.
@@ -394,7 +395,8 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
     }
     let clear = s.clear.to_array();
     let mut color = vec![clear; w * h];
-    let mut depth = vec![1.0f64; w * h];
+    // Reversed-Z: cleared to the far plane, 0.
+    let mut depth = vec![0.0f64; w * h];
     let mut entity = vec![0u32; w * h];
     let mut coverage = vec![0u64; w * h];
     let mut ambiguous = vec![false; w * h];

@@ -5,8 +5,8 @@
 //! RenderSet::Prepare      begin_frame, update_world_bounds, sync_instances,
 //!                         prepare_target, prepare_view, prepare_lights
 //! RenderSet::Queue        cull_instances, queue_opaque, queue_transparent, upload_instances
-//! RenderSet::Opaque       opaque_pass       (clear; depth Less, writes on)
-//! RenderSet::Transparent  transparent_pass  (depth Less, writes off, blend; skipped if empty)
+//! RenderSet::Opaque       opaque_pass       (clear; depth Greater — reversed-Z —, writes on)
+//! RenderSet::Transparent  transparent_pass  (depth Greater, writes off, blend; skipped if empty)
 //! RenderSet::Submit       submit            (one command buffer; no wait, no readback)
 //! ```
 //!

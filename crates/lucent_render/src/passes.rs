@@ -86,7 +86,8 @@ fn record_draws(
 }
 
 /// A render pass on the frame's colour and depth targets: cleared to `clear` (colour)
-/// and 1 (depth), or loading what earlier passes drew when `clear` is `None`.
+/// and 0 (depth: the far plane under reversed-Z), or loading what earlier passes drew
+/// when `clear` is `None`.
 fn begin_pass<'e>(
     encoder: &'e mut wgpu::CommandEncoder,
     target: &RenderTarget,
@@ -95,7 +96,7 @@ fn begin_pass<'e>(
     timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
 ) -> wgpu::RenderPass<'e> {
     let (color_load, depth_load) = match clear {
-        Some(color) => (wgpu::LoadOp::Clear(color), wgpu::LoadOp::Clear(1.0)),
+        Some(color) => (wgpu::LoadOp::Clear(color), wgpu::LoadOp::Clear(0.0)),
         None => (wgpu::LoadOp::Load, wgpu::LoadOp::Load),
     };
     encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -188,7 +189,8 @@ impl PassResources<'_> {
     }
 }
 
-/// Clears the target and draws the opaque phase (depth `Less`, depth writes on). It
+/// Clears the target and draws the opaque phase (depth `Greater`, reversed-Z, depth
+/// writes on). It
 /// always runs: with nothing opaque in view it is the frame's clear.
 pub(crate) fn opaque_pass(
     clear: Option<Res<ClearColor>>,

@@ -417,7 +417,8 @@ fn build_pipeline(
             format: DEPTH_FORMAT,
             // Transparent draws test against depth but never write it (SPEC §4).
             depth_write_enabled: Some(key.alpha == AlphaMode::Opaque),
-            depth_compare: Some(wgpu::CompareFunction::Less),
+            // Reversed-Z (see `lucent_scene::Camera::view`): nearer is greater.
+            depth_compare: Some(wgpu::CompareFunction::Greater),
             stencil: Default::default(),
             bias: Default::default(),
         }),

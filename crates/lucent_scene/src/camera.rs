@@ -77,7 +77,10 @@ pub struct View {
 }
 
 impl Camera {
-    /// Matrices for an image `width / height = aspect`. Right-handed, depth in [0, 1].
+    /// Matrices for an image `width / height = aspect`. Right-handed, depth in [0, 1],
+    /// **reversed-Z**: depth 1 at the near plane and 0 at the far plane (SPEC §4's
+    /// alternative), so a floating-point depth buffer keeps its precision far from the
+    /// camera. Renderers test depth with `Greater` and clear it to 0.
     pub fn view(&self, aspect: f32) -> View {
         let view = Mat4::look_at_rh(self.position, self.target, self.up);
         let (projection, orthographic) = match self.projection {
@@ -86,14 +89,14 @@ impl Camera {
                 near,
                 far,
             } => (
-                Mat4::perspective_rh(fov_y_degrees.to_radians(), aspect, near, far),
+                Mat4::perspective_rh(fov_y_degrees.to_radians(), aspect, far, near),
                 false,
             ),
             Projection::Orthographic { height, near, far } => {
                 let half_h = height * 0.5;
                 let half_w = half_h * aspect;
                 (
-                    Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, near, far),
+                    Mat4::orthographic_rh(-half_w, half_w, -half_h, half_h, far, near),
                     true,
                 )
             }
