@@ -27,9 +27,15 @@
 // squared lengths and denominators against thresholds; none relies on `x != x`, which a
 // compiler may delete (SPEC §2).
 
+// Camera-relative rendering: every position the shaders work with is `world − camera
+// position` (the camera sits at the origin), so a scene far from the origin keeps the
+// precision it has near it. `world_point` forms it as R·S·p + (t − eye), where t and
+// eye are exact f32 values whose difference is exact when they are close; light
+// positions arrive relative already (computed in f64 on the CPU).
 struct Frame {
+    // projection · view rotation (no translation): for camera-relative positions.
     view_proj: mat4x4<f32>,
-    // xyz: camera position; w: 1 for perspective, 0 for orthographic.
+    // xyz: camera position (world); w: 1 for perspective, 0 for orthographic.
     camera_position: vec4<f32>,
     // xyz: unit forward axis of the camera.
     camera_forward: vec4<f32>,
@@ -41,7 +47,7 @@ struct Frame {
 };
 
 struct Light {
-    // xyz: world position (point, spot).
+    // xyz: position relative to the camera (point, spot).
     position: vec4<f32>,
     // xyz: unit direction the light travels along (directional, spot).
     direction: vec4<f32>,
@@ -109,12 +115,13 @@ fn pow_plus(x: f32, f: f32) -> f32 {
     return pow(x, f);
 }
 
-// v̂: towards the eye (perspective) or against the forward axis (orthographic).
+// v̂ at the camera-relative point p: towards the eye at the origin (perspective) or
+// against the forward axis (orthographic).
 fn view_vector(p: vec3<f32>) -> vec3<f32> {
     if frame.camera_position.w == 0.0 {
         return -frame.camera_forward.xyz;
     }
-    let to_eye = frame.camera_position.xyz - p;
+    let to_eye = -p;
     let len2 = dot(to_eye, to_eye);
     if len2 <= TINY {
         return vec3<f32>(0.0);
@@ -278,12 +285,15 @@ fn instance_at(instance_index: u32) -> Instance {
     return instances[draw_list[instance_index]];
 }
 
+// The camera-relative position of object point p (see the note at `Frame`).
 fn world_point(instance: Instance, p: vec3<f32>) -> vec3<f32> {
-    return (instance.model * vec4<f32>(p, 1.0)).xyz;
+    let m = instance.model;
+    let linear = mat3x3<f32>(m[0].xyz, m[1].xyz, m[2].xyz);
+    return linear * p + (m[3].xyz - frame.camera_position.xyz);
 }
 
-fn to_clip(world: vec3<f32>) -> vec4<f32> {
-    return frame.view_proj * vec4<f32>(world, 1.0);
+fn to_clip(relative: vec3<f32>) -> vec4<f32> {
+    return frame.view_proj * vec4<f32>(relative, 1.0);
 }
 
 // texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
@@ -427,7 +437,7 @@ fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> 
 
 struct PhongVarying {
     @builtin(position) clip: vec4<f32>,
-    @location(0) world_position: vec3<f32>,
+    @location(0) relative_position: vec3<f32>, // camera-relative
     @location(1) world_normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(3) tint: vec3<f32>,
@@ -440,7 +450,7 @@ fn vs_phong(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> P
     let p = world_point(instance, in.position);
     var out: PhongVarying;
     out.clip = to_clip(p);
-    out.world_position = p;
+    out.relative_position = p;
     out.world_normal = instance.normal_matrix * in.normal;
     out.material = instance.material.x;
     out.uv = in.uv;
@@ -455,6 +465,6 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
         normal = -normal;
     }
     // `lighting` re-normalises the interpolated normal.
-    let c = lighting(in.world_position, normal, in.tint, materials[in.material]);
+    let c = lighting(in.relative_position, normal, in.tint, materials[in.material]);
     return output(c.base, c.specular, in.uv, in.material);
 }

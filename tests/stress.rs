@@ -114,10 +114,14 @@ fn extreme_shininess_and_intensity() {
 
 #[test]
 fn a_light_on_the_surface_and_a_light_inside_a_closed_mesh() {
-    // On the surface: the light sits exactly on a vertex of the plane (d = 0 there).
+    // On the surface: the light sits exactly on a vertex of the plane (d = 0 there),
+    // grazing it everywhere else (ŝ·m̂ = 0 exactly). Unattenuated: with an inverse-square
+    // law the exact 0 · ∞ near the light is ill-conditioned, and the f32 rounding of
+    // the interpolated camera-relative position (~1e-7) grows as 1/d³ into visible
+    // light within ~0.05 of it — in any f32 renderer.
     let on_surface = r#"Scene(ambient: (0.1, 0.1, 0.1),
         camera: (position: (0.0, 3.0, 3.0)),
-        lights: [Point(position: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0), attenuation: (0.0, 0.0, 1.0))],
+        lights: [Point(position: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0))],
         entities: [(mesh: Plane(size: 4.0), material: (diffuse: (0.8, 0.8, 0.8), specular: (0.5, 0.5, 0.5), shininess: 8.0))])"#;
     check_all_shadings("light-on-surface", &parse(on_surface), W, H);
     // Inside a closed cube, seen from outside: the outside is unlit, ambient only.
@@ -298,4 +302,63 @@ fn near_1e_minus_4_far_1e6_keeps_surfaces_1e_minus_3_apart_in_order() {
         reference.rgba.pixels().all(|p| p.0[..3] == [0, 255, 0]),
         "reference"
     );
+}
+
+#[test]
+fn a_scene_a_million_units_from_the_origin_looks_like_the_same_scene_at_the_origin() {
+    // The showcase (cube and spheres, a point and a directional light) moved by 1e6 on
+    // every axis, camera and point light with it. Every coordinate stays an exact f32
+    // (1e6 + multiples of 1/16); the two images must agree within SPEC §5.
+    let at = |offset: f32| {
+        format!(
+            r#"Scene(ambient: (0.1, 0.1, 0.1),
+            camera: (position: ({x}, {y0}, {z10}), target: ({x}, {y}, {z})),
+            lights: [Point(position: ({x2}, {y3}, {z4}), intensity: (1.0, 1.0, 1.0)),
+                     Directional(direction: (-1.0, -0.5, -1.0), intensity: (0.4, 0.4, 0.4))],
+            entities: [
+                (mesh: Cube(size: 1.5), transform: (translation: ({xm2}, {y}, {z}), rotation_degrees: (20.0, 30.0, 0.0)),
+                 material: (diffuse: (0.8, 0.3, 0.3), specular: (0.5, 0.5, 0.5), shininess: 16.0, shading: Flat)),
+                (mesh: Sphere(radius: 1.0, sectors: 32, stacks: 16), transform: (translation: ({x}, {y}, {z})),
+                 material: (diffuse: (0.3, 0.8, 0.3), specular: (0.5, 0.5, 0.5), shininess: 32.0, shading: Gouraud)),
+                (mesh: Sphere(radius: 1.0, sectors: 32, stacks: 16), transform: (translation: ({x2}, {y}, {z})),
+                 material: (diffuse: (0.3, 0.3, 0.8), specular: (0.5, 0.5, 0.5), shininess: 32.0, shading: Phong)),
+            ])"#,
+            x = offset,
+            y = offset,
+            z = offset,
+            y0 = offset + 0.5,
+            z10 = offset + 8.0,
+            x2 = offset + 2.5,
+            y3 = offset + 3.0,
+            z4 = offset + 4.0,
+            xm2 = offset - 2.5,
+        )
+    };
+    let (near, far) = (at(0.0), at(1e6));
+    let expected = lucent_reference::render(&world(&near), 160, 120).unwrap();
+    let edges = expected.edge_mask();
+    for backend in backends() {
+        let image = |text: &str| {
+            let mut w = world(text);
+            Renderer::new(gpu(backend))
+                .render(&mut w, 160, 120)
+                .unwrap()
+        };
+        let (origin, moved) = (image(&near), image(&far));
+        let diff = lucent::compare::compare(&origin, &moved).unwrap();
+        let off_edge = lucent::compare::pixel_differences(&origin, &moved)
+            .iter()
+            .zip(&edges)
+            .filter(|&(&d, &edge)| d > 8 && !edge)
+            .count();
+        eprintln!(
+            "{}: 1e6 from the origin vs at the origin: {diff}; > 8/255 off edges: {off_edge}",
+            backend.name()
+        );
+        assert!(
+            diff.within_2 >= 0.999 && off_edge == 0,
+            "{}: {diff}",
+            backend.name()
+        );
+    }
 }

@@ -20,7 +20,8 @@ pub(crate) struct FrameUniform {
 impl FrameUniform {
     pub fn new(view: &View, ambient: Vec3, light_count: [u32; 3]) -> Self {
         Self {
-            view_proj: view.view_projection.to_cols_array_2d(),
+            // Camera-relative: the shaders transform `world − camera position`.
+            view_proj: view.view_projection_relative.to_cols_array_2d(),
             camera_position: view
                 .position
                 .extend(if view.orthographic { 0.0 } else { 1.0 })
@@ -32,7 +33,16 @@ impl FrameUniform {
     }
 }
 
-/// One light of any kind; which kind follows from its place in the buffer.
+/// `position − eye` in f64, rounded once: light positions are camera-relative on the GPU.
+fn relative(position: Vec3, eye: Vec3) -> [f32; 4] {
+    (position.as_dvec3() - eye.as_dvec3())
+        .as_vec3()
+        .extend(1.0)
+        .to_array()
+}
+
+/// One light of any kind; which kind follows from its place in the buffer. Positions are
+/// relative to the camera (see `shaders/lit.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct LightUniform {
@@ -51,9 +61,9 @@ fn attenuation(a: &Attenuation) -> [f32; 4] {
 }
 
 impl LightUniform {
-    pub fn point(light: &PointLight) -> Self {
+    pub fn point(light: &PointLight, eye: Vec3) -> Self {
         Self {
-            position: light.position.extend(1.0).to_array(),
+            position: relative(light.position, eye),
             direction: [0.0; 4],
             intensity: light.intensity.extend(0.0).to_array(),
             attenuation: attenuation(&light.attenuation),
@@ -71,9 +81,9 @@ impl LightUniform {
         }
     }
 
-    pub fn spot(light: &SpotLight) -> Self {
+    pub fn spot(light: &SpotLight, eye: Vec3) -> Self {
         Self {
-            position: light.position.extend(1.0).to_array(),
+            position: relative(light.position, eye),
             direction: light.direction.normalize_or_zero().extend(0.0).to_array(),
             intensity: light.intensity.extend(0.0).to_array(),
             attenuation: attenuation(&light.attenuation),

@@ -101,11 +101,13 @@ pub(crate) fn prepare_lights(
     let view = view.0.ok_or_else(|| missing("the camera view"))?;
     let gpu = &device.0;
     // One buffer, grouped by kind: points, then directionals, then spots.
-    let mut lights: Vec<LightUniform> = points.iter().map(LightUniform::point).collect();
+    let eye = view.position;
+    let mut lights: Vec<LightUniform> =
+        points.iter().map(|l| LightUniform::point(l, eye)).collect();
     let point_count = lights.len() as u32;
     lights.extend(directionals.iter().map(LightUniform::directional));
     let directional_count = lights.len() as u32 - point_count;
-    lights.extend(spots.iter().map(LightUniform::spot));
+    lights.extend(spots.iter().map(|l| LightUniform::spot(l, eye)));
     let spot_count = lights.len() as u32 - point_count - directional_count;
     kinds.0 = LightKinds {
         point: point_count > 0,

@@ -134,7 +134,10 @@ pub(crate) fn cull_instances(
         || instances.transparent_membership_changed;
     if visibility.inputs_changed || instances_changed {
         visibility.inputs = Some(inputs);
-        let frustum = Frustum::from_view_projection(&view.view_projection);
+        // Camera-relative, as the shaders draw: far from the origin the planes of the
+        // absolute matrix lose their precision.
+        let frustum = Frustum::from_view_projection(&view.view_projection_relative);
+        let eye = view.position;
         std::mem::swap(&mut visibility.opaque, &mut visibility.previous_opaque);
         visibility.opaque.clear();
         visibility.blended_visible.clear();
@@ -147,7 +150,7 @@ pub(crate) fn cull_instances(
             if entry.kind == SlotKind::Free {
                 continue;
             }
-            if !frustum.intersects(&entry.bounds) {
+            if !frustum.intersects(&relative_bounds(&entry.bounds, eye)) {
                 visibility.culled += 1;
             } else if entry.kind == SlotKind::Blended {
                 visibility.blended_visible[slot] = true;
@@ -163,6 +166,18 @@ pub(crate) fn cull_instances(
     stats.entities_culled = visibility.culled;
     stats.entities_visible = visibility.opaque.len() + visibility.blended;
     Ok(())
+}
+
+/// `bounds − eye`, grown by a few f32 steps of the box's coordinates: the box was
+/// computed in f32 at its world position, the GPU transforms camera-relative, so the
+/// drawn geometry may reach a rounding step past the box.
+fn relative_bounds(bounds: &lucent_scene::Aabb, eye: glam::Vec3) -> lucent_scene::Aabb {
+    let scale = bounds.min.abs().max(bounds.max.abs()).max_element();
+    let pad = glam::Vec3::splat(scale * 8.0 * f32::EPSILON);
+    lucent_scene::Aabb {
+        min: bounds.min - eye - pad,
+        max: bounds.max - eye + pad,
+    }
 }
 
 /// Everything needed to make a draw ready: the mesh and texture stores, their GPU

@@ -70,6 +70,10 @@ pub struct View {
     pub view: Mat4,
     pub projection: Mat4,
     pub view_projection: Mat4,
+    /// `projection · view` for coordinates relative to the camera (`world − position`):
+    /// the view's rotation without its translation. GPU renderers transform
+    /// `world − position` with it, so a scene far from the origin keeps its precision.
+    pub view_projection_relative: Mat4,
     pub position: Vec3,
     /// Unit vector along which the camera looks.
     pub forward: Vec3,
@@ -105,6 +109,8 @@ impl Camera {
             view,
             projection,
             view_projection: projection * view,
+            view_projection_relative: projection
+                * Mat4::look_at_rh(Vec3::ZERO, self.target - self.position, self.up),
             position: self.position,
             forward: (self.target - self.position).normalize(),
             orthographic,
