@@ -3,6 +3,7 @@
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
+//! - `lighting_probe`: property tests of lit.wgsl's lighting (compute pass) against the f64 reference (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
 //! - `scale`: instancing, change-driven uploads, culling, shared meshes, `FrameStats` (GPU);
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
@@ -18,6 +19,7 @@ mod accuracy;
 mod analytic;
 mod frame;
 mod hardening;
+mod lighting_probe;
 mod lights;
 mod scale;
 mod scene_file;
