@@ -1,3 +1,4 @@
+// lucent: appended to lit.wgsl (validated that way by tests/shaders.rs)
 // A compute entry point that evaluates lit.wgsl's `lighting` at given points, so the
 // property tests (tests/lighting_probe.rs) can check the very shader code against the
 // f64 reference. It is appended to lit.wgsl by those tests only; the renderer never

@@ -23,7 +23,11 @@ fn every_wgsl_file_validates() {
     for entry in std::fs::read_dir(&dir).expect("shaders/ exists") {
         let path = entry.expect("readable dir entry").path();
         if path.extension().is_some_and(|e| e == "wgsl") {
-            let source = std::fs::read_to_string(&path).expect("readable shader");
+            let mut source = std::fs::read_to_string(&path).expect("readable shader");
+            // A test-only appendix (the lighting probe) is valid only after lit.wgsl.
+            if source.starts_with("// lucent: appended to lit.wgsl") {
+                source = format!("{}\n{source}", lucent_render::LIT_WGSL);
+            }
             validate(&path.display().to_string(), &source);
             count += 1;
         }

@@ -8,7 +8,7 @@
 //! |---|---|
 //! | [`scene`] (`lucent_scene`) | components, meshes, materials, lights, cameras, the RON scene file |
 //! | [`render`] (`lucent_render`) | wgpu device, typed pipelines, the render-graph systems, readback |
-//! | [`reference`] (`lucent_reference`) | the CPU reference renderer (f64), the yardstick of every GPU image |
+//! | [`reference`](mod@reference) (`lucent_reference`) | the CPU reference renderer (f64), the yardstick of every GPU image |
 //!
 //! [`compare`] holds the image metrics (`lucent diff`, the accuracy tests).
 
