@@ -50,6 +50,16 @@ fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
         ),
         ("alpha 1.5", Transform::IDENTITY, good.blended(1.5)),
         (
+            "scale 1e-16 (non-zero, but its inverse overflows f32)",
+            Transform::IDENTITY.with_scale(glam::Vec3::splat(1e-16)),
+            good,
+        ),
+        (
+            "non-unit rotation",
+            Transform::IDENTITY.with_rotation(glam::Quat::from_xyzw(0.0, 0.0, 0.0, 2.0)),
+            good,
+        ),
+        (
             "diffuse above 1",
             Transform::IDENTITY,
             Material {
@@ -90,6 +100,97 @@ fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
                 .render(&mut w, 32, 24)
                 .unwrap_or_else(|e| panic!("{case}, fixed: {e}"));
             assert_eq!(Renderer::stats(&w).instances, 4, "{case}");
+        }
+    }
+}
+
+#[test]
+fn bad_lights_and_ambient_made_through_the_api_are_errors() {
+    use lucent_scene::{Ambient, Attenuation, DirectionalLight, PointLight, SpotLight};
+    type Spawn = Box<dyn Fn(&mut World) -> Option<Entity>>;
+    let cases: Vec<(&str, Spawn)> = vec![
+        (
+            "NaN point intensity",
+            Box::new(|w| {
+                Some(
+                    w.spawn(PointLight::new(
+                        glam::Vec3::ONE,
+                        glam::Vec3::splat(f32::NAN),
+                    ))
+                    .id(),
+                )
+            }),
+        ),
+        (
+            "zero attenuation",
+            Box::new(|w| {
+                let mut light = PointLight::new(glam::Vec3::ONE, glam::Vec3::ONE);
+                light.attenuation = Attenuation {
+                    constant: 0.0,
+                    linear: 0.0,
+                    quadratic: 0.0,
+                };
+                Some(w.spawn(light).id())
+            }),
+        ),
+        (
+            "zero directional direction",
+            Box::new(|w| {
+                Some(
+                    w.spawn(DirectionalLight {
+                        direction: glam::Vec3::ZERO,
+                        intensity: glam::Vec3::ONE,
+                    })
+                    .id(),
+                )
+            }),
+        ),
+        (
+            "spot cutoff 120°",
+            Box::new(|w| {
+                Some(
+                    w.spawn(SpotLight {
+                        position: glam::Vec3::ONE,
+                        direction: -glam::Vec3::Y,
+                        cutoff_degrees: 120.0,
+                        exponent: 1.0,
+                        intensity: glam::Vec3::ONE,
+                        attenuation: Attenuation::NONE,
+                    })
+                    .id(),
+                )
+            }),
+        ),
+        (
+            "negative ambient",
+            Box::new(|w| {
+                w.insert_resource(Ambient(glam::Vec3::splat(-1.0)));
+                None
+            }),
+        ),
+    ];
+    for backend in backends() {
+        for (case, spawn) in &cases {
+            let mut w = world(SHOWCASE);
+            let bad = spawn(&mut w);
+            let name = bad.map_or("the Ambient resource".to_owned(), |e| format!("{e}"));
+            match Renderer::new(gpu(backend)).render(&mut w, 32, 24) {
+                Err(RenderError::InvalidComponent { entity, reason }) => {
+                    assert_eq!(entity, name, "{case}");
+                    eprintln!("{case}: {reason}");
+                }
+                other => panic!(
+                    "{} {case}: expected an error, got {other:?}",
+                    backend.name()
+                ),
+            }
+            assert!(
+                matches!(
+                    lucent_reference::render(&w, 32, 24),
+                    Err(lucent_reference::ExtractError::InvalidComponent { .. })
+                ),
+                "reference, {case}"
+            );
         }
     }
 }

@@ -9,6 +9,11 @@
 //! discontinuities (ŝ·m̂ = 0, where the highlight switches on; the spot cutoff; r̂·v̂
 //! or m̂·ĥ = 0 under small exponents; m̂·v̂ → 0 for Cook-Torrance; ŝ + v̂ → 0 for
 //! Blinn-Phong; a light at the point), where any f32 rounding may flip a case.
+//! Unclamped values must agree too, relatively: within 1e-3 of max(1, |reference|).
+//! Cook-Torrance roughness is drawn from [0.05, 1]: below that, GGX's peak
+//! `1 / (π α²)` (α = roughness², up to 3·10⁷ at 0.01) turns the f32 rounding of m̂·ĥ
+//! near 1 into large relative changes, so f32 cannot follow f64 there — the renderer
+//! allows [0.01, 1] and the stress tests check that corner against the reference.
 
 use crate::support::{backends, gpu};
 use glam::{DMat4, DVec3, Vec3};
@@ -452,6 +457,13 @@ fn the_shaders_lighting_is_finite_and_within_its_bound_of_the_f64_reference() {
                     continue;
                 };
                 for (c, (&got, want)) in colour.iter().zip(want.to_array()).enumerate() {
+                    let unclamped = (got as f64 - want).abs();
+                    prop_assert!(
+                        unclamped <= 1e-3 * want.abs().max(1.0),
+                        "channel {c} unclamped: {got} vs {want} for {probe:?} under {:?} {:?}",
+                        batch.model,
+                        batch.light
+                    );
                     let error = (got.clamp(0.0, 1.0) as f64 - want.clamp(0.0, 1.0)).abs();
                     worst.set(worst.get().max(error));
                     prop_assert!(
@@ -473,8 +485,9 @@ fn the_shaders_lighting_is_finite_and_within_its_bound_of_the_f64_reference() {
             "{}: {compared} probes compared, worst clamped error {worst:.2e} (bound {BOUND:.0e})",
             backend.name()
         );
+        let cases = runner.config().cases as usize;
         assert!(
-            compared > 48 * 64 / 2,
+            compared > cases * 64 / 2,
             "{}: too few probes compared: {compared}",
             backend.name()
         );

@@ -56,11 +56,11 @@ fn a_mesh_without_triangles_is_a_clear_error() {
 
 #[test]
 fn a_million_triangles_in_one_mesh() {
-    // 1000 sectors × 500 stacks: 998 000 triangles.
+    // 1000 sectors × 501 stacks: 2·1000·501 − 2·1000 = 1 000 000 triangles.
     let scene = r#"Scene(ambient: (0.1, 0.1, 0.1),
         camera: (position: (0.0, 0.0, 3.0)),
         lights: [Directional(direction: (-1.0, -1.0, -1.0), intensity: (1.0, 1.0, 1.0))],
-        entities: [(mesh: Sphere(radius: 1.0, sectors: 1000, stacks: 500),
+        entities: [(mesh: Sphere(radius: 1.0, sectors: 1000, stacks: 501),
             material: (diffuse: (0.7, 0.7, 0.7), specular: (0.4, 0.4, 0.4), shininess: 30.0))])"#;
     let reports = check_against_reference("million-triangles", || world(scene), 64, 64);
     assert!(!reports.is_empty());
@@ -68,7 +68,7 @@ fn a_million_triangles_in_one_mesh() {
         let mut w = world(scene);
         let mut renderer = Renderer::new(gpu(backend));
         renderer.render(&mut w, 16, 16).unwrap();
-        assert_eq!(Renderer::stats(&w).triangles, 998_000);
+        assert_eq!(Renderer::stats(&w).triangles, 1_000_000);
     }
 }
 
@@ -119,11 +119,17 @@ fn a_light_on_the_surface_and_a_light_inside_a_closed_mesh() {
     // law the exact 0 · ∞ near the light is ill-conditioned, and the f32 rounding of
     // the interpolated camera-relative position (~1e-7) grows as 1/d³ into visible
     // light within ~0.05 of it — in any f32 renderer.
+    // A fan of four triangles around the vertex (0, 0, 0) where the light sits.
     let on_surface = r#"Scene(ambient: (0.1, 0.1, 0.1),
         camera: (position: (0.0, 3.0, 3.0)),
         lights: [Point(position: (0.0, 0.0, 0.0), intensity: (1.0, 1.0, 1.0))],
-        entities: [(mesh: Plane(size: 4.0), material: (diffuse: (0.8, 0.8, 0.8), specular: (0.5, 0.5, 0.5), shininess: 8.0))])"#;
-    check_all_shadings("light-on-surface", &parse(on_surface), W, H);
+        entities: [(mesh: Triangles(
+            positions: [(0.0, 0.0, 0.0), (2.0, 0.0, 2.0), (2.0, 0.0, -2.0), (-2.0, 0.0, -2.0), (-2.0, 0.0, 2.0)],
+            normals: [(0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0)],
+            indices: [0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1]),
+            material: (diffuse: (0.8, 0.8, 0.8), specular: (0.5, 0.5, 0.5), shininess: 8.0))])"#;
+    // Odd sizes: a pixel centre sits on the image's centre line.
+    check_all_shadings("light-on-surface", &parse(on_surface), W + 1, H + 1);
     // Inside a closed cube, seen from outside: the outside is unlit, ambient only.
     let inside = r#"Scene(ambient: (0.2, 0.2, 0.2),
         camera: (position: (2.0, 2.0, 3.0)),
@@ -170,9 +176,10 @@ fn up_parallel_to_the_view_is_a_clear_error_not_a_nan_matrix() {
 
 #[test]
 fn jittered_equal_depths_never_reorder_between_frames() {
-    // Eight blended quads at the same depth, side by side and overlapping; each frame
-    // every quad moves by a random amount along the view axis that cancels out
-    // (+ε then −ε), so the depths stay exactly tied. The image must never change.
+    // Eight blended quads at the same depth, side by side and overlapping. Each frame
+    // every quad and the camera move by the same random amount along the view axis:
+    // new depths, re-sorted, still exactly tied (all values stay exact f32 multiples of
+    // 1/64). The image must never change: ties keep their entity order.
     let scene = r#"Scene(ambient: (1.0, 1.0, 1.0),
         camera: (projection: Orthographic(height: 4.0, near: 0.1, far: 20.0), position: (0.0, 0.0, 5.0)),
         entities: [
@@ -195,16 +202,20 @@ fn jittered_equal_depths_never_reorder_between_frames() {
             .iter(&w)
             .collect();
         for frame in 0..20 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let dz = (state % 64) as f32 / 64.0 - 0.5;
             for &e in &entities {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                let jitter = (state % 1000) as f32 * 1e-4 + 1e-4;
-                let mut t = w.get_mut::<lucent_scene::Transform>(e).unwrap();
-                // Two moves that cancel: a change, and exactly the same depth after.
-                let z = t.translation.z;
-                t.translation.z = z + jitter;
-                t.translation.z = z;
+                w.get_mut::<lucent_scene::Transform>(e)
+                    .unwrap()
+                    .translation
+                    .z += dz;
+            }
+            let mut q = w.query::<&mut lucent_scene::Camera>();
+            for mut camera in q.iter_mut(&mut w) {
+                camera.position.z += dz;
+                camera.target.z += dz;
             }
             let image = renderer.render(&mut w, 64, 32).unwrap();
             assert!(

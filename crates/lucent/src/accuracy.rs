@@ -13,11 +13,11 @@
 //!   the ray through the pixel centre meets `y = 0`, normal `+Y`.
 //!
 //! A tessellation `t` is a sphere of `t` sectors and `t / 2` stacks, or a plane grid of
-//! `t × t` cells. Error is measured over covered pixels only: for the sphere and
-//! ellipsoid, rays passing the centre (in the sphere's own space) within
-//! `0.95 · cos(2π / t)` — inside the inscribed mesh's silhouette, whose vertices are
-//! `2π / t` apart in latitude, so the mesh covers every such pixel and the error is
-//! shading, not coverage —; for the plane, `|x|, |z| ≤ 9.5`.
+//! `t × t` cells. Error is measured over covered pixels only, the same pixels for every
+//! cell of a scene and image size: for the sphere and ellipsoid, rays passing the centre
+//! (in the sphere's own space) within `0.95 · cos(max(2π / t₀, π / (t₀/2)))` for the
+//! coarsest tessellation `t₀` of the sweep — inside every swept mesh's silhouette, so
+//! the error is shading, not coverage —; for the plane, `|x|, |z| ≤ 9.5`.
 
 use crate::render::{RenderError, Renderer};
 use crate::scene::{
@@ -185,7 +185,12 @@ impl ExactScene {
                 // |o + t d|² = 1; the closest approach to the centre decides coverage.
                 let (a, b, c) = (d.dot(d), 2.0 * o.dot(d), o.dot(o) - 1.0);
                 let closest2 = c + 1.0 - b * b / (4.0 * a);
-                let radius = R_MAX * (2.0 * std::f64::consts::PI / t.max(3) as f64).cos();
+                // Inside the inscribed mesh's silhouette: its vertices are 2π/t apart
+                // in longitude and π/stacks in latitude.
+                let stacks = (t / 2).max(2) as f64;
+                let step = (2.0 * std::f64::consts::PI / t.max(3) as f64)
+                    .max(std::f64::consts::PI / stacks);
+                let radius = R_MAX * step.cos().max(0.0);
                 if closest2 > radius * radius {
                     return None;
                 }
@@ -208,7 +213,9 @@ impl ExactScene {
     }
 
     /// The exact, unclamped colour of every covered pixel of a `size × size` image of
-    /// the scene at tessellation `t` (which only decides which pixels count as covered).
+    /// the scene, with "covered" as for tessellation `t` (the answer itself does not
+    /// depend on it). The sweep takes the coarsest `t` of each curve, so every cell of
+    /// a scene and size is measured over the same pixels.
     pub fn exact(self, world: &World, t: u32, size: u32) -> Result<Vec<Option<DVec3>>, String> {
         let snapshot = extract(world, 1.0).map_err(|e| e.to_string())?;
         let material = &snapshot
@@ -246,8 +253,9 @@ pub struct ExactError {
     pub max: f64,
     /// PSNR over the covered pixels' RGB, dB (infinite when exact).
     pub psnr: f64,
-    /// FLIP mean of the image against the exact image (uncovered pixels copied, so
-    /// only covered pixels differ).
+    /// FLIP error of the image against the exact image, averaged over the covered
+    /// pixels (FLIP looks at neighbourhoods; uncovered pixels are copied from the image,
+    /// so they add no error of their own).
     pub flip_mean: f32,
 }
 
@@ -270,16 +278,33 @@ pub fn exact_error(image: &RgbaImage, exact: &[Option<DVec3>]) -> ExactError {
         max = max.max(worst);
     }
     let mse = squares / (3 * covered.max(1)) as f64;
+    let flip = crate::compare::flip_map(&expected, image);
+    let flip_covered: f32 = flip
+        .iter()
+        .zip(exact)
+        .filter(|(_, want)| want.is_some())
+        .map(|(e, _)| e)
+        .sum();
+    if covered == 0 {
+        // Nothing to measure: never counts as meeting a target.
+        return ExactError {
+            covered,
+            mean: f64::NAN,
+            max: f64::NAN,
+            psnr: f64::NAN,
+            flip_mean: f32::NAN,
+        };
+    }
     ExactError {
         covered,
-        mean: sum / covered.max(1) as f64,
+        mean: sum / covered as f64,
         max,
         psnr: if mse == 0.0 {
             f64::INFINITY
         } else {
             10.0 * (255.0 * 255.0 / mse).log10()
         },
-        flip_mean: crate::compare::flip_mean(&expected, image),
+        flip_mean: flip_covered / covered as f32,
     }
 }
 
@@ -466,7 +491,8 @@ pub fn conclusions(cells: &[AccuracyCell], targets: &[f64]) -> Vec<String> {
 }
 
 /// Draws error against frame time (log–log), one panel per scene at image size
-/// `size`, one curve per shading model (its points are the tessellations, finest last),
+/// `size`: every cell as a dot, and per shading model the line of its Pareto front (the
+/// cells that no faster cell of the same model beats on mean error),
 /// and writes it as a PNG to `path` (whole or not at all). Text needs a TrueType font:
 /// DejaVu Sans (Debian's `fonts-dejavu-core`) or the file named by `LUCENT_PLOT_FONT`.
 pub fn plot(
@@ -527,16 +553,21 @@ pub fn plot(
                 (Shading::Gouraud, BLUE),
                 (Shading::Phong, RGBColor(0, 150, 0)),
             ] {
-                // In tessellation order: the curve a user moves along by refining.
-                let mut curve: Vec<&&AccuracyCell> =
-                    mine.iter().filter(|c| c.shading == shading).collect();
-                curve.sort_by_key(|c| c.tessellation);
-                let points: Vec<(f64, f64)> = curve
+                let mut points: Vec<(f64, f64)> = mine
                     .iter()
+                    .filter(|c| c.shading == shading && c.error.mean.is_finite())
                     .map(|c| (positive(c.frame_ms), positive(c.error.mean)))
                     .collect();
+                points.sort_by(|a, b| a.0.total_cmp(&b.0));
+                // The Pareto front: the cells no faster cell of this model beats on error.
+                let mut front = Vec::new();
+                for &p in &points {
+                    if front.last().is_none_or(|&(_, e): &(f64, f64)| p.1 < e) {
+                        front.push(p);
+                    }
+                }
                 chart
-                    .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))?
+                    .draw_series(LineSeries::new(front, color.stroke_width(2)))?
                     .label(shading.name())
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))

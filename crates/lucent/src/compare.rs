@@ -88,14 +88,22 @@ fn rgb_bytes(image: &RgbaImage) -> Vec<u8> {
 /// The mean of NVIDIA's FLIP error map of `actual` against `expected` (RGB, 67 pixels per
 /// degree): 0 for identical images, up to 1.
 pub fn flip_mean(expected: &RgbaImage, actual: &RgbaImage) -> f32 {
+    let map = flip_map(expected, actual);
+    if map.is_empty() {
+        return 0.0;
+    }
+    map.iter().sum::<f32>() / map.len() as f32
+}
+
+/// NVIDIA's FLIP error per pixel (row-major, 0..=1) of `actual` against `expected`.
+pub fn flip_map(expected: &RgbaImage, actual: &RgbaImage) -> Vec<f32> {
     let (w, h) = expected.dimensions();
     if w == 0 || h == 0 {
-        return 0.0;
+        return Vec::new();
     }
     let reference = nv_flip::FlipImageRgb8::with_data(w, h, &rgb_bytes(expected));
     let test = nv_flip::FlipImageRgb8::with_data(w, h, &rgb_bytes(actual));
-    let error = nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE);
-    nv_flip::FlipPool::from_image(&error).mean()
+    nv_flip::flip(reference, test, nv_flip::DEFAULT_PIXELS_PER_DEGREE).to_vec()
 }
 
 /// A visual difference: black where equal, brighter with the channel difference

@@ -50,7 +50,7 @@ enum BenchCommand {
 
 #[derive(clap::Args)]
 struct AccuracyArgs {
-    /// A small sweep (tessellations 8–64, 256² only) that finishes within 30 s here.
+    /// A small sweep (tessellations 8–64, 256² only): about 3 s on lavapipe with 2 cores.
     #[arg(long)]
     quick: bool,
     /// Also write the results as CSV here.
@@ -512,14 +512,16 @@ fn bench_accuracy(args: AccuracyArgs) -> Result<(), Failure> {
     let mut cells = Vec::new();
     for scene in ExactScene::ALL {
         for &size in sizes {
+            // One exact image per scene and size, covered as for the coarsest mesh, so
+            // every cell is measured over the same pixels.
+            let coarsest = tessellations.iter().copied().min().unwrap_or(8);
+            let reference_world = scene
+                .world(coarsest, Shading::Phong)
+                .map_err(|e| Failure::other(e.to_string()))?;
+            let exact = scene
+                .exact(&reference_world, coarsest, size)
+                .map_err(Failure::other)?;
             for &t in tessellations {
-                // The exact answer does not depend on the shading model.
-                let reference_world = scene
-                    .world(t, Shading::Phong)
-                    .map_err(|e| Failure::other(e.to_string()))?;
-                let exact = scene
-                    .exact(&reference_world, t, size)
-                    .map_err(Failure::other)?;
                 for shading in Shading::ALL {
                     bar.set_message(format!("{} {} t={t} {size}²", scene.name(), shading.name()));
                     let spec = CellSpec {

@@ -219,6 +219,35 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     camera.validate().map_err(ExtractError::BadCamera)?;
     let view = ViewF64::new(&camera, aspect);
 
+    // Lights made through the API follow the scene file's rules, as on the GPU.
+    let invalid =
+        |entity: bevy_ecs::entity::Entity, reason: String| ExtractError::InvalidComponent {
+            entity: format!("{entity}"),
+            reason,
+        };
+    if let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &PointLight)>() {
+        for (e, l) in q.iter(world) {
+            l.validate().map_err(|r| invalid(e, r))?;
+        }
+    }
+    if let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &SpotLight)>() {
+        for (e, l) in q.iter(world) {
+            l.validate().map_err(|r| invalid(e, r))?;
+        }
+    }
+    if let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &DirectionalLight)>() {
+        for (e, l) in q.iter(world) {
+            l.validate().map_err(|r| invalid(e, r))?;
+        }
+    }
+    if let Some(ambient) = world.get_resource::<Ambient>() {
+        ambient
+            .validate()
+            .map_err(|reason| ExtractError::InvalidComponent {
+                entity: "the Ambient resource".into(),
+                reason,
+            })?;
+    }
     let mut lights = Vec::new();
     if let Some(mut q) = world.try_query::<&PointLight>() {
         lights.extend(q.iter(world).map(|l| LightF64::Point {

@@ -1,7 +1,8 @@
 //! View-frustum culling on world-space bounding boxes.
 //!
 //! The six planes come from the rows of the view-projection matrix (Gribb and
-//! Hartmann), for wgpu's clip space `−w ≤ x, y ≤ w`, `0 ≤ z ≤ w`. A box is culled only
+//! Hartmann), for wgpu's clip space `−w ≤ x, y ≤ w`, `0 ≤ z ≤ w` (with either depth
+//! convention: under reversed-Z the two depth planes trade names). A box is culled only
 //! when it lies entirely on the outer side of one plane, so culling is conservative:
 //! it never removes anything that could cover a pixel (a box that straddles a corner
 //! outside the frustum may be kept, which only costs a draw).
@@ -25,8 +26,8 @@ impl Frustum {
                 r3 - r0, // right:  x ≤ w
                 r3 + r1, // bottom: y ≥ −w
                 r3 - r1, // top:    y ≤ w
-                r2,      // near:   z ≥ 0
-                r3 - r2, // far:    z ≤ w
+                r2,      // z ≥ 0: the far plane under reversed-Z (the near one otherwise)
+                r3 - r2, // z ≤ w: the near plane under reversed-Z
             ],
         }
     }

@@ -91,9 +91,9 @@ pub(crate) fn prepare_lights(
     pipelines: Res<Pipelines>,
     view: Res<ExtractedView>,
     ambient: Option<Res<Ambient>>,
-    points: Query<&PointLight>,
-    directionals: Query<&DirectionalLight>,
-    spots: Query<&SpotLight>,
+    points: Query<(Entity, &PointLight)>,
+    directionals: Query<(Entity, &DirectionalLight)>,
+    spots: Query<(Entity, &SpotLight)>,
     mut kinds: ResMut<FrameLightKinds>,
     mut bindings: ResMut<FrameBindings>,
     mut stats: ResMut<FrameStats>,
@@ -102,12 +102,40 @@ pub(crate) fn prepare_lights(
     let gpu = &device.0;
     // One buffer, grouped by kind: points, then directionals, then spots.
     let eye = view.position;
-    let mut lights: Vec<LightUniform> =
-        points.iter().map(|l| LightUniform::point(l, eye)).collect();
+    // Lights made through the API follow the scene file's rules (no NaN reaches a pixel).
+    let invalid = |entity: Entity, reason: String| RenderError::InvalidComponent {
+        entity: format!("{entity}"),
+        reason,
+    };
+    for (entity, l) in &points {
+        l.validate().map_err(|r| invalid(entity, r))?;
+    }
+    for (entity, l) in &directionals {
+        l.validate().map_err(|r| invalid(entity, r))?;
+    }
+    for (entity, l) in &spots {
+        l.validate().map_err(|r| invalid(entity, r))?;
+    }
+    if let Some(ambient) = &ambient {
+        ambient
+            .validate()
+            .map_err(|reason| RenderError::InvalidComponent {
+                entity: "the Ambient resource".into(),
+                reason,
+            })?;
+    }
+    let mut lights: Vec<LightUniform> = points
+        .iter()
+        .map(|(_, l)| LightUniform::point(l, eye))
+        .collect();
     let point_count = lights.len() as u32;
-    lights.extend(directionals.iter().map(LightUniform::directional));
+    lights.extend(
+        directionals
+            .iter()
+            .map(|(_, l)| LightUniform::directional(l)),
+    );
     let directional_count = lights.len() as u32 - point_count;
-    lights.extend(spots.iter().map(|l| LightUniform::spot(l, eye)));
+    lights.extend(spots.iter().map(|(_, l)| LightUniform::spot(l, eye)));
     let spot_count = lights.len() as u32 - point_count - directional_count;
     kinds.0 = LightKinds {
         point: point_count > 0,

@@ -168,11 +168,16 @@ pub(crate) fn cull_instances(
     Ok(())
 }
 
-/// `bounds − eye`, grown by a few f32 steps of the box's coordinates: the box was
-/// computed in f32 at its world position, the GPU transforms camera-relative, so the
-/// drawn geometry may reach a rounding step past the box.
+/// `bounds − eye`, grown by a few f32 steps of the larger of the box's and the eye's
+/// coordinates: the box was computed in f32 at its world position and the GPU rounds
+/// `t − eye`, so the drawn geometry may reach a rounding step past the box.
 fn relative_bounds(bounds: &lucent_scene::Aabb, eye: glam::Vec3) -> lucent_scene::Aabb {
-    let scale = bounds.min.abs().max(bounds.max.abs()).max_element();
+    let scale = bounds
+        .min
+        .abs()
+        .max(bounds.max.abs())
+        .max(eye.abs())
+        .max_element();
     let pad = glam::Vec3::splat(scale * 8.0 * f32::EPSILON);
     lucent_scene::Aabb {
         min: bounds.min - eye - pad,

@@ -105,3 +105,73 @@ impl Default for ClearColor {
         Self(Vec4::new(0.0, 0.0, 0.0, 1.0))
     }
 }
+
+fn intensity_ok(intensity: Vec3) -> Result<(), String> {
+    if !intensity.is_finite() || intensity.min_element() < 0.0 {
+        return Err(format!(
+            "light intensity {intensity} must be finite and not negative"
+        ));
+    }
+    Ok(())
+}
+
+fn direction_ok(direction: Vec3) -> Result<(), String> {
+    if !direction.is_finite() || direction.length_squared() <= f32::MIN_POSITIVE {
+        return Err(format!(
+            "light direction {direction} must be finite and non-zero"
+        ));
+    }
+    Ok(())
+}
+
+impl PointLight {
+    /// Finite position, intensity ≥ 0, valid attenuation: the rule scene files follow,
+    /// for lights made through the API (both renderers check it every frame).
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.position.is_finite() {
+            return Err(format!("light position {} must be finite", self.position));
+        }
+        intensity_ok(self.intensity)?;
+        self.attenuation.validate().map_err(str::to_owned)
+    }
+}
+
+impl DirectionalLight {
+    /// Finite, non-zero direction and intensity ≥ 0.
+    pub fn validate(&self) -> Result<(), String> {
+        direction_ok(self.direction)?;
+        intensity_ok(self.intensity)
+    }
+}
+
+impl SpotLight {
+    /// As [`PointLight::validate`], plus a finite non-zero direction, a cutoff in
+    /// (0°, 90°] and an exponent ≥ 0.
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.position.is_finite() {
+            return Err(format!("light position {} must be finite", self.position));
+        }
+        direction_ok(self.direction)?;
+        intensity_ok(self.intensity)?;
+        if !(self.cutoff_degrees > 0.0 && self.cutoff_degrees <= 90.0) {
+            return Err(format!(
+                "spot cutoff {}° must lie in (0, 90]",
+                self.cutoff_degrees
+            ));
+        }
+        if !(self.exponent.is_finite() && self.exponent >= 0.0) {
+            return Err(format!(
+                "spot exponent {} must be finite and ≥ 0",
+                self.exponent
+            ));
+        }
+        self.attenuation.validate().map_err(str::to_owned)
+    }
+}
+
+impl Ambient {
+    /// Finite and not negative.
+    pub fn validate(&self) -> Result<(), String> {
+        intensity_ok(self.0).map_err(|e| e.replace("light intensity", "ambient intensity"))
+    }
+}

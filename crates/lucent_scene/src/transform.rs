@@ -52,20 +52,30 @@ impl Transform {
         self
     }
 
-    /// Checks that the transform maps space invertibly: finite values, a rotation of
-    /// non-zero length (it is normalised) and every scale factor non-zero, so the
-    /// normal matrix (an inverse) exists. Both renderers apply it where an entity
+    /// Checks that the transform maps space invertibly: finite values, a unit rotation
+    /// quaternion (within 1e-3; glam's constructors make them), every scale factor
+    /// non-zero, and a model and normal matrix that are finite in f32 (a scale of 1e-16
+    /// is non-zero yet its inverse overflows). Both renderers apply it where an entity
     /// enters a frame.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.translation.is_finite() && self.rotation.is_finite() && self.scale.is_finite()) {
             return Err("transform values must be finite".into());
         }
-        if self.rotation.length_squared() < 1e-12 {
-            return Err("transform rotation is a zero quaternion".into());
+        if (self.rotation.length() - 1.0).abs() > 1e-3 {
+            return Err(format!(
+                "transform rotation {} is not a unit quaternion",
+                self.rotation
+            ));
         }
         if self.scale.abs().min_element() <= f32::MIN_POSITIVE {
             return Err(format!(
                 "transform scale {} has a zero factor: the normal matrix is singular",
+                self.scale
+            ));
+        }
+        if !(self.matrix().is_finite() && self.normal_matrix().is_finite()) {
+            return Err(format!(
+                "transform scale {} is too extreme: its normal matrix is not finite in f32",
                 self.scale
             ));
         }
