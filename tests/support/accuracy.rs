@@ -97,6 +97,9 @@ pub fn check_against_reference(
         let actual = Renderer::new(gpu.clone())
             .render(&mut world, width, height)
             .unwrap_or_else(|e| panic!("{label}: render on {} failed: {e}", gpu.adapter));
+        // No NaN or infinity in anything the renderer computed on the CPU.
+        let non_finite = Renderer::non_finite_cpu_values(&world);
+        assert_eq!(non_finite, 0, "{label}: non-finite CPU values");
         let diff = compare(&expected.rgba, &actual).unwrap_or_else(|e| panic!("{label}: {e}"));
         let per_pixel = pixel_differences(&expected.rgba, &actual);
         let (mut off_edge, mut on_edge) = (0, 0);

@@ -248,6 +248,39 @@ impl Renderer {
             .unwrap_or_default()
     }
 
+    /// The floating-point values this renderer computed on the CPU for the last frame of
+    /// `world` that are not finite (NaN or ±∞): in the instance and material buffers'
+    /// mirrors, the frame uniform, the light buffer and the transparent sort keys.
+    /// Validation keeps it at 0; the stress tests check that it does.
+    pub fn non_finite_cpu_values(world: &World) -> usize {
+        let floats = |bytes: &[u8]| {
+            bytes
+                .chunks_exact(4)
+                .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .filter(|v| !v.is_finite())
+                .count()
+        };
+        let mut count = 0;
+        if let Some(instances) = world.get_resource::<instances::Instances>() {
+            // The last 16 bytes of an instance are its material slot (integers).
+            for data in instances.data.as_slice() {
+                count += floats(bytemuck::cast_slice(&data.model))
+                    + floats(bytemuck::cast_slice(&data.normal_matrix));
+            }
+            count += floats(bytemuck::cast_slice(instances.materials.gpu.as_slice()));
+        }
+        if let Some(frame) = world.get_resource::<FrameBindings>() {
+            // The frame uniform ends with four u32 light counts.
+            let uniform = &frame.uniform_contents;
+            count += floats(&uniform[..uniform.len().saturating_sub(16)]);
+            count += floats(&frame.light_contents);
+        }
+        if let Some(order) = world.get_resource::<queue::TransparentOrder>() {
+            count += order.items.iter().filter(|i| !i.depth.is_finite()).count();
+        }
+        count
+    }
+
     /// Memory held for `world`'s entities (instance store, transparent order, draw list).
     pub fn memory(world: &World) -> MemoryStats {
         let Some(instances) = world.get_resource::<instances::Instances>() else {
