@@ -13,6 +13,17 @@ use lucent_scene::{AlphaMode, Material, MeshHandle, Meshes, Shading, Transform};
 /// matrix 64 B, normal matrix 48 B, material slot and padding 16 B).
 const INSTANCE_BYTES: u64 = 128;
 
+/// The scale scene of `entities` cubes (`fraction` blended), its world and a renderer.
+fn setup(
+    backend: lucent_render::BackendChoice,
+    entities: u32,
+    fraction: f32,
+) -> (ScaleScene, World, Renderer) {
+    let scene = ScaleScene::new(entities, fraction);
+    let world = scene.world();
+    (scene, world, Renderer::new(gpu(backend)))
+}
+
 fn frame(renderer: &mut Renderer, world: &mut World, width: u32, height: u32) -> FrameStats {
     renderer
         .render_frame(world, width, height)
@@ -23,9 +34,7 @@ fn frame(renderer: &mut Renderer, world: &mut World, width: u32, height: u32) ->
 #[test]
 fn no_blended_entity_means_no_transparent_pass_sort_or_blend_pipeline() {
     for backend in backends() {
-        let scene = ScaleScene::new(1000, 0.0);
-        let mut w = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let (scene, mut w, mut renderer) = setup(backend, 1000, 0.0);
         for f in 0..3 {
             scene.set_frame(&mut w, f);
             let stats = frame(&mut renderer, &mut w, 64, 36);
@@ -51,9 +60,7 @@ fn no_blended_entity_means_no_transparent_pass_sort_or_blend_pipeline() {
 #[test]
 fn a_static_scene_uploads_nothing_and_builds_nothing_from_the_second_frame() {
     for backend in backends() {
-        let scene = ScaleScene::new(1000, 0.5);
-        let mut w = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let (_, mut w, mut renderer) = setup(backend, 1000, 0.5);
         let first = frame(&mut renderer, &mut w, 64, 36);
         assert!(first.bytes_uploaded >= 1000 * INSTANCE_BYTES, "{first:?}");
         assert!(first.pipelines_created > 0);
@@ -89,9 +96,7 @@ fn pick(w: &mut World, blended: bool) -> Entity {
 #[test]
 fn moving_one_of_ten_thousand_uploads_only_that_entity() {
     for backend in backends() {
-        let scene = ScaleScene::new(10_000, 0.5);
-        let mut w = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let (_, mut w, mut renderer) = setup(backend, 10_000, 0.5);
         frame(&mut renderer, &mut w, 64, 36);
         frame(&mut renderer, &mut w, 64, 36);
 
@@ -190,9 +195,7 @@ fn culling_keeps_everything_that_shows() {
 #[test]
 fn a_failed_frame_loses_no_scene_change() {
     for backend in backends() {
-        let scene = ScaleScene::new(100, 0.5);
-        let mut w = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let (_, mut w, mut renderer) = setup(backend, 100, 0.5);
         frame(&mut renderer, &mut w, 64, 36);
         let before = Renderer::stats(&w).instances;
         // One good and one broken entity in the same frame: the frame fails...
@@ -284,9 +287,7 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
 #[test]
 fn adding_a_new_shading_model_at_run_time_creates_exactly_one_pipeline() {
     for backend in backends() {
-        let scene = ScaleScene::new(100, 0.0);
-        let mut w = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let (_, mut w, mut renderer) = setup(backend, 100, 0.0);
         frame(&mut renderer, &mut w, 64, 36);
         frame(&mut renderer, &mut w, 64, 36);
         let mesh = *w.query::<&MeshHandle>().iter(&w).next().unwrap();
@@ -305,9 +306,7 @@ fn adding_a_new_shading_model_at_run_time_creates_exactly_one_pipeline() {
 #[test]
 fn removed_entities_free_their_slots() {
     for backend in backends() {
-        let scene = ScaleScene::new(200, 0.5);
-        let mut w = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let (_, mut w, mut renderer) = setup(backend, 200, 0.5);
         let first = frame(&mut renderer, &mut w, 64, 36);
         assert_eq!(Renderer::memory(&w).entities, 200);
         let victims: Vec<Entity> = w

@@ -416,44 +416,46 @@ impl AccuracyCell {
         if self.gpu_timed { "gpu" } else { "wall" }
     }
 
+    /// The values of one row, formatted for a table (`csv = false`) or a CSV line.
+    fn fields(&self, csv: bool) -> Vec<String> {
+        let size = if csv {
+            self.size.to_string()
+        } else {
+            format!("{}²", self.size)
+        };
+        let mut fields = vec![
+            self.scene.name().to_owned(),
+            self.shading.name().to_owned(),
+            self.tessellation.to_string(),
+            size,
+            self.triangles.to_string(),
+            format!("{:.4}", self.frame_ms),
+            self.timed_by().to_owned(),
+        ];
+        if csv {
+            fields.push(format!("{:.4}", self.wall_ms));
+        }
+        fields.push(format!("{:.0}", self.cpu_us));
+        if csv {
+            fields.push(self.error.covered.to_string());
+        }
+        fields.extend([
+            format!("{:.3}", self.error.mean),
+            format!("{:.2}", self.error.max),
+            format!("{:.1}", self.error.psnr),
+            format!("{:.4}", self.error.flip_mean),
+        ]);
+        fields
+    }
+
     /// One Markdown table row.
     pub fn row(&self) -> String {
-        format!(
-            "| {} | {} | {} | {}² | {} | {:.3} | {} | {:.0} | {:.3} | {:.2} | {:.1} | {:.4} |",
-            self.scene.name(),
-            self.shading.name(),
-            self.tessellation,
-            self.size,
-            self.triangles,
-            self.frame_ms,
-            self.timed_by(),
-            self.cpu_us,
-            self.error.mean,
-            self.error.max,
-            self.error.psnr,
-            self.error.flip_mean,
-        )
+        format!("| {} |", self.fields(false).join(" | "))
     }
 
     /// One CSV line.
     pub fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{:.4},{},{:.4},{:.1},{},{:.5},{:.4},{:.3},{:.5}",
-            self.scene.name(),
-            self.shading.name(),
-            self.tessellation,
-            self.size,
-            self.triangles,
-            self.frame_ms,
-            self.timed_by(),
-            self.wall_ms,
-            self.cpu_us,
-            self.error.covered,
-            self.error.mean,
-            self.error.max,
-            self.error.psnr,
-            self.error.flip_mean,
-        )
+        self.fields(true).join(",")
     }
 }
 

@@ -275,24 +275,38 @@ pub fn measure(
 pub const TABLE_HEADER: &str = "| N | size | wall ms/frame (median) | p95 | clear-only frame ms | Lucent CPU µs/frame | submit µs | GPU µs (timestamps) | draws | bytes uploaded/frame | CPU B/entity | GPU B/entity |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
 
 impl ScaleResult {
+    /// The values of one row, formatted for a table (`csv = false`) or a CSV line.
+    fn fields(&self, csv: bool) -> Vec<String> {
+        let (size, gpu) = if csv {
+            (
+                format!("{},{}", self.width, self.height),
+                self.gpu_us.map_or(String::new(), |g| format!("{g:.1}")),
+            )
+        } else {
+            (
+                format!("{}×{}", self.width, self.height),
+                self.gpu_us.map_or("—".to_owned(), |g| format!("{g:.0}")),
+            )
+        };
+        vec![
+            self.entities.to_string(),
+            size,
+            format!("{:.3}", self.median_ms),
+            format!("{:.3}", self.p95_ms),
+            format!("{:.3}", self.empty_ms),
+            format!("{:.1}", self.cpu_us),
+            format!("{:.1}", self.submit_us),
+            gpu,
+            self.draws.to_string(),
+            self.bytes_per_frame.to_string(),
+            format!("{:.1}", self.memory.cpu_per_entity()),
+            format!("{:.1}", self.memory.gpu_per_entity()),
+        ]
+    }
+
     /// One Markdown table row.
     pub fn row(&self) -> String {
-        format!(
-            "| {} | {}×{} | {:.2} | {:.2} | {:.2} | {:.0} | {:.0} | {} | {} | {} | {:.0} | {:.0} |",
-            self.entities,
-            self.width,
-            self.height,
-            self.median_ms,
-            self.p95_ms,
-            self.empty_ms,
-            self.cpu_us,
-            self.submit_us,
-            self.gpu_us.map_or("—".to_owned(), |g| format!("{g:.0}")),
-            self.draws,
-            self.bytes_per_frame,
-            self.memory.cpu_per_entity(),
-            self.memory.gpu_per_entity(),
-        )
+        format!("| {} |", self.fields(false).join(" | "))
     }
 
     /// The CSV header of [`ScaleResult::csv`].
@@ -305,22 +319,6 @@ impl ScaleResult {
             .iter()
             .map(|(n, us)| format!("{n}={us:.1}"))
             .collect();
-        format!(
-            "{},{},{},{:.3},{:.3},{:.3},{:.1},{:.1},{},{},{},{:.1},{:.1},{}",
-            self.entities,
-            self.width,
-            self.height,
-            self.median_ms,
-            self.p95_ms,
-            self.empty_ms,
-            self.cpu_us,
-            self.submit_us,
-            self.gpu_us.map_or(String::new(), |g| format!("{g:.1}")),
-            self.draws,
-            self.bytes_per_frame,
-            self.memory.cpu_per_entity(),
-            self.memory.gpu_per_entity(),
-            systems.join(";"),
-        )
+        format!("{},{}", self.fields(true).join(","), systems.join(";"))
     }
 }
