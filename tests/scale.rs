@@ -380,3 +380,38 @@ fn scene_file_primitives_share_one_mesh_and_instance() {
         );
     }
 }
+
+#[test]
+fn a_material_without_specular_uses_a_pipeline_without_the_specular_term() {
+    let scene = |specular: &str, lighting: &str| {
+        format!(
+            r#"Scene(lights: [Directional(direction: (0.0, -1.0, -1.0), intensity: (1.0, 1.0, 1.0))],
+            entities: [(mesh: Cube(size: 1.0), material: (specular: {specular}, shininess: 8.0, lighting: {lighting}))])"#
+        )
+    };
+    for backend in backends() {
+        for (specular, lighting, expected) in [
+            ("(0.0, 0.0, 0.0)", "Phong", false),
+            ("(0.0, 0.0, 0.0)", "BlinnPhong", false),
+            ("(0.5, 0.5, 0.5)", "Phong", true),
+            // Cook-Torrance's Fresnel term is non-zero even for ρ_sp = 0.
+            (
+                "(0.0, 0.0, 0.0)",
+                "CookTorrance(roughness: 0.5, metallic: 0.0)",
+                true,
+            ),
+        ] {
+            let mut w = crate::support::world(&scene(specular, lighting));
+            let mut renderer = Renderer::new(gpu(backend));
+            frame(&mut renderer, &mut w, 32, 24);
+            let keys = Renderer::pipeline_keys(&w);
+            assert_eq!(keys.len(), 1);
+            assert_eq!(
+                keys[0].specular,
+                expected,
+                "{} {lighting} {specular}",
+                backend.name()
+            );
+        }
+    }
+}
