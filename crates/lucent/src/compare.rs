@@ -7,7 +7,9 @@ use std::fmt;
 /// Metrics of one image against another (`expected` is the reference).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImageDiff {
+    /// Width of both images, pixels.
     pub width: u32,
+    /// Height of both images, pixels.
     pub height: u32,
     /// Share of pixels (0..=1) whose every channel (RGBA) is within 1/255.
     pub within_1: f64,
@@ -26,9 +28,13 @@ pub struct ImageDiff {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("image sizes differ: {a_width}×{a_height} and {b_width}×{b_height}")]
 pub struct SizeMismatch {
+    /// Width of the first (expected) image.
     pub a_width: u32,
+    /// Height of the first (expected) image.
     pub a_height: u32,
+    /// Width of the second (actual) image.
     pub b_width: u32,
+    /// Height of the second (actual) image.
     pub b_height: u32,
 }
 
@@ -141,9 +147,11 @@ impl fmt::Display for ImageDiff {
 /// Limits for [`ImageDiff`]; `None` means unchecked.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Thresholds {
+    /// Largest allowed channel difference, in 1/255 steps.
     pub max_channel_diff: Option<u8>,
     /// Minimum share (0..=1) of pixels within 2/255.
     pub min_within_2: Option<f64>,
+    /// Largest allowed FLIP mean.
     pub max_flip_mean: Option<f32>,
 }
 

@@ -12,6 +12,8 @@
 //!
 //! [`compare`] holds the image metrics (`lucent diff`, the accuracy tests).
 
+#![warn(missing_docs)]
+
 pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;

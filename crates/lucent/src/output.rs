@@ -4,19 +4,30 @@ use image::RgbaImage;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
+/// An output file could not be written; the destination is left as it was.
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum OutputError {
+    /// Image outputs must end in `.png`.
     #[error("{path}: output files are PNG; give the path a `.png` extension")]
-    NotPng { path: PathBuf },
+    NotPng {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// Creating, writing, syncing or renaming the file failed.
     #[error("{path}: cannot write the image: {source}")]
     Io {
+        /// The destination.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// PNG encoding failed.
     #[error("{path}: cannot encode the image: {source}")]
     Encode {
+        /// The destination.
         path: PathBuf,
+        /// The encoder's error.
         source: image::ImageError,
     },
 }

@@ -12,28 +12,52 @@ use lucent_scene::{
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ExtractError {
+    /// The world does not hold exactly one `Camera`; the number it holds.
     #[error("the scene has {0} cameras; exactly one is needed")]
     CameraCount(usize),
+    /// The camera failed `Camera::validate`; the reason.
     #[error("invalid camera: {0}")]
     BadCamera(&'static str),
+    /// A `MeshHandle` names no mesh in the `Meshes` resource; the handle's index.
     #[error("an entity refers to mesh {0}, which is not in the mesh store")]
     MissingMesh(u32),
+    /// A material's diffuse texture is not in the `Textures` resource (or there is
+    /// none); the handle's index.
     #[error("a material refers to texture {0}, which is not in the texture store")]
     MissingTexture(u32),
+    /// A textured material is on a mesh without texture coordinates; the mesh's name.
     #[error("mesh `{0}` has a textured material but no texture coordinates")]
     MissingUvs(String),
+    /// A light, transform or material component, or the `Ambient` resource, failed
+    /// validation.
     #[error("entity {entity}: {reason}")]
-    InvalidComponent { entity: String, reason: String },
+    InvalidComponent {
+        /// The entity as `Display` writes it, or `the Ambient resource`.
+        entity: String,
+        /// Why validation failed.
+        reason: String,
+    },
+    /// The requested image has a side of 0 pixels.
     #[error("image size {width}×{height} is invalid: both sides must be at least 1")]
-    BadSize { width: u32, height: u32 },
+    BadSize {
+        /// Requested width in pixels.
+        width: u32,
+        /// Requested height in pixels.
+        height: u32,
+    },
 }
 
 /// The camera in `f64`.
 #[derive(Clone, Copy, Debug)]
 pub struct ViewF64 {
+    /// World space to clip space: right-handed, reversed-Z (depth 1 at the near plane,
+    /// 0 at the far plane).
     pub view_projection: DMat4,
+    /// The eye in world space.
     pub position: DVec3,
+    /// Unit vector from the eye towards the target, in world space.
     pub forward: DVec3,
+    /// Whether the projection is orthographic (then `v̂ = −forward` everywhere).
     pub orthographic: bool,
 }
 
@@ -99,23 +123,35 @@ pub type AttenuationF64 = DVec3;
 /// A light in `f64`.
 #[derive(Clone, Copy, Debug)]
 pub enum LightF64 {
+    /// A point light: attenuated, `spot = 1`.
     Point {
+        /// Position in world space.
         position: DVec3,
+        /// RGB intensity `I_s` (≥ 0).
         intensity: DVec3,
+        /// `(k_c, k_l, k_q)` of `att = 1/(k_c + k_l d + k_q d²)`.
         attenuation: AttenuationF64,
     },
+    /// A directional light: `ŝ = −direction`, `att = 1`, `spot = 1`.
     Directional {
         /// Unit direction the light travels along.
         direction: DVec3,
+        /// RGB intensity `I_s` (≥ 0).
         intensity: DVec3,
     },
+    /// A spot light: a point light limited to a cone around `direction`.
     Spot {
+        /// Apex of the cone in world space.
         position: DVec3,
         /// Unit axis of the cone.
         direction: DVec3,
+        /// Cosine of the cone's half-angle; no light where `−ŝ·axis` is below it.
         cos_cutoff: f64,
+        /// OpenGL's spot exponent `e ≥ 0`: `spot = max(0, −ŝ·axis)^e` inside the cone.
         exponent: f64,
+        /// RGB intensity `I_s` (≥ 0).
         intensity: DVec3,
+        /// `(k_c, k_l, k_q)` of `att = 1/(k_c + k_l d + k_q d²)`.
         attenuation: AttenuationF64,
     },
 }
@@ -127,17 +163,25 @@ fn attenuation(a: &Attenuation) -> AttenuationF64 {
 /// Material coefficients in `f64`.
 #[derive(Clone, Debug)]
 pub struct MaterialF64 {
+    /// `ρ_a`, RGB in [0, 1].
     pub ambient: DVec3,
+    /// `ρ_d`, RGB in [0, 1].
     pub diffuse: DVec3,
+    /// `ρ_sp`, RGB in [0, 1]; Cook-Torrance's `F₀` for non-metals.
     pub specular: DVec3,
+    /// The Phong and Blinn-Phong exponent `f ≥ 0` (unused by Cook-Torrance).
     pub shininess: f64,
+    /// Where the equation is evaluated: flat, Gouraud or Phong (SPEC §3).
     pub shading: Shading,
     /// `Some(α)` for `AlphaMode::Blend`, `None` for opaque.
     pub blend: Option<f64>,
+    /// Back faces are drawn and lit with the negated normal; else they are culled.
     pub two_sided: bool,
+    /// The reflection model: Phong, Blinn-Phong or Cook-Torrance.
     pub lighting: Lighting,
+    /// No lighting: the colour is `ρ_d` times the vertex colour and the texture.
     pub unlit: bool,
-    /// The diffuse texture, shared with the scene's store.
+    /// The diffuse texture, copied out of the scene's store.
     pub texture: Option<std::sync::Arc<Texture>>,
 }
 
@@ -181,13 +225,17 @@ impl From<&Material> for MaterialF64 {
 /// One entity to draw, in world space.
 #[derive(Clone, Debug)]
 pub struct DrawF64 {
+    /// Vertex positions in world space.
     pub positions: Vec<DVec3>,
     /// Vertex normals times the normal matrix, not normalised.
     pub normals: Vec<DVec3>,
+    /// Triangle list: three vertex indices per triangle, counter-clockwise = front.
     pub indices: Vec<u32>,
-    /// Texture coordinates (zero without them) and colours (white without them).
+    /// Texture coordinates, one per vertex (zero without them).
     pub uvs: Vec<glam::DVec2>,
+    /// Vertex colours (RGB), one per vertex (white without them).
     pub colors: Vec<DVec3>,
+    /// The entity's material, with its texture looked up.
     pub material: MaterialF64,
     /// View depth of the centre of the world-space bounding box.
     pub depth: f64,
@@ -198,9 +246,13 @@ pub struct DrawF64 {
 /// Everything one frame needs.
 #[derive(Clone, Debug)]
 pub struct Snapshot {
+    /// The camera, for the image's aspect ratio.
     pub view: ViewF64,
+    /// The ambient intensity `I_a` (black without an `Ambient` resource).
     pub ambient: DVec3,
+    /// The clear colour, RGBA (opaque black without a `ClearColor` resource).
     pub clear: DVec4,
+    /// Every light: point lights, then spot lights, then directional lights.
     pub lights: Vec<LightF64>,
     /// All opaque draws (in the GPU's opaque order), then all blended draws in the
     /// camera's transparent order.

@@ -20,7 +20,11 @@
 //! order for `TransparencyMode::Unsorted`), depth test without writes, and every blend
 //! rounded to the 8-bit target as an `Rgba8Unorm` target does.
 //!
-//! Not done here: textures, windowing.
+//! Not done here: windowing, mipmaps (textures are sampled bilinearly, as on the GPU),
+//! and the SPEC §6 features the GPU renderer does not have yet either (emissive, `Mask`,
+//! sRGB textures, glTF lights, hierarchy).
+
+#![warn(missing_docs)]
 
 pub mod extract;
 pub mod lighting;
@@ -35,7 +39,9 @@ pub use extract::ExtractError;
 /// What the reference produced for one frame.
 #[derive(Clone, Debug)]
 pub struct ReferenceImage {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
     /// The 8-bit image, as the GPU's `Rgba8Unorm` target would hold it.
     pub rgba: RgbaImage,

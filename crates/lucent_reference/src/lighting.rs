@@ -35,7 +35,9 @@ fn smith_g1(x: f64, a2: f64) -> f64 {
 /// `specular` is added after (see `lucent_scene::Material`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Lit {
+    /// Ambient plus diffuse (RGB, unclamped): the part the texture multiplies.
     pub base: DVec3,
+    /// The specular term (RGB, unclamped), added after the texture.
     pub specular: DVec3,
 }
 

@@ -6,36 +6,90 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone)]
 #[non_exhaustive]
 pub enum RenderError {
+    /// No adapter of the requested backend exists on this machine.
     #[error(
         "no {backend} adapter found (is a driver installed? for software rendering: Mesa's lavapipe for Vulkan, llvmpipe for GL)"
     )]
-    NoAdapter { backend: String },
+    NoAdapter {
+        /// The backend asked for (`vulkan`, `gl`, …).
+        backend: String,
+    },
+    /// The adapter refused to open a device.
     #[error("could not open a device on {adapter}: {reason}")]
-    RequestDevice { adapter: String, reason: String },
-    #[error("{adapter} lacks a capability Lucent needs: {what}")]
-    MissingCapability { adapter: String, what: String },
-    #[error("image size {width}×{height} is invalid: {reason}")]
-    BadSize {
-        width: u32,
-        height: u32,
+    RequestDevice {
+        /// The adapter, as `AdapterSummary` prints it.
+        adapter: String,
+        /// wgpu's reason.
         reason: String,
     },
+    /// The adapter lacks something every frame needs.
+    #[error("{adapter} lacks a capability Lucent needs: {what}")]
+    MissingCapability {
+        /// The adapter, as `AdapterSummary` prints it.
+        adapter: String,
+        /// The missing capability, in words.
+        what: String,
+    },
+    /// The requested image size is zero or beyond the adapter's limit.
+    #[error("image size {width}×{height} is invalid: {reason}")]
+    BadSize {
+        /// Requested width, pixels.
+        width: u32,
+        /// Requested height, pixels.
+        height: u32,
+        /// Which limit it breaks.
+        reason: String,
+    },
+    /// The world holds no camera or more than one.
     #[error("the scene has {count} cameras; exactly one is needed")]
-    CameraCount { count: usize },
+    CameraCount {
+        /// Cameras found.
+        count: usize,
+    },
+    /// The camera cannot form a view (see `lucent_scene::Camera::validate`).
     #[error("invalid camera: {reason}")]
-    BadCamera { reason: &'static str },
+    BadCamera {
+        /// What is wrong with it.
+        reason: &'static str,
+    },
+    /// An entity's mesh handle is not in the `Meshes` store.
     #[error("entity {entity} refers to mesh {mesh}, which is not in the mesh store")]
-    MissingMesh { entity: String, mesh: u32 },
+    MissingMesh {
+        /// The entity, as bevy_ecs prints it.
+        entity: String,
+        /// The unknown handle.
+        mesh: u32,
+    },
+    /// An entity's material names a texture that is not in the `Textures` store.
     #[error("entity {entity} uses texture {texture}, which is not in the texture store")]
-    MissingTexture { entity: String, texture: u32 },
+    MissingTexture {
+        /// The entity, as bevy_ecs prints it.
+        entity: String,
+        /// The unknown handle.
+        texture: u32,
+    },
+    /// A textured material on a mesh without texture coordinates.
     #[error(
         "entity {entity} has a diffuse texture but its mesh `{mesh}` has no texture coordinates"
     )]
-    MissingUvs { entity: String, mesh: String },
+    MissingUvs {
+        /// The entity, as bevy_ecs prints it.
+        entity: String,
+        /// The mesh's name.
+        mesh: String,
+    },
+    /// A component or resource made through the API breaks its `validate` rule.
     #[error("entity {entity}: {reason}")]
-    InvalidComponent { entity: String, reason: String },
+    InvalidComponent {
+        /// The entity, as bevy_ecs prints it (or the resource's name).
+        entity: String,
+        /// The rule it breaks.
+        reason: String,
+    },
+    /// wgpu reported a validation error (a bug, or a custom system's mistake).
     #[error("wgpu validation error: {0}")]
     Validation(String),
+    /// Reading the image back from the GPU failed.
     #[error("GPU readback failed: {0}")]
     Readback(String),
 }

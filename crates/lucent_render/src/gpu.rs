@@ -14,7 +14,9 @@ pub enum BackendChoice {
     /// variable (`vulkan`, `gl`), when set, narrows the choice as wgpu documents.
     #[default]
     Auto,
+    /// Vulkan only (lavapipe on a headless machine).
     Vulkan,
+    /// OpenGL through EGL only (llvmpipe on a headless machine).
     Gl,
 }
 
@@ -33,6 +35,7 @@ impl BackendChoice {
         }
     }
 
+    /// The name used on the command line and in `LUCENT_TEST_BACKENDS`.
     pub fn name(self) -> &'static str {
         match self {
             BackendChoice::Auto => "auto",
@@ -45,9 +48,13 @@ impl BackendChoice {
 /// One adapter as `lucent info` lists it.
 #[derive(Clone, Debug)]
 pub struct AdapterSummary {
+    /// The graphics API.
     pub backend: wgpu::Backend,
+    /// The adapter's name, as the driver reports it.
     pub name: String,
+    /// Discrete, integrated, virtual or CPU.
     pub device_type: wgpu::DeviceType,
+    /// Driver name and version, as reported.
     pub driver: String,
 }
 
@@ -102,8 +109,11 @@ fn preference(device_type: wgpu::DeviceType) -> u8 {
 /// A device, its queue and the adapter it came from. Cheap to clone (all handles).
 #[derive(Clone, Debug)]
 pub struct GpuContext {
+    /// The device every resource is created on.
     pub device: wgpu::Device,
+    /// Its queue.
     pub queue: wgpu::Queue,
+    /// Which adapter the device was opened on.
     pub adapter: AdapterSummary,
     errors: Arc<Mutex<Vec<String>>>,
 }

@@ -20,6 +20,8 @@
 //! define what a pixel should be — that is SPEC.md, checked by the CPU reference
 //! renderer in `lucent_reference`.
 
+#![warn(missing_docs)]
+
 mod error;
 mod frustum;
 mod gpu;

@@ -14,6 +14,7 @@ pub const LIT_WGSL: &str = include_str!("../../../shaders/lit.wgsl");
 
 /// Colour target format: linear 8-bit, no sRGB encoding (SPEC §1).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Depth target format: 32-bit float, used reversed-Z (1 at the near plane).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// Which faces a pipeline rasterises.
@@ -28,6 +29,7 @@ pub enum Faces {
 }
 
 impl Faces {
+    /// Every variant.
     pub const ALL: [Faces; 3] = [Faces::Front, Faces::Back, Faces::Both];
 
     fn cull_mode(self) -> Option<wgpu::Face> {
@@ -49,12 +51,16 @@ impl Faces {
 /// nothing.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct LightKinds {
+    /// At least one point light.
     pub point: bool,
+    /// At least one directional light.
     pub directional: bool,
+    /// At least one spot light.
     pub spot: bool,
 }
 
 impl LightKinds {
+    /// No light at all (the key of unlit pipelines).
     pub const NONE: LightKinds = LightKinds {
         point: false,
         directional: false,
@@ -75,10 +81,13 @@ impl LightKinds {
 /// sorting draws by key groups them by pipeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct PipelineKey {
+    /// Where the equation is evaluated (entry points).
     pub shading: Shading,
+    /// The reflection model (`LIGHTING`).
     pub lighting: LightingModel,
     /// Unlit pipelines output `ρ_d` and ignore `lighting` and `lights`.
     pub unlit: bool,
+    /// The light kinds compiled in.
     pub lights: LightKinds,
     /// Samples the material's diffuse texture (`TEXTURED`).
     pub textured: bool,
@@ -88,6 +97,7 @@ pub struct PipelineKey {
     pub specular: bool,
     /// `Blend` pipelines blend `α·src + (1 − α)·dst` and do not write depth.
     pub alpha: AlphaMode,
+    /// Which faces are rasterised (cull mode, `TWO_SIDED`).
     pub faces: Faces,
 }
 
@@ -241,6 +251,7 @@ pub struct PipelineCache {
 }
 
 impl PipelineCache {
+    /// Compiles `lit.wgsl` and creates the bind-group layouts; builds no pipeline yet.
     pub fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("lit.wgsl"),

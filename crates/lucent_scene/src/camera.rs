@@ -4,17 +4,28 @@ use bevy_ecs::component::Component;
 use glam::{Mat4, Vec3};
 use serde::Deserialize;
 
-/// How view space maps to clip space. Depth maps to [0, 1] (wgpu's convention).
+/// How view space maps to clip space. Depth maps to [0, 1] (wgpu's convention),
+/// reversed: 1 at the near plane, 0 at the far plane (see [`Camera::view`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
     /// Vertical field of view in degrees; the horizontal one follows from the aspect.
     Perspective {
+        /// Full vertical field of view in degrees, in (0°, 180°).
         fov_y_degrees: f32,
+        /// Distance from the eye to the near plane in world units, `> 0`.
         near: f32,
+        /// Distance from the eye to the far plane in world units, `> near`.
         far: f32,
     },
     /// `height` world units fit the image vertically; the width follows from the aspect.
-    Orthographic { height: f32, near: f32, far: f32 },
+    Orthographic {
+        /// Height of the view volume in world units, `> 0`.
+        height: f32,
+        /// Distance from the eye to the near plane in world units, `> 0`.
+        near: f32,
+        /// Distance from the eye to the far plane in world units, `> near`.
+        far: f32,
+    },
 }
 
 impl Default for Projection {
@@ -45,10 +56,16 @@ pub enum TransparencyMode {
 /// several.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// How view space maps to clip space (default: 45° perspective, near 0.1, far 100).
     pub projection: Projection,
+    /// The eye, in world space.
     pub position: Vec3,
+    /// The world-space point looked at; must differ from `position`.
     pub target: Vec3,
+    /// World-space up direction fixing the roll; need not be unit length, must not be
+    /// parallel to `target − position`.
     pub up: Vec3,
+    /// How the transparent entities are ordered (default: sorted back to front).
     pub transparency: TransparencyMode,
 }
 
@@ -67,16 +84,21 @@ impl Default for Camera {
 /// Everything derived from a [`Camera`] for an image of a given aspect ratio.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
+    /// World to view space: right-handed, the camera at the origin looking down −Z.
     pub view: Mat4,
+    /// View to clip space, reversed-Z: depth 1 at the near plane, 0 at the far plane.
     pub projection: Mat4,
+    /// `projection · view`: world to clip space.
     pub view_projection: Mat4,
     /// `projection · view` for coordinates relative to the camera (`world − position`):
     /// the view's rotation without its translation. GPU renderers transform
     /// `world − position` with it, so a scene far from the origin keeps its precision.
     pub view_projection_relative: Mat4,
+    /// The camera's world-space position (the eye).
     pub position: Vec3,
     /// Unit vector along which the camera looks.
     pub forward: Vec3,
+    /// Whether the projection is orthographic (then `v̂ = −forward`, SPEC §2).
     pub orthographic: bool,
 }
 

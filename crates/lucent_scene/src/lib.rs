@@ -16,6 +16,8 @@
 //! The meaning of every field is fixed by `SPEC.md` at the workspace's shared folder;
 //! this crate stores values, it never evaluates the lighting equation.
 
+#![warn(missing_docs)]
+
 mod bounds;
 mod camera;
 mod light;

@@ -7,8 +7,11 @@ use glam::{Vec3, Vec4};
 /// default `(1, 0, 0)` is the lecture's unattenuated light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attenuation {
+    /// `k_c ≥ 0`: the constant term.
     pub constant: f32,
+    /// `k_l ≥ 0`: the term proportional to the distance `d` (world units).
     pub linear: f32,
+    /// `k_q ≥ 0`: the term proportional to `d²`.
     pub quadratic: f32,
 }
 
@@ -53,8 +56,11 @@ impl Attenuation {
 /// A point light at `position` with RGB intensity `I_s` and distance attenuation.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct PointLight {
+    /// World-space position of the light.
     pub position: Vec3,
+    /// RGB intensity `I_s`, each component ≥ 0 (not limited to 1).
     pub intensity: Vec3,
+    /// Distance attenuation; [`Attenuation::NONE`] for the lecture's unattenuated light.
     pub attenuation: Attenuation,
 }
 
@@ -74,13 +80,18 @@ impl PointLight {
 /// the axis exceeds `cutoff_degrees`, else `max(0, −ŝ·axis)^exponent` (SPEC §2).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct SpotLight {
+    /// World-space position of the light (the apex of the cone).
     pub position: Vec3,
+    /// Axis of the cone, pointing away from the light; need not be unit length, must
+    /// not be zero.
     pub direction: Vec3,
     /// Half-angle of the cone in degrees, in (0, 90].
     pub cutoff_degrees: f32,
     /// OpenGL's spot exponent `e ≥ 0`: how fast the light falls off towards the edge.
     pub exponent: f32,
+    /// RGB intensity `I_s`, each component ≥ 0 (not limited to 1).
     pub intensity: Vec3,
+    /// Distance attenuation; [`Attenuation::NONE`] for the lecture's unattenuated light.
     pub attenuation: Attenuation,
 }
 
@@ -88,7 +99,10 @@ pub struct SpotLight {
 /// renderers normalise it). `ŝ = −normalize(direction)`.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct DirectionalLight {
+    /// World-space direction the light travels in (from the light towards the scene);
+    /// need not be unit length, must not be zero.
     pub direction: Vec3,
+    /// RGB intensity `I_s`, each component ≥ 0 (not limited to 1); never attenuated.
     pub intensity: Vec3,
 }
 

@@ -20,8 +20,10 @@ pub enum Shading {
 }
 
 impl Shading {
+    /// Every shading model: flat, Gouraud, Phong.
     pub const ALL: [Shading; 3] = [Shading::Flat, Shading::Gouraud, Shading::Phong];
 
+    /// Lower-case name (`flat`, `gouraud`, `phong`), for labels and messages.
     pub fn name(self) -> &'static str {
         match self {
             Shading::Flat => "flat",
@@ -51,9 +53,12 @@ impl Shading {
 ///   times the cosine `n_l` it leaves `/(4 n_v)`.) Shininess is not used.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum Lighting {
+    /// The lecture's reflected-ray specular `pow+(r̂·v̂, f)` (the default).
     #[default]
     Phong,
+    /// Blinn's half-vector specular `pow+(m̂·ĥ, f)`.
     BlinnPhong,
+    /// GGX microfacet specular with Smith shadowing and Schlick's Fresnel; no shininess.
     CookTorrance {
         /// In [0.01, 1]: perceptual roughness; `α = roughness²`.
         roughness: f32,
@@ -65,13 +70,17 @@ pub enum Lighting {
 /// The reflection model without its parameters: a pipeline-key axis.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum LightingModel {
+    /// [`Lighting::Phong`] (the default).
     #[default]
     Phong,
+    /// [`Lighting::BlinnPhong`].
     BlinnPhong,
+    /// [`Lighting::CookTorrance`], whatever its parameters.
     CookTorrance,
 }
 
 impl Lighting {
+    /// The reflection model without its parameters.
     pub fn model(&self) -> LightingModel {
         match self {
             Lighting::Phong => LightingModel::Phong,
@@ -123,13 +132,19 @@ pub enum AlphaMode {
 /// not the texture (it is part of the specular term).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Material {
+    /// Ambient reflection coefficient `ρ_a`, RGB in [0, 1].
     pub ambient: Vec3,
+    /// Diffuse reflection coefficient `ρ_d`, RGB in [0, 1].
     pub diffuse: Vec3,
+    /// Specular reflection coefficient `ρ_sp`, RGB in [0, 1].
     pub specular: Vec3,
+    /// Specular exponent `f ≥ 0` (Phong and Blinn-Phong; unused by Cook-Torrance).
     pub shininess: f32,
+    /// Where the lighting equation is evaluated (default: Phong).
     pub shading: Shading,
     /// Opacity in [0, 1]; only used with [`AlphaMode::Blend`].
     pub alpha: f32,
+    /// Whether the material is drawn opaque or blended in the transparent phase.
     pub alpha_mode: AlphaMode,
     /// Both faces are drawn and back faces are lit with the negated normal (OpenGL's
     /// `GL_LIGHT_MODEL_TWO_SIDE`). One-sided materials are back-face culled.
@@ -227,6 +242,8 @@ impl Material {
         self.alpha_mode == AlphaMode::Blend
     }
 
+    /// The same material with specular coefficient `specular` (RGB in [0, 1]) and
+    /// shininess `f ≥ 0`.
     pub fn with_specular(mut self, specular: Vec3, shininess: f32) -> Self {
         self.specular = specular;
         self.shininess = shininess;

@@ -8,44 +8,83 @@ use thiserror::Error;
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum MeshError {
+    /// The number of normals differs from the number of positions.
     #[error("mesh `{mesh}`: {positions} positions but {normals} normals")]
     LengthMismatch {
+        /// Name of the mesh.
         mesh: String,
+        /// Number of positions given.
         positions: usize,
+        /// Number of normals given.
         normals: usize,
     },
+    /// The index count is not a multiple of 3.
     #[error("mesh `{mesh}`: the index count {count} is not a multiple of 3")]
-    NotTriangles { mesh: String, count: usize },
+    NotTriangles {
+        /// Name of the mesh.
+        mesh: String,
+        /// Number of indices given.
+        count: usize,
+    },
+    /// An index refers to a vertex that does not exist.
     #[error(
         "mesh `{mesh}`: index {index} at position {at} is out of range for {vertices} vertices"
     )]
     IndexOutOfRange {
+        /// Name of the mesh.
         mesh: String,
+        /// The offending index.
         index: u32,
+        /// Its position in the index list.
         at: usize,
+        /// Number of vertices in the mesh.
         vertices: usize,
     },
+    /// A position, normal or texture coordinate is NaN or infinite.
     #[error("mesh `{mesh}`: {what} {at} is not finite")]
     NotFinite {
+        /// Name of the mesh.
         mesh: String,
+        /// Which attribute: `position`, `normal` or `texture coordinate`.
         what: &'static str,
+        /// Index of the vertex it belongs to.
         at: usize,
     },
+    /// The index list is empty.
     #[error("mesh `{mesh}`: has no triangles")]
-    Empty { mesh: String },
+    Empty {
+        /// Name of the mesh.
+        mesh: String,
+    },
+    /// A primitive was asked for with a parameter out of its range (a size that is not
+    /// positive and finite, too few or too many divisions).
     #[error("mesh `{mesh}`: {reason}")]
-    BadParameter { mesh: String, reason: String },
+    BadParameter {
+        /// Name of the mesh.
+        mesh: String,
+        /// Which parameter is wrong, and why.
+        reason: String,
+    },
+    /// An optional per-vertex attribute does not have exactly one value per vertex.
     #[error("mesh `{mesh}`: {count} {what} for {vertices} vertices")]
     AttributeCount {
+        /// Name of the mesh.
         mesh: String,
+        /// Which attribute: `texture coordinates` or `colours`.
         what: &'static str,
+        /// Number of values given.
         count: usize,
+        /// Number of vertices in the mesh.
         vertices: usize,
     },
+    /// A vertex colour is not finite or has a component outside [0, 1].
     #[error("mesh `{mesh}`: colour {at} is {value:?}; components must lie in [0, 1]")]
     ColorRange {
+        /// Name of the mesh.
         mesh: String,
+        /// Index of the vertex.
         at: usize,
+        /// The offending RGB colour.
         value: [f32; 3],
     },
 }
@@ -210,18 +249,23 @@ impl Mesh {
         self.colors.as_deref()
     }
 
+    /// The name given at construction; every error about the mesh shows it.
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// Object-space vertex positions.
     pub fn positions(&self) -> &[Vec3] {
         &self.positions
     }
+    /// Object-space vertex normals, one per position, as given (not necessarily unit).
     pub fn normals(&self) -> &[Vec3] {
         &self.normals
     }
+    /// Vertex indices, three per triangle, counter-clockwise for front faces.
     pub fn indices(&self) -> &[u32] {
         &self.indices
     }
+    /// Number of triangles: a third of the index count.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
@@ -234,11 +278,15 @@ impl Mesh {
 /// An axis-aligned bounding box.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
+    /// The corner with the smallest coordinates.
     pub min: Vec3,
+    /// The corner with the largest coordinates.
     pub max: Vec3,
 }
 
 impl Aabb {
+    /// The smallest box enclosing `points`; a zero-size box at the origin when there
+    /// are none.
     pub fn from_points(points: &[Vec3]) -> Self {
         let mut min = Vec3::splat(f32::INFINITY);
         let mut max = Vec3::splat(f32::NEG_INFINITY);
@@ -253,6 +301,7 @@ impl Aabb {
         Self { min, max }
     }
 
+    /// The centre of the box, halfway between `min` and `max`.
     pub fn center(&self) -> Vec3 {
         (self.min + self.max) * 0.5
     }
@@ -286,20 +335,24 @@ pub struct Meshes {
 }
 
 impl Meshes {
+    /// Stores `mesh` and returns its handle; handles count up from 0.
     pub fn add(&mut self, mesh: Mesh) -> MeshHandle {
         let handle = MeshHandle(self.meshes.len() as u32);
         self.meshes.push(mesh);
         handle
     }
 
+    /// The mesh behind `handle`, or `None` if this store never issued it.
     pub fn get(&self, handle: MeshHandle) -> Option<&Mesh> {
         self.meshes.get(handle.0 as usize)
     }
 
+    /// Number of meshes stored.
     pub fn len(&self) -> usize {
         self.meshes.len()
     }
 
+    /// Whether no mesh has been added.
     pub fn is_empty(&self) -> bool {
         self.meshes.is_empty()
     }

@@ -8,21 +8,32 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum TextureError {
+    /// The image file could not be read.
     #[error("{path}: cannot read the image: {source}")]
     Io {
+        /// The file, as displayed.
         path: String,
+        /// The underlying I/O error.
         source: std::io::Error,
     },
+    /// The file's contents could not be decoded as an image.
     #[error("{path}: cannot decode the image: {source}")]
     Decode {
+        /// The file, as displayed.
         path: String,
+        /// The decoder's error.
         source: image::ImageError,
     },
+    /// A dimension is zero, or the byte count is not `4 · width · height`.
     #[error("texture `{name}`: {width}×{height} with {bytes} bytes is not RGBA8 of that size")]
     Size {
+        /// Name of the texture.
         name: String,
+        /// Width given, in texels.
         width: u32,
+        /// Height given, in texels.
         height: u32,
+        /// Number of bytes given.
         bytes: usize,
     },
 }
@@ -83,12 +94,15 @@ impl Texture {
         Self::new(shown, width, height, rgba.into_raw())
     }
 
+    /// The name given at construction (the path, for a loaded file).
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// Width in texels, at least 1.
     pub fn width(&self) -> u32 {
         self.width
     }
+    /// Height in texels (rows), at least 1.
     pub fn height(&self) -> u32 {
         self.height
     }
@@ -109,19 +123,23 @@ pub struct Textures {
 }
 
 impl Textures {
+    /// Stores `texture` and returns its handle; handles count up from 0.
     pub fn add(&mut self, texture: Texture) -> TextureHandle {
         self.textures.push(texture);
         TextureHandle(self.textures.len() as u32 - 1)
     }
 
+    /// The texture behind `handle`, or `None` if this store never issued it.
     pub fn get(&self, handle: TextureHandle) -> Option<&Texture> {
         self.textures.get(handle.0 as usize)
     }
 
+    /// Number of textures stored.
     pub fn len(&self) -> usize {
         self.textures.len()
     }
 
+    /// Whether no texture has been added.
     pub fn is_empty(&self) -> bool {
         self.textures.is_empty()
     }

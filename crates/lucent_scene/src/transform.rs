@@ -10,8 +10,11 @@ use glam::{Mat3, Mat4, Quat, Vec3};
 /// the fixed world axes (so `R = Rz · Ry · Rx`).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
+    /// Translation `T`, in world units.
     pub translation: Vec3,
+    /// Rotation `R`, a unit quaternion.
     pub rotation: Quat,
+    /// Per-axis scale `S`; every factor must be non-zero.
     pub scale: Vec3,
 }
 
@@ -22,12 +25,14 @@ impl Default for Transform {
 }
 
 impl Transform {
+    /// No translation, no rotation, unit scale.
     pub const IDENTITY: Self = Self {
         translation: Vec3::ZERO,
         rotation: Quat::IDENTITY,
         scale: Vec3::ONE,
     };
 
+    /// A pure translation by `translation`.
     pub fn from_translation(translation: Vec3) -> Self {
         Self {
             translation,
@@ -42,11 +47,13 @@ impl Transform {
             * Quat::from_rotation_x(degrees.x.to_radians())
     }
 
+    /// The same transform with `rotation` (a unit quaternion) in place of its own.
     pub fn with_rotation(mut self, rotation: Quat) -> Self {
         self.rotation = rotation;
         self
     }
 
+    /// The same transform with `scale` in place of its own.
     pub fn with_scale(mut self, scale: Vec3) -> Self {
         self.scale = scale;
         self

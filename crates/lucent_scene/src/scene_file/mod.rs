@@ -64,28 +64,44 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum SceneError {
+    /// The scene file could not be read.
     #[error("{origin}: cannot read the scene file: {source}")]
     Io {
+        /// The file: its path, or the name given to [`SceneFile::parse`].
         origin: String,
+        /// The underlying I/O error.
         source: std::io::Error,
     },
+    /// The text is not a well-formed scene: bad RON syntax, an unknown field, a wrong type.
     #[error("{origin}:{line}:{column}: {message}")]
     Parse {
+        /// The file: its path, or the name given to [`SceneFile::parse`].
         origin: String,
+        /// Line of the error, counted from 1.
         line: usize,
+        /// Column of the error, counted from 1.
         column: usize,
+        /// The parser's description of the error.
         message: String,
     },
+    /// A value is out of range or unusable (or a texture it names cannot be loaded).
     #[error("{origin}: {field}: {reason}")]
     Invalid {
+        /// The file: its path, or the name given to [`SceneFile::parse`].
         origin: String,
+        /// Path of the offending field, e.g. ``entities[2] `cube`.material.alpha``.
         field: String,
+        /// What is wrong with the value.
         reason: String,
     },
+    /// An entity's mesh could not be built.
     #[error("{origin}: {field}: {source}")]
     Mesh {
+        /// The file: its path, or the name given to [`SceneFile::parse`].
         origin: String,
+        /// Path of the mesh field, e.g. `entities[0].mesh`.
         field: String,
+        /// Why the mesh was rejected.
         source: MeshError,
     },
 }
@@ -93,30 +109,41 @@ pub enum SceneError {
 /// A light as written in a scene file.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
+    /// A `Point(...)` entry: a [`PointLight`].
     Point(PointLight),
+    /// A `Directional(...)` entry: a [`DirectionalLight`].
     Directional(DirectionalLight),
+    /// A `Spot(...)` entry: a [`SpotLight`].
     Spot(SpotLight),
 }
 
 /// One entity of a loaded scene file.
 #[derive(Clone, Debug)]
 pub struct EntityDescription {
+    /// The entity's `name`, if the file gives one; errors about the entity show it.
     pub name: Option<String>,
     /// Shared between entities whose primitives are identical (same kind and
     /// parameters), so [`SceneFile::spawn`] stores one mesh for all of them and the
     /// renderer instances them.
     pub mesh: Arc<Mesh>,
+    /// Placement of the entity.
     pub transform: Transform,
+    /// Its material; a `diffuse_texture` handle indexes [`SceneFile::textures`].
     pub material: Material,
 }
 
 /// A loaded and validated scene file; [`SceneFile::spawn`] puts it into a `World`.
 #[derive(Clone, Debug)]
 pub struct SceneFile {
+    /// The [`ClearColor`]: RGBA, each component in [0, 1] (default opaque black).
     pub clear_color: Vec4,
+    /// The [`Ambient`] intensity `I_a`: RGB, each component ≥ 0 (default black).
     pub ambient: Vec3,
+    /// The scene's one camera, validated.
     pub camera: Camera,
+    /// The light sources, in file order.
     pub lights: Vec<Light>,
+    /// The entities, in file order (which is also their spawn order).
     pub entities: Vec<EntityDescription>,
     /// The images the materials refer to; `TextureHandle(i)` in an entity's material
     /// is `textures[i]` until [`SceneFile::spawn`] moves them into the world's store.
