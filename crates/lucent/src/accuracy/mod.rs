@@ -31,6 +31,9 @@ use lucent_reference::extract::{Snapshot, extract};
 use lucent_reference::lighting::shade;
 use std::time::Instant;
 
+mod plot;
+pub use plot::plot;
+
 /// A scene with an exact colour per pixel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ExactScene {
@@ -144,16 +147,6 @@ impl ExactScene {
             }
         }
         Ok(world)
-    }
-
-    /// Triangles of the mesh at tessellation `t`.
-    pub fn triangles(self, t: u32) -> usize {
-        match self {
-            ExactScene::Sphere | ExactScene::Ellipsoid => {
-                primitives::sphere(1.0, t.max(3), (t / 2).max(2)).map_or(0, |m| m.triangle_count())
-            }
-            ExactScene::SpotPlane => 2 * t.max(1) as usize * t.max(1) as usize,
-        }
     }
 
     /// The exact surface point and normal seen through the centre of pixel `(px, py)`
@@ -319,7 +312,7 @@ pub struct AccuracyCell {
     pub tessellation: u32,
     /// Image side, pixels (square images).
     pub size: u32,
-    /// Triangles drawn.
+    /// Triangles drawn per frame (from the frame statistics).
     pub triangles: usize,
     /// Median frame time, ms: GPU time from timestamp queries where the adapter has
     /// them ([`AccuracyCell::gpu_timed`]), else wall time of submit-and-wait.
@@ -370,6 +363,7 @@ pub fn measure_cell(
         })?;
     renderer.set_frames_in_flight(1);
     let (mut wall, mut gpu, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
+    let mut triangles = 0;
     for frame in 0..warmup + frames {
         let start = Instant::now();
         renderer.render_frame(&mut world, size, size)?;
@@ -378,6 +372,7 @@ pub fn measure_cell(
             continue;
         }
         let stats = Renderer::stats(&world);
+        triangles = stats.triangles as usize;
         wall.push(elapsed);
         if let Some(g) = &stats.gpu_us {
             gpu.push(g.total() / 1e3);
@@ -396,7 +391,7 @@ pub fn measure_cell(
         shading,
         tessellation: t,
         size,
-        triangles: scene.triangles(t),
+        triangles,
         frame_ms: if gpu_timed { median(&mut gpu) } else { wall_ms },
         gpu_timed,
         wall_ms,
@@ -490,139 +485,6 @@ pub fn conclusions(cells: &[AccuracyCell], targets: &[f64]) -> Vec<String> {
         }
     }
     out
-}
-
-/// Draws error against frame time (log–log), one panel per scene at image size
-/// `size`: every cell as a dot, and per shading model the line of its Pareto front (the
-/// cells that no faster cell of the same model beats on mean error),
-/// and writes it as a PNG to `path` (whole or not at all). Text needs a TrueType font:
-/// DejaVu Sans (Debian's `fonts-dejavu-core`) or the file named by `LUCENT_PLOT_FONT`.
-pub fn plot(
-    cells: &[AccuracyCell],
-    size: u32,
-    title: &str,
-    path: &std::path::Path,
-) -> Result<(), String> {
-    use plotters::prelude::*;
-    register_font()?;
-    let temp = path.with_extension("tmp.png");
-    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(&temp, (1500, 560)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let root = root.titled(title, ("sans-serif", 22))?;
-        let panels = root.split_evenly((1, ExactScene::ALL.len()));
-        for (panel, scene) in panels.iter().zip(ExactScene::ALL) {
-            let mine: Vec<&AccuracyCell> = cells
-                .iter()
-                .filter(|c| c.scene == scene && c.size == size)
-                .collect();
-            if mine.is_empty() {
-                continue;
-            }
-            let positive = |v: f64| v.max(1e-3);
-            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, 0.0f64, f64::MAX, 0.0f64);
-            for c in &mine {
-                x0 = x0.min(positive(c.frame_ms));
-                x1 = x1.max(positive(c.frame_ms));
-                y0 = y0.min(positive(c.error.mean));
-                y1 = y1.max(positive(c.error.mean));
-            }
-            let mut chart = ChartBuilder::on(panel)
-                .caption(scene.name(), ("sans-serif", 18))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(56)
-                .build_cartesian_2d(
-                    (x0 * 0.8..x1 * 1.25).log_scale(),
-                    (y0 * 0.7..y1 * 1.4).log_scale(),
-                )?;
-            chart
-                .configure_mesh()
-                .x_desc(if mine[0].gpu_timed {
-                    "GPU ms per frame"
-                } else {
-                    "ms per frame (wall)"
-                })
-                .y_desc("mean error, 1/255")
-                .x_labels(6)
-                .y_labels(6)
-                .x_label_formatter(&|x| format!("{x:.3}"))
-                .y_label_formatter(&|y| format!("{y:.3}"))
-                .label_style(("sans-serif", 13))
-                .draw()?;
-            for (shading, color) in [
-                (Shading::Flat, RED),
-                (Shading::Gouraud, BLUE),
-                (Shading::Phong, RGBColor(0, 150, 0)),
-            ] {
-                let mut points: Vec<(f64, f64)> = mine
-                    .iter()
-                    .filter(|c| c.shading == shading && c.error.mean.is_finite())
-                    .map(|c| (positive(c.frame_ms), positive(c.error.mean)))
-                    .collect();
-                points.sort_by(|a, b| a.0.total_cmp(&b.0));
-                // The Pareto front: the cells no faster cell of this model beats on error.
-                let mut front = Vec::new();
-                for &p in &points {
-                    if front.last().is_none_or(|&(_, e): &(f64, f64)| p.1 < e) {
-                        front.push(p);
-                    }
-                }
-                chart
-                    .draw_series(LineSeries::new(front, color.stroke_width(2)))?
-                    .label(shading.name())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                    });
-                chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()?;
-        }
-        root.present()?;
-        Ok(())
-    })();
-    match result {
-        Ok(()) => std::fs::rename(&temp, path).map_err(|e| format!("{}: {e}", path.display())),
-        Err(e) => {
-            let _ = std::fs::remove_file(&temp);
-            Err(format!("{}: cannot draw the plot: {e}", path.display()))
-        }
-    }
-}
-
-/// Makes a TrueType font available to plotters as "sans-serif" (once per process).
-fn register_font() -> Result<(), String> {
-    static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            let candidates: Vec<std::path::PathBuf> = std::env::var_os("LUCENT_PLOT_FONT")
-                .map(std::path::PathBuf::from)
-                .into_iter()
-                .chain(
-                    [
-                        "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-                        "/usr/share/fonts/TTF/DejaVuSans.ttf",
-                        "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-                    ]
-                    .map(std::path::PathBuf::from),
-                )
-                .collect();
-            let bytes = candidates
-                .iter()
-                .find_map(|p| std::fs::read(p).ok())
-                .ok_or_else(|| {
-                    "no TrueType font for the plot's text: install DejaVu Sans (Debian: fonts-dejavu-core) or set LUCENT_PLOT_FONT to a .ttf file".to_owned()
-                })?;
-            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-            plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
-                .map_err(|_| "the plot font is not a valid TrueType font".to_owned())
-        })
-        .clone()
 }
 
 #[cfg(test)]

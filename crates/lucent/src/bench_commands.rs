@@ -1,0 +1,304 @@
+//! The `lucent bench` subcommands of the `lucent` binary: `scale` and `accuracy`. The
+//! measurements live in the library (`lucent::bench`, `lucent::accuracy`); this module
+//! parses the flags, drives them with a progress bar and prints the tables.
+
+use crate::{Backend, Failure};
+use clap::Subcommand;
+use lucent::render::{BackendChoice, GpuContext, Renderer};
+use lucent::scene::Shading;
+use std::path::PathBuf;
+
+#[derive(Subcommand)]
+pub(crate) enum BenchCommand {
+    /// Many shared-mesh cubes (half of them blended) under an orbiting camera, for
+    /// N = 1k, 10k, 100k at 1280×720 and 320×180: frame time, CPU time by system,
+    /// draws, uploads and memory per entity. The scene of shared/anchors/bevy_many.
+    Scale(ScaleArgs),
+    /// Run time against error: scenes with an exact answer per pixel (a sphere, an
+    /// ellipsoid, a plane under a spot light) for every shading model, tessellation and
+    /// image size; a table, a CSV, a plot of error against time, and the cheapest
+    /// configuration for each error target.
+    Accuracy(AccuracyArgs),
+}
+
+#[derive(clap::Args)]
+pub(crate) struct AccuracyArgs {
+    /// A small sweep (tessellations 8–64, 256² only): about 3 s on lavapipe with 2 cores.
+    #[arg(long)]
+    quick: bool,
+    /// Also write the results as CSV here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Where to write the plot (PNG).
+    #[arg(long, default_value = "accuracy.png")]
+    plot: PathBuf,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+}
+
+#[derive(clap::Args)]
+pub(crate) struct ScaleArgs {
+    /// Fewer frames, and N = 1k and 10k only (under a minute on a software GPU).
+    #[arg(long)]
+    quick: bool,
+    /// Also write the results as CSV here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Measured frames per configuration [default: 40, 10 with --quick].
+    #[arg(long)]
+    frames: Option<u32>,
+    /// Entity counts to run (comma-separated) instead of the default set.
+    #[arg(long, value_delimiter = ',')]
+    entities: Option<Vec<u32>>,
+    /// Frames kept in flight (1: wait for every frame; 2: pipelined, the default).
+    #[arg(long, default_value_t = 2)]
+    frames_in_flight: usize,
+    /// Share of the cubes that are blended (alpha 0.5).
+    #[arg(long, default_value_t = 0.5)]
+    transparent_fraction: f32,
+    /// Image sizes to run (comma-separated `WxH`) instead of 1280x720 and 320x180.
+    #[arg(long, value_delimiter = ',', value_parser = parse_size)]
+    sizes: Option<Vec<(u32, u32)>>,
+    /// Draw every instance with its own draw call (the baseline instancing is
+    /// measured against).
+    #[arg(long)]
+    no_batching: bool,
+    /// Keep opaque instances in a fixed order instead of front to back.
+    #[arg(long)]
+    no_front_to_back: bool,
+}
+
+/// `WxH` with both sides at least 1.
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text
+        .split_once(['x', '×'])
+        .ok_or_else(|| format!("`{text}` is not WxH"))?;
+    let side = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| format!("`{text}`: sides must be whole numbers ≥ 1"))
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+/// Runs one `lucent bench` subcommand.
+pub(crate) fn run(command: BenchCommand) -> Result<(), Failure> {
+    match command {
+        BenchCommand::Scale(args) => bench_scale(args),
+        BenchCommand::Accuracy(args) => bench_accuracy(args),
+    }
+}
+
+/// A progress bar over `len` `unit`s.
+fn progress_bar(len: u64, unit: &str) -> Result<indicatif::ProgressBar, Failure> {
+    let bar = indicatif::ProgressBar::new(len);
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {unit} {{msg}} [{{elapsed}}]");
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&template)
+            .map_err(|e| Failure::other(e.to_string()))?,
+    );
+    Ok(bar)
+}
+
+fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
+    use lucent::bench::{ScaleResult, ScaleScene, TABLE_HEADER, measure};
+    if args.frames == Some(0) {
+        return Err(Failure::input("--frames must be at least 1"));
+    }
+    if args.frames_in_flight == 0 {
+        return Err(Failure::input("--frames-in-flight must be at least 1"));
+    }
+    require_csv(&args.csv)?;
+    let choice = gpu_choice(args.backend, "bench scale")?;
+    let counts = args.entities.clone().unwrap_or_else(|| {
+        if args.quick {
+            vec![1_000, 10_000]
+        } else {
+            vec![1_000, 10_000, 100_000]
+        }
+    });
+    if counts.contains(&0) {
+        return Err(Failure::input("--entities must all be at least 1"));
+    }
+    let frames = args.frames.unwrap_or(if args.quick { 10 } else { 40 });
+    let warmup = if args.quick { 3 } else { 10 };
+    if !(0.0..=1.0).contains(&args.transparent_fraction) {
+        return Err(Failure::input(format!(
+            "--transparent-fraction {} must lie in [0, 1]",
+            args.transparent_fraction
+        )));
+    }
+    let sizes = args
+        .sizes
+        .clone()
+        .unwrap_or_else(|| vec![(1280, 720), (320, 180)]);
+    let gpu = GpuContext::new(choice)?;
+    let adapter = gpu.adapter.to_string();
+    println!(
+        "lucent bench scale on {adapter}: {frames} frames after {warmup} of warm-up, {} frame(s) in flight",
+        args.frames_in_flight
+    );
+    let per_config = (warmup + frames + (frames / 2).max(3)) as u64;
+    let bar = progress_bar(per_config * (counts.len() * sizes.len()) as u64, "frames")?;
+    let mut results: Vec<ScaleResult> = Vec::new();
+    for &(width, height) in &sizes {
+        for &n in &counts {
+            bar.set_message(format!("N = {n}, {width}×{height}"));
+            let scene = ScaleScene::new(n, args.transparent_fraction);
+            let mut renderer = Renderer::new(gpu.clone());
+            renderer.set_frames_in_flight(args.frames_in_flight);
+            renderer.set_options(lucent::render::RenderOptions {
+                batching: !args.no_batching,
+                opaque_front_to_back: !args.no_front_to_back,
+            });
+            let result = measure(&mut renderer, &scene, width, height, warmup, frames, || {
+                bar.inc(1)
+            })?;
+            results.push(result);
+        }
+    }
+    bar.finish_and_clear();
+    println!("{TABLE_HEADER}");
+    for r in &results {
+        println!("{}", r.row());
+    }
+    println!();
+    println!("Lucent CPU µs per frame by system (median):");
+    for r in &results {
+        let systems: Vec<String> = r
+            .cpu_by_system
+            .iter()
+            .map(|(n, us)| format!("{n} {us:.0}"))
+            .collect();
+        println!(
+            "  N = {} {}×{}: {}",
+            r.entities,
+            r.width,
+            r.height,
+            systems.join(", ")
+        );
+    }
+    if let Some(path) = &args.csv {
+        let mut text = String::from(ScaleResult::CSV_HEADER);
+        text.push('\n');
+        for r in &results {
+            text.push_str(&r.csv());
+            text.push('\n');
+        }
+        lucent::write_text(&text, path).map_err(Failure::input)?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn gpu_choice(backend: Backend, command: &str) -> Result<BackendChoice, Failure> {
+    match backend {
+        Backend::Vulkan => Ok(BackendChoice::Vulkan),
+        Backend::Gl => Ok(BackendChoice::Gl),
+        Backend::Auto => Ok(BackendChoice::Auto),
+        Backend::Reference => Err(Failure::input(format!(
+            "{command} measures a GPU backend; --backend reference has no frames to time"
+        ))),
+    }
+}
+
+fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
+    match path {
+        Some(path)
+            if path
+                .extension()
+                .is_none_or(|e| !e.eq_ignore_ascii_case("csv")) =>
+        {
+            Err(Failure::input(format!(
+                "{}: the CSV output path must end in .csv",
+                path.display()
+            )))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn bench_accuracy(args: AccuracyArgs) -> Result<(), Failure> {
+    use lucent::accuracy::{
+        CSV_HEADER, CellSpec, ExactScene, TABLE_HEADER, conclusions, measure_cell, plot,
+    };
+    require_csv(&args.csv)?;
+    lucent::require_png(&args.plot).map_err(Failure::input)?;
+    let choice = gpu_choice(args.backend, "bench accuracy")?;
+    let (tessellations, sizes, warmup, frames): (&[u32], &[u32], u32, u32) = if args.quick {
+        (&[8, 16, 32, 64], &[256], 1, 3)
+    } else {
+        (&[8, 16, 32, 64, 128, 256], &[256, 1024], 2, 9)
+    };
+    let gpu = GpuContext::new(choice)?;
+    let adapter = gpu.adapter.to_string();
+    let timing = if gpu.has_timestamps() {
+        "GPU time from timestamp queries"
+    } else {
+        "wall time of submit-and-wait (no timestamp queries on this adapter)"
+    };
+    println!(
+        "lucent bench accuracy on {adapter}: median of {frames} frames after {warmup} of warm-up; {timing}"
+    );
+    let cells_total = ExactScene::ALL.len() * sizes.len() * tessellations.len() * 3;
+    let bar = progress_bar(cells_total as u64, "cells")?;
+    let mut renderer = Renderer::new(gpu);
+    let mut cells = Vec::new();
+    for scene in ExactScene::ALL {
+        for &size in sizes {
+            // One exact image per scene and size, covered as for the coarsest mesh, so
+            // every cell is measured over the same pixels.
+            let coarsest = tessellations.iter().copied().min().unwrap_or(8);
+            let reference_world = scene
+                .world(coarsest, Shading::Phong)
+                .map_err(|e| Failure::other(e.to_string()))?;
+            let exact = scene
+                .exact(&reference_world, coarsest, size)
+                .map_err(Failure::other)?;
+            for &t in tessellations {
+                for shading in Shading::ALL {
+                    bar.set_message(format!("{} {} t={t} {size}²", scene.name(), shading.name()));
+                    let spec = CellSpec {
+                        scene,
+                        shading,
+                        tessellation: t,
+                        size,
+                    };
+                    let cell = measure_cell(&mut renderer, spec, warmup, frames, &exact)?;
+                    cells.push(cell);
+                    bar.inc(1);
+                }
+            }
+        }
+    }
+    bar.finish_and_clear();
+    println!("{TABLE_HEADER}");
+    for cell in &cells {
+        println!("{}", cell.row());
+    }
+    println!();
+    for sentence in conclusions(&cells, &[1.0, 4.0]) {
+        println!("{sentence}");
+    }
+    if let Some(path) = &args.csv {
+        let mut text = String::from(CSV_HEADER);
+        text.push('\n');
+        for cell in &cells {
+            text.push_str(&cell.csv());
+            text.push('\n');
+        }
+        lucent::write_text(&text, path).map_err(Failure::input)?;
+        println!("wrote {}", path.display());
+    }
+    let largest = sizes.iter().copied().max().unwrap_or(256);
+    let title = format!("Lucent: mean error against frame time at {largest}², {adapter}");
+    plot(&cells, largest, &title, &args.plot).map_err(Failure::other)?;
+    println!("wrote {}", args.plot.display());
+    Ok(())
+}
