@@ -13,8 +13,8 @@
 //! Each step reuses last frame's result when nothing it depends on changed (camera,
 //! light kinds, options, the instances it reads), so a static frame culls, groups and
 //! sorts nothing and uploads nothing; what is left per entity is bevy's change-tick
-//! check in `sync_instances` and a compare of the draw list (4 bytes per visible
-//! instance) in `upload_instances`.
+//! check in `sync_instances`. When a list is rebuilt, `upload_instances` sends only the
+//! span of the draw list that differs from last frame's.
 
 use crate::RenderError;
 use crate::frustum::Frustum;
@@ -70,6 +70,9 @@ pub(crate) struct Visibility {
 pub(crate) struct DrawList {
     pub opaque: Vec<u32>,
     pub transparent: Vec<u32>,
+    /// A queue step rebuilt `opaque` or `transparent` this frame; otherwise the GPU
+    /// copy is current and the upload step does not look at the lists.
+    pub rebuilt: bool,
     combined: Vec<u32>,
     pub gpu: GpuArray<u32>,
     pub bind_group: Option<wgpu::BindGroup>,
@@ -90,6 +93,7 @@ impl Default for DrawList {
         Self {
             opaque: Vec::new(),
             transparent: Vec::new(),
+            rebuilt: false,
             combined: Vec::new(),
             gpu: GpuArray::new("draw list"),
             bind_group: None,
@@ -346,6 +350,7 @@ pub(crate) fn queue_opaque(
     let groups = &mut cache.groups[..used];
     groups.sort_unstable_by_key(|g| (g.key, g.mesh, g.texture));
     list.opaque.clear();
+    list.rebuilt = true;
     phase.0.clear();
     for group in groups.iter_mut() {
         if options.opaque_front_to_back {
@@ -485,6 +490,7 @@ pub(crate) fn queue_transparent(
         preparer.stats.transparent_sorted = !items.is_empty();
     }
     list.transparent.clear();
+    list.rebuilt = true;
     phase.0.clear();
     // Whether the last draw may grow by the next instance (not one of a two-sided pair).
     let mut open = false;
@@ -536,10 +542,14 @@ pub(crate) fn upload_instances(
     let list = &mut *list;
     let a = instances.data.flush(&gpu.device, &gpu.queue);
     let b = instances.materials.gpu.flush(&gpu.device, &gpu.queue);
-    list.combined.clear();
-    list.combined.extend_from_slice(&list.opaque);
-    list.combined.extend_from_slice(&list.transparent);
-    list.gpu.replace(&list.combined);
+    if list.rebuilt {
+        // Only the span that differs from last frame's list is marked for upload.
+        list.combined.clear();
+        list.combined.extend_from_slice(&list.opaque);
+        list.combined.extend_from_slice(&list.transparent);
+        list.gpu.replace(&list.combined);
+        list.rebuilt = false;
+    }
     let c = list.gpu.flush(&gpu.device, &gpu.queue);
     stats.bytes_uploaded += a.bytes + b.bytes + c.bytes;
     if a.reallocated || b.reallocated || c.reallocated || list.bind_group.is_none() {
