@@ -18,6 +18,25 @@ fn spawn_bad(w: &mut World, transform: Transform, material: Material) -> Entity 
     w.spawn((mesh, transform, material)).id()
 }
 
+/// `result` is `InvalidComponent` naming `name`.
+fn assert_invalid<T: std::fmt::Debug>(
+    result: Result<T, RenderError>,
+    name: &str,
+    case: &str,
+    backend: lucent_render::BackendChoice,
+) {
+    match result {
+        Err(RenderError::InvalidComponent { entity, reason }) => {
+            assert_eq!(entity, name, "{case}");
+            eprintln!("{case}: {reason}");
+        }
+        other => panic!(
+            "{} {case}: expected an error, got {other:?}",
+            backend.name()
+        ),
+    }
+}
+
 #[test]
 fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
     let good = Material::default();
@@ -76,16 +95,8 @@ fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
             let name = format!("{bad}");
             for _ in 0..2 {
                 // Reported every frame until fixed, not once.
-                match renderer.render(&mut w, 32, 24) {
-                    Err(RenderError::InvalidComponent { entity, reason }) => {
-                        assert_eq!(entity, name, "{case}");
-                        eprintln!("{case}: {reason}");
-                    }
-                    other => panic!(
-                        "{} {case}: expected an error, got {other:?}",
-                        backend.name()
-                    ),
-                }
+                let result = renderer.render(&mut w, 32, 24);
+                assert_invalid(result, &name, case, backend);
             }
             match lucent_reference::render(&w, 32, 24) {
                 Err(lucent_reference::ExtractError::InvalidComponent { entity, .. }) => {
@@ -174,16 +185,8 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
             let mut w = world(SHOWCASE);
             let bad = spawn(&mut w);
             let name = bad.map_or("the Ambient resource".to_owned(), |e| format!("{e}"));
-            match Renderer::new(gpu(backend)).render(&mut w, 32, 24) {
-                Err(RenderError::InvalidComponent { entity, reason }) => {
-                    assert_eq!(entity, name, "{case}");
-                    eprintln!("{case}: {reason}");
-                }
-                other => panic!(
-                    "{} {case}: expected an error, got {other:?}",
-                    backend.name()
-                ),
-            }
+            let result = Renderer::new(gpu(backend)).render(&mut w, 32, 24);
+            assert_invalid(result, &name, case, backend);
             assert!(
                 matches!(
                     lucent_reference::render(&w, 32, 24),

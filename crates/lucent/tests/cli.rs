@@ -244,6 +244,15 @@ fn gpu_backends() -> Vec<String> {
     backends
 }
 
+/// Runs `lucent args` in `dir`, requires exit 0 (showing stderr otherwise) and returns
+/// stdout and stderr.
+fn lucent_ok(args: &[&str], dir: &Path, what: &str) -> (String, String) {
+    let out = lucent(args, dir);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(0), "{what}: {stderr}");
+    (String::from_utf8_lossy(&out.stdout).into_owned(), stderr)
+}
+
 fn showcase_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/showcase.ron")
 }
@@ -253,7 +262,7 @@ fn render_frames_prints_one_json_object_per_frame() {
     let dir = scratch("frames");
     let scene = showcase_path();
     for backend in gpu_backends() {
-        let out = lucent(
+        let (stdout, stderr) = lucent_ok(
             &[
                 "render",
                 scene.to_str().unwrap(),
@@ -273,10 +282,8 @@ fn render_frames_prints_one_json_object_per_frame() {
                 &backend,
             ],
             &dir,
+            &backend,
         );
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(0), "{backend}: {stderr}");
-        let stdout = String::from_utf8_lossy(&out.stdout);
         let lines: Vec<serde_json::Value> = stdout
             .lines()
             .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{backend}: {e}: {l}")))
@@ -376,7 +383,7 @@ fn render_stats_to_a_file_and_bad_frame_flags() {
 fn bench_scale_prints_a_table_and_writes_csv() {
     let dir = scratch("bench-scale");
     for backend in gpu_backends() {
-        let out = lucent(
+        let (stdout, _) = lucent_ok(
             &[
                 "bench",
                 "scale",
@@ -390,13 +397,7 @@ fn bench_scale_prints_a_table_and_writes_csv() {
                 &backend,
             ],
             &dir,
-        );
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{backend}: {}",
-            String::from_utf8_lossy(&out.stderr)
+            &backend,
         );
         let rows: Vec<&str> = stdout
             .lines()
@@ -411,14 +412,11 @@ fn bench_scale_prints_a_table_and_writes_csv() {
     }
     // The quick run of the issue (timed by hand: a few seconds here), on one backend.
     let backend = &gpu_backends()[0];
-    let out = lucent(&["bench", "scale", "--quick", "--backend", backend], &dir);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let (stdout, _) = lucent_ok(
+        &["bench", "scale", "--quick", "--backend", backend],
+        &dir,
+        backend,
     );
-    let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(
         stdout.lines().filter(|l| l.starts_with("| 1")).count(),
         4,
@@ -435,7 +433,7 @@ fn bench_scale_prints_a_table_and_writes_csv() {
 fn bench_accuracy_quick_writes_table_csv_plot_and_conclusions() {
     let dir = scratch("bench-accuracy");
     for backend in gpu_backends() {
-        let out = lucent(
+        let (stdout, _) = lucent_ok(
             &[
                 "bench",
                 "accuracy",
@@ -448,13 +446,7 @@ fn bench_accuracy_quick_writes_table_csv_plot_and_conclusions() {
                 &backend,
             ],
             &dir,
-        );
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{backend}: {}",
-            String::from_utf8_lossy(&out.stderr)
+            &backend,
         );
         // 3 scenes × 4 tessellations × 3 shading models at 256².
         let rows = stdout.lines().filter(|l| l.contains("| 256² |")).count();
