@@ -5,7 +5,7 @@
 //! backend).
 //!
 //! The bound: after clamping to [0, 1] (what reaches the target), every channel within
-//! 5e-4 (0.13/255) of the reference (measured: ~1e-6 on lavapipe, ~1.4e-5 on llvmpipe GL) — except within 1e-3 of the equation's
+//! 1e-4 (0.026/255) of the reference (measured with the fixed seed: 3.7e-6 on both backends; 1.4e-5 worst over earlier random seeds) — except within 1e-3 of the equation's
 //! discontinuities (ŝ·m̂ = 0, where the highlight switches on; the spot cutoff; r̂·v̂
 //! or m̂·ĥ = 0 under small exponents; m̂·v̂ → 0 for Cook-Torrance; ŝ + v̂ → 0 for
 //! Blinn-Phong; a light at the point), where any f32 rounding may flip a case.
@@ -25,7 +25,7 @@ use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::collections::HashMap;
 
 const PROBE_WGSL: &str = include_str!("../shaders/lighting_probe.wgsl");
-const BOUND: f64 = 5e-4;
+const BOUND: f64 = 1e-4;
 const MARGIN: f64 = 1e-3;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
