@@ -297,14 +297,15 @@ fn to_clip(relative: vec3<f32>) -> vec4<f32> {
 }
 
 // texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
-// `material` is the slot passed from the vertex stage; its diffuse.w is the alpha.
-fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>, material: u32) -> vec4<f32> {
+// `alpha` is the material's diffuse.w, read once per vertex (flat, Gouraud) or with the
+// material (Phong).
+fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>, alpha: f32) -> vec4<f32> {
     var t = vec3<f32>(1.0);
     if TEXTURED {
         t = textureSample(diffuse_texture, diffuse_sampler, uv).rgb;
     }
     let color = t * base + specular;
-    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), materials[material].diffuse.w);
+    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), alpha);
 }
 
 // Flat and Gouraud light both sides in the vertex stage; the fragment picks one.
@@ -355,8 +356,8 @@ struct FlatVarying {
     @location(2) @interpolate(flat, either) back_base: vec3<f32>,
     @location(3) @interpolate(flat, either) back_specular: vec3<f32>,
     @location(4) uv: vec2<f32>,
-    // Slot of the material (the same on every vertex of an instance).
-    @location(5) @interpolate(flat, either) material: u32,
+    // The material's alpha (the same on every vertex of an instance).
+    @location(5) @interpolate(flat, either) alpha: f32,
 };
 
 @vertex
@@ -369,7 +370,7 @@ fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> Flat
     var out: FlatVarying;
     out.clip = to_clip(world_point(instance, in.position));
     out.uv = in.uv;
-    out.material = instance.material.x;
+    out.alpha = material.diffuse.w;
     let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
@@ -384,7 +385,7 @@ fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @locat
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
         in.uv,
-        in.material,
+        in.alpha,
     );
 }
 
@@ -406,7 +407,7 @@ struct GouraudVarying {
     @location(2) back_base: vec3<f32>,
     @location(3) back_specular: vec3<f32>,
     @location(4) uv: vec2<f32>,
-    @location(5) @interpolate(flat, either) material: u32,
+    @location(5) @interpolate(flat, either) alpha: f32,
 };
 
 @vertex
@@ -416,8 +417,9 @@ fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) ->
     var out: GouraudVarying;
     out.clip = to_clip(p);
     out.uv = in.uv;
-    out.material = instance.material.x;
-    let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint, materials[instance.material.x]);
+    let material = materials[instance.material.x];
+    out.alpha = material.diffuse.w;
+    let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
     out.back_base = sides.back.base;
@@ -431,7 +433,7 @@ fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> 
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
         in.uv,
-        in.material,
+        in.alpha,
     );
 }
 
@@ -465,6 +467,7 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
         normal = -normal;
     }
     // `lighting` re-normalises the interpolated normal.
-    let c = lighting(in.relative_position, normal, in.tint, materials[in.material]);
-    return output(c.base, c.specular, in.uv, in.material);
+    let material = materials[in.material];
+    let c = lighting(in.relative_position, normal, in.tint, material);
+    return output(c.base, c.specular, in.uv, material.diffuse.w);
 }

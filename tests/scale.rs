@@ -210,6 +210,10 @@ fn a_failed_frame_loses_no_scene_change() {
             .spawn((MeshHandle(999), Transform::IDENTITY, Material::default()))
             .id();
         assert!(renderer.render_frame(&mut w, 64, 36).is_err());
+        assert!(
+            renderer.read_image(&mut w).is_err(),
+            "no image to read after a failed frame"
+        );
         // ...and once the broken one is gone, the good one is drawn, camera unmoved.
         w.despawn(broken);
         let stats = frame(&mut renderer, &mut w, 64, 36);

@@ -351,9 +351,11 @@ fn a_scene_a_million_units_from_the_origin_looks_like_the_same_scene_at_the_orig
     for backend in backends() {
         let image = |text: &str| {
             let mut w = world(text);
-            Renderer::new(gpu(backend))
+            let image = Renderer::new(gpu(backend))
                 .render(&mut w, 160, 120)
-                .unwrap()
+                .unwrap();
+            assert_eq!(Renderer::non_finite_cpu_values(&w), 0, "{}", backend.name());
+            image
         };
         let (origin, moved) = (image(&near), image(&far));
         let diff = lucent::compare::compare(&origin, &moved).unwrap();
@@ -366,8 +368,10 @@ fn a_scene_a_million_units_from_the_origin_looks_like_the_same_scene_at_the_orig
             "{}: 1e6 from the origin vs at the origin: {diff}; > 8/255 off edges: {off_edge}",
             backend.name()
         );
+        // Camera-relative rendering makes it exact, not merely within SPEC §5: the
+        // relative positions are the same f32 values in both scenes.
         assert!(
-            diff.within_2 >= 0.999 && off_edge == 0,
+            origin == moved && off_edge == 0,
             "{}: {diff}",
             backend.name()
         );

@@ -171,7 +171,8 @@ pub struct ScaleResult {
     pub last: FrameStats,
 }
 
-fn median(values: &mut [f64]) -> f64 {
+/// The median (upper middle for even counts), NaN when empty; sorts `values`.
+pub(crate) fn median(values: &mut [f64]) -> f64 {
     if values.is_empty() {
         return f64::NAN;
     }

@@ -272,33 +272,26 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     let view = ViewF64::new(&camera, aspect);
 
     // Lights made through the API follow the scene file's rules, as on the GPU.
-    let invalid =
-        |entity: bevy_ecs::entity::Entity, reason: String| ExtractError::InvalidComponent {
-            entity: format!("{entity}"),
-            reason,
-        };
-    if let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &PointLight)>() {
-        for (e, l) in q.iter(world) {
-            l.validate().map_err(|r| invalid(e, r))?;
-        }
-    }
-    if let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &SpotLight)>() {
-        for (e, l) in q.iter(world) {
-            l.validate().map_err(|r| invalid(e, r))?;
-        }
-    }
-    if let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &DirectionalLight)>() {
-        for (e, l) in q.iter(world) {
-            l.validate().map_err(|r| invalid(e, r))?;
-        }
-    }
-    if let Some(ambient) = world.get_resource::<Ambient>() {
-        ambient
-            .validate()
-            .map_err(|reason| ExtractError::InvalidComponent {
-                entity: "the Ambient resource".into(),
-                reason,
-            })?;
+    use bevy_ecs::entity::Entity;
+    let points: Vec<(Entity, &PointLight)> = world
+        .try_query::<(Entity, &PointLight)>()
+        .map(|mut q| q.iter(world).collect())
+        .unwrap_or_default();
+    let directionals: Vec<(Entity, &DirectionalLight)> = world
+        .try_query::<(Entity, &DirectionalLight)>()
+        .map(|mut q| q.iter(world).collect())
+        .unwrap_or_default();
+    let spots: Vec<(Entity, &SpotLight)> = world
+        .try_query::<(Entity, &SpotLight)>()
+        .map(|mut q| q.iter(world).collect())
+        .unwrap_or_default();
+    if let Some((entity, reason)) = lucent_scene::invalid_light(
+        points.iter().copied(),
+        directionals.iter().copied(),
+        spots.iter().copied(),
+        world.get_resource::<Ambient>(),
+    ) {
+        return Err(ExtractError::InvalidComponent { entity, reason });
     }
     let mut lights = Vec::new();
     if let Some(mut q) = world.try_query::<&PointLight>() {

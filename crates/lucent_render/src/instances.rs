@@ -43,13 +43,23 @@ pub(crate) struct InstanceRecord {
 
 impl InstanceRecord {
     /// The pipeline drawing this instance's `faces` under the frame's light kinds.
-    pub fn key(&self, lights: LightKinds, faces: Faces) -> PipelineKey {
+    fn key(&self, lights: LightKinds, faces: Faces) -> PipelineKey {
         let mut key = self.key;
         if !key.unlit {
             key.lights = lights;
         }
         key.faces = faces;
         key
+    }
+
+    /// The pipeline of this instance's (front or only) draw under the frame's lights.
+    pub fn draw_key(&self, lights: LightKinds) -> PipelineKey {
+        self.key(lights, self.key.faces)
+    }
+
+    /// The back-face pipeline of a two-sided blended instance.
+    pub fn back_key(&self, lights: LightKinds) -> PipelineKey {
+        self.key(lights, Faces::Back)
     }
 }
 

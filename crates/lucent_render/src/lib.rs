@@ -165,11 +165,13 @@ impl Renderer {
             // upload, and queue everything afresh next frame.
             world.resource_mut::<FrameEncoder>().0 = None;
             queue::invalidate(world);
+            world.insert_resource(resources::LastFrameFailed(true));
             if let Some(mut timer) = world.get_resource_mut::<timing::GpuTimer>() {
                 timer.passes.clear();
             }
             return Err(error);
         }
+        world.insert_resource(resources::LastFrameFailed(false));
         // The changes this frame reacted to are done with.
         world.resource_mut::<instances::Instances>().clear_changes();
         while self.in_flight.len() >= self.frames_in_flight {
@@ -201,7 +203,16 @@ impl Renderer {
 
     /// Waits for the last frame rendered into `world` and returns its image (RGBA8,
     /// row 0 at the top).
+    /// Fails when the last frame failed (the target would hold an older frame).
     pub fn read_image(&mut self, world: &mut World) -> Result<RgbaImage, RenderError> {
+        if world
+            .get_resource::<resources::LastFrameFailed>()
+            .is_some_and(|f| f.0)
+        {
+            return Err(RenderError::Readback(
+                "the last frame failed, so there is no image to read".into(),
+            ));
+        }
         let target = world
             .get_resource::<Target>()
             .and_then(|t| t.0.as_ref())

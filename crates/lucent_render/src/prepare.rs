@@ -103,26 +103,13 @@ pub(crate) fn prepare_lights(
     // One buffer, grouped by kind: points, then directionals, then spots.
     let eye = view.position;
     // Lights made through the API follow the scene file's rules (no NaN reaches a pixel).
-    let invalid = |entity: Entity, reason: String| RenderError::InvalidComponent {
-        entity: format!("{entity}"),
-        reason,
-    };
-    for (entity, l) in &points {
-        l.validate().map_err(|r| invalid(entity, r))?;
-    }
-    for (entity, l) in &directionals {
-        l.validate().map_err(|r| invalid(entity, r))?;
-    }
-    for (entity, l) in &spots {
-        l.validate().map_err(|r| invalid(entity, r))?;
-    }
-    if let Some(ambient) = &ambient {
-        ambient
-            .validate()
-            .map_err(|reason| RenderError::InvalidComponent {
-                entity: "the Ambient resource".into(),
-                reason,
-            })?;
+    if let Some((entity, reason)) = lucent_scene::invalid_light(
+        points.iter(),
+        directionals.iter(),
+        spots.iter(),
+        ambient.as_deref(),
+    ) {
+        return Err(RenderError::InvalidComponent { entity, reason });
     }
     let mut lights: Vec<LightUniform> = points
         .iter()

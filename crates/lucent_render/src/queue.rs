@@ -20,7 +20,7 @@ use crate::RenderError;
 use crate::frustum::Frustum;
 use crate::gpu_array::GpuArray;
 use crate::instances::{InstanceRecord, Instances, SlotKind};
-use crate::pipeline::{Faces, PipelineKey};
+use crate::pipeline::PipelineKey;
 use crate::resources::{
     DrawItem, ExtractedView, FrameLightKinds, MeshBuffers, OpaquePhase, Pipelines, RenderDevice,
     RenderOptions, TextureBindings, TransparentPhase, missing,
@@ -447,6 +447,17 @@ pub(crate) fn queue_transparent(
     if !dirty {
         return Ok(());
     }
+    if instances.blended == 0 {
+        // Nothing to order: empty once, then untouched while it stays so.
+        if !phase.0.is_empty() || !list.transparent.is_empty() || !order.items.is_empty() {
+            phase.0.clear();
+            list.transparent.clear();
+            order.items.clear();
+            order.members.clear();
+            list.rebuilt = true;
+        }
+        return Ok(());
+    }
     let view = view.0.ok_or_else(|| missing("the camera view"))?;
     let mode = visibility
         .inputs
@@ -581,17 +592,4 @@ pub(crate) fn upload_instances(
     }
     stats.pipelines_cached = pipelines.0.built_count();
     Ok(())
-}
-
-/// Faces of the back-face draw of a two-sided blended instance.
-impl InstanceRecord {
-    /// The pipeline of this instance's (front or only) draw under the frame's lights.
-    pub fn draw_key(&self, lights: crate::pipeline::LightKinds) -> PipelineKey {
-        self.key(lights, self.key.faces)
-    }
-
-    /// The back-face pipeline of a two-sided blended instance.
-    pub fn back_key(&self, lights: crate::pipeline::LightKinds) -> PipelineKey {
-        self.key(lights, Faces::Back)
-    }
 }

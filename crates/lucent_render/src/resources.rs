@@ -30,6 +30,11 @@ pub struct FrameRequest {
 #[derive(Resource)]
 pub(crate) struct FrameClock(pub std::time::Instant);
 
+/// Whether the last `render_frame` into this world failed (then there is no image to
+/// read back: the target holds an older frame).
+#[derive(Resource, Clone, Copy, Default, Debug)]
+pub(crate) struct LastFrameFailed(pub bool);
+
 /// Frames rendered into this world so far.
 #[derive(Resource, Clone, Copy, Default, Debug)]
 pub(crate) struct FrameCount(pub u64);

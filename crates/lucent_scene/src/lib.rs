@@ -31,7 +31,9 @@ mod transform;
 
 pub use bounds::{WorldBounds, update_world_bounds};
 pub use camera::{Camera, Projection, TransparencyMode, View};
-pub use light::{Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight};
+pub use light::{
+    Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight, invalid_light,
+};
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{SceneError, SceneFile};

@@ -380,10 +380,7 @@ pub fn measure_cell(
         cpu.push(stats.cpu_us.total() - stats.cpu_us.get("submit").unwrap_or(0.0));
     }
     let image = renderer.read_image(&mut world)?;
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-    };
+    use crate::bench::median;
     let gpu_timed = gpu.len() * 2 >= frames as usize;
     let wall_ms = median(&mut wall);
     Ok(AccuracyCell {
@@ -458,8 +455,12 @@ impl AccuracyCell {
 /// error is at most `target` (1/255 units), as a sentence; or why there is none.
 pub fn conclusions(cells: &[AccuracyCell], targets: &[f64]) -> Vec<String> {
     let mut out = Vec::new();
-    let mut keys: Vec<(ExactScene, u32)> = cells.iter().map(|c| (c.scene, c.size)).collect();
-    keys.dedup();
+    let mut keys: Vec<(ExactScene, u32)> = Vec::new();
+    for key in cells.iter().map(|c| (c.scene, c.size)) {
+        if !keys.contains(&key) {
+            keys.push(key);
+        }
+    }
     for (scene, size) in keys {
         for &target in targets {
             let best = cells
