@@ -18,10 +18,13 @@
 //   LIGHTING: the reflection model; UNLIT: no lighting; TEXTURED: sample the texture.
 //   SPECULAR: false when ρ_sp = 0 under Phong or Blinn-Phong, so the specular term is
 //             never evaluated (it would be exactly 0).
+//   ALPHA: 0 opaque (alpha 1), 1 mask (alpha test against the material's cutoff, then
+//          opaque), 2 blend. Alpha is the material's times the texture's (SPEC §6).
 //
 // Modulation (see lucent_scene::Material): lighting is split into `base` (ambient +
-// diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular`. The
-// fragment writes clamp(texture · base + specular).
+// diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular` (which
+// starts at the emissive colour ρ_e, SPEC §6). The fragment writes
+// clamp(texture · base + specular).
 //
 // NaN guards: every input is validated finite on the CPU, so the guards below compare
 // squared lengths and denominators against thresholds; none relies on `x != x`, which a
@@ -53,9 +56,11 @@ struct Light {
     direction: vec4<f32>,
     // rgb: I_s.
     intensity: vec4<f32>,
-    // x, y, z: k_c, k_l, k_q of att = 1 / (k_c + k_l d + k_q d²).
+    // x, y, z: k_c, k_l, k_q of att = window / (k_c + k_l d + k_q d²); w: the range of
+    // glTF's window clamp(1 − (d/range)⁴, 0, 1)², 0 for none.
     attenuation: vec4<f32>,
-    // Spot lights: x = cos(cutoff), y = exponent e.
+    // Spot lights: x = cos(cutoff), y = exponent e, z = cos(inner cutoff), w = 1 for
+    // glTF's smooth cone t² (SPEC §6) instead of OpenGL's exponent.
     spot: vec4<f32>,
 };
 
@@ -72,6 +77,8 @@ override UNLIT: bool = false;
 override TEXTURED: bool = false;
 // The material has a specular term (see the header).
 override SPECULAR: bool = true;
+// 0: opaque, 1: mask, 2: blend (see the header).
+override ALPHA: u32 = 0u;
 
 struct Instance {
     model: mat4x4<f32>,
@@ -90,6 +97,8 @@ struct MaterialData {
     specular: vec4<f32>,
     // x: Cook-Torrance roughness, y: metallic.
     pbr: vec4<f32>,
+    // rgb: ρ_e; w: alpha cutoff (mask materials).
+    emissive: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -228,8 +237,15 @@ fn positional(light: Light, p: vec3<f32>) -> Incidence {
     if denominator <= 0.0 {
         return out;
     }
+    var window = 1.0;
+    let range = light.attenuation.w;
+    if range > 0.0 {
+        let ratio2 = d2 / (range * range);
+        let t = clamp(1.0 - ratio2 * ratio2, 0.0, 1.0);
+        window = t * t;
+    }
     out.s = to_light / d;
-    out.att = 1.0 / denominator;
+    out.att = window / denominator;
     return out;
 }
 
@@ -238,9 +254,9 @@ fn positional(light: Light, p: vec3<f32>) -> Incidence {
 fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData) -> Lit {
     let rho_d = tint * material.diffuse.rgb;
     if UNLIT {
-        return lit(rho_d, vec3<f32>(0.0));
+        return lit(rho_d, material.emissive.rgb);
     }
-    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb, vec3<f32>(0.0));
+    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb, material.emissive.rgb);
     let n2 = dot(normal, normal);
     if n2 <= TINY {
         return color;
@@ -272,7 +288,13 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: Material
             // Outside the cone (angle between −ŝ and the axis above the cutoff): nothing.
             let cosine = dot(-inc.s, light.direction.xyz);
             if inc.att > 0.0 && cosine >= light.spot.x {
-                let spot = pow_plus(max(cosine, 0.0), light.spot.y);
+                var spot = 0.0;
+                if light.spot.w > 0.5 {
+                    let t = clamp((cosine - light.spot.x) / max(1e-3, light.spot.z - light.spot.x), 0.0, 1.0);
+                    spot = t * t;
+                } else {
+                    spot = pow_plus(max(cosine, 0.0), light.spot.y);
+                }
                 color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material), inc.att * spot);
             }
         }
@@ -299,13 +321,24 @@ fn to_clip(relative: vec3<f32>) -> vec4<f32> {
 // texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
 // `alpha` is the material's diffuse.w, read once per vertex (flat, Gouraud) or with the
 // material (Phong).
-fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>, alpha: f32) -> vec4<f32> {
-    var t = vec3<f32>(1.0);
+// `alpha_cutoff`: x = the material's alpha, y = its mask cutoff.
+fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {
+    var t = vec4<f32>(1.0);
     if TEXTURED {
-        t = textureSample(diffuse_texture, diffuse_sampler, uv).rgb;
+        t = textureSample(diffuse_texture, diffuse_sampler, uv);
     }
-    let color = t * base + specular;
-    return vec4<f32>(clamp(color, vec3<f32>(0.0), vec3<f32>(1.0)), alpha);
+    let color = clamp(t.rgb * base + specular, vec3<f32>(0.0), vec3<f32>(1.0));
+    if ALPHA == 0u {
+        return vec4<f32>(color, 1.0);
+    }
+    let alpha = alpha_cutoff.x * t.a;
+    if ALPHA == 1u {
+        if alpha < alpha_cutoff.y {
+            discard;
+        }
+        return vec4<f32>(color, 1.0);
+    }
+    return vec4<f32>(color, alpha);
 }
 
 // Flat and Gouraud light both sides in the vertex stage; the fragment picks one.
@@ -357,7 +390,7 @@ struct FlatVarying {
     @location(3) @interpolate(flat, either) back_specular: vec3<f32>,
     @location(4) uv: vec2<f32>,
     // The material's alpha (the same on every vertex of an instance).
-    @location(5) @interpolate(flat, either) alpha: f32,
+    @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
 };
 
 @vertex
@@ -370,7 +403,7 @@ fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> Flat
     var out: FlatVarying;
     out.clip = to_clip(world_point(instance, in.position));
     out.uv = in.uv;
-    out.alpha = material.diffuse.w;
+    out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
     let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
@@ -385,7 +418,7 @@ fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @locat
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
         in.uv,
-        in.alpha,
+        in.alpha_cutoff,
     );
 }
 
@@ -407,7 +440,7 @@ struct GouraudVarying {
     @location(2) back_base: vec3<f32>,
     @location(3) back_specular: vec3<f32>,
     @location(4) uv: vec2<f32>,
-    @location(5) @interpolate(flat, either) alpha: f32,
+    @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
 };
 
 @vertex
@@ -418,7 +451,7 @@ fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) ->
     out.clip = to_clip(p);
     out.uv = in.uv;
     let material = materials[instance.material.x];
-    out.alpha = material.diffuse.w;
+    out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
     let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
@@ -433,7 +466,7 @@ fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> 
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
         in.uv,
-        in.alpha,
+        in.alpha_cutoff,
     );
 }
 
@@ -469,5 +502,5 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
     // `lighting` re-normalises the interpolated normal.
     let material = materials[in.material];
     let c = lighting(in.relative_position, normal, in.tint, material);
-    return output(c.base, c.specular, in.uv, material.diffuse.w);
+    return output(c.base, c.specular, in.uv, vec2<f32>(material.diffuse.w, material.emissive.w));
 }

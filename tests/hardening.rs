@@ -86,6 +86,22 @@ fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
                 ..good
             },
         ),
+        (
+            "negative emissive",
+            Transform::IDENTITY,
+            Material {
+                emissive: glam::Vec3::new(0.0, -1.0, 0.0),
+                ..good
+            },
+        ),
+        (
+            "mask cutoff 2",
+            Transform::IDENTITY,
+            Material {
+                alpha_mode: lucent_scene::AlphaMode::Mask(2.0),
+                ..good
+            },
+        ),
     ];
     for backend in backends() {
         for (case, transform, material) in &cases {
@@ -140,6 +156,7 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
                     constant: 0.0,
                     linear: 0.0,
                     quadratic: 0.0,
+                    range: None,
                 };
                 Some(w.spawn(light).id())
             }),
@@ -167,9 +184,35 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
                         exponent: 1.0,
                         intensity: glam::Vec3::ONE,
                         attenuation: Attenuation::NONE,
+                        inner_cutoff_degrees: None,
                     })
                     .id(),
                 )
+            }),
+        ),
+        (
+            "spot inner cone wider than the outer one",
+            Box::new(|w| {
+                Some(
+                    w.spawn(SpotLight {
+                        position: glam::Vec3::ONE,
+                        direction: -glam::Vec3::Y,
+                        cutoff_degrees: 30.0,
+                        exponent: 0.0,
+                        intensity: glam::Vec3::ONE,
+                        attenuation: Attenuation::inverse_square(None),
+                        inner_cutoff_degrees: Some(40.0),
+                    })
+                    .id(),
+                )
+            }),
+        ),
+        (
+            "negative light range",
+            Box::new(|w| {
+                let mut light = PointLight::new(glam::Vec3::ONE, glam::Vec3::ONE);
+                light.attenuation = Attenuation::inverse_square(Some(-1.0));
+                Some(w.spawn(light).id())
             }),
         ),
         (

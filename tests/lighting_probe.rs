@@ -51,6 +51,10 @@ struct Light {
     attenuation: Vec3,
     cutoff_degrees: f32,
     exponent: f32,
+    /// glTF's range window (SPEC §6).
+    range: Option<f32>,
+    /// glTF's smooth cone: the inner angle, for spot lights.
+    inner_degrees: Option<f32>,
 }
 
 #[derive(Clone, Debug)]
@@ -90,9 +94,22 @@ fn batch() -> impl Strategy<Value = Batch> {
         (0.2f32..2.0, 0.0f32..1.0, 0.0f32..1.0),
         5.0f32..90.0,
         0.0f32..64.0,
+        (
+            prop_oneof![Just(None), (1.0f32..20.0).prop_map(Some)],
+            prop_oneof![Just(None), (0.0f32..1.0).prop_map(Some)],
+        ),
     )
         .prop_map(
-            |(kind, position, direction, intensity, (kc, kl, kq), cutoff_degrees, exponent)| {
+            |(
+                kind,
+                position,
+                direction,
+                intensity,
+                (kc, kl, kq),
+                cutoff_degrees,
+                exponent,
+                (range, inner),
+            )| {
                 Light {
                     kind,
                     position,
@@ -101,6 +118,8 @@ fn batch() -> impl Strategy<Value = Batch> {
                     attenuation: Vec3::new(kc, kl, kq),
                     cutoff_degrees,
                     exponent,
+                    range,
+                    inner_degrees: inner.map(|f| f * cutoff_degrees),
                 }
             },
         );
@@ -238,8 +257,13 @@ impl Probes {
             l.position.extend(1.0).to_array(),
             direction.extend(0.0).to_array(),
             l.intensity.extend(0.0).to_array(),
-            l.attenuation.extend(0.0).to_array(),
-            [l.cutoff_degrees.to_radians().cos(), l.exponent, 0.0, 0.0],
+            l.attenuation.extend(l.range.unwrap_or(0.0)).to_array(),
+            [
+                l.cutoff_degrees.to_radians().cos(),
+                l.exponent,
+                l.inner_degrees.map_or(1.0, |i| i.to_radians().cos()),
+                if l.inner_degrees.is_some() { 1.0 } else { 0.0 },
+            ],
         ]
         .concat();
         let probes: Vec<f32> = batch
@@ -378,6 +402,8 @@ fn reference(batch: &Batch, probe: &Probe) -> Option<DVec3> {
         shininess: probe.shininess as f64,
         shading: Shading::Phong,
         blend: None,
+        mask: None,
+        emissive: DVec3::ZERO,
         two_sided: false,
         lighting: match batch.model {
             Model::Phong => Lighting::Phong,
@@ -394,7 +420,10 @@ fn reference(batch: &Batch, probe: &Probe) -> Option<DVec3> {
         Kind::Point => LightF64::Point {
             position: l.position.as_dvec3(),
             intensity: l.intensity.as_dvec3(),
-            attenuation: l.attenuation.as_dvec3(),
+            attenuation: l
+                .attenuation
+                .as_dvec3()
+                .extend(l.range.unwrap_or(0.0) as f64),
         },
         Kind::Directional => LightF64::Directional {
             direction,
@@ -405,8 +434,12 @@ fn reference(batch: &Batch, probe: &Probe) -> Option<DVec3> {
             direction,
             cos_cutoff,
             exponent: l.exponent as f64,
+            cos_inner: l.inner_degrees.map(|i| (i as f64).to_radians().cos()),
             intensity: l.intensity.as_dvec3(),
-            attenuation: l.attenuation.as_dvec3(),
+            attenuation: l
+                .attenuation
+                .as_dvec3()
+                .extend(l.range.unwrap_or(0.0) as f64),
         },
     };
     let view = ViewF64 {

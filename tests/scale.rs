@@ -6,8 +6,8 @@ use crate::support::accuracy::check_against_reference;
 use crate::support::{backends, gpu, world};
 use bevy_ecs::prelude::*;
 use lucent::bench::ScaleScene;
-use lucent_render::{FrameStats, RenderOptions, Renderer};
-use lucent_scene::{AlphaMode, Material, MeshHandle, Meshes, Shading, Transform};
+use lucent_render::{Alpha, FrameStats, RenderOptions, Renderer};
+use lucent_scene::{Material, MeshHandle, Meshes, Shading, Transform};
 
 /// Size of one entity's record in the instance buffer (`InstanceData` in WGSL: model
 /// matrix 64 B, normal matrix 48 B, material slot and padding 16 B).
@@ -50,7 +50,7 @@ fn no_blended_entity_means_no_transparent_pass_sort_or_blend_pipeline() {
         let keys = Renderer::pipeline_keys(&w);
         assert!(!keys.is_empty());
         assert!(
-            keys.iter().all(|k| k.alpha == AlphaMode::Opaque),
+            keys.iter().all(|k| k.alpha == Alpha::Opaque),
             "{}: {keys:?}",
             backend.name()
         );

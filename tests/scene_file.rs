@@ -173,8 +173,14 @@ fn alpha_and_alpha_mode_parse_and_are_checked() {
         ));
         assert!(e.contains("entities[0].material.alpha"), "{bad}: {e}");
     }
-    let e = error("Scene(entities: [(mesh: Cube(), material: (alpha_mode: Mask))])");
-    assert!(e.contains("Mask"), "{e}");
+    let masked = parse("Scene(entities: [(mesh: Cube(), material: (alpha_mode: Mask(0.5)))])")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        masked.entities[0].material.alpha_mode,
+        lucent_scene::AlphaMode::Mask(0.5)
+    );
+    let e = error("Scene(entities: [(mesh: Cube(), material: (alpha_mode: Mask(1.5)))])");
+    assert!(e.contains("entities[0].material.alpha_mode"), "{e}");
 }
 
 #[test]

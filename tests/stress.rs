@@ -205,7 +205,9 @@ fn jittered_equal_depths_never_reorder_between_frames() {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
-            let dz = (state % 64) as f32 / 64.0 - 0.5;
+            // Never 0: a write of an equal value is not a move (GlobalTransform only
+            // changes when its value does), and every frame here must move.
+            let dz = ((state % 64) as f32 + 0.5) / 64.0 - 0.5;
             for &e in &entities {
                 w.get_mut::<lucent_scene::Transform>(e)
                     .unwrap()

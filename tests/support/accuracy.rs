@@ -86,13 +86,20 @@ pub fn check_against_reference(
     height: u32,
 ) -> Vec<Report> {
     let reference_world = make_world();
-    let expected = lucent_reference::render(&reference_world, width, height)
-        .unwrap_or_else(|e| panic!("{case}: reference render failed: {e}"));
-    let edges = expected.edge_mask();
+    let mut references = std::collections::HashMap::new();
     let mut reports = Vec::new();
     for backend in backends() {
         let gpu = gpu(backend);
         let label = format!("{case}-{}", backend.name());
+        // The level-of-detail rule of this adapter (only textures can tell).
+        let rule = lucent_reference::LodRule::for_adapter(&gpu.adapter.name);
+        let (expected, edges) = references.entry(rule).or_insert_with(|| {
+            let image = lucent_reference::render_with(&reference_world, width, height, rule)
+                .unwrap_or_else(|e| panic!("{case}: reference render failed: {e}"));
+            let edges = image.edge_mask();
+            (image, edges)
+        });
+        let (expected, edges): (&lucent_reference::ReferenceImage, &[bool]) = (expected, edges);
         let mut world = make_world();
         let actual = Renderer::new(gpu.clone())
             .render(&mut world, width, height)
@@ -112,7 +119,7 @@ pub fn check_against_reference(
         }
         let covered_within_2 = covered_within as f64 / covered.max(1) as f64;
         let mut worst = Vec::new();
-        for (i, (d, &edge)) in per_pixel.iter().zip(&edges).enumerate() {
+        for (i, (d, &edge)) in per_pixel.iter().zip(edges).enumerate() {
             if *d > MAX_OFF_EDGE {
                 if edge {
                     on_edge += 1;

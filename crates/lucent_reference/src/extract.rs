@@ -3,9 +3,9 @@
 use bevy_ecs::world::World;
 use glam::{DMat3, DMat4, DVec3, DVec4};
 use lucent_scene::{
-    Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material, MeshHandle,
-    Meshes, PointLight, Projection, Shading, SpotLight, Texture, Textures, Transform,
-    TransparencyMode,
+    AlphaMode, Ambient, Attenuation, Camera, ChildOf, ClearColor, DirectionalLight, Lighting,
+    Material, MeshHandle, Meshes, OutputEncoding, PointLight, Projection, Shading, SpotLight,
+    Texture, Textures, Transform, TransparencyMode,
 };
 
 /// Why a world cannot be rendered.
@@ -74,12 +74,20 @@ impl ViewF64 {
                 far,
             } => (
                 // Reversed-Z, as the GPU: depth 1 at the near plane, 0 at the far one.
-                DMat4::perspective_rh(
-                    (fov_y_degrees as f64).to_radians(),
-                    aspect,
-                    far as f64,
-                    near as f64,
-                ),
+                if far == f32::INFINITY {
+                    DMat4::perspective_infinite_reverse_rh(
+                        (fov_y_degrees as f64).to_radians(),
+                        aspect,
+                        near as f64,
+                    )
+                } else {
+                    DMat4::perspective_rh(
+                        (fov_y_degrees as f64).to_radians(),
+                        aspect,
+                        far as f64,
+                        near as f64,
+                    )
+                },
                 false,
             ),
             Projection::Orthographic { height, near, far } => {
@@ -117,8 +125,8 @@ impl ViewF64 {
     }
 }
 
-/// `(k_c, k_l, k_q)` in `f64`.
-pub type AttenuationF64 = DVec3;
+/// `(k_c, k_l, k_q, range)` in `f64`; a range of 0 means none.
+pub type AttenuationF64 = DVec4;
 
 /// A light in `f64`.
 #[derive(Clone, Copy, Debug)]
@@ -129,7 +137,7 @@ pub enum LightF64 {
         position: DVec3,
         /// RGB intensity `I_s` (≥ 0).
         intensity: DVec3,
-        /// `(k_c, k_l, k_q)` of `att = 1/(k_c + k_l d + k_q d²)`.
+        /// `(k_c, k_l, k_q, range)` of `att = window/(k_c + k_l d + k_q d²)`.
         attenuation: AttenuationF64,
     },
     /// A directional light: `ŝ = −direction`, `att = 1`, `spot = 1`.
@@ -149,15 +157,22 @@ pub enum LightF64 {
         cos_cutoff: f64,
         /// OpenGL's spot exponent `e ≥ 0`: `spot = max(0, −ŝ·axis)^e` inside the cone.
         exponent: f64,
+        /// glTF's smooth cone instead: the cosine of the inner angle (SPEC §6).
+        cos_inner: Option<f64>,
         /// RGB intensity `I_s` (≥ 0).
         intensity: DVec3,
-        /// `(k_c, k_l, k_q)` of `att = 1/(k_c + k_l d + k_q d²)`.
+        /// `(k_c, k_l, k_q, range)` of `att = window/(k_c + k_l d + k_q d²)`.
         attenuation: AttenuationF64,
     },
 }
 
 fn attenuation(a: &Attenuation) -> AttenuationF64 {
-    DVec3::new(a.constant as f64, a.linear as f64, a.quadratic as f64)
+    DVec4::new(
+        a.constant as f64,
+        a.linear as f64,
+        a.quadratic as f64,
+        a.range.unwrap_or(0.0) as f64,
+    )
 }
 
 /// Material coefficients in `f64`.
@@ -173,8 +188,12 @@ pub struct MaterialF64 {
     pub shininess: f64,
     /// Where the equation is evaluated: flat, Gouraud or Phong (SPEC §3).
     pub shading: Shading,
-    /// `Some(α)` for `AlphaMode::Blend`, `None` for opaque.
+    /// `Some(α)` for `AlphaMode::Blend`, `None` otherwise.
     pub blend: Option<f64>,
+    /// `Some((α, cutoff))` for `AlphaMode::Mask`.
+    pub mask: Option<(f64, f64)>,
+    /// `ρ_e`, RGB ≥ 0, added after the texture (SPEC §6).
+    pub emissive: DVec3,
     /// Back faces are drawn and lit with the negated normal; else they are culled.
     pub two_sided: bool,
     /// The reflection model: Phong, Blinn-Phong or Cook-Torrance.
@@ -214,6 +233,11 @@ impl From<&Material> for MaterialF64 {
             shininess: m.shininess as f64,
             shading: m.shading,
             blend: m.is_blended().then_some(m.alpha as f64),
+            mask: match m.alpha_mode {
+                AlphaMode::Mask(cutoff) => Some((m.alpha as f64, cutoff as f64)),
+                _ => None,
+            },
+            emissive: m.emissive.as_dvec3(),
             two_sided: m.two_sided,
             lighting: m.lighting,
             unlit: m.unlit,
@@ -257,6 +281,10 @@ pub struct Snapshot {
     /// All opaque draws (in the GPU's opaque order), then all blended draws in the
     /// camera's transparent order.
     pub draws: Vec<DrawF64>,
+    /// How the target encodes colour (the camera's output).
+    pub output: OutputEncoding,
+    /// How textures pick their level of detail (see [`crate::sampling::LodRule`]).
+    pub lod: crate::sampling::LodRule,
 }
 
 /// Reads the scene components of `world` into a snapshot for an image of `aspect`.
@@ -302,13 +330,18 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         }));
     }
     if let Some(mut q) = world.try_query::<&SpotLight>() {
-        lights.extend(q.iter(world).map(|l| LightF64::Spot {
-            position: l.position.as_dvec3(),
-            direction: l.direction.as_dvec3().normalize_or_zero(),
-            cos_cutoff: (l.cutoff_degrees as f64).to_radians().cos(),
-            exponent: l.exponent as f64,
-            intensity: l.intensity.as_dvec3(),
-            attenuation: attenuation(&l.attenuation),
+        lights.extend(q.iter(world).map(|l| {
+            LightF64::Spot {
+                position: l.position.as_dvec3(),
+                direction: l.direction.as_dvec3().normalize_or_zero(),
+                cos_cutoff: (l.cutoff_degrees as f64).to_radians().cos(),
+                exponent: l.exponent as f64,
+                cos_inner: l
+                    .inner_cutoff_degrees
+                    .map(|inner| (inner as f64).to_radians().cos()),
+                intensity: l.intensity.as_dvec3(),
+                attenuation: attenuation(&l.attenuation),
+            }
         }));
     }
     if let Some(mut q) = world.try_query::<&DirectionalLight>() {
@@ -329,18 +362,19 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
             let mesh = meshes
                 .get(*handle)
                 .ok_or(ExtractError::MissingMesh(handle.0))?;
+            let invalid = |reason| ExtractError::InvalidComponent {
+                entity: format!("{entity}"),
+                reason,
+            };
             transform
                 .validate()
                 .and_then(|()| material.validate())
-                .map_err(|reason| ExtractError::InvalidComponent {
-                    entity: format!("{entity}"),
-                    reason,
-                })?;
-            let model = transform.matrix().as_dmat4();
+                .map_err(invalid)?;
+            let model = world_matrix(world, entity, transform).map_err(invalid)?;
             let normal_matrix: DMat3 = DMat3::from_mat4(model).inverse().transpose();
             let center = mesh
                 .bounds()
-                .transformed(&transform.matrix())
+                .transformed(&model.as_mat4())
                 .center()
                 .as_dvec3();
             draws.push(DrawF64 {
@@ -387,7 +421,46 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
             .as_dvec4(),
         lights,
         draws,
+        output: camera.output,
+        lod: crate::sampling::LodRule::default(),
     })
+}
+
+/// SPEC §6's `world = world(parent) · T · R · S`, composed in `f64` from the local
+/// transforms up the `ChildOf` chain (independently of the GPU's `GlobalTransform`).
+/// Fails for an invalid ancestor transform, a chain deeper than
+/// `lucent_scene::MAX_DEPTH` (a cycle), or a singular or non-finite product.
+fn world_matrix(
+    world: &World,
+    entity: bevy_ecs::entity::Entity,
+    transform: &Transform,
+) -> Result<DMat4, String> {
+    let mut model = transform.matrix().as_dmat4();
+    let mut current = entity;
+    let mut depth = 0;
+    while let Some(ChildOf(parent)) = world.get::<ChildOf>(current) {
+        depth += 1;
+        if depth > lucent_scene::MAX_DEPTH {
+            return Err(format!(
+                "its parent chain is deeper than {} (a cycle?)",
+                lucent_scene::MAX_DEPTH
+            ));
+        }
+        current = *parent;
+        if let Some(local) = world.get::<Transform>(current) {
+            local
+                .validate()
+                .map_err(|reason| format!("ancestor {current}: {reason}"))?;
+            model = local.matrix().as_dmat4() * model;
+        }
+    }
+    let linear = DMat3::from_mat4(model);
+    // The GPU's f32 world matrix must be usable too (SPEC: the same rule everywhere).
+    lucent_scene::GlobalTransform(model.as_mat4()).validate()?;
+    if !(model.is_finite() && linear.determinant().abs() > 0.0) {
+        return Err("the composed world transform is singular".into());
+    }
+    Ok(model)
 }
 
 /// SPEC §4's order: every opaque draw first — here grouped by shading and sidedness,

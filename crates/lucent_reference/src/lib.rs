@@ -20,9 +20,12 @@
 //! order for `TransparencyMode::Unsorted`), depth test without writes, and every blend
 //! rounded to the 8-bit target as an `Rgba8Unorm` target does.
 //!
-//! Not done here: windowing, mipmaps (textures are sampled bilinearly, as on the GPU),
-//! and the SPEC §6 features the GPU renderer does not have yet either (emissive, `Mask`,
-//! sRGB textures, glTF lights, hierarchy).
+//! SPEC §6: world matrices composed up the `ChildOf` chain (in `f64`, independently of
+//! the GPU's `GlobalTransform`), emissive colour, texture alpha and `Mask`, sRGB
+//! textures and output, samplers with mipmaps and the quad-derivative level of detail
+//! ([`sampling`]), glTF's light falloff and cones.
+//!
+//! Not done here: windowing.
 
 #![warn(missing_docs)]
 
@@ -35,6 +38,7 @@ use bevy_ecs::world::World;
 use image::RgbaImage;
 
 pub use extract::ExtractError;
+pub use sampling::LodRule;
 
 /// What the reference produced for one frame.
 #[derive(Clone, Debug)]
@@ -102,11 +106,23 @@ impl ReferenceImage {
     }
 }
 
-/// Renders `world` at `width × height` on the CPU.
+/// Renders `world` at `width × height` on the CPU with the exact level-of-detail rule.
 pub fn render(world: &World, width: u32, height: u32) -> Result<ReferenceImage, ExtractError> {
+    render_with(world, width, height, LodRule::Log2)
+}
+
+/// [`render`] with textures choosing their level of detail by `lod` (use
+/// [`LodRule::for_adapter`] to compare with a given GPU).
+pub fn render_with(
+    world: &World,
+    width: u32,
+    height: u32,
+    lod: LodRule,
+) -> Result<ReferenceImage, ExtractError> {
     if width == 0 || height == 0 {
         return Err(ExtractError::BadSize { width, height });
     }
-    let snapshot = extract::extract(world, width as f64 / height as f64)?;
+    let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
+    snapshot.lod = lod;
     Ok(raster::rasterise(&snapshot, width, height))
 }

@@ -12,7 +12,7 @@
 //! beyond ambient. Unlit materials return `ρ_d`.
 
 use crate::extract::{LightF64, MaterialF64, ViewF64};
-use glam::DVec3;
+use glam::{DVec3, DVec4};
 use lucent_scene::Lighting;
 
 /// `pow+(x, f)`: 1 for `f = 0`, 0 for `x ≤ 0`, else `x^f`.
@@ -111,12 +111,18 @@ pub fn reflect_light(
 
 /// `(ŝ, att)` of a light at `position` seen from `p`; `None` when it contributes
 /// nothing (at the point, or a non-positive denominator).
-fn positional(position: DVec3, attenuation: DVec3, p: DVec3) -> Option<(DVec3, f64)> {
+fn positional(position: DVec3, attenuation: DVec4, p: DVec3) -> Option<(DVec3, f64)> {
     let to_light = position - p;
     let d = to_light.length();
     let s = to_light.try_normalize()?;
     let denominator = attenuation.x + attenuation.y * d + attenuation.z * d * d;
-    (denominator > 0.0).then(|| (s, 1.0 / denominator))
+    // glTF's range window (SPEC §6); w = 0 means no range.
+    let window = if attenuation.w > 0.0 {
+        (1.0 - (d / attenuation.w).powi(4)).clamp(0.0, 1.0).powi(2)
+    } else {
+        1.0
+    };
+    (denominator > 0.0).then(|| (s, window / denominator))
 }
 
 /// The unclamped intensity at world point `p` with (not necessarily unit) normal
@@ -131,15 +137,16 @@ pub fn shade_tinted(
     view: &ViewF64,
 ) -> Lit {
     let rho_d = tint * material.diffuse;
+    // The emissive colour is added like the specular part: after the texture (SPEC §6).
     if material.unlit {
         return Lit {
             base: rho_d,
-            specular: DVec3::ZERO,
+            specular: material.emissive,
         };
     }
     let mut color = Lit {
         base: ambient * tint * material.ambient,
-        specular: DVec3::ZERO,
+        specular: material.emissive,
     };
     let Some(m) = normal.try_normalize() else {
         return color;
@@ -168,13 +175,21 @@ pub fn shade_tinted(
                 direction,
                 cos_cutoff,
                 exponent,
+                cos_inner,
                 intensity,
                 attenuation,
             } => {
                 if let Some((s, att)) = positional(position, attenuation, p) {
                     let cosine = (-s).dot(direction);
                     if cosine >= cos_cutoff {
-                        let spot = pow_plus(cosine.max(0.0), exponent);
+                        let spot = match cos_inner {
+                            // glTF's smooth cone (SPEC §6).
+                            Some(cos_inner) => ((cosine - cos_cutoff)
+                                / (cos_inner - cos_cutoff).max(1e-3))
+                            .clamp(0.0, 1.0)
+                            .powi(2),
+                            None => pow_plus(cosine.max(0.0), exponent),
+                        };
                         color.add(
                             reflect_light(s, m, v, intensity, rho_d, material),
                             att * spot,
@@ -221,6 +236,8 @@ mod tests {
             shininess: 10.0,
             shading: Shading::Phong,
             blend: None,
+            mask: None,
+            emissive: DVec3::ZERO,
             two_sided: false,
             lighting: Lighting::Phong,
             unlit: false,
@@ -241,7 +258,7 @@ mod tests {
         let lights = [LightF64::Point {
             position: DVec3::ZERO,
             intensity: DVec3::ONE,
-            attenuation: DVec3::X,
+            attenuation: DVec4::X,
         }];
         let ambient = DVec3::splat(0.2);
         // Zero normal.
@@ -314,6 +331,8 @@ mod model_tests {
             shininess: 8.0,
             shading: Shading::Phong,
             blend: None,
+            mask: None,
+            emissive: DVec3::ZERO,
             two_sided: false,
             lighting,
             unlit: false,

@@ -17,10 +17,10 @@
 use crate::ReferenceImage;
 use crate::extract::{DrawF64, Snapshot};
 use crate::lighting::{Lit, shade_tinted};
-use crate::sampling::sample_bilinear;
+use crate::sampling::sample;
 use glam::DVec2;
 use glam::{DVec3, DVec4};
-use lucent_scene::Shading;
+use lucent_scene::{OutputEncoding, Shading, linear_to_srgb, srgb_to_linear};
 use rayon::prelude::*;
 
 /// What is interpolated across a triangle. Flat and Gouraud use `front` and `back` (the
@@ -348,13 +348,32 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             };
             let texel = match &material.texture {
                 Some(texture) => {
+                    // The UV plane at any pixel centre, inside the triangle or not (a
+                    // GPU's helper invocations): the 2×2 quad's differences give the
+                    // level of detail.
+                    let uv_at = |px: f64, py: f64| {
+                        let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
+                        let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
+                        (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
+                            / (q[0] + q[1] + q[2])
+                    };
+                    let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
+                    let origin = uv_at(qx, qy);
+                    let ddx = uv_at(qx + 1.0, qy) - origin;
+                    let ddy = uv_at(qx, qy + 1.0) - origin;
                     let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
-                    sample_bilinear(texture, uv)
+                    sample(texture, uv, ddx, ddy, s.lod)
                 }
-                None => DVec3::ONE,
+                None => DVec4::ONE,
             };
-            let color = lit.with_texture(texel);
-            match tri.blend {
+            let color = lit.with_texture(texel.truncate());
+            // Alpha: the material's times the texture's (SPEC §6).
+            if let Some((alpha, cutoff)) = material.mask
+                && alpha * texel.w < cutoff
+            {
+                continue;
+            }
+            match tri.blend.map(|alpha| alpha * texel.w) {
                 None => {
                     band.depth[i] = z;
                     band.color[i] = [color.x, color.y, color.z, 1.0];
@@ -365,10 +384,10 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                     // holds, and the result is rounded back to 8 bits.
                     let src = [color.x, color.y, color.z, alpha].map(|v| v.clamp(0.0, 1.0));
                     let alpha = src[3];
-                    let dst = band.color[i].map(|v| to_unorm8(v) as f64 / 255.0);
-                    band.color[i] = std::array::from_fn(|c| {
-                        to_unorm8(alpha * src[c] + (1.0 - alpha) * dst[c]) as f64 / 255.0
-                    });
+                    let stored = |c: usize, v: f64| s.output.stored(v, c == 3);
+                    let dst: [f64; 4] = std::array::from_fn(|c| stored(c, band.color[i][c]));
+                    band.color[i] =
+                        std::array::from_fn(|c| stored(c, alpha * src[c] + (1.0 - alpha) * dst[c]));
                     band.coverage[i] = band.coverage[i]
                         .wrapping_mul(0x9E37_79B9_7F4A_7C15)
                         .wrapping_add(tri.draw as u64 + 1);
@@ -384,6 +403,31 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
 /// `round(255 · clamp(v, 0, 1))`: SPEC §1's 8-bit encoding.
 pub fn to_unorm8(v: f64) -> u8 {
     (255.0 * v.clamp(0.0, 1.0)).round() as u8
+}
+
+/// What the 8-bit target does with a linear value, per output encoding (SPEC §6).
+pub(crate) trait TargetEncoding {
+    /// The byte stored for linear `v` (alpha is never sRGB-encoded).
+    fn encode(&self, v: f64, alpha: bool) -> u8;
+    /// The linear value a later blend reads back after storing `v`.
+    fn stored(&self, v: f64, alpha: bool) -> f64;
+}
+
+impl TargetEncoding for OutputEncoding {
+    fn encode(&self, v: f64, alpha: bool) -> u8 {
+        match self {
+            OutputEncoding::Srgb if !alpha => to_unorm8(linear_to_srgb(v.clamp(0.0, 1.0))),
+            _ => to_unorm8(v),
+        }
+    }
+
+    fn stored(&self, v: f64, alpha: bool) -> f64 {
+        let byte = self.encode(v, alpha) as f64 / 255.0;
+        match self {
+            OutputEncoding::Srgb if !alpha => srgb_to_linear(byte),
+            _ => byte,
+        }
+    }
 }
 
 /// Draws the snapshot into a fresh framebuffer.
@@ -436,7 +480,7 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
         );
     let mut rgba = image::RgbaImage::new(width, height);
     for (pixel, c) in rgba.pixels_mut().zip(&color) {
-        pixel.0 = c.map(to_unorm8);
+        pixel.0 = std::array::from_fn(|k| s.output.encode(c[k], k == 3));
     }
     ReferenceImage {
         width,

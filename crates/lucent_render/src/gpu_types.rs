@@ -3,7 +3,8 @@
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Vec3};
 use lucent_scene::{
-    Attenuation, DirectionalLight, Material, PointLight, SpotLight, Transform, View,
+    AlphaMode, Attenuation, DirectionalLight, GlobalTransform, Material, PointLight, SpotLight,
+    View,
 };
 
 #[repr(C)]
@@ -50,14 +51,14 @@ pub(crate) struct LightUniform {
     /// Unit direction the light travels along (directional, spot).
     pub direction: [f32; 4],
     pub intensity: [f32; 4],
-    /// k_c, k_l, k_q.
+    /// k_c, k_l, k_q, range (0: none).
     pub attenuation: [f32; 4],
-    /// Spot lights: cos(cutoff), exponent.
+    /// Spot lights: cos(cutoff), exponent, cos(inner cutoff), 1 for glTF's smooth cone.
     pub spot: [f32; 4],
 }
 
 fn attenuation(a: &Attenuation) -> [f32; 4] {
-    [a.constant, a.linear, a.quadratic, 0.0]
+    [a.constant, a.linear, a.quadratic, a.range.unwrap_or(0.0)]
 }
 
 impl LightUniform {
@@ -90,8 +91,14 @@ impl LightUniform {
             spot: [
                 light.cutoff_degrees.to_radians().cos(),
                 light.exponent,
-                0.0,
-                0.0,
+                light
+                    .inner_cutoff_degrees
+                    .map_or(1.0, |inner| inner.to_radians().cos()),
+                if light.inner_cutoff_degrees.is_some() {
+                    1.0
+                } else {
+                    0.0
+                },
             ],
         }
     }
@@ -110,7 +117,7 @@ pub(crate) struct InstanceData {
 }
 
 impl InstanceData {
-    pub fn new(transform: &Transform, material_slot: u32) -> Self {
+    pub fn new(transform: &GlobalTransform, material_slot: u32) -> Self {
         let model: Mat4 = transform.matrix();
         let normal: Mat3 = transform.normal_matrix();
         Self {
@@ -126,7 +133,7 @@ impl InstanceData {
 }
 
 /// A material's coefficients: element of the material storage buffer (WGSL
-/// `MaterialData`), 64 bytes. Entities with equal materials share one slot.
+/// `MaterialData`), 80 bytes. Entities with equal materials share one slot.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct MaterialData {
@@ -137,6 +144,8 @@ pub(crate) struct MaterialData {
     pub specular: [f32; 4],
     /// Cook-Torrance roughness, metallic.
     pub pbr: [f32; 4],
+    /// rgb: ρ_e; w: the alpha cutoff of `Mask` materials.
+    pub emissive: [f32; 4],
 }
 
 impl MaterialData {
@@ -146,10 +155,9 @@ impl MaterialData {
             // Alpha travels in diffuse.w; opaque materials ignore theirs (SPEC §4).
             diffuse: material
                 .diffuse
-                .extend(if material.is_blended() {
-                    material.alpha
-                } else {
-                    1.0
+                .extend(match material.alpha_mode {
+                    AlphaMode::Opaque => 1.0,
+                    AlphaMode::Mask(_) | AlphaMode::Blend => material.alpha,
                 })
                 .to_array(),
             specular: material.specular.extend(material.shininess).to_array(),
@@ -157,12 +165,19 @@ impl MaterialData {
                 let (roughness, metallic) = material.lighting.parameters();
                 [roughness, metallic, 0.0, 0.0]
             },
+            emissive: material
+                .emissive
+                .extend(match material.alpha_mode {
+                    AlphaMode::Mask(cutoff) => cutoff,
+                    _ => 0.0,
+                })
+                .to_array(),
         }
     }
 
     /// The exact bits, for sharing equal materials (`-0.0` and `0.0` stay distinct,
     /// which only costs a slot).
-    pub fn bits(&self) -> [u32; 16] {
+    pub fn bits(&self) -> [u32; 20] {
         bytemuck::cast(*self)
     }
 }

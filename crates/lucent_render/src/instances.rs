@@ -16,12 +16,12 @@
 use crate::RenderError;
 use crate::gpu_array::GpuArray;
 use crate::gpu_types::{InstanceData, MaterialData};
-use crate::pipeline::{Faces, LightKinds, PipelineKey};
+use crate::pipeline::{Alpha, Faces, LightKinds, PipelineKey};
 use bevy_ecs::entity::EntityHashMap;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use lucent_scene::{
-    Aabb, AlphaMode, Material, MeshHandle, Meshes, TextureHandle, Transform, WorldBounds,
+    Aabb, GlobalTransform, Material, MeshHandle, Meshes, TextureHandle, Transform, WorldBounds,
 };
 use std::collections::HashMap;
 
@@ -66,7 +66,7 @@ impl InstanceRecord {
 /// Materials by value, each stored once in the material buffer.
 pub(crate) struct MaterialTable {
     pub gpu: GpuArray<MaterialData>,
-    by_bits: HashMap<[u32; 16], u32>,
+    by_bits: HashMap<[u32; 20], u32>,
     refs: Vec<u32>,
     free: Vec<u32>,
 }
@@ -242,7 +242,7 @@ impl Instances {
         }
     }
 
-    fn upsert(&mut self, record: InstanceRecord, transform: &Transform, material: &Material) {
+    fn upsert(&mut self, record: InstanceRecord, transform: &GlobalTransform, material: &Material) {
         let material_slot = self.materials.acquire(MaterialData::new(material));
         let record = InstanceRecord {
             material_slot,
@@ -318,6 +318,7 @@ pub(crate) fn sync_instances(
         Entity,
         &MeshHandle,
         &Transform,
+        &GlobalTransform,
         &Material,
         Option<&WorldBounds>,
     )>,
@@ -329,7 +330,7 @@ pub(crate) fn sync_instances(
             With<Material>,
             Or<(
                 Changed<MeshHandle>,
-                Changed<Transform>,
+                Changed<GlobalTransform>,
                 Changed<Material>,
                 Changed<WorldBounds>,
             )>,
@@ -353,7 +354,7 @@ pub(crate) fn sync_instances(
     let pending = std::mem::take(&mut instances.invalid);
     let mut first_error = None;
     for entity in changed.iter().chain(pending) {
-        let Ok((entity, &mesh, transform, material, bounds)) = drawables.get(entity) else {
+        let Ok((entity, &mesh, transform, global, material, bounds)) = drawables.get(entity) else {
             continue;
         };
         let data = meshes.as_deref().and_then(|m| m.get(mesh));
@@ -364,6 +365,7 @@ pub(crate) fn sync_instances(
             }),
             Some(_) => transform
                 .validate()
+                .and_then(|()| global.validate())
                 .and_then(|()| material.validate())
                 .err()
                 .map(|reason| RenderError::InvalidComponent {
@@ -384,13 +386,14 @@ pub(crate) fn sync_instances(
         };
         let bounds = match bounds {
             Some(b) => b.0,
-            None => data.bounds().transformed(&transform.matrix()),
+            None => data.bounds().transformed(&global.matrix()),
         };
         let blended = material.is_blended();
-        let (alpha, faces) = match (blended, material.two_sided) {
-            (false, false) => (AlphaMode::Opaque, Faces::Front),
-            (false, true) => (AlphaMode::Opaque, Faces::Both),
-            (true, _) => (AlphaMode::Blend, Faces::Front),
+        let alpha = Alpha::of(material.alpha_mode);
+        let faces = match (blended, material.two_sided) {
+            (false, false) => Faces::Front,
+            (false, true) => Faces::Both,
+            (true, _) => Faces::Front,
         };
         let record = InstanceRecord {
             entity,
@@ -402,7 +405,7 @@ pub(crate) fn sync_instances(
             bounds,
             material_slot: 0,
         };
-        instances.upsert(record, transform, material);
+        instances.upsert(record, global, material);
     }
     first_error.map_or(Ok(()), Err)
 }

@@ -45,7 +45,9 @@ pub use error::RenderError;
 pub use frustum::Frustum;
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
 pub use graph::{RenderFrame, RenderSet};
-pub use pipeline::{COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, LightKinds, PipelineKey};
+pub use pipeline::{
+    Alpha, COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, LightKinds, PipelineKey, color_format,
+};
 pub use resources::RenderOptions;
 pub use stats::{FrameStats, MemoryStats, Timings};
 

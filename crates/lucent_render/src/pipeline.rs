@@ -6,14 +6,47 @@
 //! the flat pipeline.
 
 use crate::gpu_types::{FlatVertex, SmoothVertex};
-use lucent_scene::{AlphaMode, LightingModel, Material, Shading};
+use lucent_scene::{AlphaMode, LightingModel, Material, OutputEncoding, Shading};
 use std::collections::HashMap;
 
 /// The WGSL source of the lit shader (`shaders/lit.wgsl`).
 pub const LIT_WGSL: &str = include_str!("../../../shaders/lit.wgsl");
 
-/// Colour target format: linear 8-bit, no sRGB encoding (SPEC §1).
+/// Colour target format by default: linear 8-bit, no sRGB encoding (SPEC §1).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// The colour target format for a camera's output encoding: `Rgba8Unorm`, or
+/// `Rgba8UnormSrgb` for [`OutputEncoding::Srgb`] (blending on linear values, each
+/// write encoded with the sRGB transfer function; SPEC §6).
+pub fn color_format(output: OutputEncoding) -> wgpu::TextureFormat {
+    match output {
+        OutputEncoding::Linear => COLOR_FORMAT,
+        OutputEncoding::Srgb => wgpu::TextureFormat::Rgba8UnormSrgb,
+    }
+}
+
+/// How a pipeline treats alpha: the pipeline-key axis of [`AlphaMode`] (the cutoff of
+/// `Mask` travels in the material buffer, so every cutoff shares a pipeline).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Alpha {
+    /// Writes alpha 1 and depth; no discard, so early depth testing stays possible.
+    Opaque,
+    /// Discards fragments whose alpha is below the material's cutoff; the rest opaque.
+    Mask,
+    /// Blends `α·src + (1 − α)·dst` and does not write depth.
+    Blend,
+}
+
+impl Alpha {
+    /// The pipeline axis of a material's alpha mode.
+    pub fn of(mode: AlphaMode) -> Alpha {
+        match mode {
+            AlphaMode::Opaque => Alpha::Opaque,
+            AlphaMode::Mask(_) => Alpha::Mask,
+            AlphaMode::Blend => Alpha::Blend,
+        }
+    }
+}
 /// Depth target format: 32-bit float, used reversed-Z (1 at the near plane).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -95,8 +128,8 @@ pub struct PipelineKey {
     /// Phong and Blinn-Phong materials with `ρ_sp = 0`, whose specular term is exactly 0.
     /// Cook-Torrance always has one (its Fresnel term is non-zero even for `F₀ = 0`).
     pub specular: bool,
-    /// `Blend` pipelines blend `α·src + (1 − α)·dst` and do not write depth.
-    pub alpha: AlphaMode,
+    /// Opaque, alpha-tested or blended (`ALPHA`).
+    pub alpha: Alpha,
     /// Which faces are rasterised (cull mode, `TWO_SIDED`).
     pub faces: Faces,
 }
@@ -113,7 +146,7 @@ impl PipelineKey {
         lights: LightKinds,
         textured: bool,
         specular: bool,
-        alpha: AlphaMode,
+        alpha: Alpha,
         faces: Faces,
     ) -> Self {
         let (lighting, lights, specular) = if unlit {
@@ -141,7 +174,7 @@ impl PipelineKey {
     pub fn for_material(
         material: &Material,
         lights: LightKinds,
-        alpha: AlphaMode,
+        alpha: Alpha,
         faces: Faces,
     ) -> Self {
         Self::new(
@@ -169,7 +202,7 @@ impl PipelineKey {
                     for lights in LightKinds::all() {
                         for textured in [false, true] {
                             for specular in [false, true] {
-                                for alpha in [AlphaMode::Opaque, AlphaMode::Blend] {
+                                for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
                                     for faces in Faces::ALL {
                                         keys.push(PipelineKey::new(
                                             shading, lighting, unlit, lights, textured, specular,
@@ -198,7 +231,7 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 8] {
+    pub fn constants(&self) -> [(&'static str, f64); 9] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -216,6 +249,14 @@ impl PipelineKey {
             ("UNLIT", flag(self.unlit)),
             ("TEXTURED", flag(self.textured)),
             ("SPECULAR", flag(self.specular)),
+            (
+                "ALPHA",
+                match self.alpha {
+                    Alpha::Opaque => 0.0,
+                    Alpha::Mask => 1.0,
+                    Alpha::Blend => 2.0,
+                },
+            ),
         ]
     }
 
@@ -248,6 +289,7 @@ pub struct PipelineCache {
     pub(crate) texture_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+    format: wgpu::TextureFormat,
 }
 
 impl PipelineCache {
@@ -338,7 +380,19 @@ impl PipelineCache {
             texture_layout,
             layout,
             pipelines: HashMap::new(),
+            format: COLOR_FORMAT,
         }
+    }
+
+    /// Makes later pipelines draw into `format`; drops every pipeline built for another
+    /// format (a camera switched its output encoding). Returns whether it changed.
+    pub fn set_color_format(&mut self, format: wgpu::TextureFormat) -> bool {
+        if self.format == format {
+            return false;
+        }
+        self.format = format;
+        self.pipelines.clear();
+        true
     }
 
     /// Builds the pipeline for `key` unless it exists; returns whether it was built now.
@@ -346,7 +400,7 @@ impl PipelineCache {
         if self.pipelines.contains_key(&key) {
             return false;
         }
-        let pipeline = build_pipeline(device, &self.module, &self.layout, key);
+        let pipeline = build_pipeline(device, &self.module, &self.layout, key, self.format);
         self.pipelines.insert(key, pipeline);
         true
     }
@@ -374,6 +428,7 @@ fn build_pipeline(
     module: &wgpu::ShaderModule,
     layout: &wgpu::PipelineLayout,
     key: PipelineKey,
+    format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
     let (vs, fs) = key.entry_points();
     let constants = key.constants();
@@ -383,9 +438,9 @@ fn build_pipeline(
         ..Default::default()
     };
     let blend = match key.alpha {
-        AlphaMode::Opaque => None,
+        Alpha::Opaque | Alpha::Mask => None,
         // SPEC §4: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA) on all four channels.
-        AlphaMode::Blend => {
+        Alpha::Blend => {
             let lerp = wgpu::BlendComponent {
                 src_factor: wgpu::BlendFactor::SrcAlpha,
                 dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
@@ -427,7 +482,7 @@ fn build_pipeline(
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             // Transparent draws test against depth but never write it (SPEC §4).
-            depth_write_enabled: Some(key.alpha == AlphaMode::Opaque),
+            depth_write_enabled: Some(key.alpha != Alpha::Blend),
             // Reversed-Z (see `lucent_scene::Camera::view`): nearer is greater.
             depth_compare: Some(wgpu::CompareFunction::Greater),
             stencil: Default::default(),
@@ -439,7 +494,7 @@ fn build_pipeline(
             entry_point: Some(fs),
             compilation_options: options,
             targets: &[Some(wgpu::ColorTargetState {
-                format: COLOR_FORMAT,
+                format,
                 blend,
                 write_mask: wgpu::ColorWrites::ALL,
             })],

@@ -46,6 +46,10 @@ fn write_if_changed(
 pub(crate) fn prepare_target(
     request: Res<FrameRequest>,
     device: Res<RenderDevice>,
+    cameras: Query<&Camera>,
+    mut pipelines: ResMut<Pipelines>,
+    mut visibility: ResMut<crate::queue::Visibility>,
+    mut order: ResMut<crate::queue::TransparentOrder>,
     mut target: ResMut<Target>,
 ) -> Result<(), RenderError> {
     let FrameRequest { width, height } = *request;
@@ -57,12 +61,20 @@ pub(crate) fn prepare_target(
             reason: format!("each side must lie in 1..={max} on this adapter"),
         });
     }
+    // The camera count is checked by `prepare_view`; without one camera, keep linear.
+    let output = cameras.single().map(|c| c.output).unwrap_or_default();
+    let format = crate::pipeline::color_format(output);
+    if pipelines.0.set_color_format(format) {
+        // Every pipeline was dropped: regroup so each draw builds its own again.
+        visibility.forget();
+        order.forget();
+    }
     let reuse = target
         .0
         .as_ref()
-        .is_some_and(|t| t.width == width && t.height == height);
+        .is_some_and(|t| t.width == width && t.height == height && t.format == format);
     if !reuse {
-        target.0 = Some(RenderTarget::new(&device.0.device, width, height));
+        target.0 = Some(RenderTarget::new(&device.0.device, width, height, format));
     }
     Ok(())
 }

@@ -105,10 +105,24 @@ impl Default for DrawList {
 /// whose partial results must not be reused).
 pub(crate) fn invalidate(world: &mut World) {
     if let Some(mut visibility) = world.get_resource_mut::<Visibility>() {
-        visibility.inputs = None;
+        visibility.forget();
     }
     if let Some(mut order) = world.get_resource_mut::<TransparentOrder>() {
-        order.members.clear();
+        order.forget();
+    }
+}
+
+impl Visibility {
+    /// Makes the next cull, grouping and pipeline preparation start afresh.
+    pub(crate) fn forget(&mut self) {
+        self.inputs = None;
+    }
+}
+
+impl TransparentOrder {
+    /// Makes the next transparent queue sort and prepare afresh.
+    pub(crate) fn forget(&mut self) {
+        self.members.clear();
     }
 }
 

@@ -1,6 +1,6 @@
 //! The offscreen colour and depth targets and the buffer the image is read back through.
 
-use crate::pipeline::{COLOR_FORMAT, DEPTH_FORMAT};
+use crate::pipeline::DEPTH_FORMAT;
 
 pub(crate) struct RenderTarget {
     pub width: u32,
@@ -11,10 +11,17 @@ pub(crate) struct RenderTarget {
     pub readback: wgpu::Buffer,
     /// Row pitch of `readback`: `4 · width` rounded up to wgpu's 256-byte copy alignment.
     pub padded_row: u32,
+    /// Colour format (linear or sRGB-encoding 8-bit RGBA).
+    pub format: wgpu::TextureFormat,
 }
 
 impl RenderTarget {
-    pub fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+    pub fn new(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+    ) -> Self {
         let size = wgpu::Extent3d {
             width,
             height,
@@ -26,7 +33,7 @@ impl RenderTarget {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
+            format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
@@ -56,6 +63,7 @@ impl RenderTarget {
             depth_view: depth.create_view(&Default::default()),
             readback,
             padded_row,
+            format,
         }
     }
 }

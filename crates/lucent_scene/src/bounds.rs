@@ -1,9 +1,9 @@
 //! World-space bounding boxes, kept up to date only where something moved.
 
-use crate::{MeshHandle, Meshes, Transform, mesh::Aabb};
+use crate::{GlobalTransform, MeshHandle, Meshes, mesh::Aabb};
 use bevy_ecs::prelude::*;
 
-/// The world-space bounding box of an entity's mesh under its transform. Maintained by
+/// The world-space bounding box of an entity's mesh under its [`GlobalTransform`]. Maintained by
 /// [`update_world_bounds`]; the transparent sort key is the view depth of its centre.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct WorldBounds(pub Aabb);
@@ -14,16 +14,16 @@ pub struct WorldBounds(pub Aabb);
 pub fn update_world_bounds(
     mut commands: Commands,
     meshes: Option<Res<Meshes>>,
-    missing: Query<(Entity, &MeshHandle, &Transform), Without<WorldBounds>>,
+    missing: Query<(Entity, &MeshHandle, &GlobalTransform), Without<WorldBounds>>,
     mut changed: Query<
-        (&MeshHandle, &Transform, &mut WorldBounds),
-        Or<(Changed<Transform>, Changed<MeshHandle>)>,
+        (&MeshHandle, &GlobalTransform, &mut WorldBounds),
+        Or<(Changed<GlobalTransform>, Changed<MeshHandle>)>,
     >,
 ) {
     let Some(meshes) = meshes else {
         return;
     };
-    let world_box = |handle: &MeshHandle, transform: &Transform| {
+    let world_box = |handle: &MeshHandle, transform: &GlobalTransform| {
         meshes
             .get(*handle)
             .map(|m| m.bounds().transformed(&transform.matrix()))
@@ -43,7 +43,7 @@ pub fn update_world_bounds(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::primitives;
+    use crate::{Transform, primitives, propagate_transforms};
     use bevy_ecs::schedule::Schedule;
     use glam::Vec3;
 
@@ -56,7 +56,7 @@ mod tests {
         let still = world.spawn((cube, Transform::IDENTITY)).id();
         let moving = world.spawn((cube, Transform::IDENTITY)).id();
         let mut schedule = Schedule::default();
-        schedule.add_systems(update_world_bounds);
+        schedule.add_systems((propagate_transforms, update_world_bounds).chain());
         schedule.run(&mut world);
         let first = world.get::<WorldBounds>(moving).copied().unwrap();
         assert_eq!(first.0.max, Vec3::ONE);

@@ -14,7 +14,8 @@ pub enum Projection {
         fov_y_degrees: f32,
         /// Distance from the eye to the near plane in world units, `> 0`.
         near: f32,
-        /// Distance from the eye to the far plane in world units, `> near`.
+        /// Distance from the eye to the far plane in world units, `> near`; may be
+        /// `f32::INFINITY` (glTF's infinite projection: depth 0 only at infinity).
         far: f32,
     },
     /// `height` world units fit the image vertically; the width follows from the aspect.
@@ -50,6 +51,18 @@ pub enum TransparencyMode {
     Unsorted,
 }
 
+/// How the clamped colour is stored in the target (SPEC §1, §6).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
+pub enum OutputEncoding {
+    /// The clamped lighting result itself, `round(255 · I)` (the default).
+    #[default]
+    Linear,
+    /// The sRGB transfer function applied to the clamped result as the last step (an
+    /// `Rgba8UnormSrgb` target: blending happens on linear values, each write is
+    /// encoded), for showing linear colours such as glTF's on an sRGB display.
+    Srgb,
+}
+
 /// A camera looking from `position` at `target`, with `up` fixing the roll.
 ///
 /// A scene renders through exactly one camera; renderers report an error for none or
@@ -67,6 +80,8 @@ pub struct Camera {
     pub up: Vec3,
     /// How the transparent entities are ordered (default: sorted back to front).
     pub transparency: TransparencyMode,
+    /// How the colour is encoded in the target (default: linear).
+    pub output: OutputEncoding,
 }
 
 impl Default for Camera {
@@ -77,6 +92,7 @@ impl Default for Camera {
             target: Vec3::ZERO,
             up: Vec3::Y,
             transparency: TransparencyMode::default(),
+            output: OutputEncoding::Linear,
         }
     }
 }
@@ -115,7 +131,11 @@ impl Camera {
                 near,
                 far,
             } => (
-                Mat4::perspective_rh(fov_y_degrees.to_radians(), aspect, far, near),
+                if far == f32::INFINITY {
+                    Mat4::perspective_infinite_reverse_rh(fov_y_degrees.to_radians(), aspect, near)
+                } else {
+                    Mat4::perspective_rh(fov_y_degrees.to_radians(), aspect, far, near)
+                },
                 false,
             ),
             Projection::Orthographic { height, near, far } => {
@@ -156,7 +176,7 @@ impl Camera {
         }
     }
 
-    /// Checks the camera can form a view: finite values, `near > 0`, `far > near`, a field
+    /// Checks the camera can form a view: finite values, `near > 0`, `far > near` (an infinite perspective far allowed), a field
     /// of view in (0°, 180°), a positive orthographic height, `position ≠ target` and an
     /// `up` not parallel to the viewing direction. Returns the reason when it cannot.
     pub fn validate(&self) -> Result<(), &'static str> {
@@ -173,7 +193,8 @@ impl Camera {
                 if !(fov_y_degrees > 0.0 && fov_y_degrees < 180.0) {
                     return Err("fov_y_degrees must lie in (0, 180)");
                 }
-                (near, far)
+                // An infinite far plane is a different, valid matrix.
+                (near, if far == f32::INFINITY { f32::MAX } else { far })
             }
             Projection::Orthographic { height, near, far } => {
                 if !(height > 0.0 && height.is_finite()) {

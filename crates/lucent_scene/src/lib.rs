@@ -20,6 +20,7 @@
 
 mod bounds;
 mod camera;
+mod hierarchy;
 mod light;
 mod material;
 mod mesh;
@@ -29,15 +30,22 @@ pub mod showcase;
 mod texture;
 mod transform;
 
+/// bevy_ecs's parent–child relationship, re-exported: [`ChildOf`] on the child,
+/// [`Children`] maintained on the parent.
+pub use bevy_ecs::hierarchy::{ChildOf, Children};
 pub use bounds::{WorldBounds, update_world_bounds};
-pub use camera::{Camera, Projection, TransparencyMode, View};
+pub use camera::{Camera, OutputEncoding, Projection, TransparencyMode, View};
+pub use hierarchy::{GlobalTransform, MAX_DEPTH, propagate_transforms};
 pub use light::{
     Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight, invalid_light,
 };
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{SceneError, SceneFile};
-pub use texture::{Texture, TextureError, TextureHandle, Textures};
+pub use texture::{
+    AddressMode, ColorSpace, Filter, MAX_IMAGE_ALLOC, MAX_IMAGE_SIDE, MipLevel, Sampler, Texture,
+    TextureError, TextureHandle, Textures, decode_image, linear_to_srgb, srgb_to_linear,
+};
 pub use transform::Transform;
 
 /// Re-exported so users of the scene model need no direct glam dependency.

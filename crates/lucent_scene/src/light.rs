@@ -3,8 +3,10 @@
 use bevy_ecs::{component::Component, entity::Entity, resource::Resource};
 use glam::{Vec3, Vec4};
 
-/// OpenGL's distance attenuation `att = 1 / (k_c + k_l·d + k_q·d²)` (SPEC §2). The
-/// default `(1, 0, 0)` is the lecture's unattenuated light.
+/// OpenGL's distance attenuation `att = 1 / (k_c + k_l·d + k_q·d²)` (SPEC §2), times
+/// `KHR_lights_punctual`'s window `clamp(1 − (d/range)⁴, 0, 1)²` when a `range` is set
+/// (SPEC §6; glTF's inverse-square falloff is `(0, 0, 1)` with its range). The default
+/// `(1, 0, 0)` without a range is the lecture's unattenuated light.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attenuation {
     /// `k_c ≥ 0`: the constant term.
@@ -13,6 +15,8 @@ pub struct Attenuation {
     pub linear: f32,
     /// `k_q ≥ 0`: the term proportional to `d²`.
     pub quadratic: f32,
+    /// Distance `> 0` where the light's influence ends smoothly, or `None` for no end.
+    pub range: Option<f32>,
 }
 
 impl Default for Attenuation {
@@ -27,7 +31,18 @@ impl Attenuation {
         constant: 1.0,
         linear: 0.0,
         quadratic: 0.0,
+        range: None,
     };
+
+    /// glTF's physically based falloff `1/d²`, windowed at `range` when given.
+    pub fn inverse_square(range: Option<f32>) -> Attenuation {
+        Attenuation {
+            constant: 0.0,
+            linear: 0.0,
+            quadratic: 1.0,
+            range,
+        }
+    }
 
     /// Finite, non-negative terms, not all zero (so the denominator is positive for
     /// every `d > 0`).
@@ -39,14 +54,23 @@ impl Attenuation {
         if terms.iter().all(|t| *t == 0.0) {
             return Err("attenuation (0, 0, 0) would divide by zero");
         }
+        if let Some(range) = self.range
+            && !(range.is_finite() && range > 0.0)
+        {
+            return Err("attenuation range must be finite and positive");
+        }
         Ok(())
     }
 
     /// `att(d)`; 0 where the denominator is not positive (SPEC §2's guard).
     pub fn factor(&self, d: f32) -> f32 {
         let denominator = self.constant + self.linear * d + self.quadratic * d * d;
+        let window = self.range.map_or(1.0, |r| {
+            let t = (1.0 - (d / r).powi(4)).clamp(0.0, 1.0);
+            t * t
+        });
         if denominator > 0.0 {
-            1.0 / denominator
+            window / denominator
         } else {
             0.0
         }
@@ -78,6 +102,10 @@ impl PointLight {
 /// OpenGL's spot light: a point light whose light is confined to a cone about
 /// `direction` (need not be unit length). `spot = 0` where the angle between `−ŝ` and
 /// the axis exceeds `cutoff_degrees`, else `max(0, −ŝ·axis)^exponent` (SPEC §2).
+///
+/// With `inner_cutoff_degrees` set, the cone is `KHR_lights_punctual`'s instead (SPEC
+/// §6): `t = clamp((cos θ − cos θ_outer) / max(1e-3, cos θ_inner − cos θ_outer), 0, 1)`,
+/// `spot = t²`, with `θ_outer = cutoff_degrees`; `exponent` is then unused.
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct SpotLight {
     /// World-space position of the light (the apex of the cone).
@@ -93,6 +121,9 @@ pub struct SpotLight {
     pub intensity: Vec3,
     /// Distance attenuation; [`Attenuation::NONE`] for the lecture's unattenuated light.
     pub attenuation: Attenuation,
+    /// glTF's inner cone angle in degrees, in [0, `cutoff_degrees`], or `None` for
+    /// OpenGL's exponent falloff.
+    pub inner_cutoff_degrees: Option<f32>,
 }
 
 /// A light infinitely far away shining along `direction` (need not be unit length;
@@ -160,7 +191,7 @@ impl DirectionalLight {
 
 impl SpotLight {
     /// As [`PointLight::validate`], plus a finite non-zero direction, a cutoff in
-    /// (0°, 90°] and an exponent ≥ 0.
+    /// (0°, 90°], an exponent ≥ 0 and an inner cutoff in [0°, cutoff].
     pub fn validate(&self) -> Result<(), String> {
         if !self.position.is_finite() {
             return Err(format!("light position {} must be finite", self.position));
@@ -177,6 +208,14 @@ impl SpotLight {
             return Err(format!(
                 "spot exponent {} must be finite and ≥ 0",
                 self.exponent
+            ));
+        }
+        if let Some(inner) = self.inner_cutoff_degrees
+            && !(inner >= 0.0 && inner <= self.cutoff_degrees)
+        {
+            return Err(format!(
+                "spot inner cutoff {inner}° must lie in [0, {}]",
+                self.cutoff_degrees
             ));
         }
         self.attenuation.validate().map_err(str::to_owned)

@@ -101,14 +101,16 @@ impl Lighting {
     }
 }
 
-/// How a material's alpha is used (SPEC §4).
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
-)]
+/// How a material's alpha is used (SPEC §4, §6). Alpha is the material's `alpha` times
+/// the texture's alpha.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub enum AlphaMode {
     /// Alpha is ignored; drawn in the opaque phase (glTF's `OPAQUE`).
     #[default]
     Opaque,
+    /// Alpha test (glTF's `MASK`): drawn in the opaque phase, fragments whose alpha is
+    /// below the cutoff (in [0, 1]) are discarded, the rest are opaque.
+    Mask(f32),
     /// The "alpha flag": drawn after all opaque geometry, back to front, blended with
     /// `dst ← α·src + (1 − α)·dst` on all four channels, depth writes off.
     Blend,
@@ -138,11 +140,15 @@ pub struct Material {
     pub diffuse: Vec3,
     /// Specular reflection coefficient `ρ_sp`, RGB in [0, 1].
     pub specular: Vec3,
+    /// Emitted colour `ρ_e`, RGB ≥ 0 (not limited to 1), added before clamping:
+    /// `I = ρ_e + …` (SPEC §6). Neither lit nor textured; default black.
+    pub emissive: Vec3,
     /// Specular exponent `f ≥ 0` (Phong and Blinn-Phong; unused by Cook-Torrance).
     pub shininess: f32,
     /// Where the lighting equation is evaluated (default: Phong).
     pub shading: Shading,
-    /// Opacity in [0, 1]; only used with [`AlphaMode::Blend`].
+    /// Opacity in [0, 1], times the texture's alpha; used by [`AlphaMode::Blend`] and
+    /// [`AlphaMode::Mask`].
     pub alpha: f32,
     /// Whether the material is drawn opaque or blended in the transparent phase.
     pub alpha_mode: AlphaMode,
@@ -164,6 +170,7 @@ impl Default for Material {
             ambient: Vec3::splat(0.2),
             diffuse: Vec3::splat(0.8),
             specular: Vec3::ZERO,
+            emissive: Vec3::ZERO,
             shininess: 0.0,
             shading: Shading::Phong,
             alpha: 1.0,
@@ -178,7 +185,8 @@ impl Default for Material {
 
 impl Material {
     /// Checks the values a renderer relies on: reflection coefficients finite and in
-    /// [0, 1], shininess finite and ≥ 0, alpha in [0, 1], Cook-Torrance roughness in
+    /// [0, 1], emissive finite and ≥ 0, shininess finite and ≥ 0, alpha and a mask cutoff
+    /// in [0, 1], Cook-Torrance roughness in
     /// [0.01, 1] (0 would divide 0 by 0 in GGX) and metallic in [0, 1]. Scene files are
     /// checked field by field when loaded; this is the same rule for components made
     /// through the API, applied by both renderers where an entity enters a frame.
@@ -191,6 +199,17 @@ impl Material {
             if !v.is_finite() || v.min_element() < 0.0 || v.max_element() > 1.0 {
                 return Err(format!("material {name} {v} must lie in [0, 1]"));
             }
+        }
+        if !self.emissive.is_finite() || self.emissive.min_element() < 0.0 {
+            return Err(format!(
+                "material emissive {} must be finite and ≥ 0",
+                self.emissive
+            ));
+        }
+        if let AlphaMode::Mask(cutoff) = self.alpha_mode
+            && !(0.0..=1.0).contains(&cutoff)
+        {
+            return Err(format!("alpha cutoff {cutoff} must lie in [0, 1]"));
         }
         if !(self.shininess.is_finite() && self.shininess >= 0.0) {
             return Err(format!(

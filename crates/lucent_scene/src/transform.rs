@@ -3,12 +3,16 @@
 use bevy_ecs::component::Component;
 use glam::{Mat3, Mat4, Quat, Vec3};
 
-/// Translation, rotation and scale of an entity: `world = T · R · S · local`.
+/// Translation, rotation and scale of an entity relative to its parent (or the world,
+/// for a root): `parent space = T · R · S · local` (SPEC §6). The composed world matrix
+/// is [`crate::GlobalTransform`], inserted with it and kept current by
+/// [`crate::propagate_transforms`].
 ///
 /// Rotations built by [`Transform::from_euler_degrees`] use a fixed order, written down
 /// because scene files depend on it: first about the X axis, then Y, then Z, all about
 /// the fixed world axes (so `R = Rz · Ry · Rx`).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[require(crate::GlobalTransform)]
 pub struct Transform {
     /// Translation `T`, in world units.
     pub translation: Vec3,

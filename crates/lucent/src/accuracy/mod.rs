@@ -142,7 +142,9 @@ impl ExactScene {
                         constant: 1.0,
                         linear: 0.0,
                         quadratic: 0.02,
+                        range: None,
                     },
+                    inner_cutoff_degrees: None,
                 });
             }
         }

@@ -49,8 +49,8 @@
 
 use crate::{
     AlphaMode, Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Lighting, Material,
-    Mesh, MeshError, MeshHandle, Meshes, PointLight, Projection, Shading, SpotLight, Texture,
-    TextureHandle, Textures, Transform, TransparencyMode, primitives,
+    Mesh, MeshError, MeshHandle, Meshes, OutputEncoding, PointLight, Projection, Shading,
+    SpotLight, Texture, TextureHandle, Textures, Transform, TransparencyMode, primitives,
 };
 use bevy_ecs::world::World;
 use glam::{Vec3, Vec4};

@@ -71,6 +71,8 @@ pub struct CameraDesc {
     up: Rgb,
     #[serde(default = "default_transparency")]
     transparency: TransparencyMode,
+    #[serde(default)]
+    output: OutputEncoding,
 }
 
 fn default_eye() -> Rgb {
@@ -94,6 +96,7 @@ impl Default for CameraDesc {
             target: default_target(),
             up: default_up(),
             transparency: default_transparency(),
+            output: OutputEncoding::default(),
         }
     }
 }
@@ -279,6 +282,8 @@ pub struct MaterialDesc {
     diffuse: Rgb,
     #[serde(default = "default_specular")]
     specular: Rgb,
+    #[serde(default)]
+    emissive: Rgb,
     #[serde(default = "default_shininess")]
     shininess: f32,
     #[serde(default = "default_shading")]
@@ -344,6 +349,7 @@ impl Default for MaterialDesc {
             ambient: gl_ambient(),
             diffuse: gl_diffuse(),
             specular: default_specular(),
+            emissive: (0.0, 0.0, 0.0),
             shininess: default_shininess(),
             shading: default_shading(),
             alpha: default_alpha(),

@@ -141,6 +141,7 @@ impl CameraDesc {
             target: c.vec3("camera.target", self.target)?,
             up: c.vec3("camera.up", self.up)?,
             transparency: self.transparency,
+            output: self.output,
         };
         camera
             .validate()
@@ -155,6 +156,7 @@ impl Checker<'_> {
             constant: t.0,
             linear: t.1,
             quadratic: t.2,
+            range: None,
         };
         a.validate().map_err(|reason| self.invalid(field, reason))?;
         Ok(a)
@@ -227,6 +229,7 @@ impl LightDesc {
                     exponent,
                     intensity: c.intensity(&f("intensity"), intensity)?,
                     attenuation: c.attenuation(&f("attenuation"), attenuation)?,
+                    inner_cutoff_degrees: None,
                 })
             }
         })
@@ -267,7 +270,16 @@ impl EntityDesc {
         if !(0.0..=1.0).contains(&m.alpha) {
             return Err(c.invalid(&alpha_field, format!("{} must lie in [0, 1]", m.alpha)));
         }
+        if let AlphaMode::Mask(cutoff) = m.alpha_mode
+            && !(0.0..=1.0).contains(&cutoff)
+        {
+            return Err(c.invalid(
+                &format!("{field}.material.alpha_mode"),
+                format!("the Mask cutoff {cutoff} must lie in [0, 1]"),
+            ));
+        }
         let material = Material {
+            emissive: c.intensity(&format!("{field}.material.emissive"), m.emissive)?,
             ambient: c.unit_rgb(&format!("{field}.material.ambient"), m.ambient)?,
             diffuse: c.unit_rgb(&format!("{field}.material.diffuse"), m.diffuse)?,
             specular: c.unit_rgb(&format!("{field}.material.specular"), m.specular)?,

@@ -1,0 +1,201 @@
+//! Parent–child placement: [`GlobalTransform`] and the system that propagates it.
+//!
+//! The hierarchy is bevy_ecs's own relationship: a child carries [`ChildOf`]`(parent)`,
+//! the parent gets [`Children`] from bevy's hooks. [`Transform`] is local to the parent
+//! (SPEC §6: `world = world(parent) · T · R · S`); [`propagate_transforms`] writes the
+//! composed matrix into [`GlobalTransform`], which every renderer, bound and sort key
+//! reads.
+
+use crate::Transform;
+use bevy_ecs::hierarchy::{ChildOf, Children};
+use bevy_ecs::prelude::*;
+use glam::{Mat3, Mat4, Vec3};
+
+/// The composed world matrix of an entity: its parent's `GlobalTransform` times its own
+/// [`Transform`] (or the `Transform` alone for a root). Inserted with every `Transform`
+/// (a required component) and kept current by [`propagate_transforms`]; do not write it
+/// yourself.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct GlobalTransform(pub Mat4);
+
+impl Default for GlobalTransform {
+    fn default() -> Self {
+        Self(Mat4::IDENTITY)
+    }
+}
+
+impl GlobalTransform {
+    /// The world matrix.
+    pub fn matrix(&self) -> Mat4 {
+        self.0
+    }
+
+    /// The world-space position of the entity's origin.
+    pub fn translation(&self) -> Vec3 {
+        self.0.w_axis.truncate()
+    }
+
+    /// Inverse transpose of the upper 3×3 (SPEC §3); not normalised.
+    pub fn normal_matrix(&self) -> Mat3 {
+        Mat3::from_mat4(self.0).inverse().transpose()
+    }
+
+    /// Checks the composed matrix is usable: finite, with a finite normal matrix (a
+    /// chain of small scales can underflow even when every local scale is valid).
+    pub fn validate(&self) -> Result<(), String> {
+        if !self.0.is_finite() {
+            return Err("the composed world transform is not finite".into());
+        }
+        let linear = Mat3::from_mat4(self.0);
+        if linear.determinant().abs() <= f32::MIN_POSITIVE || !self.normal_matrix().is_finite() {
+            return Err("the composed world transform is singular".into());
+        }
+        Ok(())
+    }
+}
+
+/// Deepest hierarchy followed; deeper chains (or a cycle made through the API) are
+/// left unpropagated rather than looping forever.
+pub const MAX_DEPTH: usize = 1024;
+
+/// Brings every [`GlobalTransform`] up to date, visiting only the subtrees under an
+/// entity whose `Transform` or parent changed (or that lost its parent) since the
+/// system last ran. Unchanged subtrees are not touched, so their change ticks stay put.
+#[allow(clippy::type_complexity)]
+pub fn propagate_transforms(
+    // A new entity counts as changed (its `Transform` was just added, and with it the
+    // required `GlobalTransform`).
+    changed: Query<Entity, Or<(Changed<Transform>, Changed<ChildOf>)>>,
+    mut orphaned: RemovedComponents<ChildOf>,
+    parents: Query<&ChildOf>,
+    children: Query<&Children>,
+    locals: Query<&Transform>,
+    mut globals: Query<&mut GlobalTransform>,
+) {
+    let mut dirty: Vec<Entity> = changed.iter().collect();
+    dirty.extend(orphaned.read().filter(|e| locals.contains(*e)));
+    if dirty.is_empty() {
+        return;
+    }
+    dirty.sort_unstable();
+    dirty.dedup();
+    let is_dirty = |e: Entity| dirty.binary_search(&e).is_ok();
+    for &entity in &dirty {
+        // A dirty ancestor's subtree covers this entity; the walk also finds cycles.
+        let mut ancestor = entity;
+        let mut depth = 0;
+        let mut covered = false;
+        while let Ok(ChildOf(parent)) = parents.get(ancestor) {
+            ancestor = *parent;
+            depth += 1;
+            if is_dirty(ancestor) || depth > MAX_DEPTH {
+                covered = true;
+                break;
+            }
+        }
+        if covered {
+            continue;
+        }
+        let parent_matrix = parents
+            .get(entity)
+            .ok()
+            .and_then(|c| globals.get(c.parent()).ok())
+            .map_or(Mat4::IDENTITY, |g| g.0);
+        update_subtree(entity, parent_matrix, 0, &children, &locals, &mut globals);
+    }
+}
+
+fn update_subtree(
+    entity: Entity,
+    parent: Mat4,
+    depth: usize,
+    children: &Query<&Children>,
+    locals: &Query<&Transform>,
+    globals: &mut Query<&mut GlobalTransform>,
+) {
+    if depth > MAX_DEPTH {
+        return;
+    }
+    // An entity without a Transform passes its parent's matrix on unchanged.
+    let matrix = match locals.get(entity) {
+        Ok(local) => parent * local.matrix(),
+        Err(_) => parent,
+    };
+    if let Ok(mut global) = globals.get_mut(entity) {
+        global.set_if_neq(GlobalTransform(matrix));
+    }
+    if let Ok(kids) = children.get(entity) {
+        for child in kids.iter() {
+            update_subtree(child, matrix, depth + 1, children, locals, globals);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bevy_ecs::schedule::Schedule;
+    use glam::Quat;
+
+    fn run(world: &mut World, schedule: &mut Schedule) {
+        schedule.run(world);
+        world.clear_trackers();
+    }
+
+    #[test]
+    fn children_compose_with_their_parents_and_only_changed_subtrees_update() {
+        let mut world = World::new();
+        let mut schedule = Schedule::default();
+        schedule.add_systems(propagate_transforms);
+        let turn = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2);
+        let root = world
+            .spawn(Transform::from_translation(Vec3::X).with_rotation(turn))
+            .id();
+        let child = world
+            .spawn((Transform::from_translation(Vec3::X), ChildOf(root)))
+            .id();
+        let grandchild = world
+            .spawn((
+                Transform::from_translation(Vec3::Y).with_scale(Vec3::splat(2.0)),
+                ChildOf(child),
+            ))
+            .id();
+        let other = world.spawn(Transform::from_translation(Vec3::Z)).id();
+        run(&mut world, &mut schedule);
+        let at = |world: &World, e: Entity| world.get::<GlobalTransform>(e).unwrap().translation();
+        // Root at (1,0,0) turned 90° about Z: its +X is world +Y.
+        assert!((at(&world, child) - Vec3::new(1.0, 1.0, 0.0)).length() < 1e-6);
+        // The child's +Y is world −X.
+        assert!((at(&world, grandchild) - Vec3::new(0.0, 1.0, 0.0)).length() < 1e-6);
+        assert_eq!(at(&world, other), Vec3::Z);
+
+        // Moving the child updates it and the grandchild, nothing else.
+        world.get_mut::<Transform>(child).unwrap().translation = Vec3::ZERO;
+        schedule.run(&mut world);
+        let mut changed = world.query_filtered::<Entity, Changed<GlobalTransform>>();
+        let mut changed: Vec<Entity> = changed.iter(&world).collect();
+        changed.sort();
+        let mut expected = vec![child, grandchild];
+        expected.sort();
+        assert_eq!(changed, expected);
+        world.clear_trackers();
+        assert!((at(&world, grandchild) - Vec3::new(0.0, 0.0, 0.0)).length() < 1e-6);
+
+        // Detaching makes the child a root.
+        world.entity_mut(child).remove::<ChildOf>();
+        run(&mut world, &mut schedule);
+        assert_eq!(at(&world, child), Vec3::ZERO);
+        assert!((at(&world, grandchild) - Vec3::Y).length() < 1e-6);
+    }
+
+    #[test]
+    fn a_cycle_made_through_the_api_does_not_hang() {
+        let mut world = World::new();
+        let mut schedule = Schedule::default();
+        schedule.add_systems(propagate_transforms);
+        let a = world.spawn(Transform::IDENTITY).id();
+        let b = world.spawn((Transform::IDENTITY, ChildOf(a))).id();
+        world.entity_mut(a).insert(ChildOf(b));
+        run(&mut world, &mut schedule);
+    }
+}

@@ -1,0 +1,576 @@
+//! SPEC §6 in both renderers: the transform hierarchy, emissive colour, texture alpha,
+//! `Mask`, sRGB textures and output, samplers with mipmaps, glTF's light falloff and
+//! cones, and the infinite perspective — each against the reference on every backend,
+//! and where a pixel can be worked out by hand, against that.
+
+use crate::support::accuracy::check_against_reference;
+use crate::support::{backends, channel_distance, render, rgb, to_u8};
+use bevy_ecs::world::World;
+use glam::{Quat, Vec3};
+use lucent_scene::{
+    AddressMode, AlphaMode, Ambient, Attenuation, Camera, ChildOf, ClearColor, ColorSpace, Filter,
+    Material, Meshes, OutputEncoding, PointLight, Projection, Sampler, Shading, SpotLight, Texture,
+    Textures, Transform, linear_to_srgb, primitives, srgb_to_linear,
+};
+
+/// A world with an orthographic camera on +Z seeing `height` units over the image.
+fn ortho_world(height: f32) -> World {
+    let mut world = World::new();
+    world.insert_resource(Meshes::default());
+    world.insert_resource(Textures::default());
+    world.spawn(Camera {
+        projection: Projection::Orthographic {
+            height,
+            near: 0.1,
+            far: 50.0,
+        },
+        position: Vec3::new(0.0, 0.0, 10.0),
+        ..Camera::default()
+    });
+    world
+}
+
+fn unlit(color: Vec3) -> Material {
+    Material {
+        diffuse: color,
+        unlit: true,
+        ..Material::default()
+    }
+}
+
+fn add_quad(world: &mut World, width: f32, height: f32) -> lucent_scene::MeshHandle {
+    world
+        .resource_mut::<Meshes>()
+        .add(primitives::quad(width, height).unwrap())
+}
+
+fn add_texture(world: &mut World, texture: Texture) -> lucent_scene::TextureHandle {
+    world.resource_mut::<Textures>().add(texture)
+}
+
+/// The pixel every backend draws at `(x, y)`, checked against `want` within `tolerance`.
+fn assert_pixel(
+    world: impl Fn() -> World,
+    size: u32,
+    x: u32,
+    y: u32,
+    want: [u8; 3],
+    tolerance: u8,
+    what: &str,
+) {
+    for backend in backends() {
+        let mut w = world();
+        let image = render(backend, &mut w, size, size);
+        let got = rgb(&image, x, y);
+        assert!(
+            channel_distance(got, want) <= tolerance,
+            "{}: {what}: pixel ({x}, {y}) is {got:?}, expected {want:?}",
+            backend.name()
+        );
+    }
+}
+
+#[test]
+fn children_are_placed_by_their_parents_transform() {
+    // Parent: translated (1, 0, 0), turned 90° about Z, scaled 2. Child: at (1, 0, 0) in
+    // the parent's space, so in the world at (1, 0, 0) + 2 · Rz(90°)(1, 0, 0) = (1, 2, 0).
+    // With 8 units over 64 pixels (8 px per unit) the world point (1, 2) is pixel
+    // (32 + 8, 32 − 16) = (40, 16); the child is a 0.5-unit quad scaled by 2: 1 unit,
+    // 8 pixels wide, so (40, 16) ± 3 px is inside it and (40, 26) is not.
+    let make = || {
+        let mut w = ortho_world(8.0);
+        let quad = add_quad(&mut w, 0.5, 0.5);
+        let parent = w
+            .spawn(
+                Transform::from_translation(Vec3::X)
+                    .with_rotation(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2))
+                    .with_scale(Vec3::splat(2.0)),
+            )
+            .id();
+        w.spawn((
+            quad,
+            unlit(Vec3::new(1.0, 0.5, 0.0)),
+            Transform::from_translation(Vec3::X),
+            ChildOf(parent),
+        ));
+        w
+    };
+    for (x, y) in [(40, 16), (37, 13), (42, 19)] {
+        assert_pixel(make, 64, x, y, [255, 128, 0], 0, "inside the child");
+    }
+    assert_pixel(make, 64, 40, 26, [0, 0, 0], 0, "below the child");
+}
+
+#[test]
+fn a_three_level_lit_hierarchy_matches_the_reference_and_follows_its_root() {
+    let make = |root_angle: f32| {
+        move || {
+            let mut w = World::new();
+            let mut meshes = Meshes::default();
+            let cube = meshes.add(primitives::cube(1.0).unwrap());
+            let sphere = meshes.add(primitives::sphere(0.5, 24, 12).unwrap());
+            w.insert_resource(meshes);
+            w.insert_resource(Ambient(Vec3::splat(0.2)));
+            w.spawn(PointLight::new(Vec3::new(3.0, 4.0, 5.0), Vec3::ONE));
+            w.spawn(Camera {
+                position: Vec3::new(0.0, 2.0, 7.0),
+                ..Camera::default()
+            });
+            let material = Material::colored(Vec3::new(0.8, 0.6, 0.3), Shading::Phong)
+                .with_specular(Vec3::splat(0.4), 24.0);
+            let root = w
+                .spawn((
+                    cube,
+                    material,
+                    Transform::IDENTITY.with_rotation(Quat::from_rotation_y(root_angle)),
+                ))
+                .id();
+            let arm = w
+                .spawn((
+                    cube,
+                    material,
+                    Transform::from_translation(Vec3::new(1.2, 0.5, 0.0))
+                        .with_rotation(Quat::from_rotation_z(0.6))
+                        .with_scale(Vec3::new(1.0, 0.5, 0.5)),
+                    ChildOf(root),
+                ))
+                .id();
+            w.spawn((
+                sphere,
+                Material {
+                    shading: Shading::Gouraud,
+                    ..material
+                },
+                Transform::from_translation(Vec3::new(1.0, 0.0, 0.0))
+                    .with_scale(Vec3::new(0.8, 1.6, 1.6)),
+                ChildOf(arm),
+            ));
+            w
+        }
+    };
+    check_against_reference("hierarchy-rest", make(0.0), 160, 120);
+    check_against_reference("hierarchy-turned", make(0.7), 160, 120);
+    // Turning only the root between frames moves the whole subtree on the GPU as well.
+    let expected = lucent_reference::render(&make(0.7)(), 160, 120).unwrap();
+    for backend in backends() {
+        let mut w = make(0.0)();
+        let mut renderer = lucent_render::Renderer::new(crate::support::gpu(backend));
+        renderer.render(&mut w, 160, 120).unwrap();
+        let mut roots = w.query_filtered::<&mut Transform, bevy_ecs::query::Without<ChildOf>>();
+        for mut t in roots.iter_mut(&mut w) {
+            t.rotation = Quat::from_rotation_y(0.7);
+        }
+        let moved = renderer.render(&mut w, 160, 120).unwrap();
+        let diff = lucent::compare::compare(&expected.rgba, &moved).unwrap();
+        assert!(
+            diff.within_2 >= 0.999,
+            "{}: after turning the root: {diff:?}",
+            backend.name()
+        );
+    }
+}
+
+#[test]
+fn emissive_adds_before_clamping_in_every_shading_model() {
+    // No light, no ambient: I = ρ_e exactly; with ρ_a = 1 under I_a = 0.5 it is ρ_e + 0.5,
+    // clamped: (0.25, 0.5, 0.75) + 0.5 → (0.75, 1.0, 1.0).
+    for shading in Shading::ALL {
+        for (ambient, want) in [
+            (0.0, to_u8([0.25, 0.5, 0.75])),
+            (0.5, to_u8([0.75, 1.0, 1.0])),
+        ] {
+            let make = move || {
+                let mut w = ortho_world(2.0);
+                w.insert_resource(Ambient(Vec3::splat(ambient)));
+                let quad = add_quad(&mut w, 2.0, 2.0);
+                w.spawn((
+                    quad,
+                    Material {
+                        ambient: Vec3::ONE,
+                        emissive: Vec3::new(0.25, 0.5, 0.75),
+                        shading,
+                        ..Material::default()
+                    },
+                    Transform::IDENTITY,
+                ));
+                w
+            };
+            assert_pixel(make, 32, 16, 16, want, 0, &format!("{shading:?} emissive"));
+        }
+    }
+    // Lit and emissive together, against the reference.
+    check_against_reference(
+        "emissive-lit",
+        || {
+            let mut w = World::new();
+            let mut meshes = Meshes::default();
+            let sphere = meshes.add(primitives::sphere(1.0, 32, 16).unwrap());
+            w.insert_resource(meshes);
+            w.insert_resource(Ambient(Vec3::splat(0.1)));
+            w.spawn(PointLight::new(Vec3::new(2.0, 2.0, 4.0), Vec3::ONE));
+            w.spawn(Camera::default());
+            w.spawn((
+                sphere,
+                Material {
+                    emissive: Vec3::new(0.3, 0.0, 0.1),
+                    ..Material::colored(Vec3::new(0.2, 0.5, 0.8), Shading::Phong)
+                        .with_specular(Vec3::splat(0.5), 32.0)
+                },
+                Transform::IDENTITY,
+            ));
+            w
+        },
+        120,
+        90,
+    );
+}
+
+/// A 2×1 texture: the left texel `left`, the right texel `right` (RGBA bytes), sampled
+/// with nearest filtering so texel values arrive unmixed.
+fn two_texels(left: [u8; 4], right: [u8; 4], space: ColorSpace) -> Texture {
+    Texture::with_color_space("two", 2, 1, [left, right].concat(), space)
+        .unwrap()
+        .with_sampler(Sampler {
+            mag_filter: Filter::Nearest,
+            min_filter: Filter::Nearest,
+            mipmap_filter: None,
+            ..Sampler::default()
+        })
+}
+
+#[test]
+fn mask_discards_fragments_whose_alpha_is_below_the_cutoff() {
+    // Texture alpha 0.2 on the left half, 0.9 on the right; material alpha 0.8: alpha
+    // 0.16 and 0.72 against the cutoff 0.5. The left half shows the blue quad behind, the
+    // right half the opaque texture colour (not blended).
+    let make = || {
+        let mut w = ortho_world(2.0);
+        let quad = add_quad(&mut w, 2.0, 2.0);
+        let texture = add_texture(
+            &mut w,
+            two_texels([255, 0, 0, 51], [0, 255, 0, 230], ColorSpace::Linear),
+        );
+        w.spawn((
+            quad,
+            Material {
+                alpha: 0.8,
+                alpha_mode: AlphaMode::Mask(0.5),
+                diffuse_texture: Some(texture),
+                ..unlit(Vec3::ONE)
+            },
+            Transform::IDENTITY,
+        ));
+        w.spawn((
+            quad,
+            unlit(Vec3::Z),
+            Transform::from_translation(Vec3::NEG_Z),
+        ));
+        w
+    };
+    assert_pixel(make, 32, 8, 16, [0, 0, 255], 0, "masked-out half");
+    assert_pixel(make, 32, 24, 16, [0, 255, 0], 0, "kept half");
+    check_against_reference("mask", make, 32, 32);
+}
+
+#[test]
+fn texture_alpha_multiplies_the_blend_alpha() {
+    // Material alpha 0.5 × texture alpha 102/255 = 0.2 over a white background:
+    // 0.2 · (1, 0, 0) + 0.8 · (1, 1, 1) = (1, 0.8, 0.8).
+    let make = || {
+        let mut w = ortho_world(2.0);
+        w.insert_resource(ClearColor(glam::Vec4::ONE));
+        let quad = add_quad(&mut w, 2.0, 2.0);
+        let texture = add_texture(
+            &mut w,
+            two_texels([255, 0, 0, 102], [255, 0, 0, 102], ColorSpace::Linear),
+        );
+        w.spawn((
+            quad,
+            Material {
+                diffuse_texture: Some(texture),
+                ..unlit(Vec3::ONE).blended(0.5)
+            },
+            Transform::IDENTITY,
+        ));
+        w
+    };
+    assert_pixel(make, 16, 8, 8, to_u8([1.0, 0.8, 0.8]), 1, "blended texel");
+}
+
+#[test]
+fn srgb_textures_are_decoded_and_srgb_output_encodes_last() {
+    // An sRGB texel 188 is linear srgb_to_linear(188/255) = 0.5029 → 128 in a linear
+    // target; an sRGB target encodes it back to 188.
+    let decoded = srgb_to_linear(188.0 / 255.0);
+    for (output, want) in [
+        (OutputEncoding::Linear, to_u8([decoded; 3])),
+        (OutputEncoding::Srgb, [188; 3]),
+    ] {
+        let make = move || {
+            let mut w = ortho_world(2.0);
+            let quad = add_quad(&mut w, 2.0, 2.0);
+            let texture = add_texture(
+                &mut w,
+                two_texels([188, 188, 188, 255], [188, 188, 188, 255], ColorSpace::Srgb),
+            );
+            for mut camera in w.query::<&mut Camera>().iter_mut(&mut w) {
+                camera.output = output;
+            }
+            w.spawn((
+                quad,
+                Material {
+                    diffuse_texture: Some(texture),
+                    ..unlit(Vec3::ONE)
+                },
+                Transform::IDENTITY,
+            ));
+            w
+        };
+        assert_pixel(make, 16, 8, 8, want, 1, &format!("{output:?}"));
+    }
+    // Linear 0.5 unlit into an sRGB target: 255 · (1.055 · 0.5^(1/2.4) − 0.055) = 187.5
+    // → 188 (the GPU's encoder may round the other way: within 1).
+    let want = (255.0 * linear_to_srgb(0.5)).round() as u8;
+    let make = || {
+        let mut w = ortho_world(2.0);
+        for mut camera in w.query::<&mut Camera>().iter_mut(&mut w) {
+            camera.output = OutputEncoding::Srgb;
+        }
+        let quad = add_quad(&mut w, 2.0, 2.0);
+        w.spawn((quad, unlit(Vec3::splat(0.5)), Transform::IDENTITY));
+        w
+    };
+    assert_pixel(make, 16, 8, 8, [want; 3], 1, "sRGB output of 0.5");
+    // Blending in an sRGB target happens on linear values, against the reference.
+    check_against_reference(
+        "srgb-output-blend",
+        || {
+            let mut w = ortho_world(3.0);
+            for mut camera in w.query::<&mut Camera>().iter_mut(&mut w) {
+                camera.output = OutputEncoding::Srgb;
+            }
+            let quad = add_quad(&mut w, 2.0, 2.0);
+            w.spawn((quad, unlit(Vec3::new(0.9, 0.2, 0.1)), Transform::IDENTITY));
+            w.spawn((
+                quad,
+                unlit(Vec3::new(0.1, 0.3, 0.9)).blended(0.4),
+                Transform::from_translation(Vec3::new(0.6, 0.5, 1.0)),
+            ));
+            w
+        },
+        48,
+        48,
+    );
+}
+
+/// An 8×8-texel checker on a plane receding from the camera: every level of detail
+/// from magnified to the last mip level on one image.
+fn receding_checker(sampler: Sampler, space: ColorSpace) -> impl Fn() -> World {
+    move || {
+        let mut w = World::new();
+        // A 40×40 plane facing +Y whose texture coordinates run from −1.5 to 2.5, so
+        // the addressing mode shows outside [0, 1].
+        let (h, lo, hi) = (20.0, -1.5, 2.5);
+        let plane = lucent_scene::Mesh::new(
+            "receding plane",
+            vec![
+                Vec3::new(-h, 0.0, h),
+                Vec3::new(h, 0.0, h),
+                Vec3::new(h, 0.0, -h),
+                Vec3::new(-h, 0.0, -h),
+            ],
+            vec![Vec3::Y; 4],
+            vec![0, 1, 2, 0, 2, 3],
+        )
+        .unwrap()
+        .with_uvs(vec![
+            glam::Vec2::new(lo, hi),
+            glam::Vec2::new(hi, hi),
+            glam::Vec2::new(hi, lo),
+            glam::Vec2::new(lo, lo),
+        ])
+        .unwrap();
+        let mut meshes = Meshes::default();
+        let plane = meshes.add(plane);
+        w.insert_resource(meshes);
+        let rgba: Vec<u8> = (0..64 * 64)
+            .flat_map(|i| {
+                let (x, y) = (i % 64, i / 64);
+                if (x / 8 + y / 8) % 2 == 0 {
+                    [230, 40, 20, 255]
+                } else {
+                    [20, 60, 200, 255]
+                }
+            })
+            .collect();
+        let texture = Texture::with_color_space("checker", 64, 64, rgba, space)
+            .unwrap()
+            .with_sampler(sampler);
+        let mut textures = Textures::default();
+        let handle = textures.add(texture);
+        w.insert_resource(textures);
+        w.spawn(Camera {
+            position: Vec3::new(0.0, 1.5, 8.0),
+            target: Vec3::new(0.0, 0.0, -10.0),
+            ..Camera::default()
+        });
+        w.spawn((
+            plane,
+            Material {
+                diffuse_texture: Some(handle),
+                ..unlit(Vec3::ONE)
+            },
+            Transform::IDENTITY,
+        ));
+        w
+    }
+}
+
+#[test]
+fn samplers_and_mipmaps_match_the_reference() {
+    let trilinear = Sampler::default();
+    let cases = [
+        ("trilinear", trilinear, ColorSpace::Linear),
+        ("trilinear-srgb", trilinear, ColorSpace::Srgb),
+        (
+            "nearest-mip-clamp",
+            Sampler {
+                address_u: AddressMode::ClampToEdge,
+                address_v: AddressMode::MirroredRepeat,
+                mipmap_filter: Some(Filter::Nearest),
+                ..trilinear
+            },
+            ColorSpace::Linear,
+        ),
+        ("bilinear-no-mips", Sampler::BILINEAR, ColorSpace::Linear),
+    ];
+    for (name, sampler, space) in cases {
+        check_against_reference(
+            &format!("sampler-{name}"),
+            receding_checker(sampler, space),
+            160,
+            120,
+        );
+    }
+}
+
+#[test]
+fn gltf_falloff_and_smooth_cones_match_the_reference() {
+    check_against_reference(
+        "gltf-lights",
+        || {
+            let mut w = World::new();
+            let mut meshes = Meshes::default();
+            let plane = meshes.add(primitives::grid(8.0, 16).unwrap());
+            w.insert_resource(meshes);
+            w.insert_resource(Ambient(Vec3::splat(0.02)));
+            w.spawn(Camera {
+                position: Vec3::new(0.0, 6.0, 6.0),
+                // Infinite far plane (glTF's default for perspective cameras).
+                projection: Projection::Perspective {
+                    fov_y_degrees: 50.0,
+                    near: 0.1,
+                    far: f32::INFINITY,
+                },
+                ..Camera::default()
+            });
+            let mut point = PointLight::new(Vec3::new(-2.0, 1.0, 0.0), Vec3::splat(3.0));
+            point.attenuation = Attenuation::inverse_square(Some(3.0));
+            w.spawn(point);
+            w.spawn(SpotLight {
+                position: Vec3::new(2.0, 2.0, 0.0),
+                direction: Vec3::NEG_Y,
+                cutoff_degrees: 40.0,
+                exponent: 0.0,
+                intensity: Vec3::splat(4.0),
+                attenuation: Attenuation::inverse_square(None),
+                inner_cutoff_degrees: Some(20.0),
+            });
+            w.spawn((
+                plane,
+                Material::colored(Vec3::splat(0.8), Shading::Phong),
+                Transform::IDENTITY,
+            ));
+            w
+        },
+        160,
+        120,
+    );
+}
+
+/// A 64×64 one-texel checker (black and white), drawn unlit into `n × n` pixels with
+/// nearest texels and linear mipmaps: level 0 gives 0 or 255, level 1 is all 128, so a
+/// black texel's pixel reads `128 · frac(λ)` and shows the GPU's level of detail.
+fn lod_probe() -> impl Fn() -> World {
+    move || {
+        let mut w = ortho_world(2.0);
+        let quad = add_quad(&mut w, 2.0, 2.0);
+        let rgba: Vec<u8> = (0..64 * 64)
+            .flat_map(|i| {
+                let v = if (i % 64 + i / 64) % 2 == 0 { 0 } else { 255 };
+                [v, v, v, 255]
+            })
+            .collect();
+        let texture = Texture::new("one-texel checker", 64, 64, rgba)
+            .unwrap()
+            .with_sampler(Sampler {
+                mag_filter: Filter::Nearest,
+                min_filter: Filter::Nearest,
+                mipmap_filter: Some(Filter::Linear),
+                ..Sampler::default()
+            });
+        let texture = add_texture(&mut w, texture);
+        w.spawn((
+            quad,
+            Material {
+                diffuse_texture: Some(texture),
+                ..unlit(Vec3::ONE)
+            },
+            Transform::IDENTITY,
+        ));
+        w
+    }
+}
+
+#[test]
+fn software_gpus_approximate_log2_for_the_level_of_detail() {
+    // λ = log2(64/n) runs through (0, 1) for n in 33..63. Each GPU must match the
+    // reference under its adapter's rule within 1/255 at every pixel; for Mesa's
+    // software GPUs the exact rule is measurably off (by ≥ 3/255 somewhere), which is why
+    // the comparison uses theirs.
+    for backend in backends() {
+        let adapter = crate::support::gpu(backend).adapter.name.clone();
+        let rule = lucent_reference::LodRule::for_adapter(&adapter);
+        let mut exact_worst = 0u8;
+        for n in (34..=62).step_by(4) {
+            let mut w = lod_probe()();
+            let image = render(backend, &mut w, n, n);
+            let expected = lucent_reference::render_with(&lod_probe()(), n, n, rule).unwrap();
+            let exact = lucent_reference::render(&lod_probe()(), n, n).unwrap();
+            // Pixel centres exactly on a texel edge (u·64 = (x + ½)·64/n an integer) may
+            // pick either texel in fixed point; they say nothing about λ.
+            let on_edge = |i: u32| ((2 * i + 1) * 32).is_multiple_of(n);
+            for (y, x) in (0..n).flat_map(|y| (0..n).map(move |x| (y, x))) {
+                if on_edge(x) || on_edge(y) {
+                    continue;
+                }
+                let got = rgb(&image, x, y);
+                let want = rgb(&expected.rgba, x, y);
+                assert!(
+                    channel_distance(got, want) <= 1,
+                    "{adapter}, n = {n}: pixel ({x}, {y}) {got:?}, the {rule:?} rule gives {want:?}"
+                );
+                exact_worst = exact_worst.max(channel_distance(got, rgb(&exact.rgba, x, y)));
+            }
+        }
+        eprintln!(
+            "{adapter}: {rule:?} rule within 1/255; exact log2 off by up to {exact_worst}/255"
+        );
+        if rule == lucent_reference::LodRule::MesaFastLog2 {
+            assert!(
+                exact_worst >= 3,
+                "{adapter}: exact log2 would do ({exact_worst}/255)"
+            );
+        }
+    }
+}
