@@ -38,7 +38,10 @@ fn the_issue_example_parses_with_every_documented_name() {
     .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(scene.lights.len(), 2);
     assert!(matches!(scene.lights[1], Light::Directional(_)));
-    assert_eq!(scene.entities[0].mesh.positions().len(), 65 * 33);
+    assert_eq!(
+        scene.entities[0].mesh.as_ref().unwrap().positions().len(),
+        65 * 33
+    );
     assert_eq!(scene.entities[0].material.shininess, 32.0);
 }
 
@@ -133,7 +136,7 @@ fn triangles_without_normals_get_area_weighted_ones() {
         "Scene(entities: [(mesh: Triangles(positions: [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)]))])",
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let mesh = &scene.entities[0].mesh;
+    let mesh = scene.entities[0].mesh.as_ref().unwrap();
     assert_eq!(mesh.indices(), &[0, 1, 2]);
     assert!(mesh.normals().iter().all(|n| *n == glam::Vec3::Z));
 }
@@ -251,4 +254,55 @@ fn out_of_range_light_values_name_the_light() {
         let e = error(&text);
         assert!(e.contains(needle), "`{needle}` missing in: {e}");
     }
+}
+
+#[test]
+fn children_are_placed_relative_to_their_parents_and_errors_name_their_path() {
+    // A group node at x = 2 turned 90° about Y, a child cube 1 unit along its +X (world
+    // −Z), and a grandchild sphere 1 unit above that.
+    let scene = parse(
+        "Scene(entities: [(name: \"arm\", transform: (translation: (2.0, 0.0, 0.0), rotation_degrees: (0.0, 90.0, 0.0)),
+           children: [(mesh: Cube(), transform: (translation: (1.0, 0.0, 0.0)),
+                       children: [(mesh: Sphere(), transform: (translation: (0.0, 1.0, 0.0)))])])])",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert!(scene.entities[0].mesh.is_none(), "a group node");
+    assert_eq!(scene.entities[0].children.len(), 1);
+    let mut world = bevy_ecs::world::World::new();
+    scene.spawn(&mut world);
+    let mut schedule = bevy_ecs::schedule::Schedule::default();
+    schedule.add_systems(lucent_scene::propagate_transforms);
+    schedule.run(&mut world);
+    let mut placed: Vec<(bool, glam::Vec3)> = world
+        .query::<(
+            Option<&lucent_scene::MeshHandle>,
+            &lucent_scene::GlobalTransform,
+        )>()
+        .iter(&world)
+        .map(|(mesh, global)| (mesh.is_some(), global.translation()))
+        .collect();
+    placed.sort_by(|a, b| a.1.y.total_cmp(&b.1.y).then(a.0.cmp(&b.0)));
+    let expected = [
+        (false, glam::Vec3::new(2.0, 0.0, 0.0)),
+        (true, glam::Vec3::new(2.0, 0.0, -1.0)),
+        (true, glam::Vec3::new(2.0, 1.0, -1.0)),
+    ];
+    assert_eq!(placed.len(), 3);
+    for ((mesh, at), (want_mesh, want)) in placed.iter().zip(expected) {
+        assert_eq!(*mesh, want_mesh);
+        assert!((*at - want).length() < 1e-5, "{at} vs {want}");
+    }
+    let e = error(
+        "Scene(entities: [(name: \"arm\", children: [(mesh: Cube()), (mesh: Cube(size: -1.0))])])",
+    );
+    assert!(e.contains("entities[0] `arm`.children[1].mesh"), "{e}");
+}
+
+#[test]
+fn gltf_meshes_without_an_importer_are_errors_that_say_what_to_use() {
+    let e = error("Scene(entities: [(mesh: Gltf(\"model.gltf\"))])");
+    assert!(
+        e.contains("entities[0].mesh") && e.contains("lucent::load_scene"),
+        "{e}"
+    );
 }

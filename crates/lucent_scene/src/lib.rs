@@ -41,7 +41,7 @@ pub use light::{
 };
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
-pub use scene_file::{SceneError, SceneFile};
+pub use scene_file::{ModelImporter, SceneError, SceneFile, SceneModel};
 pub use texture::{
     AddressMode, ColorSpace, Filter, MAX_IMAGE_ALLOC, MAX_IMAGE_SIDE, MipLevel, Sampler, Texture,
     TextureError, TextureHandle, Textures, decode_image, linear_to_srgb, srgb_to_linear,

@@ -41,6 +41,12 @@
 //! | `Plane(size)`, `Quad(width, height)` | `1`; `1`, `1` |
 //! | `Triangles(normals)` | computed: area-weighted vertex normals |
 //! | `Triangles(indices)` | `0, 1, 2, …` (one triangle per three positions) |
+//! | entity `mesh` | none: a group node that only places its `children` |
+//! | entity `children` | none; each child's `transform` is relative to its parent (SPEC §6) |
+//! | `Gltf("model.gltf")` | a glTF model (path relative to the scene file) spawned under the entity, with its own materials; needs an importer ([`SceneFile::load_with`]; `lucent::load_scene` has one) |
+//! | material `emissive` | `(0, 0, 0)`: `ρ_e ≥ 0`, added before clamping |
+//! | material `alpha_mode: Mask(cutoff)` | alpha test: fragments with alpha < cutoff are discarded |
+//! | camera `output` | `Linear` (or `Srgb`: the sRGB transfer function as the last step) |
 //!
 //! `rotation_degrees: (x, y, z)` rotates first about the world X axis, then Y, then Z.
 //! Unknown fields are errors that name the field and its line. Values are checked when
@@ -52,6 +58,8 @@ use crate::{
     Mesh, MeshError, MeshHandle, Meshes, OutputEncoding, PointLight, Projection, Shading,
     SpotLight, Texture, TextureHandle, Textures, Transform, TransparencyMode, primitives,
 };
+use bevy_ecs::entity::Entity;
+use bevy_ecs::hierarchy::ChildOf;
 use bevy_ecs::world::World;
 use glam::{Vec3, Vec4};
 use serde::Deserialize;
@@ -117,19 +125,40 @@ pub enum Light {
     Spot(SpotLight),
 }
 
+/// A model a scene file places with `mesh: Gltf("file")`, imported when the file is
+/// loaded (by a [`ModelImporter`]) and spawned as a subtree of its entity.
+pub trait SceneModel: Send + Sync + std::fmt::Debug {
+    /// Spawns the model's entities into `world` as descendants of `parent` (`ChildOf`).
+    /// The scene's own camera stays the only one: a model's cameras are not spawned.
+    fn spawn_under(&self, world: &mut World, parent: Entity);
+}
+
+/// Imports the models of `Gltf(...)` meshes (the `lucent` crate provides one built on
+/// `lucent_gltf`; this crate knows no model format).
+pub trait ModelImporter {
+    /// Imports the model at `path`; the error text is shown with the field's name.
+    fn import(&self, path: &Path) -> Result<Arc<dyn SceneModel>, String>;
+}
+
 /// One entity of a loaded scene file.
 #[derive(Clone, Debug)]
 pub struct EntityDescription {
     /// The entity's `name`, if the file gives one; errors about the entity show it.
     pub name: Option<String>,
-    /// Shared between entities whose primitives are identical (same kind and
-    /// parameters), so [`SceneFile::spawn`] stores one mesh for all of them and the
-    /// renderer instances them.
-    pub mesh: Arc<Mesh>,
-    /// Placement of the entity.
+    /// The entity's primitive or triangle mesh, shared between entities whose
+    /// primitives are identical (same kind and parameters), so [`SceneFile::spawn`]
+    /// stores one mesh for all of them and the renderer instances them. `None` for a
+    /// group node (no `mesh`) or a model.
+    pub mesh: Option<Arc<Mesh>>,
+    /// The model of a `Gltf("file")` mesh, spawned under the entity.
+    pub model: Option<Arc<dyn SceneModel>>,
+    /// Placement of the entity, relative to its parent entity for children.
     pub transform: Transform,
-    /// Its material; a `diffuse_texture` handle indexes [`SceneFile::textures`].
+    /// Its material (used with `mesh` only); a `diffuse_texture` handle indexes
+    /// [`SceneFile::textures`].
     pub material: Material,
+    /// Entities placed relative to this one (`children: [...]` in the file).
+    pub children: Vec<EntityDescription>,
 }
 
 /// A loaded and validated scene file; [`SceneFile::spawn`] puts it into a `World`.
@@ -159,7 +188,19 @@ impl SceneFile {
             source,
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        Self::parse_in(&text, &origin, base)
+        Self::parse_with(&text, &origin, base, None)
+    }
+
+    /// [`SceneFile::load`] with `Gltf(...)` meshes imported by `importer` (paths relative
+    /// to the scene file's folder).
+    pub fn load_with(path: &Path, importer: &dyn ModelImporter) -> Result<Self, SceneError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            origin: origin.clone(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Self::parse_with(&text, &origin, base, Some(importer))
     }
 
     /// Parses and validates scene text; `origin` names it in errors (a path, say).
@@ -170,6 +211,17 @@ impl SceneFile {
 
     /// Parses and validates scene text whose texture paths are relative to `base`.
     pub fn parse_in(text: &str, origin: &str, base: &Path) -> Result<Self, SceneError> {
+        Self::parse_with(text, origin, base, None)
+    }
+
+    /// [`SceneFile::parse_in`] with `Gltf(...)` meshes imported by `importer`; without
+    /// one they are errors.
+    pub fn parse_with(
+        text: &str,
+        origin: &str,
+        base: &Path,
+        importer: Option<&dyn ModelImporter>,
+    ) -> Result<Self, SceneError> {
         // `implicit_some`: optional fields are written plainly (`name: "cube"`);
         // `Some(...)` is accepted too.
         let options = ron::Options::default()
@@ -180,7 +232,7 @@ impl SceneFile {
             column: e.span.start.col,
             message: e.code.to_string(),
         })?;
-        raw.validate(origin, base)
+        raw.validate(origin, base, importer)
     }
 
     /// Spawns the camera, lights and entities into `world` and sets its [`Ambient`] and
@@ -205,22 +257,51 @@ impl SceneFile {
         // One store entry per distinct mesh: entities that share an `Arc` share a handle.
         let mut shared: HashMap<*const Mesh, MeshHandle> = HashMap::new();
         for entity in &self.entities {
-            let handle = *shared
-                .entry(Arc::as_ptr(&entity.mesh))
-                .or_insert_with(|| world.resource_mut::<Meshes>().add((*entity.mesh).clone()));
-            let mut material = entity.material;
-            material.diffuse_texture = material
-                .diffuse_texture
-                .and_then(|local| handles.get(local.0 as usize).copied());
-            world.spawn((handle, entity.transform, material));
+            spawn_entity(world, entity, None, &handles, &mut shared);
         }
     }
 
-    /// Replaces the shading model of every material (the CLI's `--shading`).
+    /// Replaces the shading model of every material (the CLI's `--shading`); models
+    /// keep theirs (import them with the override instead).
     pub fn override_shading(&mut self, shading: Shading) {
-        for entity in &mut self.entities {
-            entity.material.shading = shading;
+        fn visit(entities: &mut [EntityDescription], shading: Shading) {
+            for entity in entities {
+                entity.material.shading = shading;
+                visit(&mut entity.children, shading);
+            }
         }
+        visit(&mut self.entities, shading);
+    }
+}
+
+/// Spawns `entity` (under `parent`), its model and its children, depth first.
+fn spawn_entity(
+    world: &mut World,
+    entity: &EntityDescription,
+    parent: Option<Entity>,
+    textures: &[TextureHandle],
+    shared: &mut HashMap<*const Mesh, MeshHandle>,
+) {
+    let mut spawned = world.spawn(entity.transform);
+    if let Some(parent) = parent {
+        spawned.insert(ChildOf(parent));
+    }
+    let id = spawned.id();
+    if let Some(mesh) = &entity.mesh {
+        let handle = *shared
+            .entry(Arc::as_ptr(mesh))
+            .or_insert_with(|| world.resource_mut::<Meshes>().add((**mesh).clone()));
+        let mut material = entity.material;
+        material.diffuse_texture = material
+            .diffuse_texture
+            .and_then(|local| textures.get(local.0 as usize).copied());
+        world.entity_mut(id).insert((handle, material));
+    }
+    if let Some(model) = &entity.model {
+        model.spawn_under(world, id);
+    }
+    for child in &entity.children {
+        spawn_entity(world, child, Some(id), textures, shared);
     }
 }
 

@@ -196,7 +196,10 @@ fn half() -> f32 {
 pub struct EntityDesc {
     #[serde(default)]
     name: Option<String>,
-    mesh: MeshDesc,
+    #[serde(default)]
+    mesh: Option<MeshDesc>,
+    #[serde(default)]
+    children: Vec<EntityDesc>,
     #[serde(default)]
     transform: TransformDesc,
     #[serde(default)]
@@ -206,6 +209,7 @@ pub struct EntityDesc {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum MeshDesc {
+    Gltf(String),
     Cube {
         #[serde(default = "one")]
         size: f32,

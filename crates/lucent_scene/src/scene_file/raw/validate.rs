@@ -12,6 +12,10 @@ struct Checker<'a> {
     /// Primitives built so far, by kind and parameters (bit patterns): identical
     /// primitives share one mesh.
     primitives: std::cell::RefCell<std::collections::HashMap<PrimitiveKey, Arc<Mesh>>>,
+    /// Imports `Gltf(...)` meshes; `None`: they are errors.
+    importer: Option<&'a dyn ModelImporter>,
+    /// Models imported so far, by the path written in the file (each imported once).
+    models: std::cell::RefCell<Vec<(String, Arc<dyn SceneModel>)>>,
 }
 
 /// A primitive's kind and parameters, as exact bit patterns.
@@ -70,12 +74,19 @@ impl Checker<'_> {
 }
 
 impl Scene {
-    pub fn validate(self, origin: &str, base: &Path) -> Result<SceneFile, SceneError> {
+    pub fn validate(
+        self,
+        origin: &str,
+        base: &Path,
+        importer: Option<&dyn ModelImporter>,
+    ) -> Result<SceneFile, SceneError> {
         let c = Checker {
             origin,
             base,
             textures: Default::default(),
             primitives: Default::default(),
+            importer,
+            models: Default::default(),
         };
         let cc = self.clear_color;
         c.finite("clear_color", &[cc.0, cc.1, cc.2, cc.3])?;
@@ -174,6 +185,27 @@ impl Checker<'_> {
         Ok(TextureHandle(textures.len() as u32 - 1))
     }
 
+    /// Imports (once per path) the model at `path`, relative to the scene's folder.
+    fn model(&self, field: &str, path: &str) -> Result<Arc<dyn SceneModel>, SceneError> {
+        if let Some((_, model)) = self.models.borrow().iter().find(|(p, _)| p == path) {
+            return Ok(model.clone());
+        }
+        let importer = self.importer.ok_or_else(|| {
+            self.invalid(
+                field,
+                "Gltf meshes need an importer: load the scene with `lucent::load_scene` \
+                 (or `SceneFile::load_with` and `lucent_gltf`)",
+            )
+        })?;
+        let model = importer
+            .import(&self.base.join(path))
+            .map_err(|reason| self.invalid(field, reason))?;
+        self.models
+            .borrow_mut()
+            .push((path.to_owned(), model.clone()));
+        Ok(model)
+    }
+
     fn direction(&self, field: &str, t: Rgb) -> Result<Vec3, SceneError> {
         let direction = self.vec3(field, t)?;
         if direction.length_squared() <= f32::MIN_POSITIVE {
@@ -239,7 +271,26 @@ impl LightDesc {
 impl EntityDesc {
     fn validate(self, c: &Checker, field: &str) -> Result<EntityDescription, SceneError> {
         let mesh_field = format!("{field}.mesh");
-        let mesh = self.mesh.build(c, &mesh_field, self.name.as_deref())?;
+        let (mesh, model) = match self.mesh {
+            None => (None, None),
+            Some(MeshDesc::Gltf(path)) => (None, Some(c.model(&mesh_field, &path)?)),
+            Some(desc) => (
+                Some(desc.build(c, &mesh_field, self.name.as_deref())?),
+                None,
+            ),
+        };
+        let children = self
+            .children
+            .into_iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let child_field = match &e.name {
+                    Some(name) => format!("{field}.children[{i}] `{name}`"),
+                    None => format!("{field}.children[{i}]"),
+                };
+                e.validate(c, &child_field)
+            })
+            .collect::<Result<_, _>>()?;
         let t = self.transform;
         let scale = c.vec3(&format!("{field}.transform.scale"), t.scale)?;
         if scale.abs().min_element() <= f32::MIN_POSITIVE {
@@ -316,7 +367,7 @@ impl EntityDesc {
                 None => None,
                 Some(path) => {
                     let texture_field = format!("{field}.material.diffuse_texture");
-                    if mesh.uvs().is_none() {
+                    if mesh.as_ref().is_some_and(|m| m.uvs().is_none()) {
                         return Err(c.invalid(
                             &texture_field,
                             "the mesh has no texture coordinates (give Triangles `uvs`)",
@@ -329,8 +380,10 @@ impl EntityDesc {
         Ok(EntityDescription {
             name: self.name,
             mesh,
+            model,
             transform,
             material,
+            children,
         })
     }
 }
@@ -348,7 +401,7 @@ impl MeshDesc {
             MeshDesc::Quad { width, height } => {
                 Some(PrimitiveKey::Quad(width.to_bits(), height.to_bits()))
             }
-            MeshDesc::Triangles { .. } => None,
+            MeshDesc::Triangles { .. } | MeshDesc::Gltf(_) => None,
         };
         if let Some(mesh) = key.and_then(|k| c.primitives.borrow().get(&k).cloned()) {
             return Ok(mesh);
@@ -370,6 +423,10 @@ impl MeshDesc {
             } => primitives::sphere(radius, sectors, stacks),
             MeshDesc::Plane { size } => primitives::plane(size),
             MeshDesc::Quad { width, height } => primitives::quad(width, height),
+            // `EntityDesc::validate` imports models instead of building them.
+            MeshDesc::Gltf(path) => {
+                return Err(c.invalid(field, format!("`{path}` is a model, not a mesh")));
+            }
             MeshDesc::Triangles {
                 positions,
                 normals,
