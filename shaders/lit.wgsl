@@ -321,7 +321,7 @@ fn to_clip(relative: vec3<f32>) -> vec4<f32> {
 // texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
 // `alpha` is the material's diffuse.w, read once per vertex (flat, Gouraud) or with the
 // material (Phong).
-// `alpha_cutoff`: x = the material's alpha, y = its mask cutoff.
+// `alpha_cutoff`: x = the material's alpha times the vertex alpha, y = its mask cutoff.
 fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {
     var t = vec4<f32>(1.0);
     if TEXTURED {
@@ -378,7 +378,8 @@ struct FlatVertex {
     @location(2) corner1: vec3<f32>,
     @location(3) corner2: vec3<f32>,
     @location(4) uv: vec2<f32>,
-    @location(5) tint0: vec3<f32>,
+    // rgb: colour, a: alpha of the first corner.
+    @location(5) tint0: vec4<f32>,
 };
 
 struct FlatVarying {
@@ -403,8 +404,8 @@ fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> Flat
     var out: FlatVarying;
     out.clip = to_clip(world_point(instance, in.position));
     out.uv = in.uv;
-    out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
-    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0, material);
+    out.alpha_cutoff = vec2<f32>(material.diffuse.w * in.tint0.a, material.emissive.w);
+    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0.rgb, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
     out.back_base = sides.back.base;
@@ -428,7 +429,8 @@ struct SmoothVertex {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
-    @location(3) tint: vec3<f32>,
+    // rgb: vertex colour, a: vertex alpha.
+    @location(3) tint: vec4<f32>,
 };
 
 struct GouraudVarying {
@@ -441,6 +443,7 @@ struct GouraudVarying {
     @location(3) back_specular: vec3<f32>,
     @location(4) uv: vec2<f32>,
     @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
+    @location(6) vertex_alpha: f32,
 };
 
 @vertex
@@ -452,7 +455,8 @@ fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) ->
     out.uv = in.uv;
     let material = materials[instance.material.x];
     out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
-    let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint, material);
+    out.vertex_alpha = in.tint.a;
+    let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint.rgb, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
     out.back_base = sides.back.base;
@@ -466,7 +470,7 @@ fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> 
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
         in.uv,
-        in.alpha_cutoff,
+        in.alpha_cutoff * vec2<f32>(in.vertex_alpha, 1.0),
     );
 }
 
@@ -475,7 +479,7 @@ struct PhongVarying {
     @location(0) relative_position: vec3<f32>, // camera-relative
     @location(1) world_normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
-    @location(3) tint: vec3<f32>,
+    @location(3) tint: vec4<f32>,
     @location(4) @interpolate(flat, either) material: u32,
 };
 
@@ -501,6 +505,6 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
     }
     // `lighting` re-normalises the interpolated normal.
     let material = materials[in.material];
-    let c = lighting(in.relative_position, normal, in.tint, material);
-    return output(c.base, c.specular, in.uv, vec2<f32>(material.diffuse.w, material.emissive.w));
+    let c = lighting(in.relative_position, normal, in.tint.rgb, material);
+    return output(c.base, c.specular, in.uv, vec2<f32>(material.diffuse.w * in.tint.a, material.emissive.w));
 }

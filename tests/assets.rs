@@ -574,3 +574,47 @@ fn software_gpus_approximate_log2_for_the_level_of_detail() {
         }
     }
 }
+
+#[test]
+fn vertex_alpha_multiplies_the_material_alpha_in_every_shading_model() {
+    // A blended quad whose left corners have alpha 0 and right corners alpha 1 over a
+    // green background; with Mask(0.5) only its right half is drawn. Against the
+    // reference in every shading model (flat takes each triangle's first corner).
+    for shading in Shading::ALL {
+        for mode in [AlphaMode::Blend, AlphaMode::Mask(0.5)] {
+            let make = move || {
+                let mut w = ortho_world(3.0);
+                w.insert_resource(ClearColor(glam::Vec4::new(0.0, 0.6, 0.0, 1.0)));
+                let quad = primitives::quad(2.0, 2.0).unwrap();
+                // Corners in `quad`'s order: (−x, −y), (+x, −y), (+x, +y), (−x, +y).
+                let quad = quad.with_alphas(vec![0.0, 1.0, 1.0, 0.0]).unwrap();
+                let quad = w.resource_mut::<Meshes>().add(quad);
+                w.spawn((
+                    quad,
+                    Material {
+                        alpha: 0.9,
+                        alpha_mode: mode,
+                        shading,
+                        ..unlit(Vec3::new(0.9, 0.1, 0.6))
+                    },
+                    Transform::IDENTITY,
+                ));
+                w
+            };
+            check_against_reference(&format!("vertex-alpha-{shading:?}-{mode:?}"), make, 48, 48);
+            if shading == Shading::Phong {
+                // By hand at the centre row: pixel x of 48 sees u = (x + ½)/32 − ¼ of the
+                // quad (which spans pixels 8..40), alpha 0.9·u. At x = 32: u = 0.7656.
+                let u = (32.5f64 - 8.0) / 32.0;
+                let alpha = 0.9 * u;
+                let want = match mode {
+                    AlphaMode::Blend => {
+                        to_u8([alpha * 0.9, alpha * 0.1 + (1.0 - alpha) * 0.6, alpha * 0.6])
+                    }
+                    _ => to_u8([0.9, 0.1, 0.6]),
+                };
+                assert_pixel(make, 48, 32, 24, want, 1, &format!("{mode:?} at u = {u}"));
+            }
+        }
+    }
+}

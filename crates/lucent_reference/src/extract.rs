@@ -259,6 +259,8 @@ pub struct DrawF64 {
     pub uvs: Vec<glam::DVec2>,
     /// Vertex colours (RGB), one per vertex (white without them).
     pub colors: Vec<DVec3>,
+    /// Vertex alphas, one per vertex (1 without them).
+    pub alphas: Vec<f64>,
     /// The entity's material, with its texture looked up.
     pub material: MaterialF64,
     /// View depth of the centre of the world-space bounding box.
@@ -399,6 +401,10 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 colors: match mesh.colors() {
                     Some(colors) => colors.iter().map(|c| c.as_dvec3()).collect(),
                     None => vec![DVec3::ONE; mesh.positions().len()],
+                },
+                alphas: match mesh.alphas() {
+                    Some(alphas) => alphas.iter().map(|&a| a as f64).collect(),
+                    None => vec![1.0; mesh.positions().len()],
                 },
                 material: MaterialF64::new(material, textures)?,
                 depth: (center - view.position).dot(view.forward),

@@ -32,6 +32,8 @@ struct Varying {
     normal: DVec3,
     uv: DVec2,
     tint: DVec3,
+    /// Vertex alpha (flat: the first corner's on every vertex).
+    alpha: f64,
     front: Lit,
     back: Lit,
 }
@@ -50,6 +52,7 @@ impl Varying {
             normal: a.normal.lerp(b.normal, t),
             uv: a.uv.lerp(b.uv, t),
             tint: a.tint.lerp(b.tint, t),
+            alpha: a.alpha + (b.alpha - a.alpha) * t,
             front: lerp_lit(&a.front, &b.front, t),
             back: lerp_lit(&a.back, &b.back, t),
         }
@@ -197,6 +200,11 @@ fn setup_draw(
                         normal: draw.normals[idx[k]],
                         uv: draw.uvs[idx[k]],
                         tint: draw.colors[idx[k]],
+                        alpha: if shading == Shading::Flat {
+                            draw.alphas[idx[0]]
+                        } else {
+                            draw.alphas[idx[k]]
+                        },
                         front,
                         back,
                     },
@@ -367,13 +375,16 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                 None => DVec4::ONE,
             };
             let color = lit.with_texture(texel.truncate());
-            // Alpha: the material's times the texture's (SPEC §6).
+            // Alpha: the material's times the texture's times the vertex's (SPEC §6).
+            let vertex_alpha =
+                (a.varying.alpha * qa + b.varying.alpha * qb + c.varying.alpha * qc) / q;
+            let alpha_scale = texel.w * vertex_alpha;
             if let Some((alpha, cutoff)) = material.mask
-                && alpha * texel.w < cutoff
+                && alpha * alpha_scale < cutoff
             {
                 continue;
             }
-            match tri.blend.map(|alpha| alpha * texel.w) {
+            match tri.blend.map(|alpha| alpha * alpha_scale) {
                 None => {
                     band.depth[i] = z;
                     band.color[i] = [color.x, color.y, color.z, 1.0];

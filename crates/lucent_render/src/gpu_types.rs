@@ -183,23 +183,24 @@ impl MaterialData {
 }
 
 /// Vertex of the indexed stream used by Gouraud and Phong. Meshes without texture
-/// coordinates get `(0, 0)`, without colours white.
+/// coordinates get `(0, 0)`, without colours white, without alphas 1.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct SmoothVertex {
     pub position: [f32; 3],
     pub normal: [f32; 3],
     pub uv: [f32; 2],
-    pub tint: [f32; 3],
+    /// rgb: vertex colour; a: vertex alpha.
+    pub tint: [f32; 4],
 }
 
 /// Vertex of the de-indexed flat stream: its own position and texture coordinate, its
-/// triangle's corners in index order, and the colour of the first corner.
+/// triangle's corners in index order, and the colour and alpha of the first corner.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub(crate) struct FlatVertex {
     pub position: [f32; 3],
     pub corners: [[f32; 3]; 3],
     pub uv: [f32; 2],
-    pub tint0: [f32; 3],
+    pub tint0: [f32; 4],
 }

@@ -116,9 +116,12 @@ fn uv(mesh: &Mesh, i: usize) -> [f32; 2] {
     mesh.uvs().map_or([0.0; 2], |uvs| uvs[i].to_array())
 }
 
-fn tint(mesh: &Mesh, i: usize) -> [f32; 3] {
-    mesh.colors()
-        .map_or([1.0; 3], |colors| colors[i].to_array())
+fn tint(mesh: &Mesh, i: usize) -> [f32; 4] {
+    let rgb = mesh
+        .colors()
+        .map_or([1.0; 3], |colors| colors[i].to_array());
+    let alpha = mesh.alphas().map_or(1.0, |alphas| alphas[i]);
+    [rgb[0], rgb[1], rgb[2], alpha]
 }
 
 /// Every vertex of triangle `(i0, i1, i2)` carries `[p_i0, p_i1, p_i2]` in index order

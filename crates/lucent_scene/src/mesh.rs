@@ -98,7 +98,9 @@ pub enum MeshError {
 ///
 /// Optional per-vertex attributes: texture coordinates ([`Mesh::with_uvs`]; `(0, 0)` is
 /// the top-left of the image, `u` right, `v` down, repeating outside [0, 1]) and colours
-/// ([`Mesh::with_colors`], RGB in [0, 1], modulating `ρ_a` and `ρ_d`).
+/// ([`Mesh::with_colors`], RGB in [0, 1], modulating `ρ_a` and `ρ_d`) with an optional
+/// alpha ([`Mesh::with_alphas`], in [0, 1], multiplying the material's alpha: SPEC §6;
+/// flat shading takes the first vertex's, the others interpolate it).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     name: String,
@@ -107,6 +109,7 @@ pub struct Mesh {
     indices: Vec<u32>,
     uvs: Option<Vec<Vec2>>,
     colors: Option<Vec<Vec3>>,
+    alphas: Option<Vec<f32>>,
     bounds: Aabb,
 }
 
@@ -169,6 +172,7 @@ impl Mesh {
             indices,
             uvs: None,
             colors: None,
+            alphas: None,
             bounds,
         })
     }
@@ -247,6 +251,25 @@ impl Mesh {
     /// Per-vertex colours, if the mesh has them.
     pub fn colors(&self) -> Option<&[Vec3]> {
         self.colors.as_deref()
+    }
+
+    /// Adds one vertex alpha per vertex, each in [0, 1].
+    pub fn with_alphas(mut self, alphas: Vec<f32>) -> Result<Self, MeshError> {
+        self.check_count("alphas", alphas.len())?;
+        if let Some(at) = alphas.iter().position(|a| !(0.0..=1.0).contains(a)) {
+            return Err(MeshError::ColorRange {
+                mesh: self.name,
+                at,
+                value: [alphas[at]; 3],
+            });
+        }
+        self.alphas = Some(alphas);
+        Ok(self)
+    }
+
+    /// Vertex alphas, if the mesh has them (one per vertex).
+    pub fn alphas(&self) -> Option<&[f32]> {
+        self.alphas.as_deref()
     }
 
     /// The name given at construction; every error about the mesh shows it.

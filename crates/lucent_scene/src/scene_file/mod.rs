@@ -35,7 +35,7 @@
 //! | material `lighting` | `Phong` (or `BlinnPhong`, `CookTorrance(roughness: 0.5, metallic: 0)`) |
 //! | material `unlit` | `false` (`true`: the output is `ρ_d`, no lighting) |
 //! | material `diffuse_texture` | none; a path relative to the scene file (PNG, used as linear RGB) |
-//! | `Triangles(uvs)`, `Triangles(colors)` | none (the primitives have texture coordinates) |
+//! | `Triangles(uvs)`, `Triangles(colors)`, `Triangles(alphas)` | none (the primitives have texture coordinates); alphas multiply the material's |
 //! | `Cube(size)` | `1` |
 //! | `Sphere(radius, sectors, stacks)` | `1`, `32`, `16` |
 //! | `Plane(size)`, `Quad(width, height)` | `1`; `1`, `1` |

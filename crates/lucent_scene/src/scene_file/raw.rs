@@ -242,6 +242,8 @@ pub enum MeshDesc {
         uvs: Option<Vec<(f32, f32)>>,
         #[serde(default)]
         colors: Option<Vec<Rgb>>,
+        #[serde(default)]
+        alphas: Option<Vec<f32>>,
     },
 }
 

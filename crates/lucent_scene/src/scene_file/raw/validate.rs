@@ -433,6 +433,7 @@ impl MeshDesc {
                 indices,
                 uvs,
                 colors,
+                alphas,
             } => {
                 let mesh_name = name.unwrap_or(field).to_owned();
                 let positions: Vec<Vec3> = positions.into_iter().map(v3).collect();
@@ -454,8 +455,12 @@ impl MeshDesc {
                     ),
                     (mesh, _) => mesh,
                 };
-                match (mesh, colors) {
+                let mesh = match (mesh, colors) {
                     (Ok(m), Some(colors)) => m.with_colors(colors.into_iter().map(v3).collect()),
+                    (mesh, _) => mesh,
+                };
+                match (mesh, alphas) {
+                    (Ok(m), Some(alphas)) => m.with_alphas(alphas),
                     (mesh, _) => mesh,
                 }
             }
