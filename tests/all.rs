@@ -2,6 +2,7 @@
 //! - `analytic`: the exact ray–sphere oracle and the convergence of Phong (CPU + GPU);
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
 //! - `assets`: SPEC §6 — hierarchy, emissive, texture alpha, mask, sRGB, samplers and mipmaps, glTF light falloff (GPU);
+//! - `gltf`: every glTF sample renders on every backend, several against the reference, models in scene files (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
 //! - `lighting_probe`: property tests of lit.wgsl's lighting (compute pass) against the f64 reference (GPU);
@@ -20,6 +21,7 @@ mod accuracy;
 mod analytic;
 mod assets;
 mod frame;
+mod gltf;
 mod hardening;
 mod lighting_probe;
 mod lights;

@@ -14,6 +14,7 @@
 
 #![warn(missing_docs)]
 
+pub use lucent_gltf as gltf;
 pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;
@@ -21,6 +22,7 @@ pub use lucent_scene as scene;
 pub mod accuracy;
 pub mod bench;
 pub mod compare;
+pub mod model;
 mod output;
 pub use output::{OutputError, require_png, write_png, write_text};
 
@@ -29,9 +31,10 @@ use lucent_scene::{SceneError, SceneFile};
 use std::path::Path;
 
 /// Loads the scene file at `path`, or the built-in showcase when `path` is `None`.
+/// `Gltf("file")` meshes are imported with [`model::GltfImporter`].
 pub fn load_scene(path: Option<&Path>) -> Result<SceneFile, SceneError> {
     match path {
-        Some(path) => SceneFile::load(path),
+        Some(path) => SceneFile::load_with(path, &model::GltfImporter::default()),
         None => lucent_scene::showcase::showcase(),
     }
 }

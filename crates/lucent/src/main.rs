@@ -1,4 +1,5 @@
-//! The `lucent` command line: render scenes to PNG, list adapters.
+//! The `lucent` command line: render scenes and glTF models to PNG, inspect models,
+//! list adapters, compare images, run benchmarks.
 //!
 //! Exit status: 0 on success, 2 on bad input (unreadable or invalid scene, bad flag
 //! value, bad size or output path), 1 on any other failure (no GPU, a wgpu error).
@@ -7,8 +8,9 @@ mod bench_commands;
 
 use bench_commands::BenchCommand;
 use clap::{Parser, Subcommand, ValueEnum};
+use lucent::gltf::ImportOptions;
 use lucent::render::{BackendChoice, GpuContext, RenderError, Renderer};
-use lucent::scene::Shading;
+use lucent::scene::{Camera, LightingModel, OutputEncoding, Shading};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -26,8 +28,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene file (or the built-in showcase) to a PNG image.
+    /// Render a scene file, a glTF model (.gltf, .glb) or the built-in showcase to a PNG
+    /// image.
     Render(RenderArgs),
+    /// Print what a glTF model holds: entities, meshes, triangles, materials, textures,
+    /// lights, cameras and its rest-pose bounds.
+    Inspect(InspectArgs),
     /// List the graphics adapters wgpu finds.
     Info,
     /// Compare two images: share of pixels within 1/255 and 2/255, max difference,
@@ -58,9 +64,19 @@ struct DiffArgs {
     difference: Option<PathBuf>,
 }
 
+#[derive(clap::Args)]
+struct InspectArgs {
+    /// The model (.gltf or .glb).
+    model: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
 #[derive(clap::Args, Default)]
 struct RenderArgs {
-    /// Scene file (RON). Without it, the built-in showcase is rendered.
+    /// Scene file (RON) or glTF model (.gltf, .glb). Without it, the built-in showcase
+    /// is rendered.
     scene: Option<PathBuf>,
     /// Output PNG path [default: showcase.png for the showcase, else the scene's name with .png]
     #[arg(long)]
@@ -77,6 +93,14 @@ struct RenderArgs {
     /// Override the shading model of every material.
     #[arg(long, value_enum)]
     shading: Option<ShadingArg>,
+    /// Override the reflection model of every material (for glTF models, Phong and
+    /// Blinn-Phong take the shininess mapped from the roughness).
+    #[arg(long, value_enum)]
+    lighting: Option<LightingArg>,
+    /// Output encoding [default: srgb for glTF models, the camera's (linear unless the
+    /// scene says otherwise) for scene files].
+    #[arg(long, value_enum)]
+    output: Option<OutputArg>,
     /// Render this many frames; the image is the last one.
     #[arg(long, default_value_t = 1)]
     frames: u32,
@@ -106,6 +130,39 @@ enum ShadingArg {
     Flat,
     Gouraud,
     Phong,
+}
+
+impl ShadingArg {
+    fn shading(self) -> Shading {
+        match self {
+            ShadingArg::Flat => Shading::Flat,
+            ShadingArg::Gouraud => Shading::Gouraud,
+            ShadingArg::Phong => Shading::Phong,
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum LightingArg {
+    Phong,
+    BlinnPhong,
+    CookTorrance,
+}
+
+impl LightingArg {
+    fn model(self) -> LightingModel {
+        match self {
+            LightingArg::Phong => LightingModel::Phong,
+            LightingArg::BlinnPhong => LightingModel::BlinnPhong,
+            LightingArg::CookTorrance => LightingModel::CookTorrance,
+        }
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum OutputArg {
+    Linear,
+    Srgb,
 }
 
 /// A failure, with the exit status it maps to.
@@ -150,6 +207,7 @@ fn main() -> ExitCode {
             ..Default::default()
         }),
         Some(Command::Render(args)) => render(args),
+        Some(Command::Inspect(args)) => inspect(args),
         Some(Command::Info) => info(),
         Some(Command::Diff(args)) => diff(args),
         Some(Command::Bench(command)) => bench_commands::run(command),
@@ -190,15 +248,16 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             "--frames and --stats need a GPU backend (the reference renderer draws one frame)",
         ));
     }
-    let mut scene = lucent::load_scene(args.scene.as_deref()).map_err(Failure::input)?;
-    if let Some(shading) = args.shading {
-        scene.override_shading(match shading {
-            ShadingArg::Flat => Shading::Flat,
-            ShadingArg::Gouraud => Shading::Gouraud,
-            ShadingArg::Phong => Shading::Phong,
-        });
+    let mut world = load_world(&args)?;
+    if let Some(output) = args.output {
+        for mut camera in world.query::<&mut Camera>().iter_mut(&mut world) {
+            camera.output = match output {
+                OutputArg::Linear => OutputEncoding::Linear,
+                OutputArg::Srgb => OutputEncoding::Srgb,
+            };
+        }
     }
-    let world = lucent::world_from(&scene);
+    let world = world;
     let (image, device, elapsed) = match args.backend {
         Backend::Reference => {
             let start = Instant::now();
@@ -262,6 +321,87 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         eprintln!("{summary}");
     } else {
         println!("{summary}");
+    }
+    Ok(())
+}
+
+/// The world `lucent render` draws: the showcase, a scene file or a glTF model, with the
+/// `--shading` and `--lighting` overrides applied to every material.
+fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
+    let mut world = match args.scene.as_deref() {
+        Some(path) if lucent::model::is_model(path) => {
+            let options = ImportOptions {
+                lighting: args.lighting.map(LightingArg::model),
+                shading: args.shading.map(ShadingArg::shading),
+                ..ImportOptions::default()
+            };
+            let mut world = bevy_ecs::world::World::new();
+            let report =
+                lucent::model::model_world(path, &options, &mut world).map_err(Failure::input)?;
+            for warning in &report.warnings {
+                eprintln!("lucent: warning: {}: {warning}", path.display());
+            }
+            if report.framed {
+                eprintln!("lucent: {}: no camera; framing the model", path.display());
+            }
+            if report.default_light {
+                eprintln!(
+                    "lucent: {}: no light; adding a default light",
+                    path.display()
+                );
+            }
+            return Ok(world);
+        }
+        path => lucent::world_from(&lucent::load_scene(path).map_err(Failure::input)?),
+    };
+    // On the world, so models placed by the scene file follow too.
+    if let Some(shading) = args.shading {
+        for mut material in world
+            .query::<&mut lucent::scene::Material>()
+            .iter_mut(&mut world)
+        {
+            material.shading = shading.shading();
+        }
+    }
+    if let Some(lighting) = args.lighting {
+        lucent::model::override_lighting(&mut world, lighting.model());
+    }
+    Ok(world)
+}
+
+fn inspect(args: InspectArgs) -> Result<(), Failure> {
+    if !lucent::model::is_model(&args.model) {
+        return Err(Failure::input(format!(
+            "{}: inspect reads glTF models (.gltf, .glb)",
+            args.model.display()
+        )));
+    }
+    let start = Instant::now();
+    let model = lucent::gltf::Model::load(&args.model, &ImportOptions::default())
+        .map_err(Failure::input)?;
+    let elapsed = start.elapsed();
+    let summary = model.summary();
+    if args.json {
+        let json = serde_json::to_string_pretty(&summary)
+            .map_err(|e| Failure::other(format!("summary: {e}")))?;
+        println!("{json}");
+    } else {
+        println!("{}", args.model.display());
+        println!("  entities   {}", summary.entities);
+        println!("  meshes     {}", summary.meshes);
+        println!("  triangles  {}", summary.triangles);
+        println!("  materials  {}", summary.materials);
+        println!("  textures   {}", summary.textures);
+        println!("  lights     {}", summary.lights);
+        println!("  cameras    {}", summary.cameras);
+        match &summary.bounds {
+            Some(b) => println!("  bounds     min {:?} max {:?}", b.min, b.max),
+            None => println!("  bounds     none (nothing is drawn)"),
+        }
+        println!("  imported in {:.2} ms", elapsed.as_secs_f64() * 1e3);
+    }
+    for warning in model.warnings() {
+        eprintln!("lucent: warning: {}: {warning}", args.model.display());
     }
     Ok(())
 }

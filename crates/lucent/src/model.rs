@@ -1,0 +1,136 @@
+//! glTF models as things to render: a model file becomes a complete world (framed by a
+//! camera and lit when the file has neither), and scene files place models with
+//! `mesh: Gltf("file")` through [`GltfImporter`].
+
+use bevy_ecs::world::World;
+use glam::Vec3;
+use lucent_gltf::{GltfError, ImportOptions, Model};
+use lucent_scene::{
+    Ambient, Camera, ClearColor, DirectionalLight, Lighting, LightingModel, Material,
+    ModelImporter, OutputEncoding, SceneModel,
+};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Whether `path` names a glTF model (`.gltf` or `.glb`, any case).
+pub fn is_model(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+/// What [`model_world`] added so the model renders.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModelWorld {
+    /// The import's warnings (skipped primitives, ignored textures …).
+    pub warnings: Vec<String>,
+    /// The file had no camera: one frames the model's bounds ([`lucent_gltf::frame_camera`]).
+    pub framed: bool,
+    /// The file had no light: [`DEFAULT_AMBIENT`] and a directional light over the
+    /// camera's shoulder were added.
+    pub default_light: bool,
+}
+
+/// Ambient intensity added to models without lights.
+pub const DEFAULT_AMBIENT: f32 = 0.25;
+/// Background of model renders: a dark neutral grey (linear), so dark models show.
+pub const MODEL_CLEAR: [f32; 4] = [0.02, 0.02, 0.025, 1.0];
+
+/// Imports the model at `path` into `world` as a complete scene: its nodes, its first
+/// camera (or a camera framing its bounds), its lights (or [`DEFAULT_AMBIENT`] plus a
+/// directional light of intensity 1 shining from behind and above the camera), a
+/// dark background, and the camera's output sRGB-encoded (glTF colours are linear and
+/// meant for an sRGB display).
+pub fn model_world(
+    path: &Path,
+    options: &ImportOptions,
+    world: &mut World,
+) -> Result<ModelWorld, GltfError> {
+    let model = Model::load(path, options)?;
+    let spawned = model.spawn(world, None);
+    let mut report = ModelWorld {
+        warnings: model.warnings().to_vec(),
+        ..ModelWorld::default()
+    };
+    if spawned.cameras == 0 {
+        let camera = match model.summary().bounds {
+            Some(bounds) => lucent_gltf::frame_camera(&bounds),
+            None => Camera::default(),
+        };
+        world.spawn(camera);
+        report.framed = true;
+    }
+    for mut camera in world.query::<&mut Camera>().iter_mut(world) {
+        camera.output = OutputEncoding::Srgb;
+    }
+    if spawned.lights == 0 {
+        let camera = *world
+            .query::<&Camera>()
+            .single(world)
+            .unwrap_or(&Camera::default());
+        let forward = (camera.target - camera.position).normalize_or_zero();
+        let right = forward.cross(camera.up).normalize_or_zero();
+        let up = right.cross(forward);
+        let direction = (forward - 0.6 * up - 0.4 * right).normalize_or(Vec3::NEG_Y);
+        world.spawn(DirectionalLight {
+            direction,
+            intensity: Vec3::ONE,
+        });
+        world.insert_resource(Ambient(Vec3::splat(DEFAULT_AMBIENT)));
+        report.default_light = true;
+    }
+    world.insert_resource(ClearColor(glam::Vec4::from_array(MODEL_CLEAR)));
+    Ok(report)
+}
+
+/// Replaces the reflection model of every material in `world` (the CLI's
+/// `--lighting`). Cook-Torrance takes the roughness whose Blinn-Phong exponent is the
+/// material's shininess (the inverse of [`lucent_gltf::roughness_to_shininess`]:
+/// `α = √(2 / (f + 2))`, roughness `√α`, clamped to [0.01, 1]) and metallic 0.
+pub fn override_lighting(world: &mut World, model: LightingModel) {
+    for mut material in world.query::<&mut Material>().iter_mut(world) {
+        material.lighting = match model {
+            LightingModel::Phong => Lighting::Phong,
+            LightingModel::BlinnPhong => Lighting::BlinnPhong,
+            LightingModel::CookTorrance => match material.lighting {
+                keep @ Lighting::CookTorrance { .. } => keep,
+                _ => Lighting::CookTorrance {
+                    roughness: (2.0 / (material.shininess.max(0.0) + 2.0))
+                        .sqrt()
+                        .sqrt()
+                        .clamp(0.01, 1.0),
+                    metallic: 0.0,
+                },
+            },
+        };
+    }
+}
+
+/// Imports the `Gltf("file")` meshes of scene files with `lucent_gltf`.
+#[derive(Clone, Debug, Default)]
+pub struct GltfImporter {
+    /// How models are converted.
+    pub options: ImportOptions,
+}
+
+/// A model placed by a scene file.
+#[derive(Debug)]
+struct PlacedModel(Model);
+
+impl SceneModel for PlacedModel {
+    fn spawn_under(&self, world: &mut World, parent: bevy_ecs::entity::Entity) {
+        let spawned = self.0.spawn(world, Some(parent));
+        // The scene has its own camera; a model's would make two.
+        for entity in spawned.entities {
+            world.entity_mut(entity).remove::<Camera>();
+        }
+    }
+}
+
+impl ModelImporter for GltfImporter {
+    fn import(&self, path: &Path) -> Result<Arc<dyn SceneModel>, String> {
+        Model::load(path, &self.options)
+            .map(|model| Arc::new(PlacedModel(model)) as Arc<dyn SceneModel>)
+            .map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,168 @@
+//! `lucent render MODEL` and `lucent inspect MODEL` on the Khronos samples, and their
+//! errors on bad models.
+
+use super::{gpu_backends, lucent, lucent_ok, scratch};
+use std::path::{Path, PathBuf};
+
+fn samples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples")
+}
+
+fn sample_names() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(samples())
+        .expect("the samples folder")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".gltf"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 9, "samples missing: {names:?}");
+    names
+}
+
+#[test]
+fn inspect_json_reports_every_sample() {
+    let dir = scratch("inspect");
+    for name in sample_names() {
+        let path = samples().join(&name);
+        let (stdout, _) = lucent_ok(&["inspect", path.to_str().unwrap(), "--json"], &dir, &name);
+        let json: serde_json::Value =
+            serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("{name}: {e}: {stdout}"));
+        for key in [
+            "entities",
+            "meshes",
+            "triangles",
+            "materials",
+            "textures",
+            "lights",
+            "cameras",
+        ] {
+            assert!(json[key].is_u64(), "{name}: `{key}` missing in {json}");
+        }
+        let bounds = &json["bounds"];
+        for corner in ["min", "max"] {
+            let v = bounds[corner]
+                .as_array()
+                .unwrap_or_else(|| panic!("{name}: {json}"));
+            assert_eq!(v.len(), 3, "{name}: bounds.{corner}");
+        }
+        assert!(json["triangles"].as_u64().unwrap() >= 1, "{name}");
+    }
+    // Worked by hand from Box.gltf: one mesh of 12 triangles under two nodes (the
+    // matrix node turns Z-up into Y-up), a unit cube centred at the origin.
+    let (stdout, _) = lucent_ok(
+        &[
+            "inspect",
+            samples().join("Box.gltf").to_str().unwrap(),
+            "--json",
+        ],
+        &dir,
+        "Box",
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["triangles"], 12);
+    assert_eq!(json["meshes"], 1);
+    for (corner, sign) in [("min", -1.0), ("max", 1.0)] {
+        for c in json["bounds"][corner].as_array().unwrap() {
+            assert!((c.as_f64().unwrap() - 0.5 * sign).abs() < 1e-5, "{json}");
+        }
+    }
+}
+
+#[test]
+fn render_writes_an_image_of_every_sample_on_every_backend() {
+    let dir = scratch("render-gltf");
+    for backend in gpu_backends() {
+        for name in sample_names() {
+            let path = samples().join(&name);
+            let out = dir.join(format!("{name}-{backend}.png"));
+            lucent_ok(
+                &[
+                    "render",
+                    path.to_str().unwrap(),
+                    "--backend",
+                    &backend,
+                    "--width",
+                    "64",
+                    "--height",
+                    "48",
+                    "--out",
+                    out.to_str().unwrap(),
+                ],
+                &dir,
+                &format!("{name} on {backend}"),
+            );
+            let image = image::open(&out).expect("a PNG").to_rgba8();
+            assert_eq!(image.dimensions(), (64, 48), "{name}");
+            let first = image.get_pixel(0, 0).0;
+            assert!(
+                image.pixels().any(|p| p.0 != first),
+                "{name} on {backend}: nothing drawn"
+            );
+        }
+    }
+}
+
+#[test]
+fn output_lighting_and_shading_flags_apply_to_models() {
+    let dir = scratch("gltf-flags");
+    let path = samples().join("BoxTextured.gltf");
+    let render = |extra: &[&str], out: &str| {
+        let mut args = vec!["render", path.to_str().unwrap(), "--backend", "reference"];
+        args.extend_from_slice(&["--width", "48", "--height", "36", "--out", out]);
+        args.extend_from_slice(extra);
+        lucent_ok(&args, &dir, &format!("{extra:?}"));
+        image::open(dir.join(out)).expect("a PNG").to_rgba8()
+    };
+    let srgb = render(&[], "srgb.png");
+    let linear = render(&["--output", "linear"], "linear.png");
+    // sRGB encoding brightens every mid-tone: the centre pixel is brighter in srgb.png.
+    let (a, b) = (srgb.get_pixel(24, 18).0, linear.get_pixel(24, 18).0);
+    assert!(a[0] as u32 + a[1] as u32 + a[2] as u32 > b[0] as u32 + b[1] as u32 + b[2] as u32);
+    let flat = render(&["--shading", "flat", "--lighting", "phong"], "flat.png");
+    assert_ne!(
+        flat.as_raw(),
+        srgb.as_raw(),
+        "the overrides changed nothing"
+    );
+    let bad = lucent(
+        &["render", path.to_str().unwrap(), "--lighting", "toon"],
+        &dir,
+    );
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn bad_models_exit_2_naming_the_file_and_write_nothing() {
+    let dir = scratch("bad-gltf");
+    let cases: [(&str, &[u8], &str); 4] = [
+        ("json.gltf", b"{ \"asset\": ", "json.gltf"),
+        ("truncated.glb", b"glTF\x02\x00\x00\x00\xff\x00\x00\x00", "truncated.glb"),
+        (
+            "buffer.gltf",
+            br#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"missing.bin"}]}"#,
+            "missing.bin",
+        ),
+        (
+            "web.gltf",
+            br#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"https://example.com/x.bin"}]}"#,
+            "https",
+        ),
+    ];
+    for (file, bytes, needle) in cases {
+        std::fs::write(dir.join(file), bytes).unwrap();
+        for command in [
+            vec!["render", file, "--backend", "reference", "--out", "out.png"],
+            vec!["inspect", file, "--json"],
+        ] {
+            let out = lucent(&command, &dir);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{command:?}: {stderr}");
+            assert!(
+                stderr.contains("lucent: error:") && stderr.contains(needle),
+                "{command:?}: `{needle}` missing in {stderr}"
+            );
+            assert!(!dir.join("out.png").exists(), "{command:?} wrote an image");
+        }
+    }
+}

@@ -1,0 +1,363 @@
+//! glTF mesh primitives → Lucent [`Mesh`]es: one per (mesh, primitive), triangle lists
+//! only, flat normals where NORMAL is absent.
+
+use crate::accessor::Reader;
+use crate::error::GltfError;
+use crate::material::ImportedMaterial;
+use gltf::json::accessor::Type;
+use gltf::json::mesh::{Mode, Semantic};
+use gltf::json::validation::Checked;
+use lucent_scene::Mesh;
+use lucent_scene::glam::{Vec2, Vec3};
+use std::sync::Arc;
+
+/// One drawn glTF primitive: its Lucent mesh (shared by every node using the glTF
+/// mesh) and its material.
+#[derive(Clone, Debug)]
+pub struct Primitive {
+    /// The triangles, validated.
+    pub mesh: Arc<Mesh>,
+    /// Index into [`crate::Model::materials`] (the last one is the glTF default
+    /// material).
+    pub material: usize,
+    /// Index of the glTF mesh.
+    pub gltf_mesh: usize,
+    /// Index of the primitive within the glTF mesh.
+    pub gltf_primitive: usize,
+}
+
+/// The drawn primitives and, per glTF mesh, the indices of its drawn primitives.
+pub(crate) struct Meshes {
+    pub primitives: Vec<Primitive>,
+    pub by_mesh: Vec<Vec<usize>>,
+}
+
+fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Points => "POINTS",
+        Mode::Lines => "LINES",
+        Mode::LineLoop => "LINE_LOOP",
+        Mode::LineStrip => "LINE_STRIP",
+        Mode::Triangles => "TRIANGLES",
+        Mode::TriangleStrip => "TRIANGLE_STRIP",
+        Mode::TriangleFan => "TRIANGLE_FAN",
+    }
+}
+
+/// Converts every primitive of every mesh.
+pub(crate) fn convert(
+    reader: &mut Reader<'_>,
+    model_name: &str,
+    materials: &[ImportedMaterial],
+    warnings: &mut Vec<String>,
+) -> Result<Meshes, GltfError> {
+    let root = reader.root;
+    let mut primitives = Vec::new();
+    let mut by_mesh = Vec::with_capacity(root.meshes.len());
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        let mut drawn = Vec::new();
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let name = match (&mesh.name, mesh.primitives.len()) {
+                (Some(name), 1) => format!("{model_name}/{name}"),
+                (Some(name), _) => format!("{model_name}/{name} primitive {p}"),
+                (None, _) => format!("{model_name}/mesh {m} primitive {p}"),
+            };
+            let built = Builder {
+                reader: &mut *reader,
+                mesh: m,
+                primitive: p,
+                warnings: &mut *warnings,
+            }
+            .build(primitive, name, materials)?;
+            if let Some(built) = built {
+                drawn.push(primitives.len());
+                primitives.push(built);
+            }
+        }
+        by_mesh.push(drawn);
+    }
+    Ok(Meshes {
+        primitives,
+        by_mesh,
+    })
+}
+
+struct Builder<'r, 'a> {
+    reader: &'r mut Reader<'a>,
+    mesh: usize,
+    primitive: usize,
+    warnings: &'r mut Vec<String>,
+}
+
+impl Builder<'_, '_> {
+    fn error(&self, reason: impl Into<String>) -> GltfError {
+        GltfError::Mesh {
+            file: self.reader.file.to_owned(),
+            mesh: self.mesh,
+            primitive: self.primitive,
+            reason: reason.into(),
+        }
+    }
+
+    fn warn(&mut self, text: String) {
+        self.warnings.push(format!(
+            "mesh {} primitive {}: {text}",
+            self.mesh, self.primitive
+        ));
+    }
+
+    /// Reads an optional per-vertex attribute with `n` elements.
+    fn attribute(
+        &mut self,
+        primitive: &gltf::json::mesh::Primitive,
+        semantic: Semantic,
+        types: &[Type],
+        what: &str,
+        n: usize,
+    ) -> Result<Option<(Vec<f32>, usize)>, GltfError> {
+        let Some(index) = primitive.attributes.get(&Checked::Valid(semantic)) else {
+            return Ok(None);
+        };
+        let index = index.value();
+        let (values, components) = self.reader.floats(index, types, what)?;
+        let count = values.len() / components.max(1);
+        if count != n {
+            return Err(GltfError::Accessor {
+                file: self.reader.file.to_owned(),
+                accessor: index,
+                reason: format!("{what} has {count} elements but POSITION has {n}"),
+            });
+        }
+        Ok(Some((values, components)))
+    }
+
+    fn build(
+        mut self,
+        primitive: &gltf::json::mesh::Primitive,
+        name: String,
+        materials: &[ImportedMaterial],
+    ) -> Result<Option<Primitive>, GltfError> {
+        let mode = match primitive.mode {
+            Checked::Valid(mode) => mode,
+            Checked::Invalid => return Err(self.error("invalid mode")),
+        };
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
+            self.warn(format!("mode {} skipped", mode_name(mode)));
+            return Ok(None);
+        }
+        let material = match primitive.material {
+            Some(m) if m.value() + 1 < materials.len() => m.value(),
+            Some(m) => return Err(self.error(format!("material {} does not exist", m.value()))),
+            None => materials.len().saturating_sub(1),
+        };
+        let Some(position_accessor) = primitive
+            .attributes
+            .get(&Checked::Valid(Semantic::Positions))
+            .map(|i| i.value())
+        else {
+            return Err(self.error("has no POSITION attribute"));
+        };
+        let (flat, _) = self
+            .reader
+            .floats(position_accessor, &[Type::Vec3], "POSITION")?;
+        let positions: Vec<Vec3> = flat
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect();
+        if let Some(at) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(GltfError::NonFinitePosition {
+                file: self.reader.file.to_owned(),
+                mesh: self.mesh,
+                primitive: self.primitive,
+                accessor: position_accessor,
+                at,
+            });
+        }
+        let n = positions.len();
+        if n > u32::MAX as usize {
+            return Err(self.error(format!("{n} vertices exceed u32 indices")));
+        }
+        let indices = match primitive.indices {
+            Some(accessor) => {
+                let accessor = accessor.value();
+                let indices = self.reader.indices(accessor)?;
+                if let Some((at, &index)) =
+                    indices.iter().enumerate().find(|&(_, &i)| i as usize >= n)
+                {
+                    return Err(GltfError::IndexOutOfRange {
+                        file: self.reader.file.to_owned(),
+                        mesh: self.mesh,
+                        primitive: self.primitive,
+                        accessor,
+                        index,
+                        at,
+                        vertices: n,
+                    });
+                }
+                indices
+            }
+            None => (0..n as u32).collect(),
+        };
+        let indices = self.triangle_list(mode, indices, primitive.indices.is_some());
+        if indices.is_empty() {
+            self.warn("no triangles; skipped".to_owned());
+            return Ok(None);
+        }
+        let normals = self.attribute(primitive, Semantic::Normals, &[Type::Vec3], "NORMAL", n)?;
+        let uvs = self
+            .attribute(
+                primitive,
+                Semantic::TexCoords(0),
+                &[Type::Vec2],
+                "TEXCOORD_0",
+                n,
+            )?
+            .map(|(v, _)| {
+                v.chunks_exact(2)
+                    .map(|c| Vec2::new(c[0], c[1]))
+                    .collect::<Vec<_>>()
+            });
+        let colors = match self.attribute(
+            primitive,
+            Semantic::Colors(0),
+            &[Type::Vec3, Type::Vec4],
+            "COLOR_0",
+            n,
+        )? {
+            Some((values, components)) => {
+                let components = components.max(1);
+                let rgb = values
+                    .chunks_exact(components)
+                    .map(|c| Vec3::new(c[0], c[1], c[2]).clamp(Vec3::ZERO, Vec3::ONE))
+                    .collect::<Vec<_>>();
+                // Vertex alpha multiplies the material's (SPEC §6); all-opaque is left out.
+                let alphas =
+                    (components == 4 && values.chunks_exact(4).any(|c| c[3] != 1.0)).then(|| {
+                        values
+                            .chunks_exact(4)
+                            .map(|c| c[3].clamp(0.0, 1.0))
+                            .collect::<Vec<f32>>()
+                    });
+                Some((rgb, alphas))
+            }
+            None => None,
+        };
+        if primitive.targets.as_ref().is_some_and(|t| !t.is_empty()) {
+            self.warn("morph targets not supported; ignored".to_owned());
+        }
+        if uvs.is_none()
+            && let Some(texture) = materials.get(material).and_then(|m| m.texture)
+        {
+            self.warn(format!(
+                "has no TEXCOORD_0 but material {material} has a base colour texture (texture {texture}); drawn untextured"
+            ));
+        }
+        let built = match normals {
+            Some((normals, _)) => {
+                let normals = normals
+                    .chunks_exact(3)
+                    .map(|c| Vec3::new(c[0], c[1], c[2]))
+                    .collect();
+                Mesh::new(name, positions, normals, indices)
+                    .and_then(|m| match uvs {
+                        Some(uvs) => m.with_uvs(uvs),
+                        None => Ok(m),
+                    })
+                    .and_then(|m| match colors {
+                        Some((rgb, alphas)) => m.with_colors(rgb).and_then(|m| match alphas {
+                            Some(alphas) => m.with_alphas(alphas),
+                            None => Ok(m),
+                        }),
+                        None => Ok(m),
+                    })
+            }
+            None => flat_mesh(name, &positions, &indices, uvs, colors),
+        };
+        let mesh = built.map_err(|e| self.error(e.to_string()))?;
+        Ok(Some(Primitive {
+            mesh: Arc::new(mesh),
+            material,
+            gltf_mesh: self.mesh,
+            gltf_primitive: self.primitive,
+        }))
+    }
+
+    /// Turns TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN indices into a triangle list
+    /// (glTF §3.7.2.1: strip triangle `i` is `(i, i+1+i%2, i+2−i%2)`, fan triangle `i`
+    /// is `(i+1, i+2, 0)`).
+    fn triangle_list(&mut self, mode: Mode, indices: Vec<u32>, indexed: bool) -> Vec<u32> {
+        let len = indices.len();
+        match mode {
+            Mode::TriangleStrip | Mode::TriangleFan => {
+                let count = len.saturating_sub(2);
+                let mut out = Vec::with_capacity(count * 3);
+                for i in 0..count {
+                    let corners = if mode == Mode::TriangleFan {
+                        [i + 1, i + 2, 0]
+                    } else {
+                        [i, i + 1 + i % 2, i + 2 - i % 2]
+                    };
+                    out.extend(corners.map(|c| indices[c]));
+                }
+                out
+            }
+            _ => {
+                let mut indices = indices;
+                let rem = len % 3;
+                if rem != 0 {
+                    let what = if indexed { "indices" } else { "vertices" };
+                    self.warn(format!(
+                        "{len} {what} is not a multiple of 3; the last {rem} dropped"
+                    ));
+                    indices.truncate(len - rem);
+                }
+                indices
+            }
+        }
+    }
+}
+
+/// A mesh with flat normals: the triangles are un-indexed and every vertex carries its
+/// face's normal, as glTF requires when NORMAL is absent.
+fn flat_mesh(
+    name: String,
+    positions: &[Vec3],
+    indices: &[u32],
+    uvs: Option<Vec<Vec2>>,
+    colors: Option<(Vec<Vec3>, Option<Vec<f32>>)>,
+) -> Result<Mesh, lucent_scene::MeshError> {
+    let mut flat_positions = Vec::with_capacity(indices.len());
+    let mut normals = Vec::with_capacity(indices.len());
+    for tri in indices.chunks_exact(3) {
+        let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| positions[i as usize]);
+        let normal = (b - a).cross(c - a).normalize_or_zero();
+        flat_positions.extend([a, b, c]);
+        normals.extend([normal; 3]);
+    }
+    // Every index is below the vertex count, which every attribute matches.
+    let uvs: Option<Vec<Vec2>> =
+        uvs.map(|values| indices.iter().map(|&i| values[i as usize]).collect());
+    let reorder = |values: Vec<Vec3>| indices.iter().map(|&i| values[i as usize]).collect();
+    let (colors, alphas): (Option<Vec<Vec3>>, Option<Vec<f32>>) = match colors {
+        Some((rgb, alphas)) => (
+            Some(reorder(rgb)),
+            alphas.map(|a| indices.iter().map(|&i| a[i as usize]).collect()),
+        ),
+        None => (None, None),
+    };
+    let count = flat_positions.len() as u32;
+    let mut mesh = Mesh::new(name, flat_positions, normals, (0..count).collect())?;
+    if let Some(uvs) = uvs {
+        mesh = mesh.with_uvs(uvs)?;
+    }
+    if let Some(colors) = colors {
+        mesh = mesh.with_colors(colors)?;
+    }
+    if let Some(alphas) = alphas {
+        mesh = mesh.with_alphas(alphas)?;
+    }
+    Ok(mesh)
+}

@@ -1,0 +1,204 @@
+//! [`Model::spawn`]: the imported scene as entities.
+
+use crate::Model;
+use crate::nodes::{Light, walk};
+use bevy_ecs::entity::Entity;
+use bevy_ecs::name::Name;
+use bevy_ecs::world::World;
+use lucent_scene::glam::Mat4;
+use lucent_scene::{ChildOf, MAX_DEPTH, MeshHandle, Meshes, TextureHandle, Textures, Transform};
+
+/// What [`Model::spawn`] created.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Spawned {
+    /// The root entity: identity [`Transform`], [`Name`] = the model's name, a child of
+    /// the `parent` given (if any); the scene's root nodes are its children.
+    pub root: Entity,
+    /// Every other entity spawned (one per node of the scene, plus one per primitive of
+    /// nodes whose mesh has several), in spawn order; **the root is not included**, so
+    /// `entities.len() == summary().entities`.
+    pub entities: Vec<Entity>,
+    /// Cameras spawned: 1 if the scene has any (only the first; a scene renders
+    /// through exactly one), else 0. [`Model::cameras`] has them all.
+    pub cameras: usize,
+    /// Lights spawned (every light of the scene).
+    pub lights: usize,
+}
+
+impl Model {
+    /// Spawns the imported scene into `world`, under `parent` if given.
+    ///
+    /// Every node becomes an entity with its local [`Transform`] (so `GlobalTransform`
+    /// follows once `lucent_scene::propagate_transforms` runs), a [`Name`] (the glTF name
+    /// or `node {i}`) and [`ChildOf`] its parent's entity. A node drawing one primitive
+    /// carries its [`MeshHandle`] and `Material` itself; with several, each is a child
+    /// entity with an identity transform. Each (mesh, primitive) is added to the
+    /// [`Meshes`] resource once per call, each texture to [`Textures`] once per call
+    /// (both resources are inserted if missing). The first camera and every light are
+    /// components of their node's entity, with world-space values computed from the
+    /// rest pose, placed by the `parent`'s world transform at the time of the call
+    /// (composed from the `Transform`s up its `ChildOf` chain; a parent that moves
+    /// later does not move them).
+    /// Nothing else is added: no default light, ambient or framing camera.
+    pub fn spawn(&self, world: &mut World, parent: Option<Entity>) -> Spawned {
+        world.get_resource_or_insert_with(Meshes::default);
+        world.get_resource_or_insert_with(Textures::default);
+        let mut mesh_handles: Vec<Option<MeshHandle>> = vec![None; self.primitives.len()];
+        let mut texture_handles: Vec<Option<TextureHandle>> = vec![None; self.textures.len()];
+        let mut root = world.spawn((Transform::IDENTITY, Name::new(self.name.clone())));
+        if let Some(parent) = parent {
+            root.insert(ChildOf(parent));
+        }
+        let root = root.id();
+        // Cameras and lights hold world-space values: those of the model's rest pose,
+        // placed by the parent's world transform as it is now.
+        let placement = parent.map_or(Mat4::IDENTITY, |p| world_matrix(world, p));
+        let mut entities = Vec::new();
+        let mut node_entities: Vec<Option<Entity>> = vec![None; self.nodes.len()];
+        let mut cameras = 0;
+        let mut lights = 0;
+        for (i, parent_node, _) in walk(&self.nodes, &self.roots) {
+            let Some(node) = self.nodes.get(i) else {
+                continue;
+            };
+            let parent_entity = parent_node
+                .and_then(|p| node_entities.get(p).copied().flatten())
+                .unwrap_or(root);
+            let entity = world
+                .spawn((
+                    node.transform,
+                    Name::new(node.name.clone()),
+                    ChildOf(parent_entity),
+                ))
+                .id();
+            node_entities[i] = Some(entity);
+            entities.push(entity);
+            let drawn: Vec<(MeshHandle, lucent_scene::Material)> = node
+                .primitives
+                .iter()
+                .filter_map(|&p| self.instance(world, p, &mut mesh_handles, &mut texture_handles))
+                .collect();
+            match drawn.as_slice() {
+                [] => {}
+                [(mesh, material)] => {
+                    world.entity_mut(entity).insert((*mesh, *material));
+                }
+                several => {
+                    for (k, (mesh, material)) in several.iter().enumerate() {
+                        let child = world
+                            .spawn((
+                                Transform::IDENTITY,
+                                Name::new(format!("{} primitive {k}", node.name)),
+                                ChildOf(entity),
+                                *mesh,
+                                *material,
+                            ))
+                            .id();
+                        entities.push(child);
+                    }
+                }
+            }
+            if let Some(c) = node.camera
+                && cameras == 0
+                && let Some(camera) = self.cameras.get(c)
+            {
+                let mut camera = *camera;
+                camera.position = placement.transform_point3(camera.position);
+                camera.target = placement.transform_point3(camera.target);
+                camera.up = placement.transform_vector3(camera.up);
+                world.entity_mut(entity).insert(camera);
+                cameras += 1;
+            }
+            if let Some(light) = node.light.and_then(|l| self.lights.get(l)) {
+                let mut e = world.entity_mut(entity);
+                match *light {
+                    Light::Point(mut l) => {
+                        l.position = placement.transform_point3(l.position);
+                        e.insert(l)
+                    }
+                    Light::Spot(mut l) => {
+                        l.position = placement.transform_point3(l.position);
+                        l.direction = placement.transform_vector3(l.direction);
+                        e.insert(l)
+                    }
+                    Light::Directional(mut l) => {
+                        l.direction = placement.transform_vector3(l.direction);
+                        e.insert(l)
+                    }
+                };
+                lights += 1;
+            }
+        }
+        Spawned {
+            root,
+            entities,
+            cameras,
+            lights,
+        }
+    }
+
+    /// The mesh handle and material (texture handle filled in) of primitive `p`,
+    /// adding the mesh and texture to the world's stores on first use.
+    fn instance(
+        &self,
+        world: &mut World,
+        p: usize,
+        mesh_handles: &mut [Option<MeshHandle>],
+        texture_handles: &mut [Option<TextureHandle>],
+    ) -> Option<(MeshHandle, lucent_scene::Material)> {
+        let primitive = self.primitives.get(p)?;
+        let imported = self.materials.get(primitive.material)?;
+        let mesh = match mesh_handles.get(p).copied().flatten() {
+            Some(handle) => handle,
+            None => {
+                let handle = world
+                    .get_resource_or_insert_with(Meshes::default)
+                    .add((*primitive.mesh).clone());
+                if let Some(slot) = mesh_handles.get_mut(p) {
+                    *slot = Some(handle);
+                }
+                handle
+            }
+        };
+        let mut material = imported.material;
+        // A texture needs texture coordinates; without them the primitive is untextured
+        // (a warning said so at import).
+        if let Some(t) = imported.texture
+            && primitive.mesh.uvs().is_some()
+            && let Some(texture) = self.textures.get(t)
+        {
+            let handle = match texture_handles.get(t).copied().flatten() {
+                Some(handle) => handle,
+                None => {
+                    let handle = world
+                        .get_resource_or_insert_with(Textures::default)
+                        .add((**texture).clone());
+                    if let Some(slot) = texture_handles.get_mut(t) {
+                        *slot = Some(handle);
+                    }
+                    handle
+                }
+            };
+            material.diffuse_texture = Some(handle);
+        }
+        Some((mesh, material))
+    }
+}
+
+/// The world matrix of `entity` from the `Transform`s up its `ChildOf` chain (at most
+/// [`MAX_DEPTH`] levels; an entity without `Transform` counts as identity).
+fn world_matrix(world: &World, entity: Entity) -> Mat4 {
+    let mut matrix = Mat4::IDENTITY;
+    let mut current = Some(entity);
+    let mut depth = 0;
+    while let Some(e) = current
+        && depth <= MAX_DEPTH
+    {
+        if let Some(t) = world.get::<Transform>(e) {
+            matrix = t.matrix() * matrix;
+        }
+        current = world.get::<ChildOf>(e).map(|c| c.parent());
+        depth += 1;
+    }
+    matrix
+}

@@ -1,0 +1,168 @@
+//! [`Summary`]: what [`Model::spawn`] would create, counted and bounded, and
+//! [`frame_camera`], a camera that shows a box.
+
+use crate::Model;
+use crate::nodes::walk;
+use lucent_scene::glam::Vec3;
+use lucent_scene::{Aabb, Camera, Projection};
+use serde::Serialize;
+use std::collections::{BTreeSet, HashMap};
+
+/// An axis-aligned box in world space.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Bounds {
+    /// The corner with the smallest coordinates.
+    pub min: [f32; 3],
+    /// The corner with the largest coordinates.
+    pub max: [f32; 3],
+}
+
+/// Counts and bounds of the imported scene, as [`Model::spawn`] creates it; the JSON
+/// of the CLI's `info`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Entities spawned, **not counting the root entity**: one per node of the scene,
+    /// plus one per primitive of nodes whose mesh has several drawn primitives (equal
+    /// to `Spawned::entities.len()`).
+    pub entities: usize,
+    /// Distinct Lucent meshes drawn (one per glTF (mesh, primitive) used by a node of
+    /// the scene).
+    pub meshes: usize,
+    /// Triangles of every drawn primitive, each node instance counted.
+    pub triangles: usize,
+    /// Distinct materials on drawn primitives (the glTF default material counts as
+    /// one).
+    pub materials: usize,
+    /// Distinct textures sampled by drawn primitives.
+    pub textures: usize,
+    /// Lights of the scene (all are spawned).
+    pub lights: usize,
+    /// Cameras of the scene ([`Model::cameras`]; only the first is spawned).
+    pub cameras: usize,
+    /// World-space box (rest pose, composed node transforms) of every vertex a drawn
+    /// triangle uses; `None` if nothing is drawn. Exact up to
+    /// [`MAX_TRANSFORMED_POINTS`] transformed vertices, conservative beyond.
+    pub bounds: Option<Bounds>,
+}
+
+/// Most vertices [`Model::summary`] transforms one by one (2²⁶); past this (a large
+/// mesh instanced by very many nodes) each further instance adds its transformed
+/// local box instead, a bound that still contains every vertex but may be larger
+/// under rotation.
+pub const MAX_TRANSFORMED_POINTS: u64 = 1 << 26;
+
+impl Model {
+    /// Counts and bounds of the scene [`Model::spawn`] creates, computed from the node
+    /// tree (world matrices composed here, not read from `GlobalTransform`).
+    pub fn summary(&self) -> Summary {
+        let mut entities = 0;
+        let mut meshes = BTreeSet::new();
+        let mut materials = BTreeSet::new();
+        let mut textures = BTreeSet::new();
+        let mut triangles = 0usize;
+        let mut min = Vec3::splat(f32::INFINITY);
+        let mut max = Vec3::splat(f32::NEG_INFINITY);
+        let mut used: HashMap<usize, Vec<Vec3>> = HashMap::new();
+        let mut transformed = 0u64;
+        for (i, _, world) in walk(&self.nodes, &self.roots) {
+            let Some(node) = self.nodes.get(i) else {
+                continue;
+            };
+            entities += 1;
+            if node.primitives.len() > 1 {
+                entities += node.primitives.len();
+            }
+            for &p in &node.primitives {
+                let Some(primitive) = self.primitives.get(p) else {
+                    continue;
+                };
+                meshes.insert(p);
+                materials.insert(primitive.material);
+                if let Some(t) = self
+                    .materials
+                    .get(primitive.material)
+                    .and_then(|m| m.texture)
+                    && primitive.mesh.uvs().is_some()
+                {
+                    textures.insert(t);
+                }
+                triangles += primitive.mesh.triangle_count();
+                let points = used.entry(p).or_insert_with(|| {
+                    let mesh = &primitive.mesh;
+                    let mut seen = vec![false; mesh.positions().len()];
+                    for &index in mesh.indices() {
+                        if let Some(s) = seen.get_mut(index as usize) {
+                            *s = true;
+                        }
+                    }
+                    mesh.positions()
+                        .iter()
+                        .zip(seen)
+                        .filter_map(|(&p, s)| s.then_some(p))
+                        .collect()
+                });
+                if transformed + points.len() as u64 <= MAX_TRANSFORMED_POINTS {
+                    transformed += points.len() as u64;
+                    for &point in points.iter() {
+                        let w = world.transform_point3(point);
+                        min = min.min(w);
+                        max = max.max(w);
+                    }
+                } else {
+                    // Past the budget: the transformed box of the used vertices
+                    // (conservative: it contains every transformed vertex).
+                    let local = Aabb::from_points(points);
+                    let b = local.transformed(&world);
+                    min = min.min(b.min);
+                    max = max.max(b.max);
+                }
+            }
+        }
+        let bounds = (min.x <= max.x).then(|| Bounds {
+            min: min.to_array(),
+            max: max.to_array(),
+        });
+        Summary {
+            entities,
+            meshes: meshes.len(),
+            triangles,
+            materials: materials.len(),
+            textures: textures.len(),
+            lights: self.lights.len(),
+            cameras: self.cameras.len(),
+            bounds,
+        }
+    }
+}
+
+/// A camera showing `bounds`: it looks at the box's centre from the +Z side, slightly
+/// above (along `normalize(0, 0.35, 1)`), with a 45° vertical field of view, at the
+/// distance where the box's bounding sphere (radius = half the diagonal) fills the
+/// field of view with a 10 % margin: `d = 1.1 r / sin(22.5°)`; `near = d / 100`,
+/// `far = 100 d`. A box of zero size is framed as if its radius were 1; a box with
+/// non-finite corners gives `Camera::default()`.
+pub fn frame_camera(bounds: &Bounds) -> Camera {
+    let (min, max) = (Vec3::from(bounds.min), Vec3::from(bounds.max));
+    let center = (min + max) * 0.5;
+    let mut radius = (max - min).length() * 0.5;
+    if !(center.is_finite() && radius.is_finite()) {
+        return Camera::default();
+    }
+    if radius <= f32::EPSILON * center.length().max(1.0) {
+        radius = 1.0;
+    }
+    let fov_y_degrees = 45.0f32;
+    let distance = 1.1 * radius / (fov_y_degrees.to_radians() * 0.5).sin();
+    let direction = Vec3::new(0.0, 0.35, 1.0).normalize();
+    Camera {
+        projection: Projection::Perspective {
+            fov_y_degrees,
+            near: distance / 100.0,
+            far: distance * 100.0,
+        },
+        position: center + direction * distance,
+        target: center,
+        up: Vec3::Y,
+        ..Camera::default()
+    }
+}

@@ -1,0 +1,683 @@
+//! Bad input is a typed error naming the file and the part, never a panic: hand-made
+//! broken files, and a deterministic mutation corpus of every sample.
+
+mod support;
+
+use bevy_ecs::world::World;
+use lucent_gltf::{GltfError, ImportOptions, Model, Part};
+use lucent_scene::{Material, MeshHandle, Meshes, Transform};
+use serde_json::{Value, json};
+use std::time::Instant;
+use support::*;
+
+fn err(json: &Value) -> GltfError {
+    match import(json) {
+        Ok(_) => panic!("expected an error"),
+        Err(e) => e,
+    }
+}
+
+fn triangle() -> Value {
+    sample_json("Triangle.gltf")
+}
+
+#[test]
+fn glb_loads_and_truncated_glb_is_an_error() {
+    let bytes = sample_glb("Triangle.gltf");
+    let model = Model::from_slice(&bytes, "tri.glb", None, &ImportOptions::default()).unwrap();
+    assert_eq!(model.summary().triangles, 1);
+    for len in [11, 12, 19, 20, 40, bytes.len() - 1] {
+        let e = Model::from_slice(&bytes[..len], "tri.glb", None, &ImportOptions::default())
+            .unwrap_err();
+        assert!(matches!(e, GltfError::Glb { .. }), "{len}: {e}");
+        let text = e.to_string();
+        assert!(
+            text.starts_with("tri.glb: GLB container: truncated"),
+            "{text}"
+        );
+    }
+    // A header declaring less than its own 12 bytes (`gltf::Gltf::from_slice` panics on
+    // this one: it subtracts 12 from the declared length unchecked).
+    let mut short = bytes.clone();
+    short[8..12].copy_from_slice(&4u32.to_le_bytes());
+    let e = Model::from_slice(&short, "tri.glb", None, &ImportOptions::default()).unwrap_err();
+    assert!(matches!(e, GltfError::Glb { .. }), "{e}");
+    // A GLB whose buffer 0 has no BIN chunk.
+    let mut json = triangle();
+    json["buffers"][0].as_object_mut().unwrap().remove("uri");
+    let mut no_bin = glb(&json, &[]);
+    no_bin.truncate(no_bin.len() - 8);
+    let total = no_bin.len() as u32;
+    no_bin[8..12].copy_from_slice(&total.to_le_bytes());
+    let e = Model::from_slice(&no_bin, "tri.glb", None, &ImportOptions::default()).unwrap_err();
+    assert!(matches!(e, GltfError::Buffer { buffer: 0, .. }), "{e}");
+}
+
+#[test]
+fn bad_json_is_an_error() {
+    let e = Model::from_slice(
+        b"{ \"asset\": ",
+        "bad.gltf",
+        None,
+        &ImportOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, GltfError::Json { .. }), "{e}");
+    assert!(
+        e.to_string().starts_with("bad.gltf: invalid glTF JSON"),
+        "{e}"
+    );
+    // Valid JSON, invalid glTF: an index out of range (the gltf crate's validation).
+    let mut json = triangle();
+    json["meshes"][0]["primitives"][0]["indices"] = json!(9);
+    let e = err(&json);
+    assert!(matches!(e, GltfError::Validation { .. }), "{e}");
+    assert!(e.to_string().contains("indices"), "{e}");
+    // POSITION out of range: checked before the gltf crate's validation, whose
+    // primitive hook indexes the accessors with it unchecked (`gltf::Gltf::from_slice`
+    // panics on this one; the mutation corpus found 44 such inputs without the check).
+    let mut json = triangle();
+    json["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(99);
+    let e = err(&json);
+    assert!(matches!(e, GltfError::Validation { .. }), "{e}");
+    assert!(e.to_string().contains("POSITION"), "{e}");
+}
+
+#[test]
+fn external_buffers_resolve_in_the_folder_with_percent_decoding() {
+    let dir = temp_dir("external");
+    let mut json = triangle();
+    let bin = buffer_bytes(&json, 0);
+    std::fs::write(dir.join("my data.bin"), &bin).unwrap();
+    json["buffers"][0]["uri"] = json!("my%20data.bin");
+    std::fs::write(dir.join("ok.gltf"), serde_json::to_vec(&json).unwrap()).unwrap();
+    let model = Model::load(&dir.join("ok.gltf"), &ImportOptions::default()).unwrap();
+    assert_eq!(model.summary().triangles, 1);
+    // Missing file.
+    json["buffers"][0]["uri"] = json!("missing.bin");
+    let path = dir.join("missing.gltf");
+    std::fs::write(&path, serde_json::to_vec(&json).unwrap()).unwrap();
+    let e = Model::load(&path, &ImportOptions::default()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            GltfError::MissingFile {
+                part: Part::Buffer(0),
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("missing.gltf: buffer 0") && text.contains("missing.bin"),
+        "{text}"
+    );
+    // The same JSON as bytes without a folder: refused.
+    let e = import(&json).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            GltfError::Uri {
+                part: Part::Buffer(0),
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // The file itself missing.
+    let e = Model::load(&dir.join("nope.gltf"), &ImportOptions::default()).unwrap_err();
+    assert!(matches!(e, GltfError::Io { .. }), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn uris_leaving_the_folder_are_refused_unless_allowed() {
+    let dir = temp_dir("outside");
+    let model_dir = dir.join("model");
+    std::fs::create_dir_all(&model_dir).unwrap();
+    let mut json = triangle();
+    let bin = buffer_bytes(&json, 0);
+    std::fs::write(dir.join("x.bin"), &bin).unwrap();
+    let absolute = dir.join("x.bin").canonicalize().unwrap();
+    let allow = ImportOptions {
+        allow_outside_folder: true,
+        ..ImportOptions::default()
+    };
+    let mut cases = vec![
+        ("../x.bin".to_owned(), "`..` leaves"),
+        (absolute.display().to_string(), "absolute"),
+    ];
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(dir.join("x.bin"), model_dir.join("link.bin")).unwrap();
+        cases.push(("link.bin".to_owned(), "outside the model's folder"));
+    }
+    for (uri, reason) in cases {
+        json["buffers"][0]["uri"] = json!(uri);
+        let bytes = serde_json::to_vec(&json).unwrap();
+        let e = Model::from_slice(
+            &bytes,
+            "m.gltf",
+            Some(&model_dir),
+            &ImportOptions::default(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                e,
+                GltfError::Uri {
+                    part: Part::Buffer(0),
+                    ..
+                }
+            ),
+            "{uri}: {e}"
+        );
+        assert!(e.to_string().contains(reason), "{uri}: {e}");
+        let model = Model::from_slice(&bytes, "m.gltf", Some(&model_dir), &allow)
+            .unwrap_or_else(|e| panic!("{uri} allowed: {e}"));
+        assert_eq!(model.summary().triangles, 1);
+    }
+    for uri in ["https://example.com/x.bin", "http://example.com/x.bin"] {
+        json["buffers"][0]["uri"] = json!(uri);
+        let bytes = serde_json::to_vec(&json).unwrap();
+        let e = Model::from_slice(&bytes, "m.gltf", Some(&model_dir), &allow).unwrap_err();
+        assert!(matches!(e, GltfError::Uri { .. }), "{e}");
+        assert!(e.to_string().contains("remote URIs are not fetched"), "{e}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_base64_is_an_error() {
+    let mut json = triangle();
+    let uri = json["buffers"][0]["uri"].as_str().unwrap().to_owned();
+    let comma = uri.find(',').unwrap();
+    let broken = format!("{}!{}", &uri[..comma + 5], &uri[comma + 6..]);
+    json["buffers"][0]["uri"] = json!(broken);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::Base64 {
+                part: Part::Buffer(0),
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("buffer 0: bad base64") && e.to_string().contains("offset 4"),
+        "{e}"
+    );
+}
+
+#[test]
+fn byte_ranges_outside_their_container_are_errors() {
+    let mut json = triangle();
+    json["accessors"][1]["byteOffset"] = json!(12);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::ByteRange {
+                part: Part::Accessor(1),
+                start: 12,
+                end: 48,
+                length: 36,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "test.gltf: accessor 1: byte range 12..48 exceeds buffer view 1 (36 bytes)"
+    );
+    let mut json = triangle();
+    json["bufferViews"][1]["byteLength"] = json!(100);
+    let e = err(&json);
+    assert_eq!(
+        e.to_string(),
+        "test.gltf: buffer view 1: byte range 8..108 exceeds buffer 0 (44 bytes)"
+    );
+    // Overflowing arithmetic is a range error too.
+    let mut json = triangle();
+    json["accessors"][1]["count"] = json!(u64::MAX / 2);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::ByteRange {
+                part: Part::Accessor(1),
+                ..
+            }
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn bad_vertex_data_is_an_error() {
+    // Index 0 (u16 at byte 0) → 7 with 3 vertices.
+    let mut json = triangle();
+    let mut bin = buffer_bytes(&json, 0);
+    bin[0..2].copy_from_slice(&7u16.to_le_bytes());
+    set_buffer(&mut json, 0, &bin);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::IndexOutOfRange {
+                index: 7,
+                at: 0,
+                vertices: 3,
+                accessor: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("mesh 0 primitive 0: accessor 0: index 7"),
+        "{e}"
+    );
+    // Position 0's x (f32 at byte 8) → NaN.
+    let mut json = triangle();
+    let mut bin = buffer_bytes(&json, 0);
+    bin[8..12].copy_from_slice(&f32::NAN.to_le_bytes());
+    set_buffer(&mut json, 0, &bin);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::NonFinitePosition {
+                at: 0,
+                accessor: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("mesh 0 primitive 0: accessor 1: position 0 is not finite"),
+        "{e}"
+    );
+}
+
+#[test]
+fn node_cycles_and_shared_children_are_errors() {
+    let mut json = triangle();
+    json["nodes"] = json!([{ "mesh": 0, "children": [1] }, { "children": [0] }]);
+    let e = err(&json);
+    assert!(
+        matches!(&e, GltfError::NodeCycle { node: 0, cycle, .. } if cycle == &[0, 1, 0]),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("node 0: is its own ancestor (cycle 0 → 1 → 0)"),
+        "{e}"
+    );
+    // Its own child.
+    json["nodes"] = json!([{ "mesh": 0, "children": [0] }]);
+    let e = err(&json);
+    assert!(
+        matches!(&e, GltfError::NodeCycle { node: 0, cycle, .. } if cycle == &[0, 0]),
+        "{e}"
+    );
+    // A child of two parents.
+    json["nodes"] = json!([{ "children": [2] }, { "children": [2] }, { "mesh": 0 }]);
+    json["scenes"][0]["nodes"] = json!([0, 1]);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::SharedChild {
+                node: 2,
+                first: 0,
+                second: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .contains("node 2: is a child of both node 0 and node 1"),
+        "{e}"
+    );
+    // A scene root that is somebody's child.
+    json["nodes"] = json!([{ "children": [1] }, { "mesh": 0 }]);
+    json["scenes"][0]["nodes"] = json!([0, 1]);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::SceneRoot {
+                node: 1,
+                parent: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // Deeper than 1024 levels.
+    let chain: Vec<Value> = (0..1100)
+        .map(|i| {
+            if i < 1099 {
+                json!({ "children": [i + 1] })
+            } else {
+                json!({ "mesh": 0 })
+            }
+        })
+        .collect();
+    json["nodes"] = Value::Array(chain);
+    json["scenes"][0]["nodes"] = json!([0]);
+    let e = err(&json);
+    assert!(matches!(e, GltfError::TooDeep { node: 1025, .. }), "{e}");
+}
+
+#[test]
+fn bad_transforms_materials_cameras_and_lights_name_their_part() {
+    let mut json = triangle();
+    json["nodes"][0]["scale"] = json!([1.0, 0.0, 1.0]);
+    let e = err(&json);
+    assert!(matches!(e, GltfError::Transform { node: 0, .. }), "{e}");
+    assert!(e.to_string().contains("node 0: zero scale"), "{e}");
+    let mut json = triangle();
+    // Shear: x' = x + y.
+    json["nodes"][0]["matrix"] = json!([1, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+    json["nodes"][0]["name"] = json!("sheared");
+    let e = err(&json);
+    assert!(
+        e.to_string()
+            .contains("node 0 `sheared`: matrix is not translation"),
+        "{e}"
+    );
+    let mut json = triangle();
+    json["materials"] =
+        json!([{ "name": "hot", "pbrMetallicRoughness": { "baseColorFactor": [2, 0, 0, 1] } }]);
+    json["meshes"][0]["primitives"][0]["material"] = json!(0);
+    let e = err(&json);
+    assert!(matches!(e, GltfError::Material { material: 0, .. }), "{e}");
+    assert!(
+        e.to_string().contains("material 0 `hot`: baseColorFactor"),
+        "{e}"
+    );
+    let mut json = triangle();
+    json["cameras"] = json!([{ "type": "perspective", "perspective": { "yfov": 0.0, "znear": 0.1, "zfar": 10 } }]);
+    json["nodes"][0]["camera"] = json!(0);
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::Camera {
+                camera: 0,
+                node: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let mut json = triangle();
+    json["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+    json["extensions"] =
+        json!({ "KHR_lights_punctual": { "lights": [{ "type": "point", "intensity": -1 }] } });
+    json["nodes"][0]["extensions"] = json!({ "KHR_lights_punctual": { "light": 0 } });
+    let e = err(&json);
+    assert!(
+        matches!(
+            e,
+            GltfError::Light {
+                light: 0,
+                node: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("light 0 (on node 0)"), "{e}");
+}
+
+#[test]
+fn a_huge_declared_buffer_with_a_short_payload_fails_fast() {
+    let mut json = triangle();
+    json["buffers"][0]["byteLength"] = json!(4_294_967_295u64);
+    let start = Instant::now();
+    let e = err(&json);
+    assert!(start.elapsed().as_secs_f64() < 1.0);
+    assert!(matches!(e, GltfError::Buffer { buffer: 0, .. }), "{e}");
+    assert!(
+        e.to_string()
+            .contains("buffer 0: has 44 bytes of data but declares byteLength 4294967295"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_embedded_png_declaring_100000_squared_pixels_is_an_error() {
+    let mut json = triangle();
+    let png = png_header(100_000, 100_000);
+    json["images"] = json!([{ "uri": format!("data:image/png;base64,{}", b64encode(&png)) }]);
+    json["textures"] = json!([{ "source": 0 }]);
+    json["materials"] = json!([{ "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } }]);
+    json["meshes"][0]["primitives"][0]["material"] = json!(0);
+    let start = Instant::now();
+    let e = err(&json);
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+    assert!(matches!(e, GltfError::Image { image: 0, .. }), "{e}");
+    assert!(e.to_string().starts_with("test.gltf: image 0:"), "{e}");
+}
+
+// ---------------------------------------------------------------------------------
+// The mutation corpus.
+
+struct XorShift(u64);
+
+impl XorShift {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+const COUNT_KEYS: &[&str] = &["count", "byteLength", "byteOffset", "byteStride"];
+const INDEX_KEYS: &[&str] = &[
+    "bufferView",
+    "buffer",
+    "mesh",
+    "material",
+    "indices",
+    "POSITION",
+    "NORMAL",
+    "TEXCOORD_0",
+    "COLOR_0",
+    "source",
+    "sampler",
+    "index",
+    "camera",
+    "scene",
+    "node",
+    "input",
+    "output",
+    "light",
+    "texCoord",
+    "mode",
+    "componentType",
+];
+const LIST_KEYS: &[&str] = &["nodes", "children"];
+
+/// Byte ranges of the integers that follow `"key" :` for the keys above (and of the
+/// integers in `nodes` / `children` lists).
+fn number_spans(text: &[u8]) -> Vec<(usize, usize)> {
+    let mut spans = Vec::new();
+    let mut i = 0;
+    while i < text.len() {
+        if text[i] != b'"' {
+            i += 1;
+            continue;
+        }
+        let Some(len) = text[i + 1..].iter().position(|&c| c == b'"') else {
+            break;
+        };
+        let key = &text[i + 1..i + 1 + len];
+        let mut j = i + 2 + len;
+        while j < text.len() && text[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        i = j;
+        if text.get(j) != Some(&b':') {
+            continue;
+        }
+        j += 1;
+        while j < text.len() && text[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        let is = |keys: &[&str]| keys.iter().any(|k| k.as_bytes() == key);
+        let digits = |from: usize| {
+            from + text[from..]
+                .iter()
+                .take_while(|c| c.is_ascii_digit())
+                .count()
+        };
+        if is(COUNT_KEYS) || is(INDEX_KEYS) {
+            let end = digits(j);
+            if end > j {
+                spans.push((j, end));
+            }
+        } else if is(LIST_KEYS) && text.get(j) == Some(&b'[') {
+            let mut k = j + 1;
+            while k < text.len() && text[k] != b']' {
+                let end = digits(k);
+                if end > k {
+                    spans.push((k, end));
+                    k = end;
+                } else {
+                    k += 1;
+                }
+            }
+        }
+    }
+    spans
+}
+
+fn mutants(name: &str, bytes: &[u8], seed: u64) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    for k in 0..64 {
+        let len = bytes.len() * k / 64;
+        out.push((format!("{name}: truncated to {len}"), bytes[..len].to_vec()));
+    }
+    let mut rng = XorShift(seed);
+    for _ in 0..300 {
+        let at = (rng.next() % bytes.len() as u64) as usize;
+        let set = [b'0', b'9', b'"', b'}', b'-', b'e', 0u8, rng.next() as u8];
+        let byte = set[(rng.next() % set.len() as u64) as usize];
+        let mut m = bytes.to_vec();
+        m[at] = byte;
+        out.push((format!("{name}: byte {at} = {byte:#04x}"), m));
+    }
+    if !bytes.starts_with(b"glTF") {
+        for (start, end) in number_spans(bytes) {
+            let Some(n) = std::str::from_utf8(&bytes[start..end])
+                .ok()
+                .and_then(|s| s.parse::<u64>().ok())
+            else {
+                continue;
+            };
+            for value in [
+                (n + 1).to_string(),
+                (2 * n).to_string(),
+                "65535".to_owned(),
+                "4294967295".to_owned(),
+                "-1".to_owned(),
+            ] {
+                let mut m = bytes[..start].to_vec();
+                m.extend(value.as_bytes());
+                m.extend(&bytes[end..]);
+                out.push((format!("{name}: number at {start} ({n}) = {value}"), m));
+            }
+        }
+    }
+    out
+}
+
+/// Imports `bytes`; on success checks the summary against what spawn creates and that
+/// every spawned mesh index is below its vertex count.
+fn exercise(bytes: &[u8]) -> bool {
+    let Ok(model) = Model::from_slice(bytes, "mutant.gltf", None, &ImportOptions::default()) else {
+        return false;
+    };
+    let summary = model.summary();
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    assert_eq!(spawned.entities.len(), summary.entities);
+    let meshes = world.resource::<Meshes>();
+    assert_eq!(meshes.len(), summary.meshes);
+    for &e in &spawned.entities {
+        let entity = world.entity(e);
+        assert!(
+            entity
+                .get::<Transform>()
+                .expect("Transform")
+                .validate()
+                .is_ok()
+        );
+        if let Some(material) = entity.get::<Material>() {
+            material.validate().expect("valid material");
+        }
+        if let Some(&handle) = entity.get::<MeshHandle>() {
+            let mesh = meshes.get(handle).expect("mesh in store");
+            let n = mesh.positions().len();
+            assert!(mesh.indices().iter().all(|&i| (i as usize) < n));
+        }
+    }
+    true
+}
+
+#[test]
+fn mutated_samples_never_panic() {
+    let start = Instant::now();
+    let mut names: Vec<String> = std::fs::read_dir(samples())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".gltf"))
+        .collect();
+    names.sort();
+    let mut inputs: Vec<(String, Vec<u8>)> = Vec::new();
+    for name in &names {
+        inputs.push((name.clone(), sample_bytes(name)));
+    }
+    for name in ["Triangle.gltf", "Box.gltf", "BoxTextured.gltf"] {
+        inputs.push((name.replace(".gltf", ".glb"), sample_glb(name)));
+    }
+    let (mut tried, mut ok) = (0usize, 0usize);
+    let mut panics: Vec<String> = Vec::new();
+    for (seed, (name, bytes)) in inputs.iter().enumerate() {
+        for (what, mutant) in mutants(name, bytes, 0x9E37_79B9_7F4A_7C15 ^ (seed as u64 + 1)) {
+            tried += 1;
+            match std::panic::catch_unwind(|| exercise(&mutant)) {
+                Ok(true) => ok += 1,
+                Ok(false) => {}
+                Err(_) => panics.push(what),
+            }
+        }
+    }
+    eprintln!(
+        "mutation corpus: {tried} inputs ({ok} imported, {} rejected) in {:.1} s",
+        tried - ok - panics.len(),
+        start.elapsed().as_secs_f64()
+    );
+    assert!(
+        panics.is_empty(),
+        "{} panics, first: {:?}",
+        panics.len(),
+        &panics[..panics.len().min(5)]
+    );
+    assert!(tried > 3000 && ok > 0, "{tried} tried, {ok} imported");
+}

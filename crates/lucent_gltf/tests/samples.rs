@@ -1,0 +1,924 @@
+//! Every Khronos sample in `shared/gltf-samples` imports, with counts, bounds and values
+//! worked out by hand from each file's JSON (accessor `min`/`max`, node transforms) and,
+//! where noted, from its decoded buffer bytes at the offsets the buffer views give; then
+//! small synthetic files for what the samples do not cover (lights, primitive modes,
+//! attribute formats, materials).
+
+use bevy_ecs::name::Name;
+use bevy_ecs::world::World;
+use lucent_gltf::{ImportOptions, Model};
+use lucent_scene::glam::{Quat, Vec2, Vec3};
+use lucent_scene::{
+    AddressMode, AlphaMode, ChildOf, ColorSpace, Filter, Lighting, LightingModel, Material,
+    MeshHandle, Meshes, Projection, Shading, Textures, Transform,
+};
+
+mod support;
+use support::{Bin, f32s, import, samples};
+
+fn load(name: &str) -> Model {
+    Model::load(&samples().join(name), &ImportOptions::default())
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn close(a: Vec3, b: Vec3) -> bool {
+    (a - b).abs().max_element() < 1e-5
+}
+
+fn bounds(model: &Model) -> (Vec3, Vec3) {
+    let b = model.summary().bounds.expect("something is drawn");
+    (Vec3::from(b.min), Vec3::from(b.max))
+}
+
+#[test]
+fn every_sample_loads_and_spawns() {
+    let mut names: Vec<String> = std::fs::read_dir(samples())
+        .expect("samples folder")
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".gltf"))
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 9, "{names:?}");
+    for name in names {
+        let model = load(&name);
+        let summary = model.summary();
+        let mut world = World::new();
+        let spawned = model.spawn(&mut world, None);
+        assert_eq!(spawned.entities.len(), summary.entities, "{name}");
+        assert_eq!(world.resource::<Meshes>().len(), summary.meshes, "{name}");
+        assert_eq!(
+            world.resource::<Textures>().len(),
+            summary.textures,
+            "{name}"
+        );
+        assert_eq!(spawned.lights, summary.lights, "{name}");
+        assert_eq!(spawned.cameras, summary.cameras.min(1), "{name}");
+        for &e in &spawned.entities {
+            let transform = world
+                .get::<Transform>(e)
+                .expect("every entity has a Transform");
+            transform.validate().unwrap();
+            if let Some(material) = world.get::<Material>(e) {
+                material.validate().unwrap();
+            }
+        }
+    }
+}
+
+#[test]
+fn box_matrix_turns_z_up_into_y_up() {
+    let model = load("Box.gltf");
+    let s = model.summary();
+    // Node 0 (matrix, child 1) and node 1 (mesh 0): two entities, one mesh.
+    assert_eq!(
+        (s.entities, s.meshes, s.materials, s.textures),
+        (2, 1, 1, 0)
+    );
+    // Accessor 0: 36 u16 indices → 12 triangles; accessor 2: 24 positions.
+    assert_eq!(s.triangles, 12);
+    assert_eq!(model.primitives()[0].mesh.positions().len(), 24);
+    assert_eq!(model.primitives()[0].mesh.name(), "Box/Mesh");
+    // Column-major matrix: columns (1,0,0), (0,0,−1), (0,1,0), so (x,y,z) ↦ (x, z, −y):
+    // a rotation of −90° about X, quaternion (−sin 45°, 0, 0, cos 45°).
+    let t = model.nodes()[0].transform;
+    let expected = Quat::from_xyzw(
+        -std::f32::consts::FRAC_1_SQRT_2,
+        0.0,
+        0.0,
+        std::f32::consts::FRAC_1_SQRT_2,
+    );
+    assert!(t.rotation.angle_between(expected) < 1e-5, "{t:?}");
+    assert!(close(t.scale, Vec3::ONE) && t.translation == Vec3::ZERO);
+    // The model's +Z (normal of the first vertex, (0,0,1)) is world +Y.
+    assert!(close(t.matrix().transform_vector3(Vec3::Z), Vec3::Y));
+    assert!(close(
+        t.matrix().transform_point3(Vec3::new(0.5, -0.5, 0.5)),
+        Vec3::new(0.5, 0.5, 0.5)
+    ));
+    // POSITION min/max ±0.5 on every axis; the rotation permutes axes: the same box.
+    let (min, max) = bounds(&model);
+    assert!(
+        close(min, Vec3::splat(-0.5)) && close(max, Vec3::splat(0.5)),
+        "{min} {max}"
+    );
+    // Material 0: baseColorFactor (0.8, 0, 0, 1), metallic and roughness default to 1.
+    let m = model.materials()[0].material;
+    assert_eq!(m.diffuse, Vec3::new(0.8, 0.0, 0.0));
+    assert_eq!(m.ambient, m.diffuse);
+    assert_eq!(m.alpha, 1.0);
+    assert_eq!(m.specular, Vec3::splat(0.04));
+    assert_eq!(
+        m.lighting,
+        Lighting::CookTorrance {
+            roughness: 1.0,
+            metallic: 1.0
+        }
+    );
+    assert_eq!(m.shininess, 1.0);
+    assert_eq!(m.shading, Shading::Phong);
+    assert_eq!(m.alpha_mode, AlphaMode::Opaque);
+    assert!(!m.two_sided && !m.unlit);
+    assert!(model.warnings().is_empty(), "{:?}", model.warnings());
+
+    // Spawned: root → node 0 → node 1 (with the mesh).
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    let [n0, n1] = [spawned.entities[0], spawned.entities[1]];
+    assert_eq!(world.get::<Name>(spawned.root).unwrap().as_str(), "Box");
+    assert_eq!(world.get::<ChildOf>(n0).unwrap().parent(), spawned.root);
+    assert_eq!(world.get::<ChildOf>(n1).unwrap().parent(), n0);
+    assert_eq!(world.get::<Name>(n1).unwrap().as_str(), "node 1");
+    assert_eq!(world.get::<MeshHandle>(n1), Some(&MeshHandle(0)));
+    assert!(world.get::<MeshHandle>(n0).is_none());
+}
+
+#[test]
+fn options_override_the_reflection_model_and_shading() {
+    let options = ImportOptions {
+        lighting: Some(LightingModel::BlinnPhong),
+        shading: Some(Shading::Gouraud),
+        ..ImportOptions::default()
+    };
+    let model = Model::load(&samples().join("BoxVertexColors.gltf"), &options).unwrap();
+    let m = model.materials()[0].material;
+    assert_eq!(m.lighting, Lighting::BlinnPhong);
+    assert_eq!(m.shading, Shading::Gouraud);
+    assert_eq!(m.specular, Vec3::splat(0.04));
+    // roughnessFactor 0.99: α = 0.9801, f = 2/α² − 2 = 0.0820 → clamped to 1.
+    assert_eq!(m.shininess, 1.0);
+    let keep = ImportOptions {
+        lighting: Some(LightingModel::CookTorrance),
+        ..ImportOptions::default()
+    };
+    let model = Model::load(&samples().join("BoxVertexColors.gltf"), &keep).unwrap();
+    assert!(matches!(
+        model.materials()[0].material.lighting,
+        Lighting::CookTorrance { .. }
+    ));
+}
+
+#[test]
+fn box_textured_has_its_texture_sampler_and_mip_chain() {
+    let model = load("BoxTextured.gltf");
+    let s = model.summary();
+    assert_eq!(
+        (s.entities, s.meshes, s.triangles, s.textures),
+        (2, 1, 12, 1)
+    );
+    assert_eq!(model.textures().len(), 1);
+    let texture = &model.textures()[0];
+    assert_eq!((texture.width(), texture.height()), (256, 256));
+    assert_eq!(texture.color_space(), ColorSpace::Srgb);
+    // 256, 128, 64, 32, 16, 8, 4, 2, 1.
+    assert_eq!(texture.levels().len(), 9);
+    assert_eq!(texture.levels()[8].width, 1);
+    // Sampler 0: magFilter 9729 LINEAR, minFilter 9986 NEAREST_MIPMAP_LINEAR,
+    // wrapS = wrapT = 10497 REPEAT.
+    let sampler = texture.sampler();
+    assert_eq!(sampler.mag_filter, Filter::Linear);
+    assert_eq!(sampler.min_filter, Filter::Nearest);
+    assert_eq!(sampler.mipmap_filter, Some(Filter::Linear));
+    assert_eq!(
+        (sampler.address_u, sampler.address_v),
+        (AddressMode::Repeat, AddressMode::Repeat)
+    );
+    // Material "Texture": no baseColorFactor (white), metallicFactor 0.
+    let imported = &model.materials()[0];
+    assert_eq!(imported.name.as_deref(), Some("Texture"));
+    assert_eq!(imported.texture, Some(0));
+    assert_eq!(imported.material.diffuse, Vec3::ONE);
+    assert_eq!(
+        imported.material.lighting,
+        Lighting::CookTorrance {
+            roughness: 1.0,
+            metallic: 0.0
+        }
+    );
+    // TEXCOORD_0 (accessor 3, view 2 at byte 576, stride 8): first value (6, 0).
+    let mesh = &model.primitives()[0].mesh;
+    let uvs = mesh.uvs().expect("TEXCOORD_0");
+    assert_eq!(uvs.len(), 24);
+    assert_eq!(uvs[0], Vec2::new(6.0, 0.0));
+    assert_eq!(uvs[1], Vec2::new(5.0, 0.0));
+
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    let node = spawned.entities[1];
+    let material = world.get::<Material>(node).unwrap();
+    assert_eq!(
+        material.diffuse_texture,
+        Some(lucent_scene::TextureHandle(0))
+    );
+    assert_eq!(world.resource::<Textures>().len(), 1);
+    // A second spawn adds its own copies (handles are per world store).
+    let again = model.spawn(&mut world, None);
+    assert_eq!(world.resource::<Textures>().len(), 2);
+    assert_eq!(
+        world
+            .get::<Material>(again.entities[1])
+            .unwrap()
+            .diffuse_texture,
+        Some(lucent_scene::TextureHandle(1))
+    );
+}
+
+#[test]
+fn box_vertex_colors_are_decoded() {
+    let model = load("BoxVertexColors.gltf");
+    let s = model.summary();
+    // RootNode (children 1, 2, 3), "Mesh", "Cube" (mesh 0), "Texture Group": 4 entities.
+    assert_eq!((s.entities, s.meshes, s.triangles), (4, 1, 12));
+    let mesh = &model.primitives()[0].mesh;
+    assert_eq!(mesh.positions().len(), 24);
+    // COLOR_0 = accessor 3: view 3 at byte 648, 24 VEC4 floats. Decoded from the base64:
+    // colour 0 = (4.908e-10, 0.0101, 0.99999988, α 6.1e-10),
+    // colour 1 = (0.99971110, 0.00118415, 0.02468189, α 0.00147),
+    // colour 2 = (0.80389303, 0.80386901, 0.80388266, α 1).
+    let colors = mesh.colors().expect("COLOR_0");
+    assert_eq!(colors.len(), 24);
+    assert!(close(colors[0], Vec3::new(4.908019e-10, 0.0101, 0.9999999)));
+    assert!(close(
+        colors[1],
+        Vec3::new(0.9997111, 0.0011841452, 0.02468189)
+    ));
+    assert!(close(colors[2], Vec3::new(0.803893, 0.803869, 0.8038827)));
+    // POSITION = accessor 1 (view 1 at byte 72): vertex 0 is (−0.5, 0.5, −0.5).
+    assert_eq!(mesh.positions()[0], Vec3::new(-0.5, 0.5, -0.5));
+    // Indices (view 0): 0, 1, 2, 1, 0, 3, …
+    assert_eq!(&mesh.indices()[..6], &[0, 1, 2, 1, 0, 3]);
+    // Some alphas are not 1: kept as vertex alphas (they only matter for MASK and BLEND
+    // materials; this one is OPAQUE).
+    let alphas = mesh.alphas().expect("COLOR_0 alpha");
+    assert!((alphas[0] - 6.1e-10).abs() < 1e-10, "{}", alphas[0]);
+    assert!((alphas[1] - 0.00147).abs() < 1e-5, "{}", alphas[1]);
+    assert_eq!(alphas[2], 1.0);
+    assert!(
+        !model.warnings().iter().any(|w| w.contains("COLOR_0")),
+        "{:?}",
+        model.warnings()
+    );
+    // All TRS are identity: bounds = POSITION min/max.
+    let (min, max) = bounds(&model);
+    assert!(close(min, Vec3::splat(-0.5)) && close(max, Vec3::splat(0.5)));
+    // Material "Default": base 0.8 grey, metallic 0.1, roughness 0.99.
+    let m = model.materials()[0].material;
+    assert_eq!(m.diffuse, Vec3::splat(0.8));
+    assert_eq!(
+        m.lighting,
+        Lighting::CookTorrance {
+            roughness: 0.99,
+            metallic: 0.1
+        }
+    );
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    let names: Vec<&str> = spawned
+        .entities
+        .iter()
+        .map(|&e| world.get::<Name>(e).unwrap().as_str())
+        .collect();
+    assert_eq!(names, ["RootNode", "Mesh", "Cube", "Texture Group"]);
+}
+
+#[test]
+fn cameras_are_placed_by_their_nodes() {
+    let model = load("Cameras.gltf");
+    let s = model.summary();
+    assert_eq!((s.entities, s.meshes, s.triangles, s.cameras), (3, 1, 2, 2));
+    // Both camera nodes: translation (0.5, 0.5, 3), no rotation: looking down −Z.
+    let [perspective, orthographic] = [model.cameras()[0], model.cameras()[1]];
+    for camera in [perspective, orthographic] {
+        assert_eq!(camera.position, Vec3::new(0.5, 0.5, 3.0));
+        assert_eq!(camera.target, Vec3::new(0.5, 0.5, 2.0));
+        assert_eq!(camera.up, Vec3::Y);
+        camera.validate().unwrap();
+    }
+    // yfov 0.7 rad = 40.107°, znear 0.01, zfar 100.
+    let Projection::Perspective {
+        fov_y_degrees,
+        near,
+        far,
+    } = perspective.projection
+    else {
+        panic!("{perspective:?}")
+    };
+    assert!((fov_y_degrees - 40.107_045).abs() < 1e-4);
+    assert_eq!((near, far), (0.01, 100.0));
+    // ymag 1 → height 2.
+    assert_eq!(
+        orthographic.projection,
+        Projection::Orthographic {
+            height: 2.0,
+            near: 0.01,
+            far: 100.0
+        }
+    );
+    assert!(
+        model
+            .warnings()
+            .iter()
+            .any(|w| w.contains("camera 0: aspectRatio ignored"))
+    );
+    // Node 0 rotation (−0.383, 0, 0, 0.92375), normalised (length 1.0000015): a turn of
+    // θ about X with cos θ = w² − x² = 0.706623, sin θ = 2wx = −0.707590, applied to the
+    // quad (0,0,0), (1,0,0), (0,1,0), (1,1,0): (x, 1, 0) ↦ (x, cos θ, sin θ).
+    let (min, max) = bounds(&model);
+    assert!(close(min, Vec3::new(0.0, 0.0, -0.707_590_3)), "{min}");
+    assert!(close(max, Vec3::new(1.0, 0.706_622_9, 0.0)), "{max}");
+    // No NORMAL: flat normals, un-indexed (2 triangles → 6 vertices), all the quad's
+    // +Z face normal.
+    let mesh = &model.primitives()[0].mesh;
+    assert_eq!(mesh.positions().len(), 6);
+    assert!(mesh.normals().iter().all(|&n| n == Vec3::Z));
+
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    assert_eq!(spawned.cameras, 1);
+    let mut query = world.query::<&lucent_scene::Camera>();
+    let spawned_cameras: Vec<_> = query.iter(&world).copied().collect();
+    assert_eq!(spawned_cameras, vec![perspective]);
+}
+
+#[test]
+fn simple_meshes_share_one_mesh_between_two_nodes() {
+    let model = load("SimpleMeshes.gltf");
+    let s = model.summary();
+    // Nodes 0 and 1 both use mesh 0 (one triangle): one Mesh, two drawn instances.
+    assert_eq!((s.entities, s.meshes, s.triangles), (2, 1, 2));
+    // Triangle (0,0,0), (1,0,0), (0,1,0) at the origin and translated by (1, 0, 0).
+    let (min, max) = bounds(&model);
+    assert_eq!((min, max), (Vec3::ZERO, Vec3::new(2.0, 1.0, 0.0)));
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    assert_eq!(world.resource::<Meshes>().len(), 1);
+    let handles: Vec<_> = spawned
+        .entities
+        .iter()
+        .map(|&e| *world.get::<MeshHandle>(e).unwrap())
+        .collect();
+    assert_eq!(handles, vec![MeshHandle(0), MeshHandle(0)]);
+    assert_eq!(
+        world
+            .get::<Transform>(spawned.entities[1])
+            .unwrap()
+            .translation,
+        Vec3::X
+    );
+    // NORMAL (accessor 2): all (0, 0, 1).
+    assert!(
+        model.primitives()[0]
+            .mesh
+            .normals()
+            .iter()
+            .all(|&n| n == Vec3::Z)
+    );
+    // A parent entity given to spawn becomes the root's parent.
+    let parent = world.spawn(Transform::IDENTITY).id();
+    let under = model.spawn(&mut world, Some(parent));
+    assert_eq!(world.get::<ChildOf>(under.root).unwrap().parent(), parent);
+    assert_eq!(world.resource::<Meshes>().len(), 2);
+}
+
+#[test]
+fn simple_sparse_accessor_displaces_three_vertices() {
+    let model = load("SimpleSparseAccessor.gltf");
+    let s = model.summary();
+    // 36 indices → 12 triangles; no NORMAL → flat, un-indexed: 36 vertices.
+    assert_eq!((s.entities, s.meshes, s.triangles), (1, 1, 12));
+    // Base (view 1): (i, 0, 0) for i in 0..7, (i − 7, 1, 0) for i in 7..14. Sparse indices
+    // (view 2, u16): 8, 10, 12; values (view 3): (1, 2, 0), (3, 3, 0), (5, 4, 0).
+    // Indices (view 0) start 0, 8, 7: triangle 0 is (0,0,0), (1,2,0), (0,1,0).
+    let mesh = &model.primitives()[0].mesh;
+    assert_eq!(mesh.positions().len(), 36);
+    assert_eq!(
+        &mesh.positions()[..3],
+        &[
+            Vec3::ZERO,
+            Vec3::new(1.0, 2.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0)
+        ]
+    );
+    // Triangle 4 = indices 2, 10, 9: (2,0,0), (3,3,0), (2,1,0).
+    assert_eq!(
+        &mesh.positions()[12..15],
+        &[
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(3.0, 3.0, 0.0),
+            Vec3::new(2.0, 1.0, 0.0)
+        ]
+    );
+    assert!(mesh.positions().contains(&Vec3::new(5.0, 4.0, 0.0)));
+    // POSITION max is (6, 4, 0): the displaced vertex 12 is the highest.
+    let (min, max) = bounds(&model);
+    assert_eq!((min, max), (Vec3::ZERO, Vec3::new(6.0, 4.0, 0.0)));
+}
+
+#[test]
+fn triangles_with_and_without_indices() {
+    for name in ["Triangle.gltf", "TriangleWithoutIndices.gltf"] {
+        let model = load(name);
+        let s = model.summary();
+        assert_eq!(
+            (s.entities, s.meshes, s.triangles, s.materials),
+            (1, 1, 1, 1),
+            "{name}"
+        );
+        // (0,0,0), (1,0,0), (0,1,0): flat normal (1,0,0) × (0,1,0) = +Z.
+        let mesh = &model.primitives()[0].mesh;
+        assert_eq!(mesh.positions(), &[Vec3::ZERO, Vec3::X, Vec3::Y]);
+        assert_eq!(mesh.normals(), &[Vec3::Z; 3]);
+        assert_eq!(mesh.indices(), &[0, 1, 2]);
+        assert_eq!(bounds(&model), (Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)));
+        // No material: the glTF default (white, metallic 1, roughness 1), last in the list.
+        let default = model.materials().last().unwrap();
+        assert_eq!(model.primitives()[0].material, model.materials().len() - 1);
+        assert_eq!(default.material.diffuse, Vec3::ONE);
+        assert_eq!(
+            default.material.lighting,
+            Lighting::CookTorrance {
+                roughness: 1.0,
+                metallic: 1.0
+            }
+        );
+        assert!(
+            model.warnings().is_empty(),
+            "{name}: {:?}",
+            model.warnings()
+        );
+    }
+}
+
+#[test]
+fn box_animated_imports_its_rest_pose() {
+    let model = load("BoxAnimated.gltf");
+    let s = model.summary();
+    // Scene nodes 3 (mesh 1) and 0 → 1 → 2 (mesh 0): four entities, two meshes.
+    // Accessor 3: 576 indices (192 triangles); accessor 0: 186 indices (62 triangles).
+    assert_eq!(
+        (s.entities, s.meshes, s.materials, s.triangles),
+        (4, 2, 2, 254)
+    );
+    // Outer box POSITION ±0.5; the inner box (±0.335, ±0.5) lies inside; rotations
+    // (−0, −0, −0, −1) are the identity.
+    let (min, max) = bounds(&model);
+    assert!(
+        close(min, Vec3::splat(-0.5)) && close(max, Vec3::splat(0.5)),
+        "{min} {max}"
+    );
+    assert!(
+        model
+            .warnings()
+            .iter()
+            .any(|w| w.contains("1 animation(s) ignored"))
+    );
+    let outer = &model.materials()[1];
+    assert_eq!(outer.name.as_deref(), Some("outer"));
+    assert_eq!(outer.material.diffuse, Vec3::new(0.301_604, 0.533_542, 0.8));
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    let names: Vec<&str> = spawned
+        .entities
+        .iter()
+        .map(|&e| world.get::<Name>(e).unwrap().as_str())
+        .collect();
+    assert_eq!(names, ["node 3", "node 0", "node 1", "node 2"]);
+    assert_eq!(spawned.lights, 0);
+}
+
+// ---------------------------------------------------------------------------------
+// Synthetic files.
+
+use lucent_scene::{Attenuation, DirectionalLight, PointLight, SpotLight};
+use serde_json::{Value, json};
+
+#[test]
+fn khr_lights_punctual_lights_are_placed_and_scaled() {
+    let json = json!({
+        "asset": { "version": "2.0" },
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensions": { "KHR_lights_punctual": { "lights": [
+            { "type": "point", "color": [1.0, 0.5, 0.25], "intensity": std::f32::consts::TAU, "range": 10.0 },
+            { "type": "spot", "intensity": std::f32::consts::PI,
+              "spot": { "innerConeAngle": 0.2, "outerConeAngle": std::f32::consts::FRAC_PI_4 } },
+            { "type": "directional", "intensity": 1.0 }
+        ] } },
+        // No scenes: the roots are the nodes without a parent (0 and 1), in order.
+        "nodes": [
+            { "translation": [1, 2, 3], "extensions": { "KHR_lights_punctual": { "light": 0 } } },
+            // −90° about X: −Z (a light's forward) turns into −Y.
+            { "translation": [0, 5, 0], "rotation": [-std::f32::consts::FRAC_1_SQRT_2, 0, 0, std::f32::consts::FRAC_1_SQRT_2],
+              "children": [2], "extensions": { "KHR_lights_punctual": { "light": 1 } } },
+            { "translation": [0, 0, -2], "extensions": { "KHR_lights_punctual": { "light": 2 } } }
+        ]
+    });
+    let model = import(&json).unwrap();
+    assert_eq!(model.roots(), &[0, 1]);
+    let s = model.summary();
+    assert_eq!((s.entities, s.meshes, s.triangles, s.lights), (3, 0, 0, 3));
+    assert_eq!(s.bounds, None);
+    // Point: colour · intensity / π = (1, 0.5, 0.25) · 2 at the node's translation.
+    let lucent_gltf::Light::Point(point) = model.lights()[0] else {
+        panic!()
+    };
+    assert!(close(point.position, Vec3::new(1.0, 2.0, 3.0)));
+    assert!(close(point.intensity, Vec3::new(2.0, 1.0, 0.5)));
+    assert_eq!(point.attenuation, Attenuation::inverse_square(Some(10.0)));
+    // Spot: outer π/4 → 45°, inner 0.2 rad → 11.459°, pointing down.
+    let lucent_gltf::Light::Spot(spot) = model.lights()[1] else {
+        panic!()
+    };
+    assert!(close(spot.position, Vec3::new(0.0, 5.0, 0.0)));
+    assert!(close(spot.direction, Vec3::NEG_Y), "{}", spot.direction);
+    assert!((spot.cutoff_degrees - 45.0).abs() < 1e-4);
+    assert!((spot.inner_cutoff_degrees.unwrap() - 11.459_156).abs() < 1e-4);
+    assert_eq!(spot.exponent, 0.0);
+    assert!(close(spot.intensity, Vec3::ONE));
+    assert_eq!(spot.attenuation, Attenuation::inverse_square(None));
+    // Directional under node 1: its direction turns with the parent.
+    let lucent_gltf::Light::Directional(sun) = model.lights()[2] else {
+        panic!()
+    };
+    assert!(close(sun.direction, Vec3::NEG_Y));
+    assert!(close(
+        sun.intensity,
+        Vec3::splat(1.0 / std::f32::consts::PI)
+    ));
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    assert_eq!(spawned.lights, 3);
+    assert_eq!(world.query::<&PointLight>().iter(&world).count(), 1);
+    assert_eq!(world.query::<&SpotLight>().iter(&world).count(), 1);
+    assert_eq!(world.query::<&DirectionalLight>().iter(&world).count(), 1);
+    // Under a parent placed at (10, 0, 0) and turned 180° about Y (two levels up), the
+    // spawned lights are placed by it: (1, 2, 3) ↦ (9, 2, −3); −Y stays −Y.
+    let mut world = World::new();
+    let grandparent = world
+        .spawn(Transform::from_translation(Vec3::new(10.0, 0.0, 0.0)))
+        .id();
+    let parent = world
+        .spawn((
+            Transform::IDENTITY.with_rotation(Quat::from_rotation_y(std::f32::consts::PI)),
+            ChildOf(grandparent),
+        ))
+        .id();
+    model.spawn(&mut world, Some(parent));
+    let point = *world.query::<&PointLight>().single(&world).unwrap();
+    assert!(
+        close(point.position, Vec3::new(9.0, 2.0, -3.0)),
+        "{}",
+        point.position
+    );
+    let spot = *world.query::<&SpotLight>().single(&world).unwrap();
+    assert!(close(spot.position, Vec3::new(10.0, 5.0, 0.0)) && close(spot.direction, Vec3::NEG_Y));
+}
+
+fn quad_positions(bin: &mut Bin) -> Value {
+    let view = bin.view(
+        &f32s(&[0., 0., 0., 1., 0., 0., 0., 1., 0., 1., 1., 0.]),
+        None,
+    );
+    json!({ "bufferView": view, "componentType": 5126, "count": 4, "type": "VEC3",
+            "min": [0, 0, 0], "max": [1, 1, 0] })
+}
+
+#[test]
+fn strips_and_fans_become_lists_lines_are_skipped_and_primitives_become_children() {
+    let mut bin = Bin::default();
+    let positions = quad_positions(&mut bin);
+    let mut json = json!({
+        "asset": { "version": "2.0" },
+        "scene": 0, "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [
+            { "attributes": { "POSITION": 0 }, "mode": 5 },
+            { "attributes": { "POSITION": 0 }, "mode": 6 },
+            { "attributes": { "POSITION": 0 }, "mode": 1 },
+            { "attributes": { "POSITION": 0 }, "mode": 4 }
+        ] }],
+        "accessors": [positions]
+    });
+    bin.finish(&mut json);
+    let model = import(&json).unwrap();
+    assert_eq!(
+        model.warnings(),
+        &[
+            "mesh 0 primitive 2: mode LINES skipped".to_owned(),
+            "mesh 0 primitive 3: 4 vertices is not a multiple of 3; the last 1 dropped".to_owned()
+        ]
+    );
+    let s = model.summary();
+    // The node plus one child per drawn primitive; strip 2 + fan 2 + list 1 triangles.
+    assert_eq!((s.entities, s.meshes, s.triangles), (4, 3, 5));
+    let [v0, v1, v2, v3] = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)];
+    let p = model.primitives();
+    // Strip triangle i: (i, i+1+i%2, i+2−i%2) → (0,1,2), (1,3,2); un-indexed (no NORMAL).
+    assert_eq!(p[0].mesh.positions(), &[v0, v1, v2, v1, v3, v2]);
+    // Fan triangle i: (i+1, i+2, 0) → (1,2,0), (2,3,0).
+    assert_eq!(p[1].mesh.positions(), &[v1, v2, v0, v2, v3, v0]);
+    assert_eq!(p[2].mesh.positions(), &[v0, v1, v2]);
+    assert_eq!((p[2].gltf_mesh, p[2].gltf_primitive), (0, 3));
+    assert_eq!(p[0].mesh.name(), "test/mesh 0 primitive 0");
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    let node = spawned.entities[0];
+    assert!(world.get::<MeshHandle>(node).is_none());
+    for (k, &child) in spawned.entities[1..].iter().enumerate() {
+        assert_eq!(world.get::<ChildOf>(child).unwrap().parent(), node);
+        assert_eq!(world.get::<MeshHandle>(child), Some(&MeshHandle(k as u32)));
+        assert_eq!(world.get::<Transform>(child), Some(&Transform::IDENTITY));
+        assert_eq!(
+            world.get::<Name>(child).unwrap().as_str(),
+            format!("node 0 primitive {k}")
+        );
+    }
+}
+
+#[test]
+fn normalized_integer_attributes_strides_and_byte_indices() {
+    let mut bin = Bin::default();
+    // Interleaved POSITION + NORMAL, stride 24.
+    let interleaved = f32s(&[
+        0., 0., 0., 0., 0., 1., 1., 0., 0., 0., 0., 1., 0., 1., 0., 0., 0., 1.,
+    ]);
+    let v0 = bin.view(&interleaved, Some(24));
+    // COLOR_0: normalized u8 VEC3, padded to a stride of 4.
+    let v1 = bin.view(&[255, 0, 128, 0, 0, 255, 0, 0, 51, 102, 204, 0], Some(4));
+    // TEXCOORD_0: normalized u16 VEC2.
+    let uv: Vec<u8> = [0u16, 0, 65535, 0, 0, 65535]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let v2 = bin.view(&uv, None);
+    // Indices: u8.
+    let v3 = bin.view(&[0, 1, 2], None);
+    let mut json = json!({
+        "asset": { "version": "2.0" },
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "NORMAL": 1, "COLOR_0": 2, "TEXCOORD_0": 3 }, "indices": 4 }] }],
+        "accessors": [
+            { "bufferView": v0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0] },
+            { "bufferView": v0, "byteOffset": 12, "componentType": 5126, "count": 3, "type": "VEC3" },
+            { "bufferView": v1, "componentType": 5121, "normalized": true, "count": 3, "type": "VEC3" },
+            { "bufferView": v2, "componentType": 5123, "normalized": true, "count": 3, "type": "VEC2" },
+            { "bufferView": v3, "componentType": 5121, "count": 3, "type": "SCALAR" }
+        ]
+    });
+    bin.finish(&mut json);
+    let model = import(&json).unwrap();
+    let mesh = &model.primitives()[0].mesh;
+    assert_eq!(mesh.positions(), &[Vec3::ZERO, Vec3::X, Vec3::Y]);
+    assert_eq!(mesh.normals(), &[Vec3::Z; 3]);
+    assert_eq!(mesh.indices(), &[0, 1, 2]);
+    // c / 255.
+    let colors = mesh.colors().unwrap();
+    assert!(close(colors[0], Vec3::new(1.0, 0.0, 128.0 / 255.0)));
+    assert!(close(colors[2], Vec3::new(0.2, 0.4, 0.8)));
+    // c / 65535.
+    assert_eq!(mesh.uvs().unwrap(), &[Vec2::ZERO, Vec2::X, Vec2::Y]);
+    assert!(model.warnings().is_empty(), "{:?}", model.warnings());
+}
+
+#[test]
+fn a_sparse_accessor_without_buffer_view_starts_from_zeros() {
+    let mut bin = Bin::default();
+    let indices = bin.view(&[1, 2], None);
+    let values = bin.view(&f32s(&[1., 0., 0., 0., 1., 0.]), None);
+    let mut json = json!({
+        "asset": { "version": "2.0" },
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
+        "accessors": [{ "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0],
+            "sparse": { "count": 2,
+                "indices": { "bufferView": indices, "componentType": 5121 },
+                "values": { "bufferView": values } } }]
+    });
+    bin.finish(&mut json);
+    let model = import(&json).unwrap();
+    assert_eq!(
+        model.primitives()[0].mesh.positions(),
+        &[Vec3::ZERO, Vec3::X, Vec3::Y]
+    );
+}
+
+#[test]
+fn material_modes_textures_and_samplers() {
+    let mut png = Vec::new();
+    image::RgbaImage::from_raw(2, 1, vec![255, 0, 0, 255, 0, 0, 255, 128])
+        .unwrap()
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let mut bin = Bin::default();
+    let positions = quad_positions(&mut bin);
+    let uvs = bin.view(&f32s(&[0., 0., 1., 0., 0., 1., 1., 1.]), None);
+    let image_view = bin.view(&png, None);
+    let primitive = |material: usize| json!({ "attributes": { "POSITION": 0, "TEXCOORD_0": 1 }, "material": material, "indices": 2 });
+    let index_view = bin.view(&[0, 1, 2], None);
+    let mut json = json!({
+        "asset": { "version": "2.0" },
+        "extensionsUsed": ["KHR_materials_unlit"],
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [{ "mesh": 0 }],
+        "meshes": [{ "primitives": [primitive(0), primitive(1), primitive(2), primitive(3), primitive(4)] }],
+        "accessors": [positions,
+            { "bufferView": uvs, "componentType": 5126, "count": 4, "type": "VEC2" },
+            { "bufferView": index_view, "componentType": 5121, "count": 3, "type": "SCALAR" }],
+        "images": [{ "bufferView": image_view, "mimeType": "image/png", "name": "checker" }],
+        "samplers": [{ "magFilter": 9728, "minFilter": 9984, "wrapS": 33071, "wrapT": 33648 }],
+        "textures": [{ "source": 0, "sampler": 0 }, { "source": 0 }],
+        "materials": [
+            { "name": "mask", "alphaMode": "MASK", "alphaCutoff": 0.3, "doubleSided": true,
+              "emissiveFactor": [0.1, 0.2, 0.3], "normalTexture": { "index": 0 } },
+            { "name": "blend", "alphaMode": "BLEND",
+              "pbrMetallicRoughness": { "baseColorFactor": [1, 1, 1, 0.5], "baseColorTexture": { "index": 0, "texCoord": 1 } } },
+            { "name": "flat", "extensions": { "KHR_materials_unlit": {} },
+              "pbrMetallicRoughness": { "baseColorTexture": { "index": 1 }, "roughnessFactor": 0.5 } },
+            { "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } } },
+            { "pbrMetallicRoughness": { "baseColorTexture": { "index": 1 } } }
+        ]
+    });
+    bin.finish(&mut json);
+    let model = import(&json).unwrap();
+    let m: Vec<&Material> = model.materials().iter().map(|m| &m.material).collect();
+    assert_eq!(m[0].alpha_mode, AlphaMode::Mask(0.3));
+    assert!(m[0].two_sided);
+    assert_eq!(m[0].emissive, Vec3::new(0.1, 0.2, 0.3));
+    assert_eq!((m[1].alpha_mode, m[1].alpha), (AlphaMode::Blend, 0.5));
+    assert!(m[2].unlit);
+    assert_eq!(
+        m[2].lighting,
+        Lighting::CookTorrance {
+            roughness: 0.5,
+            metallic: 1.0
+        }
+    );
+    // α = 0.25, f = 2/0.0625 − 2 = 30.
+    assert!((m[2].shininess - 30.0).abs() < 1e-4);
+    // Texture 1 (image 0, default sampler) first, then texture 0 (image 0, sampler 0);
+    // material 4 reuses the first.
+    let imported = model.materials();
+    assert_eq!(
+        [
+            imported[1].texture,
+            imported[2].texture,
+            imported[3].texture,
+            imported[4].texture
+        ],
+        [None, Some(0), Some(1), Some(0)]
+    );
+    assert_eq!(model.textures().len(), 2);
+    assert_eq!(
+        model.textures()[0].sampler(),
+        lucent_scene::Sampler::default()
+    );
+    let s0 = model.textures()[1].sampler();
+    assert_eq!(
+        (s0.mag_filter, s0.min_filter, s0.mipmap_filter),
+        (Filter::Nearest, Filter::Nearest, Some(Filter::Nearest))
+    );
+    assert_eq!(
+        (s0.address_u, s0.address_v),
+        (AddressMode::ClampToEdge, AddressMode::MirroredRepeat)
+    );
+    let texture = &model.textures()[0];
+    assert_eq!(
+        (texture.width(), texture.height(), texture.levels().len()),
+        (2, 1, 2)
+    );
+    assert_eq!(texture.rgba(), &[255, 0, 0, 255, 0, 0, 255, 128]);
+    assert_eq!(texture.name(), "test/checker");
+    let warnings = model.warnings();
+    assert!(
+        warnings.contains(&"material 0 `mask`: normalTexture not supported; ignored".to_owned()),
+        "{warnings:?}"
+    );
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.starts_with("material 1 `blend`: baseColorTexture uses TEXCOORD_1")),
+        "{warnings:?}"
+    );
+    let s = model.summary();
+    assert_eq!((s.entities, s.materials, s.textures), (6, 5, 2));
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    assert_eq!(world.resource::<Textures>().len(), 2);
+    let textures: Vec<_> = spawned.entities[1..]
+        .iter()
+        .map(|&e| {
+            world
+                .get::<Material>(e)
+                .unwrap()
+                .diffuse_texture
+                .map(|t| t.0)
+        })
+        .collect();
+    assert_eq!(textures, [None, None, Some(0), Some(1), Some(0)]);
+}
+
+#[test]
+fn frame_camera_fits_the_bounding_sphere() {
+    let bounds = lucent_gltf::Bounds {
+        min: [-1.0, -1.0, -1.0],
+        max: [1.0, 1.0, 3.0],
+    };
+    let camera = lucent_gltf::frame_camera(&bounds);
+    camera.validate().unwrap();
+    // Centre (0, 0, 1), radius √(4+4+16)/2 = √6; d = 1.1 √6 / sin 22.5°.
+    let d = 1.1 * 6f32.sqrt() / 22.5f32.to_radians().sin();
+    assert_eq!(camera.target, Vec3::new(0.0, 0.0, 1.0));
+    let offset = camera.position - camera.target;
+    assert!((offset.length() - d).abs() < 1e-4);
+    assert!(close(
+        offset.normalize(),
+        Vec3::new(0.0, 0.35, 1.0).normalize()
+    ));
+    let Projection::Perspective {
+        fov_y_degrees,
+        near,
+        far,
+    } = camera.projection
+    else {
+        panic!()
+    };
+    assert_eq!(fov_y_degrees, 45.0);
+    assert!((near - d / 100.0).abs() < 1e-5 && (far - d * 100.0).abs() < 1e-2);
+    // The sphere's angular radius asin(r/d) is within half the field of view, with margin.
+    let angular = (6f32.sqrt() / d).asin().to_degrees();
+    assert!(angular < 22.5 / 1.05, "{angular}");
+    // A single point still gives a usable camera.
+    lucent_gltf::frame_camera(&lucent_gltf::Bounds {
+        min: [2.0; 3],
+        max: [2.0; 3],
+    })
+    .validate()
+    .unwrap();
+}
+
+#[test]
+fn cameras_compose_parent_transforms_and_accept_an_infinite_far_plane() {
+    let s = std::f32::consts::FRAC_1_SQRT_2;
+    let mut bin = Bin::default();
+    let positions = quad_positions(&mut bin);
+    let mut json = json!({
+        "asset": { "version": "2.0" },
+        "scenes": [{ "nodes": [0, 2] }],
+        "nodes": [
+            { "translation": [0, 0, 5], "children": [1] },
+            // +90° about Y: the camera's −Z turns into −X.
+            { "rotation": [0, s, 0, s], "camera": 0 },
+            { "mesh": 0, "children": [3] },
+            { "translation": [0, 0, 10], "camera": 1 }
+        ],
+        "cameras": [
+            { "type": "perspective", "perspective": { "yfov": 1.0, "znear": 0.5 } },
+            { "type": "orthographic", "orthographic": { "xmag": 2, "ymag": 3, "znear": 0, "zfar": 50 } }
+        ],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0 } }] }],
+        "accessors": [positions]
+    });
+    bin.finish(&mut json);
+    let model = import(&json).unwrap();
+    let [first, second] = [model.cameras()[0], model.cameras()[1]];
+    assert!(close(first.position, Vec3::new(0.0, 0.0, 5.0)));
+    assert!(
+        close(first.target, Vec3::new(-1.0, 0.0, 5.0)),
+        "{}",
+        first.target
+    );
+    assert!(close(first.up, Vec3::Y));
+    // No zfar: an infinite far plane.
+    assert_eq!(
+        first.projection,
+        Projection::Perspective {
+            fov_y_degrees: 1f32.to_degrees(),
+            near: 0.5,
+            far: f32::INFINITY
+        }
+    );
+    first.validate().unwrap();
+    // Orthographic znear 0 (allowed by glTF, not by Lucent) becomes zfar · 1e-6.
+    assert_eq!(
+        second.projection,
+        Projection::Orthographic {
+            height: 6.0,
+            near: 50.0 * 1e-6,
+            far: 50.0
+        }
+    );
+    assert!(
+        model
+            .warnings()
+            .iter()
+            .any(|w| w.contains("camera 1: orthographic znear 0 replaced"))
+    );
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    assert_eq!((spawned.cameras, model.summary().cameras), (1, 2));
+    // The first in spawn order (pre-order: node 0, 1, 2, 3) is the one spawned.
+    assert_eq!(
+        world.get::<lucent_scene::Camera>(spawned.entities[1]),
+        Some(&first)
+    );
+}

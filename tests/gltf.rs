@@ -1,0 +1,191 @@
+//! glTF models drawn: every Khronos sample of `../shared/gltf-samples/` imports and
+//! renders on every backend with something specific checked, several match the
+//! reference (SPEC §5), renders repeat byte for byte, and scene files place models.
+
+use crate::support::accuracy::check_against_reference;
+use crate::support::{backends, channel_distance, gpu, output_dir, rgb};
+use bevy_ecs::world::World;
+use glam::Vec3;
+use lucent::gltf::ImportOptions;
+use lucent_render::Renderer;
+use lucent_scene::{Camera, Material, Projection, propagate_transforms};
+use std::path::PathBuf;
+
+fn sample(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/gltf-samples")
+        .join(name)
+}
+
+/// The world `lucent render MODEL` draws (framed, lit, sRGB output).
+fn model(name: &str) -> World {
+    model_with(name, &ImportOptions::default())
+}
+
+fn model_with(name: &str, options: &ImportOptions) -> World {
+    let mut world = World::new();
+    lucent::model::model_world(&sample(name), options, &mut world)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    world
+}
+
+const SAMPLES: [&str; 9] = [
+    "Box.gltf",
+    "BoxAnimated.gltf",
+    "BoxTextured.gltf",
+    "BoxVertexColors.gltf",
+    "Cameras.gltf",
+    "SimpleMeshes.gltf",
+    "SimpleSparseAccessor.gltf",
+    "Triangle.gltf",
+    "TriangleWithoutIndices.gltf",
+];
+
+#[test]
+fn every_sample_renders_on_every_backend_identically_twice() {
+    for name in SAMPLES {
+        for backend in backends() {
+            let gpu = gpu(backend);
+            let render = || {
+                let mut world = model(name);
+                Renderer::new(gpu.clone())
+                    .render(&mut world, 96, 72)
+                    .unwrap_or_else(|e| panic!("{name} on {}: {e}", gpu.adapter))
+            };
+            let first = render();
+            assert!(
+                first.pixels().any(|p| p.0 != first.get_pixel(0, 0).0),
+                "{name} on {}: the image is uniform (nothing drawn)",
+                gpu.adapter
+            );
+            assert_eq!(
+                first.as_raw(),
+                render().as_raw(),
+                "{name} on {}: two renders differ",
+                gpu.adapter
+            );
+        }
+    }
+}
+
+#[test]
+fn textured_vertex_coloured_and_instanced_samples_match_the_reference() {
+    // BoxTextured: an sRGB base-colour texture with mipmaps (the sampler is
+    // LINEAR_MIPMAP_LINEAR) on a Cook-Torrance box; 64×48 minifies the 256×256 image.
+    for (name, width, height) in [
+        ("BoxTextured.gltf", 160, 120),
+        ("BoxTextured.gltf", 64, 48),
+        ("BoxVertexColors.gltf", 160, 120),
+        ("SimpleMeshes.gltf", 160, 120),
+        ("Cameras.gltf", 160, 120),
+        ("Box.gltf", 160, 120),
+    ] {
+        let case = format!("gltf-{}-{width}", name.trim_end_matches(".gltf"));
+        check_against_reference(&case, || model(name), width, height);
+    }
+    // Every shading model and reflection model override, on the textured box.
+    for shading in lucent_scene::Shading::ALL {
+        for lighting in [
+            lucent_scene::LightingModel::Phong,
+            lucent_scene::LightingModel::BlinnPhong,
+        ] {
+            let options = ImportOptions {
+                shading: Some(shading),
+                lighting: Some(lighting),
+                ..ImportOptions::default()
+            };
+            let case = format!("gltf-BoxTextured-{shading:?}-{lighting:?}");
+            check_against_reference(&case, || model_with("BoxTextured.gltf", &options), 96, 72);
+        }
+    }
+}
+
+/// The pixel the world point `p` projects to under the world's camera, for an image
+/// of `width × height` (pixel centres at +½, y down).
+fn pixel_of(world: &mut World, p: Vec3, width: u32, height: u32) -> (u32, u32) {
+    let camera = *world.query::<&Camera>().single(world).unwrap();
+    let clip = camera.view(width as f32 / height as f32).view_projection * p.extend(1.0);
+    let ndc = clip.truncate() / clip.w;
+    (
+        ((ndc.x + 1.0) * 0.5 * width as f32) as u32,
+        ((1.0 - ndc.y) * 0.5 * height as f32) as u32,
+    )
+}
+
+#[test]
+fn an_unlit_override_shows_each_samples_base_colour() {
+    // With every material unlit, a pixel shows ρ_d (times the texture and vertex
+    // colour), sRGB-encoded: the colour the file dictates. Box.gltf's material has
+    // baseColorFactor (0.8, 0, 0): sRGB-encoded 0.8 → 231, so (231, 0, 0) at the box's
+    // centre.
+    for backend in backends() {
+        let mut world = model("Box.gltf");
+        for mut m in world.query::<&mut Material>().iter_mut(&mut world) {
+            m.unlit = true;
+        }
+        let (x, y) = pixel_of(&mut world, Vec3::ZERO, 96, 72);
+        let image = Renderer::new(gpu(backend))
+            .render(&mut world, 96, 72)
+            .unwrap();
+        let want = [
+            (255.0 * lucent_scene::linear_to_srgb(0.8)).round() as u8,
+            0,
+            0,
+        ];
+        let got = rgb(&image, x, y);
+        assert!(
+            channel_distance(got, want) <= 1,
+            "{}: Box centre {got:?}, expected {want:?}",
+            backend.name()
+        );
+    }
+}
+
+#[test]
+fn cameras_sample_renders_through_its_first_camera() {
+    // Cameras.gltf: the first camera is perspective (yfov 0.7 rad); the world has that
+    // camera only (no framing camera was added).
+    let mut world = model("Cameras.gltf");
+    let cameras: Vec<Camera> = world.query::<&Camera>().iter(&world).copied().collect();
+    assert_eq!(cameras.len(), 1);
+    match cameras[0].projection {
+        Projection::Perspective { fov_y_degrees, .. } => {
+            assert!((fov_y_degrees - 0.7f32.to_degrees()).abs() < 1e-4)
+        }
+        other => panic!("expected the perspective camera, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_scene_file_places_a_model_as_a_subtree() {
+    // Two copies of SimpleMeshes under entities at x = ±1.5, the right one turned 180°
+    // about Y; the scene's own camera stays the only one.
+    let dir = output_dir("gltf-in-scene");
+    let samples = sample("");
+    std::fs::copy(samples.join("Cameras.gltf"), dir.join("Cameras.gltf")).unwrap();
+    let text = r#"Scene(ambient: (0.4, 0.4, 0.4),
+        camera: (position: (0.0, 0.5, 6.0)),
+        lights: [Directional(direction: (-0.3, -0.5, -1.0), intensity: (0.8, 0.8, 0.8))],
+        entities: [
+          (name: "left", transform: (translation: (-1.5, -0.5, 0.0)), mesh: Gltf("Cameras.gltf")),
+          (name: "right", transform: (translation: (1.5, -0.5, 0.0), rotation_degrees: (0.0, 30.0, 0.0)),
+           children: [(mesh: Gltf("Cameras.gltf"), transform: (scale: (0.5, 0.5, 0.5)))]),
+        ])"#;
+    std::fs::write(dir.join("scene.ron"), text).unwrap();
+    let scene = lucent::load_scene(Some(&dir.join("scene.ron"))).unwrap_or_else(|e| panic!("{e}"));
+    let make = || lucent::world_from(&scene);
+    let mut world = make();
+    assert_eq!(world.query::<&Camera>().iter(&world).count(), 1);
+    let mut schedule = bevy_ecs::schedule::Schedule::default();
+    schedule.add_systems(propagate_transforms);
+    schedule.run(&mut world);
+    let drawn = world
+        .query::<(&lucent_scene::MeshHandle, &lucent_scene::GlobalTransform)>()
+        .iter(&world)
+        .count();
+    assert_eq!(drawn, 2, "one quad per placed model");
+    check_against_reference("gltf-in-scene", make, 160, 120);
+    // Without an importer the same file is an error naming the field.
+    let e = lucent_scene::SceneFile::load(&dir.join("scene.ron")).unwrap_err();
+    assert!(e.to_string().contains("entities[0] `left`.mesh"), "{e}");
+}
