@@ -9,22 +9,23 @@
 //   group 1: instances (one per drawable entity), materials (one per distinct material),
 //            draw_list (this frame's instance slots: draw i of an instanced draw reads
 //            instance draw_list[instance_index]; instanced draws are ranges of it)
-//   group 2: the diffuse texture and its sampler (TEXTURED only)
+//   group 2: the diffuse texture and its sampler (TEXTURED only), the emissive texture
+//            and its sampler (EMISSIVE_TEXTURED only)
 //
 // Pipeline-overridable constants (set per PipelineKey, never by editing this text)
 //   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
 //              back-face code is compiled out, so one-sided materials pay nothing.
 //   HAS_POINT, HAS_DIRECTIONAL, HAS_SPOT: which light kinds the frame has.
-//   LIGHTING: the reflection model; UNLIT: no lighting; TEXTURED: sample the texture.
+//   LIGHTING: the reflection model; UNLIT: no lighting; TEXTURED: sample the diffuse
+//   texture; EMISSIVE_TEXTURED: sample the emissive texture.
 //   SPECULAR: false when ρ_sp = 0 under Phong or Blinn-Phong, so the specular term is
 //             never evaluated (it would be exactly 0).
 //   ALPHA: 0 opaque (alpha 1), 1 mask (alpha test against the material's cutoff, then
 //          opaque), 2 blend. Alpha is the material's times the texture's (SPEC §6).
 //
 // Modulation (see lucent_scene::Material): lighting is split into `base` (ambient +
-// diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular` (which
-// starts at the emissive colour ρ_e, SPEC §6). The fragment writes
-// clamp(texture · base + specular).
+// diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular`. The
+// fragment writes clamp(texture · base + specular + ρ_e · emissive texture) (SPEC §6).
 //
 // NaN guards: every input is validated finite on the CPU, so the guards below compare
 // squared lengths and denominators against thresholds; none relies on `x != x`, which a
@@ -79,6 +80,8 @@ override TEXTURED: bool = false;
 override SPECULAR: bool = true;
 // 0: opaque, 1: mask, 2: blend (see the header).
 override ALPHA: u32 = 0u;
+// The material samples `emissive_texture` (group 2).
+override EMISSIVE_TEXTURED: bool = false;
 
 struct Instance {
     model: mat4x4<f32>,
@@ -108,6 +111,8 @@ struct MaterialData {
 @group(1) @binding(2) var<storage, read> draw_list: array<u32>;
 @group(2) @binding(0) var diffuse_texture: texture_2d<f32>;
 @group(2) @binding(1) var diffuse_sampler: sampler;
+@group(2) @binding(2) var emissive_texture: texture_2d<f32>;
+@group(2) @binding(3) var emissive_sampler: sampler;
 
 // Squared lengths at or below this are treated as zero vectors.
 const TINY: f32 = 1e-20;
@@ -254,9 +259,9 @@ fn positional(light: Light, p: vec3<f32>) -> Incidence {
 fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData) -> Lit {
     let rho_d = tint * material.diffuse.rgb;
     if UNLIT {
-        return lit(rho_d, material.emissive.rgb);
+        return lit(rho_d, vec3<f32>(0.0));
     }
-    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb, material.emissive.rgb);
+    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb, vec3<f32>(0.0));
     let n2 = dot(normal, normal);
     if n2 <= TINY {
         return color;
@@ -321,13 +326,18 @@ fn to_clip(relative: vec3<f32>) -> vec4<f32> {
 // texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
 // `alpha` is the material's diffuse.w, read once per vertex (flat, Gouraud) or with the
 // material (Phong).
-// `alpha_cutoff`: x = the material's alpha times the vertex alpha, y = its mask cutoff.
-fn output(base: vec3<f32>, specular: vec3<f32>, uv: vec2<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {
+// `emissive`: ρ_e; `alpha_cutoff`: x = the material's alpha times the vertex alpha, y =
+// its mask cutoff.
+fn output(base: vec3<f32>, specular: vec3<f32>, emissive: vec3<f32>, uv: vec2<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {
     var t = vec4<f32>(1.0);
     if TEXTURED {
         t = textureSample(diffuse_texture, diffuse_sampler, uv);
     }
-    let color = clamp(t.rgb * base + specular, vec3<f32>(0.0), vec3<f32>(1.0));
+    var e = emissive;
+    if EMISSIVE_TEXTURED {
+        e = e * textureSample(emissive_texture, emissive_sampler, uv).rgb;
+    }
+    let color = clamp(t.rgb * base + specular + e, vec3<f32>(0.0), vec3<f32>(1.0));
     if ALPHA == 0u {
         return vec4<f32>(color, 1.0);
     }
@@ -392,6 +402,7 @@ struct FlatVarying {
     @location(4) uv: vec2<f32>,
     // The material's alpha (the same on every vertex of an instance).
     @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
+    @location(6) @interpolate(flat, either) emissive: vec3<f32>,
 };
 
 @vertex
@@ -405,6 +416,7 @@ fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> Flat
     out.clip = to_clip(world_point(instance, in.position));
     out.uv = in.uv;
     out.alpha_cutoff = vec2<f32>(material.diffuse.w * in.tint0.a, material.emissive.w);
+    out.emissive = material.emissive.rgb;
     let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0.rgb, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
@@ -418,6 +430,7 @@ fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @locat
     return output(
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
+        in.emissive,
         in.uv,
         in.alpha_cutoff,
     );
@@ -444,6 +457,7 @@ struct GouraudVarying {
     @location(4) uv: vec2<f32>,
     @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
     @location(6) vertex_alpha: f32,
+    @location(7) @interpolate(flat, either) emissive: vec3<f32>,
 };
 
 @vertex
@@ -456,6 +470,7 @@ fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) ->
     let material = materials[instance.material.x];
     out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
     out.vertex_alpha = in.tint.a;
+    out.emissive = material.emissive.rgb;
     let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint.rgb, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
@@ -469,6 +484,7 @@ fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> 
     return output(
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
+        in.emissive,
         in.uv,
         in.alpha_cutoff * vec2<f32>(in.vertex_alpha, 1.0),
     );
@@ -506,5 +522,5 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
     // `lighting` re-normalises the interpolated normal.
     let material = materials[in.material];
     let c = lighting(in.relative_position, normal, in.tint.rgb, material);
-    return output(c.base, c.specular, in.uv, vec2<f32>(material.diffuse.w * in.tint.a, material.emissive.w));
+    return output(c.base, c.specular, material.emissive.rgb, in.uv, vec2<f32>(material.diffuse.w * in.tint.a, material.emissive.w));
 }

@@ -618,3 +618,42 @@ fn vertex_alpha_multiplies_the_material_alpha_in_every_shading_model() {
         }
     }
 }
+
+#[test]
+fn the_emissive_texture_multiplies_the_emissive_colour() {
+    // Emissive (1, 0.5, 0.25) times an sRGB emissive texture whose left texel is
+    // (255, 188, 0) and right texel (0, 0, 255), no light and no ambient: the left half
+    // shows (1, 0.5 · srgb⁻¹(188/255), 0), the right half (0, 0, 0.25), in every shading
+    // model, with a diffuse texture beside it (ambient-only, so it adds nothing).
+    let glow = srgb_to_linear(188.0 / 255.0);
+    for shading in Shading::ALL {
+        let make = move || {
+            let mut w = ortho_world(2.0);
+            let quad = add_quad(&mut w, 2.0, 2.0);
+            let emissive = add_texture(
+                &mut w,
+                two_texels([255, 188, 0, 255], [0, 0, 255, 255], ColorSpace::Srgb),
+            );
+            let diffuse = add_texture(
+                &mut w,
+                two_texels([9, 9, 9, 255], [200, 200, 200, 255], ColorSpace::Linear),
+            );
+            w.spawn((
+                quad,
+                Material {
+                    emissive: Vec3::new(1.0, 0.5, 0.25),
+                    emissive_texture: Some(emissive),
+                    diffuse_texture: Some(diffuse),
+                    shading,
+                    ..Material::default()
+                },
+                Transform::IDENTITY,
+            ));
+            w
+        };
+        let what = format!("{shading:?} emissive texture");
+        assert_pixel(make, 32, 8, 16, to_u8([1.0, 0.5 * glow, 0.0]), 1, &what);
+        assert_pixel(make, 32, 24, 16, to_u8([0.0, 0.0, 0.25]), 1, &what);
+        check_against_reference(&format!("emissive-texture-{shading:?}"), make, 32, 32);
+    }
+}

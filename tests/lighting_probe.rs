@@ -404,6 +404,7 @@ fn reference(batch: &Batch, probe: &Probe) -> Option<DVec3> {
         blend: None,
         mask: None,
         emissive: DVec3::ZERO,
+        emissive_texture: None,
         two_sided: false,
         lighting: match batch.model {
             Model::Phong => Lighting::Phong,

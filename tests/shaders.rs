@@ -93,7 +93,8 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
         checked += 1;
     }
     // Lit: 3 shading × (Phong and Blinn-Phong with or without a specular term, plus
-    // Cook-Torrance, which always has one) × 8 light-kind sets × textured or not ×
-    // opaque/mask/blend × 3 face modes; unlit keys drop the lighting axes: 3 × 2 × 3 × 3.
-    assert_eq!(checked, 3 * (2 * 2 + 1) * 8 * 2 * 3 * 3 + 3 * 2 * 3 * 3);
+    // Cook-Torrance, which always has one) × 8 light-kind sets ×
+    // opaque/mask/blend × 3 face modes, each with or without a diffuse and an emissive
+    // texture; unlit keys drop the lighting axes: 3 × 4 × 3 × 3.
+    assert_eq!(checked, 3 * (2 * 2 + 1) * 8 * 4 * 3 * 3 + 3 * 4 * 3 * 3);
 }

@@ -27,8 +27,9 @@
 //!   `specular = 0.04` (glTF's dielectric `F₀`) and
 //!   `shininess = `[`roughness_to_shininess`]`(roughness)` (used if
 //!   [`ImportOptions::lighting`] selects Phong or Blinn-Phong); `emissiveFactor` →
-//!   `emissive`; `alphaMode`, `alphaCutoff`, `doubleSided`, `KHR_materials_unlit`.
-//!   Other textures are ignored with a warning.
+//!   `emissive`, `emissiveTexture` → `emissive_texture` (sRGB); `alphaMode`,
+//!   `alphaCutoff`, `doubleSided`, `KHR_materials_unlit`. Other textures
+//!   (metallic-roughness, normal, occlusion) are ignored with a warning.
 //! - **Nodes**: TRS or a decomposed matrix (skew is an error) → `Transform`;
 //!   `ChildOf` the parent's entity.
 //! - **Cameras** and **lights** are placed in world space by the rest pose;

@@ -15,16 +15,19 @@ use lucent_scene::{
 use std::collections::HashMap;
 use std::sync::Arc;
 
-/// A material as imported: the Lucent [`Material`] (its `diffuse_texture` is `None`
-/// here; [`crate::Model::spawn`] fills it in) and the texture it samples.
+/// A material as imported: the Lucent [`Material`] (its `diffuse_texture` and
+/// `emissive_texture` are `None` here; [`crate::Model::spawn`] fills them in) and the
+/// textures it samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImportedMaterial {
     /// The glTF name; `None` for unnamed materials and for the glTF default material.
     pub name: Option<String>,
-    /// The Lucent material (`diffuse_texture: None`).
+    /// The Lucent material (no texture handles yet).
     pub material: Material,
     /// Index into [`crate::Model::textures`] of the base colour texture, if any.
     pub texture: Option<usize>,
+    /// Index into [`crate::Model::textures`] of the emissive texture, if any.
+    pub emissive_texture: Option<usize>,
 }
 
 /// The converted materials (the glTF default material last) and the textures they use.
@@ -136,6 +139,7 @@ impl<'r, 'a> Converter<'r, 'a> {
             name: None,
             material: default,
             texture: None,
+            emissive_texture: None,
         });
         Ok(Materials {
             materials,
@@ -211,7 +215,6 @@ impl<'r, 'a> Converter<'r, 'a> {
             None => format!("material {i}"),
         };
         for (what, present) in [
-            ("emissiveTexture", m.emissive_texture.is_some()),
             (
                 "metallicRoughnessTexture",
                 pbr.metallic_roughness_texture.is_some(),
@@ -224,22 +227,37 @@ impl<'r, 'a> Converter<'r, 'a> {
                     .push(format!("{label}: {what} not supported; ignored"));
             }
         }
-        let texture = match &pbr.base_color_texture {
-            Some(info) if info.tex_coord != 0 => {
-                self.warnings.push(format!(
-                    "{label}: baseColorTexture uses TEXCOORD_{}; only TEXCOORD_0 is supported; texture dropped",
-                    info.tex_coord
-                ));
-                None
-            }
-            Some(info) => Some(self.texture(info.index.value())?),
-            None => None,
-        };
+        let texture =
+            self.texture_info(&label, "baseColorTexture", pbr.base_color_texture.as_ref())?;
+        let emissive_texture =
+            self.texture_info(&label, "emissiveTexture", m.emissive_texture.as_ref())?;
         Ok(ImportedMaterial {
             name: m.name.clone(),
             material,
             texture,
+            emissive_texture,
         })
+    }
+
+    /// The model texture of a material's texture reference (both kinds are sRGB);
+    /// `None` (with a warning) for coordinate sets other than TEXCOORD_0.
+    fn texture_info(
+        &mut self,
+        label: &str,
+        what: &str,
+        info: Option<&json::texture::Info>,
+    ) -> Result<Option<usize>, GltfError> {
+        match info {
+            Some(info) if info.tex_coord != 0 => {
+                self.warnings.push(format!(
+                    "{label}: {what} uses TEXCOORD_{}; only TEXCOORD_0 is supported; texture dropped",
+                    info.tex_coord
+                ));
+                Ok(None)
+            }
+            Some(info) => Ok(Some(self.texture(info.index.value())?)),
+            None => Ok(None),
+        }
     }
 
     /// The model texture for glTF texture `t`: one per distinct (image, sampler).

@@ -163,24 +163,22 @@ impl Model {
         let mut material = imported.material;
         // A texture needs texture coordinates; without them the primitive is untextured
         // (a warning said so at import).
-        if let Some(t) = imported.texture
-            && primitive.mesh.uvs().is_some()
-            && let Some(texture) = self.textures.get(t)
-        {
-            let handle = match texture_handles.get(t).copied().flatten() {
-                Some(handle) => handle,
-                None => {
-                    let handle = world
-                        .get_resource_or_insert_with(Textures::default)
-                        .add((**texture).clone());
-                    if let Some(slot) = texture_handles.get_mut(t) {
-                        *slot = Some(handle);
-                    }
-                    handle
-                }
-            };
-            material.diffuse_texture = Some(handle);
-        }
+        let mut handle_of = |t: Option<usize>| {
+            let t = t.filter(|_| primitive.mesh.uvs().is_some())?;
+            let texture = self.textures.get(t)?;
+            if let Some(handle) = texture_handles.get(t).copied().flatten() {
+                return Some(handle);
+            }
+            let handle = world
+                .get_resource_or_insert_with(Textures::default)
+                .add((**texture).clone());
+            if let Some(slot) = texture_handles.get_mut(t) {
+                *slot = Some(handle);
+            }
+            Some(handle)
+        };
+        material.diffuse_texture = handle_of(imported.texture);
+        material.emissive_texture = handle_of(imported.emissive_texture);
         Some((mesh, material))
     }
 }

@@ -78,13 +78,10 @@ impl Model {
                 };
                 meshes.insert(p);
                 materials.insert(primitive.material);
-                if let Some(t) = self
-                    .materials
-                    .get(primitive.material)
-                    .and_then(|m| m.texture)
+                if let Some(m) = self.materials.get(primitive.material)
                     && primitive.mesh.uvs().is_some()
                 {
-                    textures.insert(t);
+                    textures.extend(m.texture.into_iter().chain(m.emissive_texture));
                 }
                 triangles += primitive.mesh.triangle_count();
                 let points = used.entry(p).or_insert_with(|| {

@@ -729,7 +729,8 @@ fn material_modes_textures_and_samplers() {
         "textures": [{ "source": 0, "sampler": 0 }, { "source": 0 }],
         "materials": [
             { "name": "mask", "alphaMode": "MASK", "alphaCutoff": 0.3, "doubleSided": true,
-              "emissiveFactor": [0.1, 0.2, 0.3], "normalTexture": { "index": 0 } },
+              "emissiveFactor": [0.1, 0.2, 0.3], "emissiveTexture": { "index": 1 },
+              "normalTexture": { "index": 0 } },
             { "name": "blend", "alphaMode": "BLEND",
               "pbrMetallicRoughness": { "baseColorFactor": [1, 1, 1, 0.5], "baseColorTexture": { "index": 0, "texCoord": 1 } } },
             { "name": "flat", "extensions": { "KHR_materials_unlit": {} },
@@ -744,6 +745,12 @@ fn material_modes_textures_and_samplers() {
     assert_eq!(m[0].alpha_mode, AlphaMode::Mask(0.3));
     assert!(m[0].two_sided);
     assert_eq!(m[0].emissive, Vec3::new(0.1, 0.2, 0.3));
+    // Its emissive texture is glTF texture 1, the model's first (sRGB, like base colour).
+    assert_eq!(model.materials()[0].emissive_texture, Some(0));
+    assert_eq!(
+        model.textures()[0].color_space(),
+        lucent_scene::ColorSpace::Srgb
+    );
     assert_eq!((m[1].alpha_mode, m[1].alpha), (AlphaMode::Blend, 0.5));
     assert!(m[2].unlit);
     assert_eq!(
@@ -755,8 +762,8 @@ fn material_modes_textures_and_samplers() {
     );
     // α = 0.25, f = 2/0.0625 − 2 = 30.
     assert!((m[2].shininess - 30.0).abs() < 1e-4);
-    // Texture 1 (image 0, default sampler) first, then texture 0 (image 0, sampler 0);
-    // material 4 reuses the first.
+    // Texture 1 (image 0, default sampler) first (material 0's emissive texture), then
+    // texture 0 (image 0, sampler 0); materials 2 and 4 reuse the first.
     let imported = model.materials();
     assert_eq!(
         [

@@ -202,22 +202,23 @@ pub struct MaterialF64 {
     pub unlit: bool,
     /// The diffuse texture, copied out of the scene's store.
     pub texture: Option<std::sync::Arc<Texture>>,
+    /// The emissive texture (multiplies `emissive`), copied out of the scene's store.
+    pub emissive_texture: Option<std::sync::Arc<Texture>>,
 }
 
 impl MaterialF64 {
     /// The material with its texture looked up in `textures`.
     pub fn new(m: &Material, textures: Option<&Textures>) -> Result<Self, ExtractError> {
-        let texture = match m.diffuse_texture {
-            None => None,
-            Some(handle) => Some(std::sync::Arc::new(
-                textures
-                    .and_then(|t| t.get(handle))
-                    .cloned()
-                    .ok_or(ExtractError::MissingTexture(handle.0))?,
-            )),
+        let lookup = |handle: Option<lucent_scene::TextureHandle>| match handle {
+            None => Ok(None),
+            Some(handle) => textures
+                .and_then(|t| t.get(handle))
+                .map(|t| Some(std::sync::Arc::new(t.clone())))
+                .ok_or(ExtractError::MissingTexture(handle.0)),
         };
         Ok(Self {
-            texture,
+            texture: lookup(m.diffuse_texture)?,
+            emissive_texture: lookup(m.emissive_texture)?,
             ..Self::from(m)
         })
     }
@@ -242,6 +243,7 @@ impl From<&Material> for MaterialF64 {
             lighting: m.lighting,
             unlit: m.unlit,
             texture: None,
+            emissive_texture: None,
         }
     }
 }
@@ -393,7 +395,9 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 indices: mesh.indices().to_vec(),
                 uvs: match mesh.uvs() {
                     Some(uvs) => uvs.iter().map(|uv| uv.as_dvec2()).collect(),
-                    None if material.diffuse_texture.is_some() => {
+                    None if material.diffuse_texture.is_some()
+                        || material.emissive_texture.is_some() =>
+                    {
                         return Err(ExtractError::MissingUvs(mesh.name().to_owned()));
                     }
                     None => vec![glam::DVec2::ZERO; mesh.positions().len()],

@@ -137,16 +137,16 @@ pub fn shade_tinted(
     view: &ViewF64,
 ) -> Lit {
     let rho_d = tint * material.diffuse;
-    // The emissive colour is added like the specular part: after the texture (SPEC §6).
+    // The emissive colour is added per fragment, with its texture (`raster`).
     if material.unlit {
         return Lit {
             base: rho_d,
-            specular: material.emissive,
+            specular: DVec3::ZERO,
         };
     }
     let mut color = Lit {
         base: ambient * tint * material.ambient,
-        specular: material.emissive,
+        specular: DVec3::ZERO,
     };
     let Some(m) = normal.try_normalize() else {
         return color;
@@ -238,6 +238,7 @@ mod tests {
             blend: None,
             mask: None,
             emissive: DVec3::ZERO,
+            emissive_texture: None,
             two_sided: false,
             lighting: Lighting::Phong,
             unlit: false,
@@ -333,6 +334,7 @@ mod model_tests {
             blend: None,
             mask: None,
             emissive: DVec3::ZERO,
+            emissive_texture: None,
             two_sided: false,
             lighting,
             unlit: false,

@@ -354,27 +354,30 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                     )
                 }
             };
-            let texel = match &material.texture {
-                Some(texture) => {
-                    // The UV plane at any pixel centre, inside the triangle or not (a
-                    // GPU's helper invocations): the 2×2 quad's differences give the
-                    // level of detail.
-                    let uv_at = |px: f64, py: f64| {
-                        let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
-                        let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
-                        (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
-                            / (q[0] + q[1] + q[2])
-                    };
-                    let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
-                    let origin = uv_at(qx, qy);
-                    let ddx = uv_at(qx + 1.0, qy) - origin;
-                    let ddy = uv_at(qx, qy + 1.0) - origin;
-                    let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
-                    sample(texture, uv, ddx, ddy, s.lod)
-                }
-                None => DVec4::ONE,
+            // Textures: at the fragment's UV, with the level of detail from the UV plane
+            // at the centres of the pixel's 2×2 quad (inside the triangle or not, as a
+            // GPU's helper invocations).
+            let sample_at = |texture: &lucent_scene::Texture| {
+                let uv_at = |px: f64, py: f64| {
+                    let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
+                    let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
+                    (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
+                        / (q[0] + q[1] + q[2])
+                };
+                let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
+                let origin = uv_at(qx, qy);
+                let ddx = uv_at(qx + 1.0, qy) - origin;
+                let ddy = uv_at(qx, qy + 1.0) - origin;
+                let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
+                sample(texture, uv, ddx, ddy, s.lod)
             };
-            let color = lit.with_texture(texel.truncate());
+            let texel = material.texture.as_deref().map_or(DVec4::ONE, sample_at);
+            let glow = material
+                .emissive_texture
+                .as_deref()
+                .map_or(DVec3::ONE, |t| sample_at(t).truncate());
+            // SPEC §6: I = ρ_e · e + t · base + specular, clamped below.
+            let color = lit.with_texture(texel.truncate()) + material.emissive * glow;
             // Alpha: the material's times the texture's times the vertex's (SPEC §6).
             let vertex_alpha =
                 (a.varying.alpha * qa + b.varying.alpha * qb + c.varying.alpha * qc) / q;

@@ -20,9 +20,7 @@ use crate::pipeline::{Alpha, Faces, LightKinds, PipelineKey};
 use bevy_ecs::entity::EntityHashMap;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
-use lucent_scene::{
-    Aabb, GlobalTransform, Material, MeshHandle, Meshes, TextureHandle, Transform, WorldBounds,
-};
+use lucent_scene::{Aabb, GlobalTransform, Material, MeshHandle, Meshes, Transform, WorldBounds};
 use std::collections::HashMap;
 
 /// What the queue systems need to know about one drawable entity.
@@ -34,7 +32,7 @@ pub(crate) struct InstanceRecord {
     /// [`InstanceRecord::key`]). Blended two-sided entities draw twice: back faces with
     /// `faces = Back`, then this key's front faces.
     pub key: PipelineKey,
-    pub texture: Option<TextureHandle>,
+    pub texture: crate::textures::TextureSet,
     pub blended: bool,
     pub two_sided: bool,
     pub bounds: Aabb,
@@ -140,7 +138,7 @@ pub(crate) struct Instances {
     /// Blended instances.
     pub blended: usize,
     /// Draw classes by what they are (never freed: one per distinct combination).
-    classes: HashMap<(PipelineKey, MeshHandle, Option<TextureHandle>, bool), u32>,
+    classes: HashMap<(PipelineKey, MeshHandle, crate::textures::TextureSet, bool), u32>,
     slots: EntityHashMap<u32>,
     free: Vec<u32>,
     pub data: GpuArray<InstanceData>,
@@ -399,7 +397,7 @@ pub(crate) fn sync_instances(
             entity,
             mesh,
             key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces),
-            texture: material.diffuse_texture,
+            texture: crate::textures::TextureSet::of(material),
             blended,
             two_sided: material.two_sided,
             bounds,

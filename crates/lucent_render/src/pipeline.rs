@@ -124,6 +124,8 @@ pub struct PipelineKey {
     pub lights: LightKinds,
     /// Samples the material's diffuse texture (`TEXTURED`).
     pub textured: bool,
+    /// Samples the material's emissive texture (`EMISSIVE_TEXTURED`).
+    pub emissive_textured: bool,
     /// Evaluates a specular term (`SPECULAR`): false for unlit materials and for
     /// Phong and Blinn-Phong materials with `ρ_sp = 0`, whose specular term is exactly 0.
     /// Cook-Torrance always has one (its Fresnel term is non-zero even for `F₀ = 0`).
@@ -145,6 +147,7 @@ impl PipelineKey {
         unlit: bool,
         lights: LightKinds,
         textured: bool,
+        emissive_textured: bool,
         specular: bool,
         alpha: Alpha,
         faces: Faces,
@@ -164,6 +167,7 @@ impl PipelineKey {
             unlit,
             lights,
             textured,
+            emissive_textured,
             specular,
             alpha,
             faces,
@@ -183,6 +187,7 @@ impl PipelineKey {
             material.unlit,
             lights,
             material.diffuse_texture.is_some(),
+            material.emissive_texture.is_some(),
             material.specular != glam::Vec3::ZERO,
             alpha,
             faces,
@@ -200,13 +205,22 @@ impl PipelineKey {
             ] {
                 for unlit in [false, true] {
                     for lights in LightKinds::all() {
-                        for textured in [false, true] {
+                        for (textured, emissive_textured) in
+                            [(false, false), (true, false), (false, true), (true, true)]
+                        {
                             for specular in [false, true] {
                                 for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
                                     for faces in Faces::ALL {
                                         keys.push(PipelineKey::new(
-                                            shading, lighting, unlit, lights, textured, specular,
-                                            alpha, faces,
+                                            shading,
+                                            lighting,
+                                            unlit,
+                                            lights,
+                                            textured,
+                                            emissive_textured,
+                                            specular,
+                                            alpha,
+                                            faces,
                                         ));
                                     }
                                 }
@@ -231,7 +245,7 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 9] {
+    pub fn constants(&self) -> [(&'static str, f64); 10] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -248,6 +262,7 @@ impl PipelineKey {
             ),
             ("UNLIT", flag(self.unlit)),
             ("TEXTURED", flag(self.textured)),
+            ("EMISSIVE_TEXTURED", flag(self.emissive_textured)),
             ("SPECULAR", flag(self.specular)),
             (
                 "ALPHA",
@@ -262,12 +277,13 @@ impl PipelineKey {
 
     fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/unlit={}/{:?}/textured={}/specular={}/{:?}/{:?}",
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}",
             self.shading.name(),
             self.lighting,
             self.unlit,
             self.lights,
             self.textured,
+            self.emissive_textured,
             self.specular,
             self.alpha,
             self.faces
@@ -343,26 +359,26 @@ impl PipelineCache {
                 storage(2, wgpu::ShaderStages::VERTEX),
             ],
         });
+        // Diffuse texture and sampler, emissive texture and sampler.
+        let texture = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let sampler = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        };
         let texture_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("diffuse texture"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
+            label: Some("textures"),
+            entries: &[texture(0), sampler(1), texture(2), sampler(3)],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("lit"),

@@ -26,10 +26,11 @@ use crate::resources::{
     RenderOptions, TextureBindings, TransparentPhase, missing,
 };
 use crate::stats::FrameStats;
+use crate::textures::TextureSet;
 use crate::transparent::{TransparentItem, by_entity, sort_back_to_front};
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
-use lucent_scene::{Camera, MeshHandle, Meshes, TextureHandle, Textures, TransparencyMode, View};
+use lucent_scene::{Camera, MeshHandle, Meshes, Textures, TransparencyMode, View};
 use std::collections::HashMap;
 
 /// View depth of a world point: distance along the camera's forward axis.
@@ -224,11 +225,12 @@ impl DrawPreparer<'_> {
         record: &InstanceRecord,
         key: PipelineKey,
         mesh: MeshHandle,
-        texture: Option<TextureHandle>,
+        texture: TextureSet,
     ) -> Result<(), RenderError> {
         let gpu = &self.device.0;
         let entity = || format!("{}", record.entity);
-        if !self.mesh_buffers.0.has(mesh, key.shading) || texture.is_some() {
+        let textured = texture != TextureSet::default();
+        if !self.mesh_buffers.0.has(mesh, key.shading) || textured {
             let data = self
                 .meshes
                 .as_deref()
@@ -243,13 +245,13 @@ impl DrawPreparer<'_> {
                 .ensure(&gpu.device, mesh, data, key.shading);
             self.stats.mesh_uploads += upload.streams;
             self.stats.bytes_uploaded += upload.bytes;
-            if let Some(handle) = texture {
-                if data.uvs().is_none() {
-                    return Err(RenderError::MissingUvs {
-                        entity: entity(),
-                        mesh: data.name().to_owned(),
-                    });
-                }
+            if textured && data.uvs().is_none() {
+                return Err(RenderError::MissingUvs {
+                    entity: entity(),
+                    mesh: data.name().to_owned(),
+                });
+            }
+            for handle in texture.handles() {
                 let image = self
                     .textures
                     .as_deref()
@@ -258,11 +260,18 @@ impl DrawPreparer<'_> {
                         entity: entity(),
                         texture: handle.0,
                     })?;
-                let layout = &self.pipelines.0.texture_layout;
                 self.stats.bytes_uploaded +=
                     self.gpu_textures
                         .0
-                        .ensure(&gpu.device, &gpu.queue, layout, handle, image);
+                        .ensure(&gpu.device, &gpu.queue, handle, image);
+            }
+            let layout = &self.pipelines.0.texture_layout;
+            if !self
+                .gpu_textures
+                .0
+                .ensure_group(&gpu.device, layout, texture)
+            {
+                return Err(missing("a texture of the draw's set"));
             }
         }
         if self.pipelines.0.ensure(&gpu.device, key) {
@@ -276,13 +285,13 @@ impl DrawPreparer<'_> {
 struct Group {
     key: Option<PipelineKey>,
     mesh: MeshHandle,
-    texture: Option<TextureHandle>,
+    texture: TextureSet,
     /// (view depth, slot), in slot order until sorted.
     members: Vec<(f32, u32)>,
 }
 
 /// What makes two opaque instances share a draw.
-type GroupId = (PipelineKey, MeshHandle, Option<TextureHandle>);
+type GroupId = (PipelineKey, MeshHandle, TextureSet);
 
 /// Group storage kept between frames so regrouping allocates nothing.
 #[derive(Resource, Default)]
@@ -347,7 +356,7 @@ pub(crate) fn queue_opaque(
             cache.groups.push(Group {
                 key: None,
                 mesh: record.mesh,
-                texture: None,
+                texture: TextureSet::default(),
                 members: Vec::new(),
             });
         }
@@ -394,7 +403,7 @@ fn push_draws(
     draws: &mut Vec<DrawItem>,
     key: PipelineKey,
     mesh: MeshHandle,
-    texture: Option<TextureHandle>,
+    texture: TextureSet,
     start: u32,
     count: usize,
     batching: bool,

@@ -11,7 +11,7 @@ use crate::pipeline::{LightKinds, PipelineCache, PipelineKey};
 use crate::target::RenderTarget;
 use crate::textures::GpuTextures;
 use bevy_ecs::prelude::*;
-use lucent_scene::{MeshHandle, TextureHandle, View};
+use lucent_scene::{MeshHandle, View};
 
 /// The GPU device, as a resource of the world being rendered.
 #[derive(Resource, Clone)]
@@ -103,8 +103,8 @@ pub(crate) struct FrameBindings {
 pub(crate) struct DrawItem {
     pub key: PipelineKey,
     pub mesh: MeshHandle,
-    /// The diffuse texture, for `key.textured` draws.
-    pub texture: Option<TextureHandle>,
+    /// The textures it samples (`key.textured`, `key.emissive_textured`).
+    pub texture: crate::textures::TextureSet,
     pub instances: std::ops::Range<u32>,
 }
 

@@ -1,17 +1,46 @@
 //! GPU copies of the scene's textures, each uploaded once on first use with its whole
-//! mipmap chain, and one wgpu sampler per distinct `lucent_scene::Sampler` (whose
-//! documentation is the rule both renderers follow).
+//! mipmap chain, one wgpu sampler per distinct `lucent_scene::Sampler` (whose
+//! documentation is the rule both renderers follow), and one bind group per
+//! [`TextureSet`] (diffuse and emissive texture) in use.
 
 use lucent_scene::{AddressMode, ColorSpace, Filter, Sampler, Texture, TextureHandle};
 use std::collections::HashMap;
 
-/// Uploaded textures as bind groups of the `diffuse texture` layout (group 2).
+/// The textures one draw samples: its diffuse and emissive textures (group 2). Draws
+/// with equal sets share a bind group.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TextureSet {
+    /// The material's `diffuse_texture`.
+    pub diffuse: Option<TextureHandle>,
+    /// The material's `emissive_texture`.
+    pub emissive: Option<TextureHandle>,
+}
+
+impl TextureSet {
+    /// The textures of `material`.
+    pub fn of(material: &lucent_scene::Material) -> Self {
+        Self {
+            diffuse: material.diffuse_texture,
+            emissive: material.emissive_texture,
+        }
+    }
+
+    /// The handles it names, diffuse first.
+    pub fn handles(&self) -> impl Iterator<Item = TextureHandle> {
+        self.diffuse.into_iter().chain(self.emissive)
+    }
+}
+
+/// Uploaded textures (each once, with its sampler) and one bind group of the `textures`
+/// layout (group 2) per texture set in use.
 pub(crate) struct GpuTextures {
     /// One wgpu sampler per distinct `lucent_scene::Sampler`.
     samplers: HashMap<Sampler, wgpu::Sampler>,
-    /// Bound for untextured draws (their pipelines never sample it).
-    pub white: wgpu::BindGroup,
-    uploaded: HashMap<TextureHandle, wgpu::BindGroup>,
+    /// Views of the uploaded textures and the sampler each is sampled with.
+    views: HashMap<TextureHandle, (wgpu::TextureView, Sampler)>,
+    /// Bound in place of a texture a set does not have (its pipelines never sample it).
+    white: (wgpu::TextureView, Sampler),
+    groups: HashMap<TextureSet, wgpu::BindGroup>,
 }
 
 fn address(mode: AddressMode) -> wgpu::AddressMode {
@@ -46,13 +75,8 @@ fn make_sampler(device: &wgpu::Device, sampler: Sampler) -> wgpu::Sampler {
     })
 }
 
-fn upload(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    layout: &wgpu::BindGroupLayout,
-    sampler: &wgpu::Sampler,
-    texture: &Texture,
-) -> wgpu::BindGroup {
+/// Uploads every level of `texture`; returns the view its draws sample.
+fn upload(device: &wgpu::Device, queue: &wgpu::Queue, texture: &Texture) -> wgpu::TextureView {
     let levels = texture.levels();
     let texture_gpu = device.create_texture(&wgpu::TextureDescriptor {
         label: Some(texture.name()),
@@ -95,43 +119,34 @@ fn upload(
     }
     // Without mipmaps only level 0 is visible, so minification samples it with the
     // minification filter (a level clamp would turn every sample into magnification).
-    let view = texture_gpu.create_view(&wgpu::TextureViewDescriptor {
+    texture_gpu.create_view(&wgpu::TextureViewDescriptor {
         mip_level_count: Some(if texture.sampler().mipmap_filter.is_some() {
             levels.len() as u32
         } else {
             1
         }),
         ..Default::default()
-    });
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(texture.name()),
-        layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&view),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: wgpu::BindingResource::Sampler(sampler),
-            },
-        ],
     })
 }
 
 impl GpuTextures {
     pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, layout: &wgpu::BindGroupLayout) -> Self {
         let white = Texture::new("white", 1, 1, vec![255; 4]).expect("1×1 RGBA8 is valid");
-        let mut samplers = HashMap::new();
-        let sampler = samplers
-            .entry(white.sampler())
-            .or_insert_with(|| make_sampler(device, white.sampler()));
-        let white = upload(device, queue, layout, sampler, &white);
-        Self {
-            samplers,
-            white,
-            uploaded: HashMap::new(),
-        }
+        let mut textures = Self {
+            samplers: HashMap::new(),
+            views: HashMap::new(),
+            white: (upload(device, queue, &white), white.sampler()),
+            groups: HashMap::new(),
+        };
+        textures.sampler(device, white.sampler());
+        textures.ensure_group(device, layout, TextureSet::default());
+        textures
+    }
+
+    fn sampler(&mut self, device: &wgpu::Device, sampler: Sampler) {
+        self.samplers
+            .entry(sampler)
+            .or_insert_with(|| make_sampler(device, sampler));
     }
 
     /// Uploads `texture` (every mipmap level) as `handle` unless it is already on the
@@ -140,27 +155,70 @@ impl GpuTextures {
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        layout: &wgpu::BindGroupLayout,
         handle: TextureHandle,
         texture: &Texture,
     ) -> u64 {
-        if self.uploaded.contains_key(&handle) {
+        if self.views.contains_key(&handle) {
             return 0;
         }
-        let sampler = self
-            .samplers
-            .entry(texture.sampler())
-            .or_insert_with(|| make_sampler(device, texture.sampler()));
-        let group = upload(device, queue, layout, sampler, texture);
-        self.uploaded.insert(handle, group);
+        self.sampler(device, texture.sampler());
+        let view = upload(device, queue, texture);
+        self.views.insert(handle, (view, texture.sampler()));
         texture.levels().iter().map(|l| l.rgba.len() as u64).sum()
     }
 
-    /// The bind group for a draw: its texture, or white for untextured draws.
-    pub fn group(&self, handle: Option<TextureHandle>) -> Option<&wgpu::BindGroup> {
-        match handle {
-            None => Some(&self.white),
-            Some(h) => self.uploaded.get(&h),
+    /// Makes the bind group of `set` once every texture it names is uploaded
+    /// ([`GpuTextures::ensure`]); returns whether it exists.
+    pub fn ensure_group(
+        &mut self,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        set: TextureSet,
+    ) -> bool {
+        if self.groups.contains_key(&set) {
+            return true;
         }
+        let lookup = |handle: Option<TextureHandle>| match handle {
+            None => Some(&self.white),
+            Some(h) => self.views.get(&h),
+        };
+        let (Some(diffuse), Some(emissive)) = (lookup(set.diffuse), lookup(set.emissive)) else {
+            return false;
+        };
+        let (Some(diffuse_sampler), Some(emissive_sampler)) = (
+            self.samplers.get(&diffuse.1),
+            self.samplers.get(&emissive.1),
+        ) else {
+            return false;
+        };
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("textures"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&diffuse.0),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(diffuse_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&emissive.0),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(emissive_sampler),
+                },
+            ],
+        });
+        self.groups.insert(set, group);
+        true
+    }
+
+    /// The bind group for a draw sampling `set` (white where it has no texture).
+    pub fn group(&self, set: TextureSet) -> Option<&wgpu::BindGroup> {
+        self.groups.get(&set)
     }
 }

@@ -141,7 +141,8 @@ pub struct Material {
     /// Specular reflection coefficient `ρ_sp`, RGB in [0, 1].
     pub specular: Vec3,
     /// Emitted colour `ρ_e`, RGB ≥ 0 (not limited to 1), added before clamping:
-    /// `I = ρ_e + …` (SPEC §6). Neither lit nor textured; default black.
+    /// `I = ρ_e · e + …` (SPEC §6), `e` the emissive texture's colour (1 without one).
+    /// Not lit; default black.
     pub emissive: Vec3,
     /// Specular exponent `f ≥ 0` (Phong and Blinn-Phong; unused by Cook-Torrance).
     pub shininess: f32,
@@ -162,6 +163,9 @@ pub struct Material {
     /// A texture whose colour, sampled per fragment at the interpolated texture
     /// coordinates, multiplies `ρ_a` and `ρ_d` (see [`Material`] for where).
     pub diffuse_texture: Option<TextureHandle>,
+    /// A texture whose colour, sampled per fragment at the same texture coordinates,
+    /// multiplies `emissive` (glTF's `emissiveTexture`, usually sRGB).
+    pub emissive_texture: Option<TextureHandle>,
 }
 
 impl Default for Material {
@@ -179,6 +183,7 @@ impl Default for Material {
             lighting: Lighting::Phong,
             unlit: false,
             diffuse_texture: None,
+            emissive_texture: None,
         }
     }
 }

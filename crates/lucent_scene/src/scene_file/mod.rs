@@ -45,6 +45,7 @@
 //! | entity `children` | none; each child's `transform` is relative to its parent (SPEC §6) |
 //! | `Gltf("model.gltf")` | a glTF model (path relative to the scene file) spawned under the entity, with its own materials; needs an importer ([`SceneFile::load_with`]; `lucent::load_scene` has one) |
 //! | material `emissive` | `(0, 0, 0)`: `ρ_e ≥ 0`, added before clamping |
+//! | material `emissive_texture` | none; like `diffuse_texture`, multiplies `emissive` |
 //! | material `alpha_mode: Mask(cutoff)` | alpha test: fragments with alpha < cutoff are discarded |
 //! | camera `output` | `Linear` (or `Srgb`: the sRGB transfer function as the last step) |
 //!
@@ -292,9 +293,11 @@ fn spawn_entity(
             .entry(Arc::as_ptr(mesh))
             .or_insert_with(|| world.resource_mut::<Meshes>().add((**mesh).clone()));
         let mut material = entity.material;
-        material.diffuse_texture = material
-            .diffuse_texture
-            .and_then(|local| textures.get(local.0 as usize).copied());
+        let global = |local: Option<TextureHandle>| {
+            local.and_then(|local| textures.get(local.0 as usize).copied())
+        };
+        material.diffuse_texture = global(material.diffuse_texture);
+        material.emissive_texture = global(material.emissive_texture);
         world.entity_mut(id).insert((handle, material));
     }
     if let Some(model) = &entity.model {

@@ -306,6 +306,8 @@ pub struct MaterialDesc {
     unlit: bool,
     #[serde(default)]
     diffuse_texture: Option<String>,
+    #[serde(default)]
+    emissive_texture: Option<String>,
 }
 
 fn default_lighting() -> LightingDesc {
@@ -364,6 +366,7 @@ impl Default for MaterialDesc {
             lighting: default_lighting(),
             unlit: default_unlit(),
             diffuse_texture: None,
+            emissive_texture: None,
         }
     }
 }

@@ -329,6 +329,20 @@ impl EntityDesc {
                 format!("the Mask cutoff {cutoff} must lie in [0, 1]"),
             ));
         }
+        // A texture path, loaded once; the mesh must have texture coordinates.
+        let textured = |name: &str, path: Option<String>| -> Result<_, SceneError> {
+            let Some(path) = path else {
+                return Ok(None);
+            };
+            let texture_field = format!("{field}.material.{name}");
+            if mesh.as_ref().is_some_and(|m| m.uvs().is_none()) {
+                return Err(c.invalid(
+                    &texture_field,
+                    "the mesh has no texture coordinates (give Triangles `uvs`)",
+                ));
+            }
+            Ok(Some(c.texture(&texture_field, &path)?))
+        };
         let material = Material {
             emissive: c.intensity(&format!("{field}.material.emissive"), m.emissive)?,
             ambient: c.unit_rgb(&format!("{field}.material.ambient"), m.ambient)?,
@@ -363,19 +377,8 @@ impl EntityDesc {
                 }
             },
             unlit: m.unlit,
-            diffuse_texture: match m.diffuse_texture {
-                None => None,
-                Some(path) => {
-                    let texture_field = format!("{field}.material.diffuse_texture");
-                    if mesh.as_ref().is_some_and(|m| m.uvs().is_none()) {
-                        return Err(c.invalid(
-                            &texture_field,
-                            "the mesh has no texture coordinates (give Triangles `uvs`)",
-                        ));
-                    }
-                    Some(c.texture(&texture_field, &path)?)
-                }
-            },
+            diffuse_texture: textured("diffuse_texture", m.diffuse_texture)?,
+            emissive_texture: textured("emissive_texture", m.emissive_texture)?,
         };
         Ok(EntityDescription {
             name: self.name,
