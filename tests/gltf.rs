@@ -1,4 +1,5 @@
-//! glTF models drawn: every Khronos sample of `../shared/gltf-samples/` imports and
+//! glTF models drawn: every Khronos sample (`tests/data/gltf-samples/`, a byte-for-byte
+//! copy of the shared `../shared/gltf-samples/`, so a clone is self-contained) imports and
 //! renders on every backend with something specific checked, several match the
 //! reference (SPEC §5), renders repeat byte for byte, and scene files place models.
 
@@ -13,7 +14,7 @@ use std::path::PathBuf;
 
 fn sample(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/gltf-samples")
+        .join("data/gltf-samples")
         .join(name)
 }
 
@@ -188,4 +189,30 @@ fn a_scene_file_places_a_model_as_a_subtree() {
     // Without an importer the same file is an error naming the field.
     let e = lucent_scene::SceneFile::load(&dir.join("scene.ron")).unwrap_err();
     assert!(e.to_string().contains("entities[0] `left`.mesh"), "{e}");
+}
+
+#[test]
+fn the_vendored_samples_equal_the_shared_ones_where_those_exist() {
+    // The shared folder sits beside the repository on development machines; a clean
+    // clone elsewhere has only the copy. Where both exist they must not drift apart.
+    let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/gltf-samples");
+    let Ok(entries) = std::fs::read_dir(&shared) else {
+        eprintln!("{} absent: the vendored copy is used alone", shared.display());
+        return;
+    };
+    let mut compared = 0;
+    for entry in entries {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_owned();
+        let ours = sample(name.to_str().unwrap());
+        assert_eq!(
+            std::fs::read(&path).unwrap(),
+            std::fs::read(&ours).unwrap_or_else(|e| panic!("{}: {e}", ours.display())),
+            "{} differs from {}",
+            ours.display(),
+            path.display()
+        );
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} files compared");
 }

@@ -1,4 +1,4 @@
-//! Every Khronos sample in `shared/gltf-samples` imports, with counts, bounds and values
+//! Every Khronos sample (`tests/data/gltf-samples`, a copy of `../shared/gltf-samples`) imports, with counts, bounds and values
 //! worked out by hand from each file's JSON (accessor `min`/`max`, node transforms) and,
 //! where noted, from its decoded buffer bytes at the offsets the buffer views give; then
 //! small synthetic files for what the samples do not cover (lights, primitive modes,

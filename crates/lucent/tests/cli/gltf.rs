@@ -5,7 +5,7 @@ use super::{gpu_backends, lucent, lucent_ok, scratch};
 use std::path::{Path, PathBuf};
 
 fn samples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gltf-samples")
 }
 
 fn sample_names() -> Vec<String> {

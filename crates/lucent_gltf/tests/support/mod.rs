@@ -8,7 +8,7 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 pub fn samples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gltf-samples")
 }
 
 pub fn sample_bytes(name: &str) -> Vec<u8> {
