@@ -25,7 +25,7 @@ fn model(name: &str) -> World {
 
 fn model_with(name: &str, options: &ImportOptions) -> World {
     let mut world = World::new();
-    lucent::model::model_world(&sample(name), options, &mut world)
+    lucent::model::model_world(&sample(name), options, &Default::default(), &mut world)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     world
 }
@@ -197,7 +197,10 @@ fn the_vendored_samples_equal_the_shared_ones_where_those_exist() {
     // clone elsewhere has only the copy. Where both exist they must not drift apart.
     let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/gltf-samples");
     let Ok(entries) = std::fs::read_dir(&shared) else {
-        eprintln!("{} absent: the vendored copy is used alone", shared.display());
+        eprintln!(
+            "{} absent: the vendored copy is used alone",
+            shared.display()
+        );
         return;
     };
     let mut compared = 0;
@@ -215,4 +218,60 @@ fn the_vendored_samples_equal_the_shared_ones_where_those_exist() {
         compared += 1;
     }
     assert!(compared >= 10, "{compared} files compared");
+}
+
+fn box_animated_at(time: f32) -> World {
+    let pose = lucent::model::Pose {
+        animation: None,
+        time,
+    };
+    let mut world = World::new();
+    lucent::model::model_world(
+        &sample("BoxAnimated.gltf"),
+        &ImportOptions::default(),
+        &pose,
+        &mut world,
+    )
+    .unwrap();
+    world
+}
+
+#[test]
+fn box_animated_poses_match_the_reference_and_the_gpu_frame_animates() {
+    // Before, during and after each channel's keys, and past the end (it loops).
+    for t in [0.0, 0.625, 1.875, 3.0, 5.0] {
+        check_against_reference(
+            &format!("gltf-BoxAnimated-{t}"),
+            || box_animated_at(t),
+            96,
+            72,
+        );
+    }
+    // The GPU frame poses by itself: a world rendered at 0 s whose player then seeks to
+    // 1.875 s draws what the reference draws of a world posed at 1.875 s (framed the
+    // same way: the camera of the 1.875 s world is copied).
+    let mut want = box_animated_at(1.875);
+    let camera = *want.query::<&Camera>().single(&want).unwrap();
+    let expected = lucent_reference::render(&want, 96, 72).unwrap();
+    for backend in backends() {
+        let mut world = box_animated_at(0.0);
+        for mut c in world.query::<&mut Camera>().iter_mut(&mut world) {
+            *c = camera;
+        }
+        let mut renderer = Renderer::new(gpu(backend));
+        renderer.render(&mut world, 96, 72).unwrap();
+        for mut player in world
+            .query::<&mut lucent_scene::AnimationPlayer>()
+            .iter_mut(&mut world)
+        {
+            player.seek(1.875);
+        }
+        let image = renderer.render(&mut world, 96, 72).unwrap();
+        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
+        // A player nobody touches poses nothing: the next frame uploads no byte.
+        renderer.render(&mut world, 96, 72).unwrap();
+        let stats = Renderer::stats(&world);
+        assert_eq!(stats.bytes_uploaded, 0, "{}: {stats:?}", backend.name());
+    }
 }

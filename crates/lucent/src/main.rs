@@ -71,6 +71,12 @@ struct InspectArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    /// Bound the model posed by its animation at this time in seconds (it loops).
+    #[arg(long)]
+    time: Option<f32>,
+    /// The animation to pose, by name or index [default: the first].
+    #[arg(long)]
+    animation: Option<String>,
 }
 
 #[derive(clap::Args, Default)]
@@ -101,6 +107,12 @@ struct RenderArgs {
     /// scene says otherwise) for scene files].
     #[arg(long, value_enum)]
     output: Option<OutputArg>,
+    /// glTF models: pose the animation at this time in seconds (it loops).
+    #[arg(long, default_value_t = 0.0)]
+    time: f32,
+    /// glTF models: the animation to pose, by name or index [default: the first].
+    #[arg(long)]
+    animation: Option<String>,
     /// Render this many frames; the image is the last one.
     #[arg(long, default_value_t = 1)]
     frames: u32,
@@ -336,8 +348,12 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
                 ..ImportOptions::default()
             };
             let mut world = bevy_ecs::world::World::new();
-            let report =
-                lucent::model::model_world(path, &options, &mut world).map_err(Failure::input)?;
+            let pose = lucent::model::Pose {
+                animation: args.animation.clone(),
+                time: args.time,
+            };
+            let report = lucent::model::model_world(path, &options, &pose, &mut world)
+                .map_err(Failure::input)?;
             for warning in &report.warnings {
                 eprintln!("lucent: warning: {}: {warning}", path.display());
             }
@@ -352,7 +368,14 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
             }
             return Ok(world);
         }
-        path => lucent::world_from(&lucent::load_scene(path).map_err(Failure::input)?),
+        path => {
+            if args.animation.is_some() || args.time != 0.0 {
+                return Err(Failure::input(
+                    "--time and --animation apply to glTF models (.gltf, .glb)",
+                ));
+            }
+            lucent::world_from(&lucent::load_scene(path).map_err(Failure::input)?)
+        }
     };
     // On the world, so models placed by the scene file follow too.
     if let Some(shading) = args.shading {
@@ -380,7 +403,31 @@ fn inspect(args: InspectArgs) -> Result<(), Failure> {
     let model = lucent::gltf::Model::load(&args.model, &ImportOptions::default())
         .map_err(Failure::input)?;
     let elapsed = start.elapsed();
-    let summary = model.summary();
+    let summary = if args.time.is_some() || args.animation.is_some() {
+        let pose = lucent::model::Pose {
+            animation: args.animation.clone(),
+            time: args.time.unwrap_or(0.0),
+        };
+        match lucent::model::pose_index(&model, &args.model, &pose).map_err(Failure::input)? {
+            Some(index) => {
+                // Loop like the player: the clip time it would sample.
+                let duration = model.animations()[index].clip.duration();
+                let t = lucent::scene::animation::looped(pose.time, duration);
+                model
+                    .posed(index, t)
+                    .map(|m| m.summary())
+                    .unwrap_or_else(|| model.summary())
+            }
+            None => {
+                return Err(Failure::input(format!(
+                    "{}: --time: the model has no animation",
+                    args.model.display()
+                )));
+            }
+        }
+    } else {
+        model.summary()
+    };
     if args.json {
         let json = serde_json::to_string_pretty(&summary)
             .map_err(|e| Failure::other(format!("summary: {e}")))?;

@@ -19,6 +19,15 @@ pub fn is_model(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
 }
 
+/// Which animation [`model_world`] poses, and when.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Pose {
+    /// The animation's name or index (default: the first).
+    pub animation: Option<String>,
+    /// Seconds into it (default 0).
+    pub time: f32,
+}
+
 /// What [`model_world`] added so the model renders.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ModelWorld {
@@ -36,24 +45,80 @@ pub const DEFAULT_AMBIENT: f32 = 0.25;
 /// Background of model renders: a dark neutral grey (linear), so dark models show.
 pub const MODEL_CLEAR: [f32; 4] = [0.02, 0.02, 0.025, 1.0];
 
-/// Imports the model at `path` into `world` as a complete scene: its nodes, its first
-/// camera (or a camera framing its bounds), its lights (or [`DEFAULT_AMBIENT`] plus a
-/// directional light of intensity 1 shining from behind and above the camera), a
-/// dark background, and the camera's output sRGB-encoded (glTF colours are linear and
-/// meant for an sRGB display).
+/// Why [`model_world`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The file could not be imported.
+    #[error(transparent)]
+    Import(#[from] GltfError),
+    /// `--animation` names no animation of the file.
+    #[error("{file}: no animation `{name}` (the file has {count})")]
+    NoAnimation {
+        /// The file.
+        file: String,
+        /// The name or index asked for.
+        name: String,
+        /// How many animations the file has.
+        count: usize,
+    },
+    /// The pose time is not a finite number.
+    #[error("animation time {0} is not a finite number of seconds")]
+    BadTime(f32),
+}
+
+/// The index of `pose`'s animation in `model` (`None`: the model has none and none was
+/// asked for).
+pub fn pose_index(model: &Model, file: &Path, pose: &Pose) -> Result<Option<usize>, ModelError> {
+    if !pose.time.is_finite() {
+        return Err(ModelError::BadTime(pose.time));
+    }
+    match &pose.animation {
+        None => Ok((!model.animations().is_empty()).then_some(0)),
+        Some(name) => model
+            .find_animation(name)
+            .map(Some)
+            .ok_or_else(|| ModelError::NoAnimation {
+                file: file.display().to_string(),
+                name: name.clone(),
+                count: model.animations().len(),
+            }),
+    }
+}
+
+/// Imports the model at `path` into `world` as a complete scene: its nodes posed by
+/// `pose` (the first animation at 0 s by default; the player stays on the model's
+/// root entity), its first camera (or a camera framing its posed bounds), its lights
+/// (or [`DEFAULT_AMBIENT`] plus a directional light of intensity 1 shining from behind
+/// and above the camera), a dark background, and the camera's output sRGB-encoded
+/// (glTF colours are linear and meant for an sRGB display). The world's transforms
+/// are propagated, so the reference renderer sees the same pose as the GPU.
 pub fn model_world(
     path: &Path,
     options: &ImportOptions,
+    pose: &Pose,
     world: &mut World,
-) -> Result<ModelWorld, GltfError> {
+) -> Result<ModelWorld, ModelError> {
     let model = Model::load(path, options)?;
+    let animation = pose_index(&model, path, pose)?;
     let spawned = model.spawn(world, None);
+    let mut bounds = model.summary().bounds;
+    if let Some(index) = animation
+        && let Some(mut player) = model.player(index, &spawned)
+    {
+        player.seek(pose.time);
+        // The clip time the player samples (looped): frame what it shows.
+        bounds = model
+            .posed(index, player.sample_time())
+            .and_then(|m| m.summary().bounds);
+        world.entity_mut(spawned.root).insert(player);
+    }
+    lucent_scene::pose_world(world);
     let mut report = ModelWorld {
         warnings: model.warnings().to_vec(),
         ..ModelWorld::default()
     };
     if spawned.cameras == 0 {
-        let camera = match model.summary().bounds {
+        let camera = match bounds {
             Some(bounds) => lucent_gltf::frame_camera(&bounds),
             None => Camera::default(),
         };

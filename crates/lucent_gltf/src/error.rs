@@ -37,6 +37,13 @@ pub enum Part {
     Camera(usize),
     /// `extensions.KHR_lights_punctual.lights[i]`.
     Light(usize),
+    /// `animations[animation].channels[channel]`.
+    Animation {
+        /// Index of the animation.
+        animation: usize,
+        /// Index of the channel within it.
+        channel: usize,
+    },
 }
 
 impl fmt::Display for Part {
@@ -54,6 +61,9 @@ impl fmt::Display for Part {
             Part::Scene(i) => write!(f, "scene {i}"),
             Part::Camera(i) => write!(f, "camera {i}"),
             Part::Light(i) => write!(f, "light {i}"),
+            Part::Animation { animation, channel } => {
+                write!(f, "animation {animation} channel {channel}")
+            }
         }
     }
 }
@@ -326,6 +336,19 @@ pub enum GltfError {
         /// What is wrong.
         reason: String,
     },
+    /// An animation channel's sampler is unusable: times not increasing or not finite,
+    /// values not finite or not matching the times, a missing sampler.
+    #[error("{file}: animation {animation} channel {channel}: {message}")]
+    Animation {
+        /// The file.
+        file: String,
+        /// Index of the animation.
+        animation: usize,
+        /// Index of the channel.
+        channel: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// The file would need more memory than the importer allows (see
     /// [`crate::MAX_ELEMENTS`]).
     #[error("{file}: {part}: {reason}")]
@@ -384,6 +407,9 @@ impl GltfError {
             GltfError::SceneRoot { scene, .. } => Part::Scene(scene),
             GltfError::Camera { camera, .. } => Part::Camera(camera),
             GltfError::Light { light, .. } => Part::Light(light),
+            GltfError::Animation {
+                animation, channel, ..
+            } => Part::Animation { animation, channel },
             GltfError::Io { .. } | GltfError::Json { .. } | GltfError::Validation { .. } => {
                 return None;
             }

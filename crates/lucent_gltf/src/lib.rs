@@ -38,6 +38,7 @@
 #![warn(missing_docs)]
 
 mod accessor;
+mod animation;
 mod buffers;
 mod error;
 mod material;
@@ -47,6 +48,7 @@ mod nodes;
 mod spawn;
 mod summary;
 
+pub use animation::ImportedAnimation;
 pub use error::{GltfError, Part};
 pub use material::ImportedMaterial;
 pub use mesh::Primitive;

@@ -29,6 +29,7 @@ pub struct Model {
     pub(crate) roots: Vec<usize>,
     pub(crate) cameras: Vec<Camera>,
     pub(crate) lights: Vec<Light>,
+    pub(crate) animations: Vec<crate::ImportedAnimation>,
     pub(crate) warnings: Vec<String>,
 }
 
@@ -150,6 +151,13 @@ impl Model {
             &mut warnings,
         )?;
         let tree = crate::nodes::convert(file, &root, &meshes.by_mesh, &mut warnings)?;
+        let mut in_scene = vec![false; tree.nodes.len()];
+        for (i, _, _) in crate::nodes::walk(&tree.nodes, &tree.roots) {
+            if let Some(flag) = in_scene.get_mut(i) {
+                *flag = true;
+            }
+        }
+        let animations = crate::animation::convert(&mut reader, &root, &in_scene, &mut warnings)?;
         Ok(Model {
             name: model_name,
             primitives: meshes.primitives,
@@ -159,8 +167,44 @@ impl Model {
             roots: tree.roots,
             cameras: tree.cameras,
             lights: tree.lights,
+            animations,
             warnings,
         })
+    }
+
+    /// The animations (node transforms; morph-weight channels are skipped).
+    pub fn animations(&self) -> &[crate::ImportedAnimation] {
+        &self.animations
+    }
+
+    /// The animation named `name`, or at index `name` if it is a number.
+    pub fn find_animation(&self, name: &str) -> Option<usize> {
+        self.animations
+            .iter()
+            .position(|a| a.clip.name == name)
+            .or_else(|| {
+                name.parse::<usize>()
+                    .ok()
+                    .filter(|&i| i < self.animations.len())
+            })
+    }
+
+    /// A copy of the model whose node transforms are animation `index` at time `t`
+    /// (seconds, held at the ends): its [`Model::summary`] bounds the posed model.
+    /// `None` for an unknown animation.
+    pub fn posed(&self, index: usize, t: f32) -> Option<Model> {
+        let animation = self.animations.get(index)?;
+        let mut posed = self.clone();
+        for channel in &animation.clip.channels {
+            if let Some(node) = animation
+                .nodes
+                .get(channel.target)
+                .and_then(|&n| posed.nodes.get_mut(n))
+            {
+                channel.keyframes.apply(t, &mut node.transform);
+            }
+        }
+        Some(posed)
     }
 
     /// The model's name: the file stem of the name it was loaded with (`Box` for

@@ -231,12 +231,6 @@ pub(crate) fn convert(
     if root.nodes.iter().any(|n| n.skin.is_some()) {
         warnings.push("skins are not supported; meshes are drawn in their rest pose".to_owned());
     }
-    if !root.animations.is_empty() {
-        warnings.push(format!(
-            "{} animation(s) ignored; the rest pose is imported",
-            root.animations.len()
-        ));
-    }
     let roots = scene_roots(file, root, &parent, warnings)?;
     let mut tree = Tree {
         nodes,

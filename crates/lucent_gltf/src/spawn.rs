@@ -6,7 +6,9 @@ use bevy_ecs::entity::Entity;
 use bevy_ecs::name::Name;
 use bevy_ecs::world::World;
 use lucent_scene::glam::Mat4;
-use lucent_scene::{ChildOf, MAX_DEPTH, MeshHandle, Meshes, TextureHandle, Textures, Transform};
+use lucent_scene::{
+    AnimationPlayer, ChildOf, MAX_DEPTH, MeshHandle, Meshes, TextureHandle, Textures, Transform,
+};
 
 /// What [`Model::spawn`] created.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -23,6 +25,9 @@ pub struct Spawned {
     pub cameras: usize,
     /// Lights spawned (every light of the scene).
     pub lights: usize,
+    /// The entity of each glTF node (by node index), `None` for nodes outside the
+    /// imported scene.
+    pub nodes: Vec<Option<Entity>>,
 }
 
 impl Model {
@@ -129,12 +134,34 @@ impl Model {
                 lights += 1;
             }
         }
-        Spawned {
+        let spawned = Spawned {
             root,
             entities,
             cameras,
             lights,
+            nodes: node_entities,
+        };
+        // The first animation, ready to play, on the root.
+        if let Some(player) = self.player(0, &spawned) {
+            world.entity_mut(root).insert(player);
         }
+        spawned
+    }
+
+    /// A player of animation `index` (at time 0, playing, looping) for the entities of
+    /// `spawned`; `None` for an unknown animation or one whose nodes were not spawned.
+    /// [`Model::spawn`] puts animation 0's on the root; replace it to play another.
+    pub fn player(&self, index: usize, spawned: &Spawned) -> Option<AnimationPlayer> {
+        let animation = self.animations.get(index)?;
+        let targets = animation
+            .nodes
+            .iter()
+            .map(|&n| spawned.nodes.get(n).copied().flatten())
+            .collect::<Option<Vec<Entity>>>()?;
+        Some(AnimationPlayer::new(
+            std::sync::Arc::new(animation.clip.clone()),
+            targets,
+        ))
     }
 
     /// The mesh handle and material (texture handle filled in) of primitive `p`,

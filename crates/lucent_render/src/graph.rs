@@ -2,7 +2,7 @@
 //! orders them; what they share lives in [`crate::resources`].
 //!
 //! ```text
-//! RenderSet::Prepare      begin_frame, propagate_transforms, update_world_bounds,
+//! RenderSet::Prepare      begin_frame, animate, propagate_transforms, update_world_bounds,
 //!                         sync_instances,
 //!                         prepare_target, prepare_view, prepare_lights
 //! RenderSet::Queue        cull_instances, queue_opaque, queue_transparent, upload_instances
@@ -99,6 +99,7 @@ pub fn build_schedule() -> Schedule {
     schedule.add_systems(
         (
             begin_frame,
+            (lucent_scene::animate.run_if(frame_ok), lap("animate")).chain(),
             (
                 lucent_scene::propagate_transforms.run_if(frame_ok),
                 lap("propagate_transforms"),

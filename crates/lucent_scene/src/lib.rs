@@ -18,6 +18,7 @@
 
 #![warn(missing_docs)]
 
+pub mod animation;
 mod bounds;
 mod camera;
 mod hierarchy;
@@ -30,6 +31,7 @@ pub mod showcase;
 mod texture;
 mod transform;
 
+pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
 /// bevy_ecs's parent–child relationship, re-exported: [`ChildOf`] on the child,
 /// [`Children`] maintained on the parent.
 pub use bevy_ecs::hierarchy::{ChildOf, Children};

@@ -166,3 +166,73 @@ fn bad_models_exit_2_naming_the_file_and_write_nothing() {
         }
     }
 }
+
+#[test]
+fn time_and_animation_pose_models_and_are_refused_elsewhere() {
+    let dir = scratch("gltf-time");
+    let model = samples().join("BoxAnimated.gltf");
+    let model = model.to_str().unwrap();
+    // Worked out by hand in lucent_gltf's animation tests: at 1.875 s the inner box is
+    // lifted by 2.52 and turned 90° about X, so the top is at 2.52 + 0.33504.
+    let (stdout, _) = lucent_ok(
+        &["inspect", model, "--json", "--time", "1.875"],
+        &dir,
+        "inspect --time",
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let top = json["bounds"]["max"][1].as_f64().unwrap();
+    assert!((top - 2.85504).abs() < 1e-4, "{json}");
+    // The same time plus one loop (3.70833 s) poses the same.
+    let (looped, _) = lucent_ok(
+        &[
+            "inspect",
+            model,
+            "--json",
+            "--time",
+            "5.58333",
+            "--animation",
+            "0",
+        ],
+        &dir,
+        "inspect --time looped",
+    );
+    let looped: serde_json::Value = serde_json::from_str(&looped).unwrap();
+    let again = looped["bounds"]["max"][1].as_f64().unwrap();
+    assert!((again - top).abs() < 1e-3, "{looped}");
+    lucent_ok(
+        &[
+            "render",
+            model,
+            "--backend",
+            "reference",
+            "--time",
+            "1.875",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--out",
+            "posed.png",
+        ],
+        &dir,
+        "render --time",
+    );
+    for args in [
+        vec!["render", model, "--animation", "walk", "--out", "x.png"],
+        vec!["inspect", model, "--time", "NaN"],
+        vec![
+            "render",
+            samples().join("Box.gltf").to_str().unwrap(),
+            "--animation",
+            "0",
+            "--out",
+            "x.png",
+        ],
+    ] {
+        let out = lucent(&args, &dir);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("lucent: error:"), "{args:?}: {stderr}");
+        assert!(!dir.join("x.png").exists());
+    }
+}

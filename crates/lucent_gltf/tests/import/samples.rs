@@ -13,8 +13,7 @@ use lucent_scene::{
     MeshHandle, Meshes, Projection, Shading, Textures, Transform,
 };
 
-mod support;
-use support::{Bin, f32s, import, samples};
+use crate::support::{Bin, f32s, import, samples};
 
 fn load(name: &str) -> Model {
     Model::load(&samples().join(name), &ImportOptions::default())
@@ -466,12 +465,8 @@ fn box_animated_imports_its_rest_pose() {
         close(min, Vec3::splat(-0.5)) && close(max, Vec3::splat(0.5)),
         "{min} {max}"
     );
-    assert!(
-        model
-            .warnings()
-            .iter()
-            .any(|w| w.contains("1 animation(s) ignored"))
-    );
+    // Its animation is imported (see the `animation` tests), not warned about.
+    assert_eq!(model.animations().len(), 1);
     let outer = &model.materials()[1];
     assert_eq!(outer.name.as_deref(), Some("outer"));
     assert_eq!(outer.material.diffuse, Vec3::new(0.301_604, 0.533_542, 0.8));

@@ -1,14 +1,12 @@
 //! Bad input is a typed error naming the file and the part, never a panic: hand-made
 //! broken files, and a deterministic mutation corpus of every sample.
 
-mod support;
-
+use crate::support::*;
 use bevy_ecs::world::World;
 use lucent_gltf::{GltfError, ImportOptions, Model, Part};
 use lucent_scene::{Material, MeshHandle, Meshes, Transform};
 use serde_json::{Value, json};
 use std::time::Instant;
-use support::*;
 
 fn err(json: &Value) -> GltfError {
     match import(json) {
