@@ -323,9 +323,9 @@ fn to_clip(relative: vec3<f32>) -> vec4<f32> {
     return frame.view_proj * vec4<f32>(relative, 1.0);
 }
 
-// texture · base + specular, clamped to [0, 1] before it is written or blended (SPEC §4).
-// `alpha` is the material's diffuse.w, read once per vertex (flat, Gouraud) or with the
-// material (Phong).
+// texture · base + specular + ρ_e · emissive texture, clamped to [0, 1] before it is
+// written or blended (SPEC §4, §6). The material's alpha (diffuse.w) is read once per
+// vertex (flat, Gouraud) or with the material (Phong).
 // `emissive`: ρ_e; `alpha_cutoff`: x = the material's alpha times the vertex alpha, y =
 // its mask cutoff.
 fn output(base: vec3<f32>, specular: vec3<f32>, emissive: vec3<f32>, uv: vec2<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {

@@ -242,7 +242,10 @@ fn two_texels(left: [u8; 4], right: [u8; 4], space: ColorSpace) -> Texture {
 fn mask_discards_fragments_whose_alpha_is_below_the_cutoff() {
     // Texture alpha 0.2 on the left half, 0.9 on the right; material alpha 0.8: alpha
     // 0.16 and 0.72 against the cutoff 0.5. The left half shows the blue quad behind, the
-    // right half the opaque texture colour (not blended).
+    // right half the opaque texture colour (not blended). The blue quad also has an
+    // emissive texture (with ρ_e = 0, so it adds nothing): its pipeline key sorts after
+    // the mask's, so it is drawn later and only the mask's depth writes keep it out of
+    // the right half.
     let make = || {
         let mut w = ortho_world(2.0);
         let quad = add_quad(&mut w, 2.0, 2.0);
@@ -260,9 +263,17 @@ fn mask_discards_fragments_whose_alpha_is_below_the_cutoff() {
             },
             Transform::IDENTITY,
         ));
+        let blue = add_texture(
+            &mut w,
+            two_texels([0, 0, 255, 255], [0, 0, 255, 255], ColorSpace::Linear),
+        );
         w.spawn((
             quad,
-            unlit(Vec3::Z),
+            Material {
+                diffuse_texture: Some(blue),
+                emissive_texture: Some(blue),
+                ..unlit(Vec3::ONE)
+            },
             Transform::from_translation(Vec3::NEG_Z),
         ));
         w
@@ -656,4 +667,84 @@ fn the_emissive_texture_multiplies_the_emissive_colour() {
         assert_pixel(make, 32, 24, 16, to_u8([0.0, 0.0, 0.25]), 1, &what);
         check_against_reference(&format!("emissive-texture-{shading:?}"), make, 32, 32);
     }
+}
+
+#[test]
+fn gltf_falloff_and_cone_by_hand_and_an_infinite_far_plane_draws_far_away() {
+    // A quad at z = 0 facing +Z (ρ_d = 0.8, no ambient), orthographic, 4 units over 64
+    // pixels. Point light 1 unit above the centre, I_s = 0.5, range 2: at the centre
+    // d = 1, ŝ·m̂ = 1, window (1 − (1/2)⁴)² = (15/16)², so I = 0.8 · 0.5 · (15/16)².
+    let quad_under = |light: Box<dyn Fn(&mut World) + Send + Sync>| {
+        move || {
+            let mut w = ortho_world(4.0);
+            let quad = add_quad(&mut w, 4.0, 4.0);
+            light(&mut w);
+            w.spawn((
+                quad,
+                Material::colored(Vec3::splat(0.8), Shading::Phong),
+                Transform::IDENTITY,
+            ));
+            w
+        }
+    };
+    let point = quad_under(Box::new(|w: &mut World| {
+        let mut light = PointLight::new(Vec3::Z, Vec3::splat(0.5));
+        light.attenuation = Attenuation::inverse_square(Some(2.0));
+        w.spawn(light);
+    }));
+    let want = 0.8 * 0.5 * (15.0f64 / 16.0).powi(2);
+    // Pixel (32, 32)'s centre is 1/32 unit off the axis: d² = 1 + 2/32², cos = 1/d.
+    let d2 = 1.0 + 2.0 / 1024.0f64;
+    let at_pixel = 0.8 * 0.5 * (1.0 - (d2 / 4.0).powi(2)).powi(2) / d2 / d2.sqrt();
+    assert!((at_pixel - want).abs() < 0.01);
+    assert_pixel(
+        point,
+        64,
+        32,
+        32,
+        to_u8([at_pixel; 3]),
+        1,
+        "windowed point light",
+    );
+    // Spot 1 unit above, straight down, outer 60°, inner 0°: at the pixel whose centre
+    // is x = 1 (θ = 45°): t = (cos 45° − ½)/(1 − ½) = 0.41421, spot = t², att = 1/d² = ½,
+    // ŝ·m̂ = cos 45°: I = 0.8 · 1 · ½ · t² · cos 45°. Pixel 48's centre is x = 1.03125.
+    let spot = quad_under(Box::new(|w: &mut World| {
+        w.spawn(SpotLight {
+            position: Vec3::Z,
+            direction: Vec3::NEG_Z,
+            cutoff_degrees: 60.0,
+            exponent: 0.0,
+            intensity: Vec3::ONE,
+            attenuation: Attenuation::inverse_square(None),
+            inner_cutoff_degrees: Some(0.0),
+        });
+    }));
+    let (x, y) = (1.03125f64, 0.03125f64);
+    let d2 = x * x + y * y + 1.0;
+    let cos = 1.0 / d2.sqrt();
+    let t = ((cos - 0.5) / 0.5).clamp(0.0, 1.0);
+    let lit = 0.8 * t * t / d2 * cos;
+    assert_pixel(spot, 64, 48, 31, to_u8([lit; 3]), 1, "smooth spot cone");
+    // A perspective camera with an infinite far plane draws a quad 10⁶ units away.
+    let far = || {
+        let mut w = World::new();
+        w.insert_resource(Meshes::default());
+        w.spawn(Camera {
+            projection: Projection::Perspective {
+                fov_y_degrees: 60.0,
+                near: 0.1,
+                far: f32::INFINITY,
+            },
+            ..Camera::default()
+        });
+        let quad = add_quad(&mut w, 2e6, 2e6);
+        w.spawn((
+            quad,
+            unlit(Vec3::new(0.2, 0.4, 0.6)),
+            Transform::from_translation(Vec3::new(0.0, 0.0, -1e6)),
+        ));
+        w
+    };
+    assert_pixel(far, 16, 8, 8, to_u8([0.2, 0.4, 0.6]), 0, "quad at 10⁶");
 }

@@ -116,29 +116,35 @@ fn pixel_of(world: &mut World, p: Vec3, width: u32, height: u32) -> (u32, u32) {
 #[test]
 fn an_unlit_override_shows_each_samples_base_colour() {
     // With every material unlit, a pixel shows ρ_d (times the texture and vertex
-    // colour), sRGB-encoded: the colour the file dictates. Box.gltf's material has
-    // baseColorFactor (0.8, 0, 0): sRGB-encoded 0.8 → 231, so (231, 0, 0) at the box's
-    // centre.
-    for backend in backends() {
-        let mut world = model("Box.gltf");
-        for mut m in world.query::<&mut Material>().iter_mut(&mut world) {
-            m.unlit = true;
+    // colour), sRGB-encoded: the colour the file dictates, at a point read off its
+    // POSITION data. Box.gltf's material has baseColorFactor (0.8, 0, 0): sRGB-encoded
+    // 0.8 → 231, so (231, 0, 0) at the box's centre. The triangles have no material:
+    // glTF's default base colour 1 → 255 at the centroid (⅓, ⅓, 0) of their
+    // (0,0,0), (1,0,0), (0,1,0) (SimpleMeshes' second copy sits at x + 1).
+    let red = (255.0 * lucent_scene::linear_to_srgb(0.8)).round() as u8;
+    let centroid = Vec3::new(1.0 / 3.0, 1.0 / 3.0, 0.0);
+    for (name, point, want) in [
+        ("Box.gltf", Vec3::ZERO, [red, 0, 0]),
+        ("Triangle.gltf", centroid, [255; 3]),
+        ("TriangleWithoutIndices.gltf", centroid, [255; 3]),
+        ("SimpleMeshes.gltf", centroid + Vec3::X, [255; 3]),
+    ] {
+        for backend in backends() {
+            let mut world = model(name);
+            for mut m in world.query::<&mut Material>().iter_mut(&mut world) {
+                m.unlit = true;
+            }
+            let (x, y) = pixel_of(&mut world, point, 96, 72);
+            let image = Renderer::new(gpu(backend))
+                .render(&mut world, 96, 72)
+                .unwrap();
+            let got = rgb(&image, x, y);
+            assert!(
+                channel_distance(got, want) <= 1,
+                "{} {name}: pixel ({x}, {y}) of {point} is {got:?}, expected {want:?}",
+                backend.name()
+            );
         }
-        let (x, y) = pixel_of(&mut world, Vec3::ZERO, 96, 72);
-        let image = Renderer::new(gpu(backend))
-            .render(&mut world, 96, 72)
-            .unwrap();
-        let want = [
-            (255.0 * lucent_scene::linear_to_srgb(0.8)).round() as u8,
-            0,
-            0,
-        ];
-        let got = rgb(&image, x, y);
-        assert!(
-            channel_distance(got, want) <= 1,
-            "{}: Box centre {got:?}, expected {want:?}",
-            backend.name()
-        );
     }
 }
 
@@ -159,8 +165,9 @@ fn cameras_sample_renders_through_its_first_camera() {
 
 #[test]
 fn a_scene_file_places_a_model_as_a_subtree() {
-    // Two copies of SimpleMeshes under entities at x = ±1.5, the right one turned 180°
-    // about Y; the scene's own camera stays the only one.
+    // Two copies of Cameras.gltf's quad under entities at x = ±1.5, the right one
+    // turned 30° about Y and its copy scaled by ½ under a child; the scene's own camera
+    // stays the only one (the model's cameras are not spawned).
     let dir = output_dir("gltf-in-scene");
     let samples = sample("");
     std::fs::copy(samples.join("Cameras.gltf"), dir.join("Cameras.gltf")).unwrap();

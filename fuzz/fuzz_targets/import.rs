@@ -1,5 +1,6 @@
 //! Feeds arbitrary bytes to the glTF importer: it must return an error or a model
-//! whose summary and spawn agree, never panic, hang or exhaust memory.
+//! whose summary and spawn agree, never panic or hang, within the memory bounds of
+//! `lucent_gltf::MAX_ELEMENTS` and `MAX_IMPORT_TEXELS`.
 
 #![no_main]
 

@@ -12,7 +12,9 @@
 //! the vertex count, finiteness, the node hierarchy (shared children, cycles, depth),
 //! transforms, and every converted material, camera and light against
 //! `lucent_scene`'s `validate` rules. No input panics; nothing is allocated by a
-//! declared size; total decoded data is bounded by [`MAX_ELEMENTS`].
+//! declared size; decoded accessor data is bounded by [`MAX_ELEMENTS`] and decoded images
+//! by [`MAX_IMPORT_TEXELS`] (checked from their headers), so memory stays bounded
+//! (within a small multiple of those: texture copies and mipmap chains).
 //!
 //! ## Conversion rules
 //!
@@ -60,13 +62,19 @@ pub use summary::{Bounds, MAX_TRANSFORMED_POINTS, Summary, frame_camera};
 use lucent_scene::{LightingModel, Shading};
 
 /// Deepest node hierarchy imported: a node more than this many levels below its root
-/// is an error (the same depth `lucent_scene::propagate_transforms` follows).
-pub const MAX_NODE_DEPTH: usize = lucent_scene::MAX_DEPTH;
+/// is an error. A quarter of the depth `lucent_scene::propagate_transforms` follows, so
+/// the levels a scene file and `Model::spawn` add above a model always fit.
+pub const MAX_NODE_DEPTH: usize = lucent_scene::MAX_DEPTH / 4;
 
 /// Most accessor elements one import reads, over all accessors (sparse values
 /// included): 2²⁵ ≈ 33.5 million. Bounds the memory a small file can make the importer
 /// use (many primitives sharing one large accessor each decode it).
 pub const MAX_ELEMENTS: u64 = 1 << 25;
+
+/// Most texels all images of one file may decode to, together (2²⁷ ≈ 134 million: 512
+/// MiB of RGBA8 before mipmaps), checked from each image's header before decoding, so a
+/// few kilobytes of PNG headers cannot make the importer allocate gigabytes.
+pub const MAX_IMPORT_TEXELS: u64 = 1 << 27;
 
 /// Most elements of a sparse accessor without a buffer view (whose base is zeros, so
 /// its size is not backed by any data): 2²⁰.

@@ -88,6 +88,8 @@ pub(crate) struct Converter<'r, 'a> {
     /// Texture index by (image, sampler).
     keys: HashMap<(usize, Sampler), usize>,
     textures: Vec<Arc<Texture>>,
+    /// Texels of the images decoded so far (against [`crate::MAX_IMPORT_TEXELS`]).
+    texels: u64,
 }
 
 fn unit(values: &[f32]) -> bool {
@@ -111,6 +113,7 @@ impl<'r, 'a> Converter<'r, 'a> {
             images: HashMap::new(),
             keys: HashMap::new(),
             textures: Vec::new(),
+            texels: 0,
         }
     }
 
@@ -302,7 +305,7 @@ impl<'r, 'a> Converter<'r, 'a> {
         Ok(index)
     }
 
-    fn decode(&self, i: usize) -> Result<Texture, GltfError> {
+    fn decode(&mut self, i: usize) -> Result<Texture, GltfError> {
         let root = self.reader.root;
         let image = root.images.get(i).ok_or_else(|| GltfError::Validation {
             file: self.file(),
@@ -327,10 +330,25 @@ impl<'r, 'a> Converter<'r, 'a> {
             Some(name) => format!("{}/{name}", self.model_name),
             None => format!("{}/image {i}", self.model_name),
         };
-        lucent_scene::decode_image(&name, bytes, ColorSpace::Srgb).map_err(|e| GltfError::Image {
-            file: self.file(),
+        let file = self.file();
+        let image_error = |reason: String| GltfError::Image {
+            file: file.clone(),
             image: i,
-            reason: e.to_string(),
-        })
+            reason,
+        };
+        // Every image of the file shares one texel budget, checked from the headers
+        // before anything is decoded.
+        let (w, h) =
+            lucent_scene::image_dimensions(&name, bytes).map_err(|e| image_error(e.to_string()))?;
+        let texels = self.texels.saturating_add(w as u64 * h as u64);
+        if texels > crate::MAX_IMPORT_TEXELS {
+            return Err(image_error(format!(
+                "{w}×{h} would bring the file's images to {texels} texels, above the limit of {}",
+                crate::MAX_IMPORT_TEXELS
+            )));
+        }
+        self.texels = texels;
+        lucent_scene::decode_image(&name, bytes, ColorSpace::Srgb)
+            .map_err(|e| image_error(e.to_string()))
     }
 }

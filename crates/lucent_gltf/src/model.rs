@@ -229,7 +229,8 @@ impl Model {
         &self.materials
     }
 
-    /// One texture per distinct (image, sampler) used as a base colour texture; sRGB.
+    /// One texture per distinct (image, sampler) used as a base colour or emissive
+    /// texture; sRGB.
     pub fn textures(&self) -> &[Arc<Texture>] {
         &self.textures
     }

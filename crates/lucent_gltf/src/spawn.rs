@@ -7,7 +7,7 @@ use bevy_ecs::name::Name;
 use bevy_ecs::world::World;
 use lucent_scene::glam::Mat4;
 use lucent_scene::{
-    AnimationPlayer, ChildOf, MAX_DEPTH, MeshHandle, Meshes, TextureHandle, Textures, Transform,
+    AnimationPlayer, ChildOf, MeshHandle, Meshes, TextureHandle, Textures, Transform,
 };
 
 /// What [`Model::spawn`] created.
@@ -57,7 +57,9 @@ impl Model {
         let root = root.id();
         // Cameras and lights hold world-space values: those of the model's rest pose,
         // placed by the parent's world transform as it is now.
-        let placement = parent.map_or(Mat4::IDENTITY, |p| world_matrix(world, p));
+        let placement = parent
+            .and_then(|p| lucent_scene::compose_world_matrix(world, p))
+            .unwrap_or(Mat4::IDENTITY);
         let mut entities = Vec::new();
         let mut node_entities: Vec<Option<Entity>> = vec![None; self.nodes.len()];
         let mut cameras = 0;
@@ -198,7 +200,7 @@ impl Model {
             }
             let handle = world
                 .get_resource_or_insert_with(Textures::default)
-                .add((**texture).clone());
+                .add_shared(texture.clone());
             if let Some(slot) = texture_handles.get_mut(t) {
                 *slot = Some(handle);
             }
@@ -208,22 +210,4 @@ impl Model {
         material.emissive_texture = handle_of(imported.emissive_texture);
         Some((mesh, material))
     }
-}
-
-/// The world matrix of `entity` from the `Transform`s up its `ChildOf` chain (at most
-/// [`MAX_DEPTH`] levels; an entity without `Transform` counts as identity).
-fn world_matrix(world: &World, entity: Entity) -> Mat4 {
-    let mut matrix = Mat4::IDENTITY;
-    let mut current = Some(entity);
-    let mut depth = 0;
-    while let Some(e) = current
-        && depth <= MAX_DEPTH
-    {
-        if let Some(t) = world.get::<Transform>(e) {
-            matrix = t.matrix() * matrix;
-        }
-        current = world.get::<ChildOf>(e).map(|c| c.parent());
-        depth += 1;
-    }
-    matrix
 }

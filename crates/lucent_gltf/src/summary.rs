@@ -18,7 +18,7 @@ pub struct Bounds {
 }
 
 /// Counts and bounds of the imported scene, as [`Model::spawn`] creates it; the JSON
-/// of the CLI's `info`.
+/// of the CLI's `inspect`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
     /// Entities spawned, **not counting the root entity**: one per node of the scene,

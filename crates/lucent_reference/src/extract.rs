@@ -212,8 +212,8 @@ impl MaterialF64 {
         let lookup = |handle: Option<lucent_scene::TextureHandle>| match handle {
             None => Ok(None),
             Some(handle) => textures
-                .and_then(|t| t.get(handle))
-                .map(|t| Some(std::sync::Arc::new(t.clone())))
+                .and_then(|t| t.shared(handle))
+                .map(Some)
                 .ok_or(ExtractError::MissingTexture(handle.0)),
         };
         Ok(Self {
@@ -437,9 +437,10 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
 }
 
 /// SPEC §6's `world = world(parent) · T · R · S`, composed in `f64` from the local
-/// transforms up the `ChildOf` chain (independently of the GPU's `GlobalTransform`).
-/// Fails for an invalid ancestor transform, a chain deeper than
-/// `lucent_scene::MAX_DEPTH` (a cycle), or a singular or non-finite product.
+/// transforms up the `ChildOf` chain (independently of the GPU's `GlobalTransform`;
+/// ancestors without a `Transform` count as identity). As on the GPU, the entity's own
+/// transform and the composed product are checked, not each ancestor: fails for a chain
+/// deeper than `lucent_scene::MAX_DEPTH` (a cycle) or a singular or non-finite product.
 fn world_matrix(
     world: &World,
     entity: bevy_ecs::entity::Entity,
@@ -458,9 +459,6 @@ fn world_matrix(
         }
         current = *parent;
         if let Some(local) = world.get::<Transform>(current) {
-            local
-                .validate()
-                .map_err(|reason| format!("ancestor {current}: {reason}"))?;
             model = local.matrix().as_dmat4() * model;
         }
     }

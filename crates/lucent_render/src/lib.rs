@@ -3,8 +3,10 @@
 //! Owns everything GPU: the device ([`GpuContext`]), the typed pipeline cache
 //! ([`PipelineKey`] → pipeline, built lazily), GPU copies of meshes, the offscreen target
 //! and the readback. It reads the scene from a bevy_ecs `World` through the components
-//! of `lucent_scene` and never changes their values (when a world moves to a new device,
-//! its drawable entities are marked changed so they upload again).
+//! of `lucent_scene`; the only components it writes are the derived ones its frame
+//! keeps current (`Transform`s posed by an `AnimationPlayer`, `GlobalTransform`,
+//! `WorldBounds`). When a world moves to a new device, its drawable entities are marked
+//! changed so they upload again.
 //!
 //! A frame is the [`RenderFrame`] schedule: plain systems ordered by [`RenderSet`]
 //! (see [`graph`]). Render state lives as resources in the same world (see

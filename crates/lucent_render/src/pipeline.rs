@@ -304,7 +304,9 @@ pub struct PipelineCache {
     pub(crate) instance_layout: wgpu::BindGroupLayout,
     pub(crate) texture_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
-    pipelines: HashMap<PipelineKey, wgpu::RenderPipeline>,
+    /// By target format and key: switching a camera's output encoding back and forth
+    /// builds each pipeline once per format.
+    pipelines: HashMap<(wgpu::TextureFormat, PipelineKey), wgpu::RenderPipeline>,
     format: wgpu::TextureFormat,
 }
 
@@ -400,40 +402,45 @@ impl PipelineCache {
         }
     }
 
-    /// Makes later pipelines draw into `format`; drops every pipeline built for another
-    /// format (a camera switched its output encoding). Returns whether it changed.
+    /// Makes [`PipelineCache::ensure`] and [`PipelineCache::built`] use pipelines that
+    /// draw into `format` (a camera switched its output encoding); those built for
+    /// other formats are kept. Returns whether it changed.
     pub fn set_color_format(&mut self, format: wgpu::TextureFormat) -> bool {
         if self.format == format {
             return false;
         }
         self.format = format;
-        self.pipelines.clear();
         true
     }
 
     /// Builds the pipeline for `key` unless it exists; returns whether it was built now.
     pub fn ensure(&mut self, device: &wgpu::Device, key: PipelineKey) -> bool {
-        if self.pipelines.contains_key(&key) {
+        if self.pipelines.contains_key(&(self.format, key)) {
             return false;
         }
         let pipeline = build_pipeline(device, &self.module, &self.layout, key, self.format);
-        self.pipelines.insert(key, pipeline);
+        self.pipelines.insert((self.format, key), pipeline);
         true
     }
 
     /// The pipeline for `key` if it has been built.
     pub fn built(&self, key: PipelineKey) -> Option<&wgpu::RenderPipeline> {
-        self.pipelines.get(&key)
+        self.pipelines.get(&(self.format, key))
     }
 
-    /// The keys of the pipelines built so far, sorted.
+    /// The keys of the pipelines built so far for the current target format, sorted.
     pub fn keys(&self) -> Vec<PipelineKey> {
-        let mut keys: Vec<PipelineKey> = self.pipelines.keys().copied().collect();
+        let mut keys: Vec<PipelineKey> = self
+            .pipelines
+            .keys()
+            .filter(|(format, _)| *format == self.format)
+            .map(|(_, key)| *key)
+            .collect();
         keys.sort();
         keys
     }
 
-    /// How many pipelines have been built so far.
+    /// How many pipelines have been built so far, for every format.
     pub fn built_count(&self) -> usize {
         self.pipelines.len()
     }

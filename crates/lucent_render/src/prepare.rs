@@ -65,7 +65,8 @@ pub(crate) fn prepare_target(
     let output = cameras.single().map(|c| c.output).unwrap_or_default();
     let format = crate::pipeline::color_format(output);
     if pipelines.0.set_color_format(format) {
-        // Every pipeline was dropped: regroup so each draw builds its own again.
+        // Draws were prepared for the other format: regroup so each finds (or builds)
+        // its pipeline for this one.
         visibility.forget();
         order.forget();
     }

@@ -54,9 +54,54 @@ impl GlobalTransform {
     }
 }
 
-/// Deepest hierarchy followed; deeper chains (or a cycle made through the API) are
-/// left unpropagated rather than looping forever.
-pub const MAX_DEPTH: usize = 1024;
+/// Deepest hierarchy followed (levels of `ChildOf` above an entity); deeper chains, or a
+/// cycle made through the API, are left unpropagated rather than looping forever (the
+/// reference renderer reports them as an error). glTF import allows a quarter of it,
+/// leaving room for the levels scene files and spawning add above a model.
+pub const MAX_DEPTH: usize = 4096;
+
+/// The world matrix of the nearest ancestor of `entity` (not `entity` itself) that has
+/// a [`Transform`], from its [`GlobalTransform`]: entities without a `Transform` pass
+/// their parent's placement through. Identity for a root.
+fn parent_matrix(
+    entity: Entity,
+    parents: &Query<&ChildOf>,
+    locals: &Query<&Transform>,
+    globals: &Query<&mut GlobalTransform>,
+) -> Mat4 {
+    let mut current = entity;
+    for _ in 0..MAX_DEPTH {
+        let Ok(ChildOf(parent)) = parents.get(current) else {
+            return Mat4::IDENTITY;
+        };
+        current = *parent;
+        if locals.contains(current) {
+            return globals.get(current).map_or(Mat4::IDENTITY, |g| g.0);
+        }
+    }
+    Mat4::IDENTITY
+}
+
+/// The world matrix of `entity` composed from the [`Transform`]s up its `ChildOf`
+/// chain (entities without one count as identity), without reading any
+/// [`GlobalTransform`] — for code that places things before propagation has run.
+/// `None` for a chain deeper than [`MAX_DEPTH`] (a cycle).
+pub fn compose_world_matrix(world: &World, entity: Entity) -> Option<Mat4> {
+    let mut matrix = world
+        .get::<Transform>(entity)
+        .map_or(Mat4::IDENTITY, |t| t.matrix());
+    let mut current = entity;
+    for _ in 0..MAX_DEPTH {
+        let Some(ChildOf(parent)) = world.get::<ChildOf>(current) else {
+            return Some(matrix);
+        };
+        current = *parent;
+        if let Some(local) = world.get::<Transform>(current) {
+            matrix = local.matrix() * matrix;
+        }
+    }
+    None
+}
 
 /// Brings every [`GlobalTransform`] up to date, visiting only the subtrees under an
 /// entity whose `Transform` or parent changed (or that lost its parent) since the
@@ -96,37 +141,33 @@ pub fn propagate_transforms(
         if covered {
             continue;
         }
-        let parent_matrix = parents
-            .get(entity)
-            .ok()
-            .and_then(|c| globals.get(c.parent()).ok())
-            .map_or(Mat4::IDENTITY, |g| g.0);
-        update_subtree(entity, parent_matrix, 0, &children, &locals, &mut globals);
+        let parent = parent_matrix(entity, &parents, &locals, &globals);
+        update_subtree(entity, parent, &children, &locals, &mut globals);
     }
 }
 
+/// Sets the `GlobalTransform` of `entity` and its descendants, depth first with an
+/// explicit stack (no recursion limit: a subtree of a tree is finite, and the caller
+/// has ruled out cycles through `entity`).
 fn update_subtree(
     entity: Entity,
     parent: Mat4,
-    depth: usize,
     children: &Query<&Children>,
     locals: &Query<&Transform>,
     globals: &mut Query<&mut GlobalTransform>,
 ) {
-    if depth > MAX_DEPTH {
-        return;
-    }
-    // An entity without a Transform passes its parent's matrix on unchanged.
-    let matrix = match locals.get(entity) {
-        Ok(local) => parent * local.matrix(),
-        Err(_) => parent,
-    };
-    if let Ok(mut global) = globals.get_mut(entity) {
-        global.set_if_neq(GlobalTransform(matrix));
-    }
-    if let Ok(kids) = children.get(entity) {
-        for child in kids.iter() {
-            update_subtree(child, matrix, depth + 1, children, locals, globals);
+    let mut stack = vec![(entity, parent)];
+    while let Some((entity, parent)) = stack.pop() {
+        // An entity without a Transform passes its parent's matrix on unchanged.
+        let matrix = match locals.get(entity) {
+            Ok(local) => parent * local.matrix(),
+            Err(_) => parent,
+        };
+        if let Ok(mut global) = globals.get_mut(entity) {
+            global.set_if_neq(GlobalTransform(matrix));
+        }
+        if let Ok(kids) = children.get(entity) {
+            stack.extend(kids.iter().map(|child| (child, matrix)));
         }
     }
 }
@@ -186,6 +227,32 @@ mod tests {
         run(&mut world, &mut schedule);
         assert_eq!(at(&world, child), Vec3::ZERO);
         assert!((at(&world, grandchild) - Vec3::Y).length() < 1e-6);
+    }
+
+    #[test]
+    fn a_parent_without_a_transform_passes_its_parents_placement_through() {
+        let mut world = World::new();
+        let mut schedule = Schedule::default();
+        schedule.add_systems(propagate_transforms);
+        let root = world.spawn(Transform::from_translation(Vec3::X)).id();
+        let group = world.spawn(ChildOf(root)).id();
+        let leaf = world
+            .spawn((Transform::from_translation(Vec3::Y), ChildOf(group)))
+            .id();
+        run(&mut world, &mut schedule);
+        let at = |world: &World| world.get::<GlobalTransform>(leaf).unwrap().translation();
+        assert_eq!(at(&world), Vec3::new(1.0, 1.0, 0.0));
+        assert_eq!(
+            compose_world_matrix(&world, leaf)
+                .unwrap()
+                .w_axis
+                .truncate(),
+            Vec3::new(1.0, 1.0, 0.0)
+        );
+        // Moving only the leaf keeps the root's placement (found past the group).
+        world.get_mut::<Transform>(leaf).unwrap().translation = Vec3::Z;
+        run(&mut world, &mut schedule);
+        assert_eq!(at(&world), Vec3::new(1.0, 0.0, 1.0));
     }
 
     #[test]

@@ -4,9 +4,15 @@
 //! wgpu dependency, so the GPU renderer (`lucent_render`) and the CPU reference renderer
 //! (`lucent_reference`) read the very same data.
 //!
-//! - [`Transform`], [`Material`], [`MeshHandle`], [`Camera`], [`PointLight`],
-//!   [`DirectionalLight`], [`SpotLight`] are bevy_ecs components; [`Ambient`], [`ClearColor`] and the
-//!   mesh store [`Meshes`] are resources.
+//! - [`Transform`] (local to the parent), [`GlobalTransform`], [`Material`],
+//!   [`MeshHandle`], [`Camera`], [`PointLight`], [`DirectionalLight`], [`SpotLight`] and
+//!   [`AnimationPlayer`] are bevy_ecs components, with bevy's [`ChildOf`]/[`Children`]
+//!   for the hierarchy; [`Ambient`], [`ClearColor`], the mesh store [`Meshes`] and the
+//!   texture store [`Textures`] are resources.
+//! - Systems every frame runs first: [`animate`] (players that changed pose their
+//!   targets), [`propagate_transforms`] (only changed subtrees), [`update_world_bounds`].
+//! - [`Texture`]s carry their colour space, [`Sampler`] and mipmap chain;
+//!   [`animation`] holds keyframes and clips.
 //! - [`Mesh`] holds validated triangle data; [`primitives`] builds the cube, sphere, plane
 //!   and quad with exact normals.
 //! - [`scene_file`] is the user-facing RON format ([`SceneFile`]), parsed with precise
@@ -37,7 +43,7 @@ pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
 pub use bevy_ecs::hierarchy::{ChildOf, Children};
 pub use bounds::{WorldBounds, update_world_bounds};
 pub use camera::{Camera, OutputEncoding, Projection, TransparencyMode, View};
-pub use hierarchy::{GlobalTransform, MAX_DEPTH, propagate_transforms};
+pub use hierarchy::{GlobalTransform, MAX_DEPTH, compose_world_matrix, propagate_transforms};
 pub use light::{
     Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight, invalid_light,
 };
@@ -46,7 +52,8 @@ pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{ModelImporter, SceneError, SceneFile, SceneModel};
 pub use texture::{
     AddressMode, ColorSpace, Filter, MAX_IMAGE_ALLOC, MAX_IMAGE_SIDE, MipLevel, Sampler, Texture,
-    TextureError, TextureHandle, Textures, decode_image, linear_to_srgb, srgb_to_linear,
+    TextureError, TextureHandle, Textures, decode_image, image_dimensions, linear_to_srgb,
+    srgb_to_linear,
 };
 pub use transform::Transform;
 

@@ -128,10 +128,15 @@ pub enum AlphaMode {
 /// `c` interpolated (Phong). The diffuse texture `t`, sampled per fragment, multiplies
 /// the ambient-plus-diffuse part of the result; the specular part is added after
 /// (OpenGL's `GL_MODULATE` with a separate specular colour):
-/// `I = t · [I_a c ρ_a + Σ att·spot·max(0, I_s c ρ_d (ŝ·m̂))] + Σ att·spot·g·specular`.
-/// For Phong this is exactly the equation with `ρ` multiplied by `c·t`. Unlit
-/// materials output `t · c · ρ_d`. Cook-Torrance's `F₀` uses the tinted `c·ρ_d` but
-/// not the texture (it is part of the specular term).
+/// `I = ρ_e·e + t · [I_a c ρ_a + Σ att·spot·max(0, I_s c ρ_d (ŝ·m̂))] + Σ att·spot·g·specular`,
+/// with `e` the emissive texture (1 without one). For Phong this is exactly the
+/// equation with `ρ` multiplied by `c·t`. Unlit materials output `ρ_e·e + t · c · ρ_d`.
+/// Cook-Torrance's `F₀` uses the tinted `c·ρ_d` but not the texture (it is part of the
+/// specular term), so a textured metal's highlight has its factor's colour, not its
+/// texture's (a known difference from glTF's BRDF).
+///
+/// **Alpha** (used by `Mask` and `Blend` only) is `alpha` × the diffuse texture's alpha
+/// × the vertex alpha (flat shading: the first vertex's).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Material {
     /// Ambient reflection coefficient `ρ_a`, RGB in [0, 1].

@@ -308,6 +308,22 @@ pub const MAX_IMAGE_SIDE: u32 = 16_384;
 /// Most memory [`decode_image`] lets a decoder allocate, in bytes (1 GiB).
 pub const MAX_IMAGE_ALLOC: u64 = 1 << 30;
 
+/// The pixel size an encoded image declares, read from its header without decoding it
+/// (so a budget can refuse it before any texel is allocated).
+pub fn image_dimensions(name: &str, bytes: &[u8]) -> Result<(u32, u32), TextureError> {
+    image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|source| TextureError::Io {
+            path: name.to_string(),
+            source,
+        })?
+        .into_dimensions()
+        .map_err(|source| TextureError::Decode {
+            path: name.to_string(),
+            source,
+        })
+}
+
 /// Decodes an encoded image (PNG, or any format `image` was built with) under limits: at
 /// most [`MAX_IMAGE_SIDE`] pixels a side and [`MAX_IMAGE_ALLOC`] bytes of decoder memory,
 /// so a file declaring 100000×100000 pixels is an error, not an out-of-memory kill.
@@ -341,22 +357,33 @@ pub fn decode_image(
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TextureHandle(pub u32);
 
-/// The texture store: immutable once added, shared by handle.
+/// The texture store: immutable once added, shared by handle (and by reference count,
+/// so renderers and importers never copy texels).
 #[derive(Resource, Default, Debug)]
 pub struct Textures {
-    textures: Vec<Texture>,
+    textures: Vec<std::sync::Arc<Texture>>,
 }
 
 impl Textures {
     /// Stores `texture` and returns its handle; handles count up from 0.
     pub fn add(&mut self, texture: Texture) -> TextureHandle {
+        self.add_shared(std::sync::Arc::new(texture))
+    }
+
+    /// Stores a texture shared with its owner (no copy) and returns its handle.
+    pub fn add_shared(&mut self, texture: std::sync::Arc<Texture>) -> TextureHandle {
         self.textures.push(texture);
         TextureHandle(self.textures.len() as u32 - 1)
     }
 
     /// The texture behind `handle`, or `None` if this store never issued it.
     pub fn get(&self, handle: TextureHandle) -> Option<&Texture> {
-        self.textures.get(handle.0 as usize)
+        self.textures.get(handle.0 as usize).map(|t| &**t)
+    }
+
+    /// The texture behind `handle`, shared (a reference count, not a copy).
+    pub fn shared(&self, handle: TextureHandle) -> Option<std::sync::Arc<Texture>> {
+        self.textures.get(handle.0 as usize).cloned()
     }
 
     /// Number of textures stored.

@@ -470,6 +470,40 @@ fn an_embedded_png_declaring_100000_squared_pixels_is_an_error() {
     assert!(e.to_string().starts_with("test.gltf: image 0:"), "{e}");
 }
 
+#[test]
+fn images_share_one_texel_budget_checked_before_decoding() {
+    // Two images declaring 16384 × 8192 texels each (2²⁷ together, the limit): the
+    // first is within it (and fails to decode, having no data), so put a small valid
+    // one first and make the second push the sum over it.
+    let mut json = triangle();
+    let small = {
+        let mut png = Vec::new();
+        image::RgbaImage::new(2, 2)
+            .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+            .unwrap();
+        png
+    };
+    // A header whose size a decoder reads (IHDR, then an empty IDAT and IEND), no data.
+    let mut huge = png_header(16_384, 8_192);
+    for name in [&b"IDAT"[..], &b"IEND"[..]] {
+        huge.extend(0u32.to_be_bytes());
+        huge.extend(name);
+        huge.extend(crc32(name).to_be_bytes());
+    }
+    let uri = |png: &[u8]| format!("data:image/png;base64,{}", b64encode(png));
+    json["images"] = json!([{ "uri": uri(&small) }, { "uri": uri(&huge) }, { "uri": uri(&huge) }]);
+    json["textures"] = json!([{ "source": 0 }, { "source": 1 }]);
+    json["materials"] = json!([
+        { "pbrMetallicRoughness": { "baseColorTexture": { "index": 0 } },
+          "emissiveTexture": { "index": 1 } }
+    ]);
+    json["meshes"][0]["primitives"][0]["material"] = json!(0);
+    // 4 + 2²⁷ texels > 2²⁷: refused from the header, before any allocation.
+    let e = err(&json);
+    assert!(matches!(e, GltfError::Image { image: 1, .. }), "{e}");
+    assert!(e.to_string().contains("above the limit"), "{e}");
+}
+
 // ---------------------------------------------------------------------------------
 // The mutation corpus.
 

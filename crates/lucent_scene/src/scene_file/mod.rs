@@ -34,7 +34,7 @@
 //! | `Spot(exponent)` (`cutoff_degrees` is required, in (0, 90]) | `0` |
 //! | material `lighting` | `Phong` (or `BlinnPhong`, `CookTorrance(roughness: 0.5, metallic: 0)`) |
 //! | material `unlit` | `false` (`true`: the output is `ρ_d`, no lighting) |
-//! | material `diffuse_texture` | none; a path relative to the scene file (PNG, used as linear RGB) |
+//! | material `diffuse_texture` | none; a path relative to the scene file (PNG, linear; its alpha multiplies the material's; sampled trilinearly with mipmaps, repeating) |
 //! | `Triangles(uvs)`, `Triangles(colors)`, `Triangles(alphas)` | none (the primitives have texture coordinates); alphas multiply the material's |
 //! | `Cube(size)` | `1` |
 //! | `Sphere(radius, sectors, stacks)` | `1`, `32`, `16` |
