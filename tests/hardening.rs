@@ -353,6 +353,27 @@ fn the_images_in_docs_are_what_the_code_renders_now() {
             );
         }
     }
+    // The glTF screenshot: `lucent render tests/data/gltf-samples/BoxTextured.gltf
+    // --out docs/gltf.png --width 640 --height 480`.
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs");
+    let expected = image::open(docs.join("gltf.png"))
+        .unwrap_or_else(|e| panic!("docs/gltf.png: {e}"))
+        .to_rgba8();
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gltf-samples/BoxTextured.gltf");
+    for backend in backends() {
+        let mut w = World::new();
+        lucent::model::model_world(&model, &Default::default(), &Default::default(), &mut w)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let actual = Renderer::new(gpu(backend))
+            .render(&mut w, expected.width(), expected.height())
+            .unwrap_or_else(|e| panic!("gltf: {e}"));
+        let diff = lucent::compare::compare(&expected, &actual).unwrap();
+        assert!(
+            diff.within_2 >= 0.999,
+            "docs/gltf.png is stale against {}: {diff}",
+            backend.name()
+        );
+    }
 }
 
 #[test]
