@@ -45,6 +45,9 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
     .validate(&module)
     .expect("validated above");
     let mut checked = 0;
+    // Keys that differ only in fixed-function state (blend equation) specialise the
+    // shader identically: each distinct (entry point, constants) is compiled once.
+    let mut compiled = std::collections::HashSet::new();
     for key in PipelineKey::all() {
         let mut constants = naga::back::PipelineConstants::default();
         for (name, value) in key.constants() {
@@ -65,6 +68,14 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
             let found = module.entry_points.iter().find(|e| e.name == name);
             let found = found.unwrap_or_else(|| panic!("{key:?}: entry point {name} missing"));
             assert_eq!(found.stage, stage, "{key:?}: {name} has the wrong stage");
+            let specialisation: Vec<(&str, u64)> = key
+                .constants()
+                .iter()
+                .map(|&(n, v)| (n, v.to_bits()))
+                .collect();
+            if !compiled.insert((name, specialisation)) {
+                continue;
+            }
             // Specialise exactly as the pipeline will be, re-validate, and emit SPIR-V.
             let (specialised, specialised_info) =
                 naga::back::pipeline_constants::process_overrides(
@@ -94,7 +105,8 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
     }
     // Lit: 3 shading × (Phong and Blinn-Phong with or without a specular term, plus
     // Cook-Torrance, which always has one) × 8 light-kind sets ×
-    // opaque/mask/blend × 3 face modes, each with or without a diffuse and an emissive
-    // texture; unlit keys drop the lighting axes: 3 × 4 × 3 × 3.
-    assert_eq!(checked, 3 * (2 * 2 + 1) * 8 * 4 * 3 * 3 + 3 * 4 * 3 * 3);
+    // 6 alpha modes (opaque, mask, and four blend functions) × 3 face modes, each with or
+    // without a diffuse and an emissive texture; unlit keys drop the lighting axes:
+    // 3 × 4 × 6 × 3.
+    assert_eq!(checked, 3 * (2 * 2 + 1) * 8 * 4 * 6 * 3 + 3 * 4 * 6 * 3);
 }

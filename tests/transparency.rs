@@ -415,3 +415,58 @@ fn lit_transparent_scene_matches_the_reference_in_every_shading_model() {
         check_against_reference(&format!("glass-{}", shading.name()), make, 160, 120);
     }
 }
+
+#[test]
+fn each_blend_function_on_two_overlapping_quads_equals_its_equation_by_hand() {
+    // An opaque unlit quad d = (0.2, 0.4, 0.8) behind a blended unlit quad s =
+    // (0.6, 0.5, 0.25) with α = 0.5, both filling the view: the pixel is the equation of
+    // the front quad's alpha mode, worked here from AlphaMode's documentation.
+    let (d, s, a) = ([0.2f64, 0.4, 0.8], [0.6f64, 0.5, 0.25], 0.5f64);
+    let cases: [(&str, [f64; 3]); 4] = [
+        (
+            "Blend",
+            std::array::from_fn(|c| a * s[c] + (1.0 - a) * d[c]),
+        ),
+        (
+            "Premultiplied",
+            std::array::from_fn(|c| s[c] + (1.0 - a) * d[c]),
+        ),
+        ("Add", std::array::from_fn(|c| (a * s[c] + d[c]).min(1.0))),
+        ("Multiply", std::array::from_fn(|c| s[c] * d[c])),
+    ];
+    for (mode, want) in cases {
+        let scene = format!(
+            r#"Scene(camera: (projection: Orthographic(height: 2.0, near: 0.1, far: 10.0), position: (0.0, 0.0, 5.0)),
+            entities: [
+              (mesh: Quad(width: 4.0, height: 4.0), material: (diffuse: (0.2, 0.4, 0.8), unlit: true)),
+              (mesh: Quad(width: 4.0, height: 4.0), transform: (translation: (0.0, 0.0, 1.0)),
+               material: (diffuse: (0.6, 0.5, 0.25), unlit: true, alpha: 0.5, alpha_mode: {mode})),
+            ])"#
+        );
+        // The 8-bit target holds d first (rounded), then the blend of the two.
+        let d8 = crate::support::to_u8(d).map(|v| v as f64 / 255.0);
+        let want8 = match mode {
+            "Blend" => std::array::from_fn(|c| a * s[c] + (1.0 - a) * d8[c]),
+            "Premultiplied" => std::array::from_fn(|c| s[c] + (1.0 - a) * d8[c]),
+            "Add" => std::array::from_fn(|c| (a * s[c] + d8[c]).min(1.0)),
+            _ => std::array::from_fn(|c| s[c] * d8[c]),
+        };
+        for c in 0..3 {
+            assert!((want[c] - want8[c]).abs() < 2.0 / 255.0);
+        }
+        let want = crate::support::to_u8(want8);
+        for (adapter, image) in crate::support::render_each(&scene, 16, 16) {
+            let got = crate::support::rgb(&image, 8, 8);
+            assert!(
+                crate::support::channel_distance(got, want) <= 1,
+                "{mode} on {adapter}: {got:?}, expected {want:?}"
+            );
+        }
+        crate::support::accuracy::check_against_reference(
+            &format!("blend-function-{mode}"),
+            || crate::support::world(&scene),
+            16,
+            16,
+        );
+    }
+}

@@ -188,8 +188,8 @@ pub struct MaterialF64 {
     pub shininess: f64,
     /// Where the equation is evaluated: flat, Gouraud or Phong (SPEC §3).
     pub shading: Shading,
-    /// `Some(α)` for `AlphaMode::Blend`, `None` otherwise.
-    pub blend: Option<f64>,
+    /// `Some((α, mode))` for the blended alpha modes, `None` otherwise.
+    pub blend: Option<(f64, AlphaMode)>,
     /// `Some((α, cutoff))` for `AlphaMode::Mask`.
     pub mask: Option<(f64, f64)>,
     /// `ρ_e`, RGB ≥ 0, added after the texture (SPEC §6).
@@ -233,7 +233,7 @@ impl From<&Material> for MaterialF64 {
             specular: m.specular.as_dvec3(),
             shininess: m.shininess as f64,
             shading: m.shading,
-            blend: m.is_blended().then_some(m.alpha as f64),
+            blend: m.is_blended().then_some((m.alpha as f64, m.alpha_mode)),
             mask: match m.alpha_mode {
                 AlphaMode::Mask(cutoff) => Some((m.alpha as f64, cutoff as f64)),
                 _ => None,

@@ -10,7 +10,8 @@
 //! against a buffer cleared to 0 (reversed-Z: depth 1 at the near plane).
 //!
 //! Blended draws (SPEC §4) test depth without writing it and store
-//! `α·clamp(src) + (1 − α)·dst` on all four channels, rounded to the 8-bit target after
+//! `α·clamp(src) + (1 − α)·dst` on all four channels (or the premultiplied, additive or
+//! multiplicative equation of their `AlphaMode`), rounded to the 8-bit target after
 //! every write, as an `Rgba8Unorm` target holds it. A two-sided blended draw covers its
 //! back faces first, then its front faces.
 
@@ -20,7 +21,7 @@ use crate::lighting::{Lit, shade_tinted};
 use crate::sampling::sample;
 use glam::DVec2;
 use glam::{DVec3, DVec4};
-use lucent_scene::{OutputEncoding, Shading, linear_to_srgb, srgb_to_linear};
+use lucent_scene::{AlphaMode, OutputEncoding, Shading, linear_to_srgb, srgb_to_linear};
 use rayon::prelude::*;
 
 /// What is interpolated across a triangle. Flat and Gouraud use `front` and `back` (the
@@ -86,8 +87,8 @@ struct ScreenTriangle {
     shading: Shading,
     /// Whether the triangle faces the camera (false only for two-sided materials).
     front: bool,
-    /// `Some(α)` for blended draws.
-    blend: Option<f64>,
+    /// `Some((α, mode))` for blended draws.
+    blend: Option<(f64, AlphaMode)>,
     y_min: f64,
     y_max: f64,
 }
@@ -387,21 +388,27 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             {
                 continue;
             }
-            match tri.blend.map(|alpha| alpha * alpha_scale) {
+            match tri.blend.map(|(alpha, mode)| (alpha * alpha_scale, mode)) {
                 None => {
                     band.depth[i] = z;
                     band.color[i] = [color.x, color.y, color.z, 1.0];
                     band.coverage[i] = tri.draw as u64 + 1;
                 }
-                Some(alpha) => {
+                Some((alpha, mode)) => {
                     // The fragment is clamped, then blended with what the 8-bit target
-                    // holds, and the result is rounded back to 8 bits.
+                    // holds, and the result is rounded back to 8 bits (clamping to 1).
                     let src = [color.x, color.y, color.z, alpha].map(|v| v.clamp(0.0, 1.0));
                     let alpha = src[3];
                     let stored = |c: usize, v: f64| s.output.stored(v, c == 3);
                     let dst: [f64; 4] = std::array::from_fn(|c| stored(c, band.color[i][c]));
-                    band.color[i] =
-                        std::array::from_fn(|c| stored(c, alpha * src[c] + (1.0 - alpha) * dst[c]));
+                    // `lucent_scene::AlphaMode`'s equations, on all four channels.
+                    let blend = |s: f64, d: f64| match mode {
+                        AlphaMode::Premultiplied => s + (1.0 - alpha) * d,
+                        AlphaMode::Add => alpha * s + d,
+                        AlphaMode::Multiply => s * d,
+                        _ => alpha * s + (1.0 - alpha) * d,
+                    };
+                    band.color[i] = std::array::from_fn(|c| stored(c, blend(src[c], dst[c])));
                     band.coverage[i] = band.coverage[i]
                         .wrapping_mul(0x9E37_79B9_7F4A_7C15)
                         .wrapping_add(tri.draw as u64 + 1);

@@ -157,7 +157,7 @@ impl MaterialData {
                 .diffuse
                 .extend(match material.alpha_mode {
                     AlphaMode::Opaque => 1.0,
-                    AlphaMode::Mask(_) | AlphaMode::Blend => material.alpha,
+                    _ => material.alpha,
                 })
                 .to_array(),
             specular: material.specular.extend(material.shininess).to_array(),

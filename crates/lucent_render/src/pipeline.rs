@@ -35,6 +35,12 @@ pub enum Alpha {
     Mask,
     /// Blends `α·src + (1 − α)·dst` and does not write depth.
     Blend,
+    /// Blends `src + (1 − α)·dst` (premultiplied colour), no depth writes.
+    Premultiplied,
+    /// Blends `α·src + dst`, no depth writes.
+    Add,
+    /// Blends `src·dst`, no depth writes.
+    Multiply,
 }
 
 impl Alpha {
@@ -44,7 +50,15 @@ impl Alpha {
             AlphaMode::Opaque => Alpha::Opaque,
             AlphaMode::Mask(_) => Alpha::Mask,
             AlphaMode::Blend => Alpha::Blend,
+            AlphaMode::Premultiplied => Alpha::Premultiplied,
+            AlphaMode::Add => Alpha::Add,
+            AlphaMode::Multiply => Alpha::Multiply,
         }
+    }
+
+    /// Whether the pipeline blends (the transparent phase: depth test, no writes).
+    pub fn is_blended(self) -> bool {
+        !matches!(self, Alpha::Opaque | Alpha::Mask)
     }
 }
 /// Depth target format: 32-bit float, used reversed-Z (1 at the near plane).
@@ -209,7 +223,14 @@ impl PipelineKey {
                             [(false, false), (true, false), (false, true), (true, true)]
                         {
                             for specular in [false, true] {
-                                for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
+                                for alpha in [
+                                    Alpha::Opaque,
+                                    Alpha::Mask,
+                                    Alpha::Blend,
+                                    Alpha::Premultiplied,
+                                    Alpha::Add,
+                                    Alpha::Multiply,
+                                ] {
                                     for faces in Faces::ALL {
                                         keys.push(PipelineKey::new(
                                             shading,
@@ -269,7 +290,8 @@ impl PipelineKey {
                 match self.alpha {
                     Alpha::Opaque => 0.0,
                     Alpha::Mask => 1.0,
-                    Alpha::Blend => 2.0,
+                    // The fragment writes (colour, α) for every blend function.
+                    Alpha::Blend | Alpha::Premultiplied | Alpha::Add | Alpha::Multiply => 2.0,
                 },
             ),
         ]
@@ -460,21 +482,29 @@ fn build_pipeline(
         constants: &constants,
         ..Default::default()
     };
-    let blend = match key.alpha {
+    // One equation on all four channels (see `lucent_scene::AlphaMode`).
+    let factors = match key.alpha {
         Alpha::Opaque | Alpha::Mask => None,
-        // SPEC §4: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA) on all four channels.
-        Alpha::Blend => {
-            let lerp = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::SrcAlpha,
-                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            };
-            Some(wgpu::BlendState {
-                color: lerp,
-                alpha: lerp,
-            })
-        }
+        // SPEC §4: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA).
+        Alpha::Blend => Some((
+            wgpu::BlendFactor::SrcAlpha,
+            wgpu::BlendFactor::OneMinusSrcAlpha,
+        )),
+        Alpha::Premultiplied => Some((wgpu::BlendFactor::One, wgpu::BlendFactor::OneMinusSrcAlpha)),
+        Alpha::Add => Some((wgpu::BlendFactor::SrcAlpha, wgpu::BlendFactor::One)),
+        Alpha::Multiply => Some((wgpu::BlendFactor::Dst, wgpu::BlendFactor::Zero)),
     };
+    let blend = factors.map(|(src_factor, dst_factor)| {
+        let component = wgpu::BlendComponent {
+            src_factor,
+            dst_factor,
+            operation: wgpu::BlendOperation::Add,
+        };
+        wgpu::BlendState {
+            color: component,
+            alpha: component,
+        }
+    });
     let vertex_layout = match key.shading {
         Shading::Flat => wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<FlatVertex>() as u64,
@@ -505,7 +535,7 @@ fn build_pipeline(
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             // Transparent draws test against depth but never write it (SPEC §4).
-            depth_write_enabled: Some(key.alpha != Alpha::Blend),
+            depth_write_enabled: Some(!key.alpha.is_blended()),
             // Reversed-Z (see `lucent_scene::Camera::view`): nearer is greater.
             depth_compare: Some(wgpu::CompareFunction::Greater),
             stencil: Default::default(),

@@ -39,7 +39,8 @@ impl Default for Projection {
     }
 }
 
-/// How a camera orders the transparent (`AlphaMode::Blend`) entities it draws.
+/// How a camera orders the transparent (blended: `AlphaMode::Blend`, `Premultiplied`,
+/// `Add`, `Multiply`) entities it draws.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 pub enum TransparencyMode {
     /// Back to front by the view depth of each entity's world-space bounding-box centre,

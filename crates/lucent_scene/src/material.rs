@@ -114,6 +114,25 @@ pub enum AlphaMode {
     /// The "alpha flag": drawn after all opaque geometry, back to front, blended with
     /// `dst ← α·src + (1 − α)·dst` on all four channels, depth writes off.
     Blend,
+    /// Premultiplied alpha, drawn like `Blend`: `dst ← src + (1 − α)·dst` on all four
+    /// channels (the colour, alpha included, is taken as already multiplied by α).
+    Premultiplied,
+    /// Additive, drawn like `Blend` (glows, fire): `dst ← α·src + dst` on all four
+    /// channels, clamped to 1 by the 8-bit target.
+    Add,
+    /// Multiplicative, drawn like `Blend` (tinted glass, stained-window shadows):
+    /// `dst ← src·dst` on all four channels; α is not used.
+    Multiply,
+}
+
+impl AlphaMode {
+    /// Whether the mode is drawn in the transparent phase (sorted, depth writes off).
+    pub fn is_blended(self) -> bool {
+        matches!(
+            self,
+            AlphaMode::Blend | AlphaMode::Premultiplied | AlphaMode::Add | AlphaMode::Multiply
+        )
+    }
 }
 
 /// The lecture's material: `ρ_a`, `ρ_d`, `ρ_sp` (RGB in [0, 1]) and the shininess `f ≥ 0`,
@@ -153,8 +172,8 @@ pub struct Material {
     pub shininess: f32,
     /// Where the lighting equation is evaluated (default: Phong).
     pub shading: Shading,
-    /// Opacity in [0, 1], times the texture's alpha; used by [`AlphaMode::Blend`] and
-    /// [`AlphaMode::Mask`].
+    /// Opacity in [0, 1], times the texture's alpha; used by [`AlphaMode::Mask`] and the
+    /// blended modes.
     pub alpha: f32,
     /// Whether the material is drawn opaque or blended in the transparent phase.
     pub alpha_mode: AlphaMode,
@@ -268,7 +287,7 @@ impl Material {
 
     /// Whether the material is drawn in the transparent phase.
     pub fn is_blended(&self) -> bool {
-        self.alpha_mode == AlphaMode::Blend
+        self.alpha_mode.is_blended()
     }
 
     /// The same material with specular coefficient `specular` (RGB in [0, 1]) and
