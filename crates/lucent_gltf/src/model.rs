@@ -21,6 +21,8 @@ use std::sync::Arc;
 /// skipped. [`Model::spawn`] puts it into a `World`.
 #[derive(Clone, Debug)]
 pub struct Model {
+    /// Distinct per import (clones share it): the key of the world's handle cache.
+    pub(crate) id: u64,
     pub(crate) name: String,
     pub(crate) primitives: Vec<Primitive>,
     pub(crate) materials: Vec<ImportedMaterial>,
@@ -158,7 +160,9 @@ impl Model {
             }
         }
         let animations = crate::animation::convert(&mut reader, &root, &in_scene, &mut warnings)?;
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         Ok(Model {
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             name: model_name,
             primitives: meshes.primitives,
             materials: materials.materials,

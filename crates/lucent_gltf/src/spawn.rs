@@ -30,6 +30,13 @@ pub struct Spawned {
     pub nodes: Vec<Option<Entity>>,
 }
 
+/// The mesh and texture handles each imported model has added to a world, by model
+/// (a resource [`Model::spawn`] keeps).
+#[derive(bevy_ecs::resource::Resource, Default)]
+struct ModelHandles(
+    std::collections::HashMap<u64, (Vec<Option<MeshHandle>>, Vec<Option<TextureHandle>>)>,
+);
+
 impl Model {
     /// Spawns the imported scene into `world`, under `parent` if given.
     ///
@@ -38,8 +45,9 @@ impl Model {
     /// or `node {i}`) and [`ChildOf`] its parent's entity. A node drawing one primitive
     /// carries its [`MeshHandle`] and `Material` itself; with several, each is a child
     /// entity with an identity transform. Each (mesh, primitive) is added to the
-    /// [`Meshes`] resource once per call, each texture to [`Textures`] once per call
-    /// (both resources are inserted if missing). The first camera and every light are
+    /// [`Meshes`] resource, each texture to [`Textures`], once per world: later spawns
+    /// of the same model (or a clone) reuse the handles, so its copies share meshes and
+    /// draw instanced (both resources are inserted if missing). The first camera and every light are
     /// components of their node's entity, with world-space values computed from the
     /// rest pose, placed by the `parent`'s world transform at the time of the call
     /// (composed from the `Transform`s up its `ChildOf` chain; a parent that moves
@@ -48,8 +56,17 @@ impl Model {
     pub fn spawn(&self, world: &mut World, parent: Option<Entity>) -> Spawned {
         world.get_resource_or_insert_with(Meshes::default);
         world.get_resource_or_insert_with(Textures::default);
-        let mut mesh_handles: Vec<Option<MeshHandle>> = vec![None; self.primitives.len()];
-        let mut texture_handles: Vec<Option<TextureHandle>> = vec![None; self.textures.len()];
+        // Meshes and textures this model already added to this world are reused, so
+        // placing a model many times stores (and uploads, and instances) them once.
+        let (mut mesh_handles, mut texture_handles) = world
+            .get_resource::<ModelHandles>()
+            .and_then(|cache| cache.0.get(&self.id).cloned())
+            .unwrap_or_else(|| {
+                (
+                    vec![None; self.primitives.len()],
+                    vec![None; self.textures.len()],
+                )
+            });
         let mut root = world.spawn((Transform::IDENTITY, Name::new(self.name.clone())));
         if let Some(parent) = parent {
             root.insert(ChildOf(parent));
@@ -136,6 +153,10 @@ impl Model {
                 lights += 1;
             }
         }
+        world
+            .get_resource_or_insert_with(ModelHandles::default)
+            .0
+            .insert(self.id, (mesh_handles, texture_handles));
         let spawned = Spawned {
             root,
             entities,

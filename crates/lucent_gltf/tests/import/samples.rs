@@ -210,16 +210,22 @@ fn box_textured_has_its_texture_sampler_and_mip_chain() {
         Some(lucent_scene::TextureHandle(0))
     );
     assert_eq!(world.resource::<Textures>().len(), 1);
-    // A second spawn adds its own copies (handles are per world store).
-    let again = model.spawn(&mut world, None);
-    assert_eq!(world.resource::<Textures>().len(), 2);
+    // A second spawn of the model (or of a clone) reuses the world's mesh and texture.
+    let meshes = world.resource::<lucent_scene::Meshes>().len();
+    let again = model.clone().spawn(&mut world, None);
+    assert_eq!(world.resource::<Textures>().len(), 1);
+    assert_eq!(world.resource::<lucent_scene::Meshes>().len(), meshes);
     assert_eq!(
         world
             .get::<Material>(again.entities[1])
             .unwrap()
             .diffuse_texture,
-        Some(lucent_scene::TextureHandle(1))
+        Some(lucent_scene::TextureHandle(0))
     );
+    // Another import of the same file is another model: its own copies.
+    let other = load("BoxTextured.gltf");
+    other.spawn(&mut world, None);
+    assert_eq!(world.resource::<Textures>().len(), 2);
 }
 
 #[test]
@@ -376,7 +382,8 @@ fn simple_meshes_share_one_mesh_between_two_nodes() {
     let parent = world.spawn(Transform::IDENTITY).id();
     let under = model.spawn(&mut world, Some(parent));
     assert_eq!(world.get::<ChildOf>(under.root).unwrap().parent(), parent);
-    assert_eq!(world.resource::<Meshes>().len(), 2);
+    // … and reuses the mesh the first spawn stored: still one.
+    assert_eq!(world.resource::<Meshes>().len(), 1);
 }
 
 #[test]
