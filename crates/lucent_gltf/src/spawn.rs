@@ -33,9 +33,10 @@ pub struct Spawned {
 /// The mesh and texture handles each imported model has added to a world, by model
 /// (a resource [`Model::spawn`] keeps).
 #[derive(bevy_ecs::resource::Resource, Default)]
-struct ModelHandles(
-    std::collections::HashMap<u64, (Vec<Option<MeshHandle>>, Vec<Option<TextureHandle>>)>,
-);
+struct ModelHandles(std::collections::HashMap<u64, Handles>);
+
+/// Per primitive and per texture of one model: its handle in the world's store.
+type Handles = (Vec<Option<MeshHandle>>, Vec<Option<TextureHandle>>);
 
 impl Model {
     /// Spawns the imported scene into `world`, under `parent` if given.
