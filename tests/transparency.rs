@@ -470,3 +470,72 @@ fn each_blend_function_on_two_overlapping_quads_equals_its_equation_by_hand() {
         );
     }
 }
+
+#[test]
+fn the_exact_per_fragment_answer_is_order_independent_and_catches_intersecting_quads() {
+    use lucent_reference::{LodRule, render_exact};
+    // The lecture's example, in either spawn order and with the unsorted fudge: the
+    // exact composite (depth-sorted per pixel) is (64, 191, 0) every time.
+    let green = quad(0.0, 0.0, (0.0, 1.0, 0.0), None);
+    let red = quad(1.0, 0.0, (1.0, 0.0, 0.0), Some(0.25));
+    for (quads, mode) in [
+        (green.clone() + &red, "SortedBackToFront"),
+        (red.clone() + &green, "Unsorted"),
+    ] {
+        let exact = render_exact(&world(&quads_scene(&quads, mode)), 32, 32, LodRule::Log2)
+            .unwrap()
+            .rgba;
+        let p = exact.get_pixel(16, 16).0;
+        assert!(
+            channel_distance([p[0], p[1], p[2]], [64, 191, 0]) <= 1,
+            "{mode}: {p:?}"
+        );
+    }
+    // Three stacked, non-intersecting quads: sorting per entity is exact, so the GPU
+    // equals the exact answer within SPEC §5 (8-bit rounding after each blend is the only
+    // difference).
+    let stacked = quads_scene(
+        &(quad(0.0, 0.0, (0.2, 0.9, 0.3), Some(0.6))
+            + &quad(0.5, 0.4, (0.9, 0.2, 0.1), Some(0.5))
+            + &quad(1.0, -0.4, (0.1, 0.3, 0.95), Some(0.4))),
+        "SortedBackToFront",
+    );
+    let exact = render_exact(&world(&stacked), 48, 48, LodRule::Log2)
+        .unwrap()
+        .rgba;
+    for (adapter, image) in render_each(&stacked, 48, 48) {
+        let diff = lucent::compare::compare(&exact, &image).unwrap();
+        assert!(diff.within_2 >= 0.999, "{adapter}: {diff}");
+    }
+    // An X of two quads through the origin (turned ±30° about Y), red and blue, α = ½,
+    // over black: the per-entity sort draws one whole quad first, the truth swaps at the
+    // intersection. Where the order is wrong the red channel is ¼ instead of ½ (or the
+    // reverse): 64/255 apart. Sorting is measurably wrong; the exact answer is not.
+    let crossed = r#"Scene(ambient: (1.0, 1.0, 1.0),
+        camera: (projection: Orthographic(height: 3.0, near: 0.1, far: 20.0), position: (0.0, 0.0, 5.0)),
+        entities: [
+          (mesh: Quad(width: 2.0, height: 2.0), transform: (rotation_degrees: (0.0, 30.0, 0.0)),
+           material: (ambient: (1.0, 0.0, 0.0), diffuse: (0.0, 0.0, 0.0), alpha: 0.5, alpha_mode: Blend, two_sided: true)),
+          (mesh: Quad(width: 2.0, height: 2.0), transform: (rotation_degrees: (0.0, -30.0, 0.0)),
+           material: (ambient: (0.0, 0.0, 1.0), diffuse: (0.0, 0.0, 0.0), alpha: 0.5, alpha_mode: Blend, two_sided: true)),
+        ])"#;
+    let exact = render_exact(&world(crossed), 64, 64, LodRule::Log2)
+        .unwrap()
+        .rgba;
+    for (adapter, image) in render_each(crossed, 64, 64) {
+        let per_pixel = lucent::compare::pixel_differences(&exact, &image);
+        let wrong = per_pixel.iter().filter(|&&d| d >= 60).count();
+        // The two quads overlap on about 1.73 × 2 units of the 3 × 3 view; half of it is
+        // in the wrong order.
+        let share = wrong as f64 / per_pixel.len() as f64;
+        assert!(
+            share > 0.1,
+            "{adapter}: only {:.1} % of pixels ≥ 60/255 off the exact answer",
+            share * 100.0
+        );
+        eprintln!(
+            "{adapter}: SortedBackToFront on an X of quads: {:.1} % of pixels ≥ 60/255 off the exact answer",
+            share * 100.0
+        );
+    }
+}

@@ -289,6 +289,9 @@ pub struct Snapshot {
     pub output: OutputEncoding,
     /// How textures pick their level of detail (see [`crate::sampling::LodRule`]).
     pub lod: crate::sampling::LodRule,
+    /// Composite blended fragments exactly per pixel (sorted by depth, in f64) instead
+    /// of per draw in the camera's order with 8-bit rounding after each.
+    pub exact: bool,
 }
 
 /// Reads the scene components of `world` into a snapshot for an image of `aspect`.
@@ -433,6 +436,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         draws,
         output: camera.output,
         lod: crate::sampling::LodRule::default(),
+        exact: false,
     })
 }
 

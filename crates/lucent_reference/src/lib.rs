@@ -126,3 +126,22 @@ pub fn render_with(
     snapshot.lod = lod;
     Ok(raster::rasterise(&snapshot, width, height))
 }
+
+/// The exact answer for transparency: like [`render_with`], but every blended fragment
+/// of a pixel is collected, sorted by depth and composited back to front in `f64`
+/// (each with its alpha mode's equation), then quantised once — independent of draw
+/// order, so it is what sorting approximates.
+pub fn render_exact(
+    world: &World,
+    width: u32,
+    height: u32,
+    lod: LodRule,
+) -> Result<ReferenceImage, ExtractError> {
+    if width == 0 || height == 0 {
+        return Err(ExtractError::BadSize { width, height });
+    }
+    let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
+    snapshot.lod = lod;
+    snapshot.exact = true;
+    Ok(raster::rasterise(&snapshot, width, height))
+}

@@ -12,7 +12,10 @@
 //! Blended draws (SPEC §4) test depth without writing it and store
 //! `α·clamp(src) + (1 − α)·dst` on all four channels (or the premultiplied, additive or
 //! multiplicative equation of their `AlphaMode`), rounded to the 8-bit target after
-//! every write, as an `Rgba8Unorm` target holds it. A two-sided blended draw covers its
+//! every write, as an `Rgba8Unorm` target holds it. With `Snapshot::exact` they are
+//! instead collected per pixel and composited back to front by depth in `f64` after
+//! every draw, quantised once: the order-independent truth every transparency mode is
+//! measured against. A two-sided blended draw covers its
 //! back faces first, then its front faces.
 
 use crate::ReferenceImage;
@@ -265,9 +268,32 @@ fn setup_draw(
 pub const AMBIGUITY: f64 = 1.0 / 64.0;
 
 /// One band of rows of the framebuffer.
+/// A blended fragment kept for exact compositing: its depth, clamped RGBA, equation
+/// and draw (the tie-break).
+#[derive(Clone, Copy, Debug)]
+struct Fragment {
+    z: f64,
+    src: [f64; 4],
+    mode: AlphaMode,
+    draw: u32,
+}
+
+/// `mode`'s equation (see `lucent_scene::AlphaMode`) for one channel; `alpha` is the
+/// source's.
+fn blend(mode: AlphaMode, alpha: f64, s: f64, d: f64) -> f64 {
+    match mode {
+        AlphaMode::Premultiplied => s + (1.0 - alpha) * d,
+        AlphaMode::Add => alpha * s + d,
+        AlphaMode::Multiply => s * d,
+        _ => alpha * s + (1.0 - alpha) * d,
+    }
+}
+
 struct Band<'a> {
     y0: usize,
     width: usize,
+    /// With exact compositing: the blended fragments of each pixel of the band.
+    fragments: Vec<Vec<Fragment>>,
     color: &'a mut [[f64; 4]],
     depth: &'a mut [f64],
     entity: &'a mut [u32],
@@ -401,14 +427,18 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                     let alpha = src[3];
                     let stored = |c: usize, v: f64| s.output.stored(v, c == 3);
                     let dst: [f64; 4] = std::array::from_fn(|c| stored(c, band.color[i][c]));
-                    // `lucent_scene::AlphaMode`'s equations, on all four channels.
-                    let blend = |s: f64, d: f64| match mode {
-                        AlphaMode::Premultiplied => s + (1.0 - alpha) * d,
-                        AlphaMode::Add => alpha * s + d,
-                        AlphaMode::Multiply => s * d,
-                        _ => alpha * s + (1.0 - alpha) * d,
-                    };
-                    band.color[i] = std::array::from_fn(|c| stored(c, blend(src[c], dst[c])));
+                    if s.exact {
+                        band.fragments[i].push(Fragment {
+                            z,
+                            src,
+                            mode,
+                            draw: tri.draw,
+                        });
+                    } else {
+                        // `lucent_scene::AlphaMode`'s equations, on all four channels.
+                        band.color[i] =
+                            std::array::from_fn(|c| stored(c, blend(mode, alpha, src[c], dst[c])));
+                    }
                     band.coverage[i] = band.coverage[i]
                         .wrapping_mul(0x9E37_79B9_7F4A_7C15)
                         .wrapping_add(tri.draw as u64 + 1);
@@ -483,6 +513,11 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                 let mut band = Band {
                     y0: k * BAND_ROWS,
                     width: w,
+                    fragments: if s.exact {
+                        vec![Vec::new(); depth.len()]
+                    } else {
+                        Vec::new()
+                    },
                     color,
                     depth,
                     entity,
@@ -495,6 +530,18 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                 for tri in &triangles {
                     if tri.y_max >= y0 && tri.y_min <= y1 {
                         cover(&mut band, tri, s, &s.draws);
+                    }
+                }
+                // Exact compositing: each pixel's fragments back to front by depth
+                // (reversed-Z: smaller is farther; ties in draw order), in f64 over the
+                // opaque result, clamped to [0, 1] as the target would, quantised once.
+                for (i, fragments) in band.fragments.iter_mut().enumerate() {
+                    fragments.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.draw.cmp(&b.draw)));
+                    for f in fragments.iter() {
+                        let dst = band.color[i];
+                        band.color[i] = std::array::from_fn(|c| {
+                            blend(f.mode, f.src[3], f.src[c], dst[c]).clamp(0.0, 1.0)
+                        });
                     }
                 }
             },
