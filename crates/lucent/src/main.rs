@@ -10,7 +10,7 @@ use bench_commands::BenchCommand;
 use clap::{Parser, Subcommand, ValueEnum};
 use lucent::gltf::ImportOptions;
 use lucent::render::{BackendChoice, GpuContext, RenderError, Renderer};
-use lucent::scene::{Camera, LightingModel, OutputEncoding, Shading};
+use lucent::scene::{Camera, LightingModel, OutputEncoding, Shading, TransparencyMode};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -107,6 +107,10 @@ struct RenderArgs {
     /// scene says otherwise) for scene files].
     #[arg(long, value_enum)]
     output: Option<OutputArg>,
+    /// How transparent entities are ordered [default: the camera's, SortedBackToFront
+    /// unless the scene says otherwise].
+    #[arg(long, value_enum)]
+    transparency: Option<TransparencyArg>,
     /// glTF models: pose the animation at this time in seconds (it loops).
     #[arg(long, default_value_t = 0.0)]
     time: f32,
@@ -169,6 +173,14 @@ impl LightingArg {
             LightingArg::CookTorrance => LightingModel::CookTorrance,
         }
     }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TransparencyArg {
+    /// Back to front by entity (SPEC §4).
+    SortedBackToFront,
+    /// Submission order: the lecture's fudge.
+    Unsorted,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -261,11 +273,17 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         ));
     }
     let mut world = load_world(&args)?;
-    if let Some(output) = args.output {
-        for mut camera in world.query::<&mut Camera>().iter_mut(&mut world) {
+    for mut camera in world.query::<&mut Camera>().iter_mut(&mut world) {
+        if let Some(output) = args.output {
             camera.output = match output {
                 OutputArg::Linear => OutputEncoding::Linear,
                 OutputArg::Srgb => OutputEncoding::Srgb,
+            };
+        }
+        if let Some(mode) = args.transparency {
+            camera.transparency = match mode {
+                TransparencyArg::SortedBackToFront => TransparencyMode::SortedBackToFront,
+                TransparencyArg::Unsorted => TransparencyMode::Unsorted,
             };
         }
     }

@@ -490,3 +490,48 @@ fn bench_accuracy_quick_writes_table_csv_plot_and_conclusions() {
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn transparency_flag_reorders_the_transparent_entities() {
+    // Two overlapping blended quads, the nearer one spawned first: sorted, the far one
+    // is drawn first; unsorted (spawn order), the near one is, and the overlap differs.
+    let dir = scratch("transparency-flag");
+    std::fs::write(
+        dir.join("panes.ron"),
+        r#"Scene(ambient: (1.0, 1.0, 1.0),
+        camera: (projection: Orthographic(height: 4.0, near: 0.1, far: 20.0), position: (0.0, 0.0, 5.0)),
+        entities: [
+          (mesh: Quad(width: 2.0, height: 2.0), transform: (translation: (0.3, 0.0, 1.0)),
+           material: (ambient: (1.0, 0.0, 0.0), diffuse: (0.0, 0.0, 0.0), alpha: 0.5, alpha_mode: Blend)),
+          (mesh: Quad(width: 2.0, height: 2.0), transform: (translation: (-0.3, 0.0, 0.0)),
+           material: (ambient: (0.0, 0.0, 1.0), diffuse: (0.0, 0.0, 0.0), alpha: 0.5, alpha_mode: Blend)),
+        ])"#,
+    )
+    .expect("write the scene");
+    let render = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "render",
+            "panes.ron",
+            "--backend",
+            "reference",
+            "--width",
+            "32",
+        ];
+        args.extend_from_slice(&["--height", "32", "--out", out]);
+        args.extend_from_slice(extra);
+        lucent_ok(&args, &dir, &format!("{extra:?}"));
+        image::open(dir.join(out)).expect("a PNG").to_rgba8()
+    };
+    let sorted = render(&[], "sorted.png");
+    let unsorted = render(&["--transparency", "unsorted"], "unsorted.png");
+    let explicit = render(&["--transparency", "sorted-back-to-front"], "explicit.png");
+    assert!(
+        sorted.as_raw() == explicit.as_raw(),
+        "the default is sorted"
+    );
+    // In the overlap (the centre): sorted = ½·red + ¼·blue, unsorted = ½·blue + ¼·red.
+    let (s, u) = (sorted.get_pixel(16, 16).0, unsorted.get_pixel(16, 16).0);
+    assert!(s[0] > s[2] && u[2] > u[0], "sorted {s:?}, unsorted {u:?}");
+    let bad = lucent(&["render", "panes.ron", "--transparency", "peeled"], &dir);
+    assert_eq!(bad.status.code(), Some(2));
+}
