@@ -455,11 +455,19 @@ fn each_blend_function_on_two_overlapping_quads_equals_its_equation_by_hand() {
             assert!((want[c] - want8[c]).abs() < 2.0 / 255.0);
         }
         let want = crate::support::to_u8(want8);
+        // Alpha over the opaque quad's 1: Blend α·α + (1 − α) = 0.75; Premultiplied
+        // α + (1 − α) = 1; Add α·α + 1, clamped to 1; Multiply keeps the target's 1.
+        let want_alpha = if mode == "Blend" { 191 } else { 255 };
         for (adapter, image) in crate::support::render_each(&scene, 16, 16) {
             let got = crate::support::rgb(&image, 8, 8);
             assert!(
                 crate::support::channel_distance(got, want) <= 1,
                 "{mode} on {adapter}: {got:?}, expected {want:?}"
+            );
+            let alpha = image.get_pixel(8, 8).0[3];
+            assert!(
+                alpha.abs_diff(want_alpha) <= 1,
+                "{mode} on {adapter}: alpha {alpha}, expected {want_alpha}"
             );
         }
         crate::support::accuracy::check_against_reference(

@@ -73,6 +73,11 @@ pub fn pose_index(model: &Model, file: &Path, pose: &Pose) -> Result<Option<usiz
         return Err(ModelError::BadTime(pose.time));
     }
     match &pose.animation {
+        None if model.animations().is_empty() && pose.time != 0.0 => Err(ModelError::NoAnimation {
+            file: file.display().to_string(),
+            name: "0".into(),
+            count: 0,
+        }),
         None => Ok((!model.animations().is_empty()).then_some(0)),
         Some(name) => model
             .find_animation(name)

@@ -1,9 +1,10 @@
 //! glTF animations → [`lucent_scene::AnimationClip`]s of node transforms.
 //!
 //! Every channel's sampler is read through the checked accessor reader: input SCALAR
-//! floats (strictly increasing, finite), output VEC3 (translation, scale) or VEC4
-//! (rotation; floats or normalized integers) with one value per key, three for
-//! CUBICSPLINE (in-tangent, value, out-tangent). Channels animating morph `weights` are
+//! (strictly increasing, finite), output VEC3 (translation, scale) or VEC4 (rotation)
+//! with one value per key, three for CUBICSPLINE (in-tangent, value, out-tangent).
+//! glTF asks for FLOAT (and normalized integers for rotations); other component types
+//! are read leniently as numbers (normalized ones mapped to [-1, 1] or [0, 1]). Channels animating morph `weights` are
 //! skipped with a warning (morph targets are not imported), as are channels whose node
 //! is not part of the imported scene.
 

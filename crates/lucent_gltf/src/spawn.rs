@@ -52,8 +52,10 @@ impl Model {
     /// components of their node's entity, with world-space values computed from the
     /// rest pose, placed by the `parent`'s world transform at the time of the call
     /// (composed from the `Transform`s up its `ChildOf` chain; a parent that moves
-    /// later does not move them).
-    /// Nothing else is added: no default light, ambient or framing camera.
+    /// later does not move them). The root also gets an `AnimationPlayer` of animation
+    /// 0 when the file has animations ([`Model::player`]), and the world a private
+    /// resource remembering the handles above. Nothing else is added: no default light,
+    /// ambient or framing camera.
     pub fn spawn(&self, world: &mut World, parent: Option<Entity>) -> Spawned {
         world.get_resource_or_insert_with(Meshes::default);
         world.get_resource_or_insert_with(Textures::default);
@@ -199,7 +201,15 @@ impl Model {
     ) -> Option<(MeshHandle, lucent_scene::Material)> {
         let primitive = self.primitives.get(p)?;
         let imported = self.materials.get(primitive.material)?;
-        let mesh = match mesh_handles.get(p).copied().flatten() {
+        // A cached handle is used only if the world's store still holds this very mesh
+        // (a store replaced since would make it name another, or nothing).
+        let cached = mesh_handles.get(p).copied().flatten().filter(|&h| {
+            world
+                .get_resource::<Meshes>()
+                .and_then(|m| m.get(h))
+                .is_some_and(|m| m == &*primitive.mesh)
+        });
+        let mesh = match cached {
             Some(handle) => handle,
             None => {
                 let handle = world
@@ -217,7 +227,12 @@ impl Model {
         let mut handle_of = |t: Option<usize>| {
             let t = t.filter(|_| primitive.mesh.uvs().is_some())?;
             let texture = self.textures.get(t)?;
-            if let Some(handle) = texture_handles.get(t).copied().flatten() {
+            if let Some(handle) = texture_handles.get(t).copied().flatten()
+                && world
+                    .get_resource::<Textures>()
+                    .and_then(|s| s.shared(handle))
+                    .is_some_and(|stored| std::sync::Arc::ptr_eq(&stored, texture))
+            {
                 return Some(handle);
             }
             let handle = world

@@ -278,12 +278,13 @@ struct Fragment {
     draw: u32,
 }
 
-/// `mode`'s equation (see `lucent_scene::AlphaMode`) for one channel; `alpha` is the
-/// source's.
-fn blend(mode: AlphaMode, alpha: f64, s: f64, d: f64) -> f64 {
+/// `mode`'s equation (see `lucent_scene::AlphaMode`) for one channel (`is_alpha`: the
+/// alpha channel, which Multiply keeps); `alpha` is the source's.
+fn blend(mode: AlphaMode, alpha: f64, s: f64, d: f64, is_alpha: bool) -> f64 {
     match mode {
         AlphaMode::Premultiplied => s + (1.0 - alpha) * d,
         AlphaMode::Add => alpha * s + d,
+        AlphaMode::Multiply if is_alpha => d,
         AlphaMode::Multiply => s * d,
         _ => alpha * s + (1.0 - alpha) * d,
     }
@@ -436,8 +437,9 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                         });
                     } else {
                         // `lucent_scene::AlphaMode`'s equations, on all four channels.
-                        band.color[i] =
-                            std::array::from_fn(|c| stored(c, blend(mode, alpha, src[c], dst[c])));
+                        band.color[i] = std::array::from_fn(|c| {
+                            stored(c, blend(mode, alpha, src[c], dst[c], c == 3))
+                        });
                     }
                     band.coverage[i] = band.coverage[i]
                         .wrapping_mul(0x9E37_79B9_7F4A_7C15)
@@ -540,7 +542,7 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                     for f in fragments.iter() {
                         let dst = band.color[i];
                         band.color[i] = std::array::from_fn(|c| {
-                            blend(f.mode, f.src[3], f.src[c], dst[c]).clamp(0.0, 1.0)
+                            blend(f.mode, f.src[3], f.src[c], dst[c], c == 3).clamp(0.0, 1.0)
                         });
                     }
                 }

@@ -482,7 +482,8 @@ fn build_pipeline(
         constants: &constants,
         ..Default::default()
     };
-    // One equation on all four channels (see `lucent_scene::AlphaMode`).
+    // The equations of `lucent_scene::AlphaMode`: the colour's factors apply to alpha too,
+    // except for Multiply.
     let factors = match key.alpha {
         Alpha::Opaque | Alpha::Mask => None,
         // SPEC §4: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA).
@@ -502,7 +503,16 @@ fn build_pipeline(
         };
         wgpu::BlendState {
             color: component,
-            alpha: component,
+            // Multiply keeps the target's alpha; the others blend it like the colour.
+            alpha: if key.alpha == Alpha::Multiply {
+                wgpu::BlendComponent {
+                    src_factor: wgpu::BlendFactor::Zero,
+                    dst_factor: wgpu::BlendFactor::One,
+                    operation: wgpu::BlendOperation::Add,
+                }
+            } else {
+                component
+            },
         }
     });
     let vertex_layout = match key.shading {

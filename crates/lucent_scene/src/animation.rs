@@ -14,6 +14,9 @@ use bevy_ecs::prelude::*;
 use glam::{Quat, Vec3};
 use std::sync::Arc;
 
+/// Smallest scale factor an animation writes (see [`Keyframes::apply`]).
+pub const MIN_SCALE: f32 = 1e-6;
+
 /// How a sampler interpolates between its keyframes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Interpolation {
@@ -174,7 +177,8 @@ impl Keyframes {
     /// The sampled value at time `t` (`width` floats; rotations normalised).
     pub fn sample(&self, t: f32) -> Vec<f32> {
         let n = self.times.len();
-        let value = if n == 1 || t <= self.times[0] {
+        // NaN goes to the first key too.
+        let value = if n == 1 || t.is_nan() || t <= self.times[0] {
             self.key(0, 1).to_vec()
         } else if t >= self.times[n - 1] {
             self.key(n - 1, 1).to_vec()
@@ -193,7 +197,13 @@ impl Keyframes {
                         let qb = Quat::from_slice(b);
                         qa.slerp(qb, s).to_array().to_vec()
                     } else {
-                        a.iter().zip(b).map(|(a, b)| a + (b - a) * s).collect()
+                        // In f64: the difference of two huge finite keys stays finite.
+                        a.iter()
+                            .zip(b)
+                            .map(|(&a, &b)| {
+                                ((a as f64) * (1.0 - s as f64) + (b as f64) * s as f64) as f32
+                            })
+                            .collect()
                     }
                 }
                 Interpolation::CubicSpline => {
@@ -204,8 +214,15 @@ impl Keyframes {
                     let h10 = s3 - 2.0 * s2 + s;
                     let h01 = -2.0 * s3 + 3.0 * s2;
                     let h11 = s3 - s2;
+                    let (h00, h10, h01, h11, dt) =
+                        (h00 as f64, h10 as f64, h01 as f64, h11 as f64, dt as f64);
                     (0..v0.len())
-                        .map(|i| h00 * v0[i] + h10 * dt * b0[i] + h01 * v1[i] + h11 * dt * a1[i])
+                        .map(|i| {
+                            (h00 * v0[i] as f64
+                                + h10 * dt * b0[i] as f64
+                                + h01 * v1[i] as f64
+                                + h11 * dt * a1[i] as f64) as f32
+                        })
                         .collect()
                 }
             }
@@ -217,9 +234,16 @@ impl Keyframes {
         }
     }
 
-    /// Writes the value at `t` into `transform`'s property.
+    /// Writes the value at `t` into `transform`'s property, so that the result is a
+    /// valid transform: a value that is not finite (keys too large for f32 arithmetic)
+    /// keeps the previous one, and a scale factor of 0 (glTF's way of hiding a node,
+    /// also met when a scale crosses 0) becomes [`MIN_SCALE`] with its sign, which draws
+    /// nothing visible yet keeps the normal matrix finite.
     pub fn apply(&self, t: f32, transform: &mut Transform) {
         let v = self.sample(t);
+        if v.iter().any(|x| !x.is_finite()) {
+            return;
+        }
         match self.property {
             Property::Translation => transform.translation = Vec3::from_slice(&v),
             Property::Rotation => {
@@ -229,7 +253,15 @@ impl Keyframes {
                     transform.rotation = q;
                 }
             }
-            Property::Scale => transform.scale = Vec3::from_slice(&v),
+            Property::Scale => {
+                transform.scale = Vec3::from_slice(&v).map(|s| {
+                    if s.abs() < MIN_SCALE {
+                        MIN_SCALE.copysign(s)
+                    } else {
+                        s
+                    }
+                })
+            }
         }
     }
 }
@@ -262,9 +294,12 @@ impl AnimationClip {
     }
 }
 
-/// `time` wrapped into `[0, duration)` (unchanged for a clip of no duration).
+/// `time` wrapped into `[0, duration)` (unchanged for a clip of no duration; 0 for a
+/// time that is not finite).
 pub fn looped(time: f32, duration: f32) -> f32 {
-    if duration > 0.0 {
+    if !time.is_finite() {
+        0.0
+    } else if duration > 0.0 {
         time.rem_euclid(duration)
     } else {
         time
@@ -320,11 +355,17 @@ impl AnimationPlayer {
         }
     }
 
-    /// Moves time by `dt · speed` while playing (a non-finite step is ignored).
+    /// Moves time by `dt · speed` while playing (a step that would make the time not
+    /// finite is ignored); a looping player keeps its time within the clip, so f32
+    /// precision does not run out over long play.
     pub fn advance(&mut self, dt: f32) {
-        let step = dt * self.speed;
-        if self.playing && step.is_finite() {
-            self.time += step;
+        let next = self.time + dt * self.speed;
+        if self.playing && next.is_finite() {
+            self.time = if self.looping {
+                looped(next, self.clip.duration())
+            } else {
+                next
+            };
         }
     }
 
@@ -472,6 +513,39 @@ mod tests {
     }
 
     #[test]
+    fn nan_times_zero_scales_and_huge_keys_leave_a_valid_transform() {
+        let k = translation(
+            Interpolation::Linear,
+            &[0.0, 1.0],
+            &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
+        );
+        assert_eq!(k.sample(f32::NAN), vec![0.0, 0.0, 0.0]);
+        // Scale 1 → 0: at the end it is 0, written as MIN_SCALE.
+        let scale = Keyframes::new(
+            Property::Scale,
+            Interpolation::Linear,
+            vec![0.0, 1.0],
+            vec![1.0, 1.0, 1.0, 0.0, -0.0, 1.0],
+        )
+        .unwrap();
+        let mut t = Transform::IDENTITY;
+        scale.apply(1.0, &mut t);
+        assert_eq!(t.scale, Vec3::new(MIN_SCALE, -MIN_SCALE, 1.0));
+        assert!(t.validate().is_ok(), "{:?}", t.validate());
+        // Keys at ±f32::MAX: midway is 0 in f64 arithmetic (f32 would give NaN).
+        let huge = translation(
+            Interpolation::Linear,
+            &[0.0, 1.0],
+            &[f32::MAX, 0.0, 0.0, -f32::MAX, 0.0, 0.0],
+        );
+        let mut t = Transform::IDENTITY;
+        huge.apply(0.5, &mut t);
+        assert_eq!(t.translation, Vec3::ZERO);
+        // Time stays finite and within a looping clip.
+        assert_eq!(looped(f32::INFINITY, 2.0), 0.0);
+    }
+
+    #[test]
     fn malformed_keyframes_are_typed_errors() {
         let new = |times: Vec<f32>, values: Vec<f32>| {
             Keyframes::new(Property::Scale, Interpolation::Linear, times, values)
@@ -526,10 +600,11 @@ mod tests {
         assert!((step(&mut world, 2.0) - 0.5).abs() < 1e-6);
         world.get_mut::<AnimationPlayer>(player).unwrap().pause();
         assert!((step(&mut world, 1.0) - 0.5).abs() < 1e-6, "paused");
-        // A paused player that nobody touches writes nothing.
+        // A paused player that nobody touches writes nothing: a target moved by hand
+        // stays where it was put.
         world.clear_trackers();
+        world.get_mut::<Transform>(target).unwrap().translation = Vec3::new(9.0, 0.0, 0.0);
         schedule.run(&mut world);
-        let mut moved = world.query_filtered::<Entity, Changed<Transform>>();
-        assert_eq!(moved.iter(&world).count(), 0);
+        assert_eq!(world.get::<Transform>(target).unwrap().translation.x, 9.0);
     }
 }

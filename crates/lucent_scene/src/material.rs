@@ -121,7 +121,8 @@ pub enum AlphaMode {
     /// channels, clamped to 1 by the 8-bit target.
     Add,
     /// Multiplicative, drawn like `Blend` (tinted glass, stained-window shadows):
-    /// `dst ← src·dst` on all four channels; α is not used.
+    /// `dst ← src·dst` on the colour channels; α is not used and the target's alpha
+    /// is kept.
     Multiply,
 }
 

@@ -226,6 +226,15 @@ fn box_textured_has_its_texture_sampler_and_mip_chain() {
     let other = load("BoxTextured.gltf");
     other.spawn(&mut world, None);
     assert_eq!(world.resource::<Textures>().len(), 2);
+    // Stores replaced since: the remembered handles are not trusted, the assets are
+    // added to the new stores.
+    world.insert_resource(lucent_scene::Meshes::default());
+    world.insert_resource(Textures::default());
+    let fresh = model.spawn(&mut world, None);
+    assert_eq!(world.resource::<lucent_scene::Meshes>().len(), 1);
+    assert_eq!(world.resource::<Textures>().len(), 1);
+    let m = world.get::<Material>(fresh.entities[1]).unwrap();
+    assert_eq!(m.diffuse_texture, Some(lucent_scene::TextureHandle(0)));
 }
 
 #[test]
