@@ -119,11 +119,22 @@ pub fn render_with(
     height: u32,
     lod: LodRule,
 ) -> Result<ReferenceImage, ExtractError> {
+    draw(world, width, height, lod, false)
+}
+
+fn draw(
+    world: &World,
+    width: u32,
+    height: u32,
+    lod: LodRule,
+    exact: bool,
+) -> Result<ReferenceImage, ExtractError> {
     if width == 0 || height == 0 {
         return Err(ExtractError::BadSize { width, height });
     }
     let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
     snapshot.lod = lod;
+    snapshot.exact = exact;
     Ok(raster::rasterise(&snapshot, width, height))
 }
 
@@ -137,11 +148,5 @@ pub fn render_exact(
     height: u32,
     lod: LodRule,
 ) -> Result<ReferenceImage, ExtractError> {
-    if width == 0 || height == 0 {
-        return Err(ExtractError::BadSize { width, height });
-    }
-    let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
-    snapshot.lod = lod;
-    snapshot.exact = true;
-    Ok(raster::rasterise(&snapshot, width, height))
+    draw(world, width, height, lod, true)
 }

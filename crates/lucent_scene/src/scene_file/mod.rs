@@ -183,25 +183,23 @@ pub struct SceneFile {
 impl SceneFile {
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            origin: origin.clone(),
-            source,
-        })?;
-        let base = path.parent().unwrap_or(Path::new("."));
-        Self::parse_with(&text, &origin, base, None)
+        Self::read(path, None)
     }
 
     /// [`SceneFile::load`] with `Gltf(...)` meshes imported by `importer` (paths relative
     /// to the scene file's folder).
     pub fn load_with(path: &Path, importer: &dyn ModelImporter) -> Result<Self, SceneError> {
+        Self::read(path, Some(importer))
+    }
+
+    fn read(path: &Path, importer: Option<&dyn ModelImporter>) -> Result<Self, SceneError> {
         let origin = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
             origin: origin.clone(),
             source,
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        Self::parse_with(&text, &origin, base, Some(importer))
+        Self::parse_with(&text, &origin, base, importer)
     }
 
     /// Parses and validates scene text; `origin` names it in errors (a path, say).
