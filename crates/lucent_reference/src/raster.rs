@@ -267,6 +267,10 @@ fn setup_draw(
 /// arithmetic. 1/64 px is several snapping steps.
 pub const AMBIGUITY: f64 = 1.0 / 64.0;
 
+/// Fragments whose `Mask` alpha is closer than this to the cutoff are ambiguous: the
+/// GPU's alpha (f32, filtered 8-bit texels) may land on the other side.
+pub const MASK_AMBIGUITY: f64 = 1.0 / 255.0;
+
 /// One band of rows of the framebuffer.
 /// A blended fragment kept for exact compositing: its depth, clamped RGBA, equation
 /// and draw (the tie-break).
@@ -410,10 +414,17 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let vertex_alpha =
                 (a.varying.alpha * qa + b.varying.alpha * qb + c.varying.alpha * qc) / q;
             let alpha_scale = texel.w * vertex_alpha;
-            if let Some((alpha, cutoff)) = material.mask
-                && alpha * alpha_scale < cutoff
-            {
-                continue;
+            if let Some((alpha, cutoff)) = material.mask {
+                let alpha = alpha * alpha_scale;
+                // An alpha within rounding of the cutoff may be kept by one renderer and
+                // discarded by the other (f32 vs f64, 8-bit texels): an alpha-test edge,
+                // exempt like a coverage edge.
+                if (alpha - cutoff).abs() < MASK_AMBIGUITY {
+                    band.ambiguous[i] = true;
+                }
+                if alpha < cutoff {
+                    continue;
+                }
             }
             match tri.blend.map(|(alpha, mode)| (alpha * alpha_scale, mode)) {
                 None => {
