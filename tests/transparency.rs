@@ -547,3 +547,76 @@ fn the_exact_per_fragment_answer_is_order_independent_and_catches_intersecting_q
         );
     }
 }
+
+/// One mesh of two overlapping panes facing the camera, the near one (red) first in the
+/// index list and the far one (green) second: concave, no two triangles intersecting.
+fn two_pane_mesh(mode: &str) -> String {
+    let pane = |z: f32, x: f32| {
+        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .map(|(u, v): (f32, f32)| format!("({:.1}, {:.1}, {z:.1})", u + x, v))
+            .join(", ")
+    };
+    let positions = format!("{}, {}", pane(0.5, 0.4), pane(-0.5, -0.4));
+    format!(
+        r#"Scene(ambient: (1.0, 1.0, 1.0), clear_color: (0.0, 0.0, 0.4, 1.0),
+        camera: (projection: Orthographic(height: 4.0, near: 0.1, far: 20.0), position: (0.0, 0.0, 5.0),
+                 transparency: {mode}),
+        entities: [(mesh: Triangles(positions: [{positions}],
+                                    indices: [0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7],
+                                    colors: [(1.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.0, 0.0, 0.0), (1.0, 0.0, 0.0),
+                                             (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0)]),
+                    material: (ambient: (1.0, 1.0, 1.0), diffuse: (0.0, 0.0, 0.0), alpha: 0.5, alpha_mode: Blend))])"#
+    )
+}
+
+#[test]
+fn sorted_triangles_order_a_concave_mesh_exactly_where_the_entity_sort_cannot() {
+    use lucent_reference::{LodRule, render_exact};
+    // The lecture's example holds in the triangle mode too.
+    let green = quad(0.0, 0.0, (0.0, 1.0, 0.0), None);
+    let red = quad(1.0, 0.0, (1.0, 0.0, 0.0), Some(0.25));
+    let lecture = quads_scene(&(green + &red), "SortedTriangles");
+    for (adapter, image) in render_each(&lecture, 32, 32) {
+        let p = image.get_pixel(16, 16).0;
+        assert!(
+            channel_distance([p[0], p[1], p[2]], [64, 191, 0]) <= 1,
+            "{adapter}: {p:?}"
+        );
+    }
+    // Two panes in one mesh, the near one first: per entity the mesh draws in index
+    // order, near before far, so the far green pane blends over the near red one in the
+    // overlap. Truth (far first, then near), over the clear colour (0, 0, 0.4):
+    // ½·red + ¼·green + ¼·(0, 0, 0.4) = (0.5, 0.25, 0.1).
+    let exact = render_exact(
+        &world(&two_pane_mesh("SortedBackToFront")),
+        48,
+        48,
+        LodRule::Log2,
+    )
+    .unwrap()
+    .rgba;
+    let overlap = (24, 24);
+    let truth = exact.get_pixel(overlap.0, overlap.1).0;
+    assert!(
+        channel_distance([truth[0], truth[1], truth[2]], [128, 64, 26]) <= 1,
+        "{truth:?}"
+    );
+    let triangles = two_pane_mesh("SortedTriangles");
+    for (adapter, image) in render_each(&triangles, 48, 48) {
+        let diff = lucent::compare::compare(&exact, &image).unwrap();
+        assert!(
+            diff.within_2 >= 0.999,
+            "SortedTriangles on {adapter}: {diff}"
+        );
+    }
+    for (adapter, image) in render_each(&two_pane_mesh("SortedBackToFront"), 48, 48) {
+        let p = image.get_pixel(overlap.0, overlap.1).0;
+        // Wrong order: ½·green + ¼·red + ¼·(0, 0, 0.4) = (0.25, 0.5, 0.1).
+        assert!(
+            channel_distance([p[0], p[1], p[2]], [64, 128, 26]) <= 1,
+            "SortedBackToFront on {adapter}: {p:?}"
+        );
+    }
+    // GPU against the reference in the triangle mode, lit, every shading model.
+    check_against_reference("sorted-triangles-panes", || world(&triangles), 48, 48);
+}

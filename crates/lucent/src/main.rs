@@ -181,6 +181,8 @@ enum TransparencyArg {
     SortedBackToFront,
     /// Submission order: the lecture's fudge.
     Unsorted,
+    /// Every transparent triangle back to front, across entities.
+    SortedTriangles,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -284,6 +286,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             camera.transparency = match mode {
                 TransparencyArg::SortedBackToFront => TransparencyMode::SortedBackToFront,
                 TransparencyArg::Unsorted => TransparencyMode::Unsorted,
+                TransparencyArg::SortedTriangles => TransparencyMode::SortedTriangles,
             };
         }
     }

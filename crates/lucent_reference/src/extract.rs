@@ -289,6 +289,9 @@ pub struct Snapshot {
     pub output: OutputEncoding,
     /// How textures pick their level of detail (see [`crate::sampling::LodRule`]).
     pub lod: crate::sampling::LodRule,
+    /// The camera's transparency mode (`SortedTriangles` reorders triangles in
+    /// `raster`).
+    pub transparency: TransparencyMode,
     /// Composite blended fragments exactly per pixel (sorted by depth, in f64) instead
     /// of per draw in the camera's order with 8-bit rounding after each.
     pub exact: bool,
@@ -436,6 +439,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         draws,
         output: camera.output,
         lod: crate::sampling::LodRule::default(),
+        transparency: camera.transparency,
         exact: false,
     })
 }
@@ -494,7 +498,11 @@ pub fn order_draws(draws: &mut [DrawF64], mode: TransparencyMode) {
                 TransparencyMode::SortedBackToFront => {
                     b.depth.total_cmp(&a.depth).then(a.entity.cmp(&b.entity))
                 }
-                TransparencyMode::Unsorted => a.entity.cmp(&b.entity),
+                // Per-triangle order is made in `raster`; draws keep entity order, the
+                // tie-break of the triangle sort.
+                TransparencyMode::Unsorted | TransparencyMode::SortedTriangles => {
+                    a.entity.cmp(&b.entity)
+                }
             }
         };
         phase.then(within)

@@ -92,6 +92,8 @@ struct ScreenTriangle {
     front: bool,
     /// `Some((α, mode))` for blended draws.
     blend: Option<(f64, AlphaMode)>,
+    /// View depth of the (unclipped) triangle's centroid: the `SortedTriangles` key.
+    depth: f64,
     y_min: f64,
     y_max: f64,
 }
@@ -242,6 +244,7 @@ fn setup_draw(
                 shading,
                 front,
                 blend: material.blend,
+                depth: ((p[0] + p[1] + p[2]) / 3.0 - s.view.position).dot(s.view.forward),
             };
             if material.blend.is_some() && !front {
                 back_faces.push(triangle);
@@ -500,6 +503,15 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
     let mut triangles = Vec::new();
     for (i, draw) in s.draws.iter().enumerate() {
         setup_draw(s, i, draw, width as f64, height as f64, &mut triangles);
+    }
+    if s.transparency == lucent_scene::TransparencyMode::SortedTriangles {
+        // Every blended triangle (they follow the opaque ones), back to front by its
+        // centroid's view depth; stable, so ties keep entity, then triangle, order.
+        let first = triangles
+            .iter()
+            .position(|t| t.blend.is_some())
+            .unwrap_or(triangles.len());
+        triangles[first..].sort_by(|a, b| b.depth.total_cmp(&a.depth));
     }
     let clear = s.clear.to_array();
     let mut color = vec![clear; w * h];

@@ -42,6 +42,7 @@ mod target;
 mod textures;
 mod timing;
 pub mod transparent;
+mod triangles;
 
 pub use error::RenderError;
 pub use frustum::Frustum;

@@ -63,7 +63,11 @@ fn record_draws(
         let instances = item.instances.start + base..item.instances.end + base;
         let count = item.instances.len();
         recorded.instances += count;
-        recorded.triangles += stream.triangles() * count as u64;
+        let vertices = item.triangles.as_ref().map(|t| 3 * t.start..3 * t.end);
+        recorded.triangles += match &item.triangles {
+            Some(t) => t.len() as u64,
+            None => stream.triangles(),
+        } * count as u64;
         let rebind = bound_mesh != Some((item.mesh, flat));
         bound_mesh = Some((item.mesh, flat));
         match stream {
@@ -72,13 +76,13 @@ fn record_draws(
                     pass.set_vertex_buffer(0, b.vertices.slice(..));
                     pass.set_index_buffer(b.indices.slice(..), wgpu::IndexFormat::Uint32);
                 }
-                pass.draw_indexed(0..b.index_count, 0, instances);
+                pass.draw_indexed(vertices.unwrap_or(0..b.index_count), 0, instances);
             }
             MeshStream::Flat(b) => {
                 if rebind {
                     pass.set_vertex_buffer(0, b.vertices.slice(..));
                 }
-                pass.draw(0..b.vertex_count, instances);
+                pass.draw(vertices.unwrap_or(0..b.vertex_count), instances);
             }
         }
     }

@@ -218,9 +218,14 @@ pub(crate) struct DrawPreparer<'w> {
 }
 
 impl DrawPreparer<'_> {
+    /// The scene's mesh behind `handle`.
+    pub(crate) fn mesh(&self, handle: MeshHandle) -> Option<&lucent_scene::Mesh> {
+        self.meshes.as_deref().and_then(|m| m.get(handle))
+    }
+
     /// Makes sure the mesh stream, texture and pipeline of a draw exist; `record` names
     /// the entity in errors.
-    fn prepare(
+    pub(crate) fn prepare(
         &mut self,
         record: &InstanceRecord,
         key: PipelineKey,
@@ -415,6 +420,7 @@ fn push_draws(
             mesh,
             texture,
             instances: start..end,
+            triangles: None,
         });
     } else {
         draws.extend((start..end).map(|i| DrawItem {
@@ -422,6 +428,7 @@ fn push_draws(
             mesh,
             texture,
             instances: i..i + 1,
+            triangles: None,
         }));
     }
 }
@@ -523,8 +530,20 @@ pub(crate) fn queue_transparent(
         sort_back_to_front(items);
         preparer.stats.transparent_sorted = !items.is_empty();
     }
-    list.transparent.clear();
     list.rebuilt = true;
+    if mode == TransparencyMode::SortedTriangles {
+        preparer.stats.transparent_sorted = !items.is_empty();
+        return crate::triangles::queue_sorted_triangles(
+            items,
+            &instances,
+            &view,
+            kinds.0,
+            &mut preparer,
+            &mut list,
+            &mut phase.0,
+        );
+    }
+    list.transparent.clear();
     phase.0.clear();
     // Whether the last draw may grow by the next instance (not one of a two-sided pair).
     let mut open = false;

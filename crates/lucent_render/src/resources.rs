@@ -106,6 +106,8 @@ pub(crate) struct DrawItem {
     /// The textures it samples (`key.textured`, `key.emissive_textured`).
     pub texture: crate::textures::TextureSet,
     pub instances: std::ops::Range<u32>,
+    /// A range of the mesh's triangles, or `None` for all of them.
+    pub triangles: Option<std::ops::Range<u32>>,
 }
 
 /// Draws of the opaque phase: one per (pipeline, mesh, texture) group.

@@ -50,6 +50,12 @@ pub enum TransparencyMode {
     /// The lecture's "fudge": submission (spawn) order, depth writes off. For
     /// comparison only; order-dependent blending is then wrong where entities overlap.
     Unsorted,
+    /// Every transparent triangle of the frame, across entities, back to front by the
+    /// view depth of its centroid (ties by entity, then triangle index), re-sorted when
+    /// the camera or a transparent entity moved. Exact where no two triangles intersect
+    /// or overlap cyclically, so it handles concave and interlocking meshes that the
+    /// per-entity sort cannot; costs one draw per run of consecutive triangles.
+    SortedTriangles,
 }
 
 /// How the clamped colour is stored in the target (SPEC §1, §6).
