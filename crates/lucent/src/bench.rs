@@ -180,6 +180,64 @@ pub(crate) fn median(values: &mut [f64]) -> f64 {
     values[values.len() / 2]
 }
 
+/// What [`time_frames`] measured: medians over the timed frames and the last image.
+pub struct Timed {
+    /// GPU time per frame from timestamp queries when at least half the frames had
+    /// them, else the wall time of submit-and-wait, ms.
+    pub frame_ms: f64,
+    /// Whether `frame_ms` is GPU time.
+    pub gpu_timed: bool,
+    /// Wall time of submit-and-wait per frame, ms.
+    pub wall_ms: f64,
+    /// CPU time of the frame's systems (submit excluded), µs.
+    pub cpu_us: f64,
+    /// Triangles drawn in the last frame.
+    pub triangles: u64,
+    /// The last frame.
+    pub image: image::RgbaImage,
+}
+
+/// Renders `world` `warmup` times untimed, then `frames` times timed (one frame in
+/// flight, so each wall time is one submit-and-wait), and reads the last image back.
+pub fn time_frames(
+    renderer: &mut Renderer,
+    world: &mut World,
+    width: u32,
+    height: u32,
+    warmup: u32,
+    frames: u32,
+) -> Result<Timed, RenderError> {
+    renderer.set_frames_in_flight(1);
+    let (mut wall, mut gpu, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
+    let mut triangles = 0;
+    for frame in 0..warmup + frames {
+        let start = Instant::now();
+        renderer.render_frame(world, width, height)?;
+        let elapsed = start.elapsed().as_secs_f64() * 1e3;
+        if frame < warmup {
+            continue;
+        }
+        let stats = Renderer::stats(world);
+        triangles = stats.triangles;
+        wall.push(elapsed);
+        if let Some(g) = &stats.gpu_us {
+            gpu.push(g.total() / 1e3);
+        }
+        cpu.push(stats.cpu_us.total() - stats.cpu_us.get("submit").unwrap_or(0.0));
+    }
+    let image = renderer.read_image(world)?;
+    let gpu_timed = gpu.len() * 2 >= frames as usize;
+    let wall_ms = median(&mut wall);
+    Ok(Timed {
+        frame_ms: if gpu_timed { median(&mut gpu) } else { wall_ms },
+        gpu_timed,
+        wall_ms,
+        cpu_us: median(&mut cpu),
+        triangles,
+        image,
+    })
+}
+
 fn percentile(values: &mut [f64], p: f64) -> f64 {
     if values.is_empty() {
         return f64::NAN;

@@ -19,6 +19,23 @@ pub(crate) enum BenchCommand {
     /// image size; a table, a CSV, a plot of error against time, and the cheapest
     /// configuration for each error target.
     Accuracy(AccuracyArgs),
+    /// Run time against error for the transparency modes: overlapping panes,
+    /// intersecting planes, a concave sheet, the glass example and a field of blended
+    /// cubes, each in every mode, against the exact per-fragment answer.
+    Transparency(TransparencyArgs),
+}
+
+#[derive(clap::Args)]
+pub(crate) struct TransparencyArgs {
+    /// Fewer frames, 128², a field of 1 000 cubes (well under 30 s on lavapipe).
+    #[arg(long)]
+    quick: bool,
+    /// Also write the results as CSV here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
 }
 
 #[derive(clap::Args)]
@@ -92,6 +109,7 @@ pub(crate) fn run(command: BenchCommand) -> Result<(), Failure> {
     match command {
         BenchCommand::Scale(args) => bench_scale(args),
         BenchCommand::Accuracy(args) => bench_accuracy(args),
+        BenchCommand::Transparency(args) => bench_transparency(args),
     }
 }
 
@@ -222,6 +240,66 @@ fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
         }
         _ => Ok(()),
     }
+}
+
+fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {
+    use lucent::transparency::{CSV_HEADER, MODES, TABLE_HEADER, TransparencyScene, measure};
+    require_csv(&args.csv)?;
+    let choice = gpu_choice(args.backend, "bench transparency")?;
+    let (size, field, warmup, frames) = if args.quick {
+        (128, 1_000, 1, 3)
+    } else {
+        (256, 10_000, 2, 9)
+    };
+    let gpu = GpuContext::new(choice)?;
+    let adapter = gpu.adapter.to_string();
+    let rule = lucent::reference::LodRule::for_adapter(&gpu.adapter.name);
+    println!(
+        "lucent bench transparency on {adapter}: {size}², median of {frames} frames after {warmup} of warm-up; error against the exact per-fragment composite"
+    );
+    let bar = progress_bar((TransparencyScene::ALL.len() * MODES.len()) as u64, "cells")?;
+    let mut renderer = Renderer::new(gpu);
+    let mut cells = Vec::new();
+    for scene in TransparencyScene::ALL {
+        // The exact answer does not depend on the mode.
+        let world = scene.world(MODES[0], field).map_err(Failure::other)?;
+        let exact = lucent::reference::render_exact(&world, size, size, rule)
+            .map_err(Failure::other)?
+            .rgba;
+        for mode in MODES {
+            bar.set_message(format!(
+                "{} {}",
+                scene.name(),
+                lucent::transparency::mode_name(mode)
+            ));
+            cells.push(measure(
+                &mut renderer,
+                scene,
+                mode,
+                field,
+                size,
+                (warmup, frames),
+                &exact,
+            )?);
+            bar.inc(1);
+        }
+    }
+    bar.finish_and_clear();
+    println!("{TABLE_HEADER}");
+    for cell in &cells {
+        println!("{}", cell.row());
+    }
+    if let Some(path) = &args.csv {
+        let mut text = String::from(CSV_HEADER);
+        text.push('\n');
+        for cell in &cells {
+            text.push_str(&cell.csv());
+            text.push('\n');
+        }
+        lucent::write_text(&text, path).map_err(Failure::input)?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
 }
 
 fn bench_accuracy(args: AccuracyArgs) -> Result<(), Failure> {

@@ -24,6 +24,7 @@ pub mod bench;
 pub mod compare;
 pub mod model;
 mod output;
+pub mod transparency;
 pub use output::{OutputError, require_png, write_png, write_text};
 
 use bevy_ecs::world::World;

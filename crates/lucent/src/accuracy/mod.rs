@@ -29,7 +29,6 @@ use glam::{DMat4, DVec3, DVec4, Vec3, Vec4};
 use image::RgbaImage;
 use lucent_reference::extract::{Snapshot, extract};
 use lucent_reference::lighting::shade;
-use std::time::Instant;
 
 mod plot;
 pub use plot::plot;
@@ -363,39 +362,18 @@ pub fn measure_cell(
             entity: scene.name().into(),
             reason: e.to_string(),
         })?;
-    renderer.set_frames_in_flight(1);
-    let (mut wall, mut gpu, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
-    let mut triangles = 0;
-    for frame in 0..warmup + frames {
-        let start = Instant::now();
-        renderer.render_frame(&mut world, size, size)?;
-        let elapsed = start.elapsed().as_secs_f64() * 1e3;
-        if frame < warmup {
-            continue;
-        }
-        let stats = Renderer::stats(&world);
-        triangles = stats.triangles as usize;
-        wall.push(elapsed);
-        if let Some(g) = &stats.gpu_us {
-            gpu.push(g.total() / 1e3);
-        }
-        cpu.push(stats.cpu_us.total() - stats.cpu_us.get("submit").unwrap_or(0.0));
-    }
-    let image = renderer.read_image(&mut world)?;
-    use crate::bench::median;
-    let gpu_timed = gpu.len() * 2 >= frames as usize;
-    let wall_ms = median(&mut wall);
+    let timed = crate::bench::time_frames(renderer, &mut world, size, size, warmup, frames)?;
     Ok(AccuracyCell {
         scene,
         shading,
         tessellation: t,
         size,
-        triangles,
-        frame_ms: if gpu_timed { median(&mut gpu) } else { wall_ms },
-        gpu_timed,
-        wall_ms,
-        cpu_us: median(&mut cpu),
-        error: exact_error(&image, exact),
+        triangles: timed.triangles as usize,
+        frame_ms: timed.frame_ms,
+        gpu_timed: timed.gpu_timed,
+        wall_ms: timed.wall_ms,
+        cpu_us: timed.cpu_us,
+        error: exact_error(&timed.image, exact),
     })
 }
 

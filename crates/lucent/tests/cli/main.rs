@@ -535,3 +535,42 @@ fn transparency_flag_reorders_the_transparent_entities() {
     let bad = lucent(&["render", "panes.ron", "--transparency", "peeled"], &dir);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn bench_transparency_quick_measures_every_mode_against_the_exact_answer() {
+    let dir = scratch("bench-transparency");
+    for backend in gpu_backends() {
+        let (stdout, _) = lucent_ok(
+            &[
+                "bench",
+                "transparency",
+                "--quick",
+                "--csv",
+                "transparency.csv",
+                "--backend",
+                &backend,
+            ],
+            &dir,
+            &backend,
+        );
+        // 5 scenes × 3 modes at 128².
+        let rows: Vec<&str> = stdout.lines().filter(|l| l.contains("| 128² |")).collect();
+        assert_eq!(rows.len(), 15, "{backend}:\n{stdout}");
+        let csv = std::fs::read_to_string(dir.join("transparency.csv")).expect("csv");
+        assert_eq!(csv.lines().count(), 16, "{backend}: header + 15 rows");
+        // The share within 2/255 of the exact answer, by scene and mode.
+        let within = |scene: &str, mode: &str| -> f64 {
+            csv.lines()
+                .find(|l| l.starts_with(&format!("{scene},{mode},")))
+                .and_then(|l| l.rsplit(',').next())
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("{backend}: no {scene} {mode} row:\n{csv}"))
+        };
+        // Non-intersecting panes: sorting is exact, the spawn order is not.
+        assert!(within("panes", "SortedBackToFront") >= 0.999, "{csv}");
+        assert!(within("panes", "Unsorted") < 0.9, "{csv}");
+        // The concave sheet: only the per-triangle sort is exact.
+        assert!(within("concave", "SortedTriangles") >= 0.999, "{csv}");
+        assert!(within("concave", "SortedBackToFront") < 0.99, "{csv}");
+    }
+}
