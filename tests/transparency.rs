@@ -617,6 +617,6 @@ fn sorted_triangles_order_a_concave_mesh_exactly_where_the_entity_sort_cannot() 
             "SortedBackToFront on {adapter}: {p:?}"
         );
     }
-    // GPU against the reference in the triangle mode, lit, every shading model.
+    // GPU against the reference in the triangle mode (ambient-lit, Phong).
     check_against_reference("sorted-triangles-panes", || world(&triangles), 48, 48);
 }

@@ -506,12 +506,18 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
     }
     if s.transparency == lucent_scene::TransparencyMode::SortedTriangles {
         // Every blended triangle (they follow the opaque ones), back to front by its
-        // centroid's view depth; stable, so ties keep entity, then triangle, order.
+        // centroid's view depth; ties by draw (entity order), then triangle index, as
+        // on the GPU (not the back-faces-first order `setup_draw` made).
         let first = triangles
             .iter()
             .position(|t| t.blend.is_some())
             .unwrap_or(triangles.len());
-        triangles[first..].sort_by(|a, b| b.depth.total_cmp(&a.depth));
+        triangles[first..].sort_by(|a, b| {
+            b.depth
+                .total_cmp(&a.depth)
+                .then(a.draw.cmp(&b.draw))
+                .then(a.triangle.cmp(&b.triangle))
+        });
     }
     let clear = s.clear.to_array();
     let mut color = vec![clear; w * h];

@@ -5,7 +5,9 @@
 //! queue_opaque        visible opaque slots grouped by (pipeline, mesh, texture), front
 //!                     to back inside a group → one instanced draw per group
 //! queue_transparent   visible blended slots back to front (radix sort, ties by entity);
-//!                     runs of equal (pipeline, mesh, texture) → one instanced draw each
+//!                     runs of equal (pipeline, mesh, texture) → one instanced draw each;
+//!                     `SortedTriangles`: every visible blended triangle instead
+//!                     (`triangles.rs`)
 //! upload_instances    changed instances and materials, and the changed span of the
 //!                     draw list, to the GPU
 //! ```

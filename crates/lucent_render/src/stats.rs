@@ -73,11 +73,14 @@ pub struct FrameStats {
     /// Frames rendered into this world before this one (0 for the first).
     pub frame: u64,
     /// Draw calls, both phases (a two-sided transparent entity draws twice: back
-    /// faces, then front faces).
+    /// faces, then front faces; under `SortedTriangles`, one draw per run of
+    /// consecutive triangles of one instance).
     pub draws: usize,
-    /// Instances drawn, both phases (two-sided transparent instances count twice).
+    /// Instances drawn, both phases (two-sided transparent instances count twice; under
+    /// `SortedTriangles`, once per run).
     pub instances: usize,
-    /// Triangles submitted: each draw's mesh triangles times its instances.
+    /// Triangles submitted: each draw's triangles (its range, or the whole mesh) times
+    /// its instances.
     pub triangles: u64,
     /// Pipelines built this frame (lazily, on first use of a key).
     pub pipelines_created: usize,

@@ -52,9 +52,10 @@ pub enum TransparencyMode {
     Unsorted,
     /// Every transparent triangle of the frame, across entities, back to front by the
     /// view depth of its centroid (ties by entity, then triangle index), re-sorted when
-    /// the camera or a transparent entity moved. Exact where no two triangles intersect
-    /// or overlap cyclically, so it handles concave and interlocking meshes that the
-    /// per-entity sort cannot; costs one draw per run of consecutive triangles.
+    /// the camera or a transparent entity moved. Exact where the centroid order agrees
+    /// with the occlusion order (it need not: a long tilted triangle can sort behind a
+    /// pane it covers), so it handles concave meshes the per-entity sort cannot, but not
+    /// intersecting triangles; costs one draw per run of consecutive triangles.
     SortedTriangles,
 }
 
