@@ -203,14 +203,11 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
         );
     }
     if let Some(path) = &args.csv {
-        let mut text = String::from(ScaleResult::CSV_HEADER);
-        text.push('\n');
-        for r in &results {
-            text.push_str(&r.csv());
-            text.push('\n');
-        }
-        lucent::write_text(&text, path).map_err(Failure::input)?;
-        println!("wrote {}", path.display());
+        write_csv(
+            path,
+            ScaleResult::CSV_HEADER,
+            results.iter().map(|r| r.csv()),
+        )?;
     }
     Ok(())
 }
@@ -224,6 +221,23 @@ fn gpu_choice(backend: Backend, command: &str) -> Result<BackendChoice, Failure>
             "{command} measures a GPU backend; --backend reference has no frames to time"
         ))),
     }
+}
+
+/// Writes `header` and one line per row to `path` (whole or not at all).
+fn write_csv(
+    path: &std::path::Path,
+    header: &str,
+    rows: impl Iterator<Item = String>,
+) -> Result<(), Failure> {
+    let mut text = String::from(header);
+    text.push('\n');
+    for row in rows {
+        text.push_str(&row);
+        text.push('\n');
+    }
+    lucent::write_text(&text, path).map_err(Failure::input)?;
+    println!("wrote {}", path.display());
+    Ok(())
 }
 
 fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
@@ -290,14 +304,7 @@ fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {
         println!("{}", cell.row());
     }
     if let Some(path) = &args.csv {
-        let mut text = String::from(CSV_HEADER);
-        text.push('\n');
-        for cell in &cells {
-            text.push_str(&cell.csv());
-            text.push('\n');
-        }
-        lucent::write_text(&text, path).map_err(Failure::input)?;
-        println!("wrote {}", path.display());
+        write_csv(path, CSV_HEADER, cells.iter().map(|c| c.csv()))?;
     }
     Ok(())
 }
@@ -365,14 +372,7 @@ fn bench_accuracy(args: AccuracyArgs) -> Result<(), Failure> {
         println!("{sentence}");
     }
     if let Some(path) = &args.csv {
-        let mut text = String::from(CSV_HEADER);
-        text.push('\n');
-        for cell in &cells {
-            text.push_str(&cell.csv());
-            text.push('\n');
-        }
-        lucent::write_text(&text, path).map_err(Failure::input)?;
-        println!("wrote {}", path.display());
+        write_csv(path, CSV_HEADER, cells.iter().map(|c| c.csv()))?;
     }
     let largest = sizes.iter().copied().max().unwrap_or(256);
     let title = format!("Lucent: mean error against frame time at {largest}², {adapter}");
