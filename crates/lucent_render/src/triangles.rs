@@ -7,7 +7,7 @@ use crate::pipeline::{Faces, LightKinds};
 use crate::queue::{DrawList, DrawPreparer, view_depth};
 use crate::resources::{DrawItem, missing};
 use crate::transparent::TransparentItem;
-use glam::{Mat4, Vec3};
+use glam::Mat4;
 use lucent_scene::View;
 
 /// One transparent triangle: its centroid's view depth, the index of its instance in
@@ -52,13 +52,23 @@ pub(crate) fn queue_sorted_triangles(
             .ok_or_else(|| missing("an instance's data"))?;
         let positions = mesh.positions();
         for (t, tri) in mesh.indices().chunks_exact(3).enumerate() {
-            let centroid = tri
-                .iter()
-                .map(|&v| positions[v as usize])
-                .fold(Vec3::ZERO, |sum, p| sum + p)
-                / 3.0;
+            let [a, b, c] =
+                [tri[0], tri[1], tri[2]].map(|v| model.transform_point3(positions[v as usize]));
+            let centroid = (a + b + c) / 3.0;
+            // A one-sided instance's back faces are culled by its pipeline: leaving them
+            // out of the order draws nothing less and keeps runs longer.
+            if !record.two_sided {
+                let toward_eye = if view.orthographic {
+                    -view.forward
+                } else {
+                    view.position - centroid
+                };
+                if (b - a).cross(c - a).dot(toward_eye) < 0.0 {
+                    continue;
+                }
+            }
             triangles.push(Triangle {
-                depth: view_depth(view, model.transform_point3(centroid)),
+                depth: view_depth(view, centroid),
                 item: i as u32,
                 index: t as u32,
             });
