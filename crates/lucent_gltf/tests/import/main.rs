@@ -1,8 +1,11 @@
 //! lucent_gltf's tests, one binary: every sample against numbers worked from its JSON
-//! (`samples`), every class of bad input and a mutation corpus (`robustness`), and
-//! animations (`animation`).
+//! (`samples`), synthetic files for the rest (`synthetic`),
+//! every class of bad input (`robustness`), a mutation corpus (`mutations`), and animations
+//! (`animation`).
 
 mod animation;
+mod mutations;
 mod robustness;
 mod samples;
 mod support;
+mod synthetic;

@@ -186,3 +186,8 @@ impl Bin {
         set_buffer(json, 0, &self.bytes);
     }
 }
+
+/// Whether two points agree within 1e-5 per coordinate.
+pub fn close(a: lucent_scene::glam::Vec3, b: lucent_scene::glam::Vec3) -> bool {
+    (a - b).abs().max_element() < 1e-5
+}
