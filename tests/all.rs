@@ -1,7 +1,9 @@
 //! Lucent's integration tests, one binary (links once). Modules by area:
 //! - `analytic`: the exact ray–sphere oracle and the convergence of Phong (CPU + GPU);
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
-//! - `assets`: SPEC §6 — hierarchy, emissive, texture alpha, mask, sRGB, samplers and mipmaps, glTF light falloff (GPU);
+//! - `assets`: SPEC §6 — hierarchy, emissive, texture and vertex alpha, mask (GPU);
+//! - `sampling`: sRGB textures and output, samplers and mipmaps, the level of detail (GPU);
+//! - `gltf_lights`: glTF light falloff and cones, the infinite far plane (GPU);
 //! - `gltf`: every glTF sample renders on every backend, several against the reference, models in scene files (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
@@ -22,9 +24,11 @@ mod analytic;
 mod assets;
 mod frame;
 mod gltf;
+mod gltf_lights;
 mod hardening;
 mod lighting_probe;
 mod lights;
+mod sampling;
 mod scale;
 mod scene_file;
 mod shaders;

@@ -1,20 +1,20 @@
-//! SPEC §6 in both renderers: the transform hierarchy, emissive colour, texture alpha,
-//! `Mask`, sRGB textures and output, samplers with mipmaps, glTF's light falloff and
-//! cones, and the infinite perspective — each against the reference on every backend,
-//! and where a pixel can be worked out by hand, against that.
+//! SPEC §6 in both renderers: the transform hierarchy, emissive colour and texture,
+//! texture and vertex alpha, `Mask` — each against the reference on every backend, and
+//! where a pixel can be worked out by hand, against that. Texture sampling is in
+//! `sampling`, glTF's lights in `gltf_lights`; the helpers here serve all three.
 
 use crate::support::accuracy::check_against_reference;
 use crate::support::{backends, channel_distance, render, rgb, to_u8};
 use bevy_ecs::world::World;
 use glam::{Quat, Vec3};
 use lucent_scene::{
-    AddressMode, AlphaMode, Ambient, Attenuation, Camera, ChildOf, ClearColor, ColorSpace, Filter,
-    Material, Meshes, OutputEncoding, PointLight, Projection, Sampler, Shading, SpotLight, Texture,
-    Textures, Transform, linear_to_srgb, primitives, srgb_to_linear,
+    AlphaMode, Ambient, Camera, ChildOf, ClearColor, ColorSpace, Filter, Material, Meshes,
+    PointLight, Projection, Sampler, Shading, Texture, Textures, Transform, primitives,
+    srgb_to_linear,
 };
 
 /// A world with an orthographic camera on +Z seeing `height` units over the image.
-fn ortho_world(height: f32) -> World {
+pub(crate) fn ortho_world(height: f32) -> World {
     let mut world = World::new();
     world.insert_resource(Meshes::default());
     world.insert_resource(Textures::default());
@@ -30,7 +30,7 @@ fn ortho_world(height: f32) -> World {
     world
 }
 
-fn unlit(color: Vec3) -> Material {
+pub(crate) fn unlit(color: Vec3) -> Material {
     Material {
         diffuse: color,
         unlit: true,
@@ -38,18 +38,18 @@ fn unlit(color: Vec3) -> Material {
     }
 }
 
-fn add_quad(world: &mut World, width: f32, height: f32) -> lucent_scene::MeshHandle {
+pub(crate) fn add_quad(world: &mut World, width: f32, height: f32) -> lucent_scene::MeshHandle {
     world
         .resource_mut::<Meshes>()
         .add(primitives::quad(width, height).unwrap())
 }
 
-fn add_texture(world: &mut World, texture: Texture) -> lucent_scene::TextureHandle {
+pub(crate) fn add_texture(world: &mut World, texture: Texture) -> lucent_scene::TextureHandle {
     world.resource_mut::<Textures>().add(texture)
 }
 
 /// The pixel every backend draws at `(x, y)`, checked against `want` within `tolerance`.
-fn assert_pixel(
+pub(crate) fn assert_pixel(
     world: impl Fn() -> World,
     size: u32,
     x: u32,
@@ -227,7 +227,7 @@ fn emissive_adds_before_clamping_in_every_shading_model() {
 
 /// A 2×1 texture: the left texel `left`, the right texel `right` (RGBA bytes), sampled
 /// with nearest filtering so texel values arrive unmixed.
-fn two_texels(left: [u8; 4], right: [u8; 4], space: ColorSpace) -> Texture {
+pub(crate) fn two_texels(left: [u8; 4], right: [u8; 4], space: ColorSpace) -> Texture {
     Texture::with_color_space("two", 2, 1, [left, right].concat(), space)
         .unwrap()
         .with_sampler(Sampler {
@@ -306,284 +306,6 @@ fn texture_alpha_multiplies_the_blend_alpha() {
         w
     };
     assert_pixel(make, 16, 8, 8, to_u8([1.0, 0.8, 0.8]), 1, "blended texel");
-}
-
-#[test]
-fn srgb_textures_are_decoded_and_srgb_output_encodes_last() {
-    // An sRGB texel 188 is linear srgb_to_linear(188/255) = 0.5029 → 128 in a linear
-    // target; an sRGB target encodes it back to 188.
-    let decoded = srgb_to_linear(188.0 / 255.0);
-    for (output, want) in [
-        (OutputEncoding::Linear, to_u8([decoded; 3])),
-        (OutputEncoding::Srgb, [188; 3]),
-    ] {
-        let make = move || {
-            let mut w = ortho_world(2.0);
-            let quad = add_quad(&mut w, 2.0, 2.0);
-            let texture = add_texture(
-                &mut w,
-                two_texels([188, 188, 188, 255], [188, 188, 188, 255], ColorSpace::Srgb),
-            );
-            for mut camera in w.query::<&mut Camera>().iter_mut(&mut w) {
-                camera.output = output;
-            }
-            w.spawn((
-                quad,
-                Material {
-                    diffuse_texture: Some(texture),
-                    ..unlit(Vec3::ONE)
-                },
-                Transform::IDENTITY,
-            ));
-            w
-        };
-        assert_pixel(make, 16, 8, 8, want, 1, &format!("{output:?}"));
-    }
-    // Linear 0.5 unlit into an sRGB target: 255 · (1.055 · 0.5^(1/2.4) − 0.055) = 187.5
-    // → 188 (the GPU's encoder may round the other way: within 1).
-    let want = (255.0 * linear_to_srgb(0.5)).round() as u8;
-    let make = || {
-        let mut w = ortho_world(2.0);
-        for mut camera in w.query::<&mut Camera>().iter_mut(&mut w) {
-            camera.output = OutputEncoding::Srgb;
-        }
-        let quad = add_quad(&mut w, 2.0, 2.0);
-        w.spawn((quad, unlit(Vec3::splat(0.5)), Transform::IDENTITY));
-        w
-    };
-    assert_pixel(make, 16, 8, 8, [want; 3], 1, "sRGB output of 0.5");
-    // Blending in an sRGB target happens on linear values, against the reference.
-    check_against_reference(
-        "srgb-output-blend",
-        || {
-            let mut w = ortho_world(3.0);
-            for mut camera in w.query::<&mut Camera>().iter_mut(&mut w) {
-                camera.output = OutputEncoding::Srgb;
-            }
-            let quad = add_quad(&mut w, 2.0, 2.0);
-            w.spawn((quad, unlit(Vec3::new(0.9, 0.2, 0.1)), Transform::IDENTITY));
-            w.spawn((
-                quad,
-                unlit(Vec3::new(0.1, 0.3, 0.9)).blended(0.4),
-                Transform::from_translation(Vec3::new(0.6, 0.5, 1.0)),
-            ));
-            w
-        },
-        48,
-        48,
-    );
-}
-
-/// An 8×8-texel checker on a plane receding from the camera: every level of detail
-/// from magnified to the last mip level on one image.
-fn receding_checker(sampler: Sampler, space: ColorSpace) -> impl Fn() -> World {
-    move || {
-        let mut w = World::new();
-        // A 40×40 plane facing +Y whose texture coordinates run from −1.5 to 2.5, so
-        // the addressing mode shows outside [0, 1].
-        let (h, lo, hi) = (20.0, -1.5, 2.5);
-        let plane = lucent_scene::Mesh::new(
-            "receding plane",
-            vec![
-                Vec3::new(-h, 0.0, h),
-                Vec3::new(h, 0.0, h),
-                Vec3::new(h, 0.0, -h),
-                Vec3::new(-h, 0.0, -h),
-            ],
-            vec![Vec3::Y; 4],
-            vec![0, 1, 2, 0, 2, 3],
-        )
-        .unwrap()
-        .with_uvs(vec![
-            glam::Vec2::new(lo, hi),
-            glam::Vec2::new(hi, hi),
-            glam::Vec2::new(hi, lo),
-            glam::Vec2::new(lo, lo),
-        ])
-        .unwrap();
-        let mut meshes = Meshes::default();
-        let plane = meshes.add(plane);
-        w.insert_resource(meshes);
-        let rgba: Vec<u8> = (0..64 * 64)
-            .flat_map(|i| {
-                let (x, y) = (i % 64, i / 64);
-                if (x / 8 + y / 8) % 2 == 0 {
-                    [230, 40, 20, 255]
-                } else {
-                    [20, 60, 200, 255]
-                }
-            })
-            .collect();
-        let texture = Texture::with_color_space("checker", 64, 64, rgba, space)
-            .unwrap()
-            .with_sampler(sampler);
-        let mut textures = Textures::default();
-        let handle = textures.add(texture);
-        w.insert_resource(textures);
-        w.spawn(Camera {
-            position: Vec3::new(0.0, 1.5, 8.0),
-            target: Vec3::new(0.0, 0.0, -10.0),
-            ..Camera::default()
-        });
-        w.spawn((
-            plane,
-            Material {
-                diffuse_texture: Some(handle),
-                ..unlit(Vec3::ONE)
-            },
-            Transform::IDENTITY,
-        ));
-        w
-    }
-}
-
-#[test]
-fn samplers_and_mipmaps_match_the_reference() {
-    let trilinear = Sampler::default();
-    let cases = [
-        ("trilinear", trilinear, ColorSpace::Linear),
-        ("trilinear-srgb", trilinear, ColorSpace::Srgb),
-        (
-            "nearest-mip-clamp",
-            Sampler {
-                address_u: AddressMode::ClampToEdge,
-                address_v: AddressMode::MirroredRepeat,
-                mipmap_filter: Some(Filter::Nearest),
-                ..trilinear
-            },
-            ColorSpace::Linear,
-        ),
-        ("bilinear-no-mips", Sampler::BILINEAR, ColorSpace::Linear),
-    ];
-    for (name, sampler, space) in cases {
-        check_against_reference(
-            &format!("sampler-{name}"),
-            receding_checker(sampler, space),
-            160,
-            120,
-        );
-    }
-}
-
-#[test]
-fn gltf_falloff_and_smooth_cones_match_the_reference() {
-    check_against_reference(
-        "gltf-lights",
-        || {
-            let mut w = World::new();
-            let mut meshes = Meshes::default();
-            let plane = meshes.add(primitives::grid(8.0, 16).unwrap());
-            w.insert_resource(meshes);
-            w.insert_resource(Ambient(Vec3::splat(0.02)));
-            w.spawn(Camera {
-                position: Vec3::new(0.0, 6.0, 6.0),
-                // Infinite far plane (glTF's default for perspective cameras).
-                projection: Projection::Perspective {
-                    fov_y_degrees: 50.0,
-                    near: 0.1,
-                    far: f32::INFINITY,
-                },
-                ..Camera::default()
-            });
-            let mut point = PointLight::new(Vec3::new(-2.0, 1.0, 0.0), Vec3::splat(3.0));
-            point.attenuation = Attenuation::inverse_square(Some(3.0));
-            w.spawn(point);
-            w.spawn(SpotLight {
-                position: Vec3::new(2.0, 2.0, 0.0),
-                direction: Vec3::NEG_Y,
-                cutoff_degrees: 40.0,
-                exponent: 0.0,
-                intensity: Vec3::splat(4.0),
-                attenuation: Attenuation::inverse_square(None),
-                inner_cutoff_degrees: Some(20.0),
-            });
-            w.spawn((
-                plane,
-                Material::colored(Vec3::splat(0.8), Shading::Phong),
-                Transform::IDENTITY,
-            ));
-            w
-        },
-        160,
-        120,
-    );
-}
-
-/// A 64×64 one-texel checker (black and white), drawn unlit into `n × n` pixels with
-/// nearest texels and linear mipmaps: level 0 gives 0 or 255, level 1 is all 128, so a
-/// black texel's pixel reads `128 · frac(λ)` and shows the GPU's level of detail.
-fn lod_probe() -> impl Fn() -> World {
-    move || {
-        let mut w = ortho_world(2.0);
-        let quad = add_quad(&mut w, 2.0, 2.0);
-        let rgba: Vec<u8> = (0..64 * 64)
-            .flat_map(|i| {
-                let v = if (i % 64 + i / 64) % 2 == 0 { 0 } else { 255 };
-                [v, v, v, 255]
-            })
-            .collect();
-        let texture = Texture::new("one-texel checker", 64, 64, rgba)
-            .unwrap()
-            .with_sampler(Sampler {
-                mag_filter: Filter::Nearest,
-                min_filter: Filter::Nearest,
-                mipmap_filter: Some(Filter::Linear),
-                ..Sampler::default()
-            });
-        let texture = add_texture(&mut w, texture);
-        w.spawn((
-            quad,
-            Material {
-                diffuse_texture: Some(texture),
-                ..unlit(Vec3::ONE)
-            },
-            Transform::IDENTITY,
-        ));
-        w
-    }
-}
-
-#[test]
-fn software_gpus_approximate_log2_for_the_level_of_detail() {
-    // λ = log2(64/n) runs through (0, 1) for n in 33..63. Each GPU must match the
-    // reference under its adapter's rule within 1/255 at every pixel; for Mesa's
-    // software GPUs the exact rule is measurably off (by ≥ 3/255 somewhere), which is why
-    // the comparison uses theirs.
-    for backend in backends() {
-        let adapter = crate::support::gpu(backend).adapter.name.clone();
-        let rule = lucent_reference::LodRule::for_adapter(&adapter);
-        let mut exact_worst = 0u8;
-        for n in (34..=62).step_by(4) {
-            let mut w = lod_probe()();
-            let image = render(backend, &mut w, n, n);
-            let expected = lucent_reference::render_with(&lod_probe()(), n, n, rule).unwrap();
-            let exact = lucent_reference::render(&lod_probe()(), n, n).unwrap();
-            // Pixel centres exactly on a texel edge (u·64 = (x + ½)·64/n an integer) may
-            // pick either texel in fixed point; they say nothing about λ.
-            let on_edge = |i: u32| ((2 * i + 1) * 32).is_multiple_of(n);
-            for (y, x) in (0..n).flat_map(|y| (0..n).map(move |x| (y, x))) {
-                if on_edge(x) || on_edge(y) {
-                    continue;
-                }
-                let got = rgb(&image, x, y);
-                let want = rgb(&expected.rgba, x, y);
-                assert!(
-                    channel_distance(got, want) <= 1,
-                    "{adapter}, n = {n}: pixel ({x}, {y}) {got:?}, the {rule:?} rule gives {want:?}"
-                );
-                exact_worst = exact_worst.max(channel_distance(got, rgb(&exact.rgba, x, y)));
-            }
-        }
-        eprintln!(
-            "{adapter}: {rule:?} rule within 1/255; exact log2 off by up to {exact_worst}/255"
-        );
-        if rule == lucent_reference::LodRule::MesaFastLog2 {
-            assert!(
-                exact_worst >= 3,
-                "{adapter}: exact log2 would do ({exact_worst}/255)"
-            );
-        }
-    }
 }
 
 #[test]
@@ -667,84 +389,4 @@ fn the_emissive_texture_multiplies_the_emissive_colour() {
         assert_pixel(make, 32, 24, 16, to_u8([0.0, 0.0, 0.25]), 1, &what);
         check_against_reference(&format!("emissive-texture-{shading:?}"), make, 32, 32);
     }
-}
-
-#[test]
-fn gltf_falloff_and_cone_by_hand_and_an_infinite_far_plane_draws_far_away() {
-    // A quad at z = 0 facing +Z (ρ_d = 0.8, no ambient), orthographic, 4 units over 64
-    // pixels. Point light 1 unit above the centre, I_s = 0.5, range 2: at the centre
-    // d = 1, ŝ·m̂ = 1, window (1 − (1/2)⁴)² = (15/16)², so I = 0.8 · 0.5 · (15/16)².
-    let quad_under = |light: Box<dyn Fn(&mut World) + Send + Sync>| {
-        move || {
-            let mut w = ortho_world(4.0);
-            let quad = add_quad(&mut w, 4.0, 4.0);
-            light(&mut w);
-            w.spawn((
-                quad,
-                Material::colored(Vec3::splat(0.8), Shading::Phong),
-                Transform::IDENTITY,
-            ));
-            w
-        }
-    };
-    let point = quad_under(Box::new(|w: &mut World| {
-        let mut light = PointLight::new(Vec3::Z, Vec3::splat(0.5));
-        light.attenuation = Attenuation::inverse_square(Some(2.0));
-        w.spawn(light);
-    }));
-    let want = 0.8 * 0.5 * (15.0f64 / 16.0).powi(2);
-    // Pixel (32, 32)'s centre is 1/32 unit off the axis: d² = 1 + 2/32², cos = 1/d.
-    let d2 = 1.0 + 2.0 / 1024.0f64;
-    let at_pixel = 0.8 * 0.5 * (1.0 - (d2 / 4.0).powi(2)).powi(2) / d2 / d2.sqrt();
-    assert!((at_pixel - want).abs() < 0.01);
-    assert_pixel(
-        point,
-        64,
-        32,
-        32,
-        to_u8([at_pixel; 3]),
-        1,
-        "windowed point light",
-    );
-    // Spot 1 unit above, straight down, outer 60°, inner 0°: at the pixel whose centre
-    // is x = 1 (θ = 45°): t = (cos 45° − ½)/(1 − ½) = 0.41421, spot = t², att = 1/d² = ½,
-    // ŝ·m̂ = cos 45°: I = 0.8 · 1 · ½ · t² · cos 45°. Pixel 48's centre is x = 1.03125.
-    let spot = quad_under(Box::new(|w: &mut World| {
-        w.spawn(SpotLight {
-            position: Vec3::Z,
-            direction: Vec3::NEG_Z,
-            cutoff_degrees: 60.0,
-            exponent: 0.0,
-            intensity: Vec3::ONE,
-            attenuation: Attenuation::inverse_square(None),
-            inner_cutoff_degrees: Some(0.0),
-        });
-    }));
-    let (x, y) = (1.03125f64, 0.03125f64);
-    let d2 = x * x + y * y + 1.0;
-    let cos = 1.0 / d2.sqrt();
-    let t = ((cos - 0.5) / 0.5).clamp(0.0, 1.0);
-    let lit = 0.8 * t * t / d2 * cos;
-    assert_pixel(spot, 64, 48, 31, to_u8([lit; 3]), 1, "smooth spot cone");
-    // A perspective camera with an infinite far plane draws a quad 10⁶ units away.
-    let far = || {
-        let mut w = World::new();
-        w.insert_resource(Meshes::default());
-        w.spawn(Camera {
-            projection: Projection::Perspective {
-                fov_y_degrees: 60.0,
-                near: 0.1,
-                far: f32::INFINITY,
-            },
-            ..Camera::default()
-        });
-        let quad = add_quad(&mut w, 2e6, 2e6);
-        w.spawn((
-            quad,
-            unlit(Vec3::new(0.2, 0.4, 0.6)),
-            Transform::from_translation(Vec3::new(0.0, 0.0, -1e6)),
-        ));
-        w
-    };
-    assert_pixel(far, 16, 8, 8, to_u8([0.2, 0.4, 0.6]), 0, "quad at 10⁶");
 }
