@@ -15,7 +15,8 @@
 //! - `shading`: GPU images checked against the lighting equation worked by hand.
 //! - `stress`: degenerate geometry, extreme materials, lights and cameras, tie jitter (GPU);
 //! - `textures`: diffuse textures and vertex colours (GPU), texture loading errors;
-//! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU).
+//! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU);
+//! - `transparency_modes`: other blend functions, the exact per-fragment answer, `SortedTriangles` (GPU).
 
 mod support;
 
@@ -36,3 +37,4 @@ mod shading;
 mod stress;
 mod textures;
 mod transparency;
+mod transparency_modes;
