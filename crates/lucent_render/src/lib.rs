@@ -24,6 +24,7 @@
 
 #![warn(missing_docs)]
 
+mod draw_preparer;
 mod error;
 mod frustum;
 mod gpu;

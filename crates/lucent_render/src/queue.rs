@@ -19,20 +19,20 @@
 //! span of the draw list that differs from last frame's.
 
 use crate::RenderError;
+use crate::draw_preparer::DrawPreparer;
 use crate::frustum::Frustum;
 use crate::gpu_array::GpuArray;
-use crate::instances::{InstanceRecord, Instances, SlotKind};
+use crate::instances::{Instances, SlotKind};
 use crate::pipeline::PipelineKey;
 use crate::resources::{
-    DrawItem, ExtractedView, FrameLightKinds, MeshBuffers, OpaquePhase, Pipelines, RenderDevice,
-    RenderOptions, TextureBindings, TransparentPhase, missing,
+    DrawItem, ExtractedView, FrameLightKinds, OpaquePhase, Pipelines, RenderDevice, RenderOptions,
+    TransparentPhase, missing,
 };
 use crate::stats::FrameStats;
 use crate::textures::TextureSet;
 use crate::transparent::{TransparentItem, by_entity, sort_back_to_front};
 use bevy_ecs::prelude::*;
-use bevy_ecs::system::SystemParam;
-use lucent_scene::{Camera, MeshHandle, Meshes, Textures, TransparencyMode, View};
+use lucent_scene::{Camera, MeshHandle, TransparencyMode, View};
 use std::collections::HashMap;
 
 /// View depth of a world point: distance along the camera's forward axis.
@@ -203,88 +203,6 @@ fn relative_bounds(bounds: &lucent_scene::Aabb, eye: glam::Vec3) -> lucent_scene
     lucent_scene::Aabb {
         min: bounds.min - eye - pad,
         max: bounds.max - eye + pad,
-    }
-}
-
-/// Everything needed to make a draw ready: the mesh and texture stores, their GPU
-/// copies and the pipeline cache. Each is built on first use, then cached.
-#[derive(SystemParam)]
-pub(crate) struct DrawPreparer<'w> {
-    device: Res<'w, RenderDevice>,
-    meshes: Option<Res<'w, Meshes>>,
-    textures: Option<Res<'w, Textures>>,
-    pipelines: ResMut<'w, Pipelines>,
-    mesh_buffers: ResMut<'w, MeshBuffers>,
-    gpu_textures: ResMut<'w, TextureBindings>,
-    stats: ResMut<'w, FrameStats>,
-}
-
-impl DrawPreparer<'_> {
-    /// The scene's mesh behind `handle`.
-    pub(crate) fn mesh(&self, handle: MeshHandle) -> Option<&lucent_scene::Mesh> {
-        self.meshes.as_deref().and_then(|m| m.get(handle))
-    }
-
-    /// Makes sure the mesh stream, texture and pipeline of a draw exist; `record` names
-    /// the entity in errors.
-    pub(crate) fn prepare(
-        &mut self,
-        record: &InstanceRecord,
-        key: PipelineKey,
-        mesh: MeshHandle,
-        texture: TextureSet,
-    ) -> Result<(), RenderError> {
-        let gpu = &self.device.0;
-        let entity = || format!("{}", record.entity);
-        let textured = texture != TextureSet::default();
-        if !self.mesh_buffers.0.has(mesh, key.shading) || textured {
-            let data = self
-                .meshes
-                .as_deref()
-                .and_then(|m| m.get(mesh))
-                .ok_or_else(|| RenderError::MissingMesh {
-                    entity: entity(),
-                    mesh: mesh.0,
-                })?;
-            let upload = self
-                .mesh_buffers
-                .0
-                .ensure(&gpu.device, mesh, data, key.shading);
-            self.stats.mesh_uploads += upload.streams;
-            self.stats.bytes_uploaded += upload.bytes;
-            if textured && data.uvs().is_none() {
-                return Err(RenderError::MissingUvs {
-                    entity: entity(),
-                    mesh: data.name().to_owned(),
-                });
-            }
-            for handle in texture.handles() {
-                let image = self
-                    .textures
-                    .as_deref()
-                    .and_then(|t| t.get(handle))
-                    .ok_or_else(|| RenderError::MissingTexture {
-                        entity: entity(),
-                        texture: handle.0,
-                    })?;
-                self.stats.bytes_uploaded +=
-                    self.gpu_textures
-                        .0
-                        .ensure(&gpu.device, &gpu.queue, handle, image);
-            }
-            let layout = &self.pipelines.0.texture_layout;
-            if !self
-                .gpu_textures
-                .0
-                .ensure_group(&gpu.device, layout, texture)
-            {
-                return Err(missing("a texture of the draw's set"));
-            }
-        }
-        if self.pipelines.0.ensure(&gpu.device, key) {
-            self.stats.pipelines_created += 1;
-        }
-        Ok(())
     }
 }
 

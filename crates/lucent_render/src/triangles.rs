@@ -2,9 +2,10 @@
 //! across entities, back to front by the view depth of its centroid.
 
 use crate::RenderError;
+use crate::draw_preparer::DrawPreparer;
 use crate::instances::{InstanceRecord, Instances};
 use crate::pipeline::{Faces, LightKinds};
-use crate::queue::{DrawList, DrawPreparer, view_depth};
+use crate::queue::{DrawList, view_depth};
 use crate::resources::{DrawItem, missing};
 use crate::transparent::TransparentItem;
 use glam::Mat4;

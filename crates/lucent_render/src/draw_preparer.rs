@@ -1,0 +1,94 @@
+//! [`DrawPreparer`]: what the queue systems use to make a draw ready — its mesh stream,
+//! textures and pipeline, each built on first use and then cached.
+
+use crate::RenderError;
+use crate::instances::InstanceRecord;
+use crate::pipeline::PipelineKey;
+use crate::resources::{MeshBuffers, Pipelines, RenderDevice, TextureBindings, missing};
+use crate::stats::FrameStats;
+use crate::textures::TextureSet;
+use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
+use lucent_scene::{MeshHandle, Meshes, Textures};
+
+/// Everything needed to make a draw ready: the mesh and texture stores, their GPU
+/// copies and the pipeline cache. Each is built on first use, then cached.
+#[derive(SystemParam)]
+pub(crate) struct DrawPreparer<'w> {
+    device: Res<'w, RenderDevice>,
+    meshes: Option<Res<'w, Meshes>>,
+    textures: Option<Res<'w, Textures>>,
+    pipelines: ResMut<'w, Pipelines>,
+    mesh_buffers: ResMut<'w, MeshBuffers>,
+    gpu_textures: ResMut<'w, TextureBindings>,
+    pub(crate) stats: ResMut<'w, FrameStats>,
+}
+
+impl DrawPreparer<'_> {
+    /// The scene's mesh behind `handle`.
+    pub(crate) fn mesh(&self, handle: MeshHandle) -> Option<&lucent_scene::Mesh> {
+        self.meshes.as_deref().and_then(|m| m.get(handle))
+    }
+
+    /// Makes sure the mesh stream, texture and pipeline of a draw exist; `record` names
+    /// the entity in errors.
+    pub(crate) fn prepare(
+        &mut self,
+        record: &InstanceRecord,
+        key: PipelineKey,
+        mesh: MeshHandle,
+        texture: TextureSet,
+    ) -> Result<(), RenderError> {
+        let gpu = &self.device.0;
+        let entity = || format!("{}", record.entity);
+        let textured = texture != TextureSet::default();
+        if !self.mesh_buffers.0.has(mesh, key.shading) || textured {
+            let data = self
+                .meshes
+                .as_deref()
+                .and_then(|m| m.get(mesh))
+                .ok_or_else(|| RenderError::MissingMesh {
+                    entity: entity(),
+                    mesh: mesh.0,
+                })?;
+            let upload = self
+                .mesh_buffers
+                .0
+                .ensure(&gpu.device, mesh, data, key.shading);
+            self.stats.mesh_uploads += upload.streams;
+            self.stats.bytes_uploaded += upload.bytes;
+            if textured && data.uvs().is_none() {
+                return Err(RenderError::MissingUvs {
+                    entity: entity(),
+                    mesh: data.name().to_owned(),
+                });
+            }
+            for handle in texture.handles() {
+                let image = self
+                    .textures
+                    .as_deref()
+                    .and_then(|t| t.get(handle))
+                    .ok_or_else(|| RenderError::MissingTexture {
+                        entity: entity(),
+                        texture: handle.0,
+                    })?;
+                self.stats.bytes_uploaded +=
+                    self.gpu_textures
+                        .0
+                        .ensure(&gpu.device, &gpu.queue, handle, image);
+            }
+            let layout = &self.pipelines.0.texture_layout;
+            if !self
+                .gpu_textures
+                .0
+                .ensure_group(&gpu.device, layout, texture)
+            {
+                return Err(missing("a texture of the draw's set"));
+            }
+        }
+        if self.pipelines.0.ensure(&gpu.device, key) {
+            self.stats.pipelines_created += 1;
+        }
+        Ok(())
+    }
+}
