@@ -19,7 +19,7 @@ use crate::support::{backends, gpu};
 use glam::{DMat4, DVec3, Vec3};
 use lucent_reference::extract::{LightF64, MaterialF64, ViewF64};
 use lucent_render::{GpuContext, LIT_WGSL};
-use lucent_scene::{Lighting, Shading};
+use lucent_scene::Lighting;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::collections::HashMap;
@@ -400,12 +400,6 @@ fn reference(batch: &Batch, probe: &Probe) -> Option<DVec3> {
         diffuse: probe.diffuse.as_dvec3(),
         specular: probe.specular.as_dvec3(),
         shininess: probe.shininess as f64,
-        shading: Shading::Phong,
-        blend: None,
-        mask: None,
-        emissive: DVec3::ZERO,
-        emissive_texture: None,
-        two_sided: false,
         lighting: match batch.model {
             Model::Phong => Lighting::Phong,
             Model::BlinnPhong => Lighting::BlinnPhong,
@@ -414,8 +408,8 @@ fn reference(batch: &Batch, probe: &Probe) -> Option<DVec3> {
                 metallic: probe.metallic,
             },
         },
-        unlit: false,
-        texture: None,
+        // Phong shading, opaque, one-sided, lit, untextured, no emission.
+        ..MaterialF64::from(&lucent_scene::Material::default())
     };
     let light = match l.kind {
         Kind::Point => LightF64::Point {

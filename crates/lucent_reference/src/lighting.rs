@@ -217,7 +217,6 @@ pub fn shade(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lucent_scene::Shading;
 
     fn view() -> ViewF64 {
         ViewF64 {
@@ -234,15 +233,7 @@ mod tests {
             diffuse: DVec3::ONE,
             specular: DVec3::ONE,
             shininess: 10.0,
-            shading: Shading::Phong,
-            blend: None,
-            mask: None,
-            emissive: DVec3::ZERO,
-            emissive_texture: None,
-            two_sided: false,
-            lighting: Lighting::Phong,
-            unlit: false,
-            texture: None,
+            ..MaterialF64::from(&lucent_scene::Material::default())
         }
     }
 
@@ -322,7 +313,6 @@ mod tests {
 #[cfg(test)]
 mod model_tests {
     use super::*;
-    use lucent_scene::Shading;
 
     fn material(lighting: Lighting) -> MaterialF64 {
         MaterialF64 {
@@ -330,15 +320,8 @@ mod model_tests {
             diffuse: DVec3::splat(0.5),
             specular: DVec3::splat(0.5),
             shininess: 8.0,
-            shading: Shading::Phong,
-            blend: None,
-            mask: None,
-            emissive: DVec3::ZERO,
-            emissive_texture: None,
-            two_sided: false,
             lighting,
-            unlit: false,
-            texture: None,
+            ..MaterialF64::from(&lucent_scene::Material::default())
         }
     }
 
