@@ -23,6 +23,32 @@ fn model(name: &str) -> World {
     model_with(name, &ImportOptions::default())
 }
 
+#[test]
+fn a_model_without_camera_is_framed_and_without_light_is_lit() {
+    // Box.gltf has neither camera nor light; Cameras.gltf has cameras but no light.
+    for (name, framed, lit) in [("Box.gltf", true, true), ("Cameras.gltf", false, true)] {
+        let mut world = World::new();
+        let report = lucent::model::model_world(
+            &sample(name),
+            &ImportOptions::default(),
+            &Default::default(),
+            &mut world,
+        )
+        .unwrap();
+        assert_eq!(
+            (report.framed, report.default_light),
+            (framed, lit),
+            "{name}"
+        );
+        assert_eq!(world.query::<&Camera>().iter(&world).count(), 1, "{name}");
+        let lights = world
+            .query::<&lucent_scene::DirectionalLight>()
+            .iter(&world)
+            .count();
+        assert_eq!(lights, 1, "{name}: the default light");
+    }
+}
+
 fn model_with(name: &str, options: &ImportOptions) -> World {
     let mut world = World::new();
     lucent::model::model_world(&sample(name), options, &Default::default(), &mut world)

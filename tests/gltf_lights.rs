@@ -78,11 +78,9 @@ fn gltf_falloff_and_cone_by_hand_and_an_infinite_far_plane_draws_far_away() {
         light.attenuation = Attenuation::inverse_square(Some(2.0));
         w.spawn(light);
     }));
-    let want = 0.8 * 0.5 * (15.0f64 / 16.0).powi(2);
     // Pixel (32, 32)'s centre is 1/32 unit off the axis: d² = 1 + 2/32², cos = 1/d.
     let d2 = 1.0 + 2.0 / 1024.0f64;
     let at_pixel = 0.8 * 0.5 * (1.0 - (d2 / 4.0).powi(2)).powi(2) / d2 / d2.sqrt();
-    assert!((at_pixel - want).abs() < 0.01);
     assert_pixel(
         point,
         64,

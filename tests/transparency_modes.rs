@@ -210,3 +210,28 @@ fn sorted_triangles_order_a_concave_mesh_exactly_where_the_entity_sort_cannot() 
     // GPU against the reference in the triangle mode (ambient-lit, Phong).
     check_against_reference("sorted-triangles-panes", || world(&triangles), 48, 48);
 }
+
+#[test]
+fn the_exact_answer_blends_over_the_clamped_opaque_colour() {
+    use lucent_reference::{LodRule, render_exact};
+    // An opaque quad emitting 1.5 (stored as 1, SPEC §1) under a black quad of α = ½:
+    // ½·0 + ½·1 = 0.5 → 128, not ½·1.5.
+    let scene = r#"Scene(camera: (projection: Orthographic(height: 2.0, near: 0.1, far: 10.0), position: (0.0, 0.0, 5.0)),
+        entities: [
+          (mesh: Quad(width: 4.0, height: 4.0), material: (ambient: (0.0, 0.0, 0.0), diffuse: (0.0, 0.0, 0.0), emissive: (1.5, 1.5, 1.5))),
+          (mesh: Quad(width: 4.0, height: 4.0), transform: (translation: (0.0, 0.0, 1.0)),
+           material: (ambient: (0.0, 0.0, 0.0), diffuse: (0.0, 0.0, 0.0), alpha: 0.5, alpha_mode: Blend)),
+        ])"#;
+    let exact = render_exact(&world(scene), 8, 8, LodRule::Log2)
+        .unwrap()
+        .rgba;
+    let p = exact.get_pixel(4, 4).0;
+    assert!(channel_distance([p[0], p[1], p[2]], [128; 3]) <= 1, "{p:?}");
+    for (adapter, image) in render_each(scene, 8, 8) {
+        let p = image.get_pixel(4, 4).0;
+        assert!(
+            channel_distance([p[0], p[1], p[2]], [128; 3]) <= 1,
+            "{adapter}: {p:?}"
+        );
+    }
+}

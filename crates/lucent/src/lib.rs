@@ -40,9 +40,12 @@ pub fn load_scene(path: Option<&Path>) -> Result<SceneFile, SceneError> {
     }
 }
 
-/// A fresh world holding `scene`.
+/// A fresh world holding `scene`, posed: the animation players of the models it places
+/// have written their first pose and transforms are propagated, so the reference
+/// renderer draws what the GPU's first frame does.
 pub fn world_from(scene: &SceneFile) -> World {
     let mut world = World::new();
     scene.spawn(&mut world);
+    lucent_scene::pose_world(&mut world);
     world
 }

@@ -392,19 +392,27 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             // Textures: at the fragment's UV, with the level of detail from the UV plane
             // at the centres of the pixel's 2×2 quad (inside the triangle or not, as a
             // GPU's helper invocations).
-            let sample_at = |texture: &lucent_scene::Texture| {
-                let uv_at = |px: f64, py: f64| {
-                    let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
-                    let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
-                    (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
-                        / (q[0] + q[1] + q[2])
-                };
-                let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
-                let origin = uv_at(qx, qy);
-                let ddx = uv_at(qx + 1.0, qy) - origin;
-                let ddy = uv_at(qx, qy + 1.0) - origin;
-                let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
-                sample(texture, uv, ddx, ddy, s.lod)
+            // (uv, ddx, ddy), computed once for every texture of the fragment.
+            let footprint = (material.texture.is_some() || material.emissive_texture.is_some())
+                .then(|| {
+                    let uv_at = |px: f64, py: f64| {
+                        let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
+                        let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
+                        (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
+                            / (q[0] + q[1] + q[2])
+                    };
+                    let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
+                    let origin = uv_at(qx, qy);
+                    let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
+                    (
+                        uv,
+                        uv_at(qx + 1.0, qy) - origin,
+                        uv_at(qx, qy + 1.0) - origin,
+                    )
+                });
+            let sample_at = |texture: &lucent_scene::Texture| match footprint {
+                Some((uv, ddx, ddy)) => sample(texture, uv, ddx, ddy, s.lod),
+                None => DVec4::ONE,
             };
             let texel = material.texture.as_deref().map_or(DVec4::ONE, sample_at);
             let glow = material
@@ -568,6 +576,8 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                 // opaque result, clamped to [0, 1] as the target would, quantised once.
                 for (i, fragments) in band.fragments.iter_mut().enumerate() {
                     fragments.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.draw.cmp(&b.draw)));
+                    // The target holds the clamped opaque result (SPEC §1).
+                    band.color[i] = band.color[i].map(|v| v.clamp(0.0, 1.0));
                     for f in fragments.iter() {
                         let dst = band.color[i];
                         band.color[i] = std::array::from_fn(|c| {

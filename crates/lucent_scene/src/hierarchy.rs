@@ -112,13 +112,17 @@ pub fn propagate_transforms(
     // required `GlobalTransform`).
     changed: Query<Entity, Or<(Changed<Transform>, Changed<ChildOf>)>>,
     mut orphaned: RemovedComponents<ChildOf>,
+    mut unplaced: RemovedComponents<Transform>,
     parents: Query<&ChildOf>,
     children: Query<&Children>,
     locals: Query<&Transform>,
     mut globals: Query<&mut GlobalTransform>,
 ) {
+    // An entity that lost its parent or its own `Transform` (with or without one left)
+    // moves its whole subtree; `update_subtree` passes placement through entities
+    // without a `Transform`.
     let mut dirty: Vec<Entity> = changed.iter().collect();
-    dirty.extend(orphaned.read().filter(|e| locals.contains(*e)));
+    dirty.extend(orphaned.read().chain(unplaced.read()));
     if dirty.is_empty() {
         return;
     }
@@ -253,6 +257,17 @@ mod tests {
         world.get_mut::<Transform>(leaf).unwrap().translation = Vec3::Z;
         run(&mut world, &mut schedule);
         assert_eq!(at(&world), Vec3::new(1.0, 0.0, 1.0));
+        // Detaching the Transform-less group makes its subtree a root: the leaf alone.
+        world.entity_mut(group).remove::<ChildOf>();
+        run(&mut world, &mut schedule);
+        assert_eq!(at(&world), Vec3::Z);
+        // Removing a Transform in the chain passes placement through that entity.
+        world.entity_mut(group).insert(ChildOf(root));
+        run(&mut world, &mut schedule);
+        assert_eq!(at(&world), Vec3::new(1.0, 0.0, 1.0));
+        world.entity_mut(root).remove::<Transform>();
+        run(&mut world, &mut schedule);
+        assert_eq!(at(&world), Vec3::Z);
     }
 
     #[test]

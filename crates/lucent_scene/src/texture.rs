@@ -69,8 +69,8 @@ pub enum Filter {
 /// the [`AddressMode`]. The level of detail is `λ = log2 ρ`, where `ρ` is the larger of
 /// the lengths, in level-0 texels, of the UV differences across the pixel's 2×2 quad in
 /// `x` and in `y` (a GPU's derivatives). `λ ≤ 0` magnifies (level 0, `mag_filter`);
-/// otherwise `min_filter` applies: at level 0 without mipmaps, at level `round(λ)` with
-/// `Nearest` mipmaps, or mixed linearly between levels `⌊λ⌋` and `⌊λ⌋ + 1` with `Linear`
+/// otherwise `min_filter` applies: at level 0 without mipmaps, at level `⌈λ + ½⌉ − 1`
+/// (λ rounded half down) with `Nearest` mipmaps, or mixed linearly between levels `⌊λ⌋` and `⌊λ⌋ + 1` with `Linear`
 /// mipmaps (trilinear), λ clamped to the last level.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Deserialize)]
 #[serde(default)]
