@@ -42,7 +42,8 @@ impl DrawPreparer<'_> {
         let gpu = &self.device.0;
         let entity = || format!("{}", record.entity);
         let textured = texture != TextureSet::default();
-        if !self.mesh_buffers.0.has(mesh, key.shading) || textured {
+        let stream_ready = self.mesh_buffers.0.has(mesh, key.shading);
+        if !stream_ready || textured {
             let data = self
                 .meshes
                 .as_deref()
@@ -51,18 +52,23 @@ impl DrawPreparer<'_> {
                     entity: entity(),
                     mesh: mesh.0,
                 })?;
-            let upload = self
-                .mesh_buffers
-                .0
-                .ensure(&gpu.device, mesh, data, key.shading);
-            self.stats.mesh_uploads += upload.streams;
-            self.stats.bytes_uploaded += upload.bytes;
+            if !stream_ready {
+                let upload = self
+                    .mesh_buffers
+                    .0
+                    .ensure(&gpu.device, mesh, data, key.shading);
+                self.stats.mesh_uploads += upload.streams;
+                self.stats.bytes_uploaded += upload.bytes;
+            }
             if textured && data.uvs().is_none() {
                 return Err(RenderError::MissingUvs {
                     entity: entity(),
                     mesh: data.name().to_owned(),
                 });
             }
+        }
+        // The set's bind group exists only once every texture of it was uploaded.
+        if self.gpu_textures.0.group(texture).is_none() {
             for handle in texture.handles() {
                 let image = self
                     .textures

@@ -61,20 +61,6 @@ impl Attenuation {
         }
         Ok(())
     }
-
-    /// `att(d)`; 0 where the denominator is not positive (SPEC §2's guard).
-    pub fn factor(&self, d: f32) -> f32 {
-        let denominator = self.constant + self.linear * d + self.quadratic * d * d;
-        let window = self.range.map_or(1.0, |r| {
-            let t = (1.0 - (d / r).powi(4)).clamp(0.0, 1.0);
-            t * t
-        });
-        if denominator > 0.0 {
-            window / denominator
-        } else {
-            0.0
-        }
-    }
 }
 
 /// A point light at `position` with RGB intensity `I_s` and distance attenuation.
