@@ -9,8 +9,10 @@
 //   group 1: instances (one per drawable entity), materials (one per distinct material),
 //            draw_list (this frame's instance slots: draw i of an instanced draw reads
 //            instance draw_list[instance_index]; instanced draws are ranges of it)
+//            and `poses` (joint matrices and morph weights of deformed instances)
 //   group 2: the diffuse texture and its sampler (TEXTURED only), the emissive texture
 //            and its sampler (EMISSIVE_TEXTURED only)
+//   group 3: the drawn mesh's deformation data (the *_deformed entry points only)
 //
 // Pipeline-overridable constants (set per PipelineKey, never by editing this text)
 //   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
@@ -82,13 +84,26 @@ override SPECULAR: bool = true;
 override ALPHA: u32 = 0u;
 // The material samples `emissive_texture` (group 2).
 override EMISSIVE_TEXTURED: bool = false;
+// The *_deformed entry points: the instance is skinned (joint matrices in `poses`) and/or
+// morphed (weights in `poses`, offsets in group 3). See lucent_scene::deform.
+override SKINNED: bool = false;
+override MORPHED: bool = false;
 
 struct Instance {
     model: mat4x4<f32>,
     // Inverse transpose of the model matrix's upper 3×3.
     normal_matrix: mat3x3<f32>,
-    // x: slot in `materials`.
+    // x: slot in `materials`; y: first vec4 of the joint matrices in `poses` (skinned);
+    // z: first vec4 of the morph weights in `poses`, four per vec4; w: morph targets.
     material: vec4<u32>,
+};
+
+// One vertex of a deformable mesh (group 3), by its index in the mesh.
+struct DeformVertex {
+    position: vec4<f32>,
+    normal: vec4<f32>,
+    joints: vec4<u32>,
+    weights: vec4<f32>,
 };
 
 struct MaterialData {
@@ -109,10 +124,16 @@ struct MaterialData {
 @group(1) @binding(0) var<storage, read> instances: array<Instance>;
 @group(1) @binding(1) var<storage, read> materials: array<MaterialData>;
 @group(1) @binding(2) var<storage, read> draw_list: array<u32>;
+@group(1) @binding(3) var<storage, read> poses: array<vec4<f32>>;
 @group(2) @binding(0) var diffuse_texture: texture_2d<f32>;
 @group(2) @binding(1) var diffuse_sampler: sampler;
 @group(2) @binding(2) var emissive_texture: texture_2d<f32>;
 @group(2) @binding(3) var emissive_sampler: sampler;
+@group(3) @binding(0) var<storage, read> deform_vertices: array<DeformVertex>;
+// Target k's offsets of vertex v: position at 2(k·n + v), normal at 2(k·n + v) + 1.
+@group(3) @binding(1) var<storage, read> morph_deltas: array<vec4<f32>>;
+// The mesh's index list (the flat stream is de-indexed: vertex i is index i).
+@group(3) @binding(2) var<storage, read> mesh_indices: array<u32>;
 
 // Squared lengths at or below this are treated as zero vectors.
 const TINY: f32 = 1e-20;
@@ -375,6 +396,62 @@ fn pick_side(front: vec3<f32>, back: vec3<f32>, front_facing: bool) -> vec3<f32>
     return front;
 }
 
+// ---- Deformation (lucent_scene::deform) -------------------------------------------
+// p' = p + Σ w_k Δp_k, n' = n + Σ w_k Δn_k; skinned: S = Σ u_c J_{j_c}, position S·p',
+// normal cof(S)·n'·sign(det S); else the instance's model and normal matrices.
+
+struct Deformed {
+    // Camera-relative position.
+    position: vec3<f32>,
+    // World-space normal, not normalised.
+    normal: vec3<f32>,
+};
+
+fn joint_matrix(base: u32, joint: u32) -> mat4x4<f32> {
+    let i = base + 4u * joint;
+    return mat4x4<f32>(poses[i], poses[i + 1u], poses[i + 2u], poses[i + 3u]);
+}
+
+fn deform(instance: Instance, v: u32) -> Deformed {
+    let source = deform_vertices[v];
+    var p = source.position.xyz;
+    var n = source.normal.xyz;
+    if MORPHED {
+        let count = arrayLength(&deform_vertices);
+        for (var k = 0u; k < instance.material.w; k = k + 1u) {
+            let w = poses[instance.material.z + k / 4u][k % 4u];
+            if w != 0.0 {
+                let at = 2u * (k * count + v);
+                p = p + w * morph_deltas[at].xyz;
+                n = n + w * morph_deltas[at + 1u].xyz;
+            }
+        }
+    }
+    var out: Deformed;
+    if SKINNED {
+        var s = mat4x4<f32>(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
+        for (var c = 0u; c < 4u; c = c + 1u) {
+            let u = source.weights[c];
+            if u != 0.0 {
+                let j = joint_matrix(instance.material.y, source.joints[c]);
+                s = s + mat4x4<f32>(u * j[0], u * j[1], u * j[2], u * j[3]);
+            }
+        }
+        let l = mat3x3<f32>(s[0].xyz, s[1].xyz, s[2].xyz);
+        out.position = l * p + (s[3].xyz - frame.camera_position.xyz);
+        let cof = mat3x3<f32>(cross(l[1], l[2]), cross(l[2], l[0]), cross(l[0], l[1]));
+        var sign = 1.0;
+        if determinant(l) < 0.0 {
+            sign = -1.0;
+        }
+        out.normal = sign * (cof * n);
+    } else {
+        out.position = world_point(instance, p);
+        out.normal = instance.normal_matrix * n;
+    }
+    return out;
+}
+
 // ---- Flat -------------------------------------------------------------------------
 // The flat vertex stream is de-indexed: every vertex carries its own position and
 // texture coordinate, the three corners of its triangle in index order and the colour
@@ -405,24 +482,47 @@ struct FlatVarying {
     @location(6) @interpolate(flat, either) emissive: vec3<f32>,
 };
 
-@vertex
-fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> FlatVarying {
-    let instance = instance_at(instance_index);
+// The varyings of a flat vertex at camera-relative `own` in the triangle (p0, p1, p2).
+fn flat_varying(instance: Instance, own: vec3<f32>, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>, uv: vec2<f32>, tint0: vec4<f32>) -> FlatVarying {
     let material = materials[instance.material.x];
-    let p0 = world_point(instance, in.corner0);
-    let p1 = world_point(instance, in.corner1);
-    let p2 = world_point(instance, in.corner2);
     var out: FlatVarying;
-    out.clip = to_clip(world_point(instance, in.position));
-    out.uv = in.uv;
-    out.alpha_cutoff = vec2<f32>(material.diffuse.w * in.tint0.a, material.emissive.w);
+    out.clip = to_clip(own);
+    out.uv = uv;
+    out.alpha_cutoff = vec2<f32>(material.diffuse.w * tint0.a, material.emissive.w);
     out.emissive = material.emissive.rgb;
-    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), in.tint0.rgb, material);
+    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), tint0.rgb, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
     out.back_base = sides.back.base;
     out.back_specular = sides.back.specular;
     return out;
+}
+
+@vertex
+fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> FlatVarying {
+    let instance = instance_at(instance_index);
+    let p0 = world_point(instance, in.corner0);
+    let p1 = world_point(instance, in.corner1);
+    let p2 = world_point(instance, in.corner2);
+    return flat_varying(instance, world_point(instance, in.position), p0, p1, p2, in.uv, in.tint0);
+}
+
+// Deformed: the corners are the deformed vertices of the triangle's indices, so the
+// geometric normal is the deformed triangle's (vertex i of the flat stream is index i).
+@vertex
+fn vs_flat_deformed(in: FlatVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatVarying {
+    let instance = instance_at(instance_index);
+    let first = vertex_index - vertex_index % 3u;
+    let p0 = deform(instance, mesh_indices[first]).position;
+    let p1 = deform(instance, mesh_indices[first + 1u]).position;
+    let p2 = deform(instance, mesh_indices[first + 2u]).position;
+    var own = p0;
+    if vertex_index % 3u == 1u {
+        own = p1;
+    } else if vertex_index % 3u == 2u {
+        own = p2;
+    }
+    return flat_varying(instance, own, p0, p1, p2, in.uv, in.tint0);
 }
 
 @fragment
@@ -460,10 +560,7 @@ struct GouraudVarying {
     @location(7) @interpolate(flat, either) emissive: vec3<f32>,
 };
 
-@vertex
-fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
-    let instance = instance_at(instance_index);
-    let p = world_point(instance, in.position);
+fn gouraud_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex) -> GouraudVarying {
     var out: GouraudVarying;
     out.clip = to_clip(p);
     out.uv = in.uv;
@@ -471,12 +568,25 @@ fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) ->
     out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
     out.vertex_alpha = in.tint.a;
     out.emissive = material.emissive.rgb;
-    let sides = light_sides(p, instance.normal_matrix * in.normal, in.tint.rgb, material);
+    let sides = light_sides(p, normal, in.tint.rgb, material);
     out.base = sides.front.base;
     out.specular = sides.front.specular;
     out.back_base = sides.back.base;
     out.back_specular = sides.back.specular;
     return out;
+}
+
+@vertex
+fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
+    let instance = instance_at(instance_index);
+    return gouraud_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in);
+}
+
+@vertex
+fn vs_gouraud_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
+    let instance = instance_at(instance_index);
+    let d = deform(instance, vertex_index);
+    return gouraud_varying(instance, d.position, d.normal, in);
 }
 
 @fragment
@@ -499,18 +609,28 @@ struct PhongVarying {
     @location(4) @interpolate(flat, either) material: u32,
 };
 
-@vertex
-fn vs_phong(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> PhongVarying {
-    let instance = instance_at(instance_index);
-    let p = world_point(instance, in.position);
+fn phong_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex) -> PhongVarying {
     var out: PhongVarying;
     out.clip = to_clip(p);
     out.relative_position = p;
-    out.world_normal = instance.normal_matrix * in.normal;
+    out.world_normal = normal;
     out.material = instance.material.x;
     out.uv = in.uv;
     out.tint = in.tint;
     return out;
+}
+
+@vertex
+fn vs_phong(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> PhongVarying {
+    let instance = instance_at(instance_index);
+    return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in);
+}
+
+@vertex
+fn vs_phong_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> PhongVarying {
+    let instance = instance_at(instance_index);
+    let d = deform(instance, vertex_index);
+    return phong_varying(instance, d.position, d.normal, in);
 }
 
 @fragment

@@ -2,6 +2,7 @@
 //! - `analytic`: the exact ray–sphere oracle and the convergence of Phong (CPU + GPU);
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
 //! - `assets`: SPEC §6 — hierarchy, emissive, texture and vertex alpha, mask (GPU);
+//! - `deform`: skinning and morph targets — hand-computed vertices and bounds, GPU vs reference, errors (GPU);
 //! - `sampling`: sRGB textures and output, samplers and mipmaps, the level of detail (GPU);
 //! - `gltf_lights`: glTF light falloff and cones, the infinite far plane (GPU);
 //! - `gltf`: every glTF sample renders on every backend, several against the reference, models in scene files (GPU);
@@ -23,6 +24,7 @@ mod support;
 mod accuracy;
 mod analytic;
 mod assets;
+mod deform;
 mod frame;
 mod gltf;
 mod gltf_lights;

@@ -107,6 +107,11 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
     // Cook-Torrance, which always has one) × 8 light-kind sets ×
     // 6 alpha modes (opaque, mask, and four blend functions) × 3 face modes, each with or
     // without a diffuse and an emissive texture; unlit keys drop the lighting axes:
-    // 3 × 4 × 6 × 3.
-    assert_eq!(checked, 3 * (2 * 2 + 1) * 8 * 4 * 6 * 3 + 3 * 4 * 6 * 3);
+    // 3 × 4 × 6 × 3. Deformed (the *_deformed entry points): 3 shading × (skinned,
+    // morphed, both) × 3 alpha modes (opaque, mask, blend) × 3 face modes × with or
+    // without a diffuse texture, under Phong with every light kind.
+    assert_eq!(
+        checked,
+        3 * (2 * 2 + 1) * 8 * 4 * 6 * 3 + 3 * 4 * 6 * 3 + 3 * 3 * 3 * 3 * 2
+    );
 }

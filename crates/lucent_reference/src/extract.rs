@@ -381,23 +381,21 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 .and_then(|()| material.validate())
                 .map_err(invalid)?;
             let model = world_matrix(world, entity, transform).map_err(invalid)?;
-            let normal_matrix: DMat3 = DMat3::from_mat4(model).inverse().transpose();
-            let center = mesh
-                .bounds()
-                .transformed(&model.as_mat4())
-                .center()
-                .as_dvec3();
+            let deformed =
+                crate::deform::deform(world, entity, mesh, model, |e, t| world_matrix(world, e, t))
+                    .map_err(invalid)?;
+            // The sort key: the centre of the (posed) world box, as the GPU's bounds.
+            let center = lucent_scene::deform::deformed_bounds(
+                mesh,
+                &model.as_mat4(),
+                deformed.pose.as_ref(),
+                world.get::<lucent_scene::MorphWeights>(entity),
+            )
+            .center()
+            .as_dvec3();
             draws.push(DrawF64 {
-                positions: mesh
-                    .positions()
-                    .iter()
-                    .map(|p| model.transform_point3(p.as_dvec3()))
-                    .collect(),
-                normals: mesh
-                    .normals()
-                    .iter()
-                    .map(|n| normal_matrix * n.as_dvec3())
-                    .collect(),
+                positions: deformed.positions,
+                normals: deformed.normals,
                 indices: mesh.indices().to_vec(),
                 uvs: match mesh.uvs() {
                     Some(uvs) => uvs.iter().map(|uv| uv.as_dvec2()).collect(),

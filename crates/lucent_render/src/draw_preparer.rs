@@ -43,7 +43,8 @@ impl DrawPreparer<'_> {
         let entity = || format!("{}", record.entity);
         let textured = texture != TextureSet::default();
         let stream_ready = self.mesh_buffers.0.has(mesh, key.shading);
-        if !stream_ready || textured {
+        let deform_ready = !key.deformed() || self.mesh_buffers.0.deform(mesh).is_some();
+        if !stream_ready || textured || !deform_ready {
             let data = self
                 .meshes
                 .as_deref()
@@ -57,6 +58,15 @@ impl DrawPreparer<'_> {
                     .mesh_buffers
                     .0
                     .ensure(&gpu.device, mesh, data, key.shading);
+                self.stats.mesh_uploads += upload.streams;
+                self.stats.bytes_uploaded += upload.bytes;
+            }
+            if !deform_ready {
+                let layout = &self.pipelines.0.deform_layout;
+                let upload = self
+                    .mesh_buffers
+                    .0
+                    .ensure_deform(&gpu.device, layout, mesh, data);
                 self.stats.mesh_uploads += upload.streams;
                 self.stats.bytes_uploaded += upload.bytes;
             }

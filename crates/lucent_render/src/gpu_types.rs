@@ -112,12 +112,13 @@ pub(crate) struct InstanceData {
     pub model: [[f32; 4]; 4],
     /// WGSL `mat3x3<f32>`: three columns, each padded to 16 bytes.
     pub normal_matrix: [[f32; 4]; 3],
-    /// x: slot in the material buffer; y, z, w: padding.
+    /// x: slot in the material buffer; y: first vec4 of the joint matrices in the pose
+    /// buffer; z: first vec4 of the morph weights; w: morph target count.
     pub material: [u32; 4],
 }
 
 impl InstanceData {
-    pub fn new(transform: &GlobalTransform, material_slot: u32) -> Self {
+    pub fn new(transform: &GlobalTransform, material_slot: u32, pose: [u32; 3]) -> Self {
         let model: Mat4 = transform.matrix();
         let normal: Mat3 = transform.normal_matrix();
         Self {
@@ -127,7 +128,7 @@ impl InstanceData {
                 normal.y_axis.extend(0.0).to_array(),
                 normal.z_axis.extend(0.0).to_array(),
             ],
-            material: [material_slot, 0, 0, 0],
+            material: [material_slot, pose[0], pose[1], pose[2]],
         }
     }
 }
@@ -180,6 +181,17 @@ impl MaterialData {
     pub fn bits(&self) -> [u32; 20] {
         bytemuck::cast(*self)
     }
+}
+
+/// One vertex of a deformable mesh (WGSL `DeformVertex`, group 3), 64 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct DeformVertex {
+    pub position: [f32; 4],
+    pub normal: [f32; 4],
+    /// Joint indices (0 where the weight is 0).
+    pub joints: [u32; 4],
+    pub weights: [f32; 4],
 }
 
 /// Vertex of the indexed stream used by Gouraud and Phong. Meshes without texture

@@ -2,8 +2,8 @@
 //! orders them; what they share lives in [`crate::resources`].
 //!
 //! ```text
-//! RenderSet::Prepare      begin_frame, animate, propagate_transforms, update_world_bounds,
-//!                         sync_instances,
+//! RenderSet::Prepare      begin_frame, animate, propagate_transforms, update_skins,
+//!                         update_world_bounds, sync_instances,
 //!                         prepare_target, prepare_view, prepare_lights
 //! RenderSet::Queue        cull_instances, queue_opaque, queue_transparent, upload_instances
 //! RenderSet::Opaque       opaque_pass       (clear; depth Greater — reversed-Z —, writes on)
@@ -103,6 +103,11 @@ pub fn build_schedule() -> Schedule {
             (
                 lucent_scene::propagate_transforms.run_if(frame_ok),
                 lap("propagate_transforms"),
+            )
+                .chain(),
+            (
+                lucent_scene::update_skins.run_if(frame_ok),
+                lap("update_skins"),
             )
                 .chain(),
             // Inserts bounds through commands; the chain applies them before syncing.

@@ -20,7 +20,10 @@ use crate::pipeline::{Alpha, Faces, LightKinds, PipelineKey};
 use bevy_ecs::entity::EntityHashMap;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
-use lucent_scene::{Aabb, GlobalTransform, Material, MeshHandle, Meshes, Transform, WorldBounds};
+use lucent_scene::{
+    Aabb, GlobalTransform, Material, MeshHandle, Meshes, MorphWeights, SkinPose, SkinnedMesh,
+    Transform, WorldBounds,
+};
 use std::collections::HashMap;
 
 /// What the queue systems need to know about one drawable entity.
@@ -37,6 +40,8 @@ pub(crate) struct InstanceRecord {
     pub two_sided: bool,
     pub bounds: Aabb,
     material_slot: u32,
+    /// Joint matrices and morph weights of a deformed instance.
+    pose: Option<crate::poses::PoseRange>,
 }
 
 impl InstanceRecord {
@@ -143,6 +148,7 @@ pub(crate) struct Instances {
     free: Vec<u32>,
     pub data: GpuArray<InstanceData>,
     pub materials: MaterialTable,
+    pub poses: crate::poses::PoseStore,
     /// A blended instance was added, removed or changed material this frame (the
     /// transparent membership must be rebuilt).
     pub transparent_membership_changed: bool,
@@ -169,6 +175,7 @@ impl Default for Instances {
             free: Vec::new(),
             data: GpuArray::new("instances"),
             materials: MaterialTable::default(),
+            poses: Default::default(),
             transparent_membership_changed: false,
             transparent_moved: false,
             opaque_membership_changed: false,
@@ -193,9 +200,10 @@ impl Instances {
         let free = self.free.capacity() * 4;
         let (data_cpu, data_gpu) = self.data.memory();
         let (material_cpu, material_gpu) = self.materials.gpu.memory();
+        let (pose_cpu, pose_gpu) = self.poses.gpu.memory();
         (
-            (records + map + free) as u64 + data_cpu + material_cpu,
-            data_gpu + material_gpu,
+            (records + map + free) as u64 + data_cpu + material_cpu + pose_cpu,
+            data_gpu + material_gpu + pose_gpu,
         )
     }
 
@@ -219,6 +227,9 @@ impl Instances {
         };
         if let Some(record) = self.records[slot as usize].take() {
             self.materials.release(record.material_slot);
+            if let Some(pose) = record.pose {
+                self.poses.release(pose);
+            }
             self.note_change(&record, true);
             self.blended -= record.blended as usize;
         }
@@ -240,10 +251,31 @@ impl Instances {
         }
     }
 
-    fn upsert(&mut self, record: InstanceRecord, transform: &GlobalTransform, material: &Material) {
+    fn upsert(
+        &mut self,
+        record: InstanceRecord,
+        transform: &GlobalTransform,
+        material: &Material,
+        pose: Option<(&[glam::Mat4], &[f32])>,
+    ) {
         let material_slot = self.materials.acquire(MaterialData::new(material));
+        let old_pose = self
+            .slots
+            .get(&record.entity)
+            .and_then(|&slot| self.records[slot as usize].as_ref())
+            .and_then(|r| r.pose);
+        let pose = match pose {
+            Some((matrices, weights)) => Some(self.poses.write(old_pose, matrices, weights)),
+            None => {
+                if let Some(old) = old_pose {
+                    self.poses.release(old);
+                }
+                None
+            }
+        };
         let record = InstanceRecord {
             material_slot,
+            pose,
             ..record
         };
         let slot = match self.slots.get(&record.entity) {
@@ -290,7 +322,8 @@ impl Instances {
             }
             None => self.note_change(&record, true),
         }
-        let data = InstanceData::new(transform, material_slot);
+        let fields = pose.map_or([0; 3], |p| p.shader_fields());
+        let data = InstanceData::new(transform, material_slot, fields);
         self.data.set(slot, data, data);
     }
 }
@@ -301,6 +334,8 @@ pub(crate) struct Removals<'w, 's> {
     meshes: RemovedComponents<'w, 's, MeshHandle>,
     transforms: RemovedComponents<'w, 's, Transform>,
     materials: RemovedComponents<'w, 's, Material>,
+    skins: RemovedComponents<'w, 's, SkinnedMesh>,
+    weights: RemovedComponents<'w, 's, MorphWeights>,
 }
 
 /// Brings the instance store up to date with the entities added, changed or removed
@@ -319,6 +354,11 @@ pub(crate) fn sync_instances(
         &GlobalTransform,
         &Material,
         Option<&WorldBounds>,
+        (
+            Option<&SkinnedMesh>,
+            Option<&SkinPose>,
+            Option<&MorphWeights>,
+        ),
     )>,
     changed: Query<
         Entity,
@@ -331,6 +371,8 @@ pub(crate) fn sync_instances(
                 Changed<GlobalTransform>,
                 Changed<Material>,
                 Changed<WorldBounds>,
+                Changed<SkinPose>,
+                Changed<MorphWeights>,
             )>,
         ),
     >,
@@ -349,10 +391,14 @@ pub(crate) fn sync_instances(
             instances.remove(entity);
         }
     }
-    let pending = std::mem::take(&mut instances.invalid);
+    // An entity that lost its skin or weights is still drawable, undeformed.
+    let mut pending = std::mem::take(&mut instances.invalid);
+    pending.extend(removals.skins.read().chain(removals.weights.read()));
     let mut first_error = None;
     for entity in changed.iter().chain(pending) {
-        let Ok((entity, &mesh, transform, global, material, bounds)) = drawables.get(entity) else {
+        let Ok((entity, &mesh, transform, global, material, bounds, (skin, pose, weights))) =
+            drawables.get(entity)
+        else {
             continue;
         };
         let data = meshes.as_deref().and_then(|m| m.get(mesh));
@@ -365,6 +411,12 @@ pub(crate) fn sync_instances(
                 .validate()
                 .and_then(|()| global.validate())
                 .and_then(|()| material.validate())
+                .and_then(|()| {
+                    let problem = data.and_then(|m| {
+                        lucent_scene::deform::deform_problem(m, skin.zip(pose), weights)
+                    });
+                    problem.map_or(Ok(()), Err)
+                })
                 .err()
                 .map(|reason| RenderError::InvalidComponent {
                     entity: format!("{entity}"),
@@ -384,8 +436,21 @@ pub(crate) fn sync_instances(
         };
         let bounds = match bounds {
             Some(b) => b.0,
-            None => data.bounds().transformed(&global.matrix()),
+            None => lucent_scene::deform::deformed_bounds(data, &global.0, pose, weights),
         };
+        let skinned = skin.is_some() && data.skin().is_some();
+        let morphed = weights.is_some() && !data.morph_targets().is_empty();
+        let pose_data = (skinned || morphed).then(|| {
+            let matrices = match (skinned, pose) {
+                (true, Some(p)) => p.matrices.as_slice(),
+                _ => &[],
+            };
+            let w = match (morphed, weights) {
+                (true, Some(w)) => w.0.as_slice(),
+                _ => &[],
+            };
+            (matrices, w)
+        });
         let blended = material.is_blended();
         let alpha = Alpha::of(material.alpha_mode);
         let faces = match (blended, material.two_sided) {
@@ -396,14 +461,16 @@ pub(crate) fn sync_instances(
         let record = InstanceRecord {
             entity,
             mesh,
-            key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces),
+            key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces)
+                .with_deform(skinned, morphed),
             texture: crate::textures::TextureSet::of(material),
             blended,
             two_sided: material.two_sided,
             bounds,
             material_slot: 0,
+            pose: None,
         };
-        instances.upsert(record, global, material);
+        instances.upsert(record, global, material, pose_data);
     }
     first_error.map_or(Ok(()), Err)
 }

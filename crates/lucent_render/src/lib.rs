@@ -35,6 +35,7 @@ mod instances;
 mod mesh_buffers;
 mod passes;
 mod pipeline;
+mod poses;
 mod prepare;
 mod queue;
 pub mod resources;

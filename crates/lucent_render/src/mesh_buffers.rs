@@ -4,7 +4,7 @@
 //! and only the streams a visible material needs: the indexed smooth stream for Gouraud
 //! and Phong, the de-indexed flat stream (see `shaders/lit.wgsl`) for flat shading.
 
-use crate::gpu_types::{FlatVertex, SmoothVertex};
+use crate::gpu_types::{DeformVertex, FlatVertex, SmoothVertex};
 use lucent_scene::{Mesh, MeshHandle, Shading};
 use std::collections::HashMap;
 use wgpu::util::DeviceExt;
@@ -26,6 +26,9 @@ pub(crate) struct FlatBuffers {
 pub(crate) struct GpuMesh {
     pub smooth: Option<SmoothBuffers>,
     pub flat: Option<FlatBuffers>,
+    /// Group 3 of deformed pipelines (see `shaders/lit.wgsl`): the mesh's vertices with
+    /// joints and weights, its morph offsets and its indices.
+    pub deform: Option<wgpu::BindGroup>,
 }
 
 /// A draw's vertex source, borrowed from [`GpuMeshes`].
@@ -70,6 +73,79 @@ impl GpuMeshes {
             }
             _ => MeshUpload::default(),
         }
+    }
+
+    /// Uploads `mesh`'s deformation data unless it is already there.
+    pub fn ensure_deform(
+        &mut self,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        handle: MeshHandle,
+        mesh: &Mesh,
+    ) -> MeshUpload {
+        let entry = self.meshes.entry(handle).or_default();
+        if entry.deform.is_some() {
+            return MeshUpload::default();
+        }
+        let vertices: Vec<DeformVertex> = (0..mesh.positions().len())
+            .map(|v| {
+                let (joints, weights) = mesh.skin().map_or(([0; 4], [0.0; 4]), |s| {
+                    (s.joints()[v].map(u32::from), s.weights()[v])
+                });
+                DeformVertex {
+                    position: mesh.positions()[v].extend(1.0).to_array(),
+                    normal: mesh.normals()[v].extend(0.0).to_array(),
+                    joints,
+                    weights,
+                }
+            })
+            .collect();
+        let mut deltas: Vec<[f32; 4]> = mesh
+            .morph_targets()
+            .iter()
+            .flat_map(|t| {
+                t.positions()
+                    .iter()
+                    .zip(t.normals())
+                    .flat_map(|(p, n)| [p.extend(0.0).to_array(), n.extend(0.0).to_array()])
+            })
+            .collect();
+        if deltas.is_empty() {
+            // A storage binding cannot be empty.
+            deltas.push([0.0; 4]);
+        }
+        let buffer = |label: &str, contents: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
+        };
+        let buffers = [
+            buffer("deform vertices", bytemuck::cast_slice(&vertices)),
+            buffer("morph offsets", bytemuck::cast_slice(&deltas)),
+            buffer("mesh indices", bytemuck::cast_slice(mesh.indices())),
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        entry.deform = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(mesh.name()),
+            layout,
+            entries: &entries,
+        }));
+        let bytes = buffers.iter().map(|b| b.size()).sum();
+        MeshUpload { streams: 1, bytes }
+    }
+
+    /// The deformation bind group of `handle`, once uploaded.
+    pub fn deform(&self, handle: MeshHandle) -> Option<&wgpu::BindGroup> {
+        self.meshes.get(&handle)?.deform.as_ref()
     }
 
     /// Whether the stream `shading` needs for `handle` is on the GPU.

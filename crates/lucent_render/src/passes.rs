@@ -39,6 +39,7 @@ fn record_draws(
     let mut bound: Option<PipelineKey> = None;
     let mut bound_texture = None;
     let mut bound_mesh: Option<(MeshHandle, bool)> = None;
+    let mut bound_deform: Option<MeshHandle> = None;
     let mut recorded = Recorded::default();
     for item in items {
         if bound != Some(item.key) {
@@ -70,6 +71,13 @@ fn record_draws(
         } * count as u64;
         let rebind = bound_mesh != Some((item.mesh, flat));
         bound_mesh = Some((item.mesh, flat));
+        if item.key.deformed() && bound_deform != Some(item.mesh) {
+            let group = meshes
+                .deform(item.mesh)
+                .ok_or_else(|| missing("mesh deformation data"))?;
+            pass.set_bind_group(3, group, &[]);
+            bound_deform = Some(item.mesh);
+        }
         match stream {
             MeshStream::Smooth(b) => {
                 if rebind {

@@ -148,6 +148,10 @@ pub struct PipelineKey {
     pub alpha: Alpha,
     /// Which faces are rasterised (cull mode, `TWO_SIDED`).
     pub faces: Faces,
+    /// Skinned by joint matrices (`SKINNED`, the `*_deformed` entry points).
+    pub skinned: bool,
+    /// Morphed by weighted targets (`MORPHED`, the `*_deformed` entry points).
+    pub morphed: bool,
 }
 
 impl PipelineKey {
@@ -185,7 +189,21 @@ impl PipelineKey {
             specular,
             alpha,
             faces,
+            skinned: false,
+            morphed: false,
         }
+    }
+
+    /// This key, skinned and/or morphed (see `lucent_scene::deform`).
+    pub fn with_deform(mut self, skinned: bool, morphed: bool) -> Self {
+        self.skinned = skinned;
+        self.morphed = morphed;
+        self
+    }
+
+    /// Whether the key draws through the `*_deformed` entry points (group 3 bound).
+    pub fn deformed(&self) -> bool {
+        self.skinned || self.morphed
     }
 
     /// The key that draws `material` with the frame's light kinds, as `alpha` and `faces`.
@@ -251,6 +269,31 @@ impl PipelineKey {
                 }
             }
         }
+        // Deformation is orthogonal to the material axes (its own entry points and two
+        // constants): every deformed combination with each shading, alpha, faces and
+        // texture, under one lighting model and every light kind.
+        for shading in Shading::ALL {
+            for (skinned, morphed) in [(true, false), (false, true), (true, true)] {
+                for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
+                    for faces in Faces::ALL {
+                        for textured in [false, true] {
+                            let key = PipelineKey::new(
+                                shading,
+                                LightingModel::Phong,
+                                false,
+                                LightKinds::all().last().unwrap_or(LightKinds::NONE),
+                                textured,
+                                false,
+                                true,
+                                alpha,
+                                faces,
+                            );
+                            keys.push(key.with_deform(skinned, morphed));
+                        }
+                    }
+                }
+            }
+        }
         keys.sort();
         keys.dedup();
         keys.into_iter()
@@ -258,15 +301,18 @@ impl PipelineKey {
 
     /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
     pub fn entry_points(&self) -> (&'static str, &'static str) {
-        match self.shading {
-            Shading::Flat => ("vs_flat", "fs_flat"),
-            Shading::Gouraud => ("vs_gouraud", "fs_gouraud"),
-            Shading::Phong => ("vs_phong", "fs_phong"),
+        match (self.shading, self.deformed()) {
+            (Shading::Flat, false) => ("vs_flat", "fs_flat"),
+            (Shading::Gouraud, false) => ("vs_gouraud", "fs_gouraud"),
+            (Shading::Phong, false) => ("vs_phong", "fs_phong"),
+            (Shading::Flat, true) => ("vs_flat_deformed", "fs_flat"),
+            (Shading::Gouraud, true) => ("vs_gouraud_deformed", "fs_gouraud"),
+            (Shading::Phong, true) => ("vs_phong_deformed", "fs_phong"),
         }
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 10] {
+    pub fn constants(&self) -> [(&'static str, f64); 12] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -285,6 +331,8 @@ impl PipelineKey {
             ("TEXTURED", flag(self.textured)),
             ("EMISSIVE_TEXTURED", flag(self.emissive_textured)),
             ("SPECULAR", flag(self.specular)),
+            ("SKINNED", flag(self.skinned)),
+            ("MORPHED", flag(self.morphed)),
             (
                 "ALPHA",
                 match self.alpha {
@@ -299,7 +347,7 @@ impl PipelineKey {
 
     fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}",
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}",
             self.shading.name(),
             self.lighting,
             self.unlit,
@@ -308,7 +356,9 @@ impl PipelineKey {
             self.emissive_textured,
             self.specular,
             self.alpha,
-            self.faces
+            self.faces,
+            self.skinned,
+            self.morphed
         )
     }
 }
@@ -325,7 +375,10 @@ pub struct PipelineCache {
     pub(crate) frame_layout: wgpu::BindGroupLayout,
     pub(crate) instance_layout: wgpu::BindGroupLayout,
     pub(crate) texture_layout: wgpu::BindGroupLayout,
+    /// Group 3 of deformed pipelines: a mesh's deformation data.
+    pub(crate) deform_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
+    deformed_layout: wgpu::PipelineLayout,
     /// By target format and key: switching a camera's output encoding back and forth
     /// builds each pipeline once per format.
     pipelines: HashMap<(wgpu::TextureFormat, PipelineKey), wgpu::RenderPipeline>,
@@ -381,6 +434,15 @@ impl PipelineCache {
                 storage(0, wgpu::ShaderStages::VERTEX),
                 storage(1, wgpu::ShaderStages::VERTEX_FRAGMENT),
                 storage(2, wgpu::ShaderStages::VERTEX),
+                storage(3, wgpu::ShaderStages::VERTEX),
+            ],
+        });
+        let deform_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("deform"),
+            entries: &[
+                storage(0, wgpu::ShaderStages::VERTEX),
+                storage(1, wgpu::ShaderStages::VERTEX),
+                storage(2, wgpu::ShaderStages::VERTEX),
             ],
         });
         // Diffuse texture and sampler, emissive texture and sampler.
@@ -413,12 +475,24 @@ impl PipelineCache {
             ],
             immediate_size: 0,
         });
+        let deformed_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lit/deformed"),
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&instance_layout),
+                Some(&texture_layout),
+                Some(&deform_layout),
+            ],
+            immediate_size: 0,
+        });
         Self {
             module,
             frame_layout,
             instance_layout,
             texture_layout,
+            deform_layout,
             layout,
+            deformed_layout,
             pipelines: HashMap::new(),
             format: COLOR_FORMAT,
         }
@@ -440,7 +514,12 @@ impl PipelineCache {
         if self.pipelines.contains_key(&(self.format, key)) {
             return false;
         }
-        let pipeline = build_pipeline(device, &self.module, &self.layout, key, self.format);
+        let layout = if key.deformed() {
+            &self.deformed_layout
+        } else {
+            &self.layout
+        };
+        let pipeline = build_pipeline(device, &self.module, layout, key, self.format);
         self.pipelines.insert((self.format, key), pipeline);
         true
     }

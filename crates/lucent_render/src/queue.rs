@@ -515,6 +515,7 @@ pub(crate) fn upload_instances(
     let list = &mut *list;
     let a = instances.data.flush(&gpu.device, &gpu.queue);
     let b = instances.materials.gpu.flush(&gpu.device, &gpu.queue);
+    let d = instances.poses.gpu.flush(&gpu.device, &gpu.queue);
     if list.rebuilt {
         // Only the span that differs from last frame's list is marked for upload.
         list.combined.clear();
@@ -524,12 +525,14 @@ pub(crate) fn upload_instances(
         list.rebuilt = false;
     }
     let c = list.gpu.flush(&gpu.device, &gpu.queue);
-    stats.bytes_uploaded += a.bytes + b.bytes + c.bytes;
-    if a.reallocated || b.reallocated || c.reallocated || list.bind_group.is_none() {
-        let (Some(data), Some(materials), Some(slots)) = (
+    stats.bytes_uploaded += a.bytes + b.bytes + c.bytes + d.bytes;
+    let reallocated = a.reallocated || b.reallocated || c.reallocated || d.reallocated;
+    if reallocated || list.bind_group.is_none() {
+        let (Some(data), Some(materials), Some(slots), Some(poses)) = (
             instances.data.buffer(),
             instances.materials.gpu.buffer(),
             list.gpu.buffer(),
+            instances.poses.gpu.buffer(),
         ) else {
             return Err(missing("an instance buffer"));
         };
@@ -548,6 +551,10 @@ pub(crate) fn upload_instances(
                 wgpu::BindGroupEntry {
                     binding: 2,
                     resource: slots.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: poses.as_entire_binding(),
                 },
             ],
         }));

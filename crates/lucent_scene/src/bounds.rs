@@ -1,5 +1,6 @@
 //! World-space bounding boxes, kept up to date only where something moved.
 
+use crate::deform::{MorphWeights, SkinPose, entity_bounds};
 use crate::{GlobalTransform, MeshHandle, Meshes, mesh::Aabb};
 use bevy_ecs::prelude::*;
 
@@ -9,32 +10,48 @@ use bevy_ecs::prelude::*;
 pub struct WorldBounds(pub Aabb);
 
 /// Computes [`WorldBounds`] for entities that have none yet and recomputes it for those
-/// whose transform or mesh changed; every other entity keeps its cached box.
+/// whose transform, mesh, skin pose or morph weights changed; every other entity keeps
+/// its cached box. Deformed meshes get [`crate::deform::deformed_bounds`].
 #[allow(clippy::type_complexity)]
 pub fn update_world_bounds(
     mut commands: Commands,
     meshes: Option<Res<Meshes>>,
-    missing: Query<(Entity, &MeshHandle, &GlobalTransform), Without<WorldBounds>>,
+    missing: Query<
+        (
+            Entity,
+            &MeshHandle,
+            &GlobalTransform,
+            Option<&SkinPose>,
+            Option<&MorphWeights>,
+        ),
+        Without<WorldBounds>,
+    >,
     mut changed: Query<
-        (&MeshHandle, &GlobalTransform, &mut WorldBounds),
-        Or<(Changed<GlobalTransform>, Changed<MeshHandle>)>,
+        (
+            &MeshHandle,
+            &GlobalTransform,
+            Option<&SkinPose>,
+            Option<&MorphWeights>,
+            &mut WorldBounds,
+        ),
+        Or<(
+            Changed<GlobalTransform>,
+            Changed<MeshHandle>,
+            Changed<SkinPose>,
+            Changed<MorphWeights>,
+        )>,
     >,
 ) {
     let Some(meshes) = meshes else {
         return;
     };
-    let world_box = |handle: &MeshHandle, transform: &GlobalTransform| {
-        meshes
-            .get(*handle)
-            .map(|m| m.bounds().transformed(&transform.matrix()))
-    };
-    for (entity, handle, transform) in &missing {
-        if let Some(aabb) = world_box(handle, transform) {
+    for (entity, handle, transform, pose, weights) in &missing {
+        if let Some(aabb) = entity_bounds(&meshes, *handle, transform, (pose, weights)) {
             commands.entity(entity).insert(WorldBounds(aabb));
         }
     }
-    for (handle, transform, mut bounds) in &mut changed {
-        if let Some(aabb) = world_box(handle, transform) {
+    for (handle, transform, pose, weights, mut bounds) in &mut changed {
+        if let Some(aabb) = entity_bounds(&meshes, *handle, transform, (pose, weights)) {
             bounds.set_if_neq(WorldBounds(aabb));
         }
     }

@@ -10,7 +10,10 @@
 //!   for the hierarchy; [`Ambient`], [`ClearColor`], the mesh store [`Meshes`] and the
 //!   texture store [`Textures`] are resources.
 //! - Systems every frame runs first: [`animate`] (players that changed pose their
-//!   targets), [`propagate_transforms`] (only changed subtrees), [`update_world_bounds`].
+//!   targets), [`propagate_transforms`] (only changed subtrees), [`update_skins`]
+//!   (joint matrices of skeletons that moved), [`update_world_bounds`].
+//! - [`deform`]: skinning ([`SkinnedMesh`], [`SkinPose`]) and morph targets
+//!   ([`MorphWeights`]) — the data, the maths both renderers follow, posed bounds.
 //! - [`Texture`]s carry their colour space, [`Sampler`] and mipmap chain;
 //!   [`animation`] holds keyframes and clips.
 //! - [`Mesh`] holds validated triangle data; [`primitives`] builds the cube, sphere, plane
@@ -27,6 +30,7 @@
 pub mod animation;
 mod bounds;
 mod camera;
+pub mod deform;
 mod hierarchy;
 mod light;
 mod material;
@@ -43,6 +47,9 @@ pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
 pub use bevy_ecs::hierarchy::{ChildOf, Children};
 pub use bounds::{WorldBounds, update_world_bounds};
 pub use camera::{Camera, OutputEncoding, Projection, TransparencyMode, View};
+pub use deform::{
+    DeformError, MeshSkin, MorphTarget, MorphWeights, SkinPose, SkinnedMesh, update_skins,
+};
 pub use hierarchy::{GlobalTransform, MAX_DEPTH, compose_world_matrix, propagate_transforms};
 pub use light::{
     Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight, invalid_light,

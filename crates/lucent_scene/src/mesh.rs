@@ -100,7 +100,9 @@ pub enum MeshError {
 /// the top-left of the image, `u` right, `v` down, repeating outside [0, 1]) and colours
 /// ([`Mesh::with_colors`], RGB in [0, 1], modulating `ρ_a` and `ρ_d`) with an optional
 /// alpha ([`Mesh::with_alphas`], in [0, 1], multiplying the material's alpha: SPEC §6;
-/// flat shading takes the first vertex's, the others interpolate it).
+/// flat shading takes the first vertex's, the others interpolate it), and the skinning
+/// data and morph targets of [`Mesh::with_skin`] and [`Mesh::with_morph_targets`]
+/// (see [`crate::deform`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     name: String,
@@ -111,6 +113,10 @@ pub struct Mesh {
     colors: Option<Vec<Vec3>>,
     alphas: Option<Vec<f32>>,
     bounds: Aabb,
+    /// Joints and weights (see `crate::deform`).
+    pub(crate) skin: Option<std::sync::Arc<crate::deform::MeshSkin>>,
+    /// Morph targets (see `crate::deform`); empty for most meshes.
+    pub(crate) morph_targets: std::sync::Arc<Vec<crate::deform::MorphTarget>>,
 }
 
 impl Mesh {
@@ -174,6 +180,8 @@ impl Mesh {
             colors: None,
             alphas: None,
             bounds,
+            skin: None,
+            morph_targets: Default::default(),
         })
     }
 
