@@ -350,7 +350,8 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
 
     // A joint index past the skin's joints; a morph weight count that does not match;
     // a NaN weight: each an InvalidComponent naming the entity, in both renderers.
-    let cases: Vec<(&str, Box<dyn Fn(&mut World, Entity)>)> = vec![
+    type Breakage = Box<dyn Fn(&mut World, Entity)>;
+    let cases: Vec<(&str, Breakage)> = vec![
         (
             "uses joint index 1 but its skin has 1 joints",
             Box::new(|w: &mut World, e| {
@@ -397,4 +398,63 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
     );
     world.get_mut::<MorphWeights>(e).unwrap().0[0] = 0.25;
     assert!(lucent_reference::render(&world, 32, 32).is_ok());
+}
+
+fn deform_model_at(name: &str, time: f32) -> World {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/gltf-deform")
+        .join(name);
+    let mut world = World::new();
+    let pose = lucent::model::Pose {
+        animation: None,
+        time,
+    };
+    lucent::model::model_world(&path, &Default::default(), &pose, &mut world).unwrap();
+    world
+}
+
+#[test]
+fn imported_skinned_and_morphed_models_match_the_reference_while_they_animate() {
+    // The poses differ (so the comparisons below see the animation).
+    for name in ["SkinnedStrip.gltf", "MorphQuad.gltf"] {
+        let a = lucent_reference::render(&deform_model_at(name, 0.0), 96, 72).unwrap();
+        let b = lucent_reference::render(&deform_model_at(name, 0.9), 96, 72).unwrap();
+        let diff = lucent::compare::compare(&a.rgba, &b.rgba).unwrap();
+        assert!(diff.within_2 < 0.98, "{name}: {diff:?}");
+    }
+    for t in [0.0, 0.4, 0.9] {
+        for name in ["SkinnedStrip.gltf", "MorphQuad.gltf", "Tentacle.gltf"] {
+            check_against_reference(
+                &format!("gltf-{name}-{t}"),
+                || deform_model_at(name, t),
+                96,
+                72,
+            );
+        }
+    }
+}
+
+#[test]
+fn a_folded_transparent_skinned_strip_sorts_by_its_posed_triangles() {
+    // The elbow turned 150° about y folds the strip's second half back over its first,
+    // in front of it towards the camera: per-triangle sorting must use the posed
+    // triangles (sorting the rest pose would draw the near half first).
+    let make = || {
+        let (mut w, strip) = bent_strip(Shading::Phong, 0.0, 9);
+        let mut q = w.query_filtered::<&mut Transform, With<ChildOf>>();
+        for mut t in q.iter_mut(&mut w) {
+            t.rotation = Quat::from_rotation_y(-150f32.to_radians());
+        }
+        let mut material = *w.get::<Material>(strip).unwrap();
+        material.alpha_mode = lucent_scene::AlphaMode::Blend;
+        material.alpha = 0.5;
+        material.diffuse = Vec3::new(0.9, 0.3, 0.2);
+        w.entity_mut(strip).insert(material);
+        for mut c in w.query::<&mut Camera>().iter_mut(&mut w) {
+            c.transparency = lucent_scene::TransparencyMode::SortedTriangles;
+            c.position = Vec3::new(0.8, 0.3, 3.0);
+        }
+        w
+    };
+    check_against_reference("skinned-strip-folded-sorted-triangles", make, 96, 80);
 }

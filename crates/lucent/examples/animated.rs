@@ -1,6 +1,7 @@
 //! Plays a glTF model's first animation, headless: renders `--frames` frames at `--fps`,
 //! advancing every `AnimationPlayer`, writes the last frame, and prints the CPU time the
-//! frame spent animating (`animate`, `propagate_transforms`, `sync_instances`).
+//! frame spent animating (`animate`, `propagate_transforms`, `update_skins`,
+//! `update_world_bounds`, `sync_instances`, `upload_instances`).
 //!
 //! ```sh
 //! cargo run --release --example animated -- tests/data/gltf-samples/BoxAnimated.gltf \
@@ -8,7 +9,9 @@
 //! ```
 //!
 //! `--copies N` places N copies of the model side by side, each with its own player (a
-//! cost measurement; the camera frames the first copy).
+//! cost measurement; the camera frames the first copy). Skinned and morphed models play
+//! too: `tests/data/gltf-deform/Tentacle.gltf --copies 1000` is a thousand 20-joint
+//! characters sharing one mesh.
 
 use bevy_ecs::world::World;
 use clap::Parser;
@@ -90,7 +93,15 @@ fn run(args: Args) -> Result<(), String> {
     let adapter = gpu.adapter.to_string();
     let mut renderer = Renderer::new(gpu);
     let dt = 1.0 / args.fps;
-    let mut samples: Vec<[f64; 3]> = Vec::new();
+    const SYSTEMS: [&str; 6] = [
+        "animate",
+        "propagate_transforms",
+        "update_skins",
+        "update_world_bounds",
+        "sync_instances",
+        "upload_instances",
+    ];
+    let mut samples: Vec<[f64; 6]> = Vec::new();
     for frame in 0..args.frames {
         if frame > 0 {
             for mut player in world.query::<&mut AnimationPlayer>().iter_mut(&mut world) {
@@ -103,10 +114,7 @@ fn run(args: Args) -> Result<(), String> {
         let cpu = &Renderer::stats(&world).cpu_us;
         // The first frame uploads everything; measure the steady state.
         if frame > 0 {
-            samples.push(
-                ["animate", "propagate_transforms", "sync_instances"]
-                    .map(|name| cpu.get(name).unwrap_or(0.0)),
-            );
+            samples.push(SYSTEMS.map(|name| cpu.get(name).unwrap_or(0.0)));
         }
     }
     let image = renderer.read_image(&mut world).map_err(|e| e.to_string())?;
@@ -124,9 +132,11 @@ fn run(args: Args) -> Result<(), String> {
             v[v.len() / 2]
         };
         println!("median CPU µs per frame (frames 2..{}):", args.frames);
-        println!("  animate               {:10.1}", median(0));
-        println!("  propagate_transforms  {:10.1}", median(1));
-        println!("  sync_instances        {:10.1}", median(2));
+        for (k, name) in SYSTEMS.iter().enumerate() {
+            println!("  {name:<22}{:10.1}", median(k));
+        }
+        let total: f64 = (0..SYSTEMS.len()).map(median).sum();
+        println!("  {:<22}{total:10.1}", "sum of medians");
     }
     Ok(())
 }

@@ -165,8 +165,9 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// The accessor's JSON and its layout; matrix types are refused (nothing Lucent
-    /// reads is a matrix, and their column padding is not implemented).
+    /// The accessor's JSON and its layout; matrix types are refused except MAT4 of
+    /// FLOAT (inverse bind matrices), whose 16-byte columns need no padding (the column
+    /// padding of MAT2/MAT3 of small components is not implemented).
     pub fn layout(&self, index: usize) -> Result<(&'a json::Accessor, Layout), GltfError> {
         let root: &'a json::Root = self.root;
         let accessor = root
@@ -179,10 +180,14 @@ impl<'a> Reader<'a> {
         let Checked::Valid(ty) = accessor.type_ else {
             return Err(self.accessor_error(index, "invalid type"));
         };
-        if matches!(ty, Type::Mat2 | Type::Mat3 | Type::Mat4) {
-            return Err(self.accessor_error(index, "matrix accessors are not supported"));
-        }
         let component = component.0;
+        let float_mat4 = ty == Type::Mat4 && component == ComponentType::F32;
+        if matches!(ty, Type::Mat2 | Type::Mat3 | Type::Mat4) && !float_mat4 {
+            return Err(self.accessor_error(
+                index,
+                "matrix accessors other than MAT4 FLOAT are not supported",
+            ));
+        }
         if accessor.normalized && matches!(component, ComponentType::F32 | ComponentType::U32) {
             return Err(self.accessor_error(
                 index,
@@ -370,6 +375,30 @@ impl<'a> Reader<'a> {
         let (component, normalized) = (layout.component, layout.normalized);
         let values = self.read(index, &|b| decode_f32(component, normalized, b))?;
         Ok((values, layout.components()))
+    }
+
+    /// Accessor `index` as joint indices: VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT (glTF
+    /// `JOINTS_n`), four per vertex.
+    pub fn joints(&mut self, index: usize) -> Result<Vec<[u16; 4]>, GltfError> {
+        let (_, layout) = self.layout(index)?;
+        if layout.ty != Type::Vec4
+            || !matches!(layout.component, ComponentType::U8 | ComponentType::U16)
+        {
+            return Err(self.accessor_error(
+                index,
+                format!(
+                    "JOINTS_0 must be VEC4 UNSIGNED_BYTE or UNSIGNED_SHORT, not {} {}",
+                    type_name(layout.ty),
+                    component_name(layout.component)
+                ),
+            ));
+        }
+        let component = layout.component;
+        let flat = self.read(index, &|b| decode_u32(component, b) as u16)?;
+        Ok(flat
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]])
+            .collect())
     }
 
     /// Accessor `index` as vertex indices: SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or

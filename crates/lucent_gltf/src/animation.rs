@@ -4,9 +4,10 @@
 //! (strictly increasing, finite), output VEC3 (translation, scale) or VEC4 (rotation)
 //! with one value per key, three for CUBICSPLINE (in-tangent, value, out-tangent).
 //! glTF asks for FLOAT (and normalized integers for rotations); other component types
-//! are read leniently as numbers (normalized ones mapped to [-1, 1] or [0, 1]). Channels animating morph `weights` are
-//! skipped with a warning (morph targets are not imported), as are channels whose node
-//! is not part of the imported scene.
+//! are read leniently as numbers (normalized ones mapped to [-1, 1] or [0, 1]).
+//! Channels animating morph `weights` read SCALAR outputs, one weight per morph target
+//! of the node's mesh per value; such a channel on a node without morph targets, and
+//! channels whose node is not part of the imported scene, are skipped with a warning.
 
 use crate::accessor::Reader;
 use crate::error::GltfError;
@@ -31,6 +32,7 @@ pub(crate) fn convert(
     reader: &mut Reader,
     root: &json::Root,
     in_scene: &[bool],
+    tree: &[crate::Node],
     warnings: &mut Vec<String>,
 ) -> Result<Vec<ImportedAnimation>, GltfError> {
     let file = reader.file;
@@ -55,10 +57,14 @@ pub(crate) fn convert(
                 Checked::Valid(GltfProperty::Rotation) => Property::Rotation,
                 Checked::Valid(GltfProperty::Scale) => Property::Scale,
                 Checked::Valid(GltfProperty::MorphTargetWeights) => {
-                    warnings.push(format!(
-                        "animation {a} channel {c}: morph target weights are not supported; skipped"
-                    ));
-                    continue;
+                    let targets = tree.get(node).map_or(0, |n| n.weights.len());
+                    if targets == 0 {
+                        warnings.push(format!(
+                            "animation {a} channel {c}: node {node} has no morph targets; skipped"
+                        ));
+                        continue;
+                    }
+                    Property::Weights(targets)
                 }
                 Checked::Invalid => return Err(error(c, "invalid target path".into())),
             };
@@ -87,6 +93,7 @@ pub(crate) fn convert(
                 reader.floats(sampler.input.value(), &[Type::Scalar], "sampler input")?;
             let ty = match property {
                 Property::Rotation => Type::Vec4,
+                Property::Weights(_) => Type::Scalar,
                 _ => Type::Vec3,
             };
             let (values, _) = reader.floats(sampler.output.value(), &[ty], "sampler output")?;

@@ -31,6 +31,8 @@ pub enum Part {
     },
     /// `nodes[i]`.
     Node(usize),
+    /// `skins[i]`.
+    Skin(usize),
     /// `scenes[i]`.
     Scene(usize),
     /// `cameras[i]`.
@@ -58,6 +60,7 @@ impl fmt::Display for Part {
             Part::Material(i) => write!(f, "material {i}"),
             Part::Primitive { mesh, primitive } => write!(f, "mesh {mesh} primitive {primitive}"),
             Part::Node(i) => write!(f, "node {i}"),
+            Part::Skin(i) => write!(f, "skin {i}"),
             Part::Scene(i) => write!(f, "scene {i}"),
             Part::Camera(i) => write!(f, "camera {i}"),
             Part::Light(i) => write!(f, "light {i}"),
@@ -230,6 +233,17 @@ pub enum GltfError {
         /// What is wrong.
         reason: String,
     },
+    /// A skin cannot be used: a bad inverse bind matrix accessor, a joint that is not
+    /// a node of the imported scene, or a mesh using more joints than the skin has.
+    #[error("{file}: skin {skin}: {reason}")]
+    Skin {
+        /// The file.
+        file: String,
+        /// Index of the skin.
+        skin: usize,
+        /// What is wrong.
+        reason: String,
+    },
     /// A material has a value Lucent cannot use (a factor outside [0, 1], …).
     #[error("{file}: material {material}{}: {reason}", display_name(.name))]
     Material {
@@ -399,6 +413,7 @@ impl GltfError {
                 mesh, primitive, ..
             } => Part::Primitive { mesh, primitive },
             GltfError::Material { material, .. } => Part::Material(material),
+            GltfError::Skin { skin, .. } => Part::Skin(skin),
             GltfError::Image { image, .. } => Part::Image(image),
             GltfError::Transform { node, .. }
             | GltfError::SharedChild { node, .. }

@@ -47,6 +47,7 @@ mod material;
 mod mesh;
 mod model;
 mod nodes;
+mod skin;
 mod spawn;
 mod summary;
 
@@ -56,6 +57,7 @@ pub use material::ImportedMaterial;
 pub use mesh::Primitive;
 pub use model::Model;
 pub use nodes::{Light, Node};
+pub use skin::Skin;
 pub use spawn::Spawned;
 pub use summary::{Bounds, MAX_TRANSFORMED_POINTS, Summary, frame_camera};
 

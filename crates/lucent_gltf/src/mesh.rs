@@ -245,9 +245,8 @@ impl Builder<'_, '_> {
             }
             None => None,
         };
-        if primitive.targets.as_ref().is_some_and(|t| !t.is_empty()) {
-            self.warn("morph targets not supported; ignored".to_owned());
-        }
+        let skin = self.skin(primitive, n)?;
+        let targets = self.targets(primitive, n)?;
         if uvs.is_none()
             && let Some(texture) = materials.get(material).and_then(|m| m.texture)
         {
@@ -255,13 +254,14 @@ impl Builder<'_, '_> {
                 "has no TEXCOORD_0 but material {material} has a base colour texture (texture {texture}); drawn untextured"
             ));
         }
+        let normals_absent = normals.is_none();
         let built = match normals {
             Some((normals, _)) => {
                 let normals = normals
                     .chunks_exact(3)
                     .map(|c| Vec3::new(c[0], c[1], c[2]))
                     .collect();
-                Mesh::new(name, positions, normals, indices)
+                Mesh::new(name, positions, normals, indices.clone())
                     .and_then(|m| match uvs {
                         Some(uvs) => m.with_uvs(uvs),
                         None => Ok(m),
@@ -276,13 +276,122 @@ impl Builder<'_, '_> {
             }
             None => flat_mesh(name, &positions, &indices, uvs, colors),
         };
-        let mesh = built.map_err(|e| self.error(e.to_string()))?;
+        let mut mesh = built.map_err(|e| self.error(e.to_string()))?;
+        // Without NORMAL the mesh was de-indexed: per-vertex data follows the indices.
+        let unindexed = normals_absent;
+        let follow = |values: Vec<Vec3>| -> Vec<Vec3> {
+            if unindexed {
+                indices.iter().map(|&i| values[i as usize]).collect()
+            } else {
+                values
+            }
+        };
+        if let Some((joints, weights)) = skin {
+            let (joints, weights) = if unindexed {
+                (
+                    indices.iter().map(|&i| joints[i as usize]).collect(),
+                    indices.iter().map(|&i| weights[i as usize]).collect(),
+                )
+            } else {
+                (joints, weights)
+            };
+            mesh = mesh
+                .with_skin(joints, weights)
+                .map_err(|e| self.error(e.to_string()))?;
+        }
+        if !targets.is_empty() {
+            let targets = targets
+                .into_iter()
+                .map(|(p, n)| (follow(p), n.map(follow)))
+                .collect();
+            mesh = mesh
+                .with_morph_targets(targets)
+                .map_err(|e| self.error(e.to_string()))?;
+        }
         Ok(Some(Primitive {
             mesh: Arc::new(mesh),
             material,
             gltf_mesh: self.mesh,
             gltf_primitive: self.primitive,
         }))
+    }
+
+    /// JOINTS_0 and WEIGHTS_0 (both or neither), four per vertex.
+    #[allow(clippy::type_complexity)]
+    fn skin(
+        &mut self,
+        primitive: &gltf::json::mesh::Primitive,
+        n: usize,
+    ) -> Result<Option<(Vec<[u16; 4]>, Vec<[f32; 4]>)>, GltfError> {
+        let joints = primitive
+            .attributes
+            .get(&Checked::Valid(Semantic::Joints(0)));
+        let weights = self.attribute(
+            primitive,
+            Semantic::Weights(0),
+            &[Type::Vec4],
+            "WEIGHTS_0",
+            n,
+        )?;
+        let (joints, weights) = match (joints, weights) {
+            (None, None) => return Ok(None),
+            (Some(j), Some((w, _))) => (j.value(), w),
+            _ => return Err(self.error("has only one of JOINTS_0 and WEIGHTS_0")),
+        };
+        let joints = self.reader.joints(joints)?;
+        if joints.len() != n {
+            return Err(self.error(format!(
+                "JOINTS_0 has {} elements but POSITION has {n}",
+                joints.len()
+            )));
+        }
+        if primitive
+            .attributes
+            .contains_key(&Checked::Valid(Semantic::Joints(1)))
+        {
+            self.warn("JOINTS_1 / WEIGHTS_1 ignored (four influences per vertex)".to_owned());
+        }
+        let weights = weights
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]])
+            .collect();
+        Ok(Some((joints, weights)))
+    }
+
+    /// The morph targets: POSITION (zero if absent) and NORMAL offsets per target;
+    /// TANGENT offsets are not used.
+    #[allow(clippy::type_complexity)]
+    fn targets(
+        &mut self,
+        primitive: &gltf::json::mesh::Primitive,
+        n: usize,
+    ) -> Result<Vec<(Vec<Vec3>, Option<Vec<Vec3>>)>, GltfError> {
+        let mut out = Vec::new();
+        for (t, target) in primitive.targets.iter().flatten().enumerate() {
+            let mut read = |accessor: Option<usize>, what: &str| -> Result<_, GltfError> {
+                let Some(accessor) = accessor else {
+                    return Ok(None);
+                };
+                let what = format!("morph target {t} {what}");
+                let (values, _) = self.reader.floats(accessor, &[Type::Vec3], &what)?;
+                if values.len() != 3 * n {
+                    return Err(self.error(format!(
+                        "{what} has {} elements but POSITION has {n}",
+                        values.len() / 3
+                    )));
+                }
+                Ok(Some(
+                    values
+                        .chunks_exact(3)
+                        .map(|c| Vec3::new(c[0], c[1], c[2]))
+                        .collect::<Vec<Vec3>>(),
+                ))
+            };
+            let positions = read(target.positions.map(|i| i.value()), "POSITION")?;
+            let normals = read(target.normals.map(|i| i.value()), "NORMAL")?;
+            out.push((positions.unwrap_or_else(|| vec![Vec3::ZERO; n]), normals));
+        }
+        Ok(out)
     }
 
     /// Turns TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN indices into a triangle list

@@ -32,6 +32,7 @@ pub struct Model {
     pub(crate) cameras: Vec<Camera>,
     pub(crate) lights: Vec<Light>,
     pub(crate) animations: Vec<crate::ImportedAnimation>,
+    pub(crate) skins: Vec<crate::Skin>,
     pub(crate) warnings: Vec<String>,
 }
 
@@ -152,14 +153,23 @@ impl Model {
             &materials.materials,
             &mut warnings,
         )?;
-        let tree = crate::nodes::convert(file, &root, &meshes.by_mesh, &mut warnings)?;
+        let mut tree = crate::nodes::convert(file, &root, &meshes.by_mesh, &mut warnings)?;
         let mut in_scene = vec![false; tree.nodes.len()];
         for (i, _, _) in crate::nodes::walk(&tree.nodes, &tree.roots) {
             if let Some(flag) = in_scene.get_mut(i) {
                 *flag = true;
             }
         }
-        let animations = crate::animation::convert(&mut reader, &root, &in_scene, &mut warnings)?;
+        let skins = crate::skin::convert(
+            &mut reader,
+            &root,
+            &mut tree.nodes,
+            &in_scene,
+            &meshes.primitives,
+            &mut warnings,
+        )?;
+        let animations =
+            crate::animation::convert(&mut reader, &root, &in_scene, &tree.nodes, &mut warnings)?;
         static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
         Ok(Model {
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
@@ -172,11 +182,17 @@ impl Model {
             cameras: tree.cameras,
             lights: tree.lights,
             animations,
+            skins,
             warnings,
         })
     }
 
-    /// The animations (node transforms; morph-weight channels are skipped).
+    /// The skins, by glTF index.
+    pub fn skins(&self) -> &[crate::Skin] {
+        &self.skins
+    }
+
+    /// The animations (node transforms and morph weights).
     pub fn animations(&self) -> &[crate::ImportedAnimation] {
         &self.animations
     }
@@ -193,7 +209,8 @@ impl Model {
             })
     }
 
-    /// A copy of the model whose node transforms are animation `index` at time `t`
+    /// A copy of the model whose node transforms and morph weights are animation
+    /// `index` at time `t`
     /// (seconds, held at the ends): its [`Model::summary`] bounds the posed model.
     /// `None` for an unknown animation.
     pub fn posed(&self, index: usize, t: f32) -> Option<Model> {
@@ -206,6 +223,7 @@ impl Model {
                 .and_then(|&n| posed.nodes.get_mut(n))
             {
                 channel.keyframes.apply(t, &mut node.transform);
+                channel.keyframes.apply_weights(t, &mut node.weights);
             }
         }
         Some(posed)

@@ -29,6 +29,11 @@ pub struct Node {
     /// Index into [`crate::Model::lights`], if the node carries a `KHR_lights_punctual`
     /// light and is in the imported scene.
     pub light: Option<usize>,
+    /// Index into [`crate::Model::skins`] when the node's mesh is skinned.
+    pub skin: Option<usize>,
+    /// The morph weights its mesh starts with (the node's, else the mesh's, else
+    /// zeros); empty when the mesh has no morph targets.
+    pub weights: Vec<f32>,
 }
 
 /// A `KHR_lights_punctual` light converted to Lucent, placed in world space by its
@@ -226,10 +231,9 @@ pub(crate) fn convert(
             primitives,
             camera: None,
             light: None,
+            skin: None,
+            weights: Vec::new(),
         });
-    }
-    if root.nodes.iter().any(|n| n.skin.is_some()) {
-        warnings.push("skins are not supported; meshes are drawn in their rest pose".to_owned());
     }
     let roots = scene_roots(file, root, &parent, warnings)?;
     let mut tree = Tree {

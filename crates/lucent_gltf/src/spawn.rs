@@ -7,7 +7,8 @@ use bevy_ecs::name::Name;
 use bevy_ecs::world::World;
 use lucent_scene::glam::Mat4;
 use lucent_scene::{
-    AnimationPlayer, ChildOf, MeshHandle, Meshes, TextureHandle, Textures, Transform,
+    AnimationPlayer, ChildOf, MeshHandle, Meshes, MorphWeights, SkinnedMesh, TextureHandle,
+    Textures, Transform,
 };
 
 /// What [`Model::spawn`] created.
@@ -52,7 +53,9 @@ impl Model {
     /// components of their node's entity, with world-space values computed from the
     /// rest pose, placed by the `parent`'s world transform at the time of the call
     /// (composed from the `Transform`s up its `ChildOf` chain; a parent that moves
-    /// later does not move them). The root also gets an `AnimationPlayer` of animation
+    /// later does not move them). Entities drawing a morphed mesh get its
+    /// `MorphWeights`; those drawing a skinned node's primitives a `SkinnedMesh` whose
+    /// joints are the joint nodes' entities. The root also gets an `AnimationPlayer` of animation
     /// 0 when the file has animations ([`Model::player`]), and the world a private
     /// resource remembering the handles above. Nothing else is added: no default light,
     /// ambient or framing camera.
@@ -84,6 +87,9 @@ impl Model {
         let mut node_entities: Vec<Option<Entity>> = vec![None; self.nodes.len()];
         let mut cameras = 0;
         let mut lights = 0;
+        // Skinned nodes and the entities drawing their primitives; their skins are
+        // bound once every joint has an entity.
+        let mut skinned: Vec<(usize, Vec<Entity>)> = Vec::new();
         for (i, parent_node, _) in walk(&self.nodes, &self.roots) {
             let Some(node) = self.nodes.get(i) else {
                 continue;
@@ -105,10 +111,12 @@ impl Model {
                 .iter()
                 .filter_map(|&p| self.instance(world, p, &mut mesh_handles, &mut texture_handles))
                 .collect();
+            let mut drawing = Vec::new();
             match drawn.as_slice() {
                 [] => {}
                 [(mesh, material)] => {
                     world.entity_mut(entity).insert((*mesh, *material));
+                    drawing.push(entity);
                 }
                 several => {
                     for (k, (mesh, material)) in several.iter().enumerate() {
@@ -122,8 +130,19 @@ impl Model {
                             ))
                             .id();
                         entities.push(child);
+                        drawing.push(child);
                     }
                 }
+            }
+            if !node.weights.is_empty() {
+                for &e in &drawing {
+                    world
+                        .entity_mut(e)
+                        .insert(MorphWeights(node.weights.clone()));
+                }
+            }
+            if node.skin.is_some() {
+                skinned.push((i, drawing));
             }
             if let Some(c) = node.camera
                 && cameras == 0
@@ -154,6 +173,35 @@ impl Model {
                     }
                 };
                 lights += 1;
+            }
+        }
+        for (i, drawing) in skinned {
+            let Some(skin) = self.nodes[i].skin.and_then(|s| self.skins.get(s)) else {
+                continue;
+            };
+            // Import checked that every joint is in the scene, so each has an entity.
+            let joints: Option<Vec<Entity>> = skin
+                .joints
+                .iter()
+                .map(|&j| node_entities.get(j).copied().flatten())
+                .collect();
+            let Some(joints) = joints else { continue };
+            for e in drawing {
+                let mesh = world.get::<MeshHandle>(e).copied();
+                let has_skin = mesh
+                    .and_then(|m| {
+                        world
+                            .resource::<Meshes>()
+                            .get(m)
+                            .map(|m| m.skin().is_some())
+                    })
+                    .unwrap_or(false);
+                if has_skin {
+                    world.entity_mut(e).insert(SkinnedMesh {
+                        joints: joints.clone(),
+                        inverse_bind_matrices: skin.inverse_bind_matrices.clone(),
+                    });
+                }
             }
         }
         world

@@ -64,7 +64,14 @@ impl Model {
         let mut max = Vec3::splat(f32::NEG_INFINITY);
         let mut used: HashMap<usize, Vec<Vec3>> = HashMap::new();
         let mut transformed = 0u64;
-        for (i, _, world) in walk(&self.nodes, &self.roots) {
+        let placed = walk(&self.nodes, &self.roots);
+        let mut world_of = vec![None; self.nodes.len()];
+        for &(i, _, world) in &placed {
+            if let Some(w) = world_of.get_mut(i) {
+                *w = Some(world);
+            }
+        }
+        for (i, _, world) in placed {
             let Some(node) = self.nodes.get(i) else {
                 continue;
             };
@@ -84,6 +91,32 @@ impl Model {
                     textures.extend(m.texture.into_iter().chain(m.emissive_texture));
                 }
                 triangles += primitive.mesh.triangle_count();
+                // A skinned or morphed primitive: its posed vertices, exactly.
+                let joints = node.skin.and_then(|s| self.skins.get(s)).map(|skin| {
+                    skin.joints
+                        .iter()
+                        .zip(skin.inverse_bind_matrices.iter())
+                        .map(|(&j, ibm)| {
+                            world_of.get(j).copied().flatten().unwrap_or_default() * *ibm
+                        })
+                        .collect::<Vec<_>>()
+                });
+                if primitive.mesh.is_deformable() && (joints.is_some() || !node.weights.is_empty())
+                {
+                    let points = lucent_scene::deform::deform_points(
+                        &primitive.mesh,
+                        joints.as_deref(),
+                        &node.weights,
+                        &world,
+                    );
+                    // Only the vertices a triangle uses, as below.
+                    for &index in primitive.mesh.indices() {
+                        let w = points[index as usize];
+                        min = min.min(w);
+                        max = max.max(w);
+                    }
+                    continue;
+                }
                 let points = used.entry(p).or_insert_with(|| {
                     let mesh = &primitive.mesh;
                     let mut seen = vec![false; mesh.positions().len()];

@@ -59,6 +59,28 @@ impl<T: Pod + PartialEq> GpuArray<T> {
         self.dirty.push(index..index + 1);
     }
 
+    /// Writes `values` at `start` (growing the array with `fill` as needed), marking the
+    /// span between the first and the last element that changed as one run: a block
+    /// whose elements change together (a skeleton's joint matrices, where a rotation
+    /// about one axis leaves a column equal) is then one upload, not one per run of
+    /// changed elements.
+    pub fn set_span(&mut self, start: u32, values: &[T], fill: T) {
+        let s = start as usize;
+        let end = s + values.len();
+        if end > self.cpu.len() {
+            let old = self.cpu.len();
+            self.cpu.resize(end, fill);
+            self.dirty.push(old as u32..end as u32);
+        }
+        let current = &self.cpu[s..end];
+        let first = (0..values.len()).find(|&i| current[i] != values[i]);
+        let last = (0..values.len()).rev().find(|&i| current[i] != values[i]);
+        if let (Some(first), Some(last)) = (first, last) {
+            self.cpu[s + first..=s + last].copy_from_slice(&values[first..=last]);
+            self.dirty.push((s + first) as u32..(s + last + 1) as u32);
+        }
+    }
+
     /// Makes the array equal to `values`, marking only the span between the first and
     /// the last element that differ.
     pub fn replace(&mut self, values: &[T]) {
@@ -138,5 +160,26 @@ impl<T: Pod + PartialEq> GpuArray<T> {
             bytes,
             reallocated: false,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_span_marks_one_run_from_its_first_to_its_last_change() {
+        let mut a: GpuArray<u32> = GpuArray::new("test");
+        a.set_span(2, &[1, 2, 3, 4], 0);
+        // Growing marks the new elements (the filler ones included) once.
+        assert_eq!(a.as_slice(), &[0, 0, 1, 2, 3, 4]);
+        assert_eq!(a.dirty, vec![0..6, 2..6]);
+        a.dirty.clear();
+        // Elements 3 and 5 change, 4 does not: one run 3..6, not two.
+        a.set_span(2, &[1, 9, 3, 7], 0);
+        assert_eq!(a.dirty, vec![3..6]);
+        a.dirty.clear();
+        a.set_span(2, &[1, 9, 3, 7], 0);
+        assert!(a.dirty.is_empty(), "equal values mark nothing");
     }
 }

@@ -216,6 +216,34 @@ impl Instances {
         self.opaque_moved = false;
     }
 
+    /// World-space vertex positions of the deformed instance in `slot` (its joint
+    /// matrices and morph weights as uploaded), or `None` when it is not deformed.
+    pub fn deformed_positions(
+        &self,
+        slot: u32,
+        mesh: &lucent_scene::Mesh,
+    ) -> Option<Vec<glam::Vec3>> {
+        let record = self.record(slot)?;
+        let range = record.pose?;
+        let poses = self.poses.gpu.as_slice();
+        let at = range.offset as usize;
+        let joints: Vec<glam::Mat4> = (0..range.joints as usize)
+            .map(|j| {
+                let c = &poses[at + 4 * j..at + 4 * j + 4];
+                glam::Mat4::from_cols(c[0].into(), c[1].into(), c[2].into(), c[3].into())
+            })
+            .collect();
+        let base = at + 4 * range.joints as usize;
+        let weights: Vec<f32> = (0..range.targets as usize)
+            .map(|k| poses[base + k / 4][k % 4])
+            .collect();
+        let model = glam::Mat4::from_cols_array_2d(&self.data.as_slice().get(slot as usize)?.model);
+        let skin = record.key.skinned.then_some(joints.as_slice());
+        Some(lucent_scene::deform::deform_points(
+            mesh, skin, &weights, &model,
+        ))
+    }
+
     /// The record of `slot` (which the queue systems only take from live records).
     pub fn record(&self, slot: u32) -> Option<&InstanceRecord> {
         self.records.get(slot as usize).and_then(Option::as_ref)

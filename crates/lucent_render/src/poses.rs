@@ -81,19 +81,17 @@ impl PoseStore {
                 }
             }
         };
-        let mut at = range.offset;
+        let mut values: Vec<[f32; 4]> = Vec::with_capacity(len as usize);
         for m in matrices {
-            for column in m.to_cols_array_2d() {
-                self.gpu.set(at, column, [0.0; 4]);
-                at += 1;
-            }
+            values.extend(m.to_cols_array_2d());
         }
         for chunk in weights.chunks(4) {
             let mut v = [0.0; 4];
             v[..chunk.len()].copy_from_slice(chunk);
-            self.gpu.set(at, v, [0.0; 4]);
-            at += 1;
+            values.push(v);
         }
+        // One span per instance: its matrices change together.
+        self.gpu.set_span(range.offset, &values, [0.0; 4]);
         range
     }
 

@@ -51,10 +51,14 @@ pub(crate) fn queue_sorted_triangles(
             .get(item.slot as usize)
             .map(|d| Mat4::from_cols_array_2d(&d.model))
             .ok_or_else(|| missing("an instance's data"))?;
+        // A skinned or morphed instance is sorted by its posed triangles.
+        let deformed = instances.deformed_positions(item.slot, mesh);
         let positions = mesh.positions();
         for (t, tri) in mesh.indices().chunks_exact(3).enumerate() {
-            let [a, b, c] =
-                [tri[0], tri[1], tri[2]].map(|v| model.transform_point3(positions[v as usize]));
+            let [a, b, c] = [tri[0], tri[1], tri[2]].map(|v| match &deformed {
+                Some(p) => p[v as usize],
+                None => model.transform_point3(positions[v as usize]),
+            });
             let centroid = (a + b + c) / 3.0;
             // A one-sided instance's back faces are culled by its pipeline: leaving them
             // out of the order draws nothing less and keeps runs longer.

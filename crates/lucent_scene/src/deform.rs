@@ -433,6 +433,42 @@ pub fn deformed_bounds(
     grow(mesh.bounds()).transformed(global)
 }
 
+/// The world-space positions of `mesh`'s vertices under the module's maths in f32:
+/// morphed by `weights` (one per target; fewer leave the rest 0), then skinned by
+/// `joint_matrices` (the `J_i`) when given and the mesh has skinning data, else placed
+/// by `global`. What `lucent_gltf`'s summary bounds a posed model with.
+pub fn deform_points(
+    mesh: &Mesh,
+    joint_matrices: Option<&[Mat4]>,
+    weights: &[f32],
+    global: &Mat4,
+) -> Vec<Vec3> {
+    let skin = mesh.skin().zip(joint_matrices);
+    (0..mesh.positions().len())
+        .map(|v| {
+            let mut p = mesh.positions()[v];
+            for (target, &w) in mesh.morph_targets().iter().zip(weights) {
+                p += w * target.positions()[v];
+            }
+            match skin {
+                Some((skin, matrices)) => {
+                    let mut s = Mat4::ZERO;
+                    for c in 0..4 {
+                        let u = skin.weights()[v][c];
+                        if let (true, Some(m)) =
+                            (u != 0.0, matrices.get(skin.joints()[v][c] as usize))
+                        {
+                            s += *m * u;
+                        }
+                    }
+                    s.transform_point3(p)
+                }
+                None => global.transform_point3(p),
+            }
+        })
+        .collect()
+}
+
 /// The deformation of an entity as the bounds and renderers see it.
 pub type Deformation<'a> = (Option<&'a SkinPose>, Option<&'a MorphWeights>);
 

@@ -236,3 +236,40 @@ fn time_and_animation_pose_models_and_are_refused_elsewhere() {
         assert!(!dir.join("x.png").exists());
     }
 }
+
+#[test]
+fn inspect_bounds_a_skinned_and_a_morphed_model_as_posed() {
+    let dir = scratch("gltf-deform");
+    let folder = samples().join("../gltf-deform");
+    // Worked out by hand in lucent_gltf's deform tests: at 0.5 s the elbow is turned
+    // 45°, so the strip's tip (x = 2, joint 1 only) goes from (2, ±¼) to
+    // (1 + cos 45° ∓ ¼ sin 45°, sin 45° ± ¼ cos 45°): the top is at 5/4 · sin 45°.
+    let strip = folder.join("SkinnedStrip.gltf");
+    let (stdout, _) = lucent_ok(
+        &[
+            "inspect",
+            strip.to_str().unwrap(),
+            "--json",
+            "--time",
+            "0.5",
+        ],
+        &dir,
+        "inspect skinned",
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let top = json["bounds"]["max"][1].as_f64().unwrap();
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    assert!((top - 1.25 * h).abs() < 1e-5, "{json}");
+    let right = json["bounds"]["max"][0].as_f64().unwrap();
+    assert!((right - (1.0 + h + 0.25 * h)).abs() < 1e-5, "{json}");
+    // The morph weight at 0.5 s is ½: the moved corner at y = 1 + ½ · ½.
+    let quad = folder.join("MorphQuad.gltf");
+    let (stdout, _) = lucent_ok(
+        &["inspect", quad.to_str().unwrap(), "--json", "--time", "0.5"],
+        &dir,
+        "inspect morphed",
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let top = json["bounds"]["max"][1].as_f64().unwrap();
+    assert!((top - 1.25).abs() < 1e-6, "{json}");
+}

@@ -175,14 +175,14 @@ fn malformed_samplers_are_typed_errors_naming_the_channel() {
 }
 
 #[test]
-fn morph_weight_channels_are_skipped_with_a_warning() {
+fn a_weight_channel_on_a_node_without_morph_targets_is_skipped_with_a_warning() {
     let model = import(&animated("weights", &[0.0, 1.0], &[0.0, 1.0], "SCALAR")).unwrap();
     assert_eq!(model.animations()[0].clip.channels.len(), 0);
     assert!(
         model
             .warnings()
             .iter()
-            .any(|w| w.contains("morph target weights")),
+            .any(|w| w.contains("has no morph targets; skipped")),
         "{:?}",
         model.warnings()
     );

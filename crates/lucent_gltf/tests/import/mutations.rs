@@ -168,6 +168,24 @@ fn exercise(bytes: &[u8]) -> bool {
             assert!(mesh.indices().iter().all(|&i| (i as usize) < n));
         }
     }
+    // Posing (animation, skins, bounds) and the renderers' deformation checks run too.
+    lucent_scene::pose_world(&mut world);
+    let mut bounds = bevy_ecs::schedule::Schedule::default();
+    bounds.add_systems(lucent_scene::update_world_bounds);
+    bounds.run(&mut world);
+    for &e in &spawned.entities {
+        let entity = world.entity(e);
+        if let Some(&handle) = entity.get::<MeshHandle>() {
+            let mesh = world
+                .resource::<Meshes>()
+                .get(handle)
+                .expect("mesh in store");
+            let skin = entity.get::<lucent_scene::SkinnedMesh>();
+            let pose = entity.get::<lucent_scene::SkinPose>();
+            let weights = entity.get::<lucent_scene::MorphWeights>();
+            let _ = lucent_scene::deform::deform_problem(mesh, skin.zip(pose), weights);
+        }
+    }
     true
 }
 
@@ -187,6 +205,12 @@ fn mutated_samples_never_panic() {
     }
     for name in ["Triangle.gltf", "Box.gltf", "BoxTextured.gltf"] {
         inputs.push((name.replace(".gltf", ".glb"), sample_glb(name)));
+    }
+    // The skinned and the morphed model of tests/data/gltf-deform.
+    let deform = samples().join("../gltf-deform");
+    for name in ["SkinnedStrip.gltf", "MorphQuad.gltf"] {
+        let bytes = std::fs::read(deform.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        inputs.push((name.to_owned(), bytes));
     }
     let (mut tried, mut ok) = (0usize, 0usize);
     let mut panics: Vec<String> = Vec::new();
