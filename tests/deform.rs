@@ -375,14 +375,14 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
                 bent_strip(Shading::Flat, 0.5, 3)
             };
             break_it(&mut world, e);
-            match lucent_reference::render(&world, 32, 32) {
+            match lucent_reference::render(&world, 32, 32).map(|_| "an image") {
                 Err(lucent_reference::ExtractError::InvalidComponent { reason, .. }) => {
                     assert!(reason.contains(message), "{reason}")
                 }
                 other => panic!("reference: {other:?}"),
             }
             let mut renderer = Renderer::new(gpu(backend));
-            match renderer.render(&mut world, 32, 32) {
+            match renderer.render(&mut world, 32, 32).map(|_| "an image") {
                 Err(RenderError::InvalidComponent { reason, .. }) => {
                     assert!(reason.contains(message), "{}: {reason}", backend.name())
                 }
@@ -457,4 +457,66 @@ fn a_folded_transparent_skinned_strip_sorts_by_its_posed_triangles() {
         w
     };
     check_against_reference("skinned-strip-folded-sorted-triangles", make, 96, 80);
+}
+
+#[test]
+fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
+    for backend in backends() {
+        // A despawned joint: both renderers refuse the skinned entity, naming the joint.
+        let (mut world, strip) = bent_strip(Shading::Phong, 0.5, 5);
+        let mut renderer = Renderer::new(gpu(backend));
+        renderer.render(&mut world, 48, 48).unwrap();
+        let elbow = world.get::<SkinnedMesh>(strip).unwrap().joints[1];
+        world.despawn(elbow);
+        let needle = "does not exist or has no Transform";
+        match renderer.render(&mut world, 48, 48) {
+            Err(RenderError::InvalidComponent { reason, .. }) => {
+                assert!(reason.contains(needle), "{}: {reason}", backend.name())
+            }
+            other => panic!(
+                "{}: {:?}; pose {:?}",
+                backend.name(),
+                other.map(|_| "an image"),
+                world.get::<lucent_scene::SkinPose>(strip)
+            ),
+        }
+        match lucent_reference::render(&world, 48, 48).map(|_| "an image") {
+            Err(lucent_reference::ExtractError::InvalidComponent { reason, .. }) => {
+                assert!(reason.contains(needle), "{reason}")
+            }
+            other => panic!("reference: {other:?}"),
+        }
+        // The skin removed: the strip draws rigid where its own transform puts it, and
+        // its bounds follow (a stale skinned box would cull it).
+        world.entity_mut(strip).remove::<SkinnedMesh>();
+        world.get_mut::<Transform>(strip).unwrap().translation = Vec3::new(0.2, 0.0, 0.0);
+        let image = renderer.render(&mut world, 48, 48).unwrap();
+        let expected = lucent_reference::render(&world, 48, 48).unwrap();
+        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
+        let bounds = world.get::<WorldBounds>(strip).unwrap().0;
+        assert!(
+            (bounds.min - Vec3::new(0.2, -0.25, 0.0))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+        assert!((bounds.max - Vec3::new(2.2, 0.25, 0.0)).abs().max_element() < 1e-6);
+        // And a skin put back is used again at once.
+        let root = world.spawn(Transform::IDENTITY).id();
+        let elbow = world
+            .spawn((
+                Transform::from_translation(Vec3::X).with_rotation(Quat::from_rotation_z(0.5)),
+                ChildOf(root),
+            ))
+            .id();
+        world.entity_mut(strip).insert(SkinnedMesh {
+            joints: vec![root, elbow],
+            inverse_bind_matrices: Arc::from([Mat4::IDENTITY, Mat4::from_translation(-Vec3::X)]),
+        });
+        let image = renderer.render(&mut world, 48, 48).unwrap();
+        let expected = lucent_reference::render(&world, 48, 48).unwrap();
+        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
+    }
 }

@@ -102,10 +102,14 @@ fn run(args: Args) -> Result<(), String> {
         "upload_instances",
     ];
     let mut samples: Vec<[f64; 6]> = Vec::new();
+    let mut frame_totals: Vec<f64> = Vec::new();
     for frame in 0..args.frames {
         if frame > 0 {
             for mut player in world.query::<&mut AnimationPlayer>().iter_mut(&mut world) {
-                player.advance(dt);
+                // Only playing players: touching a paused one marks it changed.
+                if player.playing {
+                    player.advance(dt);
+                }
             }
         }
         renderer
@@ -115,6 +119,7 @@ fn run(args: Args) -> Result<(), String> {
         // The first frame uploads everything; measure the steady state.
         if frame > 0 {
             samples.push(SYSTEMS.map(|name| cpu.get(name).unwrap_or(0.0)));
+            frame_totals.push(cpu.total() - cpu.get("submit").unwrap_or(0.0));
         }
     }
     let image = renderer.read_image(&mut world).map_err(|e| e.to_string())?;
@@ -137,6 +142,9 @@ fn run(args: Args) -> Result<(), String> {
         }
         let total: f64 = (0..SYSTEMS.len()).map(median).sum();
         println!("  {:<22}{total:10.1}", "sum of medians");
+        frame_totals.sort_by(f64::total_cmp);
+        let whole = frame_totals[frame_totals.len() / 2];
+        println!("  {:<22}{whole:10.1}", "whole frame (no submit)");
     }
     Ok(())
 }

@@ -300,6 +300,13 @@ impl Builder<'_, '_> {
                 .map_err(|e| self.error(e.to_string()))?;
         }
         if !targets.is_empty() {
+            if unindexed {
+                self.warn(
+                    "has morph targets but no NORMAL: its flat normals are the rest pose's \
+                     (plus any NORMAL offsets), not recomputed from the morphed positions"
+                        .to_owned(),
+                );
+            }
             let targets = targets
                 .into_iter()
                 .map(|(p, n)| (follow(p), n.map(follow)))

@@ -54,10 +54,13 @@ pub(crate) fn deform(
                 .enumerate()
             {
                 let Some(local) = world.get::<Transform>(joint) else {
-                    problem.get_or_insert(format!("joint {i} ({joint}) has no Transform"));
+                    problem.get_or_insert(format!(
+                        "joint {i} ({joint}) does not exist or has no Transform"
+                    ));
                     break;
                 };
-                let w = world_matrix(joint, local).map_err(|e| format!("joint {i}: {e}"))?;
+                let w =
+                    world_matrix(joint, local).map_err(|e| format!("joint {i} ({joint}): {e}"))?;
                 joints64.push(w * ibm.as_dmat4());
             }
             // The f32 pose, for the checks and the bounds: each J_i rounded once.

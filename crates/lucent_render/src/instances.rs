@@ -399,6 +399,7 @@ pub(crate) fn sync_instances(
                 Changed<GlobalTransform>,
                 Changed<Material>,
                 Changed<WorldBounds>,
+                Changed<SkinnedMesh>,
                 Changed<SkinPose>,
                 Changed<MorphWeights>,
             )>,
@@ -429,6 +430,8 @@ pub(crate) fn sync_instances(
         else {
             continue;
         };
+        // `SkinPose` outlives a removed `SkinnedMesh`: it counts only with the skin.
+        let pose = pose.filter(|_| skin.is_some());
         let data = meshes.as_deref().and_then(|m| m.get(mesh));
         let problem = match data {
             None => Some(RenderError::MissingMesh {

@@ -1,6 +1,6 @@
 //! World-space bounding boxes, kept up to date only where something moved.
 
-use crate::deform::{MorphWeights, SkinPose, entity_bounds};
+use crate::deform::{MorphWeights, SkinPose, SkinnedMesh, entity_bounds};
 use crate::{GlobalTransform, MeshHandle, Meshes, mesh::Aabb};
 use bevy_ecs::prelude::*;
 
@@ -10,51 +10,72 @@ use bevy_ecs::prelude::*;
 pub struct WorldBounds(pub Aabb);
 
 /// Computes [`WorldBounds`] for entities that have none yet and recomputes it for those
-/// whose transform, mesh, skin pose or morph weights changed; every other entity keeps
-/// its cached box. Deformed meshes get [`crate::deform::deformed_bounds`].
+/// whose transform, mesh, skin, skin pose or morph weights changed, or that lost their
+/// skin or weights; every other entity keeps its cached box. Deformed meshes get
+/// [`crate::deform::deformed_bounds`].
 #[allow(clippy::type_complexity)]
 pub fn update_world_bounds(
     mut commands: Commands,
     meshes: Option<Res<Meshes>>,
-    missing: Query<
-        (
-            Entity,
-            &MeshHandle,
-            &GlobalTransform,
-            Option<&SkinPose>,
-            Option<&MorphWeights>,
-        ),
-        Without<WorldBounds>,
-    >,
-    mut changed: Query<
-        (
-            &MeshHandle,
-            &GlobalTransform,
-            Option<&SkinPose>,
-            Option<&MorphWeights>,
-            &mut WorldBounds,
-        ),
-        Or<(
-            Changed<GlobalTransform>,
-            Changed<MeshHandle>,
-            Changed<SkinPose>,
-            Changed<MorphWeights>,
-        )>,
-    >,
+    missing: Query<(Entity, &MeshHandle, &GlobalTransform, Deformers), Without<WorldBounds>>,
+    mut placed: ParamSet<(
+        Query<
+            (&MeshHandle, &GlobalTransform, Deformers, &mut WorldBounds),
+            Or<(
+                Changed<GlobalTransform>,
+                Changed<MeshHandle>,
+                Changed<SkinnedMesh>,
+                Changed<SkinPose>,
+                Changed<MorphWeights>,
+            )>,
+        >,
+        Query<(&MeshHandle, &GlobalTransform, Deformers, &mut WorldBounds)>,
+    )>,
+    mut lost_skins: RemovedComponents<SkinnedMesh>,
+    mut lost_weights: RemovedComponents<MorphWeights>,
 ) {
     let Some(meshes) = meshes else {
         return;
     };
-    for (entity, handle, transform, pose, weights) in &missing {
-        if let Some(aabb) = entity_bounds(&meshes, *handle, transform, (pose, weights)) {
+    for (entity, handle, transform, deformers) in &missing {
+        if let Some(aabb) = entity_bounds(&meshes, *handle, transform, deformation(deformers)) {
             commands.entity(entity).insert(WorldBounds(aabb));
         }
     }
-    for (handle, transform, pose, weights, mut bounds) in &mut changed {
-        if let Some(aabb) = entity_bounds(&meshes, *handle, transform, (pose, weights)) {
+    for (handle, transform, deformers, mut bounds) in &mut placed.p0() {
+        if let Some(aabb) = entity_bounds(&meshes, *handle, transform, deformation(deformers)) {
             bounds.set_if_neq(WorldBounds(aabb));
         }
     }
+    // A skin or weights removed: the box of what remains (no Changed fires for that).
+    let lost: Vec<Entity> = lost_skins.read().chain(lost_weights.read()).collect();
+    let mut all = placed.p1();
+    for entity in lost {
+        if let Ok((handle, transform, deformers, mut bounds)) = all.get_mut(entity)
+            && let Some(aabb) = entity_bounds(&meshes, *handle, transform, deformation(deformers))
+        {
+            bounds.set_if_neq(WorldBounds(aabb));
+        }
+    }
+}
+
+/// What deforms an entity's mesh, as queried.
+pub(crate) type Deformers = (
+    Option<&'static SkinnedMesh>,
+    Option<&'static SkinPose>,
+    Option<&'static MorphWeights>,
+);
+
+/// The pose counts only while the entity has its skin (`SkinPose` outlives a removed
+/// `SkinnedMesh`).
+pub(crate) fn deformation<'a>(
+    (skin, pose, weights): (
+        Option<&'a SkinnedMesh>,
+        Option<&'a SkinPose>,
+        Option<&'a MorphWeights>,
+    ),
+) -> crate::deform::Deformation<'a> {
+    (pose.filter(|_| skin.is_some()), weights)
 }
 
 #[cfg(test)]

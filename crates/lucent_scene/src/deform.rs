@@ -284,10 +284,11 @@ pub fn update_skins(
     joints: Query<Ref<GlobalTransform>>,
 ) {
     for (skin, mut pose) in &mut skins {
+        // A joint that vanished counts as moved: its pose then reports the problem.
         let moved = skin
             .joints
             .iter()
-            .any(|&j| joints.get(j).is_ok_and(|g| g.is_changed()));
+            .any(|&j| joints.get(j).map_or(true, |g| g.is_changed()));
         let fresh = pose.matrices.len() != skin.joints.len() && pose.problem.is_none();
         if !(skin.is_changed() || moved || fresh) {
             continue;
@@ -319,9 +320,18 @@ pub fn skin_pose(skin: &SkinnedMesh, world_of: impl Fn(Entity) -> Option<Mat4>) 
         let Some(world) = world_of(joint) else {
             return SkinPose {
                 matrices: Vec::new(),
-                problem: Some(format!("joint {i} ({joint}) has no GlobalTransform")),
+                problem: Some(format!(
+                    "joint {i} ({joint}) does not exist or has no Transform"
+                )),
             };
         };
+        // The rule every world matrix follows (the reference applies it to joints too).
+        if let Err(reason) = GlobalTransform(world).validate() {
+            return SkinPose {
+                matrices: Vec::new(),
+                problem: Some(format!("joint {i} ({joint}): {reason}")),
+            };
+        }
         matrices.push(world * *ibm);
     }
     SkinPose {
@@ -434,7 +444,8 @@ pub fn deformed_bounds(
 }
 
 /// The world-space positions of `mesh`'s vertices under the module's maths in f32:
-/// morphed by `weights` (one per target; fewer leave the rest 0), then skinned by
+/// morphed by `weights` (one per target; the renderers refuse other counts, this
+/// function pairs them up), then skinned by
 /// `joint_matrices` (the `J_i`) when given and the mesh has skinning data, else placed
 /// by `global`. What `lucent_gltf`'s summary bounds a posed model with.
 pub fn deform_points(

@@ -194,3 +194,54 @@ fn malformed_skins_weights_and_weight_channels_are_typed_errors() {
         "{err}"
     );
 }
+
+#[test]
+fn bad_joint_and_weight_attributes_are_typed_errors() {
+    // Only one of JOINTS_0 and WEIGHTS_0.
+    let mut j = json("SkinnedStrip.gltf");
+    j["meshes"][0]["primitives"][0]["attributes"]
+        .as_object_mut()
+        .unwrap()
+        .remove("WEIGHTS_0");
+    let err = import(&j).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("only one of JOINTS_0 and WEIGHTS_0"),
+        "{err}"
+    );
+    // JOINTS_0 as FLOAT.
+    let mut j = json("SkinnedStrip.gltf");
+    j["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = Value::from(3);
+    let err = import(&j).unwrap_err();
+    assert_eq!(err.part(), Some(Part::Accessor(3)), "{err}");
+    assert!(
+        err.to_string()
+            .contains("JOINTS_0 must be VEC4 UNSIGNED_BYTE or UNSIGNED_SHORT"),
+        "{err}"
+    );
+    // A node naming a skin that does not exist is refused by validation.
+    let mut j = json("SkinnedStrip.gltf");
+    j["nodes"][0]["skin"] = Value::from(3);
+    assert!(import(&j).is_err());
+    // A non-finite inverse bind matrix.
+    let mut j = json("SkinnedStrip.gltf");
+    poke(&mut j, 5, 16, f32::INFINITY);
+    let err = import(&j).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("inverse bind matrix 1 is not finite"),
+        "{err}"
+    );
+    // Non-increasing weight-channel times: an animation error naming the channel.
+    let mut j = json("MorphQuad.gltf");
+    poke(&mut j, 4, 1, 0.0);
+    let err = import(&j).unwrap_err();
+    assert_eq!(
+        err.part(),
+        Some(Part::Animation {
+            animation: 0,
+            channel: 0
+        }),
+        "{err}"
+    );
+}

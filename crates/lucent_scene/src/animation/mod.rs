@@ -181,12 +181,19 @@ impl Keyframes {
 
     /// The sampled value at time `t` (`width` floats; rotations normalised).
     pub fn sample(&self, t: f32) -> Vec<f32> {
+        let mut out = vec![0.0; self.property.width()];
+        self.sample_into(t, &mut out);
+        out
+    }
+
+    /// [`Keyframes::sample`] into `out` (`width` floats), without allocating.
+    pub fn sample_into(&self, t: f32, out: &mut [f32]) {
         let n = self.times.len();
         // NaN goes to the first key too.
-        let value = if n == 1 || t.is_nan() || t <= self.times[0] {
-            self.key(0, 1).to_vec()
+        if n == 1 || t.is_nan() || t <= self.times[0] {
+            out.copy_from_slice(self.key(0, 1));
         } else if t >= self.times[n - 1] {
-            self.key(n - 1, 1).to_vec()
+            out.copy_from_slice(self.key(n - 1, 1));
         } else {
             // times[k] ≤ t < times[k + 1].
             let k = self.times.partition_point(|&time| time <= t) - 1;
@@ -194,21 +201,17 @@ impl Keyframes {
             let dt = t1 - t0;
             let s = (t - t0) / dt;
             match self.interpolation {
-                Interpolation::Step => self.key(k, 1).to_vec(),
+                Interpolation::Step => out.copy_from_slice(self.key(k, 1)),
                 Interpolation::Linear => {
                     let (a, b) = (self.key(k, 1), self.key(k + 1, 1));
                     if self.property == Property::Rotation {
-                        let qa = Quat::from_slice(a);
-                        let qb = Quat::from_slice(b);
-                        qa.slerp(qb, s).to_array().to_vec()
+                        let q = Quat::from_slice(a).slerp(Quat::from_slice(b), s);
+                        q.write_to_slice(out);
                     } else {
                         // In f64: the difference of two huge finite keys stays finite.
-                        a.iter()
-                            .zip(b)
-                            .map(|(&a, &b)| {
-                                ((a as f64) * (1.0 - s as f64) + (b as f64) * s as f64) as f32
-                            })
-                            .collect()
+                        for (o, (&a, &b)) in out.iter_mut().zip(a.iter().zip(b)) {
+                            *o = ((a as f64) * (1.0 - s as f64) + (b as f64) * s as f64) as f32;
+                        }
                     }
                 }
                 Interpolation::CubicSpline => {
@@ -221,21 +224,17 @@ impl Keyframes {
                     let h11 = s3 - s2;
                     let (h00, h10, h01, h11, dt) =
                         (h00 as f64, h10 as f64, h01 as f64, h11 as f64, dt as f64);
-                    (0..v0.len())
-                        .map(|i| {
-                            (h00 * v0[i] as f64
-                                + h10 * dt * b0[i] as f64
-                                + h01 * v1[i] as f64
-                                + h11 * dt * a1[i] as f64) as f32
-                        })
-                        .collect()
+                    for (i, o) in out.iter_mut().enumerate() {
+                        *o = (h00 * v0[i] as f64
+                            + h10 * dt * b0[i] as f64
+                            + h01 * v1[i] as f64
+                            + h11 * dt * a1[i] as f64) as f32;
+                    }
                 }
             }
-        };
+        }
         if self.property == Property::Rotation {
-            Quat::from_slice(&value).normalize().to_array().to_vec()
-        } else {
-            value
+            Quat::from_slice(out).normalize().write_to_slice(out);
         }
     }
 
@@ -245,14 +244,19 @@ impl Keyframes {
     /// also met when a scale crosses 0) becomes [`MIN_SCALE`] with its sign, which draws
     /// nothing visible yet keeps the normal matrix finite.
     pub fn apply(&self, t: f32, transform: &mut Transform) {
-        let v = self.sample(t);
+        if matches!(self.property, Property::Weights(_)) {
+            return;
+        }
+        let mut buffer = [0.0; 4];
+        let v = &mut buffer[..self.property.width()];
+        self.sample_into(t, v);
         if v.iter().any(|x| !x.is_finite()) {
             return;
         }
         match self.property {
-            Property::Translation => transform.translation = Vec3::from_slice(&v),
+            Property::Translation => transform.translation = Vec3::from_slice(v),
             Property::Rotation => {
-                let q = Quat::from_slice(&v);
+                let q = Quat::from_slice(v);
                 // A rotation keyed as zero (invalid data) keeps the last good one.
                 if q.is_finite() && q.length_squared() > 0.5 {
                     transform.rotation = q;
@@ -260,7 +264,7 @@ impl Keyframes {
             }
             Property::Weights(_) => {}
             Property::Scale => {
-                transform.scale = Vec3::from_slice(&v).map(|s| {
+                transform.scale = Vec3::from_slice(v).map(|s| {
                     if s.abs() < MIN_SCALE {
                         MIN_SCALE.copysign(s)
                     } else {
@@ -379,7 +383,9 @@ impl AnimationPlayer {
 
     /// Moves time by `dt · speed` while playing (a step that would make the time not
     /// finite is ignored); a looping player keeps its time within the clip, so f32
-    /// precision does not run out over long play.
+    /// precision does not run out over long play. Calling it through `Mut` marks the
+    /// player changed even when paused (so `animate` samples it again): check
+    /// [`AnimationPlayer::playing`] first, as the `animated` example does.
     pub fn advance(&mut self, dt: f32) {
         let next = self.time + dt * self.speed;
         if self.playing && next.is_finite() {
@@ -410,6 +416,9 @@ impl AnimationPlayer {
         let t = self.sample_time();
         let mut posed: Vec<(Entity, Transform)> = Vec::new();
         for channel in &self.clip.channels {
+            if matches!(channel.keyframes.property(), Property::Weights(_)) {
+                continue;
+            }
             let Some(&entity) = self.targets.get(channel.target) else {
                 continue;
             };
