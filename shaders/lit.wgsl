@@ -13,6 +13,8 @@
 //   group 2: the diffuse texture and its sampler (TEXTURED only), the emissive texture
 //            and its sampler (EMISSIVE_TEXTURED only)
 //   group 3: the drawn mesh's deformation data (the *_deformed entry points only)
+//   group 4: depth peeling's depth passes: the opaque depth and the previous layer's
+//            (fs_peel_first, fs_peel only)
 //
 // Pipeline-overridable constants (set per PipelineKey, never by editing this text)
 //   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
@@ -88,6 +90,8 @@ override EMISSIVE_TEXTURED: bool = false;
 // morphed (weights in `poses`, offsets in group 3). See lucent_scene::deform.
 override SKINNED: bool = false;
 override MORPHED: bool = false;
+// Weighted blended OIT: the colour is already premultiplied by alpha.
+override PREMULTIPLIED: bool = false;
 
 struct Instance {
     model: mat4x4<f32>,
@@ -134,6 +138,10 @@ struct MaterialData {
 @group(3) @binding(1) var<storage, read> morph_deltas: array<vec4<f32>>;
 // The mesh's index list (the flat stream is de-indexed: vertex i is index i).
 @group(3) @binding(2) var<storage, read> mesh_indices: array<u32>;
+// Depth32Float targets read as unfilterable floats (GLSL cannot textureLoad a depth
+// texture); the depth is in .r.
+@group(4) @binding(0) var opaque_depth: texture_2d<f32>;
+@group(4) @binding(1) var previous_layer: texture_2d<f32>;
 
 // Squared lengths at or below this are treated as zero vectors.
 const TINY: f32 = 1e-20;
@@ -525,8 +533,7 @@ fn vs_flat_deformed(in: FlatVertex, @builtin(vertex_index) vertex_index: u32, @b
     return flat_varying(instance, own, p0, p1, p2, in.uv, in.tint0);
 }
 
-@fragment
-fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+fn flat_color(in: FlatVarying, front_facing: bool) -> vec4<f32> {
     return output(
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
@@ -534,6 +541,16 @@ fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @locat
         in.uv,
         in.alpha_cutoff,
     );
+}
+
+@fragment
+fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return flat_color(in, front_facing);
+}
+
+@fragment
+fn fs_flat_weighted(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
+    return weighted(flat_color(in, front_facing), in.clip.z);
 }
 
 // ---- Gouraud and Phong share the indexed smooth vertex stream -----------------------
@@ -589,8 +606,7 @@ fn vs_gouraud_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u3
     return gouraud_varying(instance, d.position, d.normal, in);
 }
 
-@fragment
-fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+fn gouraud_color(in: GouraudVarying, front_facing: bool) -> vec4<f32> {
     return output(
         pick_side(in.base, in.back_base, front_facing),
         pick_side(in.specular, in.back_specular, front_facing),
@@ -598,6 +614,16 @@ fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> 
         in.uv,
         in.alpha_cutoff * vec2<f32>(in.vertex_alpha, 1.0),
     );
+}
+
+@fragment
+fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return gouraud_color(in, front_facing);
+}
+
+@fragment
+fn fs_gouraud_weighted(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
+    return weighted(gouraud_color(in, front_facing), in.clip.z);
 }
 
 struct PhongVarying {
@@ -633,8 +659,7 @@ fn vs_phong_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32,
     return phong_varying(instance, d.position, d.normal, in);
 }
 
-@fragment
-fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+fn phong_color(in: PhongVarying, front_facing: bool) -> vec4<f32> {
     var normal = in.world_normal;
     if TWO_SIDED && !front_facing {
         normal = -normal;
@@ -643,4 +668,67 @@ fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @loc
     let material = materials[in.material];
     let c = lighting(in.relative_position, normal, in.tint.rgb, material);
     return output(c.base, c.specular, material.emissive.rgb, in.uv, vec2<f32>(material.diffuse.w * in.tint.a, material.emissive.w));
+}
+
+@fragment
+fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return phong_color(in, front_facing);
+}
+
+@fragment
+fn fs_phong_weighted(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
+    return weighted(phong_color(in, front_facing), in.clip.z);
+}
+
+// ---- Depth peeling (TransparencyMode::DepthPeeling) --------------------------------
+// Layer k's depth pass keeps, per pixel, the nearest transparent fragment that is in
+// front of the opaque surface and strictly behind layer k − 1 (reversed-Z: nearer is
+// greater); its colour pass then blends exactly the fragments at that depth.
+
+fn in_front_of_opaque(position: vec4<f32>) -> bool {
+    return position.z > textureLoad(opaque_depth, vec2<i32>(position.xy), 0).r;
+}
+
+@fragment
+fn fs_peel_first(@builtin(position) position: vec4<f32>) {
+    if !in_front_of_opaque(position) {
+        discard;
+    }
+}
+
+@fragment
+fn fs_peel(@builtin(position) position: vec4<f32>) {
+    if !in_front_of_opaque(position) || position.z >= textureLoad(previous_layer, vec2<i32>(position.xy), 0).r {
+        discard;
+    }
+}
+
+// ---- Weighted blended OIT (TransparencyMode::WeightedBlended) ----------------------
+// McGuire & Bavoil 2013. Target 0 accumulates (Σ w·c̃, Σ w·α) and target 1 Σ w·α·v, both
+// blended One, One; target 2 the revealage Π (1 − α) (blend Zero, OneMinusSrc). c̃ is
+// the premultiplied colour, v the value the fragment's equation blends into the
+// target's alpha (α for Blend, 1 for Premultiplied), and `w = α · max(1e-2, 3e3 · z³)`
+// with z the reversed-Z depth (their eq. 10 with d = 1 − z). shaders/oit.wgsl
+// composites.
+
+struct Weighted {
+    @location(0) accum: vec4<f32>,
+    @location(1) alpha_accum: vec4<f32>,
+    @location(2) revealage: vec4<f32>,
+};
+
+fn weighted(color: vec4<f32>, z: f32) -> Weighted {
+    let alpha = color.a;
+    var premultiplied = color.rgb * alpha;
+    var value = alpha;
+    if PREMULTIPLIED {
+        premultiplied = color.rgb;
+        value = 1.0;
+    }
+    let w = alpha * max(1e-2, 3e3 * z * z * z);
+    var out: Weighted;
+    out.accum = vec4<f32>(premultiplied * w, alpha * w);
+    out.alpha_accum = vec4<f32>(alpha * w * value);
+    out.revealage = vec4<f32>(alpha);
+    return out;
 }

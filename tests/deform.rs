@@ -439,24 +439,33 @@ fn a_folded_transparent_skinned_strip_sorts_by_its_posed_triangles() {
     // The elbow turned 150° about y folds the strip's second half back over its first,
     // in front of it towards the camera: per-triangle sorting must use the posed
     // triangles (sorting the rest pose would draw the near half first).
-    let make = || {
-        let (mut w, strip) = bent_strip(Shading::Phong, 0.0, 9);
-        let mut q = w.query_filtered::<&mut Transform, With<ChildOf>>();
-        for mut t in q.iter_mut(&mut w) {
-            t.rotation = Quat::from_rotation_y(-150f32.to_radians());
-        }
-        let mut material = *w.get::<Material>(strip).unwrap();
-        material.alpha_mode = lucent_scene::AlphaMode::Blend;
-        material.alpha = 0.5;
-        material.diffuse = Vec3::new(0.9, 0.3, 0.2);
-        w.entity_mut(strip).insert(material);
-        for mut c in w.query::<&mut Camera>().iter_mut(&mut w) {
-            c.transparency = lucent_scene::TransparencyMode::SortedTriangles;
-            c.position = Vec3::new(0.8, 0.3, 3.0);
-        }
-        w
-    };
-    check_against_reference("skinned-strip-folded-sorted-triangles", make, 96, 80);
+    use lucent_scene::TransparencyMode;
+    // Depth peeling and weighted blending draw it through their own passes (the
+    // skinned pipelines of the peeling layout): against the reference's model of each.
+    for mode in [
+        TransparencyMode::SortedTriangles,
+        TransparencyMode::DepthPeeling { layers: 3 },
+        TransparencyMode::WeightedBlended,
+    ] {
+        let make = || {
+            let (mut w, strip) = bent_strip(Shading::Phong, 0.0, 9);
+            let mut q = w.query_filtered::<&mut Transform, With<ChildOf>>();
+            for mut t in q.iter_mut(&mut w) {
+                t.rotation = Quat::from_rotation_y(-150f32.to_radians());
+            }
+            let mut material = *w.get::<Material>(strip).unwrap();
+            material.alpha_mode = lucent_scene::AlphaMode::Blend;
+            material.alpha = 0.5;
+            material.diffuse = Vec3::new(0.9, 0.3, 0.2);
+            w.entity_mut(strip).insert(material);
+            for mut c in w.query::<&mut Camera>().iter_mut(&mut w) {
+                c.transparency = mode;
+                c.position = Vec3::new(0.8, 0.3, 3.0);
+            }
+            w
+        };
+        check_against_reference(&format!("skinned-strip-folded-{mode:?}"), make, 96, 80);
+    }
 }
 
 #[test]

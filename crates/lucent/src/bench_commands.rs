@@ -33,6 +33,9 @@ pub(crate) struct TransparencyArgs {
     /// Also write the results as CSV here.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Where to write the plot of error against time (PNG).
+    #[arg(long, default_value = "transparency.png")]
+    plot: PathBuf,
     /// Graphics backend.
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     backend: Backend,
@@ -259,6 +262,7 @@ fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
 fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {
     use lucent::transparency::{CSV_HEADER, MODES, TABLE_HEADER, TransparencyScene, measure};
     require_csv(&args.csv)?;
+    lucent::require_png(&args.plot).map_err(Failure::input)?;
     let choice = gpu_choice(args.backend, "bench transparency")?;
     let (size, field, warmup, frames) = if args.quick {
         (128, 1_000, 1, 3)
@@ -306,6 +310,9 @@ fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {
     if let Some(path) = &args.csv {
         write_csv(path, CSV_HEADER, cells.iter().map(|c| c.csv()))?;
     }
+    let title = format!("Transparency modes: error against time ({adapter}, {size}²)");
+    lucent::transparency::plot(&cells, &title, &args.plot).map_err(Failure::other)?;
+    println!("plot: {}", args.plot.display());
     Ok(())
 }
 

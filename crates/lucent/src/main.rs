@@ -107,10 +107,12 @@ struct RenderArgs {
     /// scene says otherwise) for scene files].
     #[arg(long, value_enum)]
     output: Option<OutputArg>,
-    /// How transparent entities are ordered [default: the camera's, SortedBackToFront
-    /// unless the scene says otherwise].
-    #[arg(long, value_enum)]
-    transparency: Option<TransparencyArg>,
+    /// How transparent entities are drawn: sorted-back-to-front, unsorted,
+    /// sorted-triangles, depth-peeling[:LAYERS] (default 4 layers, at most 16) or
+    /// weighted-blended [default: the camera's, SortedBackToFront unless the scene says
+    /// otherwise].
+    #[arg(long, value_parser = parse_transparency)]
+    transparency: Option<TransparencyMode>,
     /// glTF models: pose the animation at this time in seconds (it loops).
     #[arg(long, default_value_t = 0.0)]
     time: f32,
@@ -175,14 +177,37 @@ impl LightingArg {
     }
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum TransparencyArg {
-    /// Back to front by entity (SPEC §4).
-    SortedBackToFront,
-    /// Submission order: the lecture's fudge.
-    Unsorted,
-    /// Every transparent triangle back to front, across entities.
-    SortedTriangles,
+/// `--transparency`: a mode's kebab-case name, `depth-peeling` with an optional
+/// `:LAYERS`.
+fn parse_transparency(text: &str) -> Result<TransparencyMode, String> {
+    let (name, layers) = match text.split_once(':') {
+        Some((name, layers)) => (name, Some(layers)),
+        None => (text, None),
+    };
+    let mode = match (name, layers) {
+        ("sorted-back-to-front", None) => TransparencyMode::SortedBackToFront,
+        ("unsorted", None) => TransparencyMode::Unsorted,
+        ("sorted-triangles", None) => TransparencyMode::SortedTriangles,
+        ("weighted-blended", None) => TransparencyMode::WeightedBlended,
+        ("depth-peeling", layers) => {
+            let layers = match layers {
+                None => 4,
+                Some(l) => l
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|l| (1..=lucent::scene::MAX_PEEL_LAYERS).contains(l))
+                    .ok_or_else(|| format!("depth-peeling layers `{l}`: use 1 to 16"))?,
+            };
+            TransparencyMode::DepthPeeling { layers }
+        }
+        _ => {
+            return Err(format!(
+                "`{text}`: use sorted-back-to-front, unsorted, sorted-triangles, \
+                 depth-peeling[:LAYERS] or weighted-blended"
+            ));
+        }
+    };
+    Ok(mode)
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -283,11 +308,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
             };
         }
         if let Some(mode) = args.transparency {
-            camera.transparency = match mode {
-                TransparencyArg::SortedBackToFront => TransparencyMode::SortedBackToFront,
-                TransparencyArg::Unsorted => TransparencyMode::Unsorted,
-                TransparencyArg::SortedTriangles => TransparencyMode::SortedTriangles,
-            };
+            camera.transparency = mode;
         }
     }
     let world = world;

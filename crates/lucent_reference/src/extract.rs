@@ -480,7 +480,8 @@ fn world_matrix(
 /// SPEC §4's order: every opaque draw first — here grouped by shading and sidedness,
 /// then front to back, as the GPU's opaque phase does (only exact coplanar overlaps
 /// could tell) — then every blended draw back to front by view depth with ties broken
-/// by entity, or in entity (submission) order for `TransparencyMode::Unsorted`.
+/// by entity, or in entity (submission) order for the other modes (`Unsorted`, and
+/// those that order per triangle or per fragment).
 pub fn order_draws(draws: &mut [DrawF64], mode: TransparencyMode) {
     draws.sort_by(|a, b| {
         let phase = a.material.blend.is_some().cmp(&b.material.blend.is_some());
@@ -497,10 +498,12 @@ pub fn order_draws(draws: &mut [DrawF64], mode: TransparencyMode) {
                     b.depth.total_cmp(&a.depth).then(a.entity.cmp(&b.entity))
                 }
                 // Per-triangle order is made in `raster`; draws keep entity order, the
-                // tie-break of the triangle sort.
-                TransparencyMode::Unsorted | TransparencyMode::SortedTriangles => {
-                    a.entity.cmp(&b.entity)
-                }
+                // tie-break of the triangle sort and of equal depths when peeling, and
+                // the order in which weighted blending and what follows it draw.
+                TransparencyMode::Unsorted
+                | TransparencyMode::SortedTriangles
+                | TransparencyMode::DepthPeeling { .. }
+                | TransparencyMode::WeightedBlended => a.entity.cmp(&b.entity),
             }
         };
         phase.then(within)

@@ -29,6 +29,7 @@
 
 #![warn(missing_docs)]
 
+pub mod composite;
 pub mod deform;
 pub mod extract;
 pub mod lighting;

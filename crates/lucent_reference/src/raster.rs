@@ -275,27 +275,7 @@ pub const AMBIGUITY: f64 = 1.0 / 64.0;
 pub const MASK_AMBIGUITY: f64 = 1.0 / 255.0;
 
 /// One band of rows of the framebuffer.
-/// A blended fragment kept for exact compositing: its depth, clamped RGBA, equation
-/// and draw (the tie-break).
-#[derive(Clone, Copy, Debug)]
-struct Fragment {
-    z: f64,
-    src: [f64; 4],
-    mode: AlphaMode,
-    draw: u32,
-}
-
-/// `mode`'s equation (see `lucent_scene::AlphaMode`) for one channel (`is_alpha`: the
-/// alpha channel, which Multiply keeps); `alpha` is the source's.
-fn blend(mode: AlphaMode, alpha: f64, s: f64, d: f64, is_alpha: bool) -> f64 {
-    match mode {
-        AlphaMode::Premultiplied => s + (1.0 - alpha) * d,
-        AlphaMode::Add => alpha * s + d,
-        AlphaMode::Multiply if is_alpha => d,
-        AlphaMode::Multiply => s * d,
-        _ => alpha * s + (1.0 - alpha) * d,
-    }
-}
+use crate::composite::{Fragment, blend};
 
 struct Band<'a> {
     y0: usize,
@@ -450,7 +430,7 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                     let alpha = src[3];
                     let stored = |c: usize, v: f64| s.output.stored(v, c == 3);
                     let dst: [f64; 4] = std::array::from_fn(|c| stored(c, band.color[i][c]));
-                    if s.exact {
+                    if collects(s) {
                         band.fragments[i].push(Fragment {
                             z,
                             src,
@@ -505,6 +485,17 @@ impl TargetEncoding for OutputEncoding {
     }
 }
 
+/// Whether blended fragments are kept per pixel and composited at the end (the exact
+/// answer, and the modes that order per fragment) instead of blended as they come.
+fn collects(s: &Snapshot) -> bool {
+    s.exact
+        || matches!(
+            s.transparency,
+            lucent_scene::TransparencyMode::DepthPeeling { .. }
+                | lucent_scene::TransparencyMode::WeightedBlended
+        )
+}
+
 /// Draws the snapshot into a fresh framebuffer.
 pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
     let (w, h) = (width as usize, height as usize);
@@ -552,7 +543,7 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                 let mut band = Band {
                     y0: k * BAND_ROWS,
                     width: w,
-                    fragments: if s.exact {
+                    fragments: if collects(s) {
                         vec![Vec::new(); depth.len()]
                     } else {
                         Vec::new()
@@ -571,18 +562,11 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                         cover(&mut band, tri, s, &s.draws);
                     }
                 }
-                // Exact compositing: each pixel's fragments back to front by depth
-                // (reversed-Z: smaller is farther; ties in draw order), in f64 over the
-                // opaque result, clamped to [0, 1] as the target would, quantised once.
-                for (i, fragments) in band.fragments.iter_mut().enumerate() {
-                    fragments.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.draw.cmp(&b.draw)));
-                    // The target holds the clamped opaque result (SPEC §1).
-                    band.color[i] = band.color[i].map(|v| v.clamp(0.0, 1.0));
-                    for f in fragments.iter() {
-                        let dst = band.color[i];
-                        band.color[i] = std::array::from_fn(|c| {
-                            blend(f.mode, f.src[3], f.src[c], dst[c], c == 3).clamp(0.0, 1.0)
-                        });
+                // Per-fragment compositing (the exact answer, depth peeling, weighted
+                // blending): see `composite`.
+                if collects(s) {
+                    for (i, fragments) in band.fragments.iter_mut().enumerate() {
+                        band.color[i] = crate::composite::resolve(s, fragments, band.color[i]);
                     }
                 }
             },

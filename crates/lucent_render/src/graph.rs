@@ -5,9 +5,11 @@
 //! RenderSet::Prepare      begin_frame, animate, propagate_transforms, update_skins,
 //!                         update_world_bounds, sync_instances,
 //!                         prepare_target, prepare_view, prepare_lights
-//! RenderSet::Queue        cull_instances, queue_opaque, queue_transparent, upload_instances
+//! RenderSet::Queue        cull_instances, queue_opaque, queue_transparent, prepare_oit,
+//!                         upload_instances
 //! RenderSet::Opaque       opaque_pass       (clear; depth Greater — reversed-Z —, writes on)
-//! RenderSet::Transparent  transparent_pass  (depth Greater, writes off, blend; skipped if empty)
+//! RenderSet::Transparent  transparent_pass  (depth Greater, writes off, blend; skipped if empty;
+//!                         depth peeling and weighted blending: their passes, oit_passes.rs)
 //! RenderSet::Submit       submit            (one command buffer; no wait, no readback)
 //! ```
 //!
@@ -18,6 +20,7 @@
 
 use crate::RenderError;
 use crate::instances::sync_instances;
+use crate::oit::prepare_oit;
 use crate::passes::{opaque_pass, submit, transparent_pass};
 use crate::prepare::{begin_frame, prepare_lights, prepare_target, prepare_view};
 use crate::queue::{cull_instances, queue_opaque, queue_transparent, upload_instances};
@@ -129,6 +132,7 @@ pub fn build_schedule() -> Schedule {
             timed!(cull_instances),
             timed!(queue_opaque),
             timed!(queue_transparent),
+            timed!(prepare_oit),
             timed!(upload_instances),
         )
             .chain()

@@ -33,8 +33,11 @@ mod gpu_types;
 pub mod graph;
 mod instances;
 mod mesh_buffers;
+mod oit;
+mod oit_passes;
 mod passes;
 mod pipeline;
+mod pipeline_state;
 mod poses;
 mod prepare;
 mod queue;
@@ -227,6 +230,13 @@ impl Renderer {
         let image = passes::read_target(&self.gpu, target)?;
         self.in_flight.clear();
         self.harvest_timings(world);
+        // Depth peeling's count of what its layers missed (the frame is done).
+        let overflow = world
+            .get_resource_mut::<oit::OitTargets>()
+            .and_then(|mut oit| oit.overflow.as_mut().and_then(|q| q.read(&self.gpu.device)));
+        if let (Some(count), Some(mut stats)) = (overflow, world.get_resource_mut::<FrameStats>()) {
+            stats.peel_overflow = Some(count);
+        }
         self.gpu.check_errors()?;
         Ok(image)
     }
@@ -355,6 +365,7 @@ impl Renderer {
         world.insert_resource(queue::TransparentOrder::default());
         world.insert_resource(OpaquePhase::default());
         world.insert_resource(TransparentPhase::default());
+        world.insert_resource(oit::OitTargets::default());
         world.insert_resource(FrameEncoder::default());
         world.insert_resource(FrameStats::default());
         world.insert_resource(FrameCount::default());

@@ -3,7 +3,7 @@
 
 use crate::RenderError;
 use crate::mesh_buffers::{GpuMeshes, MeshStream};
-use crate::pipeline::{PipelineCache, PipelineKey};
+use crate::pipeline::{Pass, PipelineCache, PipelineKey};
 use crate::queue::DrawList;
 use crate::resources::{
     DrawItem, FrameBindings, FrameEncoder, MeshBuffers, OpaquePhase, Pipelines, RenderDevice,
@@ -20,7 +20,7 @@ use lucent_scene::{ClearColor, MeshHandle};
 
 /// What recording a list of draws did.
 #[derive(Default)]
-struct Recorded {
+pub(crate) struct Recorded {
     switches: usize,
     instances: usize,
     triangles: u64,
@@ -28,10 +28,13 @@ struct Recorded {
 
 /// Records `items` into `pass` (their instance ranges offset by `base` in the draw
 /// list), setting the pipeline, texture and vertex buffers only when they change.
-fn record_draws(
+/// Records `items` (instances offset by `base` in the draw list) with each key's
+/// pipeline for `kind`.
+pub(crate) fn record_draws(
     pass: &mut wgpu::RenderPass<'_>,
     items: &[DrawItem],
     base: u32,
+    kind: Pass,
     pipelines: &PipelineCache,
     meshes: &GpuMeshes,
     textures: &GpuTextures,
@@ -42,12 +45,11 @@ fn record_draws(
     let mut bound_deform: Option<MeshHandle> = None;
     let mut recorded = Recorded::default();
     for item in items {
-        if bound != Some(item.key) {
-            let pipeline = pipelines
-                .built(item.key)
-                .ok_or_else(|| missing("pipeline"))?;
+        let key = item.key.in_pass(kind);
+        if bound != Some(key) {
+            let pipeline = pipelines.built(key).ok_or_else(|| missing("pipeline"))?;
             pass.set_pipeline(pipeline);
-            bound = Some(item.key);
+            bound = Some(key);
             recorded.switches += 1;
         }
         if bound_texture != Some(item.texture) {
@@ -140,22 +142,36 @@ fn begin_pass<'e>(
 /// groups, and the frame's encoder.
 #[derive(SystemParam)]
 pub(crate) struct PassResources<'w> {
-    device: Res<'w, RenderDevice>,
-    target: Res<'w, Target>,
-    pipelines: Res<'w, Pipelines>,
-    mesh_buffers: Res<'w, MeshBuffers>,
-    textures: Res<'w, TextureBindings>,
-    frame: Res<'w, FrameBindings>,
-    list: Res<'w, DrawList>,
-    encoder: ResMut<'w, FrameEncoder>,
-    stats: ResMut<'w, FrameStats>,
-    timer: Option<ResMut<'w, GpuTimer>>,
+    pub device: Res<'w, RenderDevice>,
+    pub target: Res<'w, Target>,
+    pub pipelines: Res<'w, Pipelines>,
+    pub mesh_buffers: Res<'w, MeshBuffers>,
+    pub textures: Res<'w, TextureBindings>,
+    pub frame: Res<'w, FrameBindings>,
+    pub list: Res<'w, DrawList>,
+    pub encoder: ResMut<'w, FrameEncoder>,
+    pub stats: ResMut<'w, FrameStats>,
+    pub timer: Option<ResMut<'w, GpuTimer>>,
+}
+
+/// Adds one recorded pass to the frame's statistics.
+pub(crate) fn account(
+    stats: &mut FrameStats,
+    label: &'static str,
+    draws: usize,
+    recorded: Recorded,
+) {
+    stats.passes_run.push(label);
+    stats.draws += draws;
+    stats.instances += recorded.instances;
+    stats.triangles += recorded.triangles;
+    stats.pipeline_switches += recorded.switches;
 }
 
 impl PassResources<'_> {
     /// Records one pass drawing `items` (cleared to `clear`, or loading earlier passes
     /// when `None`) and adds what it drew to the frame's statistics.
-    fn record(
+    pub(crate) fn record(
         &mut self,
         label: &'static str,
         clear: Option<wgpu::Color>,
@@ -187,16 +203,12 @@ impl PassResources<'_> {
             &mut pass,
             items,
             base,
+            Pass::Main,
             &self.pipelines.0,
             &self.mesh_buffers.0,
             &self.textures.0,
         )?;
-        let stats = &mut *self.stats;
-        stats.passes_run.push(label);
-        stats.draws += items.len();
-        stats.instances += recorded.instances;
-        stats.triangles += recorded.triangles;
-        stats.pipeline_switches += recorded.switches;
+        account(&mut self.stats, label, items.len(), recorded);
         Ok(())
     }
 }
@@ -224,6 +236,8 @@ pub(crate) fn opaque_pass(
 pub(crate) fn transparent_pass(
     phase: Res<TransparentPhase>,
     instances: Res<crate::instances::Instances>,
+    visibility: Res<crate::queue::Visibility>,
+    mut oit: ResMut<crate::oit::OitTargets>,
     mut resources: PassResources,
 ) -> Result<(), RenderError> {
     if phase.0.is_empty() {
@@ -236,7 +250,15 @@ pub(crate) fn transparent_pass(
         return Ok(());
     }
     let base = resources.list.opaque.len() as u32;
-    resources.record("transparent", None, &phase.0, base)
+    match visibility.mode() {
+        Some(lucent_scene::TransparencyMode::DepthPeeling { layers }) => {
+            crate::oit_passes::peel(&mut resources, &mut oit, &phase.0, base, layers)
+        }
+        Some(lucent_scene::TransparencyMode::WeightedBlended) => {
+            crate::oit_passes::weighted(&mut resources, &oit, &phase.0, base)
+        }
+        _ => resources.record("transparent", None, &phase.0, base),
+    }
 }
 
 /// The last submitted frame's GPU work.

@@ -5,7 +5,7 @@
 //! only when a visible entity needs it: a scene without flat materials never compiles
 //! the flat pipeline.
 
-use crate::gpu_types::{FlatVertex, SmoothVertex};
+use crate::pipeline_state::{Layouts, build_pipeline};
 use lucent_scene::{AlphaMode, LightingModel, Material, OutputEncoding, Shading};
 use std::collections::HashMap;
 
@@ -79,7 +79,7 @@ impl Faces {
     /// Every variant.
     pub const ALL: [Faces; 3] = [Faces::Front, Faces::Back, Faces::Both];
 
-    fn cull_mode(self) -> Option<wgpu::Face> {
+    pub(crate) fn cull_mode(self) -> Option<wgpu::Face> {
         match self {
             Faces::Front => Some(wgpu::Face::Back),
             Faces::Back => Some(wgpu::Face::Front),
@@ -124,6 +124,23 @@ impl LightKinds {
     }
 }
 
+/// Which pass of the frame a pipeline draws in (see `TransparencyMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Pass {
+    /// The opaque pass, and the transparent pass of the sorting modes.
+    #[default]
+    Main,
+    /// Depth peeling: finds a layer's depth (no colour); `first` has no previous layer.
+    PeelDepth {
+        /// The first layer (no previous-layer test).
+        first: bool,
+    },
+    /// Depth peeling: blends the fragments at a layer's depth into the target.
+    PeelColor,
+    /// Weighted blended OIT: accumulates into its two targets.
+    WeightedAccum,
+}
+
 /// Everything that distinguishes one render pipeline from another. Ordered so that
 /// sorting draws by key groups them by pipeline.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -152,6 +169,8 @@ pub struct PipelineKey {
     pub skinned: bool,
     /// Morphed by weighted targets (`MORPHED`, the `*_deformed` entry points).
     pub morphed: bool,
+    /// The pass it draws in.
+    pub pass: Pass,
 }
 
 impl PipelineKey {
@@ -191,7 +210,14 @@ impl PipelineKey {
             faces,
             skinned: false,
             morphed: false,
+            pass: Pass::Main,
         }
+    }
+
+    /// This key in `pass`.
+    pub fn in_pass(mut self, pass: Pass) -> Self {
+        self.pass = pass;
+        self
     }
 
     /// This key, skinned and/or morphed (see `lucent_scene::deform`).
@@ -294,6 +320,46 @@ impl PipelineKey {
                 }
             }
         }
+        // The order-independent passes: every blended alpha mode, shading, faces and
+        // texture, plain and skinned, under Phong with every light kind.
+        for shading in Shading::ALL {
+            for alpha in [
+                Alpha::Blend,
+                Alpha::Premultiplied,
+                Alpha::Add,
+                Alpha::Multiply,
+            ] {
+                for faces in Faces::ALL {
+                    for textured in [false, true] {
+                        for skinned in [false, true] {
+                            let key = PipelineKey::new(
+                                shading,
+                                LightingModel::Phong,
+                                false,
+                                LightKinds::all().last().unwrap_or(LightKinds::NONE),
+                                textured,
+                                false,
+                                true,
+                                alpha,
+                                faces,
+                            )
+                            .with_deform(skinned, false);
+                            for pass in [
+                                Pass::PeelDepth { first: true },
+                                Pass::PeelDepth { first: false },
+                                Pass::PeelColor,
+                                Pass::WeightedAccum,
+                            ] {
+                                let weighted = matches!(alpha, Alpha::Blend | Alpha::Premultiplied);
+                                if pass != Pass::WeightedAccum || weighted {
+                                    keys.push(key.in_pass(pass));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
         keys.sort();
         keys.dedup();
         keys.into_iter()
@@ -301,18 +367,29 @@ impl PipelineKey {
 
     /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
     pub fn entry_points(&self) -> (&'static str, &'static str) {
-        match (self.shading, self.deformed()) {
-            (Shading::Flat, false) => ("vs_flat", "fs_flat"),
-            (Shading::Gouraud, false) => ("vs_gouraud", "fs_gouraud"),
-            (Shading::Phong, false) => ("vs_phong", "fs_phong"),
-            (Shading::Flat, true) => ("vs_flat_deformed", "fs_flat"),
-            (Shading::Gouraud, true) => ("vs_gouraud_deformed", "fs_gouraud"),
-            (Shading::Phong, true) => ("vs_phong_deformed", "fs_phong"),
-        }
+        let vs = match (self.shading, self.deformed()) {
+            (Shading::Flat, false) => "vs_flat",
+            (Shading::Gouraud, false) => "vs_gouraud",
+            (Shading::Phong, false) => "vs_phong",
+            (Shading::Flat, true) => "vs_flat_deformed",
+            (Shading::Gouraud, true) => "vs_gouraud_deformed",
+            (Shading::Phong, true) => "vs_phong_deformed",
+        };
+        let fs = match (self.pass, self.shading) {
+            (Pass::PeelDepth { first: true }, _) => "fs_peel_first",
+            (Pass::PeelDepth { first: false }, _) => "fs_peel",
+            (Pass::WeightedAccum, Shading::Flat) => "fs_flat_weighted",
+            (Pass::WeightedAccum, Shading::Gouraud) => "fs_gouraud_weighted",
+            (Pass::WeightedAccum, Shading::Phong) => "fs_phong_weighted",
+            (_, Shading::Flat) => "fs_flat",
+            (_, Shading::Gouraud) => "fs_gouraud",
+            (_, Shading::Phong) => "fs_phong",
+        };
+        (vs, fs)
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 12] {
+    pub fn constants(&self) -> [(&'static str, f64); 13] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -333,6 +410,7 @@ impl PipelineKey {
             ("SPECULAR", flag(self.specular)),
             ("SKINNED", flag(self.skinned)),
             ("MORPHED", flag(self.morphed)),
+            ("PREMULTIPLIED", flag(self.alpha == Alpha::Premultiplied)),
             (
                 "ALPHA",
                 match self.alpha {
@@ -345,9 +423,9 @@ impl PipelineKey {
         ]
     }
 
-    fn label(&self) -> String {
+    pub(crate) fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}",
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}/{:?}",
             self.shading.name(),
             self.lighting,
             self.unlit,
@@ -358,16 +436,11 @@ impl PipelineKey {
             self.alpha,
             self.faces,
             self.skinned,
-            self.morphed
+            self.morphed,
+            self.pass
         )
     }
 }
-
-const SMOOTH_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4];
-const FLAT_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
-    0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3, 4 => Float32x2, 5 => Float32x4
-];
 
 /// Builds pipelines on demand and keeps them; holds the layouts they share.
 pub struct PipelineCache {
@@ -377,8 +450,12 @@ pub struct PipelineCache {
     pub(crate) texture_layout: wgpu::BindGroupLayout,
     /// Group 3 of deformed pipelines: a mesh's deformation data.
     pub(crate) deform_layout: wgpu::BindGroupLayout,
+    /// Group 4 of depth peeling's depth passes: the opaque depth and the previous layer.
+    pub(crate) peel_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     deformed_layout: wgpu::PipelineLayout,
+    peel_pipeline_layout: wgpu::PipelineLayout,
+    peel_deformed_layout: wgpu::PipelineLayout,
     /// By target format and key: switching a camera's output encoding back and forth
     /// builds each pipeline once per format.
     pipelines: HashMap<(wgpu::TextureFormat, PipelineKey), wgpu::RenderPipeline>,
@@ -485,14 +562,48 @@ impl PipelineCache {
             ],
             immediate_size: 0,
         });
+        // Depth targets read as unfilterable floats: GLSL has no `textureLoad` of a
+        // depth texture.
+        let depth_texture = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("peel"),
+            entries: &[depth_texture(0), depth_texture(1)],
+        });
+        let peel_layouts = |deform: Option<&wgpu::BindGroupLayout>, label| {
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[
+                    Some(&frame_layout),
+                    Some(&instance_layout),
+                    Some(&texture_layout),
+                    deform,
+                    Some(&peel_layout),
+                ],
+                immediate_size: 0,
+            })
+        };
+        let peel_pipeline_layout = peel_layouts(None, "lit/peel");
+        let peel_deformed_layout = peel_layouts(Some(&deform_layout), "lit/peel/deformed");
         Self {
             module,
             frame_layout,
             instance_layout,
             texture_layout,
             deform_layout,
+            peel_layout,
             layout,
             deformed_layout,
+            peel_pipeline_layout,
+            peel_deformed_layout,
             pipelines: HashMap::new(),
             format: COLOR_FORMAT,
         }
@@ -514,12 +625,13 @@ impl PipelineCache {
         if self.pipelines.contains_key(&(self.format, key)) {
             return false;
         }
-        let layout = if key.deformed() {
-            &self.deformed_layout
-        } else {
-            &self.layout
+        let layouts = Layouts {
+            lit: &self.layout,
+            deformed: &self.deformed_layout,
+            peel: &self.peel_pipeline_layout,
+            peel_deformed: &self.peel_deformed_layout,
         };
-        let pipeline = build_pipeline(device, &self.module, layout, key, self.format);
+        let pipeline = build_pipeline(device, &self.module, &layouts, key, self.format);
         self.pipelines.insert((self.format, key), pipeline);
         true
     }
@@ -545,103 +657,4 @@ impl PipelineCache {
     pub fn built_count(&self) -> usize {
         self.pipelines.len()
     }
-}
-
-fn build_pipeline(
-    device: &wgpu::Device,
-    module: &wgpu::ShaderModule,
-    layout: &wgpu::PipelineLayout,
-    key: PipelineKey,
-    format: wgpu::TextureFormat,
-) -> wgpu::RenderPipeline {
-    let (vs, fs) = key.entry_points();
-    let constants = key.constants();
-    let label = key.label();
-    let options = wgpu::PipelineCompilationOptions {
-        constants: &constants,
-        ..Default::default()
-    };
-    // The equations of `lucent_scene::AlphaMode`: the colour's factors apply to alpha too,
-    // except for Multiply.
-    let factors = match key.alpha {
-        Alpha::Opaque | Alpha::Mask => None,
-        // SPEC §4: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA).
-        Alpha::Blend => Some((
-            wgpu::BlendFactor::SrcAlpha,
-            wgpu::BlendFactor::OneMinusSrcAlpha,
-        )),
-        Alpha::Premultiplied => Some((wgpu::BlendFactor::One, wgpu::BlendFactor::OneMinusSrcAlpha)),
-        Alpha::Add => Some((wgpu::BlendFactor::SrcAlpha, wgpu::BlendFactor::One)),
-        Alpha::Multiply => Some((wgpu::BlendFactor::Dst, wgpu::BlendFactor::Zero)),
-    };
-    let blend = factors.map(|(src_factor, dst_factor)| {
-        let component = wgpu::BlendComponent {
-            src_factor,
-            dst_factor,
-            operation: wgpu::BlendOperation::Add,
-        };
-        wgpu::BlendState {
-            color: component,
-            // Multiply keeps the target's alpha; the others blend it like the colour.
-            alpha: if key.alpha == Alpha::Multiply {
-                wgpu::BlendComponent {
-                    src_factor: wgpu::BlendFactor::Zero,
-                    dst_factor: wgpu::BlendFactor::One,
-                    operation: wgpu::BlendOperation::Add,
-                }
-            } else {
-                component
-            },
-        }
-    });
-    let vertex_layout = match key.shading {
-        Shading::Flat => wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<FlatVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &FLAT_ATTRIBUTES,
-        },
-        Shading::Gouraud | Shading::Phong => wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<SmoothVertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &SMOOTH_ATTRIBUTES,
-        },
-    };
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(&label),
-        layout: Some(layout),
-        vertex: wgpu::VertexState {
-            module,
-            entry_point: Some(vs),
-            compilation_options: options.clone(),
-            buffers: &[Some(vertex_layout)],
-        },
-        primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
-            front_face: wgpu::FrontFace::Ccw,
-            cull_mode: key.faces.cull_mode(),
-            ..Default::default()
-        },
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            // Transparent draws test against depth but never write it (SPEC §4).
-            depth_write_enabled: Some(!key.alpha.is_blended()),
-            // Reversed-Z (see `lucent_scene::Camera::view`): nearer is greater.
-            depth_compare: Some(wgpu::CompareFunction::Greater),
-            stencil: Default::default(),
-            bias: Default::default(),
-        }),
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some(fs),
-            compilation_options: options,
-            targets: &[Some(wgpu::ColorTargetState {
-                format,
-                blend,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
 }

@@ -67,6 +67,13 @@ pub(crate) struct Visibility {
     pub culled: usize,
 }
 
+impl Visibility {
+    /// The camera's transparency mode this frame (once `cull_instances` ran).
+    pub fn mode(&self) -> Option<TransparencyMode> {
+        self.inputs.map(|i| i.mode)
+    }
+}
+
 /// This frame's instance slots in draw order: opaque groups, then the transparent
 /// order. Draws are ranges of it; the shader reads `instances[draw_list[i]]`.
 #[derive(Resource)]

@@ -13,6 +13,9 @@ pub(crate) struct RenderTarget {
     pub padded_row: u32,
     /// Colour format (linear or sRGB-encoding 8-bit RGBA).
     pub format: wgpu::TextureFormat,
+    /// Distinct per target made: what refers to its views (depth peeling's bind
+    /// groups) is rebuilt when it changes.
+    pub id: u64,
 }
 
 impl RenderTarget {
@@ -44,7 +47,8 @@ impl RenderTarget {
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            // Sampled by depth peeling's depth passes.
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         });
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
@@ -64,6 +68,10 @@ impl RenderTarget {
             readback,
             padded_row,
             format,
+            id: {
+                static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+                NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+            },
         }
     }
 }

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 /// Passes a frame can time (two timestamps each).
-const MAX_PASSES: u32 = 4;
+const MAX_PASSES: u32 = 48;
 const PENDING: u8 = 0;
 const MAPPED: u8 = 1;
 const FAILED: u8 = 2;

@@ -57,6 +57,40 @@ pub enum TransparencyMode {
     /// pane it covers), so it handles concave meshes the per-entity sort cannot, but not
     /// intersecting triangles; costs one draw per run of consecutive triangles.
     SortedTriangles,
+    /// Depth peeling (Everitt 2001): `layers` depth-only passes each find the nearest
+    /// transparent surface behind the previous one, per pixel; the layers are then
+    /// blended back to front, farthest first, each with its fragments' own equations.
+    /// Exact for up to `layers` layers per pixel (including intersecting and
+    /// interlocking surfaces); farther layers are dropped, and `FrameStats` reports
+    /// whether a frame had any. Costs `2 · layers + 1` passes over the transparent
+    /// draws. `layers` lies in `1..=MAX_PEEL_LAYERS`.
+    DepthPeeling {
+        /// Layers peeled per pixel.
+        layers: u32,
+    },
+    /// Weighted blended order-independent transparency (McGuire & Bavoil 2013): one
+    /// pass accumulates `Σ w·α·c`, `Σ w·α` and `Π (1 − α)` per pixel, a full-screen
+    /// pass composites `(Σ w·α·c / Σ w·α)·(1 − Π(1 − α)) + Π(1 − α)·dst`, with their
+    /// depth weight `w(z, α) = α · max(10⁻², 3·10³ · (1 − d)³)` (eq. 10), `d` the
+    /// conventional depth in [0, 1] (here `1 − d` is the reversed-Z value itself).
+    /// Order independent and approximate (exact for one layer); `Blend` and
+    /// `Premultiplied` materials only — `Add` and `Multiply`, order independent
+    /// themselves, are blended after it as under `Unsorted`.
+    WeightedBlended,
+}
+
+/// Most layers [`TransparencyMode::DepthPeeling`] peels.
+pub const MAX_PEEL_LAYERS: u32 = 16;
+
+impl TransparencyMode {
+    /// Whether the mode orders transparent draws itself (per entity or per triangle);
+    /// the others draw them in entity order.
+    pub fn sorts(self) -> bool {
+        matches!(
+            self,
+            TransparencyMode::SortedBackToFront | TransparencyMode::SortedTriangles
+        )
+    }
 }
 
 /// How the clamped colour is stored in the target (SPEC §1, §6).
@@ -222,6 +256,11 @@ impl Camera {
             <= 1e-12 * forward.length_squared() * self.up.length_squared().max(f32::MIN_POSITIVE)
         {
             return Err("camera up is zero or parallel to the viewing direction");
+        }
+        if let TransparencyMode::DepthPeeling { layers } = self.transparency
+            && !(1..=MAX_PEEL_LAYERS).contains(&layers)
+        {
+            return Err("DepthPeeling layers must lie in 1..=16");
         }
         Ok(())
     }

@@ -46,7 +46,7 @@ pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
 /// [`Children`] maintained on the parent.
 pub use bevy_ecs::hierarchy::{ChildOf, Children};
 pub use bounds::{WorldBounds, update_world_bounds};
-pub use camera::{Camera, OutputEncoding, Projection, TransparencyMode, View};
+pub use camera::{Camera, MAX_PEEL_LAYERS, OutputEncoding, Projection, TransparencyMode, View};
 pub use deform::{
     DeformError, MeshSkin, MorphTarget, MorphWeights, SkinPose, SkinnedMesh, update_skins,
 };

@@ -30,7 +30,7 @@ use image::RgbaImage;
 use lucent_reference::extract::{Snapshot, extract};
 use lucent_reference::lighting::shade;
 
-mod plot;
+pub(crate) mod plot;
 pub use plot::plot;
 
 /// A scene with an exact colour per pixel.

@@ -107,7 +107,7 @@ pub fn plot(
 }
 
 /// Makes a TrueType font available to plotters as "sans-serif" (once per process).
-fn register_font() -> Result<(), String> {
+pub(crate) fn register_font() -> Result<(), String> {
     static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     REGISTERED
         .get_or_init(|| {

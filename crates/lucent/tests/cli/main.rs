@@ -532,8 +532,34 @@ fn transparency_flag_reorders_the_transparent_entities() {
     // In the overlap (the centre): sorted = ½·red + ¼·blue, unsorted = ½·blue + ¼·red.
     let (s, u) = (sorted.get_pixel(16, 16).0, unsorted.get_pixel(16, 16).0);
     assert!(s[0] > s[2] && u[2] > u[0], "sorted {s:?}, unsorted {u:?}");
-    let bad = lucent(&["render", "panes.ron", "--transparency", "peeled"], &dir);
-    assert_eq!(bad.status.code(), Some(2));
+    // The order-independent modes get the order right too (two layers, both peeled).
+    for mode in ["depth-peeling", "depth-peeling:2", "weighted-blended"] {
+        let image = render(&["--transparency", mode], "oit.png");
+        let p = image.get_pixel(16, 16).0;
+        assert!(p[0] > p[2], "{mode}: {p:?}");
+    }
+    for bad in [
+        "peeled",
+        "depth-peeling:0",
+        "depth-peeling:17",
+        "depth-peeling:x",
+        "unsorted:2",
+    ] {
+        let out = lucent(
+            &[
+                "render",
+                "panes.ron",
+                "--transparency",
+                bad,
+                "--out",
+                "bad.png",
+            ],
+            &dir,
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {stderr}");
+        assert!(!dir.join("bad.png").exists(), "{bad} wrote an image");
+    }
 }
 
 #[test]
@@ -547,17 +573,26 @@ fn bench_transparency_quick_measures_every_mode_against_the_exact_answer() {
                 "--quick",
                 "--csv",
                 "transparency.csv",
+                "--plot",
+                "transparency.png",
                 "--backend",
                 &backend,
             ],
             &dir,
             &backend,
         );
-        // 5 scenes × 3 modes at 128².
+        // 5 scenes × 6 modes at 128².
         let rows: Vec<&str> = stdout.lines().filter(|l| l.contains("| 128² |")).collect();
-        assert_eq!(rows.len(), 15, "{backend}:\n{stdout}");
+        assert_eq!(rows.len(), 30, "{backend}:\n{stdout}");
         let csv = std::fs::read_to_string(dir.join("transparency.csv")).expect("csv");
-        assert_eq!(csv.lines().count(), 16, "{backend}: header + 15 rows");
+        assert_eq!(csv.lines().count(), 31, "{backend}: header + 30 rows");
+        let plot = image::open(dir.join("transparency.png")).expect("a PNG plot");
+        assert!(
+            plot.width() > 1000,
+            "{backend}: plot {}×{}",
+            plot.width(),
+            plot.height()
+        );
         // The share within 2/255 of the exact answer, by scene and mode.
         let within = |scene: &str, mode: &str| -> f64 {
             csv.lines()
@@ -569,8 +604,13 @@ fn bench_transparency_quick_measures_every_mode_against_the_exact_answer() {
         // Non-intersecting panes: sorting is exact, the spawn order is not.
         assert!(within("panes", "SortedBackToFront") >= 0.999, "{csv}");
         assert!(within("panes", "Unsorted") < 0.9, "{csv}");
-        // The concave sheet: only the per-triangle sort is exact.
+        // The concave sheet: the per-triangle sort and enough peeled layers are exact.
         assert!(within("concave", "SortedTriangles") >= 0.999, "{csv}");
+        assert!(within("concave", "DepthPeeling(6)") >= 0.999, "{csv}");
         assert!(within("concave", "SortedBackToFront") < 0.99, "{csv}");
+        // Intersecting planes: only peeling gets (nearly) every pixel right; two layers
+        // are not enough where more overlap.
+        assert!(within("crossed", "DepthPeeling(6)") >= 0.999, "{csv}");
+        assert!(within("crossed", "SortedBackToFront") < 0.9, "{csv}");
     }
 }

@@ -29,7 +29,7 @@
 //! | entity `transform` | identity: `translation (0,0,0)`, `rotation_degrees (0,0,0)`, `scale (1,1,1)` |
 //! | entity `material` | OpenGL's default: `ambient 0.2`, `diffuse 0.8`, `specular 0`, `shininess 0`, `Phong` |
 //! | material `alpha` / `alpha_mode` / `two_sided` | `1` / `Opaque` / `false` (`Blend`, `Premultiplied`, `Add`, `Multiply` draw it transparent with that blend equation; `Mask(cutoff)` alpha-tests it) |
-//! | `camera.transparency` | `SortedBackToFront` (or `Unsorted`, the lecture's fudge, or `SortedTriangles`: every transparent triangle back to front) |
+//! | `camera.transparency` | `SortedBackToFront` (or `Unsorted`, the lecture's fudge, or `SortedTriangles`: every transparent triangle back to front, or `DepthPeeling(layers: 4)`, or `WeightedBlended`) |
 //! | `Point(attenuation)`, `Spot(attenuation)` | `(1, 0, 0)`: `(k_c, k_l, k_q)` of `1/(k_c + k_l d + k_q d²)` |
 //! | `Spot(exponent)` (`cutoff_degrees` is required, in (0, 90]) | `0` |
 //! | material `lighting` | `Phong` (or `BlinnPhong`, `CookTorrance(roughness: 0.5, metallic: 0)`) |

@@ -1,0 +1,265 @@
+//! The transparent passes of the order-independent modes (targets in `oit.rs`).
+//!
+//! - `DepthPeeling { layers: K }`: K depth passes (layer k: the nearest fragment in
+//!   front of the opaque surface and behind layer k − 1, into depth target k), a count
+//!   pass (layer K + 1, counted by an occlusion query: fragments the K layers missed),
+//!   then K colour passes from the farthest layer to the nearest, each blending exactly
+//!   the fragments at its layer's depth (depth `Equal`) into the colour target with
+//!   their own blend equations — each step stored in the 8-bit target, as SPEC §4's
+//!   per-draw blending is.
+//! - `WeightedBlended`: an accumulation pass (depth tested against the opaque depth,
+//!   not written), a full-screen composite over the colour target, then the `Add` and
+//!   `Multiply` draws as they come.
+//!
+//! Every pass is timed under `transparent` (the timings add up).
+
+use crate::RenderError;
+use crate::oit::OitTargets;
+use crate::passes::{PassResources, account, record_draws};
+use crate::pipeline::{Alpha, Pass};
+use crate::resources::{DrawItem, missing};
+
+fn depth_attachment(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<f32>,
+) -> wgpu::RenderPassDepthStencilAttachment<'_> {
+    wgpu::RenderPassDepthStencilAttachment {
+        view,
+        depth_ops: Some(wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        }),
+        stencil_ops: None,
+    }
+}
+
+fn color_attachment(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+    Some(wgpu::RenderPassColorAttachment {
+        view,
+        depth_slice: None,
+        resolve_target: None,
+        ops: wgpu::Operations {
+            load,
+            store: wgpu::StoreOp::Store,
+        },
+    })
+}
+
+/// Depth peeling with `layers` layers (see the module docs).
+pub(crate) fn peel(
+    res: &mut PassResources,
+    oit: &mut OitTargets,
+    items: &[DrawItem],
+    base: u32,
+    layers: u32,
+) -> Result<(), RenderError> {
+    let PassResources {
+        device,
+        target,
+        pipelines,
+        mesh_buffers,
+        textures,
+        frame,
+        list,
+        encoder,
+        stats,
+        timer,
+    } = res;
+    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
+    let frame_group = frame
+        .bind_group
+        .as_ref()
+        .ok_or_else(|| missing("frame bind group"))?;
+    let instance_group = list
+        .bind_group
+        .as_ref()
+        .ok_or_else(|| missing("instance bind group"))?;
+    let peel = oit.peel.as_ref().ok_or_else(|| missing("peel targets"))?;
+    let overflow = oit.overflow.as_mut().ok_or_else(|| missing("peel query"))?;
+    let device = &device.0.device;
+    let encoder = encoder.0.get_or_insert_with(|| {
+        device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        })
+    });
+    let (pipelines, meshes, textures) = (&pipelines.0, &mesh_buffers.0, &textures.0);
+    for k in 0..=layers as usize {
+        let count = k == layers as usize;
+        let label = if count {
+            "transparent: peel count"
+        } else {
+            "transparent: peel depth"
+        };
+        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(depth_attachment(
+                &peel.layers[k].view,
+                wgpu::LoadOp::Clear(0.0),
+            )),
+            timestamp_writes: writes,
+            occlusion_query_set: count.then_some(&overflow.set),
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, frame_group, &[]);
+        pass.set_bind_group(1, instance_group, &[]);
+        pass.set_bind_group(4, &peel.groups[k], &[]);
+        if count {
+            pass.begin_occlusion_query(0);
+        }
+        let kind = Pass::PeelDepth { first: k == 0 };
+        let recorded = record_draws(&mut pass, items, base, kind, pipelines, meshes, textures)?;
+        if count {
+            pass.end_occlusion_query();
+        }
+        drop(pass);
+        account(stats, label, items.len(), recorded);
+    }
+    encoder.resolve_query_set(&overflow.set, 0..1, &overflow.resolve, 0);
+    encoder.copy_buffer_to_buffer(&overflow.resolve, 0, &overflow.readback, 0, 8);
+    overflow.pending = true;
+    for k in (0..layers as usize).rev() {
+        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("transparent: peel colour"),
+            color_attachments: &[color_attachment(&target.color_view, wgpu::LoadOp::Load)],
+            depth_stencil_attachment: Some(depth_attachment(
+                &peel.layers[k].view,
+                wgpu::LoadOp::Load,
+            )),
+            timestamp_writes: writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, frame_group, &[]);
+        pass.set_bind_group(1, instance_group, &[]);
+        let recorded = record_draws(
+            &mut pass,
+            items,
+            base,
+            Pass::PeelColor,
+            pipelines,
+            meshes,
+            textures,
+        )?;
+        drop(pass);
+        account(stats, "transparent: peel colour", items.len(), recorded);
+    }
+    Ok(())
+}
+
+/// Weighted blended OIT (see the module docs).
+pub(crate) fn weighted(
+    res: &mut PassResources,
+    oit: &OitTargets,
+    items: &[DrawItem],
+    base: u32,
+) -> Result<(), RenderError> {
+    let (accumulated, rest): (Vec<DrawItem>, Vec<DrawItem>) = items
+        .iter()
+        .cloned()
+        .partition(|i| matches!(i.key.alpha, Alpha::Blend | Alpha::Premultiplied));
+    if !accumulated.is_empty() {
+        let PassResources {
+            device,
+            target,
+            pipelines,
+            mesh_buffers,
+            textures,
+            frame,
+            list,
+            encoder,
+            stats,
+            timer,
+        } = &mut *res;
+        let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
+        let frame_group = frame
+            .bind_group
+            .as_ref()
+            .ok_or_else(|| missing("frame bind group"))?;
+        let instance_group = list
+            .bind_group
+            .as_ref()
+            .ok_or_else(|| missing("instance bind group"))?;
+        let weighted = oit
+            .weighted
+            .as_ref()
+            .ok_or_else(|| missing("weighted targets"))?;
+        let composite = oit
+            .composite(target.format)
+            .ok_or_else(|| missing("the composite pipeline"))?;
+        let device = &device.0.device;
+        let encoder = encoder.0.get_or_insert_with(|| {
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            })
+        });
+        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("transparent: weighted accumulation"),
+            color_attachments: &[
+                color_attachment(
+                    &weighted.accum.view,
+                    wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                ),
+                color_attachment(
+                    &weighted.alpha_accum.view,
+                    wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                ),
+                color_attachment(
+                    &weighted.revealage.view,
+                    wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                ),
+            ],
+            depth_stencil_attachment: Some(depth_attachment(
+                &target.depth_view,
+                wgpu::LoadOp::Load,
+            )),
+            timestamp_writes: writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, frame_group, &[]);
+        pass.set_bind_group(1, instance_group, &[]);
+        let recorded = record_draws(
+            &mut pass,
+            &accumulated,
+            base,
+            Pass::WeightedAccum,
+            &pipelines.0,
+            &mesh_buffers.0,
+            &textures.0,
+        )?;
+        drop(pass);
+        account(
+            stats,
+            "transparent: weighted accumulation",
+            accumulated.len(),
+            recorded,
+        );
+        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("transparent: weighted composite"),
+            color_attachments: &[color_attachment(&target.color_view, wgpu::LoadOp::Load)],
+            depth_stencil_attachment: None,
+            timestamp_writes: writes,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &weighted.group, &[]);
+        for pipeline in composite {
+            pass.set_pipeline(pipeline);
+            pass.draw(0..3, 0..1);
+        }
+        drop(pass);
+        stats.passes_run.push("transparent: weighted composite");
+    }
+    if !rest.is_empty() {
+        res.record("transparent", None, &rest, base)?;
+    }
+    Ok(())
+}
