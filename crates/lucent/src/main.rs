@@ -177,6 +177,16 @@ impl LightingArg {
     }
 }
 
+/// Appends the world's `FrameStats` as one JSON line.
+fn push_stats(world: &bevy_ecs::world::World, lines: &mut String) -> Result<(), Failure> {
+    let stats = Renderer::stats(world);
+    let line = serde_json::to_string(&stats)
+        .map_err(|e| Failure::other(format!("frame statistics: {e}")))?;
+    lines.push_str(&line);
+    lines.push('\n');
+    Ok(())
+}
+
 /// `--transparency`: a mode's kebab-case name, `depth-peeling` with an optional
 /// `:LAYERS`.
 fn parse_transparency(text: &str) -> Result<TransparencyMode, String> {
@@ -342,15 +352,16 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
                     orbit(&mut world, &mut camera0, frame, args.orbit);
                 }
                 renderer.render_frame(&mut world, args.width, args.height)?;
-                if args.stats.is_some() {
-                    let stats = Renderer::stats(&world);
-                    let line = serde_json::to_string(&stats)
-                        .map_err(|e| Failure::other(format!("frame statistics: {e}")))?;
-                    lines.push_str(&line);
-                    lines.push('\n');
+                // The last frame's line is written once it was read back (depth
+                // peeling's overflow count arrives then).
+                if args.stats.is_some() && frame + 1 < args.frames {
+                    push_stats(&world, &mut lines)?;
                 }
             }
             let image = renderer.read_image(&mut world)?;
+            if args.stats.is_some() {
+                push_stats(&world, &mut lines)?;
+            }
             let elapsed = start.elapsed();
             match args.stats.as_deref() {
                 Some(path) if path == std::path::Path::new("-") => print!("{lines}"),
