@@ -718,7 +718,8 @@ struct Weighted {
 };
 
 fn weighted(color: vec4<f32>, z: f32) -> Weighted {
-    let alpha = color.a;
+    // The float targets do not clamp as the 8-bit one does.
+    let alpha = clamp(color.a, 0.0, 1.0);
     var premultiplied = color.rgb * alpha;
     var value = alpha;
     if PREMULTIPLIED {

@@ -38,9 +38,11 @@ fn every_order_independent_mode_gives_the_lectures_answer() {
     ] {
         for quads in [green.clone() + &red, red.clone() + &green] {
             for (adapter, image) in render_each(&quads_scene(&quads, mode), 32, 32) {
+                // Alpha: 0.25·0.25 + 0.75·1 = 0.8125 → 207.
                 let p = image.get_pixel(16, 16).0;
                 assert!(
-                    channel_distance([p[0], p[1], p[2]], [64, 191, 0]) <= 1,
+                    channel_distance([p[0], p[1], p[2]], [64, 191, 0]) <= 1
+                        && p[3].abs_diff(207) <= 1,
                     "{mode} on {adapter}: {p:?}"
                 );
             }
@@ -60,17 +62,15 @@ fn depth_peeling_with_enough_layers_equals_the_exact_answer_on_intersecting_quad
             let image = renderer.render(&mut w, 64, 64).unwrap();
             let diff = lucent::compare::compare(&exact, &image).unwrap();
             let stats = Renderer::stats(&w);
-            let overflow = stats.peel_overflow.expect("the count pass was read back");
+            let dropped = stats.peel_overflow.expect("the count pass was read back");
             if exact_expected {
                 assert!(
                     diff.within_2 >= 0.999,
                     "{layers} layers on {}: {diff}",
                     backend.name()
                 );
-                assert_eq!(
-                    overflow, 0,
-                    "{layers} layers: nothing behind the last layer"
-                );
+                // (GL's query is conservative; llvmpipe's is exact.)
+                assert!(!dropped, "{layers} layers: nothing behind the last layer");
             } else {
                 // One layer drops the farther quad where they overlap: measurably wrong,
                 // and reported.
@@ -80,12 +80,12 @@ fn depth_peeling_with_enough_layers_equals_the_exact_answer_on_intersecting_quad
                     backend.name()
                 );
                 assert!(
-                    overflow > 0,
+                    dropped,
                     "1 layer on {}: overflow not reported",
                     backend.name()
                 );
             }
-            // 2K + 1 depth-test passes plus K colour passes: K + 1 depth, K colour.
+            // K + 1 depth passes (the last one finds what is left), K colour passes.
             let peel_passes = stats
                 .passes_run
                 .iter()
@@ -187,5 +187,69 @@ fn bad_peel_layer_counts_are_scene_errors() {
                 .contains("DepthPeeling layers must lie in 1..=16"),
             "{err}"
         );
+    }
+}
+
+#[test]
+fn every_blend_function_mixed_follows_the_reference_in_each_order_independent_mode() {
+    // Blend, Premultiplied, Add and Multiply quads overlapping over an opaque one, in
+    // both order-independent modes (weighted blending draws Add and Multiply after its
+    // composite), against the reference's model of each; and a resize and a mode
+    // switch between frames leave nothing stale.
+    let quads = |mode: &str| {
+        let pane = |x: f32, y: f32, z: f32, color: &str, alpha_mode: &str| {
+            format!(
+                "(mesh: Quad(width: 1.6, height: 1.6), transform: (translation: ({x}, {y}, {z})),
+                  material: (ambient: {color}, diffuse: (0.0, 0.0, 0.0), alpha: 0.6, alpha_mode: {alpha_mode})),"
+            )
+        };
+        let opaque = "(mesh: Quad(width: 4.0, height: 4.0), material: (ambient: (0.3, 0.5, 0.7), diffuse: (0.0, 0.0, 0.0))),";
+        quads_scene(
+            &format!(
+                "{opaque}{}{}{}{}",
+                pane(-0.4, 0.3, 0.5, "(0.9, 0.2, 0.1)", "Blend"),
+                pane(0.4, 0.3, 1.0, "(0.3, 0.3, 0.1)", "Premultiplied"),
+                pane(-0.4, -0.3, 1.5, "(0.2, 0.6, 0.2)", "Add"),
+                pane(0.4, -0.3, 2.0, "(0.9, 0.8, 0.5)", "Multiply"),
+            ),
+            mode,
+        )
+    };
+    for mode in [
+        "DepthPeeling(layers: 4)",
+        "DepthPeeling(layers: 2)",
+        "WeightedBlended",
+    ] {
+        check_against_reference(&format!("mixed-{mode}"), || world(&quads(mode)), 48, 48);
+    }
+    for backend in backends() {
+        let mut renderer = Renderer::new(gpu(backend));
+        let mut w = world(&quads("DepthPeeling(layers: 1)"));
+        // An unread peeling frame, then a resize: the count of the read frame is its own.
+        renderer.render_frame(&mut w, 40, 40).unwrap();
+        let image = renderer.render(&mut w, 48, 48).unwrap();
+        assert_eq!(
+            Renderer::stats(&w).peel_overflow,
+            Some(true),
+            "{}",
+            backend.name()
+        );
+        let expected = lucent_reference::render(&w, 48, 48).unwrap();
+        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        assert!(diff.within_2 >= 0.999, "{}: {diff}", backend.name());
+        // Switched to weighted blending: no peeling count any more.
+        for mut c in w.query::<&mut lucent_scene::Camera>().iter_mut(&mut w) {
+            c.transparency = lucent_scene::TransparencyMode::WeightedBlended;
+        }
+        let image = renderer.render(&mut w, 48, 48).unwrap();
+        assert_eq!(
+            Renderer::stats(&w).peel_overflow,
+            None,
+            "{}",
+            backend.name()
+        );
+        let expected = lucent_reference::render(&w, 48, 48).unwrap();
+        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        assert!(diff.within_2 >= 0.999, "{}: {diff}", backend.name());
     }
 }

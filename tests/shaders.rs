@@ -110,14 +110,16 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
     // 3 × 4 × 6 × 3. Deformed (the *_deformed entry points): 3 shading × (skinned,
     // morphed, both) × 3 alpha modes (opaque, mask, blend) × 3 face modes × with or
     // without a diffuse texture, under Phong with every light kind.
-    // Order-independent passes: 3 shading × 3 face modes × with or without a diffuse
-    // texture × plain or skinned × (4 blended alpha modes × 3 peeling passes + 2 of
-    // them weighted-accumulated).
+    // Order-independent passes: depth peeling's depth passes by shading × faces ×
+    // plain or skinned × first layer or not (materials share them); its colour pass
+    // and weighted accumulation by 3 shading × 3 faces × with or without a diffuse
+    // texture × plain or skinned × 4 (colour) or 2 (weighted) blended alpha modes.
     assert_eq!(
         checked,
         3 * (2 * 2 + 1) * 8 * 4 * 6 * 3
             + 3 * 4 * 6 * 3
             + 3 * 3 * 3 * 3 * 2
-            + 3 * 3 * 2 * 2 * (4 * 3 + 2)
+            + 3 * 3 * 2 * 2
+            + 3 * 3 * 2 * 2 * (4 + 2)
     );
 }

@@ -247,6 +247,9 @@ pub struct TransparencyCell {
     pub max_error: u8,
     /// Share of pixels within 2/255 of the exact answer.
     pub within_2: f64,
+    /// Depth peeling: whether the last frame dropped fragments behind its last layer
+    /// (`FrameStats::peel_overflow`); `None` for the other modes.
+    pub peel_overflow: Option<bool>,
 }
 
 /// Renders `scene` in `mode` at `size²` (`warmup` + `frames` frames) and compares the
@@ -267,6 +270,7 @@ pub fn measure(
             reason,
         })?;
     let timed = time_frames(renderer, &mut world, size, size, warmup, frames)?;
+    let peel_overflow = Renderer::stats(&world).peel_overflow;
     let diffs = crate::compare::pixel_differences(exact, &timed.image);
     let n = diffs.len().max(1) as f64;
     Ok(TransparencyCell {
@@ -276,17 +280,27 @@ pub fn measure(
         mean_error: diffs.iter().map(|&d| d as f64).sum::<f64>() / n,
         max_error: diffs.iter().copied().max().unwrap_or(0),
         within_2: diffs.iter().filter(|&&d| d <= 2).count() as f64 / n,
+        peel_overflow,
         timed,
     })
 }
 
 /// The table header of [`TransparencyCell::row`].
-pub const TABLE_HEADER: &str = "| scene | mode | size | triangles | frame ms | timed by | CPU µs | mean err (1/255) | max err (1/255) | within 2/255 |\n|---|---|---:|---:|---:|---|---:|---:|---:|---:|";
+pub const TABLE_HEADER: &str = "| scene | mode | size | triangles | frame ms | timed by | CPU µs | mean err (1/255) | max err (1/255) | layers dropped | within 2/255 |\n|---|---|---:|---:|---:|---|---:|---:|---:|---|---:|";
 
 /// The CSV header of [`TransparencyCell::csv`].
-pub const CSV_HEADER: &str = "scene,mode,size,triangles,frame_ms,timed_by,wall_ms,cpu_us,mean_error_255,max_error_255,within_2";
+pub const CSV_HEADER: &str = "scene,mode,size,triangles,frame_ms,timed_by,wall_ms,cpu_us,mean_error_255,max_error_255,peel_overflow,within_2";
 
 impl TransparencyCell {
+    /// `yes`/`no` for depth peeling (whether layers were dropped), `-` otherwise.
+    fn dropped(&self) -> &'static str {
+        match self.peel_overflow {
+            Some(true) => "yes",
+            Some(false) => "no",
+            None => "-",
+        }
+    }
+
     fn timed_by(&self) -> &'static str {
         if self.timed.gpu_timed { "gpu" } else { "wall" }
     }
@@ -294,7 +308,7 @@ impl TransparencyCell {
     /// One Markdown table row.
     pub fn row(&self) -> String {
         format!(
-            "| {} | {} | {}² | {} | {:.4} | {} | {:.0} | {:.3} | {} | {:.2} % |",
+            "| {} | {} | {}² | {} | {:.4} | {} | {:.0} | {:.3} | {} | {} | {:.2} % |",
             self.scene.name(),
             mode_name(self.mode),
             self.size,
@@ -304,6 +318,7 @@ impl TransparencyCell {
             self.timed.cpu_us,
             self.mean_error,
             self.max_error,
+            self.dropped(),
             100.0 * self.within_2
         )
     }
@@ -311,7 +326,7 @@ impl TransparencyCell {
     /// One CSV line.
     pub fn csv(&self) -> String {
         format!(
-            "{},{},{},{},{:.4},{},{:.4},{:.0},{:.4},{},{:.6}",
+            "{},{},{},{},{:.4},{},{:.4},{:.0},{:.4},{},{},{:.6}",
             self.scene.name(),
             mode_name(self.mode),
             self.size,
@@ -322,6 +337,7 @@ impl TransparencyCell {
             self.timed.cpu_us,
             self.mean_error,
             self.max_error,
+            self.dropped(),
             self.within_2
         )
     }

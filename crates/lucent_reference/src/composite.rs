@@ -15,8 +15,9 @@
 //!   the premultiplied colour and `w = α · max(10⁻², 3·10³ · z³)`, `z` the reversed-Z
 //!   depth —, composited once as `dst ← (1 − R)·A/B + R·dst`, the alpha likewise with
 //!   `Σ w·α·v` for `A` (`v`: α for `Blend`, 1 for `Premultiplied`, what each equation
-//!   blends into the target's alpha), stored; then the `Add` and `Multiply` fragments in
-//!   draw order, each step stored.
+//!   blends into the target's alpha), stored (the alpha in two steps, `R·alpha` then
+//!   `+ (1 − R)·V/B`, as the GPU's two composite draws store it); then the `Add` and
+//!   `Multiply` fragments in draw order, each step stored.
 
 use crate::extract::Snapshot;
 use crate::raster::TargetEncoding;
@@ -104,9 +105,14 @@ pub(crate) fn resolve(s: &Snapshot, fragments: &mut [Fragment], opaque: [f64; 4]
             }
             if any && r < 1.0 {
                 let coverage = 1.0 - r;
-                let next: [f64; 4] =
-                    std::array::from_fn(|c| coverage * a[c] / b.max(1e-5) + r * color[c]);
-                color = std::array::from_fn(|c| stored(c, next[c]));
+                let alpha_before = color[3];
+                color = std::array::from_fn(|c| {
+                    stored(c, coverage * a[c] / b.max(1e-5) + r * color[c])
+                });
+                // The GPU writes the alpha in two draws, `R·alpha` then `+ (1 − R)·V/B`,
+                // each stored in the target.
+                let scaled = stored(3, r * alpha_before);
+                color[3] = stored(3, scaled + coverage * a[3] / b.max(1e-5));
             }
             // Order independent themselves: drawn after, in draw order.
             let mut rest: Vec<&Fragment> = fragments

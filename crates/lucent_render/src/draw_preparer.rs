@@ -30,14 +30,16 @@ impl DrawPreparer<'_> {
         self.meshes.as_deref().and_then(|m| m.get(handle))
     }
 
-    /// Makes sure the mesh stream, texture and pipeline of a draw exist; `record` names
-    /// the entity in errors.
+    /// Makes sure the mesh stream, texture and (when `pipeline`) the pipeline of a draw
+    /// exist; `record` names the entity in errors. Draws that only the
+    /// order-independent passes record build their pass variants in `prepare_oit`.
     pub(crate) fn prepare(
         &mut self,
         record: &InstanceRecord,
         key: PipelineKey,
         mesh: MeshHandle,
         texture: TextureSet,
+        pipeline: bool,
     ) -> Result<(), RenderError> {
         let gpu = &self.device.0;
         let entity = || format!("{}", record.entity);
@@ -102,7 +104,7 @@ impl DrawPreparer<'_> {
                 return Err(missing("a texture of the draw's set"));
             }
         }
-        if self.pipelines.0.ensure(&gpu.device, key) {
+        if pipeline && self.pipelines.0.ensure(&gpu.device, key) {
             self.stats.pipelines_created += 1;
         }
         Ok(())

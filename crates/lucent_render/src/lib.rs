@@ -234,8 +234,9 @@ impl Renderer {
         let overflow = world
             .get_resource_mut::<oit::OitTargets>()
             .and_then(|mut oit| oit.overflow.as_mut().and_then(|q| q.read(&self.gpu.device)));
-        if let (Some(count), Some(mut stats)) = (overflow, world.get_resource_mut::<FrameStats>()) {
-            stats.peel_overflow = Some(count);
+        if let (Some(dropped), Some(mut stats)) = (overflow, world.get_resource_mut::<FrameStats>())
+        {
+            stats.peel_overflow = Some(dropped);
         }
         self.gpu.check_errors()?;
         Ok(image)

@@ -93,8 +93,10 @@ impl OverflowQuery {
         }
     }
 
-    /// Waits for the frame that wrote the query and returns its count.
-    pub fn read(&mut self, device: &wgpu::Device) -> Option<u64> {
+    /// Waits for the frame that wrote the query and returns whether any sample passed
+    /// (its value is nonzero iff one did; Vulkan's imprecise and GL's conservative
+    /// queries give no exact count).
+    pub fn read(&mut self, device: &wgpu::Device) -> Option<bool> {
         if !std::mem::take(&mut self.pending) {
             return None;
         }
@@ -104,7 +106,7 @@ impl OverflowQuery {
         let value = slice
             .get_mapped_range()
             .ok()
-            .map(|bytes| u64::from_le_bytes(bytes[..8].try_into().unwrap_or([0; 8])));
+            .map(|bytes| u64::from_le_bytes(bytes[..8].try_into().unwrap_or([0; 8])) != 0);
         self.readback.unmap();
         value
     }

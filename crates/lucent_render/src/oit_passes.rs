@@ -2,7 +2,7 @@
 //!
 //! - `DepthPeeling { layers: K }`: K depth passes (layer k: the nearest fragment in
 //!   front of the opaque surface and behind layer k − 1, into depth target k), a count
-//!   pass (layer K + 1, counted by an occlusion query: fragments the K layers missed),
+//!   pass (layer K + 1 under an occlusion query: whether the K layers missed any),
 //!   then K colour passes from the farthest layer to the nearest, each blending exactly
 //!   the fragments at its layer's depth (depth `Equal`) into the colour target with
 //!   their own blend equations — each step stored in the 8-bit target, as SPEC §4's
@@ -11,7 +11,22 @@
 //!   not written), a full-screen composite over the colour target, then the `Add` and
 //!   `Multiply` draws as they come.
 //!
-//! Every pass is timed under `transparent` (the timings add up).
+//! Every pass is timed under `transparent` (the timings add up), and every pass's draws
+//! count in `FrameStats` (`draws`, `instances`, `triangles`): depth peeling submits
+//! the transparent draws 2K + 1 times.
+//!
+//! Depth peeling's colour passes find their layer with depth `Equal`, so they rely on
+//! the depth and colour pipelines of a draw placing its vertices bit-identically (the
+//! same vertex code and stage constants). WGSL's `@invariant` would guarantee it, but
+//! declaring it changed lavapipe's Gouraud lighting at a singular configuration (the
+//! light at the eye, `tests/hardening.rs`), so it is not declared: the equality holds
+//! on lavapipe and llvmpipe (every peeling test) and is not proven for other drivers.
+//!
+//! Limits: weighted blending accumulates in half floats, so about 20 layers of weight
+//! near the maximum (fragments close to the near plane) overflow to infinity; beyond
+//! about 32 × the near distance the weight is at its floor and the mode is a plain
+//! average. A transparent fragment exactly on the far plane (depth 0, the value empty
+//! layers hold) is blended once per empty layer when peeling.
 
 use crate::RenderError;
 use crate::oit::OitTargets;
@@ -257,6 +272,7 @@ pub(crate) fn weighted(
         }
         drop(pass);
         stats.passes_run.push("transparent: weighted composite");
+        stats.draws += composite.len();
     }
     if !rest.is_empty() {
         res.record("transparent", None, &rest, base)?;

@@ -214,9 +214,20 @@ impl PipelineKey {
         }
     }
 
-    /// This key in `pass`.
+    /// This key in `pass`. Depth peeling's depth passes write no colour, so their
+    /// keys keep only what places a vertex (shading — the vertex stream —, faces,
+    /// deformation): every material shares one depth pipeline.
     pub fn in_pass(mut self, pass: Pass) -> Self {
         self.pass = pass;
+        if let Pass::PeelDepth { .. } = pass {
+            self.lighting = LightingModel::Phong;
+            self.unlit = true;
+            self.lights = LightKinds::NONE;
+            self.textured = false;
+            self.emissive_textured = false;
+            self.specular = false;
+            self.alpha = Alpha::Blend;
+        }
         self
     }
 

@@ -297,7 +297,7 @@ pub(crate) fn queue_opaque(
             group.key = Some(key);
             group.mesh = record.mesh;
             group.texture = record.texture;
-            preparer.prepare(record, key, record.mesh, record.texture)?;
+            preparer.prepare(record, key, record.mesh, record.texture, true)?;
         }
         let depth = view_depth(&view, record.bounds.center());
         group.members.push((depth, slot));
@@ -472,6 +472,16 @@ pub(crate) fn queue_transparent(
     }
     list.transparent.clear();
     phase.0.clear();
+    // Whether the main-pass pipeline of a draw is used: not under depth peeling, and
+    // under weighted blending only for Add and Multiply (see `oit_passes.rs`).
+    let main = |key: PipelineKey| match mode {
+        TransparencyMode::DepthPeeling { .. } => false,
+        TransparencyMode::WeightedBlended => !matches!(
+            key.alpha,
+            crate::pipeline::Alpha::Blend | crate::pipeline::Alpha::Premultiplied
+        ),
+        _ => true,
+    };
     // Whether the last draw may grow by the next instance (not one of a two-sided pair).
     let mut open = false;
     let mut last_class = u32::MAX;
@@ -492,15 +502,15 @@ pub(crate) fn queue_transparent(
         let front = record.draw_key(kinds.0);
         if record.two_sided {
             let back = record.back_key(kinds.0);
-            preparer.prepare(record, back, record.mesh, record.texture)?;
-            preparer.prepare(record, front, record.mesh, record.texture)?;
+            preparer.prepare(record, back, record.mesh, record.texture, main(back))?;
+            preparer.prepare(record, front, record.mesh, record.texture, main(front))?;
             for key in [back, front] {
                 push_draws(&mut phase.0, key, record.mesh, record.texture, i, 1, true);
             }
             open = false;
             continue;
         }
-        preparer.prepare(record, front, record.mesh, record.texture)?;
+        preparer.prepare(record, front, record.mesh, record.texture, main(front))?;
         push_draws(&mut phase.0, front, record.mesh, record.texture, i, 1, true);
         open = true;
     }

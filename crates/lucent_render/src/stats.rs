@@ -101,11 +101,12 @@ pub struct FrameStats {
     pub passes_run: Vec<&'static str>,
     /// Passes not recorded, each as `"name: reason"`.
     pub passes_skipped: Vec<String>,
-    /// Depth peeling: transparent fragments behind the last peeled layer (dropped), as
-    /// the count pass's occlusion query found them — on Vulkan the number of samples, on
-    /// GL 1 if there were any (its query is boolean). Read by `Renderer::read_image`;
-    /// `None` for other modes and for frames not read back.
-    pub peel_overflow: Option<u64>,
+    /// Depth peeling: whether any transparent fragment lay behind the last peeled layer
+    /// (and was dropped), from the count pass's occlusion query. GL's query is
+    /// conservative (it may say yes when nothing was dropped); Vulkan's is exact about
+    /// zero. Read by `Renderer::read_image`; `None` for other modes and for frames not
+    /// read back.
+    pub peel_overflow: Option<bool>,
     /// CPU time of each render system this frame, µs, by system name.
     pub cpu_us: Timings,
     /// GPU time of each pass, µs, from timestamp queries; `None` where the adapter has

@@ -103,7 +103,7 @@ pub(crate) fn queue_sorted_triangles(
         if record.two_sided {
             key.faces = Faces::Both;
         }
-        preparer.prepare(record, key, record.mesh, record.texture)?;
+        preparer.prepare(record, key, record.mesh, record.texture, true)?;
         draws.push(DrawItem {
             key,
             mesh: record.mesh,

@@ -82,17 +82,6 @@ pub enum TransparencyMode {
 /// Most layers [`TransparencyMode::DepthPeeling`] peels.
 pub const MAX_PEEL_LAYERS: u32 = 16;
 
-impl TransparencyMode {
-    /// Whether the mode orders transparent draws itself (per entity or per triangle);
-    /// the others draw them in entity order.
-    pub fn sorts(self) -> bool {
-        matches!(
-            self,
-            TransparencyMode::SortedBackToFront | TransparencyMode::SortedTriangles
-        )
-    }
-}
-
 /// How the clamped colour is stored in the target (SPEC §1, §6).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize)]
 pub enum OutputEncoding {
