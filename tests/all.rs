@@ -6,6 +6,7 @@
 //! - `sampling`: sRGB textures and output, samplers and mipmaps, the level of detail (GPU);
 //! - `gltf_lights`: glTF light falloff and cones, the infinite far plane (GPU);
 //! - `gltf`: every glTF sample renders on every backend, several against the reference, models in scene files (GPU);
+//! - `examples`: every example's headless frame against the reference, the game by scripted input (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
 //! - `lighting_probe`: property tests of lit.wgsl's lighting (compute pass) against the f64 reference (GPU);
@@ -26,6 +27,7 @@ mod accuracy;
 mod analytic;
 mod assets;
 mod deform;
+mod examples;
 mod frame;
 mod gltf;
 mod gltf_lights;

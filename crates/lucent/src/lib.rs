@@ -20,6 +20,7 @@ pub use lucent_render as render;
 pub use lucent_scene as scene;
 
 pub mod accuracy;
+pub mod app;
 pub mod bench;
 pub mod compare;
 pub mod model;

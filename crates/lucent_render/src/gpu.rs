@@ -134,6 +134,44 @@ impl GpuContext {
         })
     }
 
+    /// Opens a device that can present to `window` (a winit window, say), with the
+    /// surface made for it: the instance knows the window's display, and only adapters
+    /// that support the surface are considered (the best of them, as [`GpuContext::new`]
+    /// picks). Also returns the adapter, which the surface's capabilities need.
+    pub fn for_window<W>(
+        choice: BackendChoice,
+        window: W,
+    ) -> Result<(Self, wgpu::Surface<'static>, wgpu::Adapter), RenderError>
+    where
+        W: wgpu::WindowHandle + wgpu::wgt::WgpuHasDisplayHandle + Clone + 'static,
+    {
+        let mut last = String::from("no adapter");
+        for backends in choice.backends() {
+            let mut desc =
+                wgpu::InstanceDescriptor::new_with_display_handle(Box::new(window.clone()));
+            desc.backends = backends;
+            let instance = wgpu::Instance::new(desc);
+            let surface = match instance.create_surface(window.clone()) {
+                Ok(surface) => surface,
+                Err(e) => {
+                    last = e.to_string();
+                    continue;
+                }
+            };
+            let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+            adapters.retain(|a| a.is_surface_supported(&surface));
+            adapters.sort_by_key(|a| preference(a.get_info().device_type));
+            if let Some(adapter) = adapters.into_iter().next() {
+                let gpu = Self::from_adapter(&adapter)?;
+                return Ok((gpu, surface, adapter));
+            }
+            last = format!("no {backends:?} adapter can present to the window");
+        }
+        Err(RenderError::NoAdapter {
+            backend: format!("{} ({last})", choice.name()),
+        })
+    }
+
     fn from_adapter(adapter: &wgpu::Adapter) -> Result<Self, RenderError> {
         let summary = summary(adapter);
         let downlevel = adapter.get_downlevel_capabilities();

@@ -263,6 +263,16 @@ impl Renderer {
         self.read_image(world)
     }
 
+    /// The colour target of the last frame rendered into `world` (`Rgba8Unorm`, or
+    /// `Rgba8UnormSrgb` for an sRGB camera), for presenting it: a window blits it to
+    /// its surface. Wait for the frame (or submit after it on the same queue) first.
+    pub fn color_target(world: &World) -> Option<&wgpu::Texture> {
+        world
+            .get_resource::<Target>()
+            .and_then(|t| t.0.as_ref())
+            .map(|t| &t.color)
+    }
+
     /// Statistics of the last frame rendered into `world`.
     pub fn stats(world: &World) -> FrameStats {
         world

@@ -1,0 +1,382 @@
+//! [`App`]: a loop, a clock, input and a place for a game's own systems, around the
+//! scene world and the renderer.
+//!
+//! ```no_run
+//! use lucent::app::{App, Update};
+//! use lucent::scene::{Camera, Material, Meshes, PointLight, Shading, Transform, primitives};
+//! use lucent::scene::glam::{Quat, Vec3};
+//!
+//! let mut app = App::new();
+//! let world = app.world_mut();
+//! let cube = world.resource_mut::<Meshes>().add(primitives::cube(1.0).unwrap());
+//! world.spawn((cube, Material::colored(Vec3::new(0.8, 0.3, 0.2), Shading::Flat), Transform::IDENTITY));
+//! world.spawn(PointLight::new(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
+//! world.spawn(Camera::default());
+//! app.add_systems(Update, |time: bevy_ecs::prelude::Res<lucent::app::Time>,
+//!                          mut q: bevy_ecs::prelude::Query<&mut Transform>| {
+//!     for mut t in &mut q {
+//!         t.rotation = Quat::from_rotation_y(time.elapsed() as f32);
+//!     }
+//! });
+//! let image = app.run_headless(60).unwrap();
+//! ```
+//!
+//! A frame ([`App::step`]): the clock advances by the frame's time; the `FixedUpdate`
+//! schedule runs once per whole fixed step accumulated (at most
+//! [`MAX_FIXED_STEPS_PER_FRAME`], so a stall cannot snowball); then `Update`; then the
+//! camera controllers; then the renderer's frame; then the input's one-frame states and
+//! the world's change trackers are cleared, so change detection is per frame, as in
+//! Bevy. Headless runs ([`App::run_headless`]) step by exactly `1 / fps` seconds, so
+//! they are deterministic; windowed runs ([`App::run`], `window.rs`) by the wall clock.
+
+mod controllers;
+mod input;
+mod time;
+mod window;
+
+pub use controllers::{FlyController, MAX_PITCH, OrbitController, fly_cameras, orbit_cameras};
+pub use input::{Input, Key, MouseButton};
+pub use time::{Time, WindowSize};
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel};
+use bevy_ecs::system::ScheduleSystem;
+use image::RgbaImage;
+use lucent_render::{BackendChoice, GpuContext, RenderError, Renderer};
+use lucent_scene::{Meshes, Textures};
+
+/// The schedule run once per frame, before the frame is drawn.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Update;
+
+/// The schedule run once per fixed step ([`Time::fixed_step`]), before `Update`.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct FixedUpdate;
+
+/// Most fixed steps one frame runs; time beyond them is dropped.
+pub const MAX_FIXED_STEPS_PER_FRAME: u32 = 8;
+
+/// Why an app could not run.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AppError {
+    /// A frame failed to render (no GPU, an invalid component, …).
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// No window can be opened here: no display, or the windowing system refused.
+    #[error("cannot open a window: {0} (run headless instead, e.g. `--headless out.png`)")]
+    NoWindow(String),
+    /// A setting is out of range.
+    #[error("{0}")]
+    BadSetting(String),
+}
+
+/// The game loop around a scene world: see the module docs.
+pub struct App {
+    world: World,
+    update: Schedule,
+    fixed: Schedule,
+    controllers: Schedule,
+    accumulator: f32,
+    size: (u32, u32),
+    title: String,
+    vsync: bool,
+    backend: BackendChoice,
+    renderer: Option<Renderer>,
+    close_on_escape: bool,
+    frame_limit: Option<u64>,
+}
+
+impl Default for App {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl App {
+    /// An app with an empty world holding the mesh and texture stores, [`Time`] (fixed
+    /// step 1/60 s), [`Input`] and [`WindowSize`] (640 × 480).
+    pub fn new() -> Self {
+        let mut world = World::new();
+        world.insert_resource(Meshes::default());
+        world.insert_resource(Textures::default());
+        world.insert_resource(Time::default());
+        world.insert_resource(Input::default());
+        world.insert_resource(WindowSize {
+            width: 640,
+            height: 480,
+        });
+        let mut controllers = Schedule::default();
+        controllers.add_systems((orbit_cameras, fly_cameras));
+        Self {
+            world,
+            update: Schedule::new(Update),
+            fixed: Schedule::new(FixedUpdate),
+            controllers,
+            accumulator: 0.0,
+            size: (640, 480),
+            title: "Lucent".into(),
+            vsync: true,
+            backend: BackendChoice::Auto,
+            renderer: None,
+            close_on_escape: true,
+            frame_limit: None,
+        }
+    }
+
+    /// The world: spawn entities and insert resources here.
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// The world, read only.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Adds systems to [`Update`] or [`FixedUpdate`].
+    pub fn add_systems<M>(
+        &mut self,
+        schedule: impl ScheduleLabel,
+        systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
+    ) -> &mut Self {
+        let label = schedule.intern();
+        if label == FixedUpdate.intern() {
+            self.fixed.add_systems(systems);
+        } else {
+            self.update.add_systems(systems);
+        }
+        self
+    }
+
+    /// Sets the fixed step, seconds (positive and finite).
+    pub fn set_fixed_step(&mut self, seconds: f32) -> Result<&mut Self, AppError> {
+        if !(seconds > 0.0 && seconds.is_finite()) {
+            return Err(AppError::BadSetting(format!(
+                "the fixed step must be a positive number of seconds, not {seconds}"
+            )));
+        }
+        self.world.resource_mut::<Time>().set_fixed_step(seconds);
+        Ok(self)
+    }
+
+    /// Sets the image (window) size, pixels (each side at least 1).
+    pub fn set_size(&mut self, width: u32, height: u32) -> Result<&mut Self, AppError> {
+        if width == 0 || height == 0 {
+            return Err(AppError::BadSetting(format!(
+                "the size must be at least 1×1, not {width}×{height}"
+            )));
+        }
+        self.size = (width, height);
+        self.world.insert_resource(WindowSize { width, height });
+        Ok(self)
+    }
+
+    /// The window title.
+    pub fn set_title(&mut self, title: impl Into<String>) -> &mut Self {
+        self.title = title.into();
+        self
+    }
+
+    /// Whether a window waits for the display's refresh (default on).
+    pub fn set_vsync(&mut self, vsync: bool) -> &mut Self {
+        self.vsync = vsync;
+        self
+    }
+
+    /// Whether Escape closes the window (default on).
+    pub fn set_close_on_escape(&mut self, close: bool) -> &mut Self {
+        self.close_on_escape = close;
+        self
+    }
+
+    /// Closes the window after `frames` frames (smoke tests, recordings); `None` runs
+    /// until it is closed.
+    pub fn set_frame_limit(&mut self, frames: Option<u64>) -> &mut Self {
+        self.frame_limit = frames;
+        self
+    }
+
+    /// The last frame's image, read back from the renderer (after [`App::step`] or a
+    /// windowed run); waits for it.
+    pub fn read_image(&mut self) -> Result<RgbaImage, AppError> {
+        let mut renderer = self
+            .renderer
+            .take()
+            .ok_or_else(|| AppError::BadSetting("nothing has been rendered yet".into()))?;
+        let image = renderer.read_image(&mut self.world);
+        self.renderer = Some(renderer);
+        Ok(image?)
+    }
+
+    /// Which GPU backend to render with (default: Vulkan, else GL, or `WGPU_BACKEND`).
+    pub fn set_backend(&mut self, backend: BackendChoice) -> &mut Self {
+        self.backend = backend;
+        self
+    }
+
+    /// Runs the game logic of one frame of `delta` seconds (without drawing it): the
+    /// fixed steps due, `Update`, the camera controllers.
+    pub fn update(&mut self, delta: f32) {
+        let delta = if delta.is_finite() {
+            delta.max(0.0)
+        } else {
+            0.0
+        };
+        let step = {
+            let mut time = self.world.resource_mut::<Time>();
+            time.begin_frame(delta);
+            time.fixed_step()
+        };
+        self.accumulator += delta;
+        let mut steps = 0;
+        while self.accumulator >= step && steps < MAX_FIXED_STEPS_PER_FRAME {
+            self.accumulator -= step;
+            steps += 1;
+            self.fixed.run(&mut self.world);
+            self.world.resource_mut::<Time>().count_fixed_step();
+        }
+        if steps == MAX_FIXED_STEPS_PER_FRAME {
+            self.accumulator = self.accumulator.min(step);
+        }
+        self.update.run(&mut self.world);
+        self.controllers.run(&mut self.world);
+    }
+
+    /// Ends a frame: the input's one-frame states and the change trackers are cleared.
+    pub fn end_frame(&mut self) {
+        self.world.resource_mut::<Input>().end_frame();
+        self.world.clear_trackers();
+    }
+
+    /// One whole frame of `delta` seconds: [`App::update`], the renderer's frame (not
+    /// waited for), [`App::end_frame`].
+    pub fn step(&mut self, delta: f32) -> Result<(), AppError> {
+        self.update(delta);
+        let (width, height) = self.size;
+        self.renderer()?;
+        if let Some(renderer) = self.renderer.as_mut() {
+            renderer.render_frame(&mut self.world, width, height)?;
+        }
+        self.end_frame();
+        Ok(())
+    }
+
+    /// The renderer, opened on first use.
+    pub fn renderer(&mut self) -> Result<&mut Renderer, AppError> {
+        if self.renderer.is_none() {
+            self.renderer = Some(Renderer::new(GpuContext::new(self.backend)?));
+        }
+        self.renderer
+            .as_mut()
+            .ok_or_else(|| AppError::BadSetting("no renderer".into()))
+    }
+
+    /// Renders `frames` frames offscreen, each `1/60` s apart, and returns the last
+    /// one (deterministic: the same app gives the same image).
+    pub fn run_headless(&mut self, frames: u32) -> Result<RgbaImage, AppError> {
+        self.run_headless_at(frames, 60.0)
+    }
+
+    /// [`App::run_headless`] at `fps` frames per second of app time.
+    pub fn run_headless_at(&mut self, frames: u32, fps: f32) -> Result<RgbaImage, AppError> {
+        if frames == 0 || !(fps > 0.0 && fps.is_finite()) {
+            return Err(AppError::BadSetting(format!(
+                "a headless run needs at least one frame and a positive frame rate, not {frames} at {fps}"
+            )));
+        }
+        for frame in 0..frames {
+            self.step(if frame == 0 { 0.0 } else { 1.0 / fps })?;
+        }
+        self.read_image()
+    }
+
+    /// Runs an example program's app from its command line: `--headless OUT.png`
+    /// renders `--frames N` frames (default 120) offscreen and writes the last one (a
+    /// PNG, written whole or not at all); otherwise a window opens (`--frames N` closes
+    /// it after N frames). `--backend vulkan|gl|auto` picks the GPU. Returns the exit
+    /// status: 0, 2 for bad arguments or no display, 1 for other failures, with one
+    /// line on stderr naming the problem.
+    pub fn run_example(
+        mut self,
+        name: &str,
+        args: impl IntoIterator<Item = String>,
+    ) -> std::process::ExitCode {
+        use std::process::ExitCode;
+        let mut headless: Option<std::path::PathBuf> = None;
+        let mut frames: Option<u32> = None;
+        let mut args = args.into_iter();
+        let fail = |message: String, code: u8| {
+            eprintln!("{name}: error: {message}");
+            ExitCode::from(code)
+        };
+        while let Some(arg) = args.next() {
+            let mut value = |flag: &str| args.next().ok_or_else(|| format!("{flag} needs a value"));
+            let parsed: Result<(), String> = match arg.as_str() {
+                "--headless" => value("--headless").map(|v| headless = Some(v.into())),
+                "--frames" => value("--frames").and_then(|v| {
+                    v.parse::<u32>()
+                        .ok()
+                        .filter(|&n| n > 0)
+                        .map(|n| frames = Some(n))
+                        .ok_or_else(|| format!("--frames `{v}`: a positive whole number"))
+                }),
+                "--backend" => value("--backend").and_then(|v| {
+                    let choice = match v.as_str() {
+                        "vulkan" => BackendChoice::Vulkan,
+                        "gl" => BackendChoice::Gl,
+                        "auto" => BackendChoice::Auto,
+                        other => {
+                            return Err(format!("--backend `{other}`: use vulkan, gl or auto"));
+                        }
+                    };
+                    self.backend = choice;
+                    Ok(())
+                }),
+                "--help" | "-h" => {
+                    println!(
+                        "usage: {name} [--headless OUT.png] [--frames N] [--backend vulkan|gl|auto]"
+                    );
+                    return ExitCode::SUCCESS;
+                }
+                other => Err(format!("unknown argument `{other}` (try --help)")),
+            };
+            if let Err(message) = parsed {
+                return fail(message, 2);
+            }
+        }
+        match headless {
+            Some(out) => {
+                if let Err(e) = crate::require_png(&out) {
+                    return fail(e.to_string(), 2);
+                }
+                let frames = frames.unwrap_or(120);
+                match self.run_headless(frames) {
+                    Ok(image) => match crate::write_png(&image, &out) {
+                        Ok(()) => {
+                            println!("{name}: {frames} frames; wrote {}", out.display());
+                            ExitCode::SUCCESS
+                        }
+                        Err(e) => fail(e.to_string(), 2),
+                    },
+                    Err(AppError::BadSetting(m)) => fail(m, 2),
+                    Err(e) => fail(e.to_string(), 1),
+                }
+            }
+            None => {
+                self.set_frame_limit(frames.map(u64::from));
+                match self.run() {
+                    Ok(_) => ExitCode::SUCCESS,
+                    Err(e @ AppError::NoWindow(_)) => fail(e.to_string(), 2),
+                    Err(e) => fail(e.to_string(), 1),
+                }
+            }
+        }
+    }
+
+    /// Opens a window and runs until it is closed (or the frame limit), then returns
+    /// the app, so its world (and [`App::read_image`], the last frame) can be inspected.
+    pub fn run(self) -> Result<App, AppError> {
+        window::run(self)
+    }
+}

@@ -1,0 +1,460 @@
+//! [`App::run`](super::App::run): a winit 0.30 window presenting the renderer's frames.
+//!
+//! Each frame: the wall-clock delta drives [`App::update`](super::App::update), the
+//! renderer draws into its offscreen target at the window's size, and `shaders/blit.wgsl`
+//! copies it pixel for pixel to the surface, whose format follows the camera's output
+//! encoding (a non-sRGB format for `Linear`, sRGB for `Srgb`), so the window shows the
+//! bytes a headless run writes. Resizing resizes both; closing the window (or Escape
+//! when [`App::set_close_on_escape`](super::App::set_close_on_escape)) ends the loop.
+//! Keyboard, mouse buttons, cursor and wheel feed [`Input`]. Without a display the run
+//! fails with [`AppError::NoWindow`] before anything is drawn.
+
+use super::{App, AppError, Input, Key, MouseButton};
+use lucent_render::{GpuContext, Renderer};
+use std::sync::Arc;
+use std::time::Instant;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+const BLIT_WGSL: &str = include_str!("../../../../shaders/blit.wgsl");
+
+/// What a window's frames need once it exists.
+struct Presenter {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    adapter: wgpu::Adapter,
+    config: Option<wgpu::SurfaceConfiguration>,
+    layout: wgpu::BindGroupLayout,
+    module: wgpu::ShaderModule,
+    /// The blit pipeline for the surface's current format.
+    pipeline: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
+}
+
+struct Runner {
+    app: App,
+    presenter: Option<Presenter>,
+    last: Option<Instant>,
+    error: Option<AppError>,
+}
+
+pub(super) fn run(mut app: App) -> Result<App, AppError> {
+    let has_display = ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()));
+    if !has_display {
+        return Err(AppError::NoWindow(
+            "neither DISPLAY nor WAYLAND_DISPLAY is set".into(),
+        ));
+    }
+    let event_loop = EventLoop::new().map_err(|e| AppError::NoWindow(e.to_string()))?;
+    event_loop.set_control_flow(ControlFlow::Poll);
+    app.renderer = None;
+    let mut runner = Runner {
+        app,
+        presenter: None,
+        last: None,
+        error: None,
+    };
+    event_loop
+        .run_app(&mut runner)
+        .map_err(|e| AppError::NoWindow(e.to_string()))?;
+    match runner.error {
+        Some(error) => Err(error),
+        None => Ok(runner.app),
+    }
+}
+
+impl Runner {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, error: AppError) {
+        self.error.get_or_insert(error);
+        event_loop.exit();
+    }
+
+    fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), AppError> {
+        let (width, height) = self.app.size;
+        let attributes = Window::default_attributes()
+            .with_title(self.app.title.clone())
+            .with_inner_size(winit::dpi::PhysicalSize::new(width, height));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| AppError::NoWindow(e.to_string()))?,
+        );
+        let (gpu, surface, adapter) = GpuContext::for_window(self.app.backend, window.clone())?;
+        let device = &gpu.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("blit.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(BLIT_WGSL.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blit"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            }],
+        });
+        self.app.renderer = Some(Renderer::new(gpu));
+        self.presenter = Some(Presenter {
+            window,
+            surface,
+            adapter,
+            config: None,
+            layout,
+            module,
+            pipeline: None,
+        });
+        Ok(())
+    }
+
+    /// One frame: update, render offscreen, blit to the surface, present.
+    fn frame(&mut self) -> Result<(), AppError> {
+        let now = Instant::now();
+        let delta = self
+            .last
+            .map_or(0.0, |last| now.duration_since(last).as_secs_f32());
+        self.last = Some(now);
+        let Some(presenter) = self.presenter.as_mut() else {
+            return Ok(());
+        };
+        let size = presenter.window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            // Minimised: the game still runs, nothing is drawn.
+            self.app.update(delta);
+            self.app.end_frame();
+            return Ok(());
+        }
+        if self.app.size != (size.width, size.height) {
+            self.app.set_size(size.width, size.height)?;
+        }
+        self.app.update(delta);
+        let (width, height) = self.app.size;
+        let renderer = self
+            .app
+            .renderer
+            .as_mut()
+            .ok_or_else(|| AppError::BadSetting("no renderer".into()))?;
+        renderer.render_frame(&mut self.app.world, width, height)?;
+        let gpu = renderer.gpu().clone();
+        let target = Renderer::color_target(&self.app.world)
+            .ok_or_else(|| AppError::BadSetting("no frame to present".into()))?;
+        // The surface follows the target: its size, and sRGB-ness (the camera's output).
+        let format = surface_format(&presenter.surface, &presenter.adapter, target.format())?;
+        let present_mode = if self.app.vsync {
+            wgpu::PresentMode::AutoVsync
+        } else {
+            wgpu::PresentMode::AutoNoVsync
+        };
+        let reconfigure = presenter.config.as_ref().is_none_or(|c| {
+            c.width != width
+                || c.height != height
+                || c.format != format
+                || c.present_mode != present_mode
+        });
+        if reconfigure {
+            let config = wgpu::SurfaceConfiguration {
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                format,
+                width,
+                height,
+                present_mode,
+                desired_maximum_frame_latency: 2,
+                alpha_mode: wgpu::CompositeAlphaMode::Auto,
+                view_formats: Vec::new(),
+                color_space: Default::default(),
+            };
+            presenter.surface.configure(&gpu.device, &config);
+            presenter.config = Some(config);
+        }
+        if presenter
+            .pipeline
+            .as_ref()
+            .is_none_or(|(f, _)| *f != format)
+        {
+            presenter.pipeline = Some((format, blit_pipeline(&gpu.device, presenter, format)));
+        }
+        let frame = match presenter.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(frame)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => frame,
+            // Skipped: try again next frame (reconfiguring when outdated or lost).
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                presenter.config = None;
+                self.app.end_frame();
+                return Ok(());
+            }
+            _ => {
+                self.app.end_frame();
+                return Ok(());
+            }
+        };
+        let source = target.create_view(&Default::default());
+        let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("blit"),
+            layout: &presenter.layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&source),
+            }],
+        });
+        let view = frame.texture.create_view(&Default::default());
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("present"),
+            });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("present"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if let Some((_, pipeline)) = &presenter.pipeline {
+                pass.set_pipeline(pipeline);
+            }
+            pass.set_bind_group(0, &group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        gpu.queue.submit([encoder.finish()]);
+        presenter.window.pre_present_notify();
+        gpu.queue.present(frame);
+        gpu.check_errors()?;
+        let stats = Renderer::stats(&self.app.world);
+        presenter.window.set_title(&format!(
+            "{} — {} draws, {} triangles, {:.0} µs CPU",
+            self.app.title,
+            stats.draws,
+            stats.triangles,
+            stats.cpu_us.total()
+        ));
+        self.app.end_frame();
+        Ok(())
+    }
+}
+
+/// The surface format for a target of `target` format: the same sRGB-ness, preferring
+/// the target's own format.
+fn surface_format(
+    surface: &wgpu::Surface<'_>,
+    adapter: &wgpu::Adapter,
+    target: wgpu::TextureFormat,
+) -> Result<wgpu::TextureFormat, AppError> {
+    let caps = surface.get_capabilities(adapter);
+    let srgb = target.is_srgb();
+    caps.formats
+        .iter()
+        .copied()
+        .find(|&f| f == target)
+        .or_else(|| {
+            caps.formats.iter().copied().find(|f| {
+                f.is_srgb() == srgb
+                    && matches!(
+                        f.remove_srgb_suffix(),
+                        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Rgba8Unorm
+                    )
+            })
+        })
+        .ok_or_else(|| {
+            AppError::NoWindow(format!(
+                "the window offers no 8-bit {} format (it offers {:?})",
+                if srgb { "sRGB" } else { "linear" },
+                caps.formats
+            ))
+        })
+}
+
+fn blit_pipeline(
+    device: &wgpu::Device,
+    presenter: &Presenter,
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("blit"),
+        bind_group_layouts: &[Some(&presenter.layout)],
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("blit"),
+        layout: Some(&layout),
+        vertex: wgpu::VertexState {
+            module: &presenter.module,
+            entry_point: Some("vs_fullscreen"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: None,
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &presenter.module,
+            entry_point: Some("fs_blit"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+impl ApplicationHandler for Runner {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.presenter.is_none()
+            && let Err(e) = self.open(event_loop)
+        {
+            self.fail(event_loop, e);
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        let input = &mut *self.app.world.resource_mut::<Input>();
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::KeyboardInput { event, .. } => {
+                if let PhysicalKey::Code(code) = event.physical_key
+                    && let Some(key) = key_of(code)
+                {
+                    match event.state {
+                        ElementState::Pressed => input.press(key),
+                        ElementState::Released => input.release(key),
+                    }
+                    if key == Key::Escape && self.app.close_on_escape {
+                        event_loop.exit();
+                    }
+                }
+            }
+            WindowEvent::MouseInput { state, button, .. } => {
+                let button = match button {
+                    winit::event::MouseButton::Left => Some(MouseButton::Left),
+                    winit::event::MouseButton::Right => Some(MouseButton::Right),
+                    winit::event::MouseButton::Middle => Some(MouseButton::Middle),
+                    _ => None,
+                };
+                if let Some(button) = button {
+                    match state {
+                        ElementState::Pressed => input.press_button(button),
+                        ElementState::Released => input.release_button(button),
+                    }
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                input.move_cursor(Some(glam::Vec2::new(position.x as f32, position.y as f32)))
+            }
+            WindowEvent::CursorLeft { .. } => input.move_cursor(None),
+            WindowEvent::MouseWheel { delta, .. } => input.scroll(match delta {
+                MouseScrollDelta::LineDelta(_, y) => y,
+                MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+            }),
+            WindowEvent::Focused(false) => input.release_all(),
+            WindowEvent::RedrawRequested => {
+                if let Err(e) = self.frame() {
+                    self.fail(event_loop, e);
+                    return;
+                }
+                if let Some(limit) = self.app.frame_limit
+                    && self.app.world.resource::<super::Time>().frame() >= limit
+                {
+                    event_loop.exit();
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _: &ActiveEventLoop) {
+        if let Some(presenter) = &self.presenter {
+            presenter.window.request_redraw();
+        }
+    }
+}
+
+fn key_of(code: KeyCode) -> Option<Key> {
+    use KeyCode as C;
+    Some(match code {
+        C::KeyA => Key::A,
+        C::KeyB => Key::B,
+        C::KeyC => Key::C,
+        C::KeyD => Key::D,
+        C::KeyE => Key::E,
+        C::KeyF => Key::F,
+        C::KeyG => Key::G,
+        C::KeyH => Key::H,
+        C::KeyI => Key::I,
+        C::KeyJ => Key::J,
+        C::KeyK => Key::K,
+        C::KeyL => Key::L,
+        C::KeyM => Key::M,
+        C::KeyN => Key::N,
+        C::KeyO => Key::O,
+        C::KeyP => Key::P,
+        C::KeyQ => Key::Q,
+        C::KeyR => Key::R,
+        C::KeyS => Key::S,
+        C::KeyT => Key::T,
+        C::KeyU => Key::U,
+        C::KeyV => Key::V,
+        C::KeyW => Key::W,
+        C::KeyX => Key::X,
+        C::KeyY => Key::Y,
+        C::KeyZ => Key::Z,
+        C::Digit0 => Key::Digit0,
+        C::Digit1 => Key::Digit1,
+        C::Digit2 => Key::Digit2,
+        C::Digit3 => Key::Digit3,
+        C::Digit4 => Key::Digit4,
+        C::Digit5 => Key::Digit5,
+        C::Digit6 => Key::Digit6,
+        C::Digit7 => Key::Digit7,
+        C::Digit8 => Key::Digit8,
+        C::Digit9 => Key::Digit9,
+        C::ArrowLeft => Key::Left,
+        C::ArrowRight => Key::Right,
+        C::ArrowUp => Key::Up,
+        C::ArrowDown => Key::Down,
+        C::Space => Key::Space,
+        C::Enter => Key::Enter,
+        C::Escape => Key::Escape,
+        C::Tab => Key::Tab,
+        C::Backspace => Key::Backspace,
+        C::ShiftLeft => Key::ShiftLeft,
+        C::ShiftRight => Key::ShiftRight,
+        C::ControlLeft => Key::ControlLeft,
+        C::ControlRight => Key::ControlRight,
+        C::AltLeft => Key::AltLeft,
+        C::AltRight => Key::AltRight,
+        C::F1 => Key::F1,
+        C::F2 => Key::F2,
+        C::F3 => Key::F3,
+        C::F4 => Key::F4,
+        C::F5 => Key::F5,
+        C::F6 => Key::F6,
+        C::F7 => Key::F7,
+        C::F8 => Key::F8,
+        C::F9 => Key::F9,
+        C::F10 => Key::F10,
+        C::F11 => Key::F11,
+        C::F12 => Key::F12,
+        _ => return None,
+    })
+}

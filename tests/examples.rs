@@ -1,0 +1,173 @@
+//! The examples are tests too: each runs headless for a few frames on every required
+//! backend and its last frame is compared with the reference renderer (SPEC §5); the
+//! game's logic is driven by scripted input; the window opens under Xvfb where one is
+//! installed (`.ci/run` installs it).
+
+use crate::support::accuracy::{MAX_OFF_EDGE, MIN_SHARE_WITHIN, WITHIN};
+use crate::support::backends;
+use lucent::app::{App, Input, Key};
+
+#[path = "../crates/lucent/examples/shared/flat_shaded_cube.rs"]
+mod flat_shaded_cube;
+#[path = "../crates/lucent/examples/shared/game.rs"]
+mod game;
+#[path = "../crates/lucent/examples/shared/gouraud_vs_phong.rs"]
+mod gouraud_vs_phong;
+#[path = "../crates/lucent/examples/shared/lights.rs"]
+mod lights;
+#[path = "../crates/lucent/examples/shared/transparency.rs"]
+mod transparency;
+
+/// Runs `build`'s app headless for `frames` frames on every backend and holds the
+/// last frame to SPEC §5 against the reference renderer's image of the final world.
+fn check_example(name: &str, build: impl Fn(&mut App), frames: u32, size: (u32, u32)) {
+    for backend in backends() {
+        let mut app = App::new();
+        app.set_size(size.0, size.1).unwrap();
+        app.set_backend(backend);
+        build(&mut app);
+        let image = app
+            .run_headless(frames)
+            .unwrap_or_else(|e| panic!("{name} on {}: {e}", backend.name()));
+        let expected = lucent_reference::render(app.world(), size.0, size.1)
+            .unwrap_or_else(|e| panic!("{name}: reference: {e}"));
+        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        let edges = expected.edge_mask();
+        let per_pixel = lucent::compare::pixel_differences(&expected.rgba, &image);
+        let off_edge = per_pixel
+            .iter()
+            .zip(&edges)
+            .filter(|&(&d, &edge)| d > MAX_OFF_EDGE && !edge)
+            .count();
+        let within =
+            per_pixel.iter().filter(|&&d| d <= WITHIN).count() as f64 / per_pixel.len() as f64;
+        if within < MIN_SHARE_WITHIN || off_edge > 0 {
+            let dir = crate::support::output_dir(&format!("example-{name}-{}", backend.name()));
+            image.save(dir.join("actual.png")).ok();
+            expected.rgba.save(dir.join("expected.png")).ok();
+            panic!(
+                "{name} on {}: {diff}; {off_edge} pixels > {MAX_OFF_EDGE}/255 off edges (images in {})",
+                backend.name(),
+                dir.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn every_example_renders_its_last_headless_frame_as_the_reference_does() {
+    check_example("flat_shaded_cube", flat_shaded_cube::build, 30, (160, 120));
+    check_example("gouraud_vs_phong", gouraud_vs_phong::build, 45, (192, 96));
+    check_example("transparency", transparency::build, 5, (160, 120));
+    check_example("lights", |app| lights::build(app).unwrap(), 3, (200, 125));
+    check_example("game", game::build, 40, (160, 120));
+}
+
+#[test]
+fn the_examples_animate_their_scenes() {
+    // The cube has turned and the light has moved after a second of app time: the
+    // last frames differ from the first (so the comparisons above see animated
+    // worlds, not the first frame).
+    for build in [
+        flat_shaded_cube::build as fn(&mut App),
+        gouraud_vs_phong::build,
+    ] {
+        let mut first = App::new();
+        build(&mut first);
+        first.update(0.0);
+        let a = lucent_reference::render(first.world(), 64, 48).unwrap();
+        let mut later = App::new();
+        build(&mut later);
+        for _ in 0..60 {
+            later.update(1.0 / 60.0);
+            later.end_frame();
+        }
+        let b = lucent_reference::render(later.world(), 64, 48).unwrap();
+        let diff = lucent::compare::compare(&a.rgba, &b.rgba).unwrap();
+        assert!(diff.within_2 < 0.99, "{diff}");
+    }
+    // T switches the transparency example to the unsorted order for one press.
+    let mut app = App::new();
+    transparency::build(&mut app);
+    app.world_mut().resource_mut::<Input>().press(Key::T);
+    app.update(1.0 / 60.0);
+    app.end_frame();
+    let mode = |app: &mut App| {
+        let w = app.world_mut();
+        w.query::<&lucent::scene::Camera>()
+            .single(w)
+            .unwrap()
+            .transparency
+    };
+    assert_eq!(mode(&mut app), lucent::scene::TransparencyMode::Unsorted);
+    app.update(1.0 / 60.0); // still held: not a new press
+    app.end_frame();
+    assert_eq!(mode(&mut app), lucent::scene::TransparencyMode::Unsorted);
+}
+
+/// Plays the game headlessly (no GPU): `pilot` chooses the keys held each fixed step.
+fn play(pilot: impl Fn(&game::Game) -> Option<Key>, steps: u32) -> game::Game {
+    let mut app = App::new();
+    game::build(&mut app);
+    let mut held: Option<Key> = None;
+    for _ in 0..steps {
+        let want = pilot(app.world().resource::<game::Game>());
+        let mut input = app.world_mut().resource_mut::<Input>();
+        if want != held {
+            if let Some(k) = held {
+                input.release(k);
+            }
+            if let Some(k) = want {
+                input.press(k);
+            }
+            held = want;
+        }
+        // One frame of exactly one fixed step.
+        app.update(app.world().resource::<lucent::app::Time>().fixed_step());
+        app.end_frame();
+    }
+    app.world().resource::<game::Game>().clone()
+}
+
+#[test]
+fn the_game_is_won_by_steering_through_every_gap_and_lost_by_flying_straight() {
+    use game::{GATES, SPACING, SPEED, State};
+    // Long enough to reach the last gate: distance = SPEED · steps / 60.
+    let steps = ((SPACING * (GATES as f32 + 1.0) / SPEED) * 60.0) as u32;
+    // A pilot that steers towards the next gap.
+    let pilot = |g: &game::Game| {
+        let k = g.next_gate()?;
+        let error = g.gaps[k] - g.x;
+        if error > 0.05 {
+            Some(Key::Right)
+        } else if error < -0.05 {
+            Some(Key::Left)
+        } else {
+            None
+        }
+    };
+    let won = play(pilot, steps);
+    assert_eq!(won.state, State::Won, "{won:?}");
+    assert_eq!(won.score as usize, GATES);
+    // Deterministic: the same input gives the same state, to the bit.
+    assert_eq!(play(pilot, steps), won);
+    // Flying straight: through every gap whose span holds x = 0, lost at the first that
+    // does not (worked out from the course itself).
+    let course = game::Game::new();
+    let first_miss = course
+        .gaps
+        .iter()
+        .position(|&gap| gap.abs() + game::SHIP > game::GAP)
+        .expect("the course has a gate off the centre line");
+    let straight = play(|_| None, steps);
+    assert_eq!(straight.state, State::Lost, "{straight:?}");
+    assert_eq!(straight.score as usize, first_miss);
+    assert_eq!(straight.x, 0.0);
+    // It stops where it hit: at gate first_miss's distance (within one step).
+    let at = SPACING * (first_miss + 1) as f32;
+    assert!(
+        (straight.distance - at).abs() <= SPEED / 60.0 + 1e-4,
+        "{}",
+        straight.distance
+    );
+}
