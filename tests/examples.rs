@@ -171,3 +171,90 @@ fn the_game_is_won_by_steering_through_every_gap_and_lost_by_flying_straight() {
         straight.distance
     );
 }
+
+#[test]
+fn a_window_opens_draws_resizes_and_closes_under_xvfb() {
+    // Each backend in its own Xvfb (xvfb-run), running `window_child` below in a child
+    // process of this test binary: a missing xvfb-run fails, never skips.
+    let exe = std::env::current_exe().expect("the test binary");
+    for backend in backends() {
+        let out = std::process::Command::new("xvfb-run")
+            .args(["-a", "-s", "-screen 0 1024x768x24"])
+            .arg(&exe)
+            .args([
+                "examples::window_child",
+                "--exact",
+                "--ignored",
+                "--test-threads=1",
+            ])
+            .env("LUCENT_TEST_BACKENDS", backend.name())
+            .output()
+            .unwrap_or_else(|e| panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)"));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.success() && stdout.contains("1 passed"),
+            "{}: the windowed run failed ({:?}):\n{stdout}\n{stderr}",
+            backend.name(),
+            out.status
+        );
+    }
+}
+
+#[test]
+#[ignore = "run inside Xvfb by a_window_opens_draws_resizes_and_closes_under_xvfb"]
+fn window_child() {
+    use bevy_ecs::prelude::*;
+    use lucent::app::{Time, Update, WindowSize};
+    let backend = backends()[0];
+    let setup = |app: &mut App, size: (u32, u32)| {
+        app.set_size(size.0, size.1).unwrap();
+        app.set_backend(backend);
+        flat_shaded_cube::build(app);
+    };
+    let mut app = App::new();
+    setup(&mut app, (160, 120));
+    app.set_frame_time(Some(1.0 / 60.0))
+        .set_window_screenshots(true)
+        .set_frame_limit(Some(24));
+    // At frame 10 the game asks for a bigger window.
+    app.add_systems(Update, |time: Res<Time>, mut size: ResMut<WindowSize>| {
+        if time.frame() == 10 {
+            *size = WindowSize {
+                width: 200,
+                height: 150,
+            };
+        }
+    });
+    let mut app = app.run().expect("a windowed run");
+    assert_eq!(app.world().resource::<Time>().frame(), 24);
+    let offscreen = app.read_image().unwrap();
+    assert_eq!(
+        offscreen.dimensions(),
+        (200, 150),
+        "the frames followed the resize"
+    );
+    // What a headless run of as many frames at that size draws…
+    let mut headless = App::new();
+    setup(&mut headless, (200, 150));
+    let image = headless.run_headless(24).unwrap();
+    let diff = lucent::compare::compare(&image, &offscreen).unwrap();
+    assert!(
+        diff.within_2 >= MIN_SHARE_WITHIN,
+        "{}: {diff}",
+        backend.name()
+    );
+    // …is exactly what the window shows, where its surface can be read back (Vulkan;
+    // wgpu's GL surfaces offer no COPY_SRC).
+    match app.window_screenshot() {
+        Some(shot) => {
+            assert_eq!(shot.dimensions(), (200, 150));
+            assert!(shot == &offscreen, "window and offscreen target differ");
+            println!(
+                "window screenshot equals the headless frame on {}",
+                backend.name()
+            );
+        }
+        None => assert_eq!(backend.name(), "gl", "only GL surfaces cannot be read back"),
+    }
+}

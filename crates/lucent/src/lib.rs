@@ -26,6 +26,7 @@ pub mod compare;
 pub mod model;
 mod output;
 pub mod transparency;
+pub mod view;
 pub use output::{OutputError, require_png, write_png, write_text};
 
 use bevy_ecs::world::World;

@@ -34,6 +34,10 @@ enum Command {
     /// Print what a glTF model holds: entities, meshes, triangles, materials, textures,
     /// lights, cameras and its rest-pose bounds.
     Inspect(InspectArgs),
+    /// Open a scene file or glTF model in a window: orbit camera (drag, arrows,
+    /// wheel), 1/2/3 flat/Gouraud/Phong (0: the file's), T the next transparency mode;
+    /// the file is reloaded when it changes (a broken file keeps the last good scene).
+    View(ViewArgs),
     /// List the graphics adapters wgpu finds.
     Info,
     /// Compare two images: share of pixels within 1/255 and 2/255, max difference,
@@ -42,6 +46,46 @@ enum Command {
     /// Benchmarks (a table on stdout).
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+#[derive(clap::Args)]
+struct ViewArgs {
+    /// The scene file (.ron) or glTF model (.gltf, .glb).
+    path: PathBuf,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Close after this many frames (for scripted runs).
+    #[arg(long)]
+    frames: Option<u64>,
+    /// Window width and height in pixels.
+    #[arg(long, default_value_t = 960)]
+    width: u32,
+    /// Window height in pixels.
+    #[arg(long, default_value_t = 640)]
+    height: u32,
+}
+
+fn view(args: ViewArgs) -> Result<(), Failure> {
+    let choice = match args.backend {
+        Backend::Vulkan => BackendChoice::Vulkan,
+        Backend::Gl => BackendChoice::Gl,
+        Backend::Auto => BackendChoice::Auto,
+        Backend::Reference => {
+            return Err(Failure::input(
+                "lucent view needs a GPU backend (vulkan, gl or auto)",
+            ));
+        }
+    };
+    let mut app = lucent::view::viewer(&args.path).map_err(Failure::input)?;
+    app.set_size(args.width, args.height)
+        .map_err(Failure::input)?;
+    app.set_backend(choice).set_frame_limit(args.frames);
+    match app.run() {
+        Ok(_) => Ok(()),
+        Err(e @ lucent::app::AppError::NoWindow(_)) => Err(Failure::input(e)),
+        Err(e) => Err(Failure::other(e)),
+    }
 }
 
 #[derive(clap::Args)]
@@ -269,6 +313,7 @@ fn main() -> ExitCode {
         }),
         Some(Command::Render(args)) => render(args),
         Some(Command::Inspect(args)) => inspect(args),
+        Some(Command::View(args)) => view(args),
         Some(Command::Info) => info(),
         Some(Command::Diff(args)) => diff(args),
         Some(Command::Bench(command)) => bench_commands::run(command),

@@ -36,7 +36,7 @@ mod window;
 
 pub use controllers::{FlyController, MAX_PITCH, OrbitController, fly_cameras, orbit_cameras};
 pub use input::{Input, Key, MouseButton};
-pub use time::{Time, WindowSize};
+pub use time::{Time, WindowSize, WindowStatus};
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel};
@@ -85,6 +85,9 @@ pub struct App {
     renderer: Option<Renderer>,
     close_on_escape: bool,
     frame_limit: Option<u64>,
+    frame_time: Option<f32>,
+    screenshot: Option<RgbaImage>,
+    wants_screenshot: bool,
 }
 
 impl Default for App {
@@ -121,6 +124,9 @@ impl App {
             renderer: None,
             close_on_escape: true,
             frame_limit: None,
+            frame_time: None,
+            screenshot: None,
+            wants_screenshot: false,
         }
     }
 
@@ -195,6 +201,27 @@ impl App {
     pub fn set_frame_limit(&mut self, frames: Option<u64>) -> &mut Self {
         self.frame_limit = frames;
         self
+    }
+
+    /// Makes windowed frames advance the clock by exactly `seconds` instead of the wall
+    /// clock (`None`, the default): a windowed run then shows what a headless run of as
+    /// many frames renders.
+    pub fn set_frame_time(&mut self, seconds: Option<f32>) -> &mut Self {
+        self.frame_time = seconds.filter(|s| s.is_finite() && *s >= 0.0);
+        self
+    }
+
+    /// Asks a windowed run to copy each presented frame back from the window's surface
+    /// (where the surface allows it), for [`App::window_screenshot`].
+    pub fn set_window_screenshots(&mut self, on: bool) -> &mut Self {
+        self.wants_screenshot = on;
+        self
+    }
+
+    /// The last frame as presented in the window (RGBA, read from the surface), after a
+    /// windowed run with [`App::set_window_screenshots`].
+    pub fn window_screenshot(&self) -> Option<&RgbaImage> {
+        self.screenshot.as_ref()
     }
 
     /// The last frame's image, read back from the renderer (after [`App::step`] or a

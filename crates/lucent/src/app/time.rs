@@ -76,3 +76,8 @@ pub struct WindowSize {
     /// Height, pixels.
     pub height: u32,
 }
+
+/// A line the window shows in its title after the app's name (a mode, an error), set
+/// by the app's systems; the frame statistics follow it.
+#[derive(Resource, Clone, Debug, Default, PartialEq, Eq)]
+pub struct WindowStatus(pub String);

@@ -7,7 +7,9 @@
 //! bytes a headless run writes. Resizing resizes both; closing the window (or Escape
 //! when [`App::set_close_on_escape`](super::App::set_close_on_escape)) ends the loop.
 //! Keyboard, mouse buttons, cursor and wheel feed [`Input`]. Without a display the run
-//! fails with [`AppError::NoWindow`] before anything is drawn.
+//! fails with [`AppError::NoWindow`] before anything is drawn. winit allows one event
+//! loop per process: a second windowed run in the same process fails with
+//! [`AppError::NoWindow`].
 
 use super::{App, AppError, Input, Key, MouseButton};
 use lucent_render::{GpuContext, Renderer};
@@ -49,7 +51,16 @@ pub(super) fn run(mut app: App) -> Result<App, AppError> {
             "neither DISPLAY nor WAYLAND_DISPLAY is set".into(),
         ));
     }
-    let event_loop = EventLoop::new().map_err(|e| AppError::NoWindow(e.to_string()))?;
+    let mut builder = EventLoop::builder();
+    // Any thread may run the app (a test's, say), not only the main one.
+    #[cfg(all(unix, not(target_vendor = "apple")))]
+    {
+        winit::platform::x11::EventLoopBuilderExtX11::with_any_thread(&mut builder, true);
+        winit::platform::wayland::EventLoopBuilderExtWayland::with_any_thread(&mut builder, true);
+    }
+    let event_loop = builder
+        .build()
+        .map_err(|e| AppError::NoWindow(e.to_string()))?;
     event_loop.set_control_flow(ControlFlow::Poll);
     app.renderer = None;
     let mut runner = Runner {
@@ -118,13 +129,27 @@ impl Runner {
     /// One frame: update, render offscreen, blit to the surface, present.
     fn frame(&mut self) -> Result<(), AppError> {
         let now = Instant::now();
-        let delta = self
+        let wall = self
             .last
             .map_or(0.0, |last| now.duration_since(last).as_secs_f32());
         self.last = Some(now);
+        let first = self.app.world.resource::<super::Time>().frame() == 0;
+        let delta = match self.app.frame_time {
+            Some(step) if !first => step,
+            Some(_) => 0.0,
+            None => wall,
+        };
         let Some(presenter) = self.presenter.as_mut() else {
             return Ok(());
         };
+        // A system asked for another size through `WindowSize`: ask the window.
+        let wanted = *self.app.world.resource::<super::WindowSize>();
+        if (wanted.width, wanted.height) != self.app.size && wanted.width > 0 && wanted.height > 0 {
+            let _ = presenter
+                .window
+                .request_inner_size(winit::dpi::PhysicalSize::new(wanted.width, wanted.height));
+            self.app.size = (wanted.width, wanted.height);
+        }
         let size = presenter.window.inner_size();
         if size.width == 0 || size.height == 0 {
             // Minimised: the game still runs, nothing is drawn.
@@ -160,8 +185,15 @@ impl Runner {
                 || c.present_mode != present_mode
         });
         if reconfigure {
+            let caps = presenter.surface.get_capabilities(&presenter.adapter);
+            let copy =
+                self.app.wants_screenshot && caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
             let config = wgpu::SurfaceConfiguration {
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                usage: if copy {
+                    wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC
+                } else {
+                    wgpu::TextureUsages::RENDER_ATTACHMENT
+                },
                 format,
                 width,
                 height,
@@ -233,13 +265,27 @@ impl Runner {
             pass.set_bind_group(0, &group, &[]);
             pass.draw(0..3, 0..1);
         }
+        let copied = presenter
+            .config
+            .as_ref()
+            .is_some_and(|c| c.usage.contains(wgpu::TextureUsages::COPY_SRC));
+        let readback = copied.then(|| copy_out(&gpu.device, &mut encoder, &frame.texture));
         gpu.queue.submit([encoder.finish()]);
+        if let Some((buffer, padded)) = readback {
+            self.app.screenshot = read_back(&gpu.device, &buffer, padded, &frame.texture);
+        }
         presenter.window.pre_present_notify();
         gpu.queue.present(frame);
         gpu.check_errors()?;
         let stats = Renderer::stats(&self.app.world);
+        let status = self
+            .app
+            .world
+            .get_resource::<super::WindowStatus>()
+            .map(|s| format!(" — {}", s.0))
+            .unwrap_or_default();
         presenter.window.set_title(&format!(
-            "{} — {} draws, {} triangles, {:.0} µs CPU",
+            "{}{status} — {} draws, {} triangles, {:.0} µs CPU",
             self.app.title,
             stats.draws,
             stats.triangles,
@@ -248,6 +294,67 @@ impl Runner {
         self.app.end_frame();
         Ok(())
     }
+}
+
+/// Records a copy of `texture` into a new mappable buffer; returns it and its row pitch.
+fn copy_out(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+) -> (wgpu::Buffer, u32) {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let padded = (4 * texture.width()).div_ceil(align) * align;
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("window screenshot"),
+        size: padded as u64 * texture.height() as u64,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    encoder.copy_texture_to_buffer(
+        texture.as_image_copy(),
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: None,
+            },
+        },
+        texture.size(),
+    );
+    (buffer, padded)
+}
+
+/// Waits for `buffer` and turns it into RGBA (swapping BGRA surfaces' channels).
+fn read_back(
+    device: &wgpu::Device,
+    buffer: &wgpu::Buffer,
+    padded: u32,
+    texture: &wgpu::Texture,
+) -> Option<image::RgbaImage> {
+    let slice = buffer.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |_| {});
+    device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
+    let (width, height) = (texture.width(), texture.height());
+    let bgra = matches!(
+        texture.format().remove_srgb_suffix(),
+        wgpu::TextureFormat::Bgra8Unorm
+    );
+    let mut pixels = Vec::with_capacity((4 * width * height) as usize);
+    {
+        let data = slice.get_mapped_range().ok()?;
+        for row in data.chunks(padded as usize).take(height as usize) {
+            for px in row[..(4 * width) as usize].chunks_exact(4) {
+                if bgra {
+                    pixels.extend_from_slice(&[px[2], px[1], px[0], px[3]]);
+                } else {
+                    pixels.extend_from_slice(px);
+                }
+            }
+        }
+    }
+    buffer.unmap();
+    image::RgbaImage::from_raw(width, height, pixels)
 }
 
 /// The surface format for a target of `target` format: the same sRGB-ness, preferring

@@ -1,0 +1,271 @@
+//! `lucent view SCENE.ron|MODEL.gltf`: an interactive viewer on [`crate::app::App`].
+//!
+//! An orbit camera ([`OrbitController`]: drag, arrow keys, wheel); 1 / 2 / 3 switch
+//! every material to flat, Gouraud or Phong shading (0 back to the file's); T cycles
+//! the transparency modes; the window title shows the mode and the frame statistics.
+//! The file is checked for changes twice a second: a changed file is loaded again
+//! (scene files, with their textures and glTF models, or a glTF model), and a file
+//! that fails to load leaves the last good scene on screen with the error in the title
+//! and on stderr.
+
+use crate::app::{App, Input, Key, OrbitController, Time, Update, WindowStatus};
+use bevy_ecs::prelude::*;
+use lucent_scene::{Camera, Material, Shading, TransparencyMode};
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+/// Seconds between two looks at the file's modification time.
+pub const POLL_SECONDS: f64 = 0.5;
+
+/// What the viewer shows and remembers.
+#[derive(Resource, Clone, Debug)]
+pub struct Viewer {
+    /// The file shown.
+    pub path: PathBuf,
+    /// Its modification time when last loaded (or tried).
+    pub modified: Option<SystemTime>,
+    /// The shading forced on every material (`None`: the file's).
+    pub shading: Option<Shading>,
+    /// The camera's transparency mode.
+    pub transparency: TransparencyMode,
+    /// The last load error, while the file stays broken.
+    pub error: Option<String>,
+    /// Loads done (the first included).
+    pub loads: u32,
+    last_poll: f64,
+}
+
+fn modified(path: &Path) -> Option<SystemTime> {
+    std::fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+/// Loads `path` into a fresh world: a glTF model (`.gltf`, `.glb`, framed and lit as
+/// `lucent render` does) or a scene file.
+fn load(path: &Path, world: &mut World) -> Result<(), String> {
+    let gltf = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+    if gltf {
+        crate::model::model_world(
+            path,
+            &Default::default(),
+            &crate::model::Pose::default(),
+            world,
+        )
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+    } else {
+        let scene = crate::load_scene(Some(path)).map_err(|e| e.to_string())?;
+        scene.spawn(world);
+        Ok(())
+    }
+}
+
+/// The entities the viewer spawned from the file (the world's other entities — its
+/// resources among them — are not the scene's).
+#[derive(Resource, Default)]
+struct SceneEntities(Vec<Entity>);
+
+/// Replaces the entities loaded from the file with those of `path`, keeping the
+/// world's resources (the mesh and texture stores grow; the renderer sees the old
+/// entities removed).
+fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
+    // Load into a scratch world first, so a bad file changes nothing.
+    let mut scratch = World::new();
+    load(path, &mut scratch)?;
+    // Commands queued by earlier spawns (hooks) apply first.
+    app_world.flush();
+    let old = app_world
+        .remove_resource::<SceneEntities>()
+        .unwrap_or_default();
+    for entity in old.0 {
+        // Children go with their parents; skip what is gone already.
+        if app_world.get_entity(entity).is_ok() {
+            app_world.despawn(entity);
+            // Hooks (children despawned with their parent) run now, not later.
+            app_world.flush();
+        }
+    }
+    let before: std::collections::HashSet<Entity> =
+        app_world.iter_entities().map(|e| e.id()).collect();
+    load(path, app_world)?;
+    app_world.flush();
+    // The scene's entities: placed ones, cameras and lights (resources inserted by the
+    // load are entities too, and must stay).
+    let spawned: Vec<Entity> = app_world
+        .iter_entities()
+        .filter(|e| {
+            e.contains::<lucent_scene::Transform>()
+                || e.contains::<Camera>()
+                || e.contains::<lucent_scene::PointLight>()
+                || e.contains::<lucent_scene::SpotLight>()
+                || e.contains::<lucent_scene::DirectionalLight>()
+        })
+        .map(|e| e.id())
+        .filter(|e| !before.contains(e))
+        .collect();
+    app_world.insert_resource(SceneEntities(spawned));
+    let cameras: Vec<(Entity, Camera)> = app_world
+        .query::<(Entity, &Camera)>()
+        .iter(app_world)
+        .map(|(e, c)| (e, *c))
+        .collect();
+    for (entity, camera) in cameras {
+        app_world
+            .entity_mut(entity)
+            .insert(OrbitController::for_camera(&camera));
+    }
+    Ok(())
+}
+
+/// An app showing `path` with the viewer's systems; fails when the file cannot be
+/// loaded the first time.
+pub fn viewer(path: &Path) -> Result<App, String> {
+    let mut app = App::new();
+    app.set_title(format!("lucent view {}", path.display()));
+    reload(app.world_mut(), path)?;
+    let transparency = {
+        let world = app.world_mut();
+        world
+            .query::<&Camera>()
+            .iter(world)
+            .next()
+            .map(|c| c.transparency)
+            .unwrap_or_default()
+    };
+    app.world_mut().insert_resource(Viewer {
+        path: path.to_owned(),
+        modified: modified(path),
+        shading: None,
+        transparency,
+        error: None,
+        loads: 1,
+        last_poll: 0.0,
+    });
+    app.world_mut()
+        .insert_resource(WindowStatus(status(transparency, None, None)));
+    app.add_systems(Update, (watch, keys).chain());
+    Ok(app)
+}
+
+fn status(mode: TransparencyMode, shading: Option<Shading>, error: Option<&str>) -> String {
+    let shading = shading.map_or("file's shading", |s| s.name());
+    match error {
+        Some(e) => format!(
+            "{shading}, {} — ERROR: {e}",
+            crate::transparency::mode_name(mode)
+        ),
+        None => format!("{shading}, {}", crate::transparency::mode_name(mode)),
+    }
+}
+
+/// Reloads the file when it changed (at most every [`POLL_SECONDS`]).
+pub fn watch(world: &mut World) {
+    let elapsed = world.resource::<Time>().elapsed();
+    let (path, due) = {
+        let viewer = world.resource::<Viewer>();
+        (
+            viewer.path.clone(),
+            elapsed - viewer.last_poll >= POLL_SECONDS || viewer.last_poll == 0.0,
+        )
+    };
+    if !due {
+        return;
+    }
+    let now = modified(&path);
+    let changed = {
+        let mut viewer = world.resource_mut::<Viewer>();
+        viewer.last_poll = elapsed.max(f64::MIN_POSITIVE);
+        now != viewer.modified
+    };
+    if !changed {
+        return;
+    }
+    let result = reload(world, &path);
+    let (shading, transparency) = {
+        let mut viewer = world.resource_mut::<Viewer>();
+        viewer.modified = now;
+        viewer.loads += 1;
+        match &result {
+            Ok(()) => viewer.error = None,
+            Err(e) => {
+                eprintln!("lucent view: {e} (showing the last good scene)");
+                viewer.error = Some(e.clone());
+            }
+        }
+        (viewer.shading, viewer.transparency)
+    };
+    if result.is_ok() {
+        apply(world, shading, transparency);
+    }
+    let error = world.resource::<Viewer>().error.clone();
+    world.resource_mut::<WindowStatus>().0 = status(transparency, shading, error.as_deref());
+}
+
+/// Forces `shading` (when set) on every material and `transparency` on the camera.
+fn apply(world: &mut World, shading: Option<Shading>, transparency: TransparencyMode) {
+    if let Some(shading) = shading {
+        for mut material in world.query::<&mut Material>().iter_mut(world) {
+            if material.shading != shading {
+                material.shading = shading;
+            }
+        }
+    }
+    for mut camera in world.query::<&mut Camera>().iter_mut(world) {
+        if camera.transparency != transparency {
+            camera.transparency = transparency;
+        }
+    }
+}
+
+/// 1 / 2 / 3: flat, Gouraud, Phong; 0: the file's (reloads it); T: the next
+/// transparency mode.
+pub fn keys(world: &mut World) {
+    let input = world.resource::<Input>().clone();
+    let (mut shading, mut transparency) = {
+        let v = world.resource::<Viewer>();
+        (v.shading, v.transparency)
+    };
+    let mut changed = false;
+    for (key, s) in [
+        (Key::Digit1, Shading::Flat),
+        (Key::Digit2, Shading::Gouraud),
+        (Key::Digit3, Shading::Phong),
+    ] {
+        if input.just_pressed(key) {
+            shading = Some(s);
+            changed = true;
+        }
+    }
+    if input.just_pressed(Key::T) {
+        transparency = match transparency {
+            TransparencyMode::SortedBackToFront => TransparencyMode::Unsorted,
+            TransparencyMode::Unsorted => TransparencyMode::SortedTriangles,
+            TransparencyMode::SortedTriangles => TransparencyMode::DepthPeeling { layers: 4 },
+            TransparencyMode::DepthPeeling { .. } => TransparencyMode::WeightedBlended,
+            TransparencyMode::WeightedBlended => TransparencyMode::SortedBackToFront,
+        };
+        changed = true;
+    }
+    if input.just_pressed(Key::Digit0) {
+        shading = None;
+        // The file's materials back: load it again.
+        let path = world.resource::<Viewer>().path.clone();
+        if let Err(e) = reload(world, &path) {
+            world.resource_mut::<Viewer>().error = Some(e);
+        }
+        changed = true;
+    }
+    if !changed {
+        return;
+    }
+    {
+        let mut viewer = world.resource_mut::<Viewer>();
+        viewer.shading = shading;
+        viewer.transparency = transparency;
+    }
+    apply(world, shading, transparency);
+    let error = world.resource::<Viewer>().error.clone();
+    world.resource_mut::<WindowStatus>().0 = status(transparency, shading, error.as_deref());
+}

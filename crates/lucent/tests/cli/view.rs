@@ -1,0 +1,155 @@
+//! `lucent view`: a window under Xvfb on every backend, the errors without a display or
+//! with a bad file, and the viewer's reload and keys driven through the library.
+
+use super::{gpu_backends, lucent, scratch, showcase_path};
+use lucent::app::{Input, Key, Time};
+use lucent::scene::{Camera, Material, Shading, TransparencyMode};
+use lucent::view::{POLL_SECONDS, Viewer, viewer};
+use std::process::Command;
+
+#[test]
+fn view_opens_a_window_under_xvfb_and_fails_clearly_without_one() {
+    let showcase = showcase_path();
+    let showcase = showcase.to_str().unwrap();
+    for backend in gpu_backends() {
+        let out = Command::new("xvfb-run")
+            .args([
+                "-a",
+                "-s",
+                "-screen 0 1024x768x24",
+                env!("CARGO_BIN_EXE_lucent"),
+            ])
+            .args(["view", showcase, "--frames", "12", "--backend", &backend])
+            .output()
+            .unwrap_or_else(|e| panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)"));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{backend}: {stderr}");
+    }
+    let dir = scratch("view-errors");
+    // No display: exit 2 with a message that says so and suggests headless rendering.
+    let out = Command::new(env!("CARGO_BIN_EXE_lucent"))
+        .args(["view", showcase])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("lucent runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("cannot open a window") && stderr.contains("headless"),
+        "{stderr}"
+    );
+    // A file that does not load: exit 2 before any window.
+    std::fs::write(
+        dir.join("bad.ron"),
+        "Scene(entities: [(mesh: Cube(size: -1.0))])",
+    )
+    .unwrap();
+    let out = lucent(&["view", "bad.ron"], &dir);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn scene(color: &str) -> String {
+    format!(
+        r#"Scene(camera: (position: (0.0, 0.0, 4.0)),
+        entities: [(mesh: Cube(size: 1.0), material: (diffuse: {color}, shading: Gouraud))])"#
+    )
+}
+
+fn diffuse(app: &mut lucent::app::App) -> Vec<f32> {
+    let world = app.world_mut();
+    world
+        .query::<&Material>()
+        .iter(world)
+        .map(|m| m.diffuse.x)
+        .collect()
+}
+
+/// Runs frames of app time until the viewer next looks at its file.
+fn wait_for_poll(app: &mut lucent::app::App) {
+    let frames = (POLL_SECONDS * 60.0).ceil() as u32 + 1;
+    for _ in 0..frames {
+        app.update(1.0 / 60.0);
+        app.end_frame();
+    }
+}
+
+fn touch(path: &std::path::Path, text: &str, seconds: u64) {
+    std::fs::write(path, text).unwrap();
+    // A distinct modification time, whatever the file system's granularity.
+    let when =
+        std::time::SystemTime::UNIX_EPOCH + std::time::Duration::from_secs(1_000_000 + seconds);
+    std::fs::File::options()
+        .write(true)
+        .open(path)
+        .and_then(|f| f.set_modified(when))
+        .unwrap();
+}
+
+#[test]
+fn the_viewer_reloads_a_changed_file_keeps_the_last_good_scene_and_obeys_its_keys() {
+    let dir = scratch("view-reload");
+    let path = dir.join("scene.ron");
+    touch(&path, &scene("(0.25, 0.5, 0.5)"), 1);
+    let mut app = viewer(&path).unwrap();
+    app.update(0.0);
+    app.end_frame();
+    assert_eq!(diffuse(&mut app), vec![0.25]);
+    // Changed on disk: loaded again within a poll.
+    touch(&path, &scene("(0.75, 0.5, 0.5)"), 2);
+    wait_for_poll(&mut app);
+    assert_eq!(diffuse(&mut app), vec![0.75], "the new colour, one entity");
+    assert_eq!(app.world().resource::<Viewer>().loads, 2);
+    // Broken: the error is kept and shown, the last good scene stays.
+    touch(&path, "Scene(entities: [(mesh: Sphere(radius: 0.0))])", 3);
+    wait_for_poll(&mut app);
+    let v = app.world().resource::<Viewer>().clone();
+    assert!(
+        v.error.as_deref().is_some_and(|e| e.contains("scene.ron")),
+        "{v:?}"
+    );
+    assert!(
+        app.world()
+            .resource::<lucent::app::WindowStatus>()
+            .0
+            .contains("ERROR")
+    );
+    assert_eq!(diffuse(&mut app), vec![0.75]);
+    // Fixed: back to normal.
+    touch(&path, &scene("(0.5, 0.5, 0.5)"), 4);
+    wait_for_poll(&mut app);
+    assert_eq!(diffuse(&mut app), vec![0.5]);
+    assert!(app.world().resource::<Viewer>().error.is_none());
+    // Keys: 1 forces flat shading, T the next transparency mode; both survive a reload.
+    {
+        let mut input = app.world_mut().resource_mut::<Input>();
+        input.press(Key::Digit1);
+        input.press(Key::T);
+    }
+    app.update(1.0 / 60.0);
+    app.end_frame();
+    let world = app.world_mut();
+    let shadings: Vec<Shading> = world
+        .query::<&Material>()
+        .iter(world)
+        .map(|m| m.shading)
+        .collect();
+    assert_eq!(shadings, vec![Shading::Flat]);
+    let mode = world.query::<&Camera>().single(world).unwrap().transparency;
+    assert_eq!(mode, TransparencyMode::Unsorted);
+    touch(&path, &scene("(0.5, 0.25, 0.5)"), 5);
+    wait_for_poll(&mut app);
+    let world = app.world_mut();
+    let shadings: Vec<Shading> = world
+        .query::<&Material>()
+        .iter(world)
+        .map(|m| m.shading)
+        .collect();
+    assert_eq!(shadings, vec![Shading::Flat]);
+    assert!(app.world().resource::<Time>().elapsed() > 4.0 * POLL_SECONDS);
+}
