@@ -4,7 +4,8 @@
 //! accumulation).
 
 use crate::gpu_types::{FlatVertex, SmoothVertex};
-use crate::pipeline::{Alpha, DEPTH_FORMAT, Pass, PipelineKey};
+use crate::pipeline::{Alpha, DEPTH_FORMAT, Faces, LightKinds, Pass, PipelineKey};
+use lucent_scene::LightingModel;
 use lucent_scene::Shading;
 
 /// Weighted blended OIT's accumulation target: `Σ w·c̃` and `Σ w·α`.
@@ -186,4 +187,117 @@ pub(crate) fn build_pipeline(
         multiview_mask: None,
         cache: None,
     })
+}
+
+/// Every distinct key the renderer can ask for (see `PipelineKey::all`).
+pub(crate) fn all_keys() -> Vec<PipelineKey> {
+    let mut keys = Vec::new();
+    for shading in Shading::ALL {
+        for lighting in [
+            LightingModel::Phong,
+            LightingModel::BlinnPhong,
+            LightingModel::CookTorrance,
+        ] {
+            for unlit in [false, true] {
+                for lights in LightKinds::all() {
+                    for (textured, emissive_textured) in
+                        [(false, false), (true, false), (false, true), (true, true)]
+                    {
+                        for specular in [false, true] {
+                            for alpha in [
+                                Alpha::Opaque,
+                                Alpha::Mask,
+                                Alpha::Blend,
+                                Alpha::Premultiplied,
+                                Alpha::Add,
+                                Alpha::Multiply,
+                            ] {
+                                for faces in Faces::ALL {
+                                    keys.push(PipelineKey::new(
+                                        shading,
+                                        lighting,
+                                        unlit,
+                                        lights,
+                                        textured,
+                                        emissive_textured,
+                                        specular,
+                                        alpha,
+                                        faces,
+                                    ));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Deformation is orthogonal to the material axes (its own entry points and two
+    // constants): every deformed combination with each shading, alpha, faces and
+    // texture, under one lighting model and every light kind.
+    for shading in Shading::ALL {
+        for (skinned, morphed) in [(true, false), (false, true), (true, true)] {
+            for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
+                for faces in Faces::ALL {
+                    for textured in [false, true] {
+                        let key = PipelineKey::new(
+                            shading,
+                            LightingModel::Phong,
+                            false,
+                            LightKinds::all().last().unwrap_or(LightKinds::NONE),
+                            textured,
+                            false,
+                            true,
+                            alpha,
+                            faces,
+                        );
+                        keys.push(key.with_deform(skinned, morphed));
+                    }
+                }
+            }
+        }
+    }
+    // The order-independent passes: every blended alpha mode, shading, faces and
+    // texture, plain and skinned, under Phong with every light kind.
+    for shading in Shading::ALL {
+        for alpha in [
+            Alpha::Blend,
+            Alpha::Premultiplied,
+            Alpha::Add,
+            Alpha::Multiply,
+        ] {
+            for faces in Faces::ALL {
+                for textured in [false, true] {
+                    for skinned in [false, true] {
+                        let key = PipelineKey::new(
+                            shading,
+                            LightingModel::Phong,
+                            false,
+                            LightKinds::all().last().unwrap_or(LightKinds::NONE),
+                            textured,
+                            false,
+                            true,
+                            alpha,
+                            faces,
+                        )
+                        .with_deform(skinned, false);
+                        for pass in [
+                            Pass::PeelDepth { first: true },
+                            Pass::PeelDepth { first: false },
+                            Pass::PeelColor,
+                            Pass::WeightedAccum,
+                        ] {
+                            let weighted = matches!(alpha, Alpha::Blend | Alpha::Premultiplied);
+                            if pass != Pass::WeightedAccum || weighted {
+                                keys.push(key.in_pass(pass));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    keys.sort();
+    keys.dedup();
+    keys
 }
