@@ -175,29 +175,33 @@ fn the_game_is_won_by_steering_through_every_gap_and_lost_by_flying_straight() {
 #[test]
 fn a_window_opens_draws_resizes_and_closes_under_xvfb() {
     // Each backend in its own Xvfb (xvfb-run), running `window_child` below in a child
-    // process of this test binary: a missing xvfb-run fails, never skips.
+    // process of this test binary: a missing xvfb-run fails, never skips. Once with a
+    // linear camera, once with an sRGB one (their surface formats differ).
     let exe = std::env::current_exe().expect("the test binary");
     for backend in backends() {
-        let out = std::process::Command::new("xvfb-run")
-            .args(["-a", "-s", "-screen 0 1024x768x24"])
-            .arg(&exe)
-            .args([
-                "examples::window_child",
-                "--exact",
-                "--ignored",
-                "--test-threads=1",
-            ])
-            .env("LUCENT_TEST_BACKENDS", backend.name())
-            .output()
-            .unwrap_or_else(|e| panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)"));
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            out.status.success() && stdout.contains("1 passed"),
-            "{}: the windowed run failed ({:?}):\n{stdout}\n{stderr}",
-            backend.name(),
-            out.status
-        );
+        for output in ["linear", "srgb"] {
+            let out = std::process::Command::new("xvfb-run")
+                .args(["-a", "-s", "-screen 0 1024x768x24"])
+                .arg(&exe)
+                .args([
+                    "examples::window_child",
+                    "--exact",
+                    "--ignored",
+                    "--test-threads=1",
+                ])
+                .env("LUCENT_TEST_BACKENDS", backend.name())
+                .env("LUCENT_TEST_WINDOW_OUTPUT", output)
+                .output()
+                .unwrap_or_else(|e| panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)"));
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                out.status.success() && stdout.contains("1 passed"),
+                "{} {output}: the windowed run failed ({:?}):\n{stdout}\n{stderr}",
+                backend.name(),
+                out.status
+            );
+        }
     }
 }
 
@@ -206,11 +210,22 @@ fn a_window_opens_draws_resizes_and_closes_under_xvfb() {
 fn window_child() {
     use bevy_ecs::prelude::*;
     use lucent::app::{Time, Update, WindowSize};
+    let Ok(output) = std::env::var("LUCENT_TEST_WINDOW_OUTPUT") else {
+        panic!(
+            "window_child runs inside Xvfb, from a_window_opens_draws_resizes_and_closes_under_xvfb"
+        );
+    };
     let backend = backends()[0];
     let setup = |app: &mut App, size: (u32, u32)| {
         app.set_size(size.0, size.1).unwrap();
         app.set_backend(backend);
         flat_shaded_cube::build(app);
+        if output == "srgb" {
+            let world = app.world_mut();
+            for mut c in world.query::<&mut lucent::scene::Camera>().iter_mut(world) {
+                c.output = lucent::scene::OutputEncoding::Srgb;
+            }
+        }
     };
     let mut app = App::new();
     setup(&mut app, (160, 120));
@@ -234,27 +249,59 @@ fn window_child() {
         (200, 150),
         "the frames followed the resize"
     );
-    // What a headless run of as many frames at that size draws…
+    // What a headless run of as many frames at that size draws, byte for byte (same
+    // frames, same times, same driver)…
     let mut headless = App::new();
     setup(&mut headless, (200, 150));
     let image = headless.run_headless(24).unwrap();
     let diff = lucent::compare::compare(&image, &offscreen).unwrap();
-    assert!(
-        diff.within_2 >= MIN_SHARE_WITHIN,
-        "{}: {diff}",
-        backend.name()
-    );
+    assert!(image == offscreen, "{} {output}: {diff}", backend.name());
     // …is exactly what the window shows, where its surface can be read back (Vulkan;
     // wgpu's GL surfaces offer no COPY_SRC).
     match app.window_screenshot() {
         Some(shot) => {
             assert_eq!(shot.dimensions(), (200, 150));
-            assert!(shot == &offscreen, "window and offscreen target differ");
-            println!(
-                "window screenshot equals the headless frame on {}",
-                backend.name()
+            let diff = lucent::compare::compare(&offscreen, shot).unwrap();
+            assert!(
+                shot == &offscreen,
+                "{output}: window and offscreen target differ: {diff}"
             );
         }
         None => assert_eq!(backend.name(), "gl", "only GL surfaces cannot be read back"),
     }
+}
+
+#[test]
+fn the_game_runs_the_same_whatever_the_frame_rate() {
+    // Flying straight for 4 s of app time at 64 fixed steps a second, in frames of 1,
+    // 2 or 4 steps (exact binary fractions): the same state to the bit.
+    let fly = |frame: f32| {
+        let mut app = App::new();
+        app.set_fixed_step(1.0 / 64.0).unwrap();
+        game::build(&mut app);
+        let frames = (4.0 / frame) as u32;
+        for _ in 0..frames {
+            app.update(frame);
+            app.end_frame();
+        }
+        let steps = app.world().resource::<lucent::app::Time>().fixed_steps();
+        (app.world().resource::<game::Game>().clone(), steps)
+    };
+    let (a, steps) = fly(1.0 / 64.0);
+    assert_eq!(steps, 256);
+    assert_eq!(fly(1.0 / 32.0), (a.clone(), 256));
+    assert_eq!(fly(1.0 / 16.0), (a.clone(), 256));
+    // A one-second stall runs at most MAX_FIXED_STEPS_PER_FRAME steps and drops the rest.
+    let mut app = App::new();
+    app.set_fixed_step(1.0 / 64.0).unwrap();
+    game::build(&mut app);
+    app.update(1.0);
+    let steps = app.world().resource::<lucent::app::Time>().fixed_steps();
+    assert_eq!(steps, lucent::app::MAX_FIXED_STEPS_PER_FRAME as u64);
+    app.update(1.0 / 64.0);
+    let after = app.world().resource::<lucent::app::Time>().fixed_steps();
+    assert!(
+        after - steps <= 2,
+        "the dropped time does not come back: {after}"
+    );
 }

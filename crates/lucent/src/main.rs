@@ -83,7 +83,10 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
     app.set_backend(choice).set_frame_limit(args.frames);
     match app.run() {
         Ok(_) => Ok(()),
-        Err(e @ lucent::app::AppError::NoWindow(_)) => Err(Failure::input(e)),
+        Err(lucent::app::AppError::NoWindow(reason)) => Err(Failure::input(format!(
+            "cannot open a window: {reason} (`lucent view` needs a display; render headless with `lucent render {} --out out.png`)",
+            args.path.display()
+        ))),
         Err(e) => Err(Failure::other(e)),
     }
 }

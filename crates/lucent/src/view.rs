@@ -39,26 +39,46 @@ fn modified(path: &Path) -> Option<SystemTime> {
     std::fs::metadata(path).and_then(|m| m.modified()).ok()
 }
 
-/// Loads `path` into a fresh world: a glTF model (`.gltf`, `.glb`, framed and lit as
-/// `lucent render` does) or a scene file.
-fn load(path: &Path, world: &mut World) -> Result<(), String> {
-    let gltf = path
-        .extension()
+fn is_gltf(path: &Path) -> bool {
+    path.extension()
         .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
-    if gltf {
-        crate::model::model_world(
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+/// What a load read: a scene file, parsed (spawned from the value, so the file is read
+/// once), or a glTF model that imported (spawned by reading it again, as `lucent
+/// render` frames and lights it; a file changing between the two reads fails the
+/// second, leaving the viewer without a scene until the next save).
+enum Loaded {
+    Scene(lucent_scene::SceneFile),
+    Model,
+}
+
+fn read(path: &Path) -> Result<Loaded, String> {
+    if is_gltf(path) {
+        lucent_gltf::Model::load(path, &Default::default()).map_err(|e| e.to_string())?;
+        Ok(Loaded::Model)
+    } else {
+        crate::load_scene(Some(path))
+            .map(Loaded::Scene)
+            .map_err(|e| e.to_string())
+    }
+}
+
+fn spawn(loaded: Loaded, path: &Path, world: &mut World) -> Result<(), String> {
+    match loaded {
+        Loaded::Scene(scene) => {
+            scene.spawn(world);
+            Ok(())
+        }
+        Loaded::Model => crate::model::model_world(
             path,
             &Default::default(),
             &crate::model::Pose::default(),
             world,
         )
         .map(|_| ())
-        .map_err(|e| e.to_string())
-    } else {
-        let scene = crate::load_scene(Some(path)).map_err(|e| e.to_string())?;
-        scene.spawn(world);
-        Ok(())
+        .map_err(|e| e.to_string()),
     }
 }
 
@@ -68,17 +88,21 @@ fn load(path: &Path, world: &mut World) -> Result<(), String> {
 struct SceneEntities(Vec<Entity>);
 
 /// Replaces the entities loaded from the file with those of `path`, keeping the
-/// world's resources (the mesh and texture stores grow; the renderer sees the old
-/// entities removed).
+/// world's resources and the orbit camera's view. Each load adds its meshes and
+/// textures to the stores (which have no removal), so a long editing session grows
+/// them; resources a file sets (ambient, clear colour) keep the last value set.
 fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
-    // Load into a scratch world first, so a bad file changes nothing.
-    let mut scratch = World::new();
-    load(path, &mut scratch)?;
+    // Read first, so a bad file changes nothing.
+    let loaded = read(path)?;
     // Commands queued by earlier spawns (hooks) apply first.
     app_world.flush();
     let old = app_world
         .remove_resource::<SceneEntities>()
         .unwrap_or_default();
+    let view: Option<OrbitController> = old
+        .0
+        .iter()
+        .find_map(|&e| app_world.get::<OrbitController>(e).copied());
     for entity in old.0 {
         // Children go with their parents; skip what is gone already.
         if app_world.get_entity(entity).is_ok() {
@@ -89,7 +113,7 @@ fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
     }
     let before: std::collections::HashSet<Entity> =
         app_world.iter_entities().map(|e| e.id()).collect();
-    load(path, app_world)?;
+    spawn(loaded, path, app_world)?;
     app_world.flush();
     // The scene's entities: placed ones, cameras and lights (resources inserted by the
     // load are entities too, and must stay).
@@ -112,9 +136,9 @@ fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
         .map(|(e, c)| (e, *c))
         .collect();
     for (entity, camera) in cameras {
-        app_world
-            .entity_mut(entity)
-            .insert(OrbitController::for_camera(&camera));
+        // The view the user orbited to survives a save.
+        let orbit = view.unwrap_or_else(|| OrbitController::for_camera(&camera));
+        app_world.entity_mut(entity).insert(orbit);
     }
     Ok(())
 }

@@ -39,7 +39,7 @@ pub const MAX_PITCH: f32 = 89.0;
 pub struct OrbitController {
     /// The point looked at.
     pub target: Vec3,
-    /// Distance from the target (kept above 1e-3).
+    /// Distance from the target (kept within [1e-3, 1e6]).
     pub distance: f32,
     /// Degrees about +Y; 0 puts the camera on the +Z side of the target.
     pub yaw_degrees: f32,
@@ -57,7 +57,9 @@ impl OrbitController {
     /// A controller that keeps `camera` where it is, orbiting its target.
     pub fn for_camera(camera: &Camera) -> Self {
         let offset = camera.position - camera.target;
-        let (yaw, pitch) = angles(-offset);
+        let unit = offset.normalize_or_zero();
+        let yaw = unit.x.atan2(unit.z).to_degrees();
+        let pitch = unit.y.clamp(-1.0, 1.0).asin().to_degrees();
         Self {
             target: camera.target,
             distance: offset.length().max(1e-3),
@@ -69,9 +71,19 @@ impl OrbitController {
         }
     }
 
-    /// The eye position the controller puts the camera at.
+    /// The eye position the controller puts the camera at: `distance` from the target,
+    /// `yaw` about +Y from the +Z side, `pitch` above the target's horizontal plane.
     pub fn eye(&self) -> Vec3 {
-        self.target - direction(self.yaw_degrees, self.pitch_degrees) * self.distance
+        let (yaw, pitch) = (
+            self.yaw_degrees.to_radians(),
+            self.pitch_degrees.to_radians(),
+        );
+        self.target
+            + Vec3::new(
+                yaw.sin() * pitch.cos(),
+                pitch.sin(),
+                yaw.cos() * pitch.cos(),
+            ) * self.distance
     }
 }
 
@@ -111,6 +123,7 @@ pub fn orbit_cameras(
         let mut next = *orbit;
         if input.button(MouseButton::Left) {
             let d = input.cursor_delta();
+            // Dragging moves the scene with the cursor: right turns the camera left.
             next.yaw_degrees -= d.x * next.degrees_per_pixel;
             next.pitch_degrees += d.y * next.degrees_per_pixel;
         }
@@ -118,14 +131,14 @@ pub fn orbit_cameras(
         let axis = |neg: Key, pos: Key| {
             input.pressed(pos) as i32 as f32 - input.pressed(neg) as i32 as f32
         };
-        next.yaw_degrees += step * axis(Key::Right, Key::Left);
+        next.yaw_degrees += step * axis(Key::Left, Key::Right);
         next.pitch_degrees += step * axis(Key::Down, Key::Up);
         next.pitch_degrees = next.pitch_degrees.clamp(-MAX_PITCH, MAX_PITCH);
         if input.wheel() != 0.0 {
             let factor = (1.0 - next.zoom_per_line)
                 .clamp(0.01, 0.99)
                 .powf(input.wheel());
-            next.distance = (next.distance * factor).max(1e-3);
+            next.distance = (next.distance * factor).clamp(1e-3, 1e6);
         }
         orbit.set_if_neq(next);
         let mut placed = *camera;

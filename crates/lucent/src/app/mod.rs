@@ -24,9 +24,11 @@
 //! A frame ([`App::step`]): the clock advances by the frame's time; the `FixedUpdate`
 //! schedule runs once per whole fixed step accumulated (at most
 //! [`MAX_FIXED_STEPS_PER_FRAME`], so a stall cannot snowball); then `Update`; then the
-//! camera controllers; then the renderer's frame; then the input's one-frame states and
-//! the world's change trackers are cleared, so change detection is per frame, as in
-//! Bevy. Headless runs ([`App::run_headless`]) step by exactly `1 / fps` seconds, so
+//! camera controllers; then the renderer's frame, which ends by clearing the world's
+//! change trackers (change detection is per frame, as in Bevy); then the input's
+//! one-frame states are cleared. "Just pressed" lasts one *frame*: a `FixedUpdate`
+//! system may see it on several steps of a frame or, on a frame without a step, not at
+//! all — read presses in `Update`, held keys anywhere. Headless runs ([`App::run_headless`]) step by exactly `1 / fps` seconds, so
 //! they are deterministic; windowed runs ([`App::run`], `window.rs`) by the wall clock.
 
 mod controllers;
@@ -140,7 +142,8 @@ impl App {
         &self.world
     }
 
-    /// Adds systems to [`Update`] or [`FixedUpdate`].
+    /// Adds systems to [`FixedUpdate`] when `schedule` is it, else to [`Update`] (the
+    /// app has no other schedules).
     pub fn add_systems<M>(
         &mut self,
         schedule: impl ScheduleLabel,
@@ -270,10 +273,11 @@ impl App {
         self.controllers.run(&mut self.world);
     }
 
-    /// Ends a frame: the input's one-frame states and the change trackers are cleared.
+    /// Ends a frame: the input's one-frame states are cleared. (The renderer's frame
+    /// clears the world's change trackers, once per drawn frame; frames that draw
+    /// nothing keep them, so the renderer still sees what was removed meanwhile.)
     pub fn end_frame(&mut self) {
         self.world.resource_mut::<Input>().end_frame();
-        self.world.clear_trackers();
     }
 
     /// One whole frame of `delta` seconds: [`App::update`], the renderer's frame (not

@@ -33,6 +33,8 @@ struct Presenter {
     module: wgpu::ShaderModule,
     /// The blit pipeline for the surface's current format.
     pipeline: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
+    /// When the title was last set.
+    titled: Instant,
 }
 
 struct Runner {
@@ -43,13 +45,17 @@ struct Runner {
 }
 
 pub(super) fn run(mut app: App) -> Result<App, AppError> {
-    let has_display = ["DISPLAY", "WAYLAND_DISPLAY"]
-        .iter()
-        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()));
-    if !has_display {
-        return Err(AppError::NoWindow(
-            "neither DISPLAY nor WAYLAND_DISPLAY is set".into(),
-        ));
+    // X11 and Wayland need a display named in the environment.
+    #[cfg(all(unix, not(target_vendor = "apple")))]
+    {
+        let has_display = ["DISPLAY", "WAYLAND_DISPLAY"]
+            .iter()
+            .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()));
+        if !has_display {
+            return Err(AppError::NoWindow(
+                "neither DISPLAY nor WAYLAND_DISPLAY is set".into(),
+            ));
+        }
     }
     let mut builder = EventLoop::builder();
     // Any thread may run the app (a test's, say), not only the main one.
@@ -122,6 +128,7 @@ impl Runner {
             layout,
             module,
             pipeline: None,
+            titled: Instant::now() - std::time::Duration::from_secs(1),
         });
         Ok(())
     }
@@ -134,10 +141,11 @@ impl Runner {
             .map_or(0.0, |last| now.duration_since(last).as_secs_f32());
         self.last = Some(now);
         let first = self.app.world.resource::<super::Time>().frame() == 0;
+        // A stall (a dragged window, a breakpoint) counts as at most a quarter second.
         let delta = match self.app.frame_time {
             Some(step) if !first => step,
             Some(_) => 0.0,
-            None => wall,
+            None => wall.min(0.25),
         };
         let Some(presenter) = self.presenter.as_mut() else {
             return Ok(());
@@ -214,13 +222,20 @@ impl Runner {
             presenter.pipeline = Some((format, blit_pipeline(&gpu.device, presenter, format)));
         }
         let frame = match presenter.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(frame)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(frame) => frame,
-            // Skipped: try again next frame (reconfiguring when outdated or lost).
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+            wgpu::CurrentSurfaceTexture::Success(frame) => frame,
+            // Drawn, and the surface configured again next frame.
+            wgpu::CurrentSurfaceTexture::Suboptimal(frame) => {
+                presenter.config = None;
+                frame
+            }
+            // Skipped: try again next frame, configured again.
+            wgpu::CurrentSurfaceTexture::Outdated => {
                 presenter.config = None;
                 self.app.end_frame();
                 return Ok(());
+            }
+            wgpu::CurrentSurfaceTexture::Lost => {
+                return Err(AppError::NoWindow("the window's surface was lost".into()));
             }
             _ => {
                 self.app.end_frame();
@@ -284,13 +299,19 @@ impl Runner {
             .get_resource::<super::WindowStatus>()
             .map(|s| format!(" — {}", s.0))
             .unwrap_or_default();
-        presenter.window.set_title(&format!(
-            "{}{status} — {} draws, {} triangles, {:.0} µs CPU",
+        let title = format!(
+            "{}{status} — {} draws, {} triangles, {:.0} µs CPU, {:.0} fps",
             self.app.title,
             stats.draws,
             stats.triangles,
-            stats.cpu_us.total()
-        ));
+            stats.cpu_us.total(),
+            if delta > 0.0 { 1.0 / delta } else { 0.0 }
+        );
+        // Titles change every frame with the statistics: at most four times a second.
+        if now.duration_since(presenter.titled).as_secs_f32() >= 0.25 {
+            presenter.window.set_title(&title);
+            presenter.titled = now;
+        }
         self.app.end_frame();
         Ok(())
     }

@@ -153,3 +153,53 @@ fn the_viewer_reloads_a_changed_file_keeps_the_last_good_scene_and_obeys_its_key
     assert_eq!(shadings, vec![Shading::Flat]);
     assert!(app.world().resource::<Time>().elapsed() > 4.0 * POLL_SECONDS);
 }
+
+/// The example binaries `cargo test` built beside this test binary.
+fn example(name: &str) -> std::path::PathBuf {
+    let exe = std::env::current_exe().expect("the test binary");
+    let dir = exe
+        .parent()
+        .and_then(|d| d.parent())
+        .expect("target/<profile>");
+    dir.join("examples").join(name)
+}
+
+#[test]
+fn the_examples_run_headless_from_their_command_line_and_refuse_bad_arguments() {
+    let dir = scratch("examples-cli");
+    for name in [
+        "flat_shaded_cube",
+        "gouraud_vs_phong",
+        "transparency",
+        "lights",
+        "game",
+    ] {
+        let out = Command::new(example(name))
+            .args(["--headless", "out.png", "--frames", "3"])
+            .current_dir(&dir)
+            .output()
+            .unwrap_or_else(|e| panic!("{name}: {e} (built by `cargo test`)"));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{name}: {stderr}");
+        let image = image::open(dir.join("out.png")).expect("a PNG");
+        assert!(image.width() > 0, "{name}");
+        std::fs::remove_file(dir.join("out.png")).unwrap();
+    }
+    for args in [
+        vec!["--frames", "0", "--headless", "x.png"],
+        vec!["--headless", "x.txt"],
+        vec!["--headless"],
+        vec!["--fast"],
+        vec!["--backend", "metal", "--headless", "x.png"],
+    ] {
+        let out = Command::new(example("game"))
+            .args(&args)
+            .current_dir(&dir)
+            .output()
+            .expect("the game runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.starts_with("game: error:"), "{args:?}: {stderr}");
+        assert!(!dir.join("x.png").exists() && !dir.join("x.txt").exists());
+    }
+}
