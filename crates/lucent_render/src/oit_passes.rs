@@ -30,7 +30,7 @@
 
 use crate::RenderError;
 use crate::oit::OitTargets;
-use crate::passes::{PassResources, account, record_draws};
+use crate::passes::PassResources;
 use crate::pipeline::{Alpha, Pass};
 use crate::resources::{DrawItem, missing};
 
@@ -71,36 +71,9 @@ pub(crate) fn peel(
     base: u32,
     layers: u32,
 ) -> Result<(), RenderError> {
-    let PassResources {
-        device,
-        target,
-        pipelines,
-        mesh_buffers,
-        textures,
-        frame,
-        list,
-        encoder,
-        stats,
-        timer,
-    } = res;
-    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
-    let frame_group = frame
-        .bind_group
-        .as_ref()
-        .ok_or_else(|| missing("frame bind group"))?;
-    let instance_group = list
-        .bind_group
-        .as_ref()
-        .ok_or_else(|| missing("instance bind group"))?;
+    let (mut parts, encoder) = res.parts()?;
     let peel = oit.peel.as_ref().ok_or_else(|| missing("peel targets"))?;
     let overflow = oit.overflow.as_mut().ok_or_else(|| missing("peel query"))?;
-    let device = &device.0.device;
-    let encoder = encoder.0.get_or_insert_with(|| {
-        device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("frame"),
-        })
-    });
-    let (pipelines, meshes, textures) = (&pipelines.0, &mesh_buffers.0, &textures.0);
     for k in 0..=layers as usize {
         let count = k == layers as usize;
         let label = if count {
@@ -108,7 +81,10 @@ pub(crate) fn peel(
         } else {
             "transparent: peel depth"
         };
-        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let writes = parts
+            .timer
+            .as_mut()
+            .and_then(|t| t.pass_writes("transparent"));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
             color_attachments: &[],
@@ -120,28 +96,35 @@ pub(crate) fn peel(
             occlusion_query_set: count.then_some(&overflow.set),
             multiview_mask: None,
         });
-        pass.set_bind_group(0, frame_group, &[]);
-        pass.set_bind_group(1, instance_group, &[]);
         pass.set_bind_group(4, &peel.groups[k], &[]);
         if count {
             pass.begin_occlusion_query(0);
         }
-        let kind = Pass::PeelDepth { first: k == 0 };
-        let recorded = record_draws(&mut pass, items, base, kind, pipelines, meshes, textures)?;
+        parts.draw(
+            &mut pass,
+            label,
+            items,
+            base,
+            Pass::PeelDepth { first: k == 0 },
+        )?;
         if count {
             pass.end_occlusion_query();
         }
-        drop(pass);
-        account(stats, label, items.len(), recorded);
     }
     encoder.resolve_query_set(&overflow.set, 0..1, &overflow.resolve, 0);
     encoder.copy_buffer_to_buffer(&overflow.resolve, 0, &overflow.readback, 0, 8);
     overflow.pending = true;
     for k in (0..layers as usize).rev() {
-        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let writes = parts
+            .timer
+            .as_mut()
+            .and_then(|t| t.pass_writes("transparent"));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("transparent: peel colour"),
-            color_attachments: &[color_attachment(&target.color_view, wgpu::LoadOp::Load)],
+            color_attachments: &[color_attachment(
+                &parts.target.color_view,
+                wgpu::LoadOp::Load,
+            )],
             depth_stencil_attachment: Some(depth_attachment(
                 &peel.layers[k].view,
                 wgpu::LoadOp::Load,
@@ -150,19 +133,13 @@ pub(crate) fn peel(
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, frame_group, &[]);
-        pass.set_bind_group(1, instance_group, &[]);
-        let recorded = record_draws(
+        parts.draw(
             &mut pass,
+            "transparent: peel colour",
             items,
             base,
             Pass::PeelColor,
-            pipelines,
-            meshes,
-            textures,
         )?;
-        drop(pass);
-        account(stats, "transparent: peel colour", items.len(), recorded);
     }
     Ok(())
 }
@@ -179,43 +156,21 @@ pub(crate) fn weighted(
         .cloned()
         .partition(|i| matches!(i.key.alpha, Alpha::Blend | Alpha::Premultiplied));
     if !accumulated.is_empty() {
-        let PassResources {
-            device,
-            target,
-            pipelines,
-            mesh_buffers,
-            textures,
-            frame,
-            list,
-            encoder,
-            stats,
-            timer,
-        } = &mut *res;
-        let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
-        let frame_group = frame
-            .bind_group
-            .as_ref()
-            .ok_or_else(|| missing("frame bind group"))?;
-        let instance_group = list
-            .bind_group
-            .as_ref()
-            .ok_or_else(|| missing("instance bind group"))?;
+        let (mut parts, encoder) = res.parts()?;
         let weighted = oit
             .weighted
             .as_ref()
             .ok_or_else(|| missing("weighted targets"))?;
         let composite = oit
-            .composite(target.format)
+            .composite(parts.target.format)
             .ok_or_else(|| missing("the composite pipeline"))?;
-        let device = &device.0.device;
-        let encoder = encoder.0.get_or_insert_with(|| {
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            })
-        });
-        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let label = "transparent: weighted accumulation";
+        let writes = parts
+            .timer
+            .as_mut()
+            .and_then(|t| t.pass_writes("transparent"));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("transparent: weighted accumulation"),
+            label: Some(label),
             color_attachments: &[
                 color_attachment(
                     &weighted.accum.view,
@@ -231,35 +186,25 @@ pub(crate) fn weighted(
                 ),
             ],
             depth_stencil_attachment: Some(depth_attachment(
-                &target.depth_view,
+                &parts.target.depth_view,
                 wgpu::LoadOp::Load,
             )),
             timestamp_writes: writes,
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_bind_group(0, frame_group, &[]);
-        pass.set_bind_group(1, instance_group, &[]);
-        let recorded = record_draws(
-            &mut pass,
-            &accumulated,
-            base,
-            Pass::WeightedAccum,
-            &pipelines.0,
-            &mesh_buffers.0,
-            &textures.0,
-        )?;
+        parts.draw(&mut pass, label, &accumulated, base, Pass::WeightedAccum)?;
         drop(pass);
-        account(
-            stats,
-            "transparent: weighted accumulation",
-            accumulated.len(),
-            recorded,
-        );
-        let writes = timer.as_mut().and_then(|t| t.pass_writes("transparent"));
+        let writes = parts
+            .timer
+            .as_mut()
+            .and_then(|t| t.pass_writes("transparent"));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("transparent: weighted composite"),
-            color_attachments: &[color_attachment(&target.color_view, wgpu::LoadOp::Load)],
+            color_attachments: &[color_attachment(
+                &parts.target.color_view,
+                wgpu::LoadOp::Load,
+            )],
             depth_stencil_attachment: None,
             timestamp_writes: writes,
             occlusion_query_set: None,
@@ -271,8 +216,11 @@ pub(crate) fn weighted(
             pass.draw(0..3, 0..1);
         }
         drop(pass);
-        stats.passes_run.push("transparent: weighted composite");
-        stats.draws += composite.len();
+        parts
+            .stats
+            .passes_run
+            .push("transparent: weighted composite");
+        parts.stats.draws += composite.len();
     }
     if !rest.is_empty() {
         res.record("transparent", None, &rest, base)?;

@@ -168,7 +168,79 @@ pub(crate) fn account(
     stats.pipeline_switches += recorded.switches;
 }
 
+/// What recording a pass needs besides the encoder, borrowed from [`PassResources`]:
+/// the target, the frame's bind groups, the caches, the statistics and the timer.
+pub(crate) struct PassParts<'a> {
+    pub target: &'a RenderTarget,
+    pub frame_group: &'a wgpu::BindGroup,
+    pub instance_group: &'a wgpu::BindGroup,
+    pub pipelines: &'a PipelineCache,
+    pub meshes: &'a GpuMeshes,
+    pub textures: &'a GpuTextures,
+    pub stats: &'a mut FrameStats,
+    pub timer: Option<&'a mut GpuTimer>,
+}
+
+impl PassParts<'_> {
+    /// Records `items` for `kind` into `pass` (groups 0 and 1 set here) and adds what it
+    /// drew to the statistics under `label`.
+    pub(crate) fn draw(
+        &mut self,
+        pass: &mut wgpu::RenderPass<'_>,
+        label: &'static str,
+        items: &[DrawItem],
+        base: u32,
+        kind: Pass,
+    ) -> Result<(), RenderError> {
+        pass.set_bind_group(0, self.frame_group, &[]);
+        pass.set_bind_group(1, self.instance_group, &[]);
+        let recorded = record_draws(
+            pass,
+            items,
+            base,
+            kind,
+            self.pipelines,
+            self.meshes,
+            self.textures,
+        )?;
+        account(self.stats, label, items.len(), recorded);
+        Ok(())
+    }
+}
+
 impl PassResources<'_> {
+    /// Borrows what recording passes needs: [`PassParts`] and the frame's encoder (made
+    /// on first use).
+    pub(crate) fn parts(
+        &mut self,
+    ) -> Result<(PassParts<'_>, &mut wgpu::CommandEncoder), RenderError> {
+        let device = &self.device.0.device;
+        let encoder = self.encoder.0.get_or_insert_with(|| {
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            })
+        });
+        let parts = PassParts {
+            target: self.target.0.as_ref().ok_or_else(|| missing("target"))?,
+            frame_group: self
+                .frame
+                .bind_group
+                .as_ref()
+                .ok_or_else(|| missing("frame bind group"))?,
+            instance_group: self
+                .list
+                .bind_group
+                .as_ref()
+                .ok_or_else(|| missing("instance bind group"))?,
+            pipelines: &self.pipelines.0,
+            meshes: &self.mesh_buffers.0,
+            textures: &self.textures.0,
+            stats: &mut self.stats,
+            timer: self.timer.as_deref_mut(),
+        };
+        Ok((parts, encoder))
+    }
+
     /// Records one pass drawing `items` (cleared to `clear`, or loading earlier passes
     /// when `None`) and adds what it drew to the frame's statistics.
     pub(crate) fn record(
@@ -178,38 +250,10 @@ impl PassResources<'_> {
         items: &[DrawItem],
         base: u32,
     ) -> Result<(), RenderError> {
-        let target = self.target.0.as_ref().ok_or_else(|| missing("target"))?;
-        let frame_group = self
-            .frame
-            .bind_group
-            .as_ref()
-            .ok_or_else(|| missing("frame bind group"))?;
-        let instance_group = self
-            .list
-            .bind_group
-            .as_ref()
-            .ok_or_else(|| missing("instance bind group"))?;
-        let device = &self.device.0.device;
-        let encoder = self.encoder.0.get_or_insert_with(|| {
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            })
-        });
-        let writes = self.timer.as_mut().and_then(|t| t.pass_writes(label));
-        let mut pass = begin_pass(encoder, target, label, clear, writes);
-        pass.set_bind_group(0, frame_group, &[]);
-        pass.set_bind_group(1, instance_group, &[]);
-        let recorded = record_draws(
-            &mut pass,
-            items,
-            base,
-            Pass::Main,
-            &self.pipelines.0,
-            &self.mesh_buffers.0,
-            &self.textures.0,
-        )?;
-        account(&mut self.stats, label, items.len(), recorded);
-        Ok(())
+        let (mut parts, encoder) = self.parts()?;
+        let writes = parts.timer.as_mut().and_then(|t| t.pass_writes(label));
+        let mut pass = begin_pass(encoder, parts.target, label, clear, writes);
+        parts.draw(&mut pass, label, items, base, Pass::Main)
     }
 }
 
