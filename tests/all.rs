@@ -11,6 +11,7 @@
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
 //! - `lighting_probe`: property tests of lit.wgsl's lighting (compute pass) against the f64 reference (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
+//! - `msaa`: multisampled edges, unchanged interiors, and its errors (GPU);
 //! - `oit`: `DepthPeeling` and `WeightedBlended` against the lecture, the exact answer and the reference (GPU);
 //! - `scale`: instancing, change-driven uploads, culling, shared meshes, `FrameStats` (GPU);
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
@@ -34,6 +35,7 @@ mod gltf_lights;
 mod hardening;
 mod lighting_probe;
 mod lights;
+mod msaa;
 mod oit;
 mod sampling;
 mod scale;

@@ -58,6 +58,9 @@ struct ViewArgs {
     /// Close after this many frames (for scripted runs).
     #[arg(long)]
     frames: Option<u64>,
+    /// Present without waiting for the display's refresh.
+    #[arg(long)]
+    no_vsync: bool,
     /// Window width and height in pixels.
     #[arg(long, default_value_t = 960)]
     width: u32,
@@ -80,7 +83,9 @@ fn view(args: ViewArgs) -> Result<(), Failure> {
     let mut app = lucent::view::viewer(&args.path).map_err(Failure::input)?;
     app.set_size(args.width, args.height)
         .map_err(Failure::input)?;
-    app.set_backend(choice).set_frame_limit(args.frames);
+    app.set_backend(choice)
+        .set_frame_limit(args.frames)
+        .set_vsync(!args.no_vsync);
     match app.run() {
         Ok(_) => Ok(()),
         Err(lucent::app::AppError::NoWindow(reason)) => Err(Failure::input(format!(

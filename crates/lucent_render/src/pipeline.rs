@@ -361,8 +361,10 @@ pub struct PipelineCache {
     peel_deformed_layout: wgpu::PipelineLayout,
     /// By target format and key: switching a camera's output encoding back and forth
     /// builds each pipeline once per format.
-    pipelines: HashMap<(wgpu::TextureFormat, PipelineKey), wgpu::RenderPipeline>,
+    pipelines: HashMap<(wgpu::TextureFormat, u32, PipelineKey), wgpu::RenderPipeline>,
     format: wgpu::TextureFormat,
+    /// Samples per pixel of the target the pipelines draw into.
+    samples: u32,
 }
 
 impl PipelineCache {
@@ -509,23 +511,29 @@ impl PipelineCache {
             peel_deformed_layout,
             pipelines: HashMap::new(),
             format: COLOR_FORMAT,
+            samples: 1,
         }
     }
 
     /// Makes [`PipelineCache::ensure`] and [`PipelineCache::built`] use pipelines that
-    /// draw into `format` (a camera switched its output encoding); those built for
-    /// other formats are kept. Returns whether it changed.
-    pub fn set_color_format(&mut self, format: wgpu::TextureFormat) -> bool {
-        if self.format == format {
+    /// draw into `format` with `samples` per pixel (a camera switched its output
+    /// encoding or multisampling); those built for others are kept. Returns whether it
+    /// changed.
+    pub fn set_color_format(&mut self, format: wgpu::TextureFormat, samples: u32) -> bool {
+        if self.format == format && self.samples == samples {
             return false;
         }
         self.format = format;
+        self.samples = samples;
         true
     }
 
     /// Builds the pipeline for `key` unless it exists; returns whether it was built now.
     pub fn ensure(&mut self, device: &wgpu::Device, key: PipelineKey) -> bool {
-        if self.pipelines.contains_key(&(self.format, key)) {
+        if self
+            .pipelines
+            .contains_key(&(self.format, self.samples, key))
+        {
             return false;
         }
         let layouts = Layouts {
@@ -534,14 +542,22 @@ impl PipelineCache {
             peel: &self.peel_pipeline_layout,
             peel_deformed: &self.peel_deformed_layout,
         };
-        let pipeline = build_pipeline(device, &self.module, &layouts, key, self.format);
-        self.pipelines.insert((self.format, key), pipeline);
+        let pipeline = build_pipeline(
+            device,
+            &self.module,
+            &layouts,
+            key,
+            self.format,
+            self.samples,
+        );
+        self.pipelines
+            .insert((self.format, self.samples, key), pipeline);
         true
     }
 
     /// The pipeline for `key` if it has been built.
     pub fn built(&self, key: PipelineKey) -> Option<&wgpu::RenderPipeline> {
-        self.pipelines.get(&(self.format, key))
+        self.pipelines.get(&(self.format, self.samples, key))
     }
 
     /// The keys of the pipelines built so far for the current target format, sorted.
@@ -549,8 +565,8 @@ impl PipelineCache {
         let mut keys: Vec<PipelineKey> = self
             .pipelines
             .keys()
-            .filter(|(format, _)| *format == self.format)
-            .map(|(_, key)| *key)
+            .filter(|(format, samples, _)| *format == self.format && *samples == self.samples)
+            .map(|(_, _, key)| *key)
             .collect();
         keys.sort();
         keys

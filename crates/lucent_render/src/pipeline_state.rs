@@ -79,6 +79,7 @@ pub(crate) fn build_pipeline(
     layouts: &Layouts<'_>,
     key: PipelineKey,
     format: wgpu::TextureFormat,
+    samples: u32,
 ) -> wgpu::RenderPipeline {
     let (vs, fs) = key.entry_points();
     let constants = key.constants();
@@ -177,7 +178,10 @@ pub(crate) fn build_pipeline(
             stencil: Default::default(),
             bias: Default::default(),
         }),
-        multisample: Default::default(),
+        multisample: wgpu::MultisampleState {
+            count: samples,
+            ..Default::default()
+        },
         fragment: Some(wgpu::FragmentState {
             module,
             entry_point: Some(fs),

@@ -63,19 +63,25 @@ pub(crate) fn prepare_target(
     }
     // The camera count is checked by `prepare_view`; without one camera, keep linear.
     let output = cameras.single().map(|c| c.output).unwrap_or_default();
+    let samples = cameras.single().map(|c| c.msaa).unwrap_or(1);
     let format = crate::pipeline::color_format(output);
-    if pipelines.0.set_color_format(format) {
+    if pipelines.0.set_color_format(format, samples) {
         // Draws were prepared for the other format: regroup so each finds (or builds)
         // its pipeline for this one.
         visibility.forget();
         order.forget();
     }
-    let reuse = target
-        .0
-        .as_ref()
-        .is_some_and(|t| t.width == width && t.height == height && t.format == format);
+    let reuse = target.0.as_ref().is_some_and(|t| {
+        t.width == width && t.height == height && t.format == format && t.samples == samples
+    });
     if !reuse {
-        target.0 = Some(RenderTarget::new(&device.0.device, width, height, format));
+        target.0 = Some(RenderTarget::new(
+            &device.0.device,
+            width,
+            height,
+            format,
+            samples,
+        ));
     }
     Ok(())
 }

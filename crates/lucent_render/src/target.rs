@@ -16,6 +16,34 @@ pub(crate) struct RenderTarget {
     /// Distinct per target made: what refers to its views (depth peeling's bind
     /// groups) is rebuilt when it changes.
     pub id: u64,
+    /// Samples per pixel (1 or 4; `Camera::msaa`).
+    pub samples: u32,
+    /// With 4 samples: the multisampled colour the passes draw into, resolved into
+    /// `color` by every pass.
+    pub msaa_view: Option<wgpu::TextureView>,
+}
+
+impl RenderTarget {
+    /// The colour attachment of a pass: the multisampled view resolving into `color`,
+    /// or `color` itself.
+    pub fn color_attachment(
+        &self,
+        load: wgpu::LoadOp<wgpu::Color>,
+    ) -> wgpu::RenderPassColorAttachment<'_> {
+        let (view, resolve_target) = match &self.msaa_view {
+            Some(msaa) => (msaa, Some(&self.color_view)),
+            None => (&self.color_view, None),
+        };
+        wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target,
+            ops: wgpu::Operations {
+                load,
+                store: wgpu::StoreOp::Store,
+            },
+        }
+    }
 }
 
 impl RenderTarget {
@@ -24,6 +52,7 @@ impl RenderTarget {
         width: u32,
         height: u32,
         format: wgpu::TextureFormat,
+        samples: u32,
     ) -> Self {
         let size = wgpu::Extent3d {
             width,
@@ -47,12 +76,31 @@ impl RenderTarget {
             label: Some("depth target"),
             size,
             mip_level_count: 1,
-            sample_count: 1,
+            sample_count: samples,
             dimension: wgpu::TextureDimension::D2,
             format: DEPTH_FORMAT,
-            // Sampled by depth peeling's depth passes.
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            // Sampled by depth peeling's depth passes (single-sampled targets only:
+            // peeling refuses multisampling).
+            usage: if samples > 1 {
+                wgpu::TextureUsages::RENDER_ATTACHMENT
+            } else {
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING
+            },
             view_formats: &[],
+        });
+        let msaa_view = (samples > 1).then(|| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some("multisampled colour target"),
+                    size,
+                    mip_level_count: 1,
+                    sample_count: samples,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
         });
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let padded_row = (4 * width).div_ceil(align) * align;
@@ -71,6 +119,8 @@ impl RenderTarget {
             readback,
             padded_row,
             format,
+            samples,
+            msaa_view,
             id: {
                 static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
                 NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)

@@ -113,6 +113,11 @@ pub struct Camera {
     pub transparency: TransparencyMode,
     /// How the colour is encoded in the target (default: linear).
     pub output: OutputEncoding,
+    /// Samples per pixel on the GPU: 1 (the default: SPEC's pixel-centre contract) or
+    /// 4 (multisampled: silhouette edges smoothed, interiors unchanged). Only with the
+    /// sorting transparency modes (not `DepthPeeling` or `WeightedBlended`). The
+    /// reference renderer always samples pixel centres.
+    pub msaa: u32,
 }
 
 impl Default for Camera {
@@ -124,6 +129,7 @@ impl Default for Camera {
             up: Vec3::Y,
             transparency: TransparencyMode::default(),
             output: OutputEncoding::Linear,
+            msaa: 1,
         }
     }
 }
@@ -250,6 +256,15 @@ impl Camera {
             && !(1..=MAX_PEEL_LAYERS).contains(&layers)
         {
             return Err("DepthPeeling layers must lie in 1..=16");
+        }
+        match self.msaa {
+            1 => {}
+            4 if !matches!(
+                self.transparency,
+                TransparencyMode::DepthPeeling { .. } | TransparencyMode::WeightedBlended
+            ) => {}
+            4 => return Err("msaa 4 works with the sorting transparency modes only"),
+            _ => return Err("msaa must be 1 or 4"),
         }
         Ok(())
     }

@@ -325,7 +325,8 @@ impl App {
     /// Runs an example program's app from its command line: `--headless OUT.png`
     /// renders `--frames N` frames (default 120) offscreen and writes the last one (a
     /// PNG, written whole or not at all); otherwise a window opens (`--frames N` closes
-    /// it after N frames). `--backend vulkan|gl|auto` picks the GPU. Returns the exit
+    /// it after N frames; `--no-vsync` presents without waiting for the display).
+    /// `--backend vulkan|gl|auto` picks the GPU. Returns the exit
     /// status: 0, 2 for bad arguments or no display, 1 for other failures, with one
     /// line on stderr naming the problem.
     pub fn run_example(
@@ -345,6 +346,10 @@ impl App {
             let mut value = |flag: &str| args.next().ok_or_else(|| format!("{flag} needs a value"));
             let parsed: Result<(), String> = match arg.as_str() {
                 "--headless" => value("--headless").map(|v| headless = Some(v.into())),
+                "--no-vsync" => {
+                    self.vsync = false;
+                    Ok(())
+                }
                 "--frames" => value("--frames").and_then(|v| {
                     v.parse::<u32>()
                         .ok()

@@ -19,7 +19,15 @@ fn view_opens_a_window_under_xvfb_and_fails_clearly_without_one() {
                 "-screen 0 1024x768x24",
                 env!("CARGO_BIN_EXE_lucent"),
             ])
-            .args(["view", showcase, "--frames", "12", "--backend", &backend])
+            .args([
+                "view",
+                showcase,
+                "--frames",
+                "12",
+                "--no-vsync",
+                "--backend",
+                &backend,
+            ])
             .output()
             .unwrap_or_else(|e| panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)"));
         let stderr = String::from_utf8_lossy(&out.stderr);

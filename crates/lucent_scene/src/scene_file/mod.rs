@@ -30,6 +30,7 @@
 //! | entity `material` | OpenGL's default: `ambient 0.2`, `diffuse 0.8`, `specular 0`, `shininess 0`, `Phong` |
 //! | material `alpha` / `alpha_mode` / `two_sided` | `1` / `Opaque` / `false` (`Blend`, `Premultiplied`, `Add`, `Multiply` draw it transparent with that blend equation; `Mask(cutoff)` alpha-tests it) |
 //! | `camera.transparency` | `SortedBackToFront` (or `Unsorted`, the lecture's fudge, or `SortedTriangles`: every transparent triangle back to front, or `DepthPeeling(layers: 4)`, or `WeightedBlended`) |
+//! | `camera.msaa` | `1` (or `4`: multisampled edges, sorting transparency modes only) |
 //! | `Point(attenuation)`, `Spot(attenuation)` | `(1, 0, 0)`: `(k_c, k_l, k_q)` of `1/(k_c + k_l d + k_q d²)` |
 //! | `Spot(exponent)` (`cutoff_degrees` is required, in (0, 90]) | `0` |
 //! | material `lighting` | `Phong` (or `BlinnPhong`, `CookTorrance(roughness: 0.5, metallic: 0)`) |

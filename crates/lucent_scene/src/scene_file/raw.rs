@@ -73,6 +73,12 @@ pub struct CameraDesc {
     transparency: TransparencyMode,
     #[serde(default)]
     output: OutputEncoding,
+    #[serde(default = "default_msaa")]
+    msaa: u32,
+}
+
+fn default_msaa() -> u32 {
+    camera().msaa
 }
 
 fn default_eye() -> Rgb {
@@ -97,6 +103,7 @@ impl Default for CameraDesc {
             up: default_up(),
             transparency: default_transparency(),
             output: OutputEncoding::default(),
+            msaa: default_msaa(),
         }
     }
 }

@@ -153,6 +153,7 @@ impl CameraDesc {
             up: c.vec3("camera.up", self.up)?,
             transparency: self.transparency,
             output: self.output,
+            msaa: self.msaa,
         };
         camera
             .validate()
