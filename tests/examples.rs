@@ -174,47 +174,48 @@ fn the_game_is_won_by_steering_through_every_gap_and_lost_by_flying_straight() {
 
 #[test]
 fn a_window_opens_draws_resizes_and_closes_under_xvfb() {
-    // Each backend in its own Xvfb (xvfb-run), running `window_child` below in a child
-    // process of this test binary: a missing xvfb-run fails, never skips. Once with a
-    // linear camera, once with an sRGB one (their surface formats differ).
-    let exe = std::env::current_exe().expect("the test binary");
-    for backend in backends() {
-        for output in ["linear", "srgb"] {
-            let out = std::process::Command::new("xvfb-run")
-                .args(["-a", "-s", "-screen 0 1024x768x24"])
-                .arg(&exe)
-                .args([
-                    "examples::window_child",
-                    "--exact",
-                    "--ignored",
-                    "--test-threads=1",
-                ])
-                .env("LUCENT_TEST_BACKENDS", backend.name())
-                .env("LUCENT_TEST_WINDOW_OUTPUT", output)
-                .output()
-                .unwrap_or_else(|e| panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)"));
-            let stdout = String::from_utf8_lossy(&out.stdout);
-            let stderr = String::from_utf8_lossy(&out.stderr);
-            assert!(
-                out.status.success() && stdout.contains("1 passed"),
-                "{} {output}: the windowed run failed ({:?}):\n{stdout}\n{stderr}",
-                backend.name(),
-                out.status
-            );
+    // The test runs itself again inside Xvfb (xvfb-run), as a child process of this
+    // test binary, once per backend and output encoding (linear and sRGB cameras get
+    // different surface formats); the child, seeing LUCENT_TEST_WINDOW_OUTPUT, opens the
+    // window. A missing xvfb-run fails, never skips.
+    match std::env::var("LUCENT_TEST_WINDOW_OUTPUT") {
+        Ok(output) => windowed_run(&output),
+        Err(_) => {
+            let exe = std::env::current_exe().expect("the test binary");
+            for backend in backends() {
+                for output in ["linear", "srgb"] {
+                    let out = std::process::Command::new("xvfb-run")
+                        .args(["-a", "-s", "-screen 0 1024x768x24"])
+                        .arg(&exe)
+                        .args([
+                            "examples::a_window_opens_draws_resizes_and_closes_under_xvfb",
+                            "--exact",
+                            "--test-threads=1",
+                        ])
+                        .env("LUCENT_TEST_BACKENDS", backend.name())
+                        .env("LUCENT_TEST_WINDOW_OUTPUT", output)
+                        .output()
+                        .unwrap_or_else(|e| {
+                            panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)")
+                        });
+                    let stdout = String::from_utf8_lossy(&out.stdout);
+                    let stderr = String::from_utf8_lossy(&out.stderr);
+                    assert!(
+                        out.status.success() && stdout.contains("1 passed"),
+                        "{} {output}: the windowed run failed ({:?}):\n{stdout}\n{stderr}",
+                        backend.name(),
+                        out.status
+                    );
+                }
+            }
         }
     }
 }
 
-#[test]
-#[ignore = "run inside Xvfb by a_window_opens_draws_resizes_and_closes_under_xvfb"]
-fn window_child() {
+/// The child's part: a window of `flat_shaded_cube` with a linear or sRGB camera.
+fn windowed_run(output: &str) {
     use bevy_ecs::prelude::*;
     use lucent::app::{Time, Update, WindowSize};
-    let Ok(output) = std::env::var("LUCENT_TEST_WINDOW_OUTPUT") else {
-        panic!(
-            "window_child runs inside Xvfb, from a_window_opens_draws_resizes_and_closes_under_xvfb"
-        );
-    };
     let backend = backends()[0];
     let setup = |app: &mut App, size: (u32, u32)| {
         app.set_size(size.0, size.1).unwrap();
