@@ -12,9 +12,14 @@
 //            and `poses` (joint matrices and morph weights of deformed instances)
 //   group 2: the diffuse texture and its sampler (TEXTURED only), the emissive texture
 //            and its sampler (EMISSIVE_TEXTURED only)
-//   group 3: the drawn mesh's deformation data (the *_deformed entry points only)
+//   group 3: the drawn mesh's deformation data (the *_deformed entry points only;
+//            lit_deform.wgsl)
 //   group 4: depth peeling's depth passes: the opaque depth and the previous layer's
-//            (fs_peel_first, fs_peel only)
+//            (fs_peel_first, fs_peel only; lit_oit.wgsl)
+//
+// The module is this file followed by lit_deform.wgsl (skinning and morph targets) and
+// lit_oit.wgsl (depth peeling and weighted blended OIT): lucent_render concatenates
+// them (WGSL declarations may come in any order).
 //
 // Pipeline-overridable constants (set per PipelineKey, never by editing this text)
 //   TWO_SIDED: back faces are lit with the negated normal (SPEC §2). When false the
@@ -86,12 +91,6 @@ override SPECULAR: bool = true;
 override ALPHA: u32 = 0u;
 // The material samples `emissive_texture` (group 2).
 override EMISSIVE_TEXTURED: bool = false;
-// The *_deformed entry points: the instance is skinned (joint matrices in `poses`) and/or
-// morphed (weights in `poses`, offsets in group 3). See lucent_scene::deform.
-override SKINNED: bool = false;
-override MORPHED: bool = false;
-// Weighted blended OIT: the colour is already premultiplied by alpha.
-override PREMULTIPLIED: bool = false;
 
 struct Instance {
     model: mat4x4<f32>,
@@ -102,13 +101,6 @@ struct Instance {
     material: vec4<u32>,
 };
 
-// One vertex of a deformable mesh (group 3), by its index in the mesh.
-struct DeformVertex {
-    position: vec4<f32>,
-    normal: vec4<f32>,
-    joints: vec4<u32>,
-    weights: vec4<f32>,
-};
 
 struct MaterialData {
     // rgb: ρ_a.
@@ -133,15 +125,6 @@ struct MaterialData {
 @group(2) @binding(1) var diffuse_sampler: sampler;
 @group(2) @binding(2) var emissive_texture: texture_2d<f32>;
 @group(2) @binding(3) var emissive_sampler: sampler;
-@group(3) @binding(0) var<storage, read> deform_vertices: array<DeformVertex>;
-// Target k's offsets of vertex v: position at 2(k·n + v), normal at 2(k·n + v) + 1.
-@group(3) @binding(1) var<storage, read> morph_deltas: array<vec4<f32>>;
-// The mesh's index list (the flat stream is de-indexed: vertex i is index i).
-@group(3) @binding(2) var<storage, read> mesh_indices: array<u32>;
-// Depth32Float targets read as unfilterable floats (GLSL cannot textureLoad a depth
-// texture); the depth is in .r.
-@group(4) @binding(0) var opaque_depth: texture_2d<f32>;
-@group(4) @binding(1) var previous_layer: texture_2d<f32>;
 
 // Squared lengths at or below this are treated as zero vectors.
 const TINY: f32 = 1e-20;
@@ -404,62 +387,6 @@ fn pick_side(front: vec3<f32>, back: vec3<f32>, front_facing: bool) -> vec3<f32>
     return front;
 }
 
-// ---- Deformation (lucent_scene::deform) -------------------------------------------
-// p' = p + Σ w_k Δp_k, n' = n + Σ w_k Δn_k; skinned: S = Σ u_c J_{j_c}, position S·p',
-// normal cof(S)·n'·sign(det S); else the instance's model and normal matrices.
-
-struct Deformed {
-    // Camera-relative position.
-    position: vec3<f32>,
-    // World-space normal, not normalised.
-    normal: vec3<f32>,
-};
-
-fn joint_matrix(base: u32, joint: u32) -> mat4x4<f32> {
-    let i = base + 4u * joint;
-    return mat4x4<f32>(poses[i], poses[i + 1u], poses[i + 2u], poses[i + 3u]);
-}
-
-fn deform(instance: Instance, v: u32) -> Deformed {
-    let source = deform_vertices[v];
-    var p = source.position.xyz;
-    var n = source.normal.xyz;
-    if MORPHED {
-        let count = arrayLength(&deform_vertices);
-        for (var k = 0u; k < instance.material.w; k = k + 1u) {
-            let w = poses[instance.material.z + k / 4u][k % 4u];
-            if w != 0.0 {
-                let at = 2u * (k * count + v);
-                p = p + w * morph_deltas[at].xyz;
-                n = n + w * morph_deltas[at + 1u].xyz;
-            }
-        }
-    }
-    var out: Deformed;
-    if SKINNED {
-        var s = mat4x4<f32>(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
-        for (var c = 0u; c < 4u; c = c + 1u) {
-            let u = source.weights[c];
-            if u != 0.0 {
-                let j = joint_matrix(instance.material.y, source.joints[c]);
-                s = s + mat4x4<f32>(u * j[0], u * j[1], u * j[2], u * j[3]);
-            }
-        }
-        let l = mat3x3<f32>(s[0].xyz, s[1].xyz, s[2].xyz);
-        out.position = l * p + (s[3].xyz - frame.camera_position.xyz);
-        let cof = mat3x3<f32>(cross(l[1], l[2]), cross(l[2], l[0]), cross(l[0], l[1]));
-        var sign = 1.0;
-        if determinant(l) < 0.0 {
-            sign = -1.0;
-        }
-        out.normal = sign * (cof * n);
-    } else {
-        out.position = world_point(instance, p);
-        out.normal = instance.normal_matrix * n;
-    }
-    return out;
-}
-
 // ---- Flat -------------------------------------------------------------------------
 // The flat vertex stream is de-indexed: every vertex carries its own position and
 // texture coordinate, the three corners of its triangle in index order and the colour
@@ -515,24 +442,6 @@ fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> Flat
     return flat_varying(instance, world_point(instance, in.position), p0, p1, p2, in.uv, in.tint0);
 }
 
-// Deformed: the corners are the deformed vertices of the triangle's indices, so the
-// geometric normal is the deformed triangle's (vertex i of the flat stream is index i).
-@vertex
-fn vs_flat_deformed(in: FlatVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatVarying {
-    let instance = instance_at(instance_index);
-    let first = vertex_index - vertex_index % 3u;
-    let p0 = deform(instance, mesh_indices[first]).position;
-    let p1 = deform(instance, mesh_indices[first + 1u]).position;
-    let p2 = deform(instance, mesh_indices[first + 2u]).position;
-    var own = p0;
-    if vertex_index % 3u == 1u {
-        own = p1;
-    } else if vertex_index % 3u == 2u {
-        own = p2;
-    }
-    return flat_varying(instance, own, p0, p1, p2, in.uv, in.tint0);
-}
-
 fn flat_color(in: FlatVarying, front_facing: bool) -> vec4<f32> {
     return output(
         pick_side(in.base, in.back_base, front_facing),
@@ -546,11 +455,6 @@ fn flat_color(in: FlatVarying, front_facing: bool) -> vec4<f32> {
 @fragment
 fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     return flat_color(in, front_facing);
-}
-
-@fragment
-fn fs_flat_weighted(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
-    return weighted(flat_color(in, front_facing), in.clip.z);
 }
 
 // ---- Gouraud and Phong share the indexed smooth vertex stream -----------------------
@@ -599,13 +503,6 @@ fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) ->
     return gouraud_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in);
 }
 
-@vertex
-fn vs_gouraud_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
-    let instance = instance_at(instance_index);
-    let d = deform(instance, vertex_index);
-    return gouraud_varying(instance, d.position, d.normal, in);
-}
-
 fn gouraud_color(in: GouraudVarying, front_facing: bool) -> vec4<f32> {
     return output(
         pick_side(in.base, in.back_base, front_facing),
@@ -619,11 +516,6 @@ fn gouraud_color(in: GouraudVarying, front_facing: bool) -> vec4<f32> {
 @fragment
 fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     return gouraud_color(in, front_facing);
-}
-
-@fragment
-fn fs_gouraud_weighted(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
-    return weighted(gouraud_color(in, front_facing), in.clip.z);
 }
 
 struct PhongVarying {
@@ -652,13 +544,6 @@ fn vs_phong(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> P
     return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in);
 }
 
-@vertex
-fn vs_phong_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> PhongVarying {
-    let instance = instance_at(instance_index);
-    let d = deform(instance, vertex_index);
-    return phong_varying(instance, d.position, d.normal, in);
-}
-
 fn phong_color(in: PhongVarying, front_facing: bool) -> vec4<f32> {
     var normal = in.world_normal;
     if TWO_SIDED && !front_facing {
@@ -673,63 +558,4 @@ fn phong_color(in: PhongVarying, front_facing: bool) -> vec4<f32> {
 @fragment
 fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     return phong_color(in, front_facing);
-}
-
-@fragment
-fn fs_phong_weighted(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
-    return weighted(phong_color(in, front_facing), in.clip.z);
-}
-
-// ---- Depth peeling (TransparencyMode::DepthPeeling) --------------------------------
-// Layer k's depth pass keeps, per pixel, the nearest transparent fragment that is in
-// front of the opaque surface and strictly behind layer k − 1 (reversed-Z: nearer is
-// greater); its colour pass then blends exactly the fragments at that depth.
-
-fn in_front_of_opaque(position: vec4<f32>) -> bool {
-    return position.z > textureLoad(opaque_depth, vec2<i32>(position.xy), 0).r;
-}
-
-@fragment
-fn fs_peel_first(@builtin(position) position: vec4<f32>) {
-    if !in_front_of_opaque(position) {
-        discard;
-    }
-}
-
-@fragment
-fn fs_peel(@builtin(position) position: vec4<f32>) {
-    if !in_front_of_opaque(position) || position.z >= textureLoad(previous_layer, vec2<i32>(position.xy), 0).r {
-        discard;
-    }
-}
-
-// ---- Weighted blended OIT (TransparencyMode::WeightedBlended) ----------------------
-// McGuire & Bavoil 2013. Target 0 accumulates (Σ w·c̃, Σ w·α) and target 1 Σ w·α·v, both
-// blended One, One; target 2 the revealage Π (1 − α) (blend Zero, OneMinusSrc). c̃ is
-// the premultiplied colour, v the value the fragment's equation blends into the
-// target's alpha (α for Blend, 1 for Premultiplied), and `w = α · max(1e-2, 3e3 · z³)`
-// with z the reversed-Z depth (their eq. 10 with d = 1 − z). shaders/oit.wgsl
-// composites.
-
-struct Weighted {
-    @location(0) accum: vec4<f32>,
-    @location(1) alpha_accum: vec4<f32>,
-    @location(2) revealage: vec4<f32>,
-};
-
-fn weighted(color: vec4<f32>, z: f32) -> Weighted {
-    // The float targets do not clamp as the 8-bit one does.
-    let alpha = clamp(color.a, 0.0, 1.0);
-    var premultiplied = color.rgb * alpha;
-    var value = alpha;
-    if PREMULTIPLIED {
-        premultiplied = color.rgb;
-        value = 1.0;
-    }
-    let w = alpha * max(1e-2, 3e3 * z * z * z);
-    var out: Weighted;
-    out.accum = vec4<f32>(premultiplied * w, alpha * w);
-    out.alpha_accum = vec4<f32>(alpha * w * value);
-    out.revealage = vec4<f32>(alpha);
-    return out;
 }

@@ -24,6 +24,14 @@ fn every_wgsl_file_validates() {
         let path = entry.expect("readable dir entry").path();
         if path.extension().is_some_and(|e| e == "wgsl") {
             let mut source = std::fs::read_to_string(&path).expect("readable shader");
+            // Parts of the lit module are valid only within it (LIT_WGSL, checked whole
+            // below and here through lit.wgsl's entry).
+            if source.starts_with("// lucent: part of lit.wgsl") {
+                continue;
+            }
+            if path.file_name().is_some_and(|n| n == "lit.wgsl") {
+                source = lucent_render::LIT_WGSL.to_owned();
+            }
             // A test-only appendix (the lighting probe) is valid only after lit.wgsl.
             if source.starts_with("// lucent: appended to lit.wgsl") {
                 source = format!("{}\n{source}", lucent_render::LIT_WGSL);

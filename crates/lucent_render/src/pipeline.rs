@@ -9,8 +9,15 @@ use crate::pipeline_state::{Layouts, build_pipeline};
 use lucent_scene::{AlphaMode, LightingModel, Material, OutputEncoding, Shading};
 use std::collections::HashMap;
 
-/// The WGSL source of the lit shader (`shaders/lit.wgsl`).
-pub const LIT_WGSL: &str = include_str!("../../../shaders/lit.wgsl");
+/// The WGSL source of the lit shader: `shaders/lit.wgsl`, then `lit_deform.wgsl`
+/// (skinning, morph targets) and `lit_oit.wgsl` (depth peeling, weighted blending).
+pub const LIT_WGSL: &str = concat!(
+    include_str!("../../../shaders/lit.wgsl"),
+    "\n",
+    include_str!("../../../shaders/lit_deform.wgsl"),
+    "\n",
+    include_str!("../../../shaders/lit_oit.wgsl"),
+);
 
 /// Colour target format by default: linear 8-bit, no sRGB encoding (SPEC §1).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
