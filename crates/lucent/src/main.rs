@@ -5,15 +5,19 @@
 //! value, bad size or output path), 1 on any other failure (no GPU, a wgpu error).
 
 mod bench_commands;
+mod diff_command;
+mod view_command;
 
 use bench_commands::BenchCommand;
 use clap::{Parser, Subcommand, ValueEnum};
+use diff_command::{DiffArgs, diff};
 use lucent::gltf::ImportOptions;
 use lucent::render::{BackendChoice, GpuContext, RenderError, Renderer};
 use lucent::scene::{Camera, LightingModel, OutputEncoding, Shading, TransparencyMode};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
+use view_command::{ViewArgs, view};
 
 #[derive(Parser)]
 #[command(
@@ -46,74 +50,6 @@ enum Command {
     /// Benchmarks (a table on stdout).
     #[command(subcommand)]
     Bench(BenchCommand),
-}
-
-#[derive(clap::Args)]
-struct ViewArgs {
-    /// The scene file (.ron) or glTF model (.gltf, .glb).
-    path: PathBuf,
-    /// Graphics backend.
-    #[arg(long, value_enum, default_value_t = Backend::Auto)]
-    backend: Backend,
-    /// Close after this many frames (for scripted runs).
-    #[arg(long)]
-    frames: Option<u64>,
-    /// Present without waiting for the display's refresh.
-    #[arg(long)]
-    no_vsync: bool,
-    /// Window width and height in pixels.
-    #[arg(long, default_value_t = 960)]
-    width: u32,
-    /// Window height in pixels.
-    #[arg(long, default_value_t = 640)]
-    height: u32,
-}
-
-fn view(args: ViewArgs) -> Result<(), Failure> {
-    let choice = match args.backend {
-        Backend::Vulkan => BackendChoice::Vulkan,
-        Backend::Gl => BackendChoice::Gl,
-        Backend::Auto => BackendChoice::Auto,
-        Backend::Reference => {
-            return Err(Failure::input(
-                "lucent view needs a GPU backend (vulkan, gl or auto)",
-            ));
-        }
-    };
-    let mut app = lucent::view::viewer(&args.path).map_err(Failure::input)?;
-    app.set_size(args.width, args.height)
-        .map_err(Failure::input)?;
-    app.set_backend(choice)
-        .set_frame_limit(args.frames)
-        .set_vsync(!args.no_vsync);
-    match app.run() {
-        Ok(_) => Ok(()),
-        Err(lucent::app::AppError::NoWindow(reason)) => Err(Failure::input(format!(
-            "cannot open a window: {reason} (`lucent view` needs a display; render headless with `lucent render {} --out out.png`)",
-            args.path.display()
-        ))),
-        Err(e) => Err(Failure::other(e)),
-    }
-}
-
-#[derive(clap::Args)]
-struct DiffArgs {
-    /// The expected (reference) image.
-    expected: PathBuf,
-    /// The image to check.
-    actual: PathBuf,
-    /// Fail when any channel of any pixel differs by more than this (in 1/255 steps).
-    #[arg(long)]
-    max_channel_diff: Option<u8>,
-    /// Fail when fewer than this percentage of pixels are within 2/255 (SPEC §5: 99.9).
-    #[arg(long, default_value_t = 99.9)]
-    min_within: f64,
-    /// Fail when the FLIP mean exceeds this (0 = identical, 1 = worst).
-    #[arg(long)]
-    flip_mean: Option<f32>,
-    /// Also write a difference image here (PNG; red where over --max-channel-diff).
-    #[arg(long)]
-    difference: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -585,43 +521,4 @@ fn info() -> Result<(), Failure> {
         println!("{adapter}");
     }
     Ok(())
-}
-
-fn read_image(path: &std::path::Path) -> Result<image::RgbaImage, Failure> {
-    image::open(path)
-        .map(|i| i.to_rgba8())
-        .map_err(|e| Failure::input(format!("{}: cannot read the image: {e}", path.display())))
-}
-
-fn diff(args: DiffArgs) -> Result<(), Failure> {
-    if !(0.0..=100.0).contains(&args.min_within) {
-        return Err(Failure::input(format!(
-            "--min-within {} is not a percentage in [0, 100]",
-            args.min_within
-        )));
-    }
-    let expected = read_image(&args.expected)?;
-    let actual = read_image(&args.actual)?;
-    let metrics = lucent::compare::compare(&expected, &actual).map_err(Failure::input)?;
-    println!("{metrics}");
-    if let Some(path) = &args.difference {
-        let highlight = args.max_channel_diff.unwrap_or(8);
-        let image = lucent::compare::difference_image(&expected, &actual, highlight);
-        lucent::write_png(&image, path).map_err(Failure::input)?;
-        println!("difference image: {}", path.display());
-    }
-    let thresholds = lucent::compare::Thresholds {
-        max_channel_diff: args.max_channel_diff,
-        min_within_2: Some(args.min_within / 100.0),
-        max_flip_mean: args.flip_mean,
-    };
-    let violations = thresholds.violations(&metrics);
-    if violations.is_empty() {
-        Ok(())
-    } else {
-        Err(Failure::other(format!(
-            "images differ: {}",
-            violations.join("; ")
-        )))
-    }
 }

@@ -1,0 +1,53 @@
+//! `lucent view FILE`: the viewer (`lucent::view`) in a window.
+
+use crate::{Backend, Failure};
+use lucent::render::BackendChoice;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub(crate) struct ViewArgs {
+    /// The scene file (.ron) or glTF model (.gltf, .glb).
+    path: PathBuf,
+    /// Graphics backend.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Close after this many frames (for scripted runs).
+    #[arg(long)]
+    frames: Option<u64>,
+    /// Present without waiting for the display's refresh.
+    #[arg(long)]
+    no_vsync: bool,
+    /// Window width and height in pixels.
+    #[arg(long, default_value_t = 960)]
+    width: u32,
+    /// Window height in pixels.
+    #[arg(long, default_value_t = 640)]
+    height: u32,
+}
+
+pub(crate) fn view(args: ViewArgs) -> Result<(), Failure> {
+    let choice = match args.backend {
+        Backend::Vulkan => BackendChoice::Vulkan,
+        Backend::Gl => BackendChoice::Gl,
+        Backend::Auto => BackendChoice::Auto,
+        Backend::Reference => {
+            return Err(Failure::input(
+                "lucent view needs a GPU backend (vulkan, gl or auto)",
+            ));
+        }
+    };
+    let mut app = lucent::view::viewer(&args.path).map_err(Failure::input)?;
+    app.set_size(args.width, args.height)
+        .map_err(Failure::input)?;
+    app.set_backend(choice)
+        .set_frame_limit(args.frames)
+        .set_vsync(!args.no_vsync);
+    match app.run() {
+        Ok(_) => Ok(()),
+        Err(lucent::app::AppError::NoWindow(reason)) => Err(Failure::input(format!(
+            "cannot open a window: {reason} (`lucent view` needs a display; render headless with `lucent render {} --out out.png`)",
+            args.path.display()
+        ))),
+        Err(e) => Err(Failure::other(e)),
+    }
+}

@@ -1,0 +1,166 @@
+//! `lucent bench scale | accuracy | transparency`: tables, CSV, plots and bad flags.
+
+use super::{gpu_backends, lucent, lucent_ok, scratch};
+
+#[test]
+fn bench_scale_prints_a_table_and_writes_csv() {
+    let dir = scratch("bench-scale");
+    for backend in gpu_backends() {
+        let (stdout, _) = lucent_ok(
+            &[
+                "bench",
+                "scale",
+                "--entities",
+                "100,300",
+                "--frames",
+                "2",
+                "--csv",
+                "scale.csv",
+                "--backend",
+                &backend,
+            ],
+            &dir,
+            &backend,
+        );
+        let rows: Vec<&str> = stdout
+            .lines()
+            .filter(|l| l.starts_with("| 100 |") || l.starts_with("| 300 |"))
+            .collect();
+        assert_eq!(rows.len(), 4, "{backend}: 2 sizes × 2 counts:\n{stdout}");
+        let csv = std::fs::read_to_string(dir.join("scale.csv")).expect("csv");
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 5, "{backend}: {csv}");
+        let columns = lines[0].split(',').count();
+        assert!(lines.iter().all(|l| l.split(',').count() == columns));
+    }
+    // The quick run of the issue (timed by hand: a few seconds here), on one backend.
+    let backend = &gpu_backends()[0];
+    let (stdout, _) = lucent_ok(
+        &["bench", "scale", "--quick", "--backend", backend],
+        &dir,
+        backend,
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("| 1")).count(),
+        4,
+        "{stdout}"
+    );
+    let out = lucent(&["bench", "scale", "--csv", "scale.txt"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let out = lucent(&["bench", "scale", "--entities", "0"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_accuracy_quick_writes_table_csv_plot_and_conclusions() {
+    let dir = scratch("bench-accuracy");
+    for backend in gpu_backends() {
+        let (stdout, _) = lucent_ok(
+            &[
+                "bench",
+                "accuracy",
+                "--quick",
+                "--csv",
+                "accuracy.csv",
+                "--plot",
+                "accuracy.png",
+                "--backend",
+                &backend,
+            ],
+            &dir,
+            &backend,
+        );
+        // 3 scenes × 4 tessellations × 3 shading models at 256².
+        let rows = stdout.lines().filter(|l| l.contains("| 256² |")).count();
+        assert_eq!(rows, 36, "{backend}:\n{stdout}");
+        let sentences = stdout
+            .lines()
+            .filter(|l| l.contains("mean error ≤"))
+            .count();
+        assert_eq!(
+            sentences, 6,
+            "{backend}: two targets × three scenes:\n{stdout}"
+        );
+        let csv = std::fs::read_to_string(dir.join("accuracy.csv")).expect("csv");
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let (scene, shading, t, mean) = (
+            column("scene"),
+            column("shading"),
+            column("tessellation"),
+            column("mean_error_255"),
+        );
+        let mut phong: Vec<(u32, f64)> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[scene] == "sphere" && f[shading] == "phong")
+            .map(|f| (f[t].parse().unwrap(), f[mean].parse().unwrap()))
+            .collect();
+        phong.sort_by_key(|p| p.0);
+        assert_eq!(phong.len(), 4, "{backend}: {csv}");
+        // The lecture's claim, measured: Phong's error falls with every refinement.
+        for pair in phong.windows(2) {
+            assert!(pair[1].1 < pair[0].1, "{backend}: Phong error {phong:?}");
+        }
+        let plot = image::open(dir.join("accuracy.png")).expect("the plot is a PNG");
+        assert!(plot.width() >= 1000 && plot.height() >= 400);
+    }
+    let out = lucent(&["bench", "accuracy", "--plot", "plot.jpg"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_transparency_quick_measures_every_mode_against_the_exact_answer() {
+    let dir = scratch("bench-transparency");
+    for backend in gpu_backends() {
+        let (stdout, _) = lucent_ok(
+            &[
+                "bench",
+                "transparency",
+                "--quick",
+                "--csv",
+                "transparency.csv",
+                "--plot",
+                "transparency.png",
+                "--backend",
+                &backend,
+            ],
+            &dir,
+            &backend,
+        );
+        // 5 scenes × 6 modes at 128².
+        let rows: Vec<&str> = stdout.lines().filter(|l| l.contains("| 128² |")).collect();
+        assert_eq!(rows.len(), 30, "{backend}:\n{stdout}");
+        let csv = std::fs::read_to_string(dir.join("transparency.csv")).expect("csv");
+        assert_eq!(csv.lines().count(), 31, "{backend}: header + 30 rows");
+        let plot = image::open(dir.join("transparency.png")).expect("a PNG plot");
+        assert!(
+            plot.width() > 1000,
+            "{backend}: plot {}×{}",
+            plot.width(),
+            plot.height()
+        );
+        // The share within 2/255 of the exact answer, by scene and mode.
+        let within = |scene: &str, mode: &str| -> f64 {
+            csv.lines()
+                .find(|l| l.starts_with(&format!("{scene},{mode},")))
+                .and_then(|l| l.rsplit(',').next())
+                .and_then(|v| v.parse().ok())
+                .unwrap_or_else(|| panic!("{backend}: no {scene} {mode} row:\n{csv}"))
+        };
+        // Non-intersecting panes: sorting is exact, the spawn order is not.
+        assert!(within("panes", "SortedBackToFront") >= 0.999, "{csv}");
+        assert!(within("panes", "Unsorted") < 0.9, "{csv}");
+        // The concave sheet: the per-triangle sort and enough peeled layers are exact.
+        assert!(within("concave", "SortedTriangles") >= 0.999, "{csv}");
+        assert!(within("concave", "DepthPeeling(6)") >= 0.999, "{csv}");
+        assert!(within("concave", "SortedBackToFront") < 0.99, "{csv}");
+        // Intersecting planes: only peeling gets (nearly) every pixel right; two layers
+        // are not enough where more overlap.
+        assert!(within("crossed", "DepthPeeling(6)") >= 0.999, "{csv}");
+        assert!(within("crossed", "SortedBackToFront") < 0.9, "{csv}");
+    }
+}
