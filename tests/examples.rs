@@ -3,7 +3,7 @@
 //! game's logic is driven by scripted input; the window opens under Xvfb where one is
 //! installed (`.ci/run` installs it).
 
-use crate::support::accuracy::{MAX_OFF_EDGE, MIN_SHARE_WITHIN, WITHIN};
+use crate::support::accuracy::check_image;
 use crate::support::backends;
 use lucent::app::{App, Input, Key};
 
@@ -31,26 +31,14 @@ fn check_example(name: &str, build: impl Fn(&mut App), frames: u32, size: (u32, 
             .unwrap_or_else(|e| panic!("{name} on {}: {e}", backend.name()));
         let expected = lucent_reference::render(app.world(), size.0, size.1)
             .unwrap_or_else(|e| panic!("{name}: reference: {e}"));
-        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
-        let edges = expected.edge_mask();
-        let per_pixel = lucent::compare::pixel_differences(&expected.rgba, &image);
-        let off_edge = per_pixel
-            .iter()
-            .zip(&edges)
-            .filter(|&(&d, &edge)| d > MAX_OFF_EDGE && !edge)
-            .count();
-        let within =
-            per_pixel.iter().filter(|&&d| d <= WITHIN).count() as f64 / per_pixel.len() as f64;
-        if within < MIN_SHARE_WITHIN || off_edge > 0 {
-            let dir = crate::support::output_dir(&format!("example-{name}-{}", backend.name()));
-            image.save(dir.join("actual.png")).ok();
-            expected.rgba.save(dir.join("expected.png")).ok();
-            panic!(
-                "{name} on {}: {diff}; {off_edge} pixels > {MAX_OFF_EDGE}/255 off edges (images in {})",
-                backend.name(),
-                dir.display()
-            );
-        }
+        let label = format!("example-{name}-{}", backend.name());
+        check_image(
+            &label,
+            backend.name(),
+            &expected,
+            &expected.edge_mask(),
+            &image,
+        );
     }
 }
 

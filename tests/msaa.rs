@@ -1,5 +1,5 @@
-//! `camera.msaa: 4`: multisampled edges on the GPU, interiors exactly as with one
-//! sample (and as the reference, which samples pixel centres) — on every backend.
+//! `camera.msaa: 4`: multisampled edges on the GPU, interiors as with one sample
+//! (within 1/255 under blending) (and as the reference, which samples pixel centres) — on every backend.
 
 use crate::support::{backends, gpu, world};
 use lucent_render::Renderer;
@@ -81,6 +81,9 @@ fn msaa_smooths_edges_and_leaves_every_interior_pixel_unchanged() {
                 })
             })
         };
+        // Interiors within 1/255: a blended pixel is blended per sample in the 8-bit
+        // target and the four samples averaged, which can round one step apart from a
+        // single blend (measured: 77 pixels of the pane differ by exactly 1/255).
         let interior: Vec<usize> = per_pixel
             .iter()
             .enumerate()

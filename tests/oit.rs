@@ -150,7 +150,8 @@ fn weighted_blended_is_exact_for_one_layer_and_its_error_is_bounded_for_several(
     }
     // Two intersecting layers: an average, not an order — off the exact answer where
     // they overlap, by a bounded amount (equal alphas and similar depths make it the
-    // mean of the two orders: at most half the difference between them, 32/255 here).
+    // mean of the two orders: at most half the difference between them, 32/255 here,
+    // plus one step of 8-bit rounding).
     let exact = render_exact(&world(&crossed("SortedBackToFront")), 64, 64, LodRule::Log2)
         .unwrap()
         .rgba;
@@ -159,7 +160,7 @@ fn weighted_blended_is_exact_for_one_layer_and_its_error_is_bounded_for_several(
         let per_pixel = lucent::compare::pixel_differences(&exact, &image);
         let mean = per_pixel.iter().map(|&d| d as f64).sum::<f64>() / per_pixel.len() as f64;
         eprintln!("WeightedBlended on crossed quads, {adapter}: {diff}; mean error {mean:.2}/255");
-        assert!(diff.max_channel_diff <= 40, "{adapter}: {diff}");
+        assert!(diff.max_channel_diff <= 33, "{adapter}: {diff}");
         assert!(
             diff.within_2 < 0.999,
             "{adapter}: two layers cannot all be exact: {diff}"

@@ -107,72 +107,87 @@ pub fn check_against_reference(
         // No NaN or infinity in anything the renderer computed on the CPU.
         let non_finite = Renderer::non_finite_cpu_values(&world);
         assert_eq!(non_finite, 0, "{label}: non-finite CPU values");
-        let diff = compare(&expected.rgba, &actual).unwrap_or_else(|e| panic!("{label}: {e}"));
-        let per_pixel = pixel_differences(&expected.rgba, &actual);
-        let (mut off_edge, mut on_edge) = (0, 0);
-        let (mut covered, mut covered_within) = (0usize, 0usize);
-        for (d, &draw) in per_pixel.iter().zip(&expected.entity) {
-            if draw != 0 {
-                covered += 1;
-                covered_within += (*d <= WITHIN) as usize;
-            }
-        }
-        let covered_within_2 = covered_within as f64 / covered.max(1) as f64;
-        let mut worst = Vec::new();
-        for (i, (d, &edge)) in per_pixel.iter().zip(edges).enumerate() {
-            if *d > MAX_OFF_EDGE {
-                if edge {
-                    on_edge += 1;
-                } else {
-                    off_edge += 1;
-                    if worst.len() < 5 {
-                        let (x, y) = (i as u32 % width, i as u32 / width);
-                        worst.push((
-                            x,
-                            y,
-                            expected.rgba.get_pixel(x, y).0,
-                            actual.get_pixel(x, y).0,
-                        ));
-                    }
-                }
-            }
-        }
-        let report = Report {
-            case: format!("{label} on {}", gpu.adapter.name),
-            diff,
-            covered_within_2,
-            covered,
-            off_edge_outliers: off_edge,
-            edge_outliers: on_edge,
-            worst,
-        };
-        eprintln!("{report}");
-        // SPEC §5's share is over all pixels; the covered share is reported beside it
-        // (coverage-edge pixels weigh more there, so it is not held to 99.9 %).
-        if diff.within_2 < MIN_SHARE_WITHIN || off_edge > 0 {
-            let dir = output_dir(&label);
-            let paths = [
-                dir.join("actual.png"),
-                dir.join("expected.png"),
-                dir.join("difference.png"),
-            ];
-            let images = [
-                actual.clone(),
-                expected.rgba.clone(),
-                difference_image(&expected.rgba, &actual, MAX_OFF_EDGE),
-            ];
-            for (path, image) in paths.iter().zip(&images) {
-                lucent::write_png(image, path).unwrap_or_else(|e| panic!("{e}"));
-            }
-            panic!(
-                "{report}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 and no pixel > {MAX_OFF_EDGE}/255 off edges.\nwrote {}\n      {}\n      {}",
-                MIN_SHARE_WITHIN * 100.0,
-                paths[0].display(),
-                paths[1].display(),
-                paths[2].display()
-            );
-        }
+        let report = check_image(&label, &gpu.adapter.name, expected, edges, &actual);
         reports.push(report);
     }
     reports
+}
+
+/// Holds `actual` to SPEC §5 against the reference image `expected` (its coverage-edge
+/// mask `edges` exempt): panics with a report and writes `actual/expected/difference.png`
+/// under `target/test-output/<label>/` when it fails.
+pub fn check_image(
+    label: &str,
+    adapter: &str,
+    expected: &lucent_reference::ReferenceImage,
+    edges: &[bool],
+    actual: &image::RgbaImage,
+) -> Report {
+    let width = expected.rgba.width();
+    let diff = compare(&expected.rgba, actual).unwrap_or_else(|e| panic!("{label}: {e}"));
+    let per_pixel = pixel_differences(&expected.rgba, actual);
+    let (mut off_edge, mut on_edge) = (0, 0);
+    let (mut covered, mut covered_within) = (0usize, 0usize);
+    for (d, &draw) in per_pixel.iter().zip(&expected.entity) {
+        if draw != 0 {
+            covered += 1;
+            covered_within += (*d <= WITHIN) as usize;
+        }
+    }
+    let covered_within_2 = covered_within as f64 / covered.max(1) as f64;
+    let mut worst = Vec::new();
+    for (i, (d, &edge)) in per_pixel.iter().zip(edges).enumerate() {
+        if *d > MAX_OFF_EDGE {
+            if edge {
+                on_edge += 1;
+            } else {
+                off_edge += 1;
+                if worst.len() < 5 {
+                    let (x, y) = (i as u32 % width, i as u32 / width);
+                    worst.push((
+                        x,
+                        y,
+                        expected.rgba.get_pixel(x, y).0,
+                        actual.get_pixel(x, y).0,
+                    ));
+                }
+            }
+        }
+    }
+    let report = Report {
+        case: format!("{label} on {adapter}"),
+        diff,
+        covered_within_2,
+        covered,
+        off_edge_outliers: off_edge,
+        edge_outliers: on_edge,
+        worst,
+    };
+    eprintln!("{report}");
+    // SPEC §5's share is over all pixels; the covered share is reported beside it
+    // (coverage-edge pixels weigh more there, so it is not held to 99.9 %).
+    if diff.within_2 < MIN_SHARE_WITHIN || off_edge > 0 {
+        let dir = output_dir(label);
+        let paths = [
+            dir.join("actual.png"),
+            dir.join("expected.png"),
+            dir.join("difference.png"),
+        ];
+        let images = [
+            actual.clone(),
+            expected.rgba.clone(),
+            difference_image(&expected.rgba, actual, MAX_OFF_EDGE),
+        ];
+        for (path, image) in paths.iter().zip(&images) {
+            lucent::write_png(image, path).unwrap_or_else(|e| panic!("{e}"));
+        }
+        panic!(
+            "{report}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 and no pixel > {MAX_OFF_EDGE}/255 off edges.\nwrote {}\n      {}\n      {}",
+            MIN_SHARE_WITHIN * 100.0,
+            paths[0].display(),
+            paths[1].display(),
+            paths[2].display()
+        );
+    }
+    report
 }
