@@ -4,7 +4,9 @@
 // alpha) and R = Π (1 − α):
 //   colour ← (1 − R) · A/B + R · colour       (fs_composite_color: premultiplied
 //   alpha  ← (1 − R) · V/B + R · alpha         output, then fs_composite_alpha adds)
-// Pixels nothing transparent covered (R = 1) are left alone.
+// Pixels nothing transparent covered (R = 1) are left alone, and so are pixels whose
+// half-float sums overflowed (about 20 layers of maximal weight, near the near plane):
+// they keep the opaque colour rather than receive an infinite or NaN one (SPEC §2).
 
 @group(0) @binding(0) var accum_texture: texture_2d<f32>;
 @group(0) @binding(1) var alpha_accum_texture: texture_2d<f32>;
@@ -28,6 +30,10 @@ fn fs_composite_color(@builtin(position) position: vec4<f32>) -> @location(0) ve
         discard;
     }
     let accum = textureLoad(accum_texture, p, 0);
+    // False for +∞ and NaN alike (an ordered comparison, not a NaN test).
+    if !(accum.a < 65504.0) {
+        discard;
+    }
     let coverage = 1.0 - revealage;
     return vec4<f32>(coverage * accum.rgb / max(accum.a, 1e-5), coverage);
 }
@@ -42,5 +48,8 @@ fn fs_composite_alpha(@builtin(position) position: vec4<f32>) -> @location(0) ve
     }
     let b = textureLoad(accum_texture, p, 0).a;
     let v = textureLoad(alpha_accum_texture, p, 0).r;
+    if !(b < 65504.0) || !(v < 65504.0) {
+        discard;
+    }
     return vec4<f32>(0.0, 0.0, 0.0, (1.0 - revealage) * v / max(b, 1e-5));
 }

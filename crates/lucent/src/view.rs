@@ -187,16 +187,14 @@ fn status(mode: TransparencyMode, shading: Option<Shading>, error: Option<&str>)
 /// Reloads the file when it changed (at most every [`POLL_SECONDS`]).
 pub fn watch(world: &mut World) {
     let elapsed = world.resource::<Time>().elapsed();
-    let (path, due) = {
+    let due = {
         let viewer = world.resource::<Viewer>();
-        (
-            viewer.path.clone(),
-            elapsed - viewer.last_poll >= POLL_SECONDS || viewer.last_poll == 0.0,
-        )
+        elapsed - viewer.last_poll >= POLL_SECONDS || viewer.last_poll == 0.0
     };
     if !due {
         return;
     }
+    let path = world.resource::<Viewer>().path.clone();
     let now = modified(&path);
     let changed = {
         let mut viewer = world.resource_mut::<Viewer>();
@@ -237,52 +235,78 @@ fn apply(world: &mut World, shading: Option<Shading>, transparency: Transparency
         }
     }
     for mut camera in world.query::<&mut Camera>().iter_mut(world) {
-        if camera.transparency != transparency {
+        // A multisampled camera (a reloaded file may say so) keeps a sorting mode.
+        let allowed = camera.msaa == 1
+            || !matches!(
+                transparency,
+                TransparencyMode::DepthPeeling { .. } | TransparencyMode::WeightedBlended
+            );
+        if allowed && camera.transparency != transparency {
             camera.transparency = transparency;
         }
+    }
+}
+
+/// The mode after `mode` in T's cycle; without the order-independent modes when the
+/// camera is multisampled (they refuse it).
+pub fn next_mode(mode: TransparencyMode, multisampled: bool) -> TransparencyMode {
+    let next = match mode {
+        TransparencyMode::SortedBackToFront => TransparencyMode::Unsorted,
+        TransparencyMode::Unsorted => TransparencyMode::SortedTriangles,
+        TransparencyMode::SortedTriangles if multisampled => TransparencyMode::SortedBackToFront,
+        TransparencyMode::SortedTriangles => TransparencyMode::DepthPeeling { layers: 4 },
+        TransparencyMode::DepthPeeling { .. } => TransparencyMode::WeightedBlended,
+        TransparencyMode::WeightedBlended => TransparencyMode::SortedBackToFront,
+    };
+    if multisampled
+        && matches!(
+            next,
+            TransparencyMode::DepthPeeling { .. } | TransparencyMode::WeightedBlended
+        )
+    {
+        TransparencyMode::SortedBackToFront
+    } else {
+        next
     }
 }
 
 /// 1 / 2 / 3: flat, Gouraud, Phong; 0: the file's (reloads it); T: the next
 /// transparency mode.
 pub fn keys(world: &mut World) {
-    let input = world.resource::<Input>().clone();
+    let input = world.resource::<Input>();
+    let pressed = |key| input.just_pressed(key);
+    let shading_key = [
+        (Key::Digit1, Shading::Flat),
+        (Key::Digit2, Shading::Gouraud),
+        (Key::Digit3, Shading::Phong),
+    ]
+    .into_iter()
+    .filter(|&(key, _)| pressed(key))
+    .map(|(_, s)| s)
+    .last();
+    let (cycle, restore) = (pressed(Key::T), pressed(Key::Digit0));
+    if shading_key.is_none() && !cycle && !restore {
+        return;
+    }
     let (mut shading, mut transparency) = {
         let v = world.resource::<Viewer>();
         (v.shading, v.transparency)
     };
-    let mut changed = false;
-    for (key, s) in [
-        (Key::Digit1, Shading::Flat),
-        (Key::Digit2, Shading::Gouraud),
-        (Key::Digit3, Shading::Phong),
-    ] {
-        if input.just_pressed(key) {
-            shading = Some(s);
-            changed = true;
-        }
+    if shading_key.is_some() {
+        shading = shading_key;
     }
-    if input.just_pressed(Key::T) {
-        transparency = match transparency {
-            TransparencyMode::SortedBackToFront => TransparencyMode::Unsorted,
-            TransparencyMode::Unsorted => TransparencyMode::SortedTriangles,
-            TransparencyMode::SortedTriangles => TransparencyMode::DepthPeeling { layers: 4 },
-            TransparencyMode::DepthPeeling { .. } => TransparencyMode::WeightedBlended,
-            TransparencyMode::WeightedBlended => TransparencyMode::SortedBackToFront,
-        };
-        changed = true;
+    if cycle {
+        // The order-independent modes refuse a multisampled camera: skipped for one.
+        let multisampled = world.query::<&Camera>().iter(world).any(|c| c.msaa > 1);
+        transparency = next_mode(transparency, multisampled);
     }
-    if input.just_pressed(Key::Digit0) {
+    if restore {
         shading = None;
         // The file's materials back: load it again.
         let path = world.resource::<Viewer>().path.clone();
         if let Err(e) = reload(world, &path) {
             world.resource_mut::<Viewer>().error = Some(e);
         }
-        changed = true;
-    }
-    if !changed {
-        return;
     }
     {
         let mut viewer = world.resource_mut::<Viewer>();

@@ -140,6 +140,12 @@ pub(crate) struct OitTargets {
     composite_layout: Option<wgpu::BindGroupLayout>,
     /// The composite pipelines (colour, then alpha) per colour format.
     composites: HashMap<wgpu::TextureFormat, [wgpu::RenderPipeline; 2]>,
+    /// Weighted blending: the transparent draws split into the accumulated ones (Blend,
+    /// Premultiplied) and the rest (Add, Multiply), remade when the phase changes.
+    pub split: (
+        Vec<crate::resources::DrawItem>,
+        Vec<crate::resources::DrawItem>,
+    ),
 }
 
 impl OitTargets {
@@ -266,22 +272,33 @@ pub(crate) fn prepare_oit(
     };
     let gpu = &device.0;
     let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
-    for item in &phase.0 {
-        for &pass in passes {
-            // Add and Multiply are order independent: drawn as they are after the
-            // weighted composite.
-            if pass == Pass::WeightedAccum
-                && !matches!(item.key.alpha, Alpha::Blend | Alpha::Premultiplied)
-            {
-                continue;
-            }
-            if pipelines.0.ensure(&gpu.device, item.key.in_pass(pass)) {
-                stats.pipelines_created += 1;
+    let oit = &mut *oit;
+    // The draws' pipeline variants (and weighted blending's split) change only with the
+    // phase, which a change of mode, format or draws rebuilds.
+    if phase.is_changed() {
+        if mode == TransparencyMode::WeightedBlended {
+            oit.split = phase
+                .0
+                .iter()
+                .cloned()
+                .partition(|i| matches!(i.key.alpha, Alpha::Blend | Alpha::Premultiplied));
+        }
+        for item in &phase.0 {
+            for &pass in passes {
+                // Add and Multiply are order independent: drawn as they are after the
+                // weighted composite.
+                if pass == Pass::WeightedAccum
+                    && !matches!(item.key.alpha, Alpha::Blend | Alpha::Premultiplied)
+                {
+                    continue;
+                }
+                if pipelines.0.ensure(&gpu.device, item.key.in_pass(pass)) {
+                    stats.pipelines_created += 1;
+                }
             }
         }
     }
     let size = (target.width, target.height);
-    let oit = &mut *oit;
     match mode {
         TransparencyMode::DepthPeeling { layers } => {
             let key = (target.id, layers);

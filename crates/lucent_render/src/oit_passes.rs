@@ -23,7 +23,8 @@
 //! on lavapipe and llvmpipe (every peeling test) and is not proven for other drivers.
 //!
 //! Limits: weighted blending accumulates in half floats, so about 20 layers of weight
-//! near the maximum (fragments close to the near plane) overflow to infinity; beyond
+//! near the maximum (fragments close to the near plane) overflow (the composite then
+//! leaves the pixel's opaque colour, never an infinite or NaN one); beyond
 //! about 32 × the near distance the weight is at its floor and the mode is a plain
 //! average. A transparent fragment exactly on the far plane (depth 0, the value empty
 //! layers hold) is blended once per empty layer when peeling.
@@ -31,7 +32,7 @@
 use crate::RenderError;
 use crate::oit::OitTargets;
 use crate::passes::PassResources;
-use crate::pipeline::{Alpha, Pass};
+use crate::pipeline::Pass;
 use crate::resources::{DrawItem, missing};
 
 fn depth_attachment(
@@ -121,10 +122,7 @@ pub(crate) fn peel(
             .and_then(|t| t.pass_writes("transparent"));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("transparent: peel colour"),
-            color_attachments: &[color_attachment(
-                &parts.target.color_view,
-                wgpu::LoadOp::Load,
-            )],
+            color_attachments: &[Some(parts.target.color_attachment(wgpu::LoadOp::Load))],
             depth_stencil_attachment: Some(depth_attachment(
                 &peel.layers[k].view,
                 wgpu::LoadOp::Load,
@@ -144,17 +142,14 @@ pub(crate) fn peel(
     Ok(())
 }
 
-/// Weighted blended OIT (see the module docs).
+/// Weighted blended OIT (see the module docs): the phase's draws as `prepare_oit` split
+/// them.
 pub(crate) fn weighted(
     res: &mut PassResources,
     oit: &OitTargets,
-    items: &[DrawItem],
     base: u32,
 ) -> Result<(), RenderError> {
-    let (accumulated, rest): (Vec<DrawItem>, Vec<DrawItem>) = items
-        .iter()
-        .cloned()
-        .partition(|i| matches!(i.key.alpha, Alpha::Blend | Alpha::Premultiplied));
+    let (accumulated, rest) = (&oit.split.0, &oit.split.1);
     if !accumulated.is_empty() {
         let (mut parts, encoder) = res.parts()?;
         let weighted = oit
@@ -193,7 +188,7 @@ pub(crate) fn weighted(
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        parts.draw(&mut pass, label, &accumulated, base, Pass::WeightedAccum)?;
+        parts.draw(&mut pass, label, accumulated, base, Pass::WeightedAccum)?;
         drop(pass);
         let writes = parts
             .timer
@@ -201,10 +196,7 @@ pub(crate) fn weighted(
             .and_then(|t| t.pass_writes("transparent"));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("transparent: weighted composite"),
-            color_attachments: &[color_attachment(
-                &parts.target.color_view,
-                wgpu::LoadOp::Load,
-            )],
+            color_attachments: &[Some(parts.target.color_attachment(wgpu::LoadOp::Load))],
             depth_stencil_attachment: None,
             timestamp_writes: writes,
             occlusion_query_set: None,
@@ -223,7 +215,7 @@ pub(crate) fn weighted(
         parts.stats.draws += composite.len();
     }
     if !rest.is_empty() {
-        res.record("transparent", None, &rest, base)?;
+        res.record("transparent", None, rest, base)?;
     }
     Ok(())
 }

@@ -291,7 +291,7 @@ pub(crate) fn transparent_pass(
             crate::oit_passes::peel(&mut resources, &mut oit, &phase.0, base, layers)
         }
         Some(lucent_scene::TransparencyMode::WeightedBlended) => {
-            crate::oit_passes::weighted(&mut resources, &oit, &phase.0, base)
+            crate::oit_passes::weighted(&mut resources, &oit, base)
         }
         _ => resources.record("transparent", None, &phase.0, base),
     }

@@ -32,6 +32,8 @@ pub(crate) struct PoseStore {
     pub gpu: GpuArray<[f32; 4]>,
     free: HashMap<u32, Vec<u32>>,
     end: u32,
+    /// Reused by every write (no allocation per posed instance).
+    scratch: Vec<[f32; 4]>,
 }
 
 impl Default for PoseStore {
@@ -40,6 +42,7 @@ impl Default for PoseStore {
             gpu: GpuArray::new("poses"),
             free: HashMap::new(),
             end: 0,
+            scratch: Vec::new(),
         }
     }
 }
@@ -81,7 +84,8 @@ impl PoseStore {
                 }
             }
         };
-        let mut values: Vec<[f32; 4]> = Vec::with_capacity(len as usize);
+        let mut values = std::mem::take(&mut self.scratch);
+        values.clear();
         for m in matrices {
             values.extend(m.to_cols_array_2d());
         }
@@ -92,6 +96,7 @@ impl PoseStore {
         }
         // One span per instance: its matrices change together.
         self.gpu.set_span(range.offset, &values, [0.0; 4]);
+        self.scratch = values;
         range
     }
 

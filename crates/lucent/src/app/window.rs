@@ -35,6 +35,9 @@ struct Presenter {
     pipeline: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
     /// When the title was last set.
     titled: Instant,
+    /// The blit's bind group and the target texture it reads (remade when the renderer
+    /// makes a new target: a resize, another encoding).
+    source: Option<(wgpu::Texture, wgpu::BindGroup)>,
 }
 
 struct Runner {
@@ -129,6 +132,7 @@ impl Runner {
             module,
             pipeline: None,
             titled: Instant::now() - std::time::Duration::from_secs(1),
+            source: None,
         });
         Ok(())
     }
@@ -242,15 +246,21 @@ impl Runner {
                 return Ok(());
             }
         };
-        let source = target.create_view(&Default::default());
-        let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("blit"),
-            layout: &presenter.layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::TextureView(&source),
-            }],
-        });
+        if presenter.source.as_ref().is_none_or(|(t, _)| t != target) {
+            let view = target.create_view(&Default::default());
+            let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("blit"),
+                layout: &presenter.layout,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                }],
+            });
+            presenter.source = Some((target.clone(), group));
+        }
+        let Some((_, group)) = &presenter.source else {
+            return Ok(());
+        };
         let view = frame.texture.create_view(&Default::default());
         let mut encoder = gpu
             .device
@@ -277,7 +287,7 @@ impl Runner {
             if let Some((_, pipeline)) = &presenter.pipeline {
                 pass.set_pipeline(pipeline);
             }
-            pass.set_bind_group(0, &group, &[]);
+            pass.set_bind_group(0, group, &[]);
             pass.draw(0..3, 0..1);
         }
         let copied = presenter
@@ -292,24 +302,23 @@ impl Runner {
         presenter.window.pre_present_notify();
         gpu.queue.present(frame);
         gpu.check_errors()?;
-        let stats = Renderer::stats(&self.app.world);
-        let status = self
-            .app
-            .world
-            .get_resource::<super::WindowStatus>()
-            .map(|s| format!(" — {}", s.0))
-            .unwrap_or_default();
-        let title = format!(
-            "{}{status} — {} draws, {} triangles, {:.0} µs CPU, {:.0} fps",
-            self.app.title,
-            stats.draws,
-            stats.triangles,
-            stats.cpu_us.total(),
-            if delta > 0.0 { 1.0 / delta } else { 0.0 }
-        );
         // Titles change every frame with the statistics: at most four times a second.
         if now.duration_since(presenter.titled).as_secs_f32() >= 0.25 {
-            presenter.window.set_title(&title);
+            let stats = Renderer::stats(&self.app.world);
+            let status = self
+                .app
+                .world
+                .get_resource::<super::WindowStatus>()
+                .map(|s| format!(" — {}", s.0))
+                .unwrap_or_default();
+            presenter.window.set_title(&format!(
+                "{}{status} — {} draws, {} triangles, {:.0} µs CPU, {:.0} fps",
+                self.app.title,
+                stats.draws,
+                stats.triangles,
+                stats.cpu_us.total(),
+                if delta > 0.0 { 1.0 / delta } else { 0.0 }
+            ));
             presenter.titled = now;
         }
         self.app.end_frame();

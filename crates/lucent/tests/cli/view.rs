@@ -211,3 +211,33 @@ fn the_examples_run_headless_from_their_command_line_and_refuse_bad_arguments() 
         assert!(!dir.join("x.png").exists() && !dir.join("x.txt").exists());
     }
 }
+
+#[test]
+fn t_cycles_every_mode_and_skips_the_order_independent_ones_for_a_multisampled_camera() {
+    use lucent::view::next_mode;
+    let mut mode = TransparencyMode::SortedBackToFront;
+    let mut seen = Vec::new();
+    for _ in 0..5 {
+        mode = next_mode(mode, false);
+        seen.push(mode);
+    }
+    assert_eq!(seen.len(), 5);
+    assert!(seen.contains(&TransparencyMode::DepthPeeling { layers: 4 }));
+    assert!(seen.contains(&TransparencyMode::WeightedBlended));
+    assert_eq!(
+        mode,
+        TransparencyMode::SortedBackToFront,
+        "back where it started"
+    );
+    // Multisampled: only the modes such a camera accepts.
+    let mut mode = TransparencyMode::SortedBackToFront;
+    for _ in 0..6 {
+        mode = next_mode(mode, true);
+        let camera = Camera {
+            msaa: 4,
+            transparency: mode,
+            ..Camera::default()
+        };
+        assert!(camera.validate().is_ok(), "{mode:?}");
+    }
+}
