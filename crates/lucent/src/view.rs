@@ -281,9 +281,9 @@ pub fn keys(world: &mut World) {
         (Key::Digit3, Shading::Phong),
     ]
     .into_iter()
-    .filter(|&(key, _)| pressed(key))
-    .map(|(_, s)| s)
-    .last();
+    .rev()
+    .find(|&(key, _)| pressed(key))
+    .map(|(_, s)| s);
     let (cycle, restore) = (pressed(Key::T), pressed(Key::Digit0));
     if shading_key.is_none() && !cycle && !restore {
         return;
