@@ -2,7 +2,7 @@
 //! lecture's worked example, the exact per-fragment answer and the reference's model of
 //! each mode — on every required backend.
 
-use crate::support::accuracy::check_against_reference;
+use crate::support::accuracy::{check_against_reference, check_exact};
 use crate::support::{backends, channel_distance, gpu, render_each, world};
 use crate::transparency::{quad, quads_scene};
 use lucent_reference::{LodRule, render_exact};
@@ -52,22 +52,24 @@ fn every_order_independent_mode_gives_the_lectures_answer() {
 
 #[test]
 fn depth_peeling_with_enough_layers_equals_the_exact_answer_on_intersecting_quads() {
-    let exact = render_exact(&world(&crossed("SortedBackToFront")), 64, 64, LodRule::Log2)
-        .unwrap()
-        .rgba;
+    let exact_image =
+        render_exact(&world(&crossed("SortedBackToFront")), 64, 64, LodRule::Log2).unwrap();
+    let exact = &exact_image.rgba;
     for backend in backends() {
         let mut renderer = Renderer::new(gpu(backend));
         for (layers, exact_expected) in [(2, true), (3, true), (1, false)] {
             let mut w = world(&crossed(&format!("DepthPeeling(layers: {layers})")));
             let image = renderer.render(&mut w, 64, 64).unwrap();
-            let diff = lucent::compare::compare(&exact, &image).unwrap();
+            let diff = lucent::compare::compare(exact, &image).unwrap();
             let stats = Renderer::stats(&w);
             let dropped = stats.peel_overflow.expect("the count pass was read back");
             if exact_expected {
-                assert!(
-                    diff.within_2 >= 0.999,
-                    "{layers} layers on {}: {diff}",
-                    backend.name()
+                // SPEC §5 against the exact answer, its edges exempt.
+                check_exact(
+                    &format!("peel-exact-{layers}-{}", backend.name()),
+                    backend.name(),
+                    &exact_image,
+                    &image,
                 );
                 // (GL's query is conservative; llvmpipe's is exact.)
                 assert!(!dropped, "{layers} layers: nothing behind the last layer");
@@ -101,7 +103,7 @@ fn depth_peeling_with_enough_layers_equals_the_exact_answer_on_intersecting_quad
         // The per-entity sort is measurably wrong on the same scene.
         let mut w = world(&crossed("SortedBackToFront"));
         let sorted = renderer.render(&mut w, 64, 64).unwrap();
-        let diff = lucent::compare::compare(&exact, &sorted).unwrap();
+        let diff = lucent::compare::compare(exact, &sorted).unwrap();
         assert!(
             diff.within_2 < 0.95,
             "sorting on {}: {diff}",
@@ -134,12 +136,14 @@ fn weighted_blended_is_exact_for_one_layer_and_its_error_is_bounded_for_several(
                material: (ambient: (0.9, 0.4, 0.1), diffuse: (0.3, 0.3, 0.3), alpha: 0.4, alpha_mode: {alpha_mode})),
             ])"#
         );
-        let exact = render_exact(&world(&scene), 64, 64, LodRule::Log2)
-            .unwrap()
-            .rgba;
+        let exact = render_exact(&world(&scene), 64, 64, LodRule::Log2).unwrap();
         for (adapter, image) in render_each(&scene, 64, 64) {
-            let diff = lucent::compare::compare(&exact, &image).unwrap();
-            assert!(diff.within_2 >= 0.999, "{alpha_mode} on {adapter}: {diff}");
+            check_exact(
+                &format!("weighted-exact-{alpha_mode}"),
+                &adapter,
+                &exact,
+                &image,
+            );
         }
         check_against_reference(
             &format!("weighted-one-layer-{alpha_mode}"),
@@ -236,8 +240,7 @@ fn every_blend_function_mixed_follows_the_reference_in_each_order_independent_mo
             backend.name()
         );
         let expected = lucent_reference::render(&w, 48, 48).unwrap();
-        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
-        assert!(diff.within_2 >= 0.999, "{}: {diff}", backend.name());
+        check_exact("mixed-after-switch", backend.name(), &expected, &image);
         // Switched to weighted blending: no peeling count any more.
         for mut c in w.query::<&mut lucent_scene::Camera>().iter_mut(&mut w) {
             c.transparency = lucent_scene::TransparencyMode::WeightedBlended;
@@ -250,7 +253,6 @@ fn every_blend_function_mixed_follows_the_reference_in_each_order_independent_mo
             backend.name()
         );
         let expected = lucent_reference::render(&w, 48, 48).unwrap();
-        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
-        assert!(diff.within_2 >= 0.999, "{}: {diff}", backend.name());
+        check_exact("mixed-after-switch", backend.name(), &expected, &image);
     }
 }

@@ -10,21 +10,10 @@ use crate::transparency::{quad, quads_scene};
 fn each_blend_function_on_two_overlapping_quads_equals_its_equation_by_hand() {
     // An opaque unlit quad d = (0.2, 0.4, 0.8) behind a blended unlit quad s =
     // (0.6, 0.5, 0.25) with α = 0.5, both filling the view: the pixel is the equation of
-    // the front quad's alpha mode, worked here from AlphaMode's documentation.
+    // the front quad's alpha mode, worked here from AlphaMode's documentation, over d as
+    // the 8-bit target holds it.
     let (d, s, a) = ([0.2f64, 0.4, 0.8], [0.6f64, 0.5, 0.25], 0.5f64);
-    let cases: [(&str, [f64; 3]); 4] = [
-        (
-            "Blend",
-            std::array::from_fn(|c| a * s[c] + (1.0 - a) * d[c]),
-        ),
-        (
-            "Premultiplied",
-            std::array::from_fn(|c| s[c] + (1.0 - a) * d[c]),
-        ),
-        ("Add", std::array::from_fn(|c| (a * s[c] + d[c]).min(1.0))),
-        ("Multiply", std::array::from_fn(|c| s[c] * d[c])),
-    ];
-    for (mode, want) in cases {
+    for mode in ["Blend", "Premultiplied", "Add", "Multiply"] {
         let scene = format!(
             r#"Scene(camera: (projection: Orthographic(height: 2.0, near: 0.1, far: 10.0), position: (0.0, 0.0, 5.0)),
             entities: [
@@ -41,9 +30,6 @@ fn each_blend_function_on_two_overlapping_quads_equals_its_equation_by_hand() {
             "Add" => std::array::from_fn(|c| (a * s[c] + d8[c]).min(1.0)),
             _ => std::array::from_fn(|c| s[c] * d8[c]),
         };
-        for c in 0..3 {
-            assert!((want[c] - want8[c]).abs() < 2.0 / 255.0);
-        }
         let want = crate::support::to_u8(want8);
         // Alpha over the opaque quad's 1: Blend α·α + (1 − α) = 0.75; Premultiplied
         // α + (1 − α) = 1; Add α·α + 1, clamped to 1; Multiply keeps the target's 1.
@@ -98,12 +84,9 @@ fn the_exact_per_fragment_answer_is_order_independent_and_catches_intersecting_q
             + &quad(1.0, -0.4, (0.1, 0.3, 0.95), Some(0.4))),
         "SortedBackToFront",
     );
-    let exact = render_exact(&world(&stacked), 48, 48, LodRule::Log2)
-        .unwrap()
-        .rgba;
+    let exact = render_exact(&world(&stacked), 48, 48, LodRule::Log2).unwrap();
     for (adapter, image) in render_each(&stacked, 48, 48) {
-        let diff = lucent::compare::compare(&exact, &image).unwrap();
-        assert!(diff.within_2 >= 0.999, "{adapter}: {diff}");
+        crate::support::accuracy::check_exact("stacked-exact", &adapter, &exact, &image);
     }
     // An X of two quads through the origin (turned ±30° about Y), red and blue, α = ½,
     // over black: the per-entity sort draws one whole quad first, the truth swaps at the
@@ -177,14 +160,14 @@ fn sorted_triangles_order_a_concave_mesh_exactly_where_the_entity_sort_cannot() 
     // order, near before far, so the far green pane blends over the near red one in the
     // overlap. Truth (far first, then near), over the clear colour (0, 0, 0.4):
     // ½·red + ¼·green + ¼·(0, 0, 0.4) = (0.5, 0.25, 0.1).
-    let exact = render_exact(
+    let exact_image = render_exact(
         &world(&two_pane_mesh("SortedBackToFront")),
         48,
         48,
         LodRule::Log2,
     )
-    .unwrap()
-    .rgba;
+    .unwrap();
+    let exact = &exact_image.rgba;
     let overlap = (24, 24);
     let truth = exact.get_pixel(overlap.0, overlap.1).0;
     assert!(
@@ -193,11 +176,7 @@ fn sorted_triangles_order_a_concave_mesh_exactly_where_the_entity_sort_cannot() 
     );
     let triangles = two_pane_mesh("SortedTriangles");
     for (adapter, image) in render_each(&triangles, 48, 48) {
-        let diff = lucent::compare::compare(&exact, &image).unwrap();
-        assert!(
-            diff.within_2 >= 0.999,
-            "SortedTriangles on {adapter}: {diff}"
-        );
+        crate::support::accuracy::check_exact("triangles-exact", &adapter, &exact_image, &image);
     }
     for (adapter, image) in render_each(&two_pane_mesh("SortedBackToFront"), 48, 48) {
         let p = image.get_pixel(overlap.0, overlap.1).0;

@@ -191,3 +191,14 @@ pub fn check_image(
     }
     report
 }
+
+/// [`check_image`] against an exact per-fragment answer (`render_exact`), its coverage
+/// edges exempt.
+pub fn check_exact(
+    label: &str,
+    adapter: &str,
+    exact: &lucent_reference::ReferenceImage,
+    actual: &image::RgbaImage,
+) -> Report {
+    check_image(label, adapter, exact, &exact.edge_mask(), actual)
+}
