@@ -53,6 +53,7 @@ pub use error::RenderError;
 pub use frustum::Frustum;
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
 pub use graph::{RenderFrame, RenderSet};
+pub use passes::{padded_row, read_texture_into};
 pub use pipeline::{
     Alpha, COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, LightKinds, PipelineKey, color_format,
 };

@@ -329,35 +329,47 @@ pub(crate) fn read_target(
     gpu: &crate::GpuContext,
     target: &RenderTarget,
 ) -> Result<RgbaImage, RenderError> {
+    read_texture_into(gpu, &target.color, &target.readback, target.padded_row)
+}
+
+/// The row pitch a readback of a `width`-pixel, 4-byte-per-pixel texture needs: `4 ·
+/// width` rounded up to wgpu's copy alignment.
+pub fn padded_row(width: u32) -> u32 {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    (4 * width).div_ceil(align) * align
+}
+
+/// Copies an 8-bit RGBA or BGRA `texture` (a render target, a window's surface texture
+/// made with `COPY_SRC`) into `buffer` (`MAP_READ | COPY_DST`, `padded_row` ×
+/// height bytes; see [`padded_row`]), waits, and returns it as RGBA (BGRA channels
+/// swapped). Work submitted before is finished first (one queue).
+pub fn read_texture_into(
+    gpu: &crate::GpuContext,
+    texture: &wgpu::Texture,
+    buffer: &wgpu::Buffer,
+    padded_row: u32,
+) -> Result<RgbaImage, RenderError> {
+    let (width, height) = (texture.width(), texture.height());
     let mut encoder = gpu
         .device
         .create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("readback"),
         });
     encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture: &target.color,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
+        texture.as_image_copy(),
         wgpu::TexelCopyBufferInfo {
-            buffer: &target.readback,
+            buffer,
             layout: wgpu::TexelCopyBufferLayout {
                 offset: 0,
-                bytes_per_row: Some(target.padded_row),
-                rows_per_image: Some(target.height),
+                bytes_per_row: Some(padded_row),
+                rows_per_image: Some(height),
             },
         },
-        wgpu::Extent3d {
-            width: target.width,
-            height: target.height,
-            depth_or_array_layers: 1,
-        },
+        texture.size(),
     );
     gpu.queue.submit([encoder.finish()]);
 
-    let slice = target.readback.slice(..);
+    let slice = buffer.slice(..);
     let (sender, receiver) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |result| {
         let _ = sender.send(result);
@@ -369,17 +381,29 @@ pub(crate) fn read_target(
         .recv()
         .map_err(|e| RenderError::Readback(e.to_string()))?
         .map_err(|e| RenderError::Readback(e.to_string()))?;
-    let row = (4 * target.width) as usize;
-    let mut pixels = Vec::with_capacity(row * target.height as usize);
+    let bgra = matches!(
+        texture.format().remove_srgb_suffix(),
+        wgpu::TextureFormat::Bgra8Unorm
+    );
+    let row = (4 * width) as usize;
+    let mut pixels = Vec::with_capacity(row * height as usize);
     {
         let mapped = slice
             .get_mapped_range()
             .map_err(|e| RenderError::Readback(e.to_string()))?;
-        for chunk in mapped.chunks_exact(target.padded_row as usize) {
+        for chunk in mapped
+            .chunks_exact(padded_row as usize)
+            .take(height as usize)
+        {
             pixels.extend_from_slice(&chunk[..row]);
         }
     }
-    target.readback.unmap();
-    RgbaImage::from_raw(target.width, target.height, pixels)
+    buffer.unmap();
+    if bgra {
+        for px in pixels.chunks_exact_mut(4) {
+            px.swap(0, 2);
+        }
+    }
+    RgbaImage::from_raw(width, height, pixels)
         .ok_or_else(|| RenderError::Readback("pixel count does not match the image size".into()))
 }

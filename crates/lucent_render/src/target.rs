@@ -102,8 +102,7 @@ impl RenderTarget {
                 })
                 .create_view(&Default::default())
         });
-        let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let padded_row = (4 * width).div_ceil(align) * align;
+        let padded_row = crate::passes::padded_row(width);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: padded_row as u64 * height as u64,

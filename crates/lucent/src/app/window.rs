@@ -38,6 +38,8 @@ struct Presenter {
     /// The blit's bind group and the target texture it reads (remade when the renderer
     /// makes a new target: a resize, another encoding).
     source: Option<(wgpu::Texture, wgpu::BindGroup)>,
+    /// The screenshot buffer and the size it is for.
+    shot: Option<((u32, u32), wgpu::Buffer)>,
 }
 
 struct Runner {
@@ -133,6 +135,7 @@ impl Runner {
             pipeline: None,
             titled: Instant::now() - std::time::Duration::from_secs(1),
             source: None,
+            shot: None,
         });
         Ok(())
     }
@@ -294,10 +297,27 @@ impl Runner {
             .config
             .as_ref()
             .is_some_and(|c| c.usage.contains(wgpu::TextureUsages::COPY_SRC));
-        let readback = copied.then(|| copy_out(&gpu.device, &mut encoder, &frame.texture));
         gpu.queue.submit([encoder.finish()]);
-        if let Some((buffer, padded)) = readback {
-            self.app.screenshot = read_back(&gpu.device, &buffer, padded, &frame.texture);
+        if copied {
+            let (w, h) = (frame.texture.width(), frame.texture.height());
+            let padded = lucent_render::padded_row(w);
+            if presenter
+                .shot
+                .as_ref()
+                .is_none_or(|(size, _)| *size != (w, h))
+            {
+                let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("window screenshot"),
+                    size: padded as u64 * h as u64,
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                });
+                presenter.shot = Some(((w, h), buffer));
+            }
+            if let Some((_, buffer)) = &presenter.shot {
+                self.app.screenshot =
+                    lucent_render::read_texture_into(&gpu, &frame.texture, buffer, padded).ok();
+            }
         }
         presenter.window.pre_present_notify();
         gpu.queue.present(frame);
@@ -324,67 +344,6 @@ impl Runner {
         self.app.end_frame();
         Ok(())
     }
-}
-
-/// Records a copy of `texture` into a new mappable buffer; returns it and its row pitch.
-fn copy_out(
-    device: &wgpu::Device,
-    encoder: &mut wgpu::CommandEncoder,
-    texture: &wgpu::Texture,
-) -> (wgpu::Buffer, u32) {
-    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let padded = (4 * texture.width()).div_ceil(align) * align;
-    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("window screenshot"),
-        size: padded as u64 * texture.height() as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: None,
-            },
-        },
-        texture.size(),
-    );
-    (buffer, padded)
-}
-
-/// Waits for `buffer` and turns it into RGBA (swapping BGRA surfaces' channels).
-fn read_back(
-    device: &wgpu::Device,
-    buffer: &wgpu::Buffer,
-    padded: u32,
-    texture: &wgpu::Texture,
-) -> Option<image::RgbaImage> {
-    let slice = buffer.slice(..);
-    slice.map_async(wgpu::MapMode::Read, |_| {});
-    device.poll(wgpu::PollType::wait_indefinitely()).ok()?;
-    let (width, height) = (texture.width(), texture.height());
-    let bgra = matches!(
-        texture.format().remove_srgb_suffix(),
-        wgpu::TextureFormat::Bgra8Unorm
-    );
-    let mut pixels = Vec::with_capacity((4 * width * height) as usize);
-    {
-        let data = slice.get_mapped_range().ok()?;
-        for row in data.chunks(padded as usize).take(height as usize) {
-            for px in row[..(4 * width) as usize].chunks_exact(4) {
-                if bgra {
-                    pixels.extend_from_slice(&[px[2], px[1], px[0], px[3]]);
-                } else {
-                    pixels.extend_from_slice(px);
-                }
-            }
-        }
-    }
-    buffer.unmap();
-    image::RgbaImage::from_raw(width, height, pixels)
 }
 
 /// The surface format for a target of `target` format: the same sRGB-ness, preferring
