@@ -236,62 +236,48 @@ pub(crate) fn all_keys() -> Vec<PipelineKey> {
             }
         }
     }
-    // Deformation is orthogonal to the material axes (its own entry points and two
-    // constants): every deformed combination with each shading, alpha, faces and
-    // texture, under one lighting model and every light kind.
+    // Deformation and the order-independent passes are orthogonal to the material axes
+    // (their own entry points and constants): every combination with each shading,
+    // alpha, faces and texture, under Phong with every light kind.
+    let lit = |shading, alpha, faces, textured| {
+        let all = LightKinds::all().last().unwrap_or(LightKinds::NONE);
+        PipelineKey::new(
+            shading,
+            LightingModel::Phong,
+            false,
+            all,
+            textured,
+            false,
+            true,
+            alpha,
+            faces,
+        )
+    };
     for shading in Shading::ALL {
-        for (skinned, morphed) in [(true, false), (false, true), (true, true)] {
-            for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
-                for faces in Faces::ALL {
-                    for textured in [false, true] {
-                        let key = PipelineKey::new(
-                            shading,
-                            LightingModel::Phong,
-                            false,
-                            LightKinds::all().last().unwrap_or(LightKinds::NONE),
-                            textured,
-                            false,
-                            true,
-                            alpha,
-                            faces,
+        for faces in Faces::ALL {
+            for textured in [false, true] {
+                for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
+                    for (skinned, morphed) in [(true, false), (false, true), (true, true)] {
+                        keys.push(
+                            lit(shading, alpha, faces, textured).with_deform(skinned, morphed),
                         );
-                        keys.push(key.with_deform(skinned, morphed));
                     }
                 }
-            }
-        }
-    }
-    // The order-independent passes: every blended alpha mode, shading, faces and
-    // texture, plain and skinned, under Phong with every light kind.
-    for shading in Shading::ALL {
-        for alpha in [
-            Alpha::Blend,
-            Alpha::Premultiplied,
-            Alpha::Add,
-            Alpha::Multiply,
-        ] {
-            for faces in Faces::ALL {
-                for textured in [false, true] {
+                for alpha in [
+                    Alpha::Blend,
+                    Alpha::Premultiplied,
+                    Alpha::Add,
+                    Alpha::Multiply,
+                ] {
+                    let weighted = matches!(alpha, Alpha::Blend | Alpha::Premultiplied);
                     for skinned in [false, true] {
-                        let key = PipelineKey::new(
-                            shading,
-                            LightingModel::Phong,
-                            false,
-                            LightKinds::all().last().unwrap_or(LightKinds::NONE),
-                            textured,
-                            false,
-                            true,
-                            alpha,
-                            faces,
-                        )
-                        .with_deform(skinned, false);
+                        let key = lit(shading, alpha, faces, textured).with_deform(skinned, false);
                         for pass in [
                             Pass::PeelDepth { first: true },
                             Pass::PeelDepth { first: false },
                             Pass::PeelColor,
                             Pass::WeightedAccum,
                         ] {
-                            let weighted = matches!(alpha, Alpha::Blend | Alpha::Premultiplied);
                             if pass != Pass::WeightedAccum || weighted {
                                 keys.push(key.in_pass(pass));
                             }
