@@ -347,80 +347,46 @@ impl TransparencyCell {
 /// (both axes logarithmic; errors below 0.01/255 are drawn at 0.01), into the PNG at
 /// `path` (written whole or not at all).
 pub fn plot(cells: &[TransparencyCell], title: &str, path: &std::path::Path) -> Result<(), String> {
+    use crate::accuracy::plot::{panels_png, time_error_chart};
     use plotters::prelude::*;
-    crate::accuracy::plot::register_font()?;
-    let temp = path.with_extension("tmp.png");
-    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(&temp, (1800, 520)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let root = root.titled(title, ("sans-serif", 22))?;
-        let panels = root.split_evenly((1, TransparencyScene::ALL.len()));
-        let palette = [
-            RGBColor(200, 30, 30),
-            RGBColor(120, 120, 120),
-            RGBColor(30, 90, 200),
-            RGBColor(0, 150, 60),
-            RGBColor(0, 110, 40),
-            RGBColor(170, 60, 190),
-        ];
-        for (panel, scene) in panels.iter().zip(TransparencyScene::ALL) {
-            let mine: Vec<&TransparencyCell> = cells.iter().filter(|c| c.scene == scene).collect();
-            if mine.is_empty() {
-                continue;
-            }
-            let error = |c: &TransparencyCell| c.mean_error.max(1e-2);
-            let time = |c: &TransparencyCell| c.timed.frame_ms.max(1e-3);
-            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, 0.0f64, f64::MAX, 0.0f64);
-            for c in &mine {
-                x0 = x0.min(time(c));
-                x1 = x1.max(time(c));
-                y0 = y0.min(error(c));
-                y1 = y1.max(error(c));
-            }
-            let mut chart = ChartBuilder::on(panel)
-                .caption(scene.name(), ("sans-serif", 18))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(56)
-                .build_cartesian_2d(
-                    (x0 * 0.8..x1 * 1.6).log_scale(),
-                    (y0 * 0.5..y1 * 2.0).log_scale(),
-                )?;
-            chart
-                .configure_mesh()
-                .x_desc(if mine[0].timed.gpu_timed {
-                    "GPU ms per frame"
-                } else {
-                    "ms per frame (wall)"
-                })
-                .y_desc("mean error vs exact, 1/255")
-                .x_labels(5)
-                .y_labels(6)
-                .x_label_formatter(&|x| format!("{x:.2}"))
-                .y_label_formatter(&|y| format!("{y:.2}"))
-                .label_style(("sans-serif", 13))
-                .draw()?;
-            for c in &mine {
-                let k = MODES.iter().position(|&m| m == c.mode).unwrap_or(0);
-                let color = palette[k % palette.len()];
-                let p = (time(c), error(c));
-                // The point, its label beside it (offset in pixels).
-                let label = mode_name(c.mode);
-                chart.draw_series(std::iter::once(
-                    EmptyElement::at(p)
-                        + Circle::new((0, 0), 5, color.filled())
-                        + Text::new(label, (8, -7), ("sans-serif", 12).into_font().color(&color)),
-                ))?;
-            }
+    let palette = [
+        RGBColor(200, 30, 30),
+        RGBColor(120, 120, 120),
+        RGBColor(30, 90, 200),
+        RGBColor(0, 150, 60),
+        RGBColor(0, 110, 40),
+        RGBColor(170, 60, 190),
+    ];
+    let scenes = TransparencyScene::ALL;
+    panels_png(path, (1800, 520), title, scenes.len(), |k, panel| {
+        let scene = scenes[k];
+        let mine: Vec<&TransparencyCell> = cells.iter().filter(|c| c.scene == scene).collect();
+        if mine.is_empty() {
+            return Ok(());
         }
-        root.present()?;
+        let point = |c: &TransparencyCell| (c.timed.frame_ms.max(1e-3), c.mean_error.max(1e-2));
+        let mut chart = time_error_chart(
+            panel,
+            scene.name(),
+            mine.iter().map(|c| point(c)),
+            [0.8, 1.6, 0.5, 2.0],
+            mine[0].timed.gpu_timed,
+            "mean error vs exact, 1/255",
+        )?;
+        for c in &mine {
+            let k = MODES.iter().position(|&m| m == c.mode).unwrap_or(0);
+            let color = palette[k % palette.len()];
+            // The point, its label beside it (offset in pixels).
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(point(c))
+                    + Circle::new((0, 0), 5, color.filled())
+                    + Text::new(
+                        mode_name(c.mode),
+                        (8, -7),
+                        ("sans-serif", 12).into_font().color(&color),
+                    ),
+            ))?;
+        }
         Ok(())
-    })();
-    match result {
-        Ok(()) => std::fs::rename(&temp, path).map_err(|e| format!("{}: {e}", path.display())),
-        Err(e) => {
-            let _ = std::fs::remove_file(&temp);
-            Err(format!("{}: cannot draw the plot: {e}", path.display()))
-        }
-    }
+    })
 }

@@ -15,52 +15,30 @@ pub fn plot(
     path: &std::path::Path,
 ) -> Result<(), String> {
     use plotters::prelude::*;
-    register_font()?;
-    let temp = path.with_extension("tmp.png");
-    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(&temp, (1500, 560)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let root = root.titled(title, ("sans-serif", 22))?;
-        let panels = root.split_evenly((1, ExactScene::ALL.len()));
-        for (panel, scene) in panels.iter().zip(ExactScene::ALL) {
+    panels_png(
+        path,
+        (1500, 560),
+        title,
+        ExactScene::ALL.len(),
+        |k, panel| {
+            let scene = ExactScene::ALL[k];
             let mine: Vec<&AccuracyCell> = cells
                 .iter()
                 .filter(|c| c.scene == scene && c.size == size)
                 .collect();
             if mine.is_empty() {
-                continue;
+                return Ok(());
             }
             let positive = |v: f64| v.max(1e-3);
-            let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, 0.0f64, f64::MAX, 0.0f64);
-            for c in &mine {
-                x0 = x0.min(positive(c.frame_ms));
-                x1 = x1.max(positive(c.frame_ms));
-                y0 = y0.min(positive(c.error.mean));
-                y1 = y1.max(positive(c.error.mean));
-            }
-            let mut chart = ChartBuilder::on(panel)
-                .caption(scene.name(), ("sans-serif", 18))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(56)
-                .build_cartesian_2d(
-                    (x0 * 0.8..x1 * 1.25).log_scale(),
-                    (y0 * 0.7..y1 * 1.4).log_scale(),
-                )?;
-            chart
-                .configure_mesh()
-                .x_desc(if mine[0].gpu_timed {
-                    "GPU ms per frame"
-                } else {
-                    "ms per frame (wall)"
-                })
-                .y_desc("mean error, 1/255")
-                .x_labels(6)
-                .y_labels(6)
-                .x_label_formatter(&|x| format!("{x:.3}"))
-                .y_label_formatter(&|y| format!("{y:.3}"))
-                .label_style(("sans-serif", 13))
-                .draw()?;
+            let mut chart = time_error_chart(
+                panel,
+                scene.name(),
+                mine.iter()
+                    .map(|c| (positive(c.frame_ms), positive(c.error.mean))),
+                [0.8, 1.25, 0.7, 1.4],
+                mine[0].gpu_timed,
+                "mean error, 1/255",
+            )?;
             for (shading, color) in [
                 (Shading::Flat, RED),
                 (Shading::Gouraud, BLUE),
@@ -93,6 +71,46 @@ pub fn plot(
                 .border_style(BLACK)
                 .label_font(("sans-serif", 14))
                 .draw()?;
+            Ok(())
+        },
+    )
+}
+
+/// A log–log chart of error against frame time.
+pub(crate) type TimeErrorChart<'a, 'b> = plotters::chart::ChartContext<
+    'a,
+    plotters::backend::BitMapBackend<'b>,
+    plotters::coord::cartesian::Cartesian2d<
+        plotters::coord::combinators::LogCoord<f64>,
+        plotters::coord::combinators::LogCoord<f64>,
+    >,
+>;
+
+/// Draws a PNG of `size` pixels titled `title` split into `panels` side by side,
+/// `draw(panel index, panel)` filling each, and writes it to `path` whole or not at all
+/// (a temporary file renamed). Registers the font first.
+pub(crate) fn panels_png(
+    path: &std::path::Path,
+    size: (u32, u32),
+    title: &str,
+    panels: usize,
+    mut draw: impl FnMut(
+        usize,
+        &plotters::drawing::DrawingArea<
+            plotters::backend::BitMapBackend<'_>,
+            plotters::coord::Shift,
+        >,
+    ) -> Result<(), Box<dyn std::error::Error>>,
+) -> Result<(), String> {
+    use plotters::prelude::*;
+    register_font()?;
+    let temp = path.with_extension("tmp.png");
+    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::new(&temp, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(title, ("sans-serif", 22))?;
+        for (k, panel) in root.split_evenly((1, panels)).iter().enumerate() {
+            draw(k, panel)?;
         }
         root.present()?;
         Ok(())
@@ -104,6 +122,54 @@ pub fn plot(
             Err(format!("{}: cannot draw the plot: {e}", path.display()))
         }
     }
+}
+
+/// A log–log chart on `panel` spanning `points` (grown by `margins`: x below, x above,
+/// y below, y above, as factors), captioned and labelled: frame time (GPU or wall, per
+/// `gpu_timed`) against `y_desc`.
+pub(crate) fn time_error_chart<'a, 'b>(
+    panel: &'a plotters::drawing::DrawingArea<
+        plotters::backend::BitMapBackend<'b>,
+        plotters::coord::Shift,
+    >,
+    caption: &str,
+    points: impl Iterator<Item = (f64, f64)>,
+    margins: [f64; 4],
+    gpu_timed: bool,
+    y_desc: &str,
+) -> Result<TimeErrorChart<'a, 'b>, Box<dyn std::error::Error>> {
+    use plotters::prelude::*;
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, 0.0f64, f64::MAX, 0.0f64);
+    for (x, y) in points {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    let mut chart = ChartBuilder::on(panel)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(
+            (x0 * margins[0]..x1 * margins[1]).log_scale(),
+            (y0 * margins[2]..y1 * margins[3]).log_scale(),
+        )?;
+    chart
+        .configure_mesh()
+        .x_desc(if gpu_timed {
+            "GPU ms per frame"
+        } else {
+            "ms per frame (wall)"
+        })
+        .y_desc(y_desc)
+        .x_labels(6)
+        .y_labels(6)
+        .x_label_formatter(&|x| format!("{x:.3}"))
+        .y_label_formatter(&|y| format!("{y:.3}"))
+        .label_style(("sans-serif", 13))
+        .draw()?;
+    Ok(chart)
 }
 
 /// Makes a TrueType font available to plotters as "sans-serif" (once per process).
