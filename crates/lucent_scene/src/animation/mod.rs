@@ -415,6 +415,9 @@ impl AnimationPlayer {
     ) -> Vec<(Entity, Transform)> {
         let t = self.sample_time();
         let mut posed: Vec<(Entity, Transform)> = Vec::new();
+        // Target index → its entry in `posed` (looked up by entity once per target, so
+        // two targets naming one entity share an entry; channels then cost O(1)).
+        let mut slot_of: Vec<Option<usize>> = vec![None; self.targets.len()];
         for channel in &self.clip.channels {
             if matches!(channel.keyframes.property(), Property::Weights(_)) {
                 continue;
@@ -422,14 +425,21 @@ impl AnimationPlayer {
             let Some(&entity) = self.targets.get(channel.target) else {
                 continue;
             };
-            let slot = match posed.iter().position(|(e, _)| *e == entity) {
+            let slot = match slot_of[channel.target] {
                 Some(i) => i,
                 None => {
-                    let Some(current) = transform_of(entity) else {
-                        continue;
+                    let i = match posed.iter().position(|(e, _)| *e == entity) {
+                        Some(i) => i,
+                        None => {
+                            let Some(current) = transform_of(entity) else {
+                                continue;
+                            };
+                            posed.push((entity, current));
+                            posed.len() - 1
+                        }
                     };
-                    posed.push((entity, current));
-                    posed.len() - 1
+                    slot_of[channel.target] = Some(i);
+                    i
                 }
             };
             channel.keyframes.apply(t, &mut posed[slot].1);
