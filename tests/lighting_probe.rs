@@ -340,21 +340,13 @@ impl Probes {
         }
         encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, (n * 16) as u64);
         self.gpu.queue.submit([encoder.finish()]);
-        readback.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| e.to_string())?;
+        let data: Vec<f32> = lucent_render::read_mapped(device, &readback, |bytes| {
+            bytemuck::cast_slice(bytes).to_vec()
+        })
+        .map_err(|e| e.to_string())?;
         if let Some(error) = pollster::block_on(scope.pop()) {
             return Err(format!("wgpu validation error: {error}"));
         }
-        let data: Vec<f32> = {
-            let view = readback
-                .slice(..)
-                .get_mapped_range()
-                .map_err(|e| e.to_string())?;
-            bytemuck::cast_slice(&view).to_vec()
-        };
-        readback.unmap();
         Ok(data.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect())
     }
 }

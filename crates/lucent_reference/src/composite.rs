@@ -19,8 +19,8 @@
 //!   `+ (1 − R)·V/B`, as the GPU's two composite draws store it); then the `Add` and
 //!   `Multiply` fragments in draw order, each step stored.
 
+use crate::encoding::TargetEncoding;
 use crate::extract::Snapshot;
-use crate::raster::TargetEncoding;
 use lucent_scene::{AlphaMode, TransparencyMode};
 
 /// A blended fragment kept for compositing: its depth, clamped RGBA, equation and draw

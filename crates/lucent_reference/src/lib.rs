@@ -31,6 +31,7 @@
 
 pub mod composite;
 pub mod deform;
+mod encoding;
 pub mod extract;
 pub mod lighting;
 pub mod raster;

@@ -19,12 +19,14 @@
 //! back faces first, then its front faces.
 
 use crate::ReferenceImage;
+use crate::encoding::TargetEncoding;
+pub use crate::encoding::to_unorm8;
 use crate::extract::{DrawF64, Snapshot};
 use crate::lighting::{Lit, shade_tinted};
 use crate::sampling::sample;
 use glam::DVec2;
 use glam::{DVec3, DVec4};
-use lucent_scene::{AlphaMode, OutputEncoding, Shading, linear_to_srgb, srgb_to_linear};
+use lucent_scene::{AlphaMode, Shading};
 use rayon::prelude::*;
 
 /// What is interpolated across a triangle. Flat and Gouraud use `front` and `back` (the
@@ -455,45 +457,10 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
     }
 }
 
-/// `round(255 · clamp(v, 0, 1))`: SPEC §1's 8-bit encoding.
-pub fn to_unorm8(v: f64) -> u8 {
-    (255.0 * v.clamp(0.0, 1.0)).round() as u8
-}
-
-/// What the 8-bit target does with a linear value, per output encoding (SPEC §6).
-pub(crate) trait TargetEncoding {
-    /// The byte stored for linear `v` (alpha is never sRGB-encoded).
-    fn encode(&self, v: f64, alpha: bool) -> u8;
-    /// The linear value a later blend reads back after storing `v`.
-    fn stored(&self, v: f64, alpha: bool) -> f64;
-}
-
-impl TargetEncoding for OutputEncoding {
-    fn encode(&self, v: f64, alpha: bool) -> u8 {
-        match self {
-            OutputEncoding::Srgb if !alpha => to_unorm8(linear_to_srgb(v.clamp(0.0, 1.0))),
-            _ => to_unorm8(v),
-        }
-    }
-
-    fn stored(&self, v: f64, alpha: bool) -> f64 {
-        let byte = self.encode(v, alpha) as f64 / 255.0;
-        match self {
-            OutputEncoding::Srgb if !alpha => srgb_to_linear(byte),
-            _ => byte,
-        }
-    }
-}
-
 /// Whether blended fragments are kept per pixel and composited at the end (the exact
 /// answer, and the modes that order per fragment) instead of blended as they come.
 fn collects(s: &Snapshot) -> bool {
-    s.exact
-        || matches!(
-            s.transparency,
-            lucent_scene::TransparencyMode::DepthPeeling { .. }
-                | lucent_scene::TransparencyMode::WeightedBlended
-        )
+    s.exact || s.transparency.is_order_independent()
 }
 
 /// Draws the snapshot into a fresh framebuffer.

@@ -61,7 +61,7 @@ fn sample_level(texture: &Texture, level: &MipLevel, uv: DVec2, filter: Filter) 
 /// software rasterisers (llvmpipe, lavapipe: gallivm) do: they take `½ · fastlog2(ρ²)`
 /// with `fastlog2(2^e · m) = e + (m − 1)` for `m ∈ [1, 2)`, a piecewise-linear `log2`
 /// that is exact at powers of two and at most `½ · 0.0861 = 0.043` below it in between
-/// (measured: `tests/assets.rs`, `software_gpus_approximate_log2_for_the_level_of_detail`).
+/// (measured: `tests/sampling.rs::software_gpus_approximate_log2_for_the_level_of_detail`).
 /// On a high-contrast minified texture that is up to 4/255 in a pixel, so the
 /// comparison with those GPUs uses their rule; every other GPU is compared with the
 /// exact one.

@@ -8,7 +8,7 @@
 
 use bevy_ecs::entity::Entity;
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
-use lucent_render::transparent::{TransparentItem, by_entity, sort_back_to_front};
+use lucent_render::sort::{TransparentItem, by_entity, sort_back_to_front};
 use std::hint::black_box;
 
 /// `n` items with pseudo-random depths (with ties), in entity order.

@@ -93,3 +93,10 @@ pub enum RenderError {
     #[error("GPU readback failed: {0}")]
     Readback(String),
 }
+
+/// An internal ordering bug (a system ran before what it needs), never user error.
+pub(crate) fn missing(what: &str) -> RenderError {
+    RenderError::Validation(format!(
+        "internal: {what} is missing; the render graph ran out of order"
+    ))
+}

@@ -24,49 +24,59 @@
 
 #![warn(missing_docs)]
 
-mod draw_preparer;
+// The stages, each importing only from those above it in this list (ARCHITECTURE.md).
+mod assets;
 mod error;
-mod frustum;
 mod gpu;
-mod gpu_array;
-mod gpu_types;
 pub mod graph;
-mod instances;
-mod mesh_buffers;
-mod oit;
-mod oit_passes;
+mod options;
 mod passes;
+mod phase;
 mod pipeline;
-mod pipeline_state;
-mod poses;
-mod prepare;
 mod queue;
-pub mod resources;
+mod schedule;
 mod stats;
-mod target;
-mod textures;
-mod timing;
-pub mod transparent;
-mod triangles;
+mod techniques;
+mod view;
 
 pub use error::RenderError;
-pub use frustum::Frustum;
+pub use gpu::formats::{COLOR_FORMAT, DEPTH_FORMAT, color_format};
+pub use gpu::readback::{padded_row, read_mapped, read_texture_into};
+pub use gpu::shaders::{LIT_WGSL, OIT_WGSL};
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
 pub use graph::{RenderFrame, RenderSet};
-pub use passes::{padded_row, read_texture_into};
-pub use pipeline::{
-    Alpha, COLOR_FORMAT, DEPTH_FORMAT, Faces, LIT_WGSL, LightKinds, PipelineKey, color_format,
-};
-pub use resources::RenderOptions;
+pub use options::RenderOptions;
+pub use pipeline::{Alpha, DrawVariant, Faces, LightKinds, PipelineCache, PipelineKey};
+pub use queue::frustum::Frustum;
+pub use queue::sort;
 pub use stats::{FrameStats, MemoryStats, Timings};
 
+/// The resources of a rendered world that systems of your own (see
+/// [`Renderer::attach`]) may read: the device, the frame's size, its first error and
+/// the options in force.
+pub mod resources {
+    pub use crate::gpu::RenderDevice;
+    pub use crate::options::RenderOptions;
+    pub use crate::schedule::FrameErrors;
+    pub use crate::view::frame::FrameRequest;
+}
+
+use assets::{Instances, MeshBuffers, TextureBindings};
 use bevy_ecs::prelude::*;
 use image::RgbaImage;
-use resources::{
-    ExtractedView, FrameBindings, FrameCount, FrameEncoder, FrameErrors, FrameLightKinds,
-    FrameRequest, MeshBuffers, OpaquePhase, Pipelines, RenderDevice, Target, TextureBindings,
-    TransparentPhase,
-};
+use phase::items::{DrawList, OpaquePhase, TransparentPhase};
+use phase::record::FrameEncoder;
+use pipeline::Pipelines;
+use queue::cull::VisibleInstances;
+use queue::inputs::QueueInputs;
+use queue::opaque::OpaqueGroups;
+use queue::transparent::TransparentOrder;
+use resources::{FrameErrors, FrameRequest, RenderDevice};
+use schedule::FrameClock;
+use techniques::TECHNIQUES;
+use view::frame::{FrameCount, LastFrameFailed, PreparedView};
+use view::lights::{FrameBindings, FrameLightKinds};
+use view::target::Target;
 
 /// Renders worlds through one GPU device.
 ///
@@ -163,7 +173,7 @@ impl Renderer {
         let validation = pollster::block_on(scope.pop());
         // Change detection and removal events are per frame, as in a Bevy app.
         world.clear_trackers();
-        if let Some(index) = world.resource_mut::<passes::Submitted>().0.take() {
+        if let Some(index) = world.resource_mut::<passes::submit::Submitted>().0.take() {
             self.in_flight.push_back(index);
         }
         let failure = match (world.resource_mut::<FrameErrors>().0.take(), validation) {
@@ -175,16 +185,16 @@ impl Renderer {
             // Drop a half-recorded frame, keep the scene changes it did not get to
             // upload, and queue everything afresh next frame.
             world.resource_mut::<FrameEncoder>().0 = None;
-            queue::invalidate(world);
-            world.insert_resource(resources::LastFrameFailed(true));
-            if let Some(mut timer) = world.get_resource_mut::<timing::GpuTimer>() {
+            forget_queue_results(world);
+            world.insert_resource(LastFrameFailed(true));
+            if let Some(mut timer) = world.get_resource_mut::<gpu::timing::GpuTimer>() {
                 timer.passes.clear();
             }
             return Err(error);
         }
-        world.insert_resource(resources::LastFrameFailed(false));
+        world.insert_resource(LastFrameFailed(false));
         // The changes this frame reacted to are done with.
-        world.resource_mut::<instances::Instances>().clear_changes();
+        world.resource_mut::<Instances>().clear_changes();
         while self.in_flight.len() >= self.frames_in_flight {
             if let Some(oldest) = self.in_flight.pop_front() {
                 self.gpu
@@ -202,7 +212,7 @@ impl Renderer {
 
     /// Moves the newest finished frame's GPU pass timings into the frame statistics.
     fn harvest_timings(&self, world: &mut World) {
-        let Some(mut timer) = world.get_resource_mut::<timing::GpuTimer>() else {
+        let Some(mut timer) = world.get_resource_mut::<gpu::timing::GpuTimer>() else {
             return;
         };
         if let Some((frame, timings)) = timer.harvest() {
@@ -216,10 +226,7 @@ impl Renderer {
     /// row 0 at the top).
     /// Fails when the last frame failed (the target would hold an older frame).
     pub fn read_image(&mut self, world: &mut World) -> Result<RgbaImage, RenderError> {
-        if world
-            .get_resource::<resources::LastFrameFailed>()
-            .is_some_and(|f| f.0)
-        {
+        if world.get_resource::<LastFrameFailed>().is_some_and(|f| f.0) {
             return Err(RenderError::Readback(
                 "the last frame failed, so there is no image to read".into(),
             ));
@@ -228,16 +235,12 @@ impl Renderer {
             .get_resource::<Target>()
             .and_then(|t| t.0.as_ref())
             .ok_or_else(|| RenderError::Readback("no frame has been rendered yet".into()))?;
-        let image = passes::read_target(&self.gpu, target)?;
+        let image = target.read(&self.gpu)?;
         self.in_flight.clear();
         self.harvest_timings(world);
-        // Depth peeling's count of what its layers missed (the frame is done).
-        let overflow = world
-            .get_resource_mut::<oit::OitTargets>()
-            .and_then(|mut oit| oit.overflow.as_mut().and_then(|q| q.read(&self.gpu.device)));
-        if let (Some(dropped), Some(mut stats)) = (overflow, world.get_resource_mut::<FrameStats>())
-        {
-            stats.peel_overflow = Some(dropped);
+        // The frame is done: what the techniques' GPU work reported can be read.
+        for technique in &TECHNIQUES {
+            (technique.after_readback)(world, &self.gpu)?;
         }
         self.gpu.check_errors()?;
         Ok(image)
@@ -303,7 +306,7 @@ impl Renderer {
                 .count()
         };
         let mut count = 0;
-        if let Some(instances) = world.get_resource::<instances::Instances>() {
+        if let Some(instances) = world.get_resource::<Instances>() {
             // The last 16 bytes of an instance are its material slot (integers).
             for data in instances.data.as_slice() {
                 count += floats(bytemuck::cast_slice(&data.model))
@@ -317,7 +320,7 @@ impl Renderer {
             count += floats(&uniform[..uniform.len().saturating_sub(16)]);
             count += floats(&frame.light_contents);
         }
-        if let Some(order) = world.get_resource::<queue::TransparentOrder>() {
+        if let Some(order) = world.get_resource::<TransparentOrder>() {
             count += order.items.iter().filter(|i| !i.depth.is_finite()).count();
         }
         count
@@ -325,21 +328,20 @@ impl Renderer {
 
     /// Memory held for `world`'s entities (instance store, transparent order, draw list).
     pub fn memory(world: &World) -> MemoryStats {
-        let Some(instances) = world.get_resource::<instances::Instances>() else {
+        let Some(instances) = world.get_resource::<Instances>() else {
             return MemoryStats::default();
         };
         let (mut cpu, mut gpu) = instances.memory();
-        if let Some(list) = world.get_resource::<queue::DrawList>() {
+        if let Some(list) = world.get_resource::<DrawList>() {
             let (c, g) = list.memory();
             cpu += c;
             gpu += g;
         }
-        if let Some(order) = world.get_resource::<queue::TransparentOrder>() {
+        if let Some(order) = world.get_resource::<TransparentOrder>() {
             cpu += order.memory();
         }
-        if let Some(visibility) = world.get_resource::<queue::Visibility>() {
-            cpu +=
-                (visibility.opaque.capacity() * 4 + visibility.blended_visible.capacity()) as u64;
+        if let Some(visible) = world.get_resource::<VisibleInstances>() {
+            cpu += visible.memory();
         }
         MemoryStats {
             entities: instances.count(),
@@ -357,38 +359,42 @@ impl Renderer {
         }
         world.insert_resource(RenderDevice(self.gpu.clone()));
         world.add_schedule(graph::build_schedule());
-        world.insert_resource(Pipelines(pipeline::PipelineCache::new(&self.gpu.device)));
-        world.insert_resource(MeshBuffers::default());
-        let textures = textures::GpuTextures::new(
+        let pipelines = pipeline::PipelineCache::new(&self.gpu.device);
+        let textures = assets::textures::GpuTextures::new(
             &self.gpu.device,
             &self.gpu.queue,
-            &world.resource::<Pipelines>().0.texture_layout,
+            &pipelines.layouts.texture,
         );
+        world.insert_resource(Pipelines(pipelines));
+        world.insert_resource(MeshBuffers::default());
         world.insert_resource(TextureBindings(textures));
         world.insert_resource(Target::default());
-        world.insert_resource(ExtractedView::default());
+        world.insert_resource(PreparedView::default());
         world.insert_resource(FrameLightKinds::default());
         world.insert_resource(FrameBindings::default());
         // A new device: every entity is uploaded again.
-        world.insert_resource(instances::Instances::default());
-        world.insert_resource(queue::Visibility::default());
-        world.insert_resource(queue::OpaqueGroups::default());
-        world.insert_resource(queue::DrawList::default());
-        world.insert_resource(queue::TransparentOrder::default());
+        world.insert_resource(Instances::default());
+        world.insert_resource(QueueInputs::default());
+        world.insert_resource(VisibleInstances::default());
+        world.insert_resource(OpaqueGroups::default());
+        world.insert_resource(DrawList::default());
+        world.insert_resource(TransparentOrder::default());
         world.insert_resource(OpaquePhase::default());
         world.insert_resource(TransparentPhase::default());
-        world.insert_resource(oit::OitTargets::default());
         world.insert_resource(FrameEncoder::default());
         world.insert_resource(FrameStats::default());
         world.insert_resource(FrameCount::default());
-        match timing::GpuTimer::new(&self.gpu.device, &self.gpu.queue) {
+        match gpu::timing::GpuTimer::new(&self.gpu.device, &self.gpu.queue) {
             Some(timer) => world.insert_resource(timer),
             None => {
-                world.remove_resource::<timing::GpuTimer>();
+                world.remove_resource::<gpu::timing::GpuTimer>();
             }
         }
-        world.insert_resource(passes::Submitted::default());
-        world.insert_resource(resources::FrameClock(std::time::Instant::now()));
+        world.insert_resource(passes::submit::Submitted::default());
+        world.insert_resource(FrameClock(std::time::Instant::now()));
+        for technique in &TECHNIQUES {
+            (technique.install)(world);
+        }
         // Entities that existed before this renderer must be seen as added.
         let entities: Vec<Entity> = world
             .query_filtered::<Entity, (
@@ -403,5 +409,16 @@ impl Renderer {
                 material.set_changed();
             }
         }
+    }
+}
+
+/// Makes the next frame cull, group, sort and prepare everything afresh (after a failed
+/// frame, whose partial results must not be reused).
+fn forget_queue_results(world: &mut World) {
+    if let Some(mut inputs) = world.get_resource_mut::<QueueInputs>() {
+        inputs.forget();
+    }
+    if let Some(mut order) = world.get_resource_mut::<TransparentOrder>() {
+        order.forget();
     }
 }

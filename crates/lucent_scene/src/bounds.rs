@@ -1,7 +1,7 @@
 //! World-space bounding boxes, kept up to date only where something moved.
 
 use crate::deform::{MorphWeights, SkinPose, SkinnedMesh, entity_bounds};
-use crate::{GlobalTransform, MeshHandle, Meshes, mesh::Aabb};
+use crate::{Aabb, GlobalTransform, MeshHandle, Meshes};
 use bevy_ecs::prelude::*;
 
 /// The world-space bounding box of an entity's mesh under its [`GlobalTransform`]. Maintained by

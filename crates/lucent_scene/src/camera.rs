@@ -79,6 +79,18 @@ pub enum TransparencyMode {
     WeightedBlended,
 }
 
+impl TransparencyMode {
+    /// Whether the mode composites per pixel, independent of draw order (depth
+    /// peeling, weighted blending), rather than drawing the transparent phase in a
+    /// queued order (the sorting modes and `Unsorted`).
+    pub fn is_order_independent(self) -> bool {
+        matches!(
+            self,
+            TransparencyMode::DepthPeeling { .. } | TransparencyMode::WeightedBlended
+        )
+    }
+}
+
 /// Most layers [`TransparencyMode::DepthPeeling`] peels.
 pub const MAX_PEEL_LAYERS: u32 = 16;
 

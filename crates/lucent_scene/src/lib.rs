@@ -27,6 +27,7 @@
 
 #![warn(missing_docs)]
 
+mod aabb;
 pub mod animation;
 mod bounds;
 mod camera;
@@ -41,6 +42,7 @@ pub mod showcase;
 mod texture;
 mod transform;
 
+pub use aabb::Aabb;
 pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
 /// bevy_ecs's parent–child relationship, re-exported: [`ChildOf`] on the child,
 /// [`Children`] maintained on the parent.
@@ -55,7 +57,7 @@ pub use light::{
     Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight, invalid_light,
 };
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
-pub use mesh::{Aabb, Mesh, MeshError, MeshHandle, Meshes};
+pub use mesh::{Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{ModelImporter, SceneError, SceneFile, SceneModel};
 pub use texture::{
     AddressMode, ColorSpace, Filter, MAX_IMAGE_ALLOC, MAX_IMAGE_SIDE, MipLevel, Sampler, Texture,

@@ -1,7 +1,9 @@
 //! Triangle meshes and the store that shares them between entities.
 
+use crate::aabb::Aabb;
 use bevy_ecs::{component::Component, resource::Resource};
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Vec2, Vec3};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// A mesh could not be built from the data given.
@@ -114,9 +116,9 @@ pub struct Mesh {
     alphas: Option<Vec<f32>>,
     bounds: Aabb,
     /// Joints and weights (see `crate::deform`).
-    pub(crate) skin: Option<std::sync::Arc<crate::deform::MeshSkin>>,
+    pub(crate) skin: Option<std::sync::Arc<MeshSkin>>,
     /// Morph targets (see `crate::deform`); empty for most meshes.
-    pub(crate) morph_targets: std::sync::Arc<Vec<crate::deform::MorphTarget>>,
+    pub(crate) morph_targets: std::sync::Arc<Vec<MorphTarget>>,
 }
 
 impl Mesh {
@@ -306,54 +308,6 @@ impl Mesh {
     }
 }
 
-/// An axis-aligned bounding box.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aabb {
-    /// The corner with the smallest coordinates.
-    pub min: Vec3,
-    /// The corner with the largest coordinates.
-    pub max: Vec3,
-}
-
-impl Aabb {
-    /// The smallest box enclosing `points`; a zero-size box at the origin when there
-    /// are none.
-    pub fn from_points(points: &[Vec3]) -> Self {
-        let mut min = Vec3::splat(f32::INFINITY);
-        let mut max = Vec3::splat(f32::NEG_INFINITY);
-        for &p in points {
-            min = min.min(p);
-            max = max.max(p);
-        }
-        if points.is_empty() {
-            min = Vec3::ZERO;
-            max = Vec3::ZERO;
-        }
-        Self { min, max }
-    }
-
-    /// The centre of the box, halfway between `min` and `max`.
-    pub fn center(&self) -> Vec3 {
-        (self.min + self.max) * 0.5
-    }
-
-    /// The world-space box enclosing this box after `matrix` (Arvo's method).
-    pub fn transformed(&self, matrix: &Mat4) -> Aabb {
-        let center = matrix.transform_point3(self.center());
-        let half = (self.max - self.min) * 0.5;
-        let abs = glam::Mat3::from_cols(
-            matrix.x_axis.truncate().abs(),
-            matrix.y_axis.truncate().abs(),
-            matrix.z_axis.truncate().abs(),
-        );
-        let extent = abs * half;
-        Aabb {
-            min: center - extent,
-            max: center + extent,
-        }
-    }
-}
-
 /// Which mesh of the [`Meshes`] store an entity draws. Many entities may share one.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct MeshHandle(pub u32);
@@ -386,5 +340,231 @@ impl Meshes {
     /// Whether no mesh has been added.
     pub fn is_empty(&self) -> bool {
         self.meshes.is_empty()
+    }
+}
+
+// Skinning and morph targets: the mesh's deformation data (what moves it is in
+// `crate::deform`).
+
+/// How far the four weights of a vertex may sum from 1 before [`Mesh::with_skin`]
+/// refuses them (glTF asks for sums "as close as reasonably possible to 1"; 8-bit
+/// normalised weights can miss by a few 1/255). Accepted weights are divided by their
+/// sum, so both renderers use weights that sum to 1.
+pub const WEIGHT_SUM_TOLERANCE: f32 = 0.02;
+
+/// Per-vertex skinning data of a mesh: four joint indices and four weights per vertex.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshSkin {
+    joints: Vec<[u16; 4]>,
+    weights: Vec<[f32; 4]>,
+    joint_count: usize,
+    joint_bounds: Vec<Option<Aabb>>,
+}
+
+impl MeshSkin {
+    /// Joint indices (into the entity's [`SkinnedMesh::joints`]), four per vertex; an
+    /// index whose weight is 0 is stored as 0.
+    pub fn joints(&self) -> &[[u16; 4]] {
+        &self.joints
+    }
+    /// Weights, four per vertex, each ≥ 0, summing to 1.
+    pub fn weights(&self) -> &[[f32; 4]] {
+        &self.weights
+    }
+    /// One more than the largest joint index with a non-zero weight: the fewest joints
+    /// a [`SkinnedMesh`] drawing this mesh must have.
+    pub fn joint_count(&self) -> usize {
+        self.joint_count
+    }
+    /// Per joint index: the object-space box of the vertices it moves (`None` for a
+    /// joint that moves none).
+    pub fn joint_bounds(&self) -> &[Option<Aabb>] {
+        &self.joint_bounds
+    }
+}
+
+/// One morph target: a position and a normal offset per vertex.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MorphTarget {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    delta_bounds: Aabb,
+}
+
+impl MorphTarget {
+    /// Position offsets, one per vertex.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+    /// Normal offsets, one per vertex (zeros when the target has none).
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+    /// The box of the position offsets.
+    pub fn delta_bounds(&self) -> Aabb {
+        self.delta_bounds
+    }
+}
+
+/// Why skinning or morph data cannot be attached to a mesh.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum DeformError {
+    /// The count of an attribute differs from the vertex count.
+    #[error("mesh `{mesh}`: {count} {what} for {vertices} vertices")]
+    Count {
+        /// Name of the mesh.
+        mesh: String,
+        /// Which attribute.
+        what: &'static str,
+        /// Values given.
+        count: usize,
+        /// Vertices of the mesh.
+        vertices: usize,
+    },
+    /// A vertex's weights are negative, not finite, or do not sum to 1.
+    #[error(
+        "mesh `{mesh}`: the joint weights of vertex {at} are {weights:?} (sum {sum}); \
+         each must be ≥ 0 and finite and they must sum to 1 within {WEIGHT_SUM_TOLERANCE}"
+    )]
+    Weights {
+        /// Name of the mesh.
+        mesh: String,
+        /// Index of the vertex.
+        at: usize,
+        /// Its weights.
+        weights: [f32; 4],
+        /// Their sum.
+        sum: f32,
+    },
+    /// A morph target's offset is NaN or infinite.
+    #[error("mesh `{mesh}`: morph target {target}: {what} offset {at} is not finite")]
+    NotFinite {
+        /// Name of the mesh.
+        mesh: String,
+        /// Index of the target.
+        target: usize,
+        /// `position` or `normal`.
+        what: &'static str,
+        /// Index of the vertex.
+        at: usize,
+    },
+}
+
+impl Mesh {
+    /// Adds skinning data: four joint indices and four weights per vertex (glTF's
+    /// `JOINTS_0` / `WEIGHTS_0`). Weights must be finite, ≥ 0 and sum to 1 within
+    /// [`WEIGHT_SUM_TOLERANCE`]; they are stored divided by their sum.
+    pub fn with_skin(
+        mut self,
+        joints: Vec<[u16; 4]>,
+        weights: Vec<[f32; 4]>,
+    ) -> Result<Self, DeformError> {
+        let vertices = self.positions().len();
+        for (what, count) in [("joint sets", joints.len()), ("weight sets", weights.len())] {
+            if count != vertices {
+                return Err(DeformError::Count {
+                    mesh: self.name().to_owned(),
+                    what,
+                    count,
+                    vertices,
+                });
+            }
+        }
+        let mut joints = joints;
+        let mut weights = weights;
+        let mut joint_bounds: Vec<Option<Aabb>> = Vec::new();
+        for (at, (j, w)) in joints.iter_mut().zip(weights.iter_mut()).enumerate() {
+            let sum: f32 = w.iter().sum();
+            let bad = w.iter().any(|x| !x.is_finite() || *x < 0.0)
+                || (sum - 1.0).abs() > WEIGHT_SUM_TOLERANCE;
+            if bad {
+                return Err(DeformError::Weights {
+                    mesh: self.name().to_owned(),
+                    at,
+                    weights: *w,
+                    sum,
+                });
+            }
+            for c in 0..4 {
+                w[c] /= sum;
+                if w[c] == 0.0 {
+                    j[c] = 0;
+                    continue;
+                }
+                let joint = j[c] as usize;
+                if joint >= joint_bounds.len() {
+                    joint_bounds.resize(joint + 1, None);
+                }
+                let p = self.positions()[at];
+                let b = joint_bounds[joint].get_or_insert(Aabb { min: p, max: p });
+                b.min = b.min.min(p);
+                b.max = b.max.max(p);
+            }
+        }
+        self.skin = Some(Arc::new(MeshSkin {
+            joints,
+            weights,
+            joint_count: joint_bounds.len(),
+            joint_bounds,
+        }));
+        Ok(self)
+    }
+
+    /// Adds morph targets: per target, one position offset per vertex and optionally
+    /// one normal offset per vertex (glTF's `POSITION` / `NORMAL` targets).
+    pub fn with_morph_targets(
+        mut self,
+        targets: Vec<(Vec<Vec3>, Option<Vec<Vec3>>)>,
+    ) -> Result<Self, DeformError> {
+        let vertices = self.positions().len();
+        let mut out = Vec::with_capacity(targets.len());
+        for (target, (positions, normals)) in targets.into_iter().enumerate() {
+            let normals = normals.unwrap_or_else(|| vec![Vec3::ZERO; vertices]);
+            for (what, values) in [("position", &positions), ("normal", &normals)] {
+                if values.len() != vertices {
+                    return Err(DeformError::Count {
+                        mesh: self.name().to_owned(),
+                        what: if what == "position" {
+                            "morph position offsets"
+                        } else {
+                            "morph normal offsets"
+                        },
+                        count: values.len(),
+                        vertices,
+                    });
+                }
+                if let Some(at) = values.iter().position(|v| !v.is_finite()) {
+                    return Err(DeformError::NotFinite {
+                        mesh: self.name().to_owned(),
+                        target,
+                        what,
+                        at,
+                    });
+                }
+            }
+            out.push(MorphTarget {
+                delta_bounds: Aabb::from_points(&positions),
+                positions,
+                normals,
+            });
+        }
+        self.morph_targets = Arc::new(out);
+        Ok(self)
+    }
+
+    /// The skinning data, if the mesh has any.
+    pub fn skin(&self) -> Option<&MeshSkin> {
+        self.skin.as_deref()
+    }
+
+    /// The morph targets (empty for most meshes).
+    pub fn morph_targets(&self) -> &[MorphTarget] {
+        &self.morph_targets
+    }
+
+    /// Whether the mesh has skinning data or morph targets.
+    pub fn is_deformable(&self) -> bool {
+        self.skin.is_some() || !self.morph_targets.is_empty()
     }
 }

@@ -4,7 +4,7 @@
 //! the renderer checks the sink after every frame and turns any validation error into a
 //! [`RenderError::Validation`], so a bad draw never passes silently.
 
-use crate::RenderError;
+use crate::error::RenderError;
 use std::sync::{Arc, Mutex};
 
 /// Which graphics API to render through.
@@ -240,3 +240,7 @@ impl GpuContext {
         }
     }
 }
+
+/// The GPU device, as a resource of the world being rendered.
+#[derive(bevy_ecs::resource::Resource, Clone)]
+pub struct RenderDevice(pub GpuContext);

@@ -1,30 +1,30 @@
-//! The `Prepare` systems: frame statistics, render target, camera view, light buffer
-//! and frame uniform.
+//! The frame's lights and uniform: `prepare_lights` writes one storage buffer of every
+//! light (grouped by kind) and the frame uniform (view, eye, ambient, light counts),
+//! each only when its bytes changed, and the group-0 bind group over both.
 
-use crate::RenderError;
-use crate::gpu_types::{FrameUniform, LightUniform};
-use crate::pipeline::LightKinds;
-use crate::resources::{
-    ExtractedView, FrameBindings, FrameClock, FrameCount, FrameLightKinds, FrameRequest, Pipelines,
-    RenderDevice, Target, missing,
-};
+use super::frame::PreparedView;
+use crate::error::{RenderError, missing};
+use crate::gpu::RenderDevice;
+use crate::gpu::data::{FrameUniform, LightUniform};
+use crate::pipeline::{LightKinds, Pipelines};
 use crate::stats::FrameStats;
-use crate::target::RenderTarget;
 use bevy_ecs::prelude::*;
-use lucent_scene::{Ambient, Camera, DirectionalLight, PointLight, SpotLight};
+use lucent_scene::{Ambient, DirectionalLight, PointLight, SpotLight};
 
-/// Starts the frame's statistics and its CPU clock.
-pub(crate) fn begin_frame(
-    mut count: ResMut<FrameCount>,
-    mut stats: ResMut<FrameStats>,
-    mut clock: ResMut<FrameClock>,
-) {
-    *stats = FrameStats {
-        frame: count.0,
-        ..FrameStats::default()
-    };
-    count.0 += 1;
-    clock.0 = std::time::Instant::now();
+/// Which light kinds this frame has (a pipeline-key axis), set by `prepare_lights`.
+#[derive(Resource, Clone, Copy, Default)]
+pub(crate) struct FrameLightKinds(pub LightKinds);
+
+/// Frame uniform, light buffer and their bind group (group 0). Each buffer remembers
+/// what it holds, so a frame whose camera and lights kept still writes nothing.
+#[derive(Resource, Default)]
+pub(crate) struct FrameBindings {
+    pub uniform: Option<wgpu::Buffer>,
+    pub uniform_contents: Vec<u8>,
+    pub lights: Option<wgpu::Buffer>,
+    pub light_capacity: usize,
+    pub light_contents: Vec<u8>,
+    pub bind_group: Option<wgpu::BindGroup>,
 }
 
 /// Writes `bytes` to `buffer` unless `last` already holds them; returns the bytes sent.
@@ -43,72 +43,11 @@ fn write_if_changed(
     bytes.len() as u64
 }
 
-pub(crate) fn prepare_target(
-    request: Res<FrameRequest>,
-    device: Res<RenderDevice>,
-    cameras: Query<&Camera>,
-    mut pipelines: ResMut<Pipelines>,
-    mut visibility: ResMut<crate::queue::Visibility>,
-    mut order: ResMut<crate::queue::TransparentOrder>,
-    mut target: ResMut<Target>,
-) -> Result<(), RenderError> {
-    let FrameRequest { width, height } = *request;
-    let max = device.0.device.limits().max_texture_dimension_2d;
-    if width == 0 || height == 0 || width > max || height > max {
-        return Err(RenderError::BadSize {
-            width,
-            height,
-            reason: format!("each side must lie in 1..={max} on this adapter"),
-        });
-    }
-    // The camera count is checked by `prepare_view`; without one camera, keep linear.
-    let output = cameras.single().map(|c| c.output).unwrap_or_default();
-    let samples = cameras.single().map(|c| c.msaa).unwrap_or(1);
-    let format = crate::pipeline::color_format(output);
-    if pipelines.0.set_color_format(format, samples) {
-        // Draws were prepared for the other format: regroup so each finds (or builds)
-        // its pipeline for this one.
-        visibility.forget();
-        order.forget();
-    }
-    let reuse = target.0.as_ref().is_some_and(|t| {
-        t.width == width && t.height == height && t.format == format && t.samples == samples
-    });
-    if !reuse {
-        target.0 = Some(RenderTarget::new(
-            &device.0.device,
-            width,
-            height,
-            format,
-            samples,
-        ));
-    }
-    Ok(())
-}
-
-pub(crate) fn prepare_view(
-    mut extracted: ResMut<ExtractedView>,
-    request: Res<FrameRequest>,
-    cameras: Query<&Camera>,
-) -> Result<(), RenderError> {
-    let count = cameras.iter().len();
-    let camera = match cameras.single() {
-        Ok(camera) => camera,
-        Err(_) => return Err(RenderError::CameraCount { count }),
-    };
-    camera
-        .validate()
-        .map_err(|reason| RenderError::BadCamera { reason })?;
-    let aspect = request.width as f32 / request.height as f32;
-    extracted.0 = Some(camera.view(aspect));
-    Ok(())
-}
-
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn prepare_lights(
     device: Res<RenderDevice>,
     pipelines: Res<Pipelines>,
-    view: Res<ExtractedView>,
+    view: Res<PreparedView>,
     ambient: Option<Res<Ambient>>,
     points: Query<(Entity, &PointLight)>,
     directionals: Query<(Entity, &DirectionalLight)>,
@@ -117,7 +56,7 @@ pub(crate) fn prepare_lights(
     mut bindings: ResMut<FrameBindings>,
     mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
-    let view = view.0.ok_or_else(|| missing("the camera view"))?;
+    let view = view.get()?.camera;
     let gpu = &device.0;
     // One buffer, grouped by kind: points, then directionals, then spots.
     let eye = view.position;
@@ -199,7 +138,7 @@ pub(crate) fn prepare_lights(
     if bindings.bind_group.is_none() {
         bindings.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
-            layout: &pipelines.0.frame_layout,
+            layout: &pipelines.0.layouts.frame,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,

@@ -222,3 +222,8 @@ impl GpuTextures {
         self.groups.get(&set)
     }
 }
+
+/// The GPU copies of the scene's textures and their bind groups, as a resource of the
+/// world being rendered.
+#[derive(bevy_ecs::resource::Resource)]
+pub(crate) struct TextureBindings(pub GpuTextures);

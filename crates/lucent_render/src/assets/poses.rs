@@ -6,7 +6,7 @@
 //! recycled by length, so characters that share a mesh reuse each other's freed ranges.
 //! Only the ranges whose values changed are uploaded (`GpuArray`).
 
-use crate::gpu_array::GpuArray;
+use crate::gpu::array::GpuArray;
 use glam::Mat4;
 use std::collections::HashMap;
 

@@ -1,15 +1,15 @@
 //! `TransparencyMode::SortedTriangles`: every visible transparent triangle of the frame,
 //! across entities, back to front by the view depth of its centroid.
 
-use crate::RenderError;
-use crate::draw_preparer::DrawPreparer;
-use crate::instances::{InstanceRecord, Instances};
+use super::draw_preparer::DrawPreparer;
+use super::sort::TransparentItem;
+use crate::assets::Instances;
+use crate::assets::instances::InstanceRecord;
+use crate::error::{RenderError, missing};
+use crate::phase::items::{DrawItem, DrawList};
 use crate::pipeline::{Faces, LightKinds};
-use crate::queue::{DrawList, view_depth};
-use crate::resources::{DrawItem, missing};
-use crate::transparent::TransparentItem;
+use crate::view::frame::FrameView;
 use glam::Mat4;
-use lucent_scene::View;
 
 /// One transparent triangle: its centroid's view depth, the index of its instance in
 /// `items` (and so in the transparent part of the draw list) and its triangle index.
@@ -28,7 +28,7 @@ struct Triangle {
 pub(crate) fn queue_sorted_triangles(
     items: &[TransparentItem],
     instances: &Instances,
-    view: &View,
+    view: &FrameView,
     lights: LightKinds,
     preparer: &mut DrawPreparer,
     list: &mut DrawList,
@@ -63,17 +63,18 @@ pub(crate) fn queue_sorted_triangles(
             // A one-sided instance's back faces are culled by its pipeline: leaving them
             // out of the order draws nothing less and keeps runs longer.
             if !record.two_sided {
-                let toward_eye = if view.orthographic {
-                    -view.forward
+                let camera = &view.camera;
+                let toward_eye = if camera.orthographic {
+                    -camera.forward
                 } else {
-                    view.position - centroid
+                    camera.position - centroid
                 };
                 if (b - a).cross(c - a).dot(toward_eye) < 0.0 {
                     continue;
                 }
             }
             triangles.push(Triangle {
-                depth: view_depth(view, centroid),
+                depth: view.depth(centroid),
                 item: i as u32,
                 index: t as u32,
             });

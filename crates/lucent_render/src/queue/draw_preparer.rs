@@ -1,12 +1,12 @@
 //! [`DrawPreparer`]: what the queue systems use to make a draw ready — its mesh stream,
 //! textures and pipeline, each built on first use and then cached.
 
-use crate::RenderError;
-use crate::instances::InstanceRecord;
-use crate::pipeline::PipelineKey;
-use crate::resources::{MeshBuffers, Pipelines, RenderDevice, TextureBindings, missing};
+use crate::assets::instances::InstanceRecord;
+use crate::assets::{MeshBuffers, TextureBindings, TextureSet};
+use crate::error::{RenderError, missing};
+use crate::gpu::RenderDevice;
+use crate::pipeline::{PipelineKey, Pipelines};
 use crate::stats::FrameStats;
-use crate::textures::TextureSet;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use lucent_scene::{MeshHandle, Meshes, Textures};
@@ -32,7 +32,8 @@ impl DrawPreparer<'_> {
 
     /// Makes sure the mesh stream, texture and (when `pipeline`) the pipeline of a draw
     /// exist; `record` names the entity in errors. Draws that only the
-    /// order-independent passes record build their pass variants in `prepare_oit`.
+    /// order-independent techniques record build their variants in the technique's
+    /// prepare system.
     pub(crate) fn prepare(
         &mut self,
         record: &InstanceRecord,
@@ -64,7 +65,7 @@ impl DrawPreparer<'_> {
                 self.stats.bytes_uploaded += upload.bytes;
             }
             if !deform_ready {
-                let layout = &self.pipelines.0.deform_layout;
+                let layout = &self.pipelines.0.layouts.deform;
                 let upload = self
                     .mesh_buffers
                     .0
@@ -95,7 +96,7 @@ impl DrawPreparer<'_> {
                         .0
                         .ensure(&gpu.device, &gpu.queue, handle, image);
             }
-            let layout = &self.pipelines.0.texture_layout;
+            let layout = &self.pipelines.0.layouts.texture;
             if !self
                 .gpu_textures
                 .0

@@ -4,7 +4,7 @@
 //! and only the streams a visible material needs: the indexed smooth stream for Gouraud
 //! and Phong, the de-indexed flat stream (see `shaders/lit.wgsl`) for flat shading.
 
-use crate::gpu_types::{DeformVertex, FlatVertex, SmoothVertex};
+use crate::gpu::data::{DeformVertex, FlatVertex, SmoothVertex};
 use lucent_scene::{Mesh, MeshHandle, Shading};
 use std::collections::HashMap;
 use wgpu::util::DeviceExt;
@@ -243,3 +243,7 @@ impl MeshStream<'_> {
         }
     }
 }
+
+/// The GPU copies of the scene's meshes, as a resource of the world being rendered.
+#[derive(bevy_ecs::resource::Resource, Default)]
+pub(crate) struct MeshBuffers(pub GpuMeshes);

@@ -13,9 +13,9 @@
 //! What it does not do: decide visibility or order (that is `queue`), or upload meshes
 //! (that is `mesh_buffers`, on first use by a visible draw).
 
-use crate::RenderError;
-use crate::gpu_array::GpuArray;
-use crate::gpu_types::{InstanceData, MaterialData};
+use crate::error::RenderError;
+use crate::gpu::array::GpuArray;
+use crate::gpu::data::{InstanceData, MaterialData};
 use crate::pipeline::{Alpha, Faces, LightKinds, PipelineKey};
 use bevy_ecs::entity::EntityHashMap;
 use bevy_ecs::prelude::*;
@@ -35,13 +35,13 @@ pub(crate) struct InstanceRecord {
     /// [`InstanceRecord::key`]). Blended two-sided entities draw twice: back faces with
     /// `faces = Back`, then this key's front faces.
     pub key: PipelineKey,
-    pub texture: crate::textures::TextureSet,
+    pub texture: super::textures::TextureSet,
     pub blended: bool,
     pub two_sided: bool,
     pub bounds: Aabb,
     material_slot: u32,
     /// Joint matrices and morph weights of a deformed instance.
-    pose: Option<crate::poses::PoseRange>,
+    pose: Option<super::poses::PoseRange>,
 }
 
 impl InstanceRecord {
@@ -143,12 +143,12 @@ pub(crate) struct Instances {
     /// Blended instances.
     pub blended: usize,
     /// Draw classes by what they are (never freed: one per distinct combination).
-    classes: HashMap<(PipelineKey, MeshHandle, crate::textures::TextureSet, bool), u32>,
+    classes: HashMap<(PipelineKey, MeshHandle, super::textures::TextureSet, bool), u32>,
     slots: EntityHashMap<u32>,
     free: Vec<u32>,
     pub data: GpuArray<InstanceData>,
     pub materials: MaterialTable,
-    pub poses: crate::poses::PoseStore,
+    pub poses: super::poses::PoseStore,
     /// A blended instance was added, removed or changed material this frame (the
     /// transparent membership must be rebuilt).
     pub transparent_membership_changed: bool,
@@ -494,7 +494,7 @@ pub(crate) fn sync_instances(
             mesh,
             key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces)
                 .with_deform(skinned, morphed),
-            texture: crate::textures::TextureSet::of(material),
+            texture: super::textures::TextureSet::of(material),
             blended,
             two_sided: material.two_sided,
             bounds,

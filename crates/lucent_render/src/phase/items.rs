@@ -1,0 +1,101 @@
+//! Phase items: the draws of the opaque and transparent phases, as plain data the queue
+//! stage produces and the passes consume, and the frame's draw list they index.
+
+use crate::assets::TextureSet;
+use crate::gpu::array::GpuArray;
+use crate::pipeline::PipelineKey;
+use bevy_ecs::prelude::*;
+use lucent_scene::MeshHandle;
+
+/// One instanced draw: `instances` is a range of the frame's draw list.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct DrawItem {
+    pub key: PipelineKey,
+    pub mesh: MeshHandle,
+    /// The textures it samples (`key.textured`, `key.emissive_textured`).
+    pub texture: TextureSet,
+    pub instances: std::ops::Range<u32>,
+    /// A range of the mesh's triangles, or `None` for all of them.
+    pub triangles: Option<std::ops::Range<u32>>,
+}
+
+impl DrawItem {
+    /// Appends the draws of `count` consecutive draw-list entries from `start`: one
+    /// instanced draw, or one draw each without batching.
+    pub fn push_run(
+        draws: &mut Vec<DrawItem>,
+        key: PipelineKey,
+        mesh: MeshHandle,
+        texture: TextureSet,
+        start: u32,
+        count: usize,
+        batching: bool,
+    ) {
+        let end = start + count as u32;
+        let item = |instances| DrawItem {
+            key,
+            mesh,
+            texture,
+            instances,
+            triangles: None,
+        };
+        if batching {
+            draws.push(item(start..end));
+        } else {
+            draws.extend((start..end).map(|i| item(i..i + 1)));
+        }
+    }
+}
+
+/// Draws of the opaque phase: one per (pipeline, mesh, texture) group.
+#[derive(Resource, Default)]
+pub(crate) struct OpaquePhase(pub Vec<DrawItem>);
+
+/// Draws of the transparent phase, back to front; consecutive instances that share a
+/// pipeline, mesh and texture are one draw.
+#[derive(Resource, Default)]
+pub(crate) struct TransparentPhase(pub Vec<DrawItem>);
+
+/// This frame's instance slots in draw order: opaque groups, then the transparent
+/// order. Draws are ranges of it; the shader reads `instances[draw_list[i]]`.
+#[derive(Resource)]
+pub(crate) struct DrawList {
+    pub opaque: Vec<u32>,
+    pub transparent: Vec<u32>,
+    /// A queue step rebuilt `opaque` or `transparent` this frame; otherwise the GPU
+    /// copy is current and the upload step does not look at the lists.
+    pub rebuilt: bool,
+    /// `opaque` then `transparent`, the upload step's scratch list.
+    pub combined: Vec<u32>,
+    pub gpu: GpuArray<u32>,
+    /// Group 1: instance data, materials, this list and the poses.
+    pub bind_group: Option<wgpu::BindGroup>,
+}
+
+impl DrawList {
+    /// Bytes held on the CPU (the phase lists and the mirror) and on the GPU.
+    pub fn memory(&self) -> (u64, u64) {
+        let lists =
+            (self.opaque.capacity() + self.transparent.capacity() + self.combined.capacity()) * 4;
+        let (cpu, gpu) = self.gpu.memory();
+        (lists as u64 + cpu, gpu)
+    }
+
+    /// Where the transparent phase's entries start in the list.
+    pub fn transparent_base(&self) -> u32 {
+        self.opaque.len() as u32
+    }
+}
+
+impl Default for DrawList {
+    fn default() -> Self {
+        Self {
+            opaque: Vec::new(),
+            transparent: Vec::new(),
+            rebuilt: false,
+            combined: Vec::new(),
+            gpu: GpuArray::new("draw list"),
+            bind_group: None,
+        }
+    }
+}

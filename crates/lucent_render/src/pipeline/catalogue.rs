@@ -1,0 +1,110 @@
+//! The catalogue of every pipeline key the renderer can ask for, so a CPU test can
+//! validate each one with naga.
+
+use super::key::{Alpha, DrawVariant, Faces, LightKinds, PipelineKey};
+use lucent_scene::{LightingModel, Shading};
+
+impl PipelineKey {
+    /// Every distinct key the renderer can ask for (naga validates each in a CPU test).
+    pub fn all() -> impl Iterator<Item = PipelineKey> {
+        all_keys().into_iter()
+    }
+}
+
+fn all_keys() -> Vec<PipelineKey> {
+    let mut keys = Vec::new();
+    for shading in Shading::ALL {
+        for lighting in [
+            LightingModel::Phong,
+            LightingModel::BlinnPhong,
+            LightingModel::CookTorrance,
+        ] {
+            for unlit in [false, true] {
+                for lights in LightKinds::all() {
+                    for (textured, emissive_textured) in
+                        [(false, false), (true, false), (false, true), (true, true)]
+                    {
+                        for specular in [false, true] {
+                            for alpha in [
+                                Alpha::Opaque,
+                                Alpha::Mask,
+                                Alpha::Blend,
+                                Alpha::Premultiplied,
+                                Alpha::Add,
+                                Alpha::Multiply,
+                            ] {
+                                for faces in Faces::ALL {
+                                    keys.push(PipelineKey::new(
+                                        shading,
+                                        lighting,
+                                        unlit,
+                                        lights,
+                                        textured,
+                                        emissive_textured,
+                                        specular,
+                                        alpha,
+                                        faces,
+                                    ));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Deformation and the order-independent passes are orthogonal to the material axes
+    // (their own entry points and constants): every combination with each shading,
+    // alpha, faces and texture, under Phong with every light kind.
+    let lit = |shading, alpha, faces, textured| {
+        let all = LightKinds::all().last().unwrap_or(LightKinds::NONE);
+        PipelineKey::new(
+            shading,
+            LightingModel::Phong,
+            false,
+            all,
+            textured,
+            false,
+            true,
+            alpha,
+            faces,
+        )
+    };
+    for shading in Shading::ALL {
+        for faces in Faces::ALL {
+            for textured in [false, true] {
+                for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend] {
+                    for (skinned, morphed) in [(true, false), (false, true), (true, true)] {
+                        keys.push(
+                            lit(shading, alpha, faces, textured).with_deform(skinned, morphed),
+                        );
+                    }
+                }
+                for alpha in [
+                    Alpha::Blend,
+                    Alpha::Premultiplied,
+                    Alpha::Add,
+                    Alpha::Multiply,
+                ] {
+                    let weighted = alpha.is_order_dependent();
+                    for skinned in [false, true] {
+                        let key = lit(shading, alpha, faces, textured).with_deform(skinned, false);
+                        for variant in [
+                            DrawVariant::PeelDepth { first: true },
+                            DrawVariant::PeelDepth { first: false },
+                            DrawVariant::PeelColor,
+                            DrawVariant::WeightedAccum,
+                        ] {
+                            if variant != DrawVariant::WeightedAccum || weighted {
+                                keys.push(key.in_variant(variant));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    keys.sort();
+    keys.dedup();
+    keys
+}

@@ -1,0 +1,329 @@
+//! [`PipelineKey`]: everything that makes two render pipelines differ, as typed axes.
+//!
+//! Variants are chosen by WGSL entry point and override constants (never by editing
+//! shader text); [`PipelineKey::entry_points`] and [`PipelineKey::constants`] say which.
+
+use lucent_scene::{AlphaMode, LightingModel, Material, Shading};
+
+/// How a pipeline treats alpha: the pipeline-key axis of [`AlphaMode`] (the cutoff of
+/// `Mask` travels in the material buffer, so every cutoff shares a pipeline).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Alpha {
+    /// Writes alpha 1 and depth; no discard, so early depth testing stays possible.
+    Opaque,
+    /// Discards fragments whose alpha is below the material's cutoff; the rest opaque.
+    Mask,
+    /// Blends `α·src + (1 − α)·dst` and does not write depth.
+    Blend,
+    /// Blends `src + (1 − α)·dst` (premultiplied colour), no depth writes.
+    Premultiplied,
+    /// Blends `α·src + dst`, no depth writes.
+    Add,
+    /// Blends `src·dst`, no depth writes.
+    Multiply,
+}
+
+impl Alpha {
+    /// The pipeline axis of a material's alpha mode.
+    pub fn of(mode: AlphaMode) -> Alpha {
+        match mode {
+            AlphaMode::Opaque => Alpha::Opaque,
+            AlphaMode::Mask(_) => Alpha::Mask,
+            AlphaMode::Blend => Alpha::Blend,
+            AlphaMode::Premultiplied => Alpha::Premultiplied,
+            AlphaMode::Add => Alpha::Add,
+            AlphaMode::Multiply => Alpha::Multiply,
+        }
+    }
+
+    /// Whether the pipeline blends (the transparent phase: depth test, no writes).
+    pub fn is_blended(self) -> bool {
+        !matches!(self, Alpha::Opaque | Alpha::Mask)
+    }
+
+    /// Whether the blend is the "over" operator, whose result depends on the order of
+    /// the draws (`Blend`, `Premultiplied`): what weighted blending approximates. `Add`
+    /// and `Multiply` commute, so any order gives the same image.
+    pub fn is_order_dependent(self) -> bool {
+        matches!(self, Alpha::Blend | Alpha::Premultiplied)
+    }
+}
+
+/// Which faces a pipeline rasterises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Faces {
+    /// Front faces only (back faces culled): one-sided materials.
+    Front,
+    /// Back faces only: the first of the two draws of a two-sided transparent mesh.
+    Back,
+    /// Both faces in one draw: two-sided opaque materials.
+    Both,
+}
+
+impl Faces {
+    /// Every variant.
+    pub const ALL: [Faces; 3] = [Faces::Front, Faces::Back, Faces::Both];
+
+    pub(crate) fn cull_mode(self) -> Option<wgpu::Face> {
+        match self {
+            Faces::Front => Some(wgpu::Face::Back),
+            Faces::Back => Some(wgpu::Face::Front),
+            Faces::Both => None,
+        }
+    }
+
+    /// Whether back faces may be drawn, so the shader must light them (`TWO_SIDED`).
+    pub fn two_sided(self) -> bool {
+        self != Faces::Front
+    }
+}
+
+/// Which kinds of light the frame has. A kind that is absent is compiled out of the
+/// shader (override constants `HAS_POINT`, `HAS_DIRECTIONAL`, `HAS_SPOT`), so it costs
+/// nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LightKinds {
+    /// At least one point light.
+    pub point: bool,
+    /// At least one directional light.
+    pub directional: bool,
+    /// At least one spot light.
+    pub spot: bool,
+}
+
+impl LightKinds {
+    /// No light at all (the key of unlit pipelines).
+    pub const NONE: LightKinds = LightKinds {
+        point: false,
+        directional: false,
+        spot: false,
+    };
+
+    /// All eight combinations.
+    pub fn all() -> impl Iterator<Item = LightKinds> {
+        (0..8u8).map(|bits| LightKinds {
+            point: bits & 1 != 0,
+            directional: bits & 2 != 0,
+            spot: bits & 4 != 0,
+        })
+    }
+}
+
+/// Which variant of a material's draw a pipeline is: the ordinary draw, or one of the
+/// draws an order-independent transparency technique makes of it (see
+/// `TransparencyMode`). Not a render pass: depth peeling's K layers all use the same
+/// few variants.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum DrawVariant {
+    /// The opaque pass, and the transparent pass of the sorting modes.
+    #[default]
+    Main,
+    /// Depth peeling: finds a layer's depth (no colour); `first` has no previous layer.
+    PeelDepth {
+        /// The first layer (no previous-layer test).
+        first: bool,
+    },
+    /// Depth peeling: blends the fragments at a layer's depth into the target.
+    PeelColor,
+    /// Weighted blended OIT: accumulates into its two targets.
+    WeightedAccum,
+}
+
+/// Everything that distinguishes one render pipeline from another. Ordered so that
+/// sorting draws by key groups them by pipeline.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct PipelineKey {
+    /// Where the equation is evaluated (entry points).
+    pub shading: Shading,
+    /// The reflection model (`LIGHTING`).
+    pub lighting: LightingModel,
+    /// Unlit pipelines output `ρ_d` and ignore `lighting` and `lights`.
+    pub unlit: bool,
+    /// The light kinds compiled in.
+    pub lights: LightKinds,
+    /// Samples the material's diffuse texture (`TEXTURED`).
+    pub textured: bool,
+    /// Samples the material's emissive texture (`EMISSIVE_TEXTURED`).
+    pub emissive_textured: bool,
+    /// Evaluates a specular term (`SPECULAR`): false for unlit materials and for
+    /// Phong and Blinn-Phong materials with `ρ_sp = 0`, whose specular term is exactly 0.
+    /// Cook-Torrance always has one (its Fresnel term is non-zero even for `F₀ = 0`).
+    pub specular: bool,
+    /// Opaque, alpha-tested or blended (`ALPHA`).
+    pub alpha: Alpha,
+    /// Which faces are rasterised (cull mode, `TWO_SIDED`).
+    pub faces: Faces,
+    /// Skinned by joint matrices (`SKINNED`, the `*_deformed` entry points).
+    pub skinned: bool,
+    /// Morphed by weighted targets (`MORPHED`, the `*_deformed` entry points).
+    pub morphed: bool,
+    /// The variant of the draw (ordinary, or an order-independent technique's).
+    pub variant: DrawVariant,
+}
+
+impl PipelineKey {
+    /// A key for the given material axes. Keys are canonical: unlit keys have no light
+    /// kinds, the Phong model and no specular term, and Cook-Torrance keys always have
+    /// a specular term, so materials that draw alike share one pipeline.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        shading: Shading,
+        lighting: LightingModel,
+        unlit: bool,
+        lights: LightKinds,
+        textured: bool,
+        emissive_textured: bool,
+        specular: bool,
+        alpha: Alpha,
+        faces: Faces,
+    ) -> Self {
+        let (lighting, lights, specular) = if unlit {
+            (LightingModel::Phong, LightKinds::NONE, false)
+        } else {
+            (
+                lighting,
+                lights,
+                specular || lighting == LightingModel::CookTorrance,
+            )
+        };
+        Self {
+            shading,
+            lighting,
+            unlit,
+            lights,
+            textured,
+            emissive_textured,
+            specular,
+            alpha,
+            faces,
+            skinned: false,
+            morphed: false,
+            variant: DrawVariant::Main,
+        }
+    }
+
+    /// This key as `variant`. Depth peeling's depth draws write no colour, so their
+    /// keys keep only what places a vertex (shading — the vertex stream —, faces,
+    /// deformation): every material shares one depth pipeline.
+    pub fn in_variant(mut self, variant: DrawVariant) -> Self {
+        self.variant = variant;
+        if let DrawVariant::PeelDepth { .. } = variant {
+            self.lighting = LightingModel::Phong;
+            self.unlit = true;
+            self.lights = LightKinds::NONE;
+            self.textured = false;
+            self.emissive_textured = false;
+            self.specular = false;
+            self.alpha = Alpha::Blend;
+        }
+        self
+    }
+
+    /// This key, skinned and/or morphed (see `lucent_scene::deform`).
+    pub fn with_deform(mut self, skinned: bool, morphed: bool) -> Self {
+        self.skinned = skinned;
+        self.morphed = morphed;
+        self
+    }
+
+    /// Whether the key draws through the `*_deformed` entry points (group 3 bound).
+    pub fn deformed(&self) -> bool {
+        self.skinned || self.morphed
+    }
+
+    /// The key that draws `material` with the frame's light kinds, as `alpha` and `faces`.
+    pub fn for_material(
+        material: &Material,
+        lights: LightKinds,
+        alpha: Alpha,
+        faces: Faces,
+    ) -> Self {
+        Self::new(
+            material.shading,
+            material.lighting.model(),
+            material.unlit,
+            lights,
+            material.diffuse_texture.is_some(),
+            material.emissive_texture.is_some(),
+            material.specular != glam::Vec3::ZERO,
+            alpha,
+            faces,
+        )
+    }
+
+    /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
+    pub fn entry_points(&self) -> (&'static str, &'static str) {
+        let vs = match (self.shading, self.deformed()) {
+            (Shading::Flat, false) => "vs_flat",
+            (Shading::Gouraud, false) => "vs_gouraud",
+            (Shading::Phong, false) => "vs_phong",
+            (Shading::Flat, true) => "vs_flat_deformed",
+            (Shading::Gouraud, true) => "vs_gouraud_deformed",
+            (Shading::Phong, true) => "vs_phong_deformed",
+        };
+        let fs = match (self.variant, self.shading) {
+            (DrawVariant::PeelDepth { first: true }, _) => "fs_peel_first",
+            (DrawVariant::PeelDepth { first: false }, _) => "fs_peel",
+            (DrawVariant::WeightedAccum, Shading::Flat) => "fs_flat_weighted",
+            (DrawVariant::WeightedAccum, Shading::Gouraud) => "fs_gouraud_weighted",
+            (DrawVariant::WeightedAccum, Shading::Phong) => "fs_phong_weighted",
+            (_, Shading::Flat) => "fs_flat",
+            (_, Shading::Gouraud) => "fs_gouraud",
+            (_, Shading::Phong) => "fs_phong",
+        };
+        (vs, fs)
+    }
+
+    /// The pipeline-overridable constants of `lit.wgsl` for this key.
+    pub fn constants(&self) -> [(&'static str, f64); 13] {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        [
+            ("TWO_SIDED", flag(self.faces.two_sided())),
+            ("HAS_POINT", flag(self.lights.point)),
+            ("HAS_DIRECTIONAL", flag(self.lights.directional)),
+            ("HAS_SPOT", flag(self.lights.spot)),
+            (
+                "LIGHTING",
+                match self.lighting {
+                    LightingModel::Phong => 0.0,
+                    LightingModel::BlinnPhong => 1.0,
+                    LightingModel::CookTorrance => 2.0,
+                },
+            ),
+            ("UNLIT", flag(self.unlit)),
+            ("TEXTURED", flag(self.textured)),
+            ("EMISSIVE_TEXTURED", flag(self.emissive_textured)),
+            ("SPECULAR", flag(self.specular)),
+            ("SKINNED", flag(self.skinned)),
+            ("MORPHED", flag(self.morphed)),
+            ("PREMULTIPLIED", flag(self.alpha == Alpha::Premultiplied)),
+            (
+                "ALPHA",
+                match self.alpha {
+                    Alpha::Opaque => 0.0,
+                    Alpha::Mask => 1.0,
+                    // The fragment writes (colour, α) for every blend function.
+                    Alpha::Blend | Alpha::Premultiplied | Alpha::Add | Alpha::Multiply => 2.0,
+                },
+            ),
+        ]
+    }
+
+    pub(crate) fn label(&self) -> String {
+        format!(
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}/{:?}",
+            self.shading.name(),
+            self.lighting,
+            self.unlit,
+            self.lights,
+            self.textured,
+            self.emissive_textured,
+            self.specular,
+            self.alpha,
+            self.faces,
+            self.skinned,
+            self.morphed,
+            self.variant
+        )
+    }
+}

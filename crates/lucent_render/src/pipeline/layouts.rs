@@ -1,0 +1,149 @@
+//! The bind-group and pipeline layouts every lit pipeline shares.
+//!
+//! ```text
+//! group 0  frame      frame uniform, lights
+//! group 1  instances  instance data, materials, draw list, poses
+//! group 2  textures   diffuse texture and sampler, emissive texture and sampler
+//! group 3  deform     a mesh's deformation data (deformed pipelines only)
+//! group 4  peel       the opaque depth and the previous layer (depth peeling's depth draws)
+//! ```
+
+/// A read-only storage buffer entry.
+fn storage(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+/// A 2D float texture read by the fragment stage.
+fn texture(binding: u32, filterable: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+fn layout(
+    device: &wgpu::Device,
+    label: &str,
+    entries: &[wgpu::BindGroupLayoutEntry],
+) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries,
+    })
+}
+
+/// The layouts of groups 0–4 (see the module docs).
+pub(crate) struct BindGroupLayouts {
+    pub frame: wgpu::BindGroupLayout,
+    pub instance: wgpu::BindGroupLayout,
+    pub texture: wgpu::BindGroupLayout,
+    /// Group 3 of deformed pipelines: a mesh's deformation data.
+    pub deform: wgpu::BindGroupLayout,
+    /// Group 4 of depth peeling's depth draws: the opaque depth and the previous layer.
+    pub peel: wgpu::BindGroupLayout,
+}
+
+impl BindGroupLayouts {
+    pub fn new(device: &wgpu::Device) -> Self {
+        use wgpu::ShaderStages as S;
+        let uniform = wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: S::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let sampler = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: S::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        };
+        Self {
+            frame: layout(device, "frame", &[uniform, storage(1, S::VERTEX_FRAGMENT)]),
+            // Instances and the draw list are read per vertex, materials also per fragment.
+            instance: layout(
+                device,
+                "instances",
+                &[
+                    storage(0, S::VERTEX),
+                    storage(1, S::VERTEX_FRAGMENT),
+                    storage(2, S::VERTEX),
+                    storage(3, S::VERTEX),
+                ],
+            ),
+            texture: layout(
+                device,
+                "textures",
+                &[texture(0, true), sampler(1), texture(2, true), sampler(3)],
+            ),
+            deform: layout(
+                device,
+                "deform",
+                &[
+                    storage(0, S::VERTEX),
+                    storage(1, S::VERTEX),
+                    storage(2, S::VERTEX),
+                ],
+            ),
+            // Depth targets read as unfilterable floats: GLSL has no `textureLoad` of a
+            // depth texture.
+            peel: layout(device, "peel", &[texture(0, false), texture(1, false)]),
+        }
+    }
+}
+
+/// The pipeline layouts a key may use (see `descriptor::build_pipeline`).
+pub(crate) struct PipelineLayouts {
+    pub lit: wgpu::PipelineLayout,
+    pub deformed: wgpu::PipelineLayout,
+    pub peel: wgpu::PipelineLayout,
+    pub peel_deformed: wgpu::PipelineLayout,
+}
+
+impl PipelineLayouts {
+    pub fn new(device: &wgpu::Device, groups: &BindGroupLayouts) -> Self {
+        let make = |label, deform: Option<&wgpu::BindGroupLayout>, peel| {
+            let mut layouts = vec![
+                Some(&groups.frame),
+                Some(&groups.instance),
+                Some(&groups.texture),
+            ];
+            if deform.is_some() || peel {
+                layouts.push(deform);
+            }
+            if peel {
+                layouts.push(Some(&groups.peel));
+            }
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &layouts,
+                immediate_size: 0,
+            })
+        };
+        Self {
+            lit: make("lit", None, false),
+            deformed: make("lit/deformed", Some(&groups.deform), false),
+            peel: make("lit/peel", None, true),
+            peel_deformed: make("lit/peel/deformed", Some(&groups.deform), true),
+        }
+    }
+}

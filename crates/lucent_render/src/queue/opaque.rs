@@ -1,0 +1,127 @@
+//! The opaque queue: visible opaque instances grouped into one instanced draw per
+//! (pipeline, mesh, texture), front to back inside a draw.
+
+use super::cull::VisibleInstances;
+use super::draw_preparer::DrawPreparer;
+use super::inputs::{Inputs, QueueInputs};
+use crate::assets::{Instances, TextureSet};
+use crate::error::{RenderError, missing};
+use crate::phase::items::{DrawItem, DrawList, OpaquePhase};
+use crate::pipeline::PipelineKey;
+use bevy_ecs::prelude::*;
+use lucent_scene::MeshHandle;
+use std::collections::HashMap;
+
+/// One (pipeline, mesh, texture) group of visible opaque instances.
+struct Group {
+    key: Option<PipelineKey>,
+    mesh: MeshHandle,
+    texture: TextureSet,
+    /// (view depth, slot), in slot order until sorted.
+    members: Vec<(f32, u32)>,
+}
+
+/// What makes two opaque instances share a draw.
+type GroupId = (PipelineKey, MeshHandle, TextureSet);
+
+/// Group storage kept between frames so regrouping allocates nothing.
+#[derive(Resource, Default)]
+pub(crate) struct OpaqueGroups {
+    index: HashMap<GroupId, usize>,
+    groups: Vec<Group>,
+}
+
+/// Groups the visible opaque instances into one instanced draw per (pipeline, mesh,
+/// texture), sorted by pipeline; inside a draw the instances go front to back (nearest
+/// box centre first) so the depth test rejects hidden fragments early.
+///
+/// Regrouped only when the camera, light kinds or options changed, an opaque instance
+/// was added, removed or changed pipeline, mesh or texture, or the visible set changed.
+/// An instance that merely moved keeps its place in the list (the draw list holds
+/// slots, so its new transform is all that is uploaded); the front-to-back order is then
+/// refreshed with the next camera move. The order only affects how much hidden work the
+/// depth test saves, never the image (short of exactly coplanar opaque surfaces).
+pub(crate) fn queue_opaque(
+    inputs: Res<QueueInputs>,
+    instances: Res<Instances>,
+    visible: Res<VisibleInstances>,
+    mut cache: ResMut<OpaqueGroups>,
+    mut preparer: DrawPreparer,
+    mut list: ResMut<DrawList>,
+    mut phase: ResMut<OpaquePhase>,
+) -> Result<(), RenderError> {
+    if !inputs.changed && !instances.opaque_membership_changed && !visible.opaque_changed {
+        return Ok(());
+    }
+    let Inputs {
+        view,
+        lights,
+        options,
+    } = *inputs.get()?;
+    let cache = &mut *cache;
+    cache.index.clear();
+    for group in &mut cache.groups {
+        group.members.clear();
+        group.key = None;
+    }
+    let mut used = 0;
+    // Neighbouring slots mostly share a group: skip the hash when the id repeats.
+    let mut last: Option<(GroupId, usize)> = None;
+    for &slot in &visible.opaque {
+        let record = instances
+            .record(slot)
+            .ok_or_else(|| missing("a visible instance"))?;
+        let key = record.draw_key(lights);
+        let id = (key, record.mesh, record.texture);
+        let index = match last {
+            Some((last_id, index)) if last_id == id => index,
+            _ => *cache.index.entry(id).or_insert_with(|| {
+                used += 1;
+                used - 1
+            }),
+        };
+        last = Some((id, index));
+        if index == cache.groups.len() {
+            cache.groups.push(Group {
+                key: None,
+                mesh: record.mesh,
+                texture: TextureSet::default(),
+                members: Vec::new(),
+            });
+        }
+        let group = &mut cache.groups[index];
+        if group.key.is_none() {
+            group.key = Some(key);
+            group.mesh = record.mesh;
+            group.texture = record.texture;
+            preparer.prepare(record, key, record.mesh, record.texture, true)?;
+        }
+        let depth = view.depth(record.bounds.center());
+        group.members.push((depth, slot));
+    }
+    let groups = &mut cache.groups[..used];
+    groups.sort_unstable_by_key(|g| (g.key, g.mesh, g.texture));
+    list.opaque.clear();
+    list.rebuilt = true;
+    phase.0.clear();
+    for group in groups.iter_mut() {
+        if options.opaque_front_to_back {
+            // Stable: equal depths stay in slot order.
+            radsort::sort_by_key(&mut group.members, |&(depth, _)| depth + 0.0);
+        }
+        let key = group.key.ok_or_else(|| missing("a group's pipeline"))?;
+        let start = list.opaque.len() as u32;
+        list.opaque
+            .extend(group.members.iter().map(|&(_, slot)| slot));
+        DrawItem::push_run(
+            &mut phase.0,
+            key,
+            group.mesh,
+            group.texture,
+            start,
+            group.members.len(),
+            options.batching,
+        );
+    }
+    Ok(())
+}

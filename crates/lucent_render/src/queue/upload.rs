@@ -1,0 +1,72 @@
+//! The upload step: the instances and materials that changed, the span of the draw list
+//! that differs from last frame's, and the group-1 bind group when a buffer grew.
+
+use crate::assets::Instances;
+use crate::error::{RenderError, missing};
+use crate::gpu::RenderDevice;
+use crate::phase::items::DrawList;
+use crate::pipeline::Pipelines;
+use crate::stats::FrameStats;
+use bevy_ecs::prelude::*;
+
+/// Sends this frame's changes to the GPU: the instances and materials that changed,
+/// the span of the draw list that differs from last frame's, and (re)builds the
+/// instance bind group when a buffer grew.
+pub(crate) fn upload_instances(
+    device: Res<RenderDevice>,
+    pipelines: Res<Pipelines>,
+    mut instances: ResMut<Instances>,
+    mut list: ResMut<DrawList>,
+    mut stats: ResMut<FrameStats>,
+) -> Result<(), RenderError> {
+    let gpu = &device.0;
+    let instances = &mut *instances;
+    let list = &mut *list;
+    let a = instances.data.flush(&gpu.device, &gpu.queue);
+    let b = instances.materials.gpu.flush(&gpu.device, &gpu.queue);
+    let d = instances.poses.gpu.flush(&gpu.device, &gpu.queue);
+    if list.rebuilt {
+        // Only the span that differs from last frame's list is marked for upload.
+        list.combined.clear();
+        list.combined.extend_from_slice(&list.opaque);
+        list.combined.extend_from_slice(&list.transparent);
+        list.gpu.replace(&list.combined);
+        list.rebuilt = false;
+    }
+    let c = list.gpu.flush(&gpu.device, &gpu.queue);
+    stats.bytes_uploaded += a.bytes + b.bytes + c.bytes + d.bytes;
+    let reallocated = a.reallocated || b.reallocated || c.reallocated || d.reallocated;
+    if reallocated || list.bind_group.is_none() {
+        let (Some(data), Some(materials), Some(slots), Some(poses)) = (
+            instances.data.buffer(),
+            instances.materials.gpu.buffer(),
+            list.gpu.buffer(),
+            instances.poses.gpu.buffer(),
+        ) else {
+            return Err(missing("an instance buffer"));
+        };
+        list.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("instances"),
+            layout: &pipelines.0.layouts.instance,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: data.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: materials.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: slots.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: poses.as_entire_binding(),
+                },
+            ],
+        }));
+    }
+    Ok(())
+}

@@ -1,0 +1,102 @@
+//! The frame's request, counters and view: what the prepare stage computes once and
+//! every later stage reads.
+
+use crate::error::{RenderError, missing};
+use crate::gpu::formats::color_format;
+use crate::schedule::FrameClock;
+use crate::stats::FrameStats;
+use bevy_ecs::prelude::*;
+use lucent_scene::{Camera, TransparencyMode, View};
+
+/// Size of the image the next frame renders.
+#[derive(Resource, Clone, Copy, Debug)]
+pub struct FrameRequest {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+}
+
+/// Whether the last `render_frame` into this world failed (then there is no image to
+/// read back: the target holds an older frame).
+#[derive(Resource, Clone, Copy, Default, Debug)]
+pub(crate) struct LastFrameFailed(pub bool);
+
+/// Frames rendered into this world so far.
+#[derive(Resource, Clone, Copy, Default, Debug)]
+pub(crate) struct FrameCount(pub u64);
+
+/// What this frame draws with, from its one camera: the view (matrices, eye, forward
+/// axis), the transparency mode, and the colour target's format and sample count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FrameView {
+    pub camera: View,
+    pub transparency: TransparencyMode,
+    pub format: wgpu::TextureFormat,
+    pub samples: u32,
+}
+
+impl FrameView {
+    /// View depth of a world point: its distance along the camera's forward axis
+    /// (larger is farther; the transparent sort key of SPEC §4).
+    pub fn depth(&self, point: glam::Vec3) -> f32 {
+        (point - self.camera.position).dot(self.camera.forward)
+    }
+}
+
+/// This frame's [`FrameView`], set by `prepare_view` (the only system that reads the
+/// camera component).
+#[derive(Resource, Clone, Copy, Default)]
+pub(crate) struct PreparedView(pub Option<FrameView>);
+
+impl PreparedView {
+    /// The frame's view, or an ordering error before `prepare_view` ran.
+    pub fn get(&self) -> Result<&FrameView, RenderError> {
+        self.0.as_ref().ok_or_else(|| missing("the camera view"))
+    }
+
+    /// The camera's transparency mode this frame, once `prepare_view` ran.
+    pub fn transparency(&self) -> Option<TransparencyMode> {
+        self.0.map(|v| v.transparency)
+    }
+}
+
+/// Starts the frame's statistics and its CPU clock.
+pub(crate) fn begin_frame(
+    mut count: ResMut<FrameCount>,
+    mut stats: ResMut<FrameStats>,
+    mut clock: ResMut<FrameClock>,
+) {
+    *stats = FrameStats {
+        frame: count.0,
+        ..FrameStats::default()
+    };
+    count.0 += 1;
+    clock.0 = std::time::Instant::now();
+}
+
+/// Reads the one camera, checks it, and computes the frame's view.
+pub(crate) fn prepare_view(
+    mut prepared: ResMut<PreparedView>,
+    request: Res<FrameRequest>,
+    cameras: Query<&Camera>,
+) -> Result<(), RenderError> {
+    prepared.0 = None;
+    let count = cameras.iter().len();
+    let camera = match cameras.single() {
+        Ok(camera) => camera,
+        Err(_) => return Err(RenderError::CameraCount { count }),
+    };
+    camera
+        .validate()
+        .map_err(|reason| RenderError::BadCamera { reason })?;
+    // A zero height is refused by `prepare_target`; the view must not divide by it.
+    let aspect = request.width as f32 / request.height.max(1) as f32;
+    prepared.0 = Some(FrameView {
+        camera: camera.view(aspect),
+        transparency: camera.transparency,
+        format: color_format(camera.output),
+        samples: camera.msaa,
+    });
+    Ok(())
+}
