@@ -161,7 +161,7 @@ fn a_three_level_lit_hierarchy_matches_the_reference_and_follows_its_root() {
             t.rotation = Quat::from_rotation_y(0.7);
         }
         let moved = renderer.render(&mut w, 160, 120).unwrap();
-        let diff = lucent::compare::compare(&expected.rgba, &moved).unwrap();
+        let diff = lucent_cli::diff::compare(&expected.rgba, &moved).unwrap();
         assert!(
             diff.within_2 >= 0.999,
             "{}: after turning the root: {diff:?}",

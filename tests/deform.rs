@@ -312,7 +312,7 @@ fn a_still_skeleton_uploads_nothing_and_a_moved_joint_uploads_its_skin() {
             backend.name()
         );
         let expected = lucent_reference::render(&world, 64, 64).unwrap();
-        let diff = lucent::compare::compare(&expected.rgba, &moved).unwrap();
+        let diff = lucent_cli::diff::compare(&expected.rgba, &moved).unwrap();
         assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
     }
 }
@@ -405,11 +405,11 @@ fn deform_model_at(name: &str, time: f32) -> World {
         .join("data/gltf-deform")
         .join(name);
     let mut world = World::new();
-    let pose = lucent::model::Pose {
+    let pose = lucent::gltf_world::Pose {
         animation: None,
         time,
     };
-    lucent::model::model_world(&path, &Default::default(), &pose, &mut world).unwrap();
+    lucent::gltf_world::model_world(&path, &Default::default(), &pose, &mut world).unwrap();
     world
 }
 
@@ -419,7 +419,7 @@ fn imported_skinned_and_morphed_models_match_the_reference_while_they_animate() 
     for name in ["SkinnedStrip.gltf", "MorphQuad.gltf"] {
         let a = lucent_reference::render(&deform_model_at(name, 0.0), 96, 72).unwrap();
         let b = lucent_reference::render(&deform_model_at(name, 0.9), 96, 72).unwrap();
-        let diff = lucent::compare::compare(&a.rgba, &b.rgba).unwrap();
+        let diff = lucent_cli::diff::compare(&a.rgba, &b.rgba).unwrap();
         assert!(diff.within_2 < 0.98, "{name}: {diff:?}");
     }
     for t in [0.0, 0.4, 0.9] {
@@ -501,7 +501,7 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
         world.get_mut::<Transform>(strip).unwrap().translation = Vec3::new(0.2, 0.0, 0.0);
         let image = renderer.render(&mut world, 48, 48).unwrap();
         let expected = lucent_reference::render(&world, 48, 48).unwrap();
-        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        let diff = lucent_cli::diff::compare(&expected.rgba, &image).unwrap();
         assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
         let bounds = world.get::<WorldBounds>(strip).unwrap().0;
         assert!(
@@ -525,7 +525,7 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
         });
         let image = renderer.render(&mut world, 48, 48).unwrap();
         let expected = lucent_reference::render(&world, 48, 48).unwrap();
-        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        let diff = lucent_cli::diff::compare(&expected.rgba, &image).unwrap();
         assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
     }
 }

@@ -71,7 +71,7 @@ fn the_examples_animate_their_scenes() {
             later.end_frame();
         }
         let b = lucent_reference::render(later.world(), 64, 48).unwrap();
-        let diff = lucent::compare::compare(&a.rgba, &b.rgba).unwrap();
+        let diff = lucent_cli::diff::compare(&a.rgba, &b.rgba).unwrap();
         assert!(diff.within_2 < 0.99, "{diff}");
     }
     // T switches the transparency example to the unsorted order for one press.
@@ -243,14 +243,14 @@ fn windowed_run(output: &str) {
     let mut headless = App::new();
     setup(&mut headless, (200, 150));
     let image = headless.run_headless(24).unwrap();
-    let diff = lucent::compare::compare(&image, &offscreen).unwrap();
+    let diff = lucent_cli::diff::compare(&image, &offscreen).unwrap();
     assert!(image == offscreen, "{} {output}: {diff}", backend.name());
     // …is exactly what the window shows, where its surface can be read back (Vulkan;
     // wgpu's GL surfaces offer no COPY_SRC).
     match app.window_screenshot() {
         Some(shot) => {
             assert_eq!(shot.dimensions(), (200, 150));
-            let diff = lucent::compare::compare(&offscreen, shot).unwrap();
+            let diff = lucent_cli::diff::compare(&offscreen, shot).unwrap();
             assert!(
                 shot == &offscreen,
                 "{output}: window and offscreen target differ: {diff}"

@@ -28,7 +28,7 @@ fn a_model_without_camera_is_framed_and_without_light_is_lit() {
     // Box.gltf has neither camera nor light; Cameras.gltf has cameras but no light.
     for (name, framed, lit) in [("Box.gltf", true, true), ("Cameras.gltf", false, true)] {
         let mut world = World::new();
-        let report = lucent::model::model_world(
+        let report = lucent::gltf_world::model_world(
             &sample(name),
             &ImportOptions::default(),
             &Default::default(),
@@ -51,7 +51,7 @@ fn a_model_without_camera_is_framed_and_without_light_is_lit() {
 
 fn model_with(name: &str, options: &ImportOptions) -> World {
     let mut world = World::new();
-    lucent::model::model_world(&sample(name), options, &Default::default(), &mut world)
+    lucent::gltf_world::model_world(&sample(name), options, &Default::default(), &mut world)
         .unwrap_or_else(|e| panic!("{name}: {e}"));
     world
 }
@@ -254,12 +254,12 @@ fn the_vendored_samples_equal_the_shared_ones_where_those_exist() {
 }
 
 fn box_animated_at(time: f32) -> World {
-    let pose = lucent::model::Pose {
+    let pose = lucent::gltf_world::Pose {
         animation: None,
         time,
     };
     let mut world = World::new();
-    lucent::model::model_world(
+    lucent::gltf_world::model_world(
         &sample("BoxAnimated.gltf"),
         &ImportOptions::default(),
         &pose,
@@ -300,7 +300,7 @@ fn box_animated_poses_match_the_reference_and_the_gpu_frame_animates() {
             player.seek(1.875);
         }
         let image = renderer.render(&mut world, 96, 72).unwrap();
-        let diff = lucent::compare::compare(&expected.rgba, &image).unwrap();
+        let diff = lucent_cli::diff::compare(&expected.rgba, &image).unwrap();
         assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
         // A player nobody touches poses nothing: the next frame uploads no byte.
         renderer.render(&mut world, 96, 72).unwrap();

@@ -344,7 +344,7 @@ fn the_images_in_docs_are_what_the_code_renders_now() {
             let actual = Renderer::new(gpu(backend))
                 .render(&mut w, expected.width(), expected.height())
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
-            let diff = lucent::compare::compare(&expected, &actual).unwrap();
+            let diff = lucent_cli::diff::compare(&expected, &actual).unwrap();
             eprintln!("docs/{name}.png vs {}: {diff}", backend.name());
             assert!(
                 diff.within_2 >= 0.999,
@@ -362,12 +362,12 @@ fn the_images_in_docs_are_what_the_code_renders_now() {
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gltf-samples/BoxTextured.gltf");
     for backend in backends() {
         let mut w = World::new();
-        lucent::model::model_world(&model, &Default::default(), &Default::default(), &mut w)
+        lucent::gltf_world::model_world(&model, &Default::default(), &Default::default(), &mut w)
             .unwrap_or_else(|e| panic!("{e}"));
         let actual = Renderer::new(gpu(backend))
             .render(&mut w, expected.width(), expected.height())
             .unwrap_or_else(|e| panic!("gltf: {e}"));
-        let diff = lucent::compare::compare(&expected, &actual).unwrap();
+        let diff = lucent_cli::diff::compare(&expected, &actual).unwrap();
         assert!(
             diff.within_2 >= 0.999,
             "docs/gltf.png is stale against {}: {diff}",

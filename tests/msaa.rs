@@ -63,7 +63,7 @@ fn msaa_smooths_edges_and_leaves_every_interior_pixel_unchanged() {
         let mut renderer = Renderer::new(gpu(backend));
         let one = renderer.render(&mut world(&scene(1)), 96, 96).unwrap();
         let four = renderer.render(&mut world(&scene(4)), 96, 96).unwrap();
-        let per_pixel = lucent::compare::pixel_differences(&one, &four);
+        let per_pixel = lucent_cli::diff::pixel_differences(&one, &four);
         let changed = per_pixel.iter().filter(|&&d| d > 0).count();
         // Silhouette pixels blend their samples…
         assert!(
@@ -98,7 +98,7 @@ fn msaa_smooths_edges_and_leaves_every_interior_pixel_unchanged() {
             &interior[..interior.len().min(5)]
         );
         // Away from silhouettes the multisampled image is the reference's.
-        let against = lucent::compare::pixel_differences(&reference.rgba, &four);
+        let against = lucent_cli::diff::pixel_differences(&reference.rgba, &four);
         let off: Vec<usize> = against
             .iter()
             .enumerate()

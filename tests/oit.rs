@@ -60,7 +60,7 @@ fn depth_peeling_with_enough_layers_equals_the_exact_answer_on_intersecting_quad
         for (layers, exact_expected) in [(2, true), (3, true), (1, false)] {
             let mut w = world(&crossed(&format!("DepthPeeling(layers: {layers})")));
             let image = renderer.render(&mut w, 64, 64).unwrap();
-            let diff = lucent::compare::compare(exact, &image).unwrap();
+            let diff = lucent_cli::diff::compare(exact, &image).unwrap();
             let stats = Renderer::stats(&w);
             let dropped = stats.peel_overflow.expect("the count pass was read back");
             if exact_expected {
@@ -103,7 +103,7 @@ fn depth_peeling_with_enough_layers_equals_the_exact_answer_on_intersecting_quad
         // The per-entity sort is measurably wrong on the same scene.
         let mut w = world(&crossed("SortedBackToFront"));
         let sorted = renderer.render(&mut w, 64, 64).unwrap();
-        let diff = lucent::compare::compare(exact, &sorted).unwrap();
+        let diff = lucent_cli::diff::compare(exact, &sorted).unwrap();
         assert!(
             diff.within_2 < 0.95,
             "sorting on {}: {diff}",
@@ -160,8 +160,8 @@ fn weighted_blended_is_exact_for_one_layer_and_its_error_is_bounded_for_several(
         .unwrap()
         .rgba;
     for (adapter, image) in render_each(&crossed("WeightedBlended"), 64, 64) {
-        let diff = lucent::compare::compare(&exact, &image).unwrap();
-        let per_pixel = lucent::compare::pixel_differences(&exact, &image);
+        let diff = lucent_cli::diff::compare(&exact, &image).unwrap();
+        let per_pixel = lucent_cli::diff::pixel_differences(&exact, &image);
         let mean = per_pixel.iter().map(|&d| d as f64).sum::<f64>() / per_pixel.len() as f64;
         eprintln!("WeightedBlended on crossed quads, {adapter}: {diff}; mean error {mean:.2}/255");
         assert!(diff.max_channel_diff <= 33, "{adapter}: {diff}");

@@ -1,11 +1,11 @@
 //! Scale: instancing, change-driven uploads, culling and what `FrameStats` proves about
-//! them (GPU, every backend). The scenes are `lucent::bench::ScaleScene`, the scene of
+//! them (GPU, every backend). The scenes are `lucent_cli::scale::ScaleScene`, the scene of
 //! `lucent bench scale` and of the Bevy anchor.
 
 use crate::support::accuracy::check_against_reference;
 use crate::support::{backends, gpu, world};
 use bevy_ecs::prelude::*;
-use lucent::bench::ScaleScene;
+use lucent_cli::scale::ScaleScene;
 use lucent_render::{Alpha, FrameStats, RenderOptions, Renderer};
 use lucent_scene::{Material, MeshHandle, Meshes, Shading, Transform};
 
@@ -265,13 +265,13 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
     for backend in backends() {
         let mut w = scene.world();
         let actual = Renderer::new(gpu(backend)).render(&mut w, 96, 54).unwrap();
-        let differences = lucent::compare::pixel_differences(&expected.rgba, &actual);
+        let differences = lucent_cli::diff::pixel_differences(&expected.rgba, &actual);
         let off_edge = differences
             .iter()
             .zip(&edges)
             .filter(|&(&d, &edge)| d > 8 && !edge)
             .count();
-        let diff = lucent::compare::compare(&expected.rgba, &actual).unwrap();
+        let diff = lucent_cli::diff::compare(&expected.rgba, &actual).unwrap();
         eprintln!(
             "10k blended vs reference on {}: {diff}; off-edge > 8/255: {off_edge}",
             backend.name()

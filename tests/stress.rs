@@ -360,8 +360,8 @@ fn a_scene_a_million_units_from_the_origin_looks_like_the_same_scene_at_the_orig
             image
         };
         let (origin, moved) = (image(&near), image(&far));
-        let diff = lucent::compare::compare(&origin, &moved).unwrap();
-        let off_edge = lucent::compare::pixel_differences(&origin, &moved)
+        let diff = lucent_cli::diff::compare(&origin, &moved).unwrap();
+        let off_edge = lucent_cli::diff::pixel_differences(&origin, &moved)
             .iter()
             .zip(&edges)
             .filter(|&(&d, &edge)| d > 8 && !edge)

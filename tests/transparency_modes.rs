@@ -104,7 +104,7 @@ fn the_exact_per_fragment_answer_is_order_independent_and_catches_intersecting_q
         .unwrap()
         .rgba;
     for (adapter, image) in render_each(crossed, 64, 64) {
-        let per_pixel = lucent::compare::pixel_differences(&exact, &image);
+        let per_pixel = lucent_cli::diff::pixel_differences(&exact, &image);
         let wrong = per_pixel.iter().filter(|&&d| d >= 60).count();
         // The two quads overlap on about 1.73 × 2 units of the 3 × 3 view; half of it is
         // in the wrong order.

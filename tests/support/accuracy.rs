@@ -6,7 +6,7 @@
 
 use super::{backends, gpu, output_dir};
 use bevy_ecs::world::World;
-use lucent::compare::{ImageDiff, compare, difference_image, pixel_differences};
+use lucent_cli::diff::{ImageDiff, compare, difference_image, pixel_differences};
 use lucent_render::Renderer;
 
 /// [`check_against_reference`] for `scene` with every material overridden to each

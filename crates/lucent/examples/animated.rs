@@ -16,7 +16,7 @@
 use bevy_ecs::world::World;
 use clap::Parser;
 use lucent::gltf::{ImportOptions, Model};
-use lucent::model::{Pose, model_world};
+use lucent::gltf_world::{Pose, model_world};
 use lucent::render::{BackendChoice, GpuContext, Renderer};
 use lucent::scene::{AnimationPlayer, Camera, Transform};
 use std::path::PathBuf;

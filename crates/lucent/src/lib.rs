@@ -1,16 +1,19 @@
 //! # lucent — an entity-component scene engine on bevy_ecs and wgpu
 //!
-//! This facade re-exports the engine's crates and holds the few helpers every front end
-//! needs (writing images safely, loading a scene or the showcase). The `lucent` binary
-//! (`src/main.rs`) is the command-line front end built on them.
+//! The crate a game or scene depends on. It re-exports the engine's crates and holds
+//! what every front end needs: the game loop and window ([`app`]), glTF files as
+//! complete worlds ([`gltf_world`]), loading a scene or the showcase, and writing
+//! images safely.
 //!
 //! | crate | owns |
 //! |---|---|
 //! | [`scene`] (`lucent_scene`) | components, meshes, materials, lights, cameras, the RON scene file |
 //! | [`render`] (`lucent_render`) | wgpu device, typed pipelines, the render-graph systems, readback |
 //! | [`reference`](mod@reference) (`lucent_reference`) | the CPU reference renderer (f64), the yardstick of every GPU image |
+//! | [`gltf`] (`lucent_gltf`) | glTF 2.0 import into the scene model |
 //!
-//! [`compare`] holds the image metrics (`lucent diff`, the accuracy tests).
+//! The `lucent` command-line tool, the benchmarks and the image metrics live in the
+//! separate crate `lucent_cli`, so a game compiles none of them.
 
 #![warn(missing_docs)]
 
@@ -19,25 +22,20 @@ pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;
 
-pub mod accuracy;
 pub mod app;
-pub mod bench;
-pub mod compare;
-pub mod model;
-mod output;
-pub mod transparency;
-pub mod view;
-pub use output::{OutputError, require_png, write_png, write_text};
+mod atomic_write;
+pub mod gltf_world;
+pub use atomic_write::{OutputError, require_png, write_png, write_text};
 
 use bevy_ecs::world::World;
 use lucent_scene::{SceneError, SceneFile};
 use std::path::Path;
 
 /// Loads the scene file at `path`, or the built-in showcase when `path` is `None`.
-/// `Gltf("file")` meshes are imported with [`model::GltfImporter`].
+/// `Gltf("file")` meshes are imported with [`gltf_world::GltfImporter`].
 pub fn load_scene(path: Option<&Path>) -> Result<SceneFile, SceneError> {
     match path {
-        Some(path) => SceneFile::load_with(path, &model::GltfImporter::default()),
+        Some(path) => SceneFile::load_with(path, &gltf_world::GltfImporter::default()),
         None => lucent_scene::showcase::showcase(),
     }
 }

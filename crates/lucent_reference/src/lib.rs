@@ -1,6 +1,6 @@
 //! # lucent_reference — the CPU reference renderer
 //!
-//! `SPEC.md` in executable form: a plain, readable rasteriser in `f64` that draws a
+//! The contract (`docs/SPEC.md`) in executable form: a plain, readable rasteriser in `f64` that draws a
 //! bevy_ecs `World` of `lucent_scene` components exactly as the contract says, so that
 //! every GPU image can be checked against it. It shares the scene model with the GPU
 //! renderer and nothing else — no wgpu, no WGSL.

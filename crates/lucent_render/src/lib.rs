@@ -19,7 +19,7 @@
 //! [`Renderer::render`] does both.
 //!
 //! What it does *not* do: load files (see `lucent_scene::scene_file`), open windows, or
-//! define what a pixel should be — that is SPEC.md, checked by the CPU reference
+//! define what a pixel should be — that is `docs/SPEC.md`, checked by the CPU reference
 //! renderer in `lucent_reference`.
 
 #![warn(missing_docs)]

@@ -22,7 +22,7 @@
 //!   errors and spawned into a `World` by [`SceneFile::spawn`].
 //! - [`showcase`] is the built-in demo scene.
 //!
-//! The meaning of every field is fixed by `SPEC.md` at the workspace's shared folder;
+//! The meaning of every field is fixed by the contract, `docs/SPEC.md` in the repository;
 //! this crate stores values, it never evaluates the lighting equation.
 
 #![warn(missing_docs)]

@@ -4,7 +4,7 @@
 use crate::{SceneError, SceneFile};
 
 /// The RON text of the showcase (`examples/showcase.ron`, compiled in).
-pub const SHOWCASE_RON: &str = include_str!("../../../examples/showcase.ron");
+pub const SHOWCASE_RON: &str = include_str!("showcase.ron");
 
 /// The showcase, parsed. The file is part of the build and a test parses it, so an
 /// error here means that file was broken.

@@ -21,7 +21,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{Window, WindowId};
 
-const BLIT_WGSL: &str = include_str!("../../../../shaders/blit.wgsl");
+const BLIT_WGSL: &str = include_str!("../../shaders/blit.wgsl");
 
 /// What a window's frames need once it exists.
 struct Presenter {

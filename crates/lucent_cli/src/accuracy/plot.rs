@@ -1,7 +1,7 @@
 //! The plot of `lucent bench accuracy`: error against frame time, drawn with plotters.
 
 use super::{AccuracyCell, ExactScene};
-use crate::scene::Shading;
+use lucent::scene::Shading;
 
 /// Draws error against frame time (log–log), one panel per scene at image size
 /// `size`: every cell as a dot, and per shading model the line of its Pareto front (the

@@ -1,7 +1,7 @@
 //! `lucent bench accuracy`: run time against error for the three shading models.
 //!
 //! Three scenes have an exact answer per pixel, computed here without any renderer: the
-//! lighting equation of SPEC §2 (evaluated in `f64` by `lucent_reference::lighting`)
+//! lighting equation of SPEC §2 (evaluated in `f64` by `lucent::reference::lighting`)
 //! at the exact surface point and normal that the pixel centre's ray hits.
 //!
 //! - [`ExactScene::Sphere`]: the unit sphere, orthographic camera, a directional and a
@@ -19,16 +19,16 @@
 //! coarsest tessellation `t₀` of the sweep — inside every swept mesh's silhouette, so
 //! the error is shading, not coverage —; for the plane, `|x|, |z| ≤ 9.5`.
 
-use crate::render::{RenderError, Renderer};
-use crate::scene::{
-    Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Material, Meshes, PointLight,
-    Projection, Shading, SpotLight, Transform, primitives,
-};
 use bevy_ecs::world::World;
 use glam::{DMat4, DVec3, DVec4, Vec3, Vec4};
 use image::RgbaImage;
-use lucent_reference::extract::{Snapshot, extract};
-use lucent_reference::lighting::shade;
+use lucent::reference::extract::{Snapshot, extract};
+use lucent::reference::lighting::shade;
+use lucent::render::{RenderError, Renderer};
+use lucent::scene::{
+    Ambient, Attenuation, Camera, ClearColor, DirectionalLight, Material, Meshes, PointLight,
+    Projection, Shading, SpotLight, Transform, primitives,
+};
 
 pub(crate) mod plot;
 pub use plot::plot;
@@ -78,7 +78,7 @@ impl ExactScene {
     }
 
     /// The scene at tessellation `t`, every material shaded with `shading`.
-    pub fn world(self, t: u32, shading: Shading) -> Result<World, crate::scene::MeshError> {
+    pub fn world(self, t: u32, shading: Shading) -> Result<World, lucent::scene::MeshError> {
         let mut world = World::new();
         world.insert_resource(ClearColor(Vec4::new(0.0, 0.0, 0.0, 1.0)));
         let mut meshes = Meshes::default();
@@ -272,7 +272,7 @@ pub fn exact_error(image: &RgbaImage, exact: &[Option<DVec3>]) -> ExactError {
         max = max.max(worst);
     }
     let mse = squares / (3 * covered.max(1)) as f64;
-    let flip = crate::compare::flip_map(&expected, image);
+    let flip = crate::diff::flip_map(&expected, image);
     let flip_covered: f32 = flip
         .iter()
         .zip(exact)
@@ -362,7 +362,7 @@ pub fn measure_cell(
             entity: scene.name().into(),
             reason: e.to_string(),
         })?;
-    let timed = crate::bench::time_frames(renderer, &mut world, size, size, warmup, frames)?;
+    let timed = crate::scale::time_frames(renderer, &mut world, size, size, warmup, frames)?;
     Ok(AccuracyCell {
         scene,
         shading,

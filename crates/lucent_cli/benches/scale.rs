@@ -2,12 +2,12 @@
 //! (camera orbiting 0.5° per frame, frames pipelined) for N = 1k, 10k, 100k at 1280×720
 //! and 320×180.
 //!
-//! `cargo bench -p lucent --bench scale` (needs a Vulkan or GL adapter; 100k frames
+//! `cargo bench -p lucent_cli --bench scale` (needs a Vulkan or GL adapter; 100k frames
 //! take a quarter of a second each on lavapipe, so a full run takes minutes).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use lucent::bench::ScaleScene;
 use lucent::render::{BackendChoice, GpuContext, Renderer};
+use lucent_cli::scale::ScaleScene;
 
 fn scale(c: &mut Criterion) {
     let gpu = GpuContext::new(BackendChoice::Auto).expect("a Vulkan or GL adapter");

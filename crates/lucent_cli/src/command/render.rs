@@ -1,74 +1,16 @@
-//! The `lucent` command line: render scenes and glTF models to PNG, inspect models,
-//! list adapters, compare images, run benchmarks.
-//!
-//! Exit status: 0 on success, 2 on bad input (unreadable or invalid scene, bad flag
-//! value, bad size or output path), 1 on any other failure (no GPU, a wgpu error).
+//! `lucent render`: a scene file, a glTF model or the built-in showcase to a PNG image,
+//! on a GPU backend or the CPU reference renderer.
 
-mod bench_commands;
-mod diff_command;
-mod view_command;
-
-use bench_commands::BenchCommand;
-use clap::{Parser, Subcommand, ValueEnum};
-use diff_command::{DiffArgs, diff};
+use crate::failure::{Backend, Failure};
+use clap::ValueEnum;
 use lucent::gltf::ImportOptions;
-use lucent::render::{BackendChoice, GpuContext, RenderError, Renderer};
+use lucent::render::{BackendChoice, GpuContext, Renderer};
 use lucent::scene::{Camera, LightingModel, OutputEncoding, Shading, TransparencyMode};
 use std::path::PathBuf;
-use std::process::ExitCode;
 use std::time::Instant;
-use view_command::{ViewArgs, view};
-
-#[derive(Parser)]
-#[command(
-    name = "lucent",
-    version,
-    about = "Lucent: render scenes with flat, Gouraud and Phong shading"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Option<Command>,
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Render a scene file, a glTF model (.gltf, .glb) or the built-in showcase to a PNG
-    /// image.
-    Render(RenderArgs),
-    /// Print what a glTF model holds: entities, meshes, triangles, materials, textures,
-    /// lights, cameras and its rest-pose bounds.
-    Inspect(InspectArgs),
-    /// Open a scene file or glTF model in a window: orbit camera (drag, arrows,
-    /// wheel), 1/2/3 flat/Gouraud/Phong (0: the file's), T the next transparency mode;
-    /// the file is reloaded when it changes (a broken file keeps the last good scene).
-    View(ViewArgs),
-    /// List the graphics adapters wgpu finds.
-    Info,
-    /// Compare two images: share of pixels within 1/255 and 2/255, max difference,
-    /// PSNR, FLIP mean. Exits 1 when a threshold is broken.
-    Diff(DiffArgs),
-    /// Benchmarks (a table on stdout).
-    #[command(subcommand)]
-    Bench(BenchCommand),
-}
-
-#[derive(clap::Args)]
-struct InspectArgs {
-    /// The model (.gltf or .glb).
-    model: PathBuf,
-    /// Print one JSON object instead of text.
-    #[arg(long)]
-    json: bool,
-    /// Bound the model posed by its animation at this time in seconds (it loops).
-    #[arg(long)]
-    time: Option<f32>,
-    /// The animation to pose, by name or index [default: the first].
-    #[arg(long)]
-    animation: Option<String>,
-}
 
 #[derive(clap::Args, Default)]
-struct RenderArgs {
+pub(crate) struct RenderArgs {
     /// Scene file (RON) or glTF model (.gltf, .glb). Without it, the built-in showcase
     /// is rendered.
     scene: Option<PathBuf>,
@@ -120,15 +62,16 @@ struct RenderArgs {
     stats: Option<PathBuf>,
 }
 
-#[derive(Clone, Copy, Default, PartialEq, ValueEnum)]
-pub(crate) enum Backend {
-    /// Vulkan if available, else OpenGL (honours WGPU_BACKEND).
-    #[default]
-    Auto,
-    Vulkan,
-    Gl,
-    /// The CPU reference renderer (f64, SPEC.md literally); needs no GPU.
-    Reference,
+impl RenderArgs {
+    /// What `lucent` without a subcommand renders: the showcase at 800 × 600.
+    pub(crate) fn showcase() -> Self {
+        Self {
+            width: 800,
+            height: 600,
+            frames: 1,
+            ..Default::default()
+        }
+    }
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -214,64 +157,7 @@ enum OutputArg {
     Srgb,
 }
 
-/// A failure, with the exit status it maps to.
-pub(crate) struct Failure {
-    code: u8,
-    message: String,
-}
-
-impl Failure {
-    pub(crate) fn input(message: impl ToString) -> Self {
-        Self {
-            code: 2,
-            message: message.to_string(),
-        }
-    }
-    pub(crate) fn other(message: impl ToString) -> Self {
-        Self {
-            code: 1,
-            message: message.to_string(),
-        }
-    }
-}
-
-impl From<RenderError> for Failure {
-    fn from(e: RenderError) -> Self {
-        match e {
-            RenderError::BadSize { .. }
-            | RenderError::BadCamera { .. }
-            | RenderError::CameraCount { .. } => Failure::input(e),
-            _ => Failure::other(e),
-        }
-    }
-}
-
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        None => render(RenderArgs {
-            width: 800,
-            height: 600,
-            frames: 1,
-            ..Default::default()
-        }),
-        Some(Command::Render(args)) => render(args),
-        Some(Command::Inspect(args)) => inspect(args),
-        Some(Command::View(args)) => view(args),
-        Some(Command::Info) => info(),
-        Some(Command::Diff(args)) => diff(args),
-        Some(Command::Bench(command)) => bench_commands::run(command),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(failure) => {
-            eprintln!("lucent: error: {}", failure.message);
-            ExitCode::from(failure.code)
-        }
-    }
-}
-
-fn render(args: RenderArgs) -> Result<(), Failure> {
+pub(crate) fn run(args: RenderArgs) -> Result<(), Failure> {
     if args.width == 0 || args.height == 0 {
         return Err(Failure::input(format!(
             "image size {}×{} is invalid: width and height must be at least 1",
@@ -383,18 +269,18 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
 /// `--shading` and `--lighting` overrides applied to every material.
 fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
     let mut world = match args.scene.as_deref() {
-        Some(path) if lucent::model::is_model(path) => {
+        Some(path) if lucent::gltf_world::is_model(path) => {
             let options = ImportOptions {
                 lighting: args.lighting.map(LightingArg::model),
                 shading: args.shading.map(ShadingArg::shading),
                 ..ImportOptions::default()
             };
             let mut world = bevy_ecs::world::World::new();
-            let pose = lucent::model::Pose {
+            let pose = lucent::gltf_world::Pose {
                 animation: args.animation.clone(),
                 time: args.time,
             };
-            let report = lucent::model::model_world(path, &options, &pose, &mut world)
+            let report = lucent::gltf_world::model_world(path, &options, &pose, &mut world)
                 .map_err(Failure::input)?;
             for warning in &report.warnings {
                 eprintln!("lucent: warning: {}: {warning}", path.display());
@@ -429,70 +315,9 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
         }
     }
     if let Some(lighting) = args.lighting {
-        lucent::model::override_lighting(&mut world, lighting.model());
+        lucent::gltf_world::override_lighting(&mut world, lighting.model());
     }
     Ok(world)
-}
-
-fn inspect(args: InspectArgs) -> Result<(), Failure> {
-    if !lucent::model::is_model(&args.model) {
-        return Err(Failure::input(format!(
-            "{}: inspect reads glTF models (.gltf, .glb)",
-            args.model.display()
-        )));
-    }
-    let start = Instant::now();
-    let model = lucent::gltf::Model::load(&args.model, &ImportOptions::default())
-        .map_err(Failure::input)?;
-    let elapsed = start.elapsed();
-    let summary = if args.time.is_some() || args.animation.is_some() {
-        let pose = lucent::model::Pose {
-            animation: args.animation.clone(),
-            time: args.time.unwrap_or(0.0),
-        };
-        match lucent::model::pose_index(&model, &args.model, &pose).map_err(Failure::input)? {
-            Some(index) => {
-                // Loop like the player: the clip time it would sample.
-                let duration = model.animations()[index].clip.duration();
-                let t = lucent::scene::animation::looped(pose.time, duration);
-                model
-                    .posed(index, t)
-                    .map(|m| m.summary())
-                    .unwrap_or_else(|| model.summary())
-            }
-            None => {
-                return Err(Failure::input(format!(
-                    "{}: --time: the model has no animation",
-                    args.model.display()
-                )));
-            }
-        }
-    } else {
-        model.summary()
-    };
-    if args.json {
-        let json = serde_json::to_string_pretty(&summary)
-            .map_err(|e| Failure::other(format!("summary: {e}")))?;
-        println!("{json}");
-    } else {
-        println!("{}", args.model.display());
-        println!("  entities   {}", summary.entities);
-        println!("  meshes     {}", summary.meshes);
-        println!("  triangles  {}", summary.triangles);
-        println!("  materials  {}", summary.materials);
-        println!("  textures   {}", summary.textures);
-        println!("  lights     {}", summary.lights);
-        println!("  cameras    {}", summary.cameras);
-        match &summary.bounds {
-            Some(b) => println!("  bounds     min {:?} max {:?}", b.min, b.max),
-            None => println!("  bounds     none (nothing is drawn)"),
-        }
-        println!("  imported in {:.2} ms", elapsed.as_secs_f64() * 1e3);
-    }
-    for warning in model.warnings() {
-        eprintln!("lucent: warning: {}: {warning}", args.model.display());
-    }
-    Ok(())
 }
 
 /// Turns the world's camera to `frame · degrees` about its target, from where it was
@@ -508,17 +333,4 @@ fn orbit(
         let first = *start.get_or_insert(*camera);
         *camera = first.orbited(degrees * frame as f32);
     }
-}
-
-fn info() -> Result<(), Failure> {
-    let adapters = lucent::render::list_adapters();
-    if adapters.is_empty() {
-        return Err(Failure::other(
-            "no adapters found on Vulkan or GL (install Mesa's lavapipe or llvmpipe for software rendering)",
-        ));
-    }
-    for adapter in adapters {
-        println!("{adapter}");
-    }
-    Ok(())
 }

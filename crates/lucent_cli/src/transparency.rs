@@ -1,18 +1,18 @@
 //! `lucent bench transparency`: run time against error for the transparency modes.
 //!
 //! Every scene is drawn in every [`TransparencyMode`]; each cell's frame time is measured
-//! as in `lucent bench accuracy` ([`crate::bench::time_frames`]) and its image compared
+//! as in `lucent bench accuracy` ([`crate::scale::time_frames`]) and its image compared
 //! with the exact answer, the reference renderer's per-fragment depth-sorted composite
-//! ([`lucent_reference::render_exact`]).
+//! ([`lucent::reference::render_exact`]).
 
-use crate::bench::{ScaleScene, Timed, time_frames};
-use crate::render::{RenderError, Renderer};
-use crate::scene::{
+use crate::scale::{ScaleScene, Timed, time_frames};
+use bevy_ecs::world::World;
+use glam::{Quat, Vec3, Vec4};
+use lucent::render::{RenderError, Renderer};
+use lucent::scene::{
     Ambient, Camera, ClearColor, Material, Mesh, Meshes, Projection, SceneFile, Shading, Transform,
     TransparencyMode, primitives,
 };
-use bevy_ecs::world::World;
-use glam::{Quat, Vec3, Vec4};
 
 /// The transparency modes measured, in table order.
 pub const MODES: [TransparencyMode; 6] = [
@@ -81,7 +81,7 @@ impl TransparencyScene {
             TransparencyScene::Crossed => crossed(),
             TransparencyScene::Concave => concave(),
             TransparencyScene::Glass => {
-                let text = include_str!("../../../examples/glass.ron");
+                let text = include_str!("glass.ron");
                 let scene =
                     SceneFile::parse(text, "examples/glass.ron").map_err(|e| e.to_string())?;
                 let mut world = World::new();
@@ -271,7 +271,7 @@ pub fn measure(
         })?;
     let timed = time_frames(renderer, &mut world, size, size, warmup, frames)?;
     let peel_overflow = Renderer::stats(&world).peel_overflow;
-    let diffs = crate::compare::pixel_differences(exact, &timed.image);
+    let diffs = crate::diff::pixel_differences(exact, &timed.image);
     let n = diffs.len().max(1) as f64;
     Ok(TransparencyCell {
         scene,

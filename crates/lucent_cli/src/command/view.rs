@@ -1,7 +1,6 @@
-//! `lucent view FILE`: the viewer (`lucent::view`) in a window.
+//! `lucent view FILE`: the viewer (`lucent_cli::viewer`) in a window.
 
-use crate::{Backend, Failure};
-use lucent::render::BackendChoice;
+use crate::failure::{Backend, Failure};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -25,18 +24,9 @@ pub(crate) struct ViewArgs {
     height: u32,
 }
 
-pub(crate) fn view(args: ViewArgs) -> Result<(), Failure> {
-    let choice = match args.backend {
-        Backend::Vulkan => BackendChoice::Vulkan,
-        Backend::Gl => BackendChoice::Gl,
-        Backend::Auto => BackendChoice::Auto,
-        Backend::Reference => {
-            return Err(Failure::input(
-                "lucent view needs a GPU backend (vulkan, gl or auto)",
-            ));
-        }
-    };
-    let mut app = lucent::view::viewer(&args.path).map_err(Failure::input)?;
+pub(crate) fn run(args: ViewArgs) -> Result<(), Failure> {
+    let choice = args.backend.gpu("lucent view")?;
+    let mut app = lucent_cli::viewer::viewer(&args.path).map_err(Failure::input)?;
     app.set_size(args.width, args.height)
         .map_err(Failure::input)?;
     app.set_backend(choice)

@@ -7,13 +7,13 @@
 //! alpha 0.5 spread evenly, one directional and one point light, and a 60° camera
 //! orbiting the grid by 0.5° per frame (so the transparent order changes every frame).
 
-use crate::render::{FrameStats, MemoryStats, RenderError, Renderer};
-use crate::scene::{
+use bevy_ecs::world::World;
+use glam::{Vec3, Vec4};
+use lucent::render::{FrameStats, MemoryStats, RenderError, Renderer};
+use lucent::scene::{
     Ambient, Camera, ClearColor, DirectionalLight, Material, Meshes, PointLight, Projection,
     Shading, Transform, primitives,
 };
-use bevy_ecs::world::World;
-use glam::{Vec3, Vec4};
 use std::time::Instant;
 
 /// Camera orbit step per frame, degrees (as the Bevy anchor).

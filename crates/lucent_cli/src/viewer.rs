@@ -1,4 +1,4 @@
-//! `lucent view SCENE.ron|MODEL.gltf`: an interactive viewer on [`crate::app::App`].
+//! `lucent view SCENE.ron|MODEL.gltf`: an interactive viewer on [`lucent::app::App`].
 //!
 //! An orbit camera ([`OrbitController`]: drag, arrow keys, wheel); 1 / 2 / 3 switch
 //! every material to flat, Gouraud or Phong shading (0 back to the file's); T cycles
@@ -8,9 +8,9 @@
 //! that fails to load leaves the last good scene on screen with the error in the title
 //! and on stderr.
 
-use crate::app::{App, Input, Key, OrbitController, Time, Update, WindowStatus};
 use bevy_ecs::prelude::*;
-use lucent_scene::{Camera, Material, Shading, TransparencyMode};
+use lucent::app::{App, Input, Key, OrbitController, Time, Update, WindowStatus};
+use lucent::scene::{Camera, Material, Shading, TransparencyMode};
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
@@ -50,16 +50,16 @@ fn is_gltf(path: &Path) -> bool {
 /// render` frames and lights it; a file changing between the two reads fails the
 /// second, leaving the viewer without a scene until the next save).
 enum Loaded {
-    Scene(lucent_scene::SceneFile),
+    Scene(lucent::scene::SceneFile),
     Model,
 }
 
 fn read(path: &Path) -> Result<Loaded, String> {
     if is_gltf(path) {
-        lucent_gltf::Model::load(path, &Default::default()).map_err(|e| e.to_string())?;
+        lucent::gltf::Model::load(path, &Default::default()).map_err(|e| e.to_string())?;
         Ok(Loaded::Model)
     } else {
-        crate::load_scene(Some(path))
+        lucent::load_scene(Some(path))
             .map(Loaded::Scene)
             .map_err(|e| e.to_string())
     }
@@ -71,10 +71,10 @@ fn spawn(loaded: Loaded, path: &Path, world: &mut World) -> Result<(), String> {
             scene.spawn(world);
             Ok(())
         }
-        Loaded::Model => crate::model::model_world(
+        Loaded::Model => lucent::gltf_world::model_world(
             path,
             &Default::default(),
-            &crate::model::Pose::default(),
+            &lucent::gltf_world::Pose::default(),
             world,
         )
         .map(|_| ())
@@ -120,11 +120,11 @@ fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
     let spawned: Vec<Entity> = app_world
         .iter_entities()
         .filter(|e| {
-            e.contains::<lucent_scene::Transform>()
+            e.contains::<lucent::scene::Transform>()
                 || e.contains::<Camera>()
-                || e.contains::<lucent_scene::PointLight>()
-                || e.contains::<lucent_scene::SpotLight>()
-                || e.contains::<lucent_scene::DirectionalLight>()
+                || e.contains::<lucent::scene::PointLight>()
+                || e.contains::<lucent::scene::SpotLight>()
+                || e.contains::<lucent::scene::DirectionalLight>()
         })
         .map(|e| e.id())
         .filter(|e| !before.contains(e))

@@ -4,7 +4,7 @@
 use super::{gpu_backends, lucent, scratch, showcase_path};
 use lucent::app::{Input, Key, Time};
 use lucent::scene::{Camera, Material, Shading, TransparencyMode};
-use lucent::view::{POLL_SECONDS, Viewer, viewer};
+use lucent_cli::viewer::{POLL_SECONDS, Viewer, viewer};
 use std::process::Command;
 
 #[test]
@@ -214,7 +214,7 @@ fn the_examples_run_headless_from_their_command_line_and_refuse_bad_arguments() 
 
 #[test]
 fn t_cycles_every_mode_and_skips_the_order_independent_ones_for_a_multisampled_camera() {
-    use lucent::view::next_mode;
+    use lucent_cli::viewer::next_mode;
     let mut mode = TransparencyMode::SortedBackToFront;
     let mut seen = Vec::new();
     for _ in 0..5 {

@@ -1,6 +1,6 @@
 //! `lucent diff EXPECTED ACTUAL`: image comparison with thresholds.
 
-use crate::Failure;
+use crate::failure::Failure;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -29,7 +29,7 @@ fn read_image(path: &std::path::Path) -> Result<image::RgbaImage, Failure> {
         .map_err(|e| Failure::input(format!("{}: cannot read the image: {e}", path.display())))
 }
 
-pub(crate) fn diff(args: DiffArgs) -> Result<(), Failure> {
+pub(crate) fn run(args: DiffArgs) -> Result<(), Failure> {
     if !(0.0..=100.0).contains(&args.min_within) {
         return Err(Failure::input(format!(
             "--min-within {} is not a percentage in [0, 100]",
@@ -38,15 +38,15 @@ pub(crate) fn diff(args: DiffArgs) -> Result<(), Failure> {
     }
     let expected = read_image(&args.expected)?;
     let actual = read_image(&args.actual)?;
-    let metrics = lucent::compare::compare(&expected, &actual).map_err(Failure::input)?;
+    let metrics = lucent_cli::diff::compare(&expected, &actual).map_err(Failure::input)?;
     println!("{metrics}");
     if let Some(path) = &args.difference {
         let highlight = args.max_channel_diff.unwrap_or(8);
-        let image = lucent::compare::difference_image(&expected, &actual, highlight);
+        let image = lucent_cli::diff::difference_image(&expected, &actual, highlight);
         lucent::write_png(&image, path).map_err(Failure::input)?;
         println!("difference image: {}", path.display());
     }
-    let thresholds = lucent::compare::Thresholds {
+    let thresholds = lucent_cli::diff::Thresholds {
         max_channel_diff: args.max_channel_diff,
         min_within_2: Some(args.min_within / 100.0),
         max_flip_mean: args.flip_mean,

@@ -1,10 +1,11 @@
-//! The `lucent bench` subcommands of the `lucent` binary: `scale` and `accuracy`. The
-//! measurements live in the library (`lucent::bench`, `lucent::accuracy`); this module
-//! parses the flags, drives them with a progress bar and prints the tables.
+//! The `lucent bench` subcommands: `scale`, `transparency` and `accuracy`. The
+//! measurements live in the library (`lucent_cli::scale`, `lucent_cli::transparency`,
+//! `lucent_cli::accuracy`); this module parses the flags, drives them with a progress
+//! bar and prints the tables.
 
-use crate::{Backend, Failure};
+use crate::failure::{Backend, Failure};
 use clap::Subcommand;
-use lucent::render::{BackendChoice, GpuContext, Renderer};
+use lucent::render::{GpuContext, Renderer};
 use lucent::scene::Shading;
 use std::path::PathBuf;
 
@@ -128,7 +129,7 @@ fn progress_bar(len: u64, unit: &str) -> Result<indicatif::ProgressBar, Failure>
 }
 
 fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
-    use lucent::bench::{ScaleResult, ScaleScene, TABLE_HEADER, measure};
+    use lucent_cli::scale::{ScaleResult, ScaleScene, TABLE_HEADER, measure};
     if args.frames == Some(0) {
         return Err(Failure::input("--frames must be at least 1"));
     }
@@ -136,7 +137,7 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
         return Err(Failure::input("--frames-in-flight must be at least 1"));
     }
     require_csv(&args.csv)?;
-    let choice = gpu_choice(args.backend, "bench scale")?;
+    let choice = args.backend.gpu("bench scale")?;
     let counts = args.entities.clone().unwrap_or_else(|| {
         if args.quick {
             vec![1_000, 10_000]
@@ -215,17 +216,6 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-fn gpu_choice(backend: Backend, command: &str) -> Result<BackendChoice, Failure> {
-    match backend {
-        Backend::Vulkan => Ok(BackendChoice::Vulkan),
-        Backend::Gl => Ok(BackendChoice::Gl),
-        Backend::Auto => Ok(BackendChoice::Auto),
-        Backend::Reference => Err(Failure::input(format!(
-            "{command} measures a GPU backend; --backend reference has no frames to time"
-        ))),
-    }
-}
-
 /// Writes `header` and one line per row to `path` (whole or not at all).
 fn write_csv(
     path: &std::path::Path,
@@ -260,10 +250,10 @@ fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
 }
 
 fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {
-    use lucent::transparency::{CSV_HEADER, MODES, TABLE_HEADER, TransparencyScene, measure};
+    use lucent_cli::transparency::{CSV_HEADER, MODES, TABLE_HEADER, TransparencyScene, measure};
     require_csv(&args.csv)?;
     lucent::require_png(&args.plot).map_err(Failure::input)?;
-    let choice = gpu_choice(args.backend, "bench transparency")?;
+    let choice = args.backend.gpu("bench transparency")?;
     let (size, field, warmup, frames) = if args.quick {
         (128, 1_000, 1, 3)
     } else {
@@ -288,7 +278,7 @@ fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {
             bar.set_message(format!(
                 "{} {}",
                 scene.name(),
-                lucent::transparency::mode_name(mode)
+                lucent_cli::transparency::mode_name(mode)
             ));
             cells.push(measure(
                 &mut renderer,
@@ -311,18 +301,18 @@ fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {
         write_csv(path, CSV_HEADER, cells.iter().map(|c| c.csv()))?;
     }
     let title = format!("Transparency modes: error against time ({adapter}, {size}²)");
-    lucent::transparency::plot(&cells, &title, &args.plot).map_err(Failure::other)?;
+    lucent_cli::transparency::plot(&cells, &title, &args.plot).map_err(Failure::other)?;
     println!("plot: {}", args.plot.display());
     Ok(())
 }
 
 fn bench_accuracy(args: AccuracyArgs) -> Result<(), Failure> {
-    use lucent::accuracy::{
+    use lucent_cli::accuracy::{
         CSV_HEADER, CellSpec, ExactScene, TABLE_HEADER, conclusions, measure_cell, plot,
     };
     require_csv(&args.csv)?;
     lucent::require_png(&args.plot).map_err(Failure::input)?;
-    let choice = gpu_choice(args.backend, "bench accuracy")?;
+    let choice = args.backend.gpu("bench accuracy")?;
     let (tessellations, sizes, warmup, frames): (&[u32], &[u32], u32, u32) = if args.quick {
         (&[8, 16, 32, 64], &[256], 1, 3)
     } else {

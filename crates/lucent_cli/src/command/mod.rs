@@ -1,0 +1,8 @@
+//! One module per subcommand: its arguments and its `run`.
+
+pub(crate) mod bench;
+pub(crate) mod diff;
+pub(crate) mod info;
+pub(crate) mod inspect;
+pub(crate) mod render;
+pub(crate) mod view;
