@@ -153,54 +153,9 @@ impl Builder<'_, '_> {
             Some(m) => return Err(self.error(format!("material {} does not exist", m.value()))),
             None => materials.len().saturating_sub(1),
         };
-        let Some(position_accessor) = primitive
-            .attributes
-            .get(&Checked::Valid(Semantic::Positions))
-            .map(|i| i.value())
-        else {
-            return Err(self.error("has no POSITION attribute"));
-        };
-        let (flat, _) = self
-            .reader
-            .floats(position_accessor, &[Type::Vec3], "POSITION")?;
-        let positions: Vec<Vec3> = flat
-            .chunks_exact(3)
-            .map(|c| Vec3::new(c[0], c[1], c[2]))
-            .collect();
-        if let Some(at) = positions.iter().position(|p| !p.is_finite()) {
-            return Err(GltfError::NonFinitePosition {
-                file: self.reader.file.to_owned(),
-                mesh: self.mesh,
-                primitive: self.primitive,
-                accessor: position_accessor,
-                at,
-            });
-        }
+        let positions = self.positions(primitive)?;
         let n = positions.len();
-        if n > u32::MAX as usize {
-            return Err(self.error(format!("{n} vertices exceed u32 indices")));
-        }
-        let indices = match primitive.indices {
-            Some(accessor) => {
-                let accessor = accessor.value();
-                let indices = self.reader.indices(accessor)?;
-                if let Some((at, &index)) =
-                    indices.iter().enumerate().find(|&(_, &i)| i as usize >= n)
-                {
-                    return Err(GltfError::IndexOutOfRange {
-                        file: self.reader.file.to_owned(),
-                        mesh: self.mesh,
-                        primitive: self.primitive,
-                        accessor,
-                        index,
-                        at,
-                        vertices: n,
-                    });
-                }
-                indices
-            }
-            None => (0..n as u32).collect(),
-        };
+        let indices = self.indices(primitive, n)?;
         let indices = self.triangle_list(mode, indices, primitive.indices.is_some());
         if indices.is_empty() {
             self.warn("no triangles; skipped".to_owned());
@@ -220,31 +175,7 @@ impl Builder<'_, '_> {
                     .map(|c| Vec2::new(c[0], c[1]))
                     .collect::<Vec<_>>()
             });
-        let colors = match self.attribute(
-            primitive,
-            Semantic::Colors(0),
-            &[Type::Vec3, Type::Vec4],
-            "COLOR_0",
-            n,
-        )? {
-            Some((values, components)) => {
-                let components = components.max(1);
-                let rgb = values
-                    .chunks_exact(components)
-                    .map(|c| Vec3::new(c[0], c[1], c[2]).clamp(Vec3::ZERO, Vec3::ONE))
-                    .collect::<Vec<_>>();
-                // Vertex alpha multiplies the material's (SPEC §6); all-opaque is left out.
-                let alphas =
-                    (components == 4 && values.chunks_exact(4).any(|c| c[3] != 1.0)).then(|| {
-                        values
-                            .chunks_exact(4)
-                            .map(|c| c[3].clamp(0.0, 1.0))
-                            .collect::<Vec<f32>>()
-                    });
-                Some((rgb, alphas))
-            }
-            None => None,
-        };
+        let colors = self.colors(primitive, n)?;
         let skin = self.skin(primitive, n)?;
         let targets = self.targets(primitive, n)?;
         if uvs.is_none()
@@ -276,31 +207,148 @@ impl Builder<'_, '_> {
             }
             None => flat_mesh(name, &positions, &indices, uvs, colors),
         };
-        let mut mesh = built.map_err(|e| self.error(e.to_string()))?;
+        let mesh = built.map_err(|e| self.error(e.to_string()))?;
         // Without NORMAL the mesh was de-indexed: per-vertex data follows the indices.
-        let unindexed = normals_absent;
+        let unindexed = normals_absent.then_some(indices.as_slice());
+        let mesh = self.deform(mesh, skin, targets, unindexed)?;
+        Ok(Some(Primitive {
+            mesh: Arc::new(mesh),
+            material,
+            gltf_mesh: self.mesh,
+            gltf_primitive: self.primitive,
+        }))
+    }
+
+    /// POSITION: three finite floats per vertex, at most `u32::MAX` vertices.
+    fn positions(
+        &mut self,
+        primitive: &gltf::json::mesh::Primitive,
+    ) -> Result<Vec<Vec3>, GltfError> {
+        let Some(position_accessor) = primitive
+            .attributes
+            .get(&Checked::Valid(Semantic::Positions))
+            .map(|i| i.value())
+        else {
+            return Err(self.error("has no POSITION attribute"));
+        };
+        let (flat, _) = self
+            .reader
+            .floats(position_accessor, &[Type::Vec3], "POSITION")?;
+        let positions: Vec<Vec3> = flat
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect();
+        if let Some(at) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(GltfError::NonFinitePosition {
+                file: self.reader.file.to_owned(),
+                mesh: self.mesh,
+                primitive: self.primitive,
+                accessor: position_accessor,
+                at,
+            });
+        }
+        let n = positions.len();
+        if n > u32::MAX as usize {
+            return Err(self.error(format!("{n} vertices exceed u32 indices")));
+        }
+        Ok(positions)
+    }
+
+    /// The index list (every vertex in order without one), each index below `n`.
+    fn indices(
+        &mut self,
+        primitive: &gltf::json::mesh::Primitive,
+        n: usize,
+    ) -> Result<Vec<u32>, GltfError> {
+        Ok(match primitive.indices {
+            Some(accessor) => {
+                let accessor = accessor.value();
+                let indices = self.reader.indices(accessor)?;
+                if let Some((at, &index)) =
+                    indices.iter().enumerate().find(|&(_, &i)| i as usize >= n)
+                {
+                    return Err(GltfError::IndexOutOfRange {
+                        file: self.reader.file.to_owned(),
+                        mesh: self.mesh,
+                        primitive: self.primitive,
+                        accessor,
+                        index,
+                        at,
+                        vertices: n,
+                    });
+                }
+                indices
+            }
+            None => (0..n as u32).collect(),
+        })
+    }
+
+    /// COLOR_0: RGB clamped to [0, 1], and the alphas when any is not 1.
+    #[allow(clippy::type_complexity)]
+    fn colors(
+        &mut self,
+        primitive: &gltf::json::mesh::Primitive,
+        n: usize,
+    ) -> Result<Option<(Vec<Vec3>, Option<Vec<f32>>)>, GltfError> {
+        Ok(
+            match self.attribute(
+                primitive,
+                Semantic::Colors(0),
+                &[Type::Vec3, Type::Vec4],
+                "COLOR_0",
+                n,
+            )? {
+                Some((values, components)) => {
+                    let components = components.max(1);
+                    let rgb = values
+                        .chunks_exact(components)
+                        .map(|c| Vec3::new(c[0], c[1], c[2]).clamp(Vec3::ZERO, Vec3::ONE))
+                        .collect::<Vec<_>>();
+                    // Vertex alpha multiplies the material's (SPEC §6); all-opaque is left out.
+                    let alphas = (components == 4 && values.chunks_exact(4).any(|c| c[3] != 1.0))
+                        .then(|| {
+                            values
+                                .chunks_exact(4)
+                                .map(|c| c[3].clamp(0.0, 1.0))
+                                .collect::<Vec<f32>>()
+                        });
+                    Some((rgb, alphas))
+                }
+                None => None,
+            },
+        )
+    }
+
+    /// `mesh` with its skin and morph targets; `unindexed` holds the indices a mesh
+    /// without NORMAL was de-indexed by, which its per-vertex data then follows.
+    #[allow(clippy::type_complexity)]
+    fn deform(
+        &mut self,
+        mut mesh: Mesh,
+        skin: Option<(Vec<[u16; 4]>, Vec<[f32; 4]>)>,
+        targets: Vec<(Vec<Vec3>, Option<Vec<Vec3>>)>,
+        unindexed: Option<&[u32]>,
+    ) -> Result<Mesh, GltfError> {
         let follow = |values: Vec<Vec3>| -> Vec<Vec3> {
-            if unindexed {
-                indices.iter().map(|&i| values[i as usize]).collect()
-            } else {
-                values
+            match unindexed {
+                Some(indices) => indices.iter().map(|&i| values[i as usize]).collect(),
+                None => values,
             }
         };
         if let Some((joints, weights)) = skin {
-            let (joints, weights) = if unindexed {
-                (
+            let (joints, weights) = match unindexed {
+                Some(indices) => (
                     indices.iter().map(|&i| joints[i as usize]).collect(),
                     indices.iter().map(|&i| weights[i as usize]).collect(),
-                )
-            } else {
-                (joints, weights)
+                ),
+                None => (joints, weights),
             };
             mesh = mesh
                 .with_skin(joints, weights)
                 .map_err(|e| self.error(e.to_string()))?;
         }
         if !targets.is_empty() {
-            if unindexed {
+            if unindexed.is_some() {
                 self.warn(
                     "has morph targets but no NORMAL: its flat normals are the rest pose's \
                      (plus any NORMAL offsets), not recomputed from the morphed positions"
@@ -315,12 +363,7 @@ impl Builder<'_, '_> {
                 .with_morph_targets(targets)
                 .map_err(|e| self.error(e.to_string()))?;
         }
-        Ok(Some(Primitive {
-            mesh: Arc::new(mesh),
-            material,
-            gltf_mesh: self.mesh,
-            gltf_primitive: self.primitive,
-        }))
+        Ok(mesh)
     }
 
     /// JOINTS_0 and WEIGHTS_0 (both or neither), four per vertex.

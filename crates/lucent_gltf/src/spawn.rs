@@ -1,7 +1,7 @@
 //! [`Model::spawn`]: the imported scene as entities.
 
 use crate::Model;
-use crate::nodes::{Light, walk};
+use crate::nodes::{Light, Node, walk};
 use bevy_ecs::entity::Entity;
 use bevy_ecs::name::Name;
 use bevy_ecs::world::World;
@@ -106,75 +106,144 @@ impl Model {
                 .id();
             node_entities[i] = Some(entity);
             entities.push(entity);
-            let drawn: Vec<(MeshHandle, lucent_scene::Material)> = node
-                .primitives
-                .iter()
-                .filter_map(|&p| self.instance(world, p, &mut mesh_handles, &mut texture_handles))
-                .collect();
-            let mut drawing = Vec::new();
-            match drawn.as_slice() {
-                [] => {}
-                [(mesh, material)] => {
-                    world.entity_mut(entity).insert((*mesh, *material));
-                    drawing.push(entity);
-                }
-                several => {
-                    for (k, (mesh, material)) in several.iter().enumerate() {
-                        let child = world
-                            .spawn((
-                                Transform::IDENTITY,
-                                Name::new(format!("{} primitive {k}", node.name)),
-                                ChildOf(entity),
-                                *mesh,
-                                *material,
-                            ))
-                            .id();
-                        entities.push(child);
-                        drawing.push(child);
-                    }
-                }
-            }
-            if !node.weights.is_empty() {
-                for &e in &drawing {
-                    world
-                        .entity_mut(e)
-                        .insert(MorphWeights(node.weights.clone()));
-                }
-            }
+            let handles = (&mut mesh_handles[..], &mut texture_handles[..]);
+            let drawing = self.attach_primitives(world, node, entity, handles, &mut entities);
             if node.skin.is_some() {
                 skinned.push((i, drawing));
             }
-            if let Some(c) = node.camera
-                && cameras == 0
-                && let Some(camera) = self.cameras.get(c)
-            {
-                let mut camera = *camera;
-                camera.position = placement.transform_point3(camera.position);
-                camera.target = placement.transform_point3(camera.target);
-                camera.up = placement.transform_vector3(camera.up);
-                world.entity_mut(entity).insert(camera);
+            if cameras == 0 && self.attach_camera(world, node, entity, &placement) {
                 cameras += 1;
             }
-            if let Some(light) = node.light.and_then(|l| self.lights.get(l)) {
-                let mut e = world.entity_mut(entity);
-                match *light {
-                    Light::Point(mut l) => {
-                        l.position = placement.transform_point3(l.position);
-                        e.insert(l)
-                    }
-                    Light::Spot(mut l) => {
-                        l.position = placement.transform_point3(l.position);
-                        l.direction = placement.transform_vector3(l.direction);
-                        e.insert(l)
-                    }
-                    Light::Directional(mut l) => {
-                        l.direction = placement.transform_vector3(l.direction);
-                        e.insert(l)
-                    }
-                };
+            if self.attach_light(world, node, entity, &placement) {
                 lights += 1;
             }
         }
+        self.bind_skins(world, skinned, &node_entities);
+        world
+            .get_resource_or_insert_with(ModelHandles::default)
+            .0
+            .insert(self.id, (mesh_handles, texture_handles));
+        let spawned = Spawned {
+            root,
+            entities,
+            cameras,
+            lights,
+            nodes: node_entities,
+        };
+        // The first animation, ready to play, on the root.
+        if let Some(player) = self.player(0, &spawned) {
+            world.entity_mut(root).insert(player);
+        }
+        spawned
+    }
+
+    /// Draws `node`'s primitives: on `entity` itself when it has one, else on a child
+    /// entity each (pushed to `entities`); those of a morphed node get its weights.
+    /// Returns the entities that draw.
+    fn attach_primitives(
+        &self,
+        world: &mut World,
+        node: &Node,
+        entity: Entity,
+        (mesh_handles, texture_handles): (&mut [Option<MeshHandle>], &mut [Option<TextureHandle>]),
+        entities: &mut Vec<Entity>,
+    ) -> Vec<Entity> {
+        let drawn: Vec<(MeshHandle, lucent_scene::Material)> = node
+            .primitives
+            .iter()
+            .filter_map(|&p| self.instance(world, p, mesh_handles, texture_handles))
+            .collect();
+        let mut drawing = Vec::new();
+        match drawn.as_slice() {
+            [] => {}
+            [(mesh, material)] => {
+                world.entity_mut(entity).insert((*mesh, *material));
+                drawing.push(entity);
+            }
+            several => {
+                for (k, (mesh, material)) in several.iter().enumerate() {
+                    let child = world
+                        .spawn((
+                            Transform::IDENTITY,
+                            Name::new(format!("{} primitive {k}", node.name)),
+                            ChildOf(entity),
+                            *mesh,
+                            *material,
+                        ))
+                        .id();
+                    entities.push(child);
+                    drawing.push(child);
+                }
+            }
+        }
+        if !node.weights.is_empty() {
+            for &e in &drawing {
+                world
+                    .entity_mut(e)
+                    .insert(MorphWeights(node.weights.clone()));
+            }
+        }
+        drawing
+    }
+
+    /// Puts `node`'s camera, in world space (`placement` · rest pose), on `entity`;
+    /// whether it had one.
+    fn attach_camera(
+        &self,
+        world: &mut World,
+        node: &Node,
+        entity: Entity,
+        placement: &Mat4,
+    ) -> bool {
+        let Some(camera) = node.camera.and_then(|c| self.cameras.get(c)) else {
+            return false;
+        };
+        let mut camera = *camera;
+        camera.position = placement.transform_point3(camera.position);
+        camera.target = placement.transform_point3(camera.target);
+        camera.up = placement.transform_vector3(camera.up);
+        world.entity_mut(entity).insert(camera);
+        true
+    }
+
+    /// Puts `node`'s light, in world space, on `entity`; whether it had one.
+    fn attach_light(
+        &self,
+        world: &mut World,
+        node: &Node,
+        entity: Entity,
+        placement: &Mat4,
+    ) -> bool {
+        let Some(light) = node.light.and_then(|l| self.lights.get(l)) else {
+            return false;
+        };
+        let mut e = world.entity_mut(entity);
+        match *light {
+            Light::Point(mut l) => {
+                l.position = placement.transform_point3(l.position);
+                e.insert(l)
+            }
+            Light::Spot(mut l) => {
+                l.position = placement.transform_point3(l.position);
+                l.direction = placement.transform_vector3(l.direction);
+                e.insert(l)
+            }
+            Light::Directional(mut l) => {
+                l.direction = placement.transform_vector3(l.direction);
+                e.insert(l)
+            }
+        };
+        true
+    }
+
+    /// Gives each entity drawing a skinned node's skinned primitive its `SkinnedMesh`,
+    /// once every joint node has an entity.
+    fn bind_skins(
+        &self,
+        world: &mut World,
+        skinned: Vec<(usize, Vec<Entity>)>,
+        node_entities: &[Option<Entity>],
+    ) {
         for (i, drawing) in skinned {
             let Some(skin) = self.nodes[i].skin.and_then(|s| self.skins.get(s)) else {
                 continue;
@@ -204,22 +273,6 @@ impl Model {
                 }
             }
         }
-        world
-            .get_resource_or_insert_with(ModelHandles::default)
-            .0
-            .insert(self.id, (mesh_handles, texture_handles));
-        let spawned = Spawned {
-            root,
-            entities,
-            cameras,
-            lights,
-            nodes: node_entities,
-        };
-        // The first animation, ready to play, on the root.
-        if let Some(player) = self.player(0, &spawned) {
-            world.entity_mut(root).insert(player);
-        }
-        spawned
     }
 
     /// A player of animation `index` (at time 0, playing, looping) for the entities of

@@ -21,7 +21,7 @@
 use crate::ReferenceImage;
 use crate::encoding::TargetEncoding;
 pub use crate::encoding::to_unorm8;
-use crate::extract::{DrawF64, Snapshot};
+use crate::extract::{DrawF64, MaterialF64, Snapshot};
 use crate::lighting::{Lit, shade_tinted};
 use crate::sampling::sample;
 use glam::DVec2;
@@ -344,63 +344,9 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             // Perspective-correct weights.
             let (qa, qb, qc) = (ba * a.inv_w, bb * b.inv_w, bc * c.inv_w);
             let q = qa + qb + qc;
-            let mix = |f: fn(&Varying) -> DVec3| {
-                (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
-            };
-            let lit = match (tri.shading, tri.front) {
-                (Shading::Flat, true) => a.varying.front,
-                (Shading::Flat, false) => a.varying.back,
-                (Shading::Gouraud, true) => Lit {
-                    base: mix(|v| v.front.base),
-                    specular: mix(|v| v.front.specular),
-                },
-                (Shading::Gouraud, false) => Lit {
-                    base: mix(|v| v.back.base),
-                    specular: mix(|v| v.back.specular),
-                },
-                (Shading::Phong, front) => {
-                    let normal = mix(|v| v.normal);
-                    shade_tinted(
-                        mix(|v| v.world),
-                        if front { normal } else { -normal },
-                        mix(|v| v.tint),
-                        material,
-                        s.ambient,
-                        &s.lights,
-                        &s.view,
-                    )
-                }
-            };
-            // Textures: at the fragment's UV, with the level of detail from the UV plane
-            // at the centres of the pixel's 2×2 quad (inside the triangle or not, as a
-            // GPU's helper invocations).
-            // (uv, ddx, ddy), computed once for every texture of the fragment.
-            let footprint = (material.texture.is_some() || material.emissive_texture.is_some())
-                .then(|| {
-                    let uv_at = |px: f64, py: f64| {
-                        let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
-                        let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
-                        (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
-                            / (q[0] + q[1] + q[2])
-                    };
-                    let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
-                    let origin = uv_at(qx, qy);
-                    let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
-                    (
-                        uv,
-                        uv_at(qx + 1.0, qy) - origin,
-                        uv_at(qx, qy + 1.0) - origin,
-                    )
-                });
-            let sample_at = |texture: &lucent_scene::Texture| match footprint {
-                Some((uv, ddx, ddy)) => sample(texture, uv, ddx, ddy, s.lod),
-                None => DVec4::ONE,
-            };
-            let texel = material.texture.as_deref().map_or(DVec4::ONE, sample_at);
-            let glow = material
-                .emissive_texture
-                .as_deref()
-                .map_or(DVec3::ONE, |t| sample_at(t).truncate());
+            let q3 = [qa, qb, qc];
+            let lit = shade_fragment(tri, q3, material, s);
+            let (texel, glow) = textures_at(tri, x, y, q3, material, s);
             // SPEC §6: I = ρ_e · e + t · base + specular, clamped below.
             let color = lit.with_texture(texel.truncate()) + material.emissive * glow;
             // Alpha: the material's times the texture's times the vertex's (SPEC §6).
@@ -419,42 +365,138 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                     continue;
                 }
             }
-            match tri.blend.map(|(alpha, mode)| (alpha * alpha_scale, mode)) {
-                None => {
-                    band.depth[i] = z;
-                    band.color[i] = [color.x, color.y, color.z, 1.0];
-                    band.coverage[i] = tri.draw as u64 + 1;
-                }
-                Some((alpha, mode)) => {
-                    // The fragment is clamped, then blended with what the 8-bit target
-                    // holds, and the result is rounded back to 8 bits (clamping to 1).
-                    let src = [color.x, color.y, color.z, alpha].map(|v| v.clamp(0.0, 1.0));
-                    let alpha = src[3];
-                    let stored = |c: usize, v: f64| s.output.stored(v, c == 3);
-                    let dst: [f64; 4] = std::array::from_fn(|c| stored(c, band.color[i][c]));
-                    if collects(s) {
-                        band.fragments[i].push(Fragment {
-                            z,
-                            src,
-                            mode,
-                            draw: tri.draw,
-                        });
-                    } else {
-                        // `lucent_scene::AlphaMode`'s equations, on all four channels.
-                        band.color[i] = std::array::from_fn(|c| {
-                            stored(c, blend(mode, alpha, src[c], dst[c], c == 3))
-                        });
-                    }
-                    band.coverage[i] = band.coverage[i]
-                        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                        .wrapping_add(tri.draw as u64 + 1);
-                }
-            }
-            band.entity[i] = tri.draw + 1;
-            band.triangle[i] = tri.triangle;
-            band.flat[i] = tri.shading == Shading::Flat;
+            store_fragment(band, i, tri, z, color, alpha_scale, s);
         }
     }
+}
+
+/// The lit colour of a fragment with perspective-correct weights `q` (not normalised):
+/// the first vertex's for flat shading, the interpolated vertex colours for Gouraud,
+/// the equation at the interpolated position and normal for Phong.
+fn shade_fragment(tri: &ScreenTriangle, q: [f64; 3], material: &MaterialF64, s: &Snapshot) -> Lit {
+    let [a, b, c] = &tri.v;
+    let [qa, qb, qc] = q;
+    let q = qa + qb + qc;
+    let mix = |f: fn(&Varying) -> DVec3| {
+        (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
+    };
+    match (tri.shading, tri.front) {
+        (Shading::Flat, true) => a.varying.front,
+        (Shading::Flat, false) => a.varying.back,
+        (Shading::Gouraud, true) => Lit {
+            base: mix(|v| v.front.base),
+            specular: mix(|v| v.front.specular),
+        },
+        (Shading::Gouraud, false) => Lit {
+            base: mix(|v| v.back.base),
+            specular: mix(|v| v.back.specular),
+        },
+        (Shading::Phong, front) => {
+            let normal = mix(|v| v.normal);
+            shade_tinted(
+                mix(|v| v.world),
+                if front { normal } else { -normal },
+                mix(|v| v.tint),
+                material,
+                s.ambient,
+                &s.lights,
+                &s.view,
+            )
+        }
+    }
+}
+
+/// The diffuse texel (RGBA, 1 without a texture) and emissive texel (RGB) of the
+/// fragment at pixel `(x, y)` with perspective-correct weights `q`.
+fn textures_at(
+    tri: &ScreenTriangle,
+    x: usize,
+    y: usize,
+    q3: [f64; 3],
+    material: &MaterialF64,
+    s: &Snapshot,
+) -> (DVec4, DVec3) {
+    let [a, b, c] = &tri.v;
+    let [qa, qb, qc] = q3;
+    let q = qa + qb + qc;
+    // Textures: at the fragment's UV, with the level of detail from the UV plane
+    // at the centres of the pixel's 2×2 quad (inside the triangle or not, as a
+    // GPU's helper invocations).
+    // (uv, ddx, ddy), computed once for every texture of the fragment.
+    let footprint =
+        (material.texture.is_some() || material.emissive_texture.is_some()).then(|| {
+            let uv_at = |px: f64, py: f64| {
+                let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
+                let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
+                (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
+                    / (q[0] + q[1] + q[2])
+            };
+            let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
+            let origin = uv_at(qx, qy);
+            let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
+            (
+                uv,
+                uv_at(qx + 1.0, qy) - origin,
+                uv_at(qx, qy + 1.0) - origin,
+            )
+        });
+    let sample_at = |texture: &lucent_scene::Texture| match footprint {
+        Some((uv, ddx, ddy)) => sample(texture, uv, ddx, ddy, s.lod),
+        None => DVec4::ONE,
+    };
+    let texel = material.texture.as_deref().map_or(DVec4::ONE, sample_at);
+    let glow = material
+        .emissive_texture
+        .as_deref()
+        .map_or(DVec3::ONE, |t| sample_at(t).truncate());
+    (texel, glow)
+}
+
+/// Writes a fragment that passed the depth and alpha tests into pixel `i`: opaque ones
+/// replace colour and depth, blended ones blend with what the 8-bit target holds (or
+/// are kept for a per-fragment composite).
+fn store_fragment(
+    band: &mut Band,
+    i: usize,
+    tri: &ScreenTriangle,
+    z: f64,
+    color: DVec3,
+    alpha_scale: f64,
+    s: &Snapshot,
+) {
+    match tri.blend.map(|(alpha, mode)| (alpha * alpha_scale, mode)) {
+        None => {
+            band.depth[i] = z;
+            band.color[i] = [color.x, color.y, color.z, 1.0];
+            band.coverage[i] = tri.draw as u64 + 1;
+        }
+        Some((alpha, mode)) => {
+            // The fragment is clamped, then blended with what the 8-bit target
+            // holds, and the result is rounded back to 8 bits (clamping to 1).
+            let src = [color.x, color.y, color.z, alpha].map(|v| v.clamp(0.0, 1.0));
+            let alpha = src[3];
+            let stored = |c: usize, v: f64| s.output.stored(v, c == 3);
+            let dst: [f64; 4] = std::array::from_fn(|c| stored(c, band.color[i][c]));
+            if collects(s) {
+                band.fragments[i].push(Fragment {
+                    z,
+                    src,
+                    mode,
+                    draw: tri.draw,
+                });
+            } else {
+                // `lucent_scene::AlphaMode`'s equations, on all four channels.
+                band.color[i] =
+                    std::array::from_fn(|c| stored(c, blend(mode, alpha, src[c], dst[c], c == 3)));
+            }
+            band.coverage[i] = band.coverage[i]
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(tri.draw as u64 + 1);
+        }
+    }
+    band.entity[i] = tri.draw + 1;
+    band.triangle[i] = tri.triangle;
+    band.flat[i] = tri.shading == Shading::Flat;
 }
 
 /// Whether blended fragments are kept per pixel and composited at the end (the exact

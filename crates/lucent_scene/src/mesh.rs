@@ -362,7 +362,7 @@ pub struct MeshSkin {
 }
 
 impl MeshSkin {
-    /// Joint indices (into the entity's [`SkinnedMesh::joints`]), four per vertex; an
+    /// Joint indices (into the entity's [`SkinnedMesh::joints`](crate::SkinnedMesh::joints)), four per vertex; an
     /// index whose weight is 0 is stored as 0.
     pub fn joints(&self) -> &[[u16; 4]] {
         &self.joints
@@ -372,7 +372,7 @@ impl MeshSkin {
         &self.weights
     }
     /// One more than the largest joint index with a non-zero weight: the fewest joints
-    /// a [`SkinnedMesh`] drawing this mesh must have.
+    /// a [`SkinnedMesh`](crate::SkinnedMesh) drawing this mesh must have.
     pub fn joint_count(&self) -> usize {
         self.joint_count
     }

@@ -193,16 +193,52 @@ impl Runner {
         } else {
             wgpu::PresentMode::AutoNoVsync
         };
-        let reconfigure = presenter.config.as_ref().is_none_or(|c| {
+        let wants_screenshot = self.app.wants_screenshot;
+        presenter.configure(
+            &gpu,
+            (width, height),
+            format,
+            present_mode,
+            wants_screenshot,
+        );
+        let Some(frame) = presenter.acquire() else {
+            self.app.end_frame();
+            return Ok(());
+        };
+        let frame = frame?;
+        presenter.blit(&gpu, target, &frame);
+        if presenter.copies() {
+            self.app.screenshot = presenter.screenshot(&gpu, &frame);
+        }
+        presenter.window.pre_present_notify();
+        gpu.queue.present(frame);
+        gpu.check_errors()?;
+        presenter.update_title(&self.app, now, delta);
+        self.app.end_frame();
+        Ok(())
+    }
+}
+
+impl Presenter {
+    /// (Re)configures the surface when its size, format or present mode changed (or a
+    /// frame asked for it), and makes the blit pipeline for its format.
+    fn configure(
+        &mut self,
+        gpu: &GpuContext,
+        (width, height): (u32, u32),
+        format: wgpu::TextureFormat,
+        present_mode: wgpu::PresentMode,
+        wants_screenshot: bool,
+    ) {
+        let reconfigure = self.config.as_ref().is_none_or(|c| {
             c.width != width
                 || c.height != height
                 || c.format != format
                 || c.present_mode != present_mode
         });
         if reconfigure {
-            let caps = presenter.surface.get_capabilities(&presenter.adapter);
-            let copy =
-                self.app.wants_screenshot && caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
+            let caps = self.surface.get_capabilities(&self.adapter);
+            let copy = wants_screenshot && caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
             let config = wgpu::SurfaceConfiguration {
                 usage: if copy {
                     wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC
@@ -218,51 +254,51 @@ impl Runner {
                 view_formats: Vec::new(),
                 color_space: Default::default(),
             };
-            presenter.surface.configure(&gpu.device, &config);
-            presenter.config = Some(config);
+            self.surface.configure(&gpu.device, &config);
+            self.config = Some(config);
         }
-        if presenter
-            .pipeline
-            .as_ref()
-            .is_none_or(|(f, _)| *f != format)
-        {
-            presenter.pipeline = Some((format, blit_pipeline(&gpu.device, presenter, format)));
+        if self.pipeline.as_ref().is_none_or(|(f, _)| *f != format) {
+            self.pipeline = Some((format, blit_pipeline(&gpu.device, self, format)));
         }
-        let frame = match presenter.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(frame) => frame,
-            // Drawn, and the surface configured again next frame.
+    }
+
+    /// The surface texture to draw this frame into: `None` to skip the frame (the
+    /// surface is outdated, or busy), an error when it was lost. A suboptimal or
+    /// outdated surface is configured again next frame.
+    fn acquire(&mut self) -> Option<Result<wgpu::SurfaceTexture, AppError>> {
+        match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(frame) => Some(Ok(frame)),
             wgpu::CurrentSurfaceTexture::Suboptimal(frame) => {
-                presenter.config = None;
-                frame
+                self.config = None;
+                Some(Ok(frame))
             }
-            // Skipped: try again next frame, configured again.
             wgpu::CurrentSurfaceTexture::Outdated => {
-                presenter.config = None;
-                self.app.end_frame();
-                return Ok(());
+                self.config = None;
+                None
             }
-            wgpu::CurrentSurfaceTexture::Lost => {
-                return Err(AppError::NoWindow("the window's surface was lost".into()));
-            }
-            _ => {
-                self.app.end_frame();
-                return Ok(());
-            }
-        };
-        if presenter.source.as_ref().is_none_or(|(t, _)| t != target) {
+            wgpu::CurrentSurfaceTexture::Lost => Some(Err(AppError::NoWindow(
+                "the window's surface was lost".into(),
+            ))),
+            _ => None,
+        }
+    }
+
+    /// Draws `target` over the whole surface texture and submits it.
+    fn blit(&mut self, gpu: &GpuContext, target: &wgpu::Texture, frame: &wgpu::SurfaceTexture) {
+        if self.source.as_ref().is_none_or(|(t, _)| t != target) {
             let view = target.create_view(&Default::default());
             let group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("blit"),
-                layout: &presenter.layout,
+                layout: &self.layout,
                 entries: &[wgpu::BindGroupEntry {
                     binding: 0,
                     resource: wgpu::BindingResource::TextureView(&view),
                 }],
             });
-            presenter.source = Some((target.clone(), group));
+            self.source = Some((target.clone(), group));
         }
-        let Some((_, group)) = &presenter.source else {
-            return Ok(());
+        let (Some((_, group)), Some((_, pipeline))) = (&self.source, &self.pipeline) else {
+            return;
         };
         let view = frame.texture.create_view(&Default::default());
         let mut encoder = gpu
@@ -287,62 +323,63 @@ impl Runner {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            if let Some((_, pipeline)) = &presenter.pipeline {
-                pass.set_pipeline(pipeline);
-            }
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, group, &[]);
             pass.draw(0..3, 0..1);
         }
-        let copied = presenter
-            .config
-            .as_ref()
-            .is_some_and(|c| c.usage.contains(wgpu::TextureUsages::COPY_SRC));
         gpu.queue.submit([encoder.finish()]);
-        if copied {
-            let (w, h) = (frame.texture.width(), frame.texture.height());
-            let padded = lucent_render::padded_row(w);
-            if presenter
-                .shot
-                .as_ref()
-                .is_none_or(|(size, _)| *size != (w, h))
-            {
-                let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("window screenshot"),
-                    size: padded as u64 * h as u64,
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                });
-                presenter.shot = Some(((w, h), buffer));
-            }
-            if let Some((_, buffer)) = &presenter.shot {
-                self.app.screenshot =
-                    lucent_render::read_texture_into(&gpu, &frame.texture, buffer, padded).ok();
-            }
+    }
+
+    /// Whether the surface can be read back (a screenshot was asked for and the
+    /// surface allows copies).
+    fn copies(&self) -> bool {
+        self.config
+            .as_ref()
+            .is_some_and(|c| c.usage.contains(wgpu::TextureUsages::COPY_SRC))
+    }
+
+    /// The surface texture as drawn, read back through a buffer kept per size.
+    fn screenshot(
+        &mut self,
+        gpu: &GpuContext,
+        frame: &wgpu::SurfaceTexture,
+    ) -> Option<image::RgbaImage> {
+        let (w, h) = (frame.texture.width(), frame.texture.height());
+        let padded = lucent_render::padded_row(w);
+        if self.shot.as_ref().is_none_or(|(size, _)| *size != (w, h)) {
+            let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("window screenshot"),
+                size: padded as u64 * h as u64,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            self.shot = Some(((w, h), buffer));
         }
-        presenter.window.pre_present_notify();
-        gpu.queue.present(frame);
-        gpu.check_errors()?;
-        // Titles change every frame with the statistics: at most four times a second.
-        if now.duration_since(presenter.titled).as_secs_f32() >= 0.25 {
-            let stats = Renderer::stats(&self.app.world);
-            let status = self
-                .app
-                .world
-                .get_resource::<super::WindowStatus>()
-                .map(|s| format!(" — {}", s.0))
-                .unwrap_or_default();
-            presenter.window.set_title(&format!(
-                "{}{status} — {} draws, {} triangles, {:.0} µs CPU, {:.0} fps",
-                self.app.title,
-                stats.draws,
-                stats.triangles,
-                stats.cpu_us.total(),
-                if delta > 0.0 { 1.0 / delta } else { 0.0 }
-            ));
-            presenter.titled = now;
+        let (_, buffer) = self.shot.as_ref()?;
+        lucent_render::read_texture_into(gpu, &frame.texture, buffer, padded).ok()
+    }
+
+    /// The title with the frame statistics — at most four times a second, as they
+    /// change every frame.
+    fn update_title(&mut self, app: &App, now: Instant, delta: f32) {
+        if now.duration_since(self.titled).as_secs_f32() < 0.25 {
+            return;
         }
-        self.app.end_frame();
-        Ok(())
+        let stats = Renderer::stats(&app.world);
+        let status = app
+            .world
+            .get_resource::<super::WindowStatus>()
+            .map(|s| format!(" — {}", s.0))
+            .unwrap_or_default();
+        self.window.set_title(&format!(
+            "{}{status} — {} draws, {} triangles, {:.0} µs CPU, {:.0} fps",
+            app.title,
+            stats.draws,
+            stats.triangles,
+            stats.cpu_us.total(),
+            if delta > 0.0 { 1.0 / delta } else { 0.0 }
+        ));
+        self.titled = now;
     }
 }
 
@@ -382,36 +419,18 @@ fn blit_pipeline(
     presenter: &Presenter,
     format: wgpu::TextureFormat,
 ) -> wgpu::RenderPipeline {
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("blit"),
-        bind_group_layouts: &[Some(&presenter.layout)],
-        immediate_size: 0,
-    });
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("blit"),
-        layout: Some(&layout),
-        vertex: wgpu::VertexState {
-            module: &presenter.module,
-            entry_point: Some("vs_fullscreen"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: Default::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &presenter.module,
-            entry_point: Some("fs_blit"),
-            compilation_options: Default::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    })
+    let target = wgpu::ColorTargetState {
+        format,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    };
+    lucent_render::fullscreen_pipeline(
+        device,
+        &presenter.module,
+        &[&presenter.layout],
+        "fs_blit",
+        target,
+    )
 }
 
 impl ApplicationHandler for Runner {

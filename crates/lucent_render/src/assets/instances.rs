@@ -433,27 +433,15 @@ pub(crate) fn sync_instances(
         // `SkinPose` outlives a removed `SkinnedMesh`: it counts only with the skin.
         let pose = pose.filter(|_| skin.is_some());
         let data = meshes.as_deref().and_then(|m| m.get(mesh));
-        let problem = match data {
-            None => Some(RenderError::MissingMesh {
-                entity: format!("{entity}"),
-                mesh: mesh.0,
-            }),
-            Some(_) => transform
-                .validate()
-                .and_then(|()| global.validate())
-                .and_then(|()| material.validate())
-                .and_then(|()| {
-                    let problem = data.and_then(|m| {
-                        lucent_scene::deform::deform_problem(m, skin.zip(pose), weights)
-                    });
-                    problem.map_or(Ok(()), Err)
-                })
-                .err()
-                .map(|reason| RenderError::InvalidComponent {
-                    entity: format!("{entity}"),
-                    reason,
-                }),
-        };
+        let problem = why_not_drawable(
+            entity,
+            mesh,
+            data,
+            transform,
+            global,
+            material,
+            (skin, pose, weights),
+        );
         let (Some(data), None) = (data, &problem) else {
             // Not drawable: forget any earlier record and ask again next frame.
             instances.remove(entity);
@@ -465,43 +453,102 @@ pub(crate) fn sync_instances(
             }
             continue;
         };
-        let bounds = match bounds {
-            Some(b) => b.0,
-            None => lucent_scene::deform::deformed_bounds(data, &global.0, pose, weights),
-        };
-        let skinned = skin.is_some() && data.skin().is_some();
-        let morphed = weights.is_some() && !data.morph_targets().is_empty();
-        let pose_data = (skinned || morphed).then(|| {
-            let matrices = match (skinned, pose) {
-                (true, Some(p)) => p.matrices.as_slice(),
-                _ => &[],
-            };
-            let w = match (morphed, weights) {
-                (true, Some(w)) => w.0.as_slice(),
-                _ => &[],
-            };
-            (matrices, w)
-        });
-        let blended = material.is_blended();
-        let alpha = Alpha::of(material.alpha_mode);
-        let faces = match (blended, material.two_sided) {
-            (false, false) => Faces::Front,
-            (false, true) => Faces::Both,
-            (true, _) => Faces::Front,
-        };
-        let record = InstanceRecord {
-            entity,
-            mesh,
-            key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces)
-                .with_deform(skinned, morphed),
-            texture: super::textures::TextureSet::of(material),
-            blended,
-            two_sided: material.two_sided,
-            bounds,
-            material_slot: 0,
-            pose: None,
-        };
+        let deform = (skin, pose, weights);
+        let (record, pose_data) = record_of(entity, mesh, data, global, material, bounds, deform);
         instances.upsert(record, global, material, pose_data);
     }
     first_error.map_or(Ok(()), Err)
+}
+
+/// The deformation components of an entity: its skin, its pose (only with a skin) and
+/// its morph weights.
+type Deform<'a> = (
+    Option<&'a SkinnedMesh>,
+    Option<&'a SkinPose>,
+    Option<&'a MorphWeights>,
+);
+
+/// Why an entity cannot be drawn this frame (an unknown mesh, an invalid component or
+/// deformation), or `None` when it can.
+fn why_not_drawable(
+    entity: Entity,
+    mesh: MeshHandle,
+    data: Option<&lucent_scene::Mesh>,
+    transform: &Transform,
+    global: &GlobalTransform,
+    material: &Material,
+    (skin, pose, weights): Deform<'_>,
+) -> Option<RenderError> {
+    let Some(data) = data else {
+        return Some(RenderError::MissingMesh {
+            entity: format!("{entity}"),
+            mesh: mesh.0,
+        });
+    };
+    transform
+        .validate()
+        .and_then(|()| global.validate())
+        .and_then(|()| material.validate())
+        .and_then(|()| {
+            let problem = lucent_scene::deform::deform_problem(data, skin.zip(pose), weights);
+            problem.map_or(Ok(()), Err)
+        })
+        .err()
+        .map(|reason| RenderError::InvalidComponent {
+            entity: format!("{entity}"),
+            reason,
+        })
+}
+
+/// An instance's joint matrices and morph weights.
+type PoseData<'a> = (&'a [glam::Mat4], &'a [f32]);
+
+/// The record of a drawable entity and, when it is skinned or morphed, its joint
+/// matrices and morph weights.
+fn record_of<'a>(
+    entity: Entity,
+    mesh: MeshHandle,
+    data: &lucent_scene::Mesh,
+    global: &GlobalTransform,
+    material: &Material,
+    bounds: Option<&WorldBounds>,
+    (skin, pose, weights): Deform<'a>,
+) -> (InstanceRecord, Option<PoseData<'a>>) {
+    let bounds = match bounds {
+        Some(b) => b.0,
+        None => lucent_scene::deform::deformed_bounds(data, &global.0, pose, weights),
+    };
+    let skinned = skin.is_some() && data.skin().is_some();
+    let morphed = weights.is_some() && !data.morph_targets().is_empty();
+    let pose_data = (skinned || morphed).then(|| {
+        let matrices = match (skinned, pose) {
+            (true, Some(p)) => p.matrices.as_slice(),
+            _ => &[],
+        };
+        let w = match (morphed, weights) {
+            (true, Some(w)) => w.0.as_slice(),
+            _ => &[],
+        };
+        (matrices, w)
+    });
+    let blended = material.is_blended();
+    let alpha = Alpha::of(material.alpha_mode);
+    let faces = match (blended, material.two_sided) {
+        (false, false) => Faces::Front,
+        (false, true) => Faces::Both,
+        (true, _) => Faces::Front,
+    };
+    let record = InstanceRecord {
+        entity,
+        mesh,
+        key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces)
+            .with_deform(skinned, morphed),
+        texture: super::textures::TextureSet::of(material),
+        blended,
+        two_sided: material.two_sided,
+        bounds,
+        material_slot: 0,
+        pose: None,
+    };
+    (record, pose_data)
 }

@@ -9,6 +9,7 @@ pub mod array;
 pub mod context;
 pub mod data;
 pub mod formats;
+pub mod fullscreen;
 pub mod readback;
 pub mod shaders;
 pub mod texture;

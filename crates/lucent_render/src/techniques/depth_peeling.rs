@@ -34,7 +34,7 @@ use crate::gpu::{GpuContext, RenderDevice};
 use crate::phase::items::TransparentPhase;
 use crate::phase::record::{PassContext, PassTargets};
 use crate::pipeline::{DrawVariant, Pipelines};
-use crate::schedule::{RenderSet, TechniqueSet, timed};
+use crate::schedule::{RenderSet, TechniqueSet, frame_ok, timed};
 use crate::stats::FrameStats;
 use crate::view::frame::PreparedView;
 use crate::view::target::Target;
@@ -52,7 +52,7 @@ fn add_systems(schedule: &mut Schedule) {
     schedule.add_systems(
         (
             timed!(prepare_depth_peeling).run_if(active),
-            release_depth_peeling.run_if(not(active)),
+            release_depth_peeling.run_if(frame_ok).run_if(not(active)),
         )
             .in_set(TechniqueSet::Prepare),
     );

@@ -21,12 +21,14 @@ use crate::assets::Instances;
 use crate::error::{RenderError, missing};
 use crate::gpu::RenderDevice;
 use crate::gpu::formats::{ACCUM_FORMAT, REVEALAGE_FORMAT};
+use crate::gpu::fullscreen::fullscreen_pipeline;
 use crate::gpu::shaders::OIT_WGSL;
 use crate::gpu::texture::{Attachment, color_attachment};
 use crate::phase::items::{DrawItem, TransparentPhase};
 use crate::phase::record::{PassContext, PassTargets};
+use crate::pipeline::layouts::{layout, texture};
 use crate::pipeline::{DrawVariant, Pipelines};
-use crate::schedule::{RenderSet, TechniqueSet, timed};
+use crate::schedule::{RenderSet, TechniqueSet, frame_ok, timed};
 use crate::stats::FrameStats;
 use crate::view::frame::PreparedView;
 use crate::view::target::Target;
@@ -45,7 +47,9 @@ fn add_systems(schedule: &mut Schedule) {
     schedule.add_systems(
         (
             timed!(prepare_weighted_blended).run_if(active),
-            release_weighted_blended.run_if(not(active)),
+            release_weighted_blended
+                .run_if(frame_ok)
+                .run_if(not(active)),
         )
             .in_set(TechniqueSet::Prepare),
     );
@@ -87,20 +91,8 @@ pub(crate) struct WeightedBlended {
 impl WeightedBlended {
     fn composite_layout(&mut self, device: &wgpu::Device) -> &wgpu::BindGroupLayout {
         self.composite_layout.get_or_insert_with(|| {
-            let texture = |binding| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            };
-            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("oit composite"),
-                entries: &[texture(0), texture(1), texture(2)],
-            })
+            let entries = [texture(0, false), texture(1, false), texture(2, false)];
+            layout(device, "oit composite", &entries)
         })
     }
 
@@ -113,11 +105,6 @@ impl WeightedBlended {
             source: wgpu::ShaderSource::Wgsl(OIT_WGSL.into()),
         });
         let group = self.composite_layout(device);
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("oit composite"),
-            bind_group_layouts: &[Some(group)],
-            immediate_size: 0,
-        });
         let component = |src_factor, dst_factor| wgpu::BlendComponent {
             src_factor,
             dst_factor,
@@ -125,31 +112,12 @@ impl WeightedBlended {
         };
         use wgpu::BlendFactor::{One, OneMinusSrcAlpha, Zero};
         let build = |entry: &str, blend: wgpu::BlendState, write_mask| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_fullscreen"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: Some(blend),
-                        write_mask,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            let target = wgpu::ColorTargetState {
+                format,
+                blend: Some(blend),
+                write_mask,
+            };
+            fullscreen_pipeline(device, &module, &[group], entry, target)
         };
         let pipeline = [
             build(
