@@ -241,6 +241,38 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
     }
 }
 
+/// A bad size is the error whatever the camera, in both renderers: the size is checked
+/// before the camera is read (so the error does not depend on the order of the
+/// prepare systems).
+#[test]
+fn a_bad_size_is_reported_before_a_missing_or_extra_camera() {
+    for backend in backends() {
+        let mut renderer = Renderer::new(gpu(backend));
+        let too_big = renderer.gpu().device.limits().max_texture_dimension_2d + 1;
+        let mut no_camera = World::new();
+        let mut two_cameras = world(SHOWCASE);
+        two_cameras.spawn(lucent_scene::Camera::default());
+        for (w, what) in [
+            (&mut no_camera, "no camera"),
+            (&mut two_cameras, "two cameras"),
+        ] {
+            for (width, height) in [(0, 24), (32, 0), (too_big, 24)] {
+                match renderer.render(w, width, height) {
+                    Err(RenderError::BadSize { .. }) => {}
+                    other => panic!(
+                        "{} {what} {width}×{height}: expected BadSize, got {other:?}",
+                        backend.name()
+                    ),
+                }
+            }
+            assert!(matches!(
+                lucent_reference::render(w, 0, 24),
+                Err(lucent_reference::ExtractError::BadSize { .. })
+            ));
+        }
+    }
+}
+
 #[test]
 fn an_unknown_mesh_is_the_same_error_opaque_or_blended() {
     for backend in backends() {

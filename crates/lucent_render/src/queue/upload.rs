@@ -34,6 +34,9 @@ pub(crate) fn upload_instances(
         list.rebuilt = false;
     }
     let c = list.gpu.flush(&gpu.device, &gpu.queue);
+    // Counted again at submit, after the techniques built theirs; this count stands
+    // for a frame that fails before.
+    stats.pipelines_cached = pipelines.0.built_count();
     stats.bytes_uploaded += a.bytes + b.bytes + c.bytes + d.bytes;
     let reallocated = a.reallocated || b.reallocated || c.reallocated || d.reallocated;
     if reallocated || list.bind_group.is_none() {

@@ -9,8 +9,9 @@
 //! | [`weighted_blended`] | `TechniqueSet::Prepare` | `RenderSet::Transparent` |
 //!
 //! Adding a technique (shadows next) is a module with a [`Technique`] constant and one
-//! line in [`TECHNIQUES`]: the schedule (`graph.rs`) and the renderer's setup
-//! (`Renderer::attach`) each loop over that list, and nowhere else names a technique.
+//! line in [`TECHNIQUES`]: the schedule (`graph.rs`), the renderer's setup
+//! (`Renderer::attach`) and its read-back (`Renderer::read_image`) loop over that list,
+//! and nowhere else names a technique.
 
 use crate::error::RenderError;
 use crate::gpu::GpuContext;

@@ -2,6 +2,7 @@
 //! every later stage reads.
 
 use crate::error::{RenderError, missing};
+use crate::gpu::RenderDevice;
 use crate::gpu::formats::color_format;
 use crate::schedule::FrameClock;
 use crate::stats::FrameStats;
@@ -75,13 +76,25 @@ pub(crate) fn begin_frame(
     clock.0 = std::time::Instant::now();
 }
 
-/// Reads the one camera, checks it, and computes the frame's view.
+/// Reads the one camera, checks it, and computes the frame's view. The requested size
+/// is checked first (as the reference renderer does), so a bad size is `BadSize`
+/// whatever the camera.
 pub(crate) fn prepare_view(
     mut prepared: ResMut<PreparedView>,
     request: Res<FrameRequest>,
+    device: Res<RenderDevice>,
     cameras: Query<&Camera>,
 ) -> Result<(), RenderError> {
     prepared.0 = None;
+    let FrameRequest { width, height } = *request;
+    let max = device.0.device.limits().max_texture_dimension_2d;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(RenderError::BadSize {
+            width,
+            height,
+            reason: format!("each side must lie in 1..={max} on this adapter"),
+        });
+    }
     let count = cameras.iter().len();
     let camera = match cameras.single() {
         Ok(camera) => camera,
@@ -90,8 +103,7 @@ pub(crate) fn prepare_view(
     camera
         .validate()
         .map_err(|reason| RenderError::BadCamera { reason })?;
-    // A zero height is refused by `prepare_target`; the view must not divide by it.
-    let aspect = request.width as f32 / request.height.max(1) as f32;
+    let aspect = width as f32 / height as f32;
     prepared.0 = Some(FrameView {
         camera: camera.view(aspect),
         transparency: camera.transparency,

@@ -120,8 +120,9 @@ impl RenderTarget {
 #[derive(Resource, Default)]
 pub(crate) struct Target(pub Option<RenderTarget>);
 
-/// Keeps the target at the requested size and the view's format and sample count
-/// (reused while they hold), and points the pipeline cache at that format.
+/// Keeps the target at the requested size (checked by `prepare_view`) and the view's
+/// format and sample count (reused while they hold), and points the pipeline cache at
+/// that format.
 pub(crate) fn prepare_target(
     request: Res<FrameRequest>,
     device: Res<RenderDevice>,
@@ -130,14 +131,6 @@ pub(crate) fn prepare_target(
     mut target: ResMut<Target>,
 ) -> Result<(), RenderError> {
     let FrameRequest { width, height } = *request;
-    let max = device.0.device.limits().max_texture_dimension_2d;
-    if width == 0 || height == 0 || width > max || height > max {
-        return Err(RenderError::BadSize {
-            width,
-            height,
-            reason: format!("each side must lie in 1..={max} on this adapter"),
-        });
-    }
     let view = view.get()?;
     let (format, samples) = (view.format, view.samples);
     // Draws prepared for another format regroup on their own: the format is part of
