@@ -1,5 +1,6 @@
 //! Lucent's integration tests, one binary (links once). Modules by area:
 //! - `analytic`: the exact ray–sphere oracle and the convergence of Phong (CPU + GPU);
+//! - `analytic_models`: Blinn-Phong and Cook-Torrance on that sphere against the papers' formulas (CPU + GPU);
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
 //! - `assets`: SPEC §6 — hierarchy, emissive, texture and vertex alpha, mask (GPU);
 //! - `deform`: skinning and morph targets — hand-computed vertices and bounds, GPU vs reference, errors (GPU);
@@ -26,6 +27,7 @@ mod support;
 
 mod accuracy;
 mod analytic;
+mod analytic_models;
 mod assets;
 mod deform;
 mod examples;
