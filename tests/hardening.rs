@@ -361,8 +361,12 @@ fn every_example_scene_parses() {
     assert!(parsed >= 3, "examples/*.ron: found {parsed}");
 }
 
+/// A regression pin, not an accuracy test: the images in `docs/` are what the code
+/// renders today (they were made by the program, so they say nothing about
+/// correctness — `every_docs_scene_matches_the_reference` does). It fails when a change
+/// alters them, so the README never shows a stale picture.
 #[test]
-fn the_images_in_docs_are_what_the_code_renders_now() {
+fn regression_pin_the_images_in_docs_are_what_the_code_renders_now() {
     for name in ["showcase", "glass", "lights"] {
         let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs");
         let expected = image::open(docs.join(format!("{name}.png")))
@@ -405,6 +409,22 @@ fn the_images_in_docs_are_what_the_code_renders_now() {
             "docs/gltf.png is stale against {}: {diff}",
             backend.name()
         );
+    }
+}
+
+/// Each scene whose picture `docs/` shows is also held to SPEC §5 against the reference
+/// (the glTF one, BoxTextured, in `gltf.rs`).
+#[test]
+fn every_docs_scene_matches_the_reference() {
+    for name in ["showcase", "glass", "lights"] {
+        let scene = SceneFile::load(&examples().join(format!("{name}.ron")))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let make = || {
+            let mut w = World::new();
+            scene.spawn(&mut w);
+            w
+        };
+        check_against_reference(&format!("docs-{name}"), make, 200, 150);
     }
 }
 

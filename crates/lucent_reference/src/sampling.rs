@@ -152,10 +152,58 @@ pub fn sample(texture: &Texture, uv: DVec2, ddx: DVec2, ddy: DVec2, rule: LodRul
 mod tests {
     use super::*;
     use glam::Vec2Swizzles;
-    use lucent_scene::Sampler;
+    use lucent_scene::{Filter, Sampler};
 
     fn bilinear(texture: Texture) -> Texture {
         texture.with_sampler(Sampler::BILINEAR)
+    }
+
+    /// SPEC §6's level of detail held on the reference alone, against levels worked by
+    /// hand (the GPU comparisons on Mesa's software GPUs use `MesaFastLog2`, so CI's
+    /// adapters never meet the exact rule). A 4×4 texture whose only white texel is
+    /// (0, 0): its chain holds, at texel (0, 0), 255, then the 2×2 box mean ¼ stored as
+    /// 64, then the 1×1 mean of that level, 64 / 4 = 16. Sampling texel (0, 0)'s centre
+    /// with nearest filtering in a level and linear filtering between levels gives
+    /// `level(⌊λ⌋) + (level(⌊λ⌋ + 1) − level(⌊λ⌋)) · fract(λ)` with `λ = log2 ρ`.
+    #[test]
+    fn the_level_of_detail_is_log2_of_the_footprint_by_hand() {
+        let mut rgba = vec![0u8; 64];
+        rgba[..4].copy_from_slice(&[255; 4]);
+        let sampler = Sampler {
+            min_filter: Filter::Nearest,
+            mag_filter: Filter::Nearest,
+            mipmap_filter: Some(Filter::Linear),
+            ..Sampler::default()
+        };
+        let t = Texture::new("dot", 4, 4, rgba)
+            .unwrap()
+            .with_sampler(sampler);
+        let levels: Vec<f64> = t
+            .levels()
+            .iter()
+            .map(|l| l.rgba[0] as f64 / 255.0)
+            .collect();
+        assert_eq!(levels, [1.0, 64.0 / 255.0, 16.0 / 255.0]);
+        let uv = DVec2::splat(0.125);
+        // A footprint of ρ texels: one pixel spans ρ/4 in UV along x (and y).
+        let at = |rho: f64, rule| {
+            let d = rho / 4.0;
+            sample(&t, uv, DVec2::new(d, 0.0), DVec2::new(0.0, d), rule).x
+        };
+        // ρ = 2.5: λ = log2 2.5 = 1.3219…, between levels 1 and 2.
+        let lambda = 2.5f64.log2();
+        let want = levels[1] + (levels[2] - levels[1]) * (lambda - 1.0);
+        assert!((at(2.5, LodRule::Log2) - want).abs() < 1e-12);
+        // ρ = 1.5: λ = 0.585…, between levels 0 and 1.
+        let lambda = 1.5f64.log2();
+        let want = levels[0] + (levels[1] - levels[0]) * lambda;
+        assert!((at(1.5, LodRule::Log2) - want).abs() < 1e-12);
+        // ρ ≤ 1: magnification, level 0 only.
+        assert_eq!(at(0.8, LodRule::Log2), 1.0);
+        // Mesa's rule differs where ρ² is no power of two: ½ · fastlog2(6.25) =
+        // ½ · (2 + 0.5625) = 1.28125, not 1.3219…
+        let want = levels[1] + (levels[2] - levels[1]) * 0.28125;
+        assert!((at(2.5, LodRule::MesaFastLog2) - want).abs() < 1e-12);
     }
 
     #[test]

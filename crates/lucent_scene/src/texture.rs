@@ -429,6 +429,71 @@ mod tests {
         assert_eq!(srgb.levels()[2].rgba, vec![188, 188, 188, 255]);
     }
 
+    /// Odd and non-square sizes against a box filter written here: each side halves
+    /// rounding down (at least 1); texel (x, y) of the next level is the mean of texels
+    /// (2x, 2y), (2x + 1, 2y), (2x, 2y + 1), (2x + 1, 2y + 1) of the level above, an
+    /// index past the edge taking the last row or column (so a 1-texel side averages
+    /// its texel with itself, and an odd side's last texel is not sampled), in linear
+    /// values for sRGB textures, alpha always linear, then rounded to 8 bits.
+    #[test]
+    fn odd_and_non_square_chains_are_the_box_filter_of_each_level() {
+        fn next(level: &MipLevel, srgb: bool) -> MipLevel {
+            let (w, h) = (level.width as usize, level.height as usize);
+            let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+            let mut rgba = Vec::new();
+            for y in 0..nh {
+                for x in 0..nw {
+                    for c in 0..4 {
+                        let mut sum = 0.0;
+                        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                            let (sx, sy) = ((2 * x + dx).min(w - 1), (2 * y + dy).min(h - 1));
+                            let v = level.rgba[4 * (sy * w + sx) + c] as f64 / 255.0;
+                            sum += if srgb && c < 3 { srgb_to_linear(v) } else { v };
+                        }
+                        let mean = sum / 4.0;
+                        let stored = if srgb && c < 3 {
+                            linear_to_srgb(mean)
+                        } else {
+                            mean
+                        };
+                        rgba.push((stored * 255.0).round() as u8);
+                    }
+                }
+            }
+            MipLevel {
+                width: nw as u32,
+                height: nh as u32,
+                rgba,
+            }
+        }
+        for (w, h) in [(5, 3), (7, 1), (1, 6), (3, 3), (6, 5)] {
+            // Distinct bytes per texel and channel, so a swapped or shifted index shows.
+            let rgba: Vec<u8> = (0..4 * w * h)
+                .map(|i| ((i * 37 + i / 4 * 11) % 256) as u8)
+                .collect();
+            for space in [ColorSpace::Linear, ColorSpace::Srgb] {
+                let t = Texture::with_color_space("t", w, h, rgba.clone(), space).unwrap();
+                let levels = t.levels();
+                let mut want = vec![MipLevel {
+                    width: w,
+                    height: h,
+                    rgba: rgba.clone(),
+                }];
+                while want.last().is_some_and(|l| l.width > 1 || l.height > 1) {
+                    let level = next(want.last().unwrap(), space == ColorSpace::Srgb);
+                    want.push(level);
+                }
+                let sizes: Vec<(u32, u32)> = levels.iter().map(|l| (l.width, l.height)).collect();
+                let want_sizes: Vec<(u32, u32)> =
+                    want.iter().map(|l| (l.width, l.height)).collect();
+                assert_eq!(sizes, want_sizes, "{w}×{h} {space:?}");
+                for (k, (got, want)) in levels.iter().zip(&want).enumerate() {
+                    assert_eq!(got.rgba, want.rgba, "{w}×{h} {space:?} level {k}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn transfer_functions_invert_each_other() {
         for i in 0..=255 {
