@@ -3,7 +3,7 @@
 //! where a pixel can be worked out by hand, against that. Texture sampling is in
 //! `sampling`, glTF's lights in `gltf_lights`; the helpers here serve all three.
 
-use crate::support::accuracy::check_against_reference;
+use crate::support::accuracy::{check_against_reference, check_image};
 use crate::support::{backends, channel_distance, render, rgb, to_u8};
 use bevy_ecs::world::World;
 use glam::{Quat, Vec3};
@@ -161,12 +161,9 @@ fn a_three_level_lit_hierarchy_matches_the_reference_and_follows_its_root() {
             t.rotation = Quat::from_rotation_y(0.7);
         }
         let moved = renderer.render(&mut w, 160, 120).unwrap();
-        let diff = lucent_cli::diff::compare(&expected.rgba, &moved).unwrap();
-        assert!(
-            diff.within_2 >= 0.999,
-            "{}: after turning the root: {diff:?}",
-            backend.name()
-        );
+        let label = format!("hierarchy-root-turned-{}", backend.name());
+        let adapter = &renderer.gpu().adapter.name;
+        check_image(&label, adapter, &expected, &expected.edge_mask(), &moved);
     }
 }
 

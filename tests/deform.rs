@@ -2,7 +2,7 @@
 //! hand, both GPU backends against the reference, posed bounds, bad input and change
 //! detection.
 
-use crate::support::accuracy::check_against_reference;
+use crate::support::accuracy::{check_against_reference, check_image};
 use crate::support::{backends, gpu};
 use bevy_ecs::prelude::*;
 use glam::{DVec3, Mat4, Quat, Vec3};
@@ -312,8 +312,9 @@ fn a_still_skeleton_uploads_nothing_and_a_moved_joint_uploads_its_skin() {
             backend.name()
         );
         let expected = lucent_reference::render(&world, 64, 64).unwrap();
-        let diff = lucent_cli::diff::compare(&expected.rgba, &moved).unwrap();
-        assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
+        let label = format!("skin-elbow-turned-{}", backend.name());
+        let adapter = &renderer.gpu().adapter.name;
+        check_image(&label, adapter, &expected, &expected.edge_mask(), &moved);
     }
 }
 
@@ -396,8 +397,19 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
         matches!(err, Err(RenderError::InvalidComponent { .. })),
         "{err:?}"
     );
+    // Fixed, both renderers draw it again, alike.
     world.get_mut::<MorphWeights>(e).unwrap().0[0] = 0.25;
-    assert!(lucent_reference::render(&world, 32, 32).is_ok());
+    let expected = lucent_reference::render(&world, 32, 32).unwrap();
+    let mut renderer = Renderer::new(gpu(backends()[0]));
+    let image = renderer.render(&mut world, 32, 32).unwrap();
+    let adapter = &renderer.gpu().adapter.name;
+    check_image(
+        "morph-weight-fixed",
+        adapter,
+        &expected,
+        &expected.edge_mask(),
+        &image,
+    );
 }
 
 fn deform_model_at(name: &str, time: f32) -> World {
@@ -501,8 +513,9 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
         world.get_mut::<Transform>(strip).unwrap().translation = Vec3::new(0.2, 0.0, 0.0);
         let image = renderer.render(&mut world, 48, 48).unwrap();
         let expected = lucent_reference::render(&world, 48, 48).unwrap();
-        let diff = lucent_cli::diff::compare(&expected.rgba, &image).unwrap();
-        assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
+        let label = format!("skin-removed-{}", backend.name());
+        let adapter = &renderer.gpu().adapter.name;
+        check_image(&label, adapter, &expected, &expected.edge_mask(), &image);
         let bounds = world.get::<WorldBounds>(strip).unwrap().0;
         assert!(
             (bounds.min - Vec3::new(0.2, -0.25, 0.0))
@@ -525,7 +538,8 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
         });
         let image = renderer.render(&mut world, 48, 48).unwrap();
         let expected = lucent_reference::render(&world, 48, 48).unwrap();
-        let diff = lucent_cli::diff::compare(&expected.rgba, &image).unwrap();
-        assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
+        let label = format!("skin-put-back-{}", backend.name());
+        let adapter = &renderer.gpu().adapter.name;
+        check_image(&label, adapter, &expected, &expected.edge_mask(), &image);
     }
 }

@@ -3,7 +3,7 @@
 //! renders on every backend with something specific checked, several match the
 //! reference (SPEC §5), renders repeat byte for byte, and scene files place models.
 
-use crate::support::accuracy::check_against_reference;
+use crate::support::accuracy::{check_against_reference, check_image};
 use crate::support::{backends, channel_distance, gpu, output_dir, rgb};
 use bevy_ecs::world::World;
 use glam::Vec3;
@@ -300,8 +300,9 @@ fn box_animated_poses_match_the_reference_and_the_gpu_frame_animates() {
             player.seek(1.875);
         }
         let image = renderer.render(&mut world, 96, 72).unwrap();
-        let diff = lucent_cli::diff::compare(&expected.rgba, &image).unwrap();
-        assert!(diff.within_2 >= 0.999, "{}: {diff:?}", backend.name());
+        let label = format!("box-animated-seeked-{}", backend.name());
+        let adapter = &renderer.gpu().adapter.name;
+        check_image(&label, adapter, &expected, &expected.edge_mask(), &image);
         // A player nobody touches poses nothing: the next frame uploads no byte.
         renderer.render(&mut world, 96, 72).unwrap();
         let stats = Renderer::stats(&world);

@@ -254,8 +254,8 @@ fn two_sided_and_one_sided_open_mesh_seen_from_inside() {
                 if two_sided { "two-sided" } else { "one-sided" },
                 shading.name()
             );
-            let reports = check_against_reference(&case, || bowl_world(shading, two_sided), W, H);
-            assert!(!reports.is_empty());
+            // SPEC §5 on every backend (the harness panics otherwise).
+            check_against_reference(&case, || bowl_world(shading, two_sided), W, H);
         }
         // Looking into the bowl: one-sided shows the background through the inside
         // (back faces culled), two-sided shows the lit inside.

@@ -62,8 +62,8 @@ fn a_million_triangles_in_one_mesh() {
         lights: [Directional(direction: (-1.0, -1.0, -1.0), intensity: (1.0, 1.0, 1.0))],
         entities: [(mesh: Sphere(radius: 1.0, sectors: 1000, stacks: 501),
             material: (diffuse: (0.7, 0.7, 0.7), specular: (0.4, 0.4, 0.4), shininess: 30.0))])"#;
-    let reports = check_against_reference("million-triangles", || world(scene), 64, 64);
-    assert!(!reports.is_empty());
+    // SPEC §5 on every backend (the harness panics otherwise).
+    check_against_reference("million-triangles", || world(scene), 64, 64);
     for backend in backends() {
         let mut w = world(scene);
         let mut renderer = Renderer::new(gpu(backend));
