@@ -85,6 +85,13 @@ fn every_sample_renders_on_every_backend_identically_twice() {
                 "{name} on {}: the image is uniform (nothing drawn)",
                 gpu.adapter
             );
+            // And what it drew is what the reference draws (SimpleSparseAccessor's
+            // sparse positions included), not merely something.
+            let rule = lucent_reference::LodRule::for_adapter(&gpu.adapter.name);
+            let expected = lucent_reference::render_with(&model(name), 96, 72, rule)
+                .unwrap_or_else(|e| panic!("{name}: reference: {e}"));
+            let label = format!("gltf-sample-{name}-{}", backend.name());
+            check_image(&label, &gpu.adapter.name, &expected, &expected.edge_mask(), &first);
             assert_eq!(
                 first.as_raw(),
                 render().as_raw(),
