@@ -91,7 +91,13 @@ fn every_sample_renders_on_every_backend_identically_twice() {
             let expected = lucent_reference::render_with(&model(name), 96, 72, rule)
                 .unwrap_or_else(|e| panic!("{name}: reference: {e}"));
             let label = format!("gltf-sample-{name}-{}", backend.name());
-            check_image(&label, &gpu.adapter.name, &expected, &expected.edge_mask(), &first);
+            check_image(
+                &label,
+                &gpu.adapter.name,
+                &expected,
+                &expected.edge_mask(),
+                &first,
+            );
             assert_eq!(
                 first.as_raw(),
                 render().as_raw(),

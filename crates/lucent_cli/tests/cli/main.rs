@@ -152,13 +152,14 @@ fn reference_backend_renders_the_showcase_without_a_gpu() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // The file holds exactly what the reference renderer draws for the showcase.
     let image = image::open(dir.join("s.png")).expect("a PNG").to_rgba8();
-    assert_eq!(image.dimensions(), (160, 120));
-    let distinct: std::collections::HashSet<_> = image.pixels().map(|p| p.0).collect();
+    let showcase = lucent::load_scene(None).expect("the showcase");
+    let expected = lucent::reference::render(&lucent::world_from(&showcase), 160, 120)
+        .expect("the reference renders the showcase");
     assert!(
-        distinct.len() > 50,
-        "the showcase is not blank: {} colours",
-        distinct.len()
+        image == expected.rgba,
+        "lucent render --backend reference wrote something else than the reference draws"
     );
 }
 
@@ -334,7 +335,29 @@ fn render_frames_prints_one_json_object_per_frame() {
             "{backend}: only {timed} of 30 frames have GPU times"
         );
         assert!(stderr.contains("30 frames"), "{backend}: {stderr}");
-        assert!(image::open(dir.join("out.png")).is_ok());
+        // The image is the last frame: the showcase with its camera orbited by 29°,
+        // as the library draws it on the same backend.
+        let image = image::open(dir.join("out.png")).expect("a PNG").to_rgba8();
+        let mut world = lucent::world_from(&lucent::load_scene(Some(&scene)).expect("scene"));
+        for mut camera in world
+            .query::<&mut lucent::scene::Camera>()
+            .iter_mut(&mut world)
+        {
+            *camera = camera.orbited(29.0);
+        }
+        let choice = match backend.as_str() {
+            "vulkan" => lucent::render::BackendChoice::Vulkan,
+            _ => lucent::render::BackendChoice::Gl,
+        };
+        let gpu = lucent::render::GpuContext::new(choice).expect("the backend");
+        let expected = lucent::render::Renderer::new(gpu)
+            .render(&mut world, 64, 48)
+            .expect("renders");
+        let diff = lucent_cli::diff::compare(&expected, &image).expect("same size");
+        assert!(
+            diff.max_channel_diff <= 1,
+            "{backend}: the last frame differs from the showcase orbited by 29°: {diff}"
+        );
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

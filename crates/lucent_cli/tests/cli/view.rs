@@ -162,7 +162,8 @@ fn the_viewer_reloads_a_changed_file_keeps_the_last_good_scene_and_obeys_its_key
     assert!(app.world().resource::<Time>().elapsed() > 4.0 * POLL_SECONDS);
 }
 
-/// The example binaries `cargo test` built beside this test binary.
+/// The example binaries of `lucent` that `cargo test --workspace` builds beside this
+/// test binary (`cargo test -p lucent_cli` alone does not build them).
 fn example(name: &str) -> std::path::PathBuf {
     let exe = std::env::current_exe().expect("the test binary");
     let dir = exe
@@ -186,7 +187,9 @@ fn the_examples_run_headless_from_their_command_line_and_refuse_bad_arguments() 
             .args(["--headless", "out.png", "--frames", "3"])
             .current_dir(&dir)
             .output()
-            .unwrap_or_else(|e| panic!("{name}: {e} (built by `cargo test`)"));
+            .unwrap_or_else(|e| {
+                panic!("{name}: {e} (`cargo test --workspace` builds the examples)")
+            });
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{name}: {stderr}");
         let image = image::open(dir.join("out.png")).expect("a PNG");
