@@ -217,6 +217,28 @@ fn time_and_animation_pose_models_and_are_refused_elsewhere() {
         &dir,
         "render --time",
     );
+    // The file is BoxAnimated posed at 1.875 s, as the library poses and the reference
+    // draws it.
+    let posed = image::open(dir.join("posed.png"))
+        .expect("a PNG")
+        .to_rgba8();
+    let mut world = bevy_ecs::world::World::new();
+    let pose = lucent::gltf_world::Pose {
+        animation: None,
+        time: 1.875,
+    };
+    lucent::gltf_world::model_world(
+        std::path::Path::new(model),
+        &Default::default(),
+        &pose,
+        &mut world,
+    )
+    .expect("BoxAnimated loads");
+    let expected = lucent::reference::render(&world, 32, 24).expect("the reference draws it");
+    assert!(
+        posed == expected.rgba,
+        "render --time 1.875 wrote another image than the model posed at 1.875 s"
+    );
     for args in [
         vec!["render", model, "--animation", "walk", "--out", "x.png"],
         vec!["inspect", model, "--time", "NaN"],
