@@ -72,9 +72,10 @@ pub struct ReferenceImage {
 impl ReferenceImage {
     /// Pixels on a coverage edge, SPEC §5's "silhouette edges", where a GPU's sub-pixel
     /// snapping may decide coverage differently from exact arithmetic: the centre is
-    /// [ambiguous](Self::ambiguous), or an 8-connected neighbour is covered by another
-    /// stack of draws (or the background), or — for flat-shaded draws — by another
-    /// triangle.
+    /// [ambiguous](Self::ambiguous) (within [`raster::AMBIGUITY`] of any triangle's
+    /// edge — so a flat-shaded pixel is exempt only that close to a colour edge, like
+    /// every other model), or an 8-connected neighbour is covered by another stack of
+    /// draws (or the background).
     pub fn edge_mask(&self) -> Vec<bool> {
         let (w, h) = (self.width as i64, self.height as i64);
         let at = |x: i64, y: i64| (y * w + x) as usize;
@@ -93,11 +94,7 @@ impl ReferenceImage {
                             continue;
                         }
                         let j = at(nx, ny);
-                        let other_draw = self.coverage[j] != self.coverage[i];
-                        let other_face = self.entity[i] != 0
-                            && (self.flat[i] || self.flat[j])
-                            && self.triangle[j] != self.triangle[i];
-                        if other_draw || other_face {
+                        if self.coverage[j] != self.coverage[i] {
                             mask[i] = true;
                             break 'neighbours;
                         }
