@@ -281,7 +281,7 @@ fn many_skinned_strips_share_one_instanced_draw_and_each_follows_its_skeleton() 
         }
         w
     };
-    check_against_reference("skinned-strips-instanced", make, 96, 80);
+    check_against_reference("skinned-strips-instanced", make, 288, 240);
     let mut world = make();
     let mut renderer = Renderer::new(gpu(backends()[0]));
     renderer.render(&mut world, 96, 80).unwrap();
@@ -294,8 +294,8 @@ fn a_still_skeleton_uploads_nothing_and_a_moved_joint_uploads_its_skin() {
     for backend in backends() {
         let (mut world, _) = bent_strip(Shading::Phong, 0.5, 5);
         let mut renderer = Renderer::new(gpu(backend));
-        renderer.render(&mut world, 64, 64).unwrap();
-        renderer.render(&mut world, 64, 64).unwrap();
+        renderer.render(&mut world, 160, 160).unwrap();
+        renderer.render(&mut world, 160, 160).unwrap();
         let still = Renderer::stats(&world).bytes_uploaded;
         assert_eq!(still, 0, "{}", backend.name());
         // Turn the elbow: the two joint matrices (128 bytes) and the instance (128
@@ -304,14 +304,14 @@ fn a_still_skeleton_uploads_nothing_and_a_moved_joint_uploads_its_skin() {
         for mut t in q.iter_mut(&mut world) {
             t.rotation = Quat::from_rotation_z(0.9);
         }
-        let moved = renderer.render(&mut world, 64, 64).unwrap();
+        let moved = renderer.render(&mut world, 160, 160).unwrap();
         let stats = Renderer::stats(&world);
         assert!(
             stats.bytes_uploaded > 0 && stats.bytes_uploaded <= 256,
             "{}: {stats:?}",
             backend.name()
         );
-        let expected = lucent_reference::render(&world, 64, 64).unwrap();
+        let expected = lucent_reference::render(&world, 160, 160).unwrap();
         let label = format!("skin-elbow-turned-{}", backend.name());
         let adapter = &renderer.gpu().adapter.name;
         check_image(&label, adapter, &expected, &expected.edge_mask(), &moved);
@@ -376,14 +376,14 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
                 bent_strip(Shading::Flat, 0.5, 3)
             };
             break_it(&mut world, e);
-            match lucent_reference::render(&world, 32, 32).map(|_| "an image") {
+            match lucent_reference::render(&world, 96, 96).map(|_| "an image") {
                 Err(lucent_reference::ExtractError::InvalidComponent { reason, .. }) => {
                     assert!(reason.contains(message), "{reason}")
                 }
                 other => panic!("reference: {other:?}"),
             }
             let mut renderer = Renderer::new(gpu(backend));
-            match renderer.render(&mut world, 32, 32).map(|_| "an image") {
+            match renderer.render(&mut world, 96, 96).map(|_| "an image") {
                 Err(RenderError::InvalidComponent { reason, .. }) => {
                     assert!(reason.contains(message), "{}: {reason}", backend.name())
                 }
@@ -392,16 +392,16 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
         }
     }
     let (mut world, e) = morphed(Shading::Phong, f32::NAN);
-    let err = Renderer::new(gpu(backends()[0])).render(&mut world, 32, 32);
+    let err = Renderer::new(gpu(backends()[0])).render(&mut world, 96, 96);
     assert!(
         matches!(err, Err(RenderError::InvalidComponent { .. })),
         "{err:?}"
     );
     // Fixed, both renderers draw it again, alike.
     world.get_mut::<MorphWeights>(e).unwrap().0[0] = 0.25;
-    let expected = lucent_reference::render(&world, 32, 32).unwrap();
+    let expected = lucent_reference::render(&world, 96, 96).unwrap();
     let mut renderer = Renderer::new(gpu(backends()[0]));
-    let image = renderer.render(&mut world, 32, 32).unwrap();
+    let image = renderer.render(&mut world, 96, 96).unwrap();
     let adapter = &renderer.gpu().adapter.name;
     check_image(
         "morph-weight-fixed",
@@ -436,11 +436,13 @@ fn imported_skinned_and_morphed_models_match_the_reference_while_they_animate() 
     }
     for t in [0.0, 0.4, 0.9] {
         for name in ["SkinnedStrip.gltf", "MorphQuad.gltf", "Tentacle.gltf"] {
+            // The tentacle is thin: drawn small, nearly all of it is edge.
+            let scale = if name == "Tentacle.gltf" { 8 } else { 1 };
             check_against_reference(
                 &format!("gltf-{name}-{t}"),
                 || deform_model_at(name, t),
-                96,
-                72,
+                96 * scale,
+                72 * scale,
             );
         }
     }
@@ -486,11 +488,11 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
         // A despawned joint: both renderers refuse the skinned entity, naming the joint.
         let (mut world, strip) = bent_strip(Shading::Phong, 0.5, 5);
         let mut renderer = Renderer::new(gpu(backend));
-        renderer.render(&mut world, 48, 48).unwrap();
+        renderer.render(&mut world, 144, 144).unwrap();
         let elbow = world.get::<SkinnedMesh>(strip).unwrap().joints[1];
         world.despawn(elbow);
         let needle = "does not exist or has no Transform";
-        match renderer.render(&mut world, 48, 48) {
+        match renderer.render(&mut world, 144, 144) {
             Err(RenderError::InvalidComponent { reason, .. }) => {
                 assert!(reason.contains(needle), "{}: {reason}", backend.name())
             }
@@ -501,7 +503,7 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
                 world.get::<lucent_scene::SkinPose>(strip)
             ),
         }
-        match lucent_reference::render(&world, 48, 48).map(|_| "an image") {
+        match lucent_reference::render(&world, 144, 144).map(|_| "an image") {
             Err(lucent_reference::ExtractError::InvalidComponent { reason, .. }) => {
                 assert!(reason.contains(needle), "{reason}")
             }
@@ -511,8 +513,8 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
         // its bounds follow (a stale skinned box would cull it).
         world.entity_mut(strip).remove::<SkinnedMesh>();
         world.get_mut::<Transform>(strip).unwrap().translation = Vec3::new(0.2, 0.0, 0.0);
-        let image = renderer.render(&mut world, 48, 48).unwrap();
-        let expected = lucent_reference::render(&world, 48, 48).unwrap();
+        let image = renderer.render(&mut world, 144, 144).unwrap();
+        let expected = lucent_reference::render(&world, 144, 144).unwrap();
         let label = format!("skin-removed-{}", backend.name());
         let adapter = &renderer.gpu().adapter.name;
         check_image(&label, adapter, &expected, &expected.edge_mask(), &image);
@@ -536,8 +538,8 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
             joints: vec![root, elbow],
             inverse_bind_matrices: Arc::from([Mat4::IDENTITY, Mat4::from_translation(-Vec3::X)]),
         });
-        let image = renderer.render(&mut world, 48, 48).unwrap();
-        let expected = lucent_reference::render(&world, 48, 48).unwrap();
+        let image = renderer.render(&mut world, 144, 144).unwrap();
+        let expected = lucent_reference::render(&world, 144, 144).unwrap();
         let label = format!("skin-put-back-{}", backend.name());
         let adapter = &renderer.gpu().adapter.name;
         check_image(&label, adapter, &expected, &expected.edge_mask(), &image);

@@ -2,7 +2,9 @@
 //! two-sided lighting, Blinn-Phong, Cook-Torrance and unlit — each against the CPU
 //! reference (SPEC §5) on every backend, plus pixels worked out by hand.
 
-use crate::support::accuracy::{check_against_reference, check_all_shadings};
+use crate::support::accuracy::{
+    MAX_EDGE_SHARE, check_against_reference, check_against_reference_with, check_all_shadings,
+};
 use crate::support::{channel_distance, render_each, rgb, to_u8};
 use bevy_ecs::world::World;
 use glam::{DVec3, Vec3};
@@ -254,8 +256,12 @@ fn two_sided_and_one_sided_open_mesh_seen_from_inside() {
                 if two_sided { "two-sided" } else { "one-sided" },
                 shading.name()
             );
-            // SPEC §5 on every backend (the harness panics otherwise).
-            check_against_reference(&case, || bowl_world(shading, two_sided), W, H);
+            // SPEC §5 on every backend (the harness panics otherwise). Seen from inside,
+            // the one-sided bowl shows only a sliver of its rim (about 100 pixels, all of
+            // them edge at any size), so its edge cap is lifted; the two-sided one is
+            // held to the cap.
+            let cap = if two_sided { MAX_EDGE_SHARE } else { 1.0 };
+            check_against_reference_with(&case, || bowl_world(shading, two_sided), W, H, cap);
         }
         // Looking into the bowl: one-sided shows the background through the inside
         // (back faces culled), two-sided shows the lit inside.

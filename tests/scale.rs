@@ -2,7 +2,7 @@
 //! them (GPU, every backend). The scenes are `lucent_cli::scale::ScaleScene`, the scene of
 //! `lucent bench scale` and of the Bevy anchor.
 
-use crate::support::accuracy::check_against_reference;
+use crate::support::accuracy::{check_against_reference, check_against_reference_with};
 use crate::support::{backends, gpu, world};
 use bevy_ecs::prelude::*;
 use lucent_cli::scale::ScaleScene;
@@ -188,7 +188,7 @@ fn culling_keeps_everything_that_shows() {
             stats.entities_culled > 300 && stats.entities_visible > 50,
             "{case}: the view must cut the grid: {stats:?}"
         );
-        check_against_reference(&format!("scale-culled-{case}"), make, 96, 54);
+        check_against_reference(&format!("scale-culled-{case}"), make, 576, 324);
     }
 }
 
@@ -279,12 +279,17 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
         assert_eq!(off_edge, 0, "{}: {diff}", backend.name());
         assert!(diff.within_2 > 0.99, "{}: {diff}", backend.name());
     }
-    // And at a depth where SPEC §5 holds in full.
-    check_against_reference(
+    // And at a depth where SPEC §5 holds in full. Not within the harness's edge cap:
+    // every pixel of the grid looks through about ten blended cube faces, and some
+    // face's edge passes within a pixel of nearly every pixel (98 % of the covered ones
+    // at 256 × 144, and as much at any size, since the faces scale with the image), so
+    // the mask is allowed to cover it; what is off it (2 %) holds SPEC §5 in full.
+    check_against_reference_with(
         "scale-1k-blended",
         || ScaleScene::new(1000, 1.0).world(),
         256,
         144,
+        1.0,
     );
 }
 

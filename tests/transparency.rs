@@ -230,8 +230,9 @@ fn two_hundred_random_quads_match_the_reference_and_a_direct_composite() {
         mismatches, 0,
         "reference vs direct composite: pixels differ"
     );
-    // Every GPU against the reference, SPEC §5.
-    check_against_reference("random-quads", make, n, n);
+    // Every GPU against the reference, SPEC §5, drawn larger: at 128² the 200 quads'
+    // edges touch 88 % of the pixels (56 % at 384²).
+    check_against_reference("random-quads", make, 8 * n, 8 * n);
 }
 
 #[test]

@@ -84,8 +84,8 @@ fn the_exact_per_fragment_answer_is_order_independent_and_catches_intersecting_q
             + &quad(1.0, -0.4, (0.1, 0.3, 0.95), Some(0.4))),
         "SortedBackToFront",
     );
-    let exact = render_exact(&world(&stacked), 48, 48, LodRule::Log2).unwrap();
-    for (adapter, image) in render_each(&stacked, 48, 48) {
+    let exact = render_exact(&world(&stacked), 144, 144, LodRule::Log2).unwrap();
+    for (adapter, image) in render_each(&stacked, 144, 144) {
         crate::support::accuracy::check_exact("stacked-exact", &adapter, &exact, &image);
     }
     // An X of two quads through the origin (turned ±30° about Y), red and blue, α = ½,

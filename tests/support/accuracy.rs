@@ -36,6 +36,10 @@ pub fn check_all_shadings(
 pub const WITHIN: u8 = 2;
 pub const MIN_SHARE_WITHIN: f64 = 0.999;
 pub const MAX_OFF_EDGE: u8 = 8;
+/// The most of the covered pixels the edge mask may exempt: past it a comparison holds
+/// too little (a scene of sub-pixel objects is nearly all "edge"), and the case must be
+/// drawn larger.
+pub const MAX_EDGE_SHARE: f64 = 0.30;
 
 /// The measured agreement of one GPU image with the reference.
 #[derive(Debug)]
@@ -47,6 +51,11 @@ pub struct Report {
     pub covered_within_2: f64,
     /// Pixels the reference covers.
     pub covered: usize,
+    /// Share of the covered pixels off the edge mask whose every channel is within
+    /// 2/255 (held to SPEC §5's 99.9 %, so the background cannot carry the share).
+    pub covered_off_edge_within_2: f64,
+    /// Share of the covered pixels that the edge mask exempts.
+    pub edge_share: f64,
     /// Pixels more than 8/255 away that are not on a coverage edge.
     pub off_edge_outliers: usize,
     /// Pixels more than 8/255 away on coverage edges (allowed).
@@ -59,11 +68,13 @@ impl std::fmt::Display for Report {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{}: {}; covered pixels within 2/255 {:.3}% of {}; >8/255 off edges: {}, on edges: {}",
+            "{}: {}; covered pixels within 2/255 {:.3}% of {} ({:.3}% off edges; {:.1}% are edges); >8/255 off edges: {}, on edges: {}",
             self.case,
             self.diff,
             self.covered_within_2 * 100.0,
             self.covered,
+            self.covered_off_edge_within_2 * 100.0,
+            self.edge_share * 100.0,
             self.off_edge_outliers,
             self.edge_outliers
         )?;
@@ -84,6 +95,19 @@ pub fn check_against_reference(
     make_world: impl Fn() -> World,
     width: u32,
     height: u32,
+) -> Vec<Report> {
+    check_against_reference_with(case, make_world, width, height, MAX_EDGE_SHARE)
+}
+
+/// [`check_against_reference`] for a scene whose edge mask must exempt more than
+/// [`MAX_EDGE_SHARE`] of the covered pixels at any practical size (sub-pixel triangles,
+/// a deep stack of blended layers, a sliver); the caller says why in a comment.
+pub fn check_against_reference_with(
+    case: &str,
+    make_world: impl Fn() -> World,
+    width: u32,
+    height: u32,
+    max_edge_share: f64,
 ) -> Vec<Report> {
     let reference_world = make_world();
     let mut references = std::collections::HashMap::new();
@@ -107,7 +131,8 @@ pub fn check_against_reference(
         // No NaN or infinity in anything the renderer computed on the CPU.
         let non_finite = Renderer::non_finite_cpu_values(&world);
         assert_eq!(non_finite, 0, "{label}: non-finite CPU values");
-        let report = check_image(&label, &gpu.adapter.name, expected, edges, &actual);
+        let adapter = &gpu.adapter.name;
+        let report = check_image_with(&label, adapter, expected, edges, &actual, max_edge_share);
         reports.push(report);
     }
     reports
@@ -123,18 +148,41 @@ pub fn check_image(
     edges: &[bool],
     actual: &image::RgbaImage,
 ) -> Report {
+    check_image_with(label, adapter, expected, edges, actual, MAX_EDGE_SHARE)
+}
+
+/// [`check_image`] with the edge mask allowed to exempt up to `max_edge_share` of the
+/// covered pixels (see [`check_against_reference_with`]).
+pub fn check_image_with(
+    label: &str,
+    adapter: &str,
+    expected: &lucent_reference::ReferenceImage,
+    edges: &[bool],
+    actual: &image::RgbaImage,
+    max_edge_share: f64,
+) -> Report {
     let width = expected.rgba.width();
     let diff = compare(&expected.rgba, actual).unwrap_or_else(|e| panic!("{label}: {e}"));
     let per_pixel = pixel_differences(&expected.rgba, actual);
     let (mut off_edge, mut on_edge) = (0, 0);
     let (mut covered, mut covered_within) = (0usize, 0usize);
-    for (d, &draw) in per_pixel.iter().zip(&expected.entity) {
+    let (mut covered_edge, mut off_edge_within) = (0usize, 0usize);
+    for ((d, &draw), &edge) in per_pixel.iter().zip(&expected.entity).zip(edges) {
         if draw != 0 {
             covered += 1;
             covered_within += (*d <= WITHIN) as usize;
+            covered_edge += edge as usize;
+            off_edge_within += (!edge && *d <= WITHIN) as usize;
         }
     }
     let covered_within_2 = covered_within as f64 / covered.max(1) as f64;
+    let off_edge_covered = covered - covered_edge;
+    let covered_off_edge_within_2 = if off_edge_covered == 0 {
+        1.0
+    } else {
+        off_edge_within as f64 / off_edge_covered as f64
+    };
+    let edge_share = covered_edge as f64 / covered.max(1) as f64;
     let mut worst = Vec::new();
     for (i, (d, &edge)) in per_pixel.iter().zip(edges).enumerate() {
         if *d > MAX_OFF_EDGE {
@@ -159,14 +207,21 @@ pub fn check_image(
         diff,
         covered_within_2,
         covered,
+        covered_off_edge_within_2,
+        edge_share,
         off_edge_outliers: off_edge,
         edge_outliers: on_edge,
         worst,
     };
     eprintln!("{report}");
-    // SPEC §5's share is over all pixels; the covered share is reported beside it
-    // (coverage-edge pixels weigh more there, so it is not held to 99.9 %).
-    if diff.within_2 < MIN_SHARE_WITHIN || off_edge > 0 {
+    // SPEC §5's share over all pixels, the same share over the covered pixels off the
+    // edge mask (so a small object on a large background cannot pass on the background),
+    // no off-edge outlier, and an edge mask that leaves most of the object to check.
+    let failed = diff.within_2 < MIN_SHARE_WITHIN
+        || covered_off_edge_within_2 < MIN_SHARE_WITHIN
+        || off_edge > 0
+        || edge_share > max_edge_share;
+    if failed {
         let dir = output_dir(label);
         let paths = [
             dir.join("actual.png"),
@@ -182,8 +237,9 @@ pub fn check_image(
             lucent::write_png(image, path).unwrap_or_else(|e| panic!("{e}"));
         }
         panic!(
-            "{report}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 and no pixel > {MAX_OFF_EDGE}/255 off edges.\nwrote {}\n      {}\n      {}",
+            "{report}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 (of all pixels and of the covered ones off edges) and no pixel > {MAX_OFF_EDGE}/255 off edges; the edge mask may exempt at most {:.0}% of the covered pixels.\nwrote {}\n      {}\n      {}",
             MIN_SHARE_WITHIN * 100.0,
+            max_edge_share * 100.0,
             paths[0].display(),
             paths[1].display(),
             paths[2].display()
