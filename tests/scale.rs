@@ -2,7 +2,9 @@
 //! them (GPU, every backend). The scenes are `lucent_cli::scale::ScaleScene`, the scene of
 //! `lucent bench scale` and of the Bevy anchor.
 
-use crate::support::accuracy::{check_against_reference, check_against_reference_with};
+use crate::support::accuracy::{
+    check_against_reference, check_against_reference_with, check_image_with,
+};
 use crate::support::{backends, gpu, world};
 use bevy_ecs::prelude::*;
 use lucent_cli::scale::ScaleScene;
@@ -255,29 +257,22 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
             backend.name()
         );
     }
-    // The 10 000-cube order against the reference. Up to ~40 layers stack per pixel
-    // here and every blend rounds to 8 bits; llvmpipe's blender rounds a little
-    // differently from the reference's model, so SPEC §5's 99.9 % within 2/255 is out of
-    // reach at this depth (measured 99.6 %). Its other clause holds and is what a wrong
-    // order breaks: no pixel further than 8/255 away except on coverage edges.
-    let expected = lucent_reference::render(&scene.world(), 96, 54).unwrap();
+    // The 10 000-cube order against the reference, drawn where a cube spans about three
+    // pixels (at 96 × 54 it spans 0.6 and nearly every pixel was exempt): SPEC §5 in full
+    // (measured 99.904 % within 2/255, no pixel past 8/255 off the edges). Up to ~40
+    // blended faces stack per pixel, so some face's edge passes near almost every pixel
+    // (99 % of the covered ones, at any size): the edge cap is lifted, the rest holds.
+    let (w, h) = (480, 270);
+    let expected = lucent_reference::render(&scene.world(), w, h).unwrap();
     let edges = expected.edge_mask();
     for backend in backends() {
-        let mut w = scene.world();
-        let actual = Renderer::new(gpu(backend)).render(&mut w, 96, 54).unwrap();
-        let differences = lucent_cli::diff::pixel_differences(&expected.rgba, &actual);
-        let off_edge = differences
-            .iter()
-            .zip(&edges)
-            .filter(|&(&d, &edge)| d > 8 && !edge)
-            .count();
-        let diff = lucent_cli::diff::compare(&expected.rgba, &actual).unwrap();
-        eprintln!(
-            "10k blended vs reference on {}: {diff}; off-edge > 8/255: {off_edge}",
-            backend.name()
-        );
-        assert_eq!(off_edge, 0, "{}: {diff}", backend.name());
-        assert!(diff.within_2 > 0.99, "{}: {diff}", backend.name());
+        let mut world = scene.world();
+        let actual = Renderer::new(gpu(backend))
+            .render(&mut world, w, h)
+            .unwrap();
+        let label = format!("scale-10k-blended-{}", backend.name());
+        let adapter = &gpu(backend).adapter.name;
+        check_image_with(&label, adapter, &expected, &edges, &actual, 1.0);
     }
     // And at a depth where SPEC §5 holds in full. Not within the harness's edge cap:
     // every pixel of the grid looks through about ten blended cube faces, and some
