@@ -477,21 +477,17 @@ fn world_matrix(
     Ok(model)
 }
 
-/// SPEC §4's order: every opaque draw first — here grouped by shading and sidedness,
-/// then front to back, as the GPU's opaque phase does (only exact coplanar overlaps
-/// could tell) — then every blended draw back to front by view depth with ties broken
-/// by entity, or in entity (submission) order for the other modes (`Unsorted`, and
-/// those that order per triangle or per fragment).
+/// SPEC §4's order, by its own rule rather than the GPU's: every opaque draw first, in
+/// entity (submission) order — the depth test makes their order invisible except where
+/// opaque surfaces coincide exactly, so the GPU may group and sort them as it likes —,
+/// then every blended draw back to front by view depth with ties broken by entity, or
+/// in entity order for the other modes (`Unsorted`, and those that order per triangle
+/// or per fragment).
 pub fn order_draws(draws: &mut [DrawF64], mode: TransparencyMode) {
     draws.sort_by(|a, b| {
         let phase = a.material.blend.is_some().cmp(&b.material.blend.is_some());
         let within = if a.material.blend.is_none() {
-            a.material
-                .shading
-                .cmp(&b.material.shading)
-                .then(a.material.two_sided.cmp(&b.material.two_sided))
-                .then(a.depth.total_cmp(&b.depth))
-                .then(a.entity.cmp(&b.entity))
+            a.entity.cmp(&b.entity)
         } else {
             match mode {
                 TransparencyMode::SortedBackToFront => {
