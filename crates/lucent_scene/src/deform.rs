@@ -275,3 +275,91 @@ pub fn entity_bounds(
         mesh.bounds().transformed(&global.0)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Quat;
+
+    /// A triangle (0,0,0), (2,0,0), (1,1,0): vertex 0 on joint 0, vertex 1 on joint 1,
+    /// vertex 2 half on each; one morph target moving them by (0,0,1), (0,0,−2),
+    /// (½,0,0).
+    fn triangle() -> Mesh {
+        let positions = vec![
+            Vec3::ZERO,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+        ];
+        Mesh::new("t", positions, vec![Vec3::Z; 3], vec![0, 1, 2])
+            .unwrap()
+            .with_skin(
+                vec![[0, 0, 0, 0], [1, 0, 0, 0], [0, 1, 0, 0]],
+                vec![
+                    [1.0, 0.0, 0.0, 0.0],
+                    [1.0, 0.0, 0.0, 0.0],
+                    [0.5, 0.5, 0.0, 0.0],
+                ],
+            )
+            .unwrap()
+            .with_morph_targets(vec![(
+                vec![Vec3::Z, Vec3::new(0.0, 0.0, -2.0), Vec3::new(0.5, 0.0, 0.0)],
+                None,
+            )])
+            .unwrap()
+    }
+
+    fn assert_box(got: Aabb, min: Vec3, max: Vec3) {
+        assert!(
+            (got.min - min).abs().max_element() < 1e-6
+                && (got.max - max).abs().max_element() < 1e-6,
+            "{got:?}, worked by hand: {min} … {max}"
+        );
+    }
+
+    /// The posed bounds the sort key and culling use, worked by hand for a pose and a
+    /// negative morph weight: joint 0's vertex box [(0,0), (1,1)] moved up by 3, joint
+    /// 1's box [(1,0), (2,1)] turned 90° about Z to x ∈ [−1, 0], y ∈ [1, 2], each first
+    /// grown by the weighted offsets.
+    #[test]
+    fn posed_bounds_are_each_joints_grown_box_under_its_matrix() {
+        let mesh = triangle();
+        let pose = SkinPose {
+            matrices: vec![
+                Mat4::from_translation(Vec3::new(0.0, 3.0, 0.0)),
+                Mat4::from_quat(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)),
+            ],
+            problem: None,
+        };
+        let global = Mat4::from_scale(Vec3::splat(2.0));
+        // No morph weights: the union of the two moved boxes (the entity's own transform
+        // is ignored for a skinned mesh).
+        let bounds = deformed_bounds(&mesh, &global, Some(&pose), None);
+        assert_box(bounds, Vec3::new(-1.0, 1.0, 0.0), Vec3::new(1.0, 4.0, 0.0));
+        // Weight −½: the offsets' box [(0,0,−2), (½,0,1)] times −½ is
+        // [(−¼,0,−½), (0,0,1)], added to each joint's box before its matrix.
+        let weights = MorphWeights(vec![-0.5]);
+        let bounds = deformed_bounds(&mesh, &global, Some(&pose), Some(&weights));
+        assert_box(
+            bounds,
+            Vec3::new(-1.0, 0.75, -0.5),
+            Vec3::new(1.0, 4.0, 1.0),
+        );
+        // Every vertex as deformed lies inside: (0, 3, −½), (0, 2, 1), and vertex 2,
+        // ½·(¾, 4, 0) + ½·(−1, ¾, 0).
+        let points = [
+            Vec3::new(0.0, 3.0, -0.5),
+            Vec3::new(0.0, 2.0, 1.0),
+            Vec3::new(-0.125, 2.375, 0.0),
+        ];
+        for p in points {
+            assert!(
+                p.cmpge(bounds.min).all() && p.cmple(bounds.max).all(),
+                "{p}"
+            );
+        }
+        // Unskinned, only morphed: the mesh's box [(0,0,0), (2,1,0)] grown the same way,
+        // then under the entity's transform (scale 2).
+        let bounds = deformed_bounds(&mesh, &global, None, Some(&weights));
+        assert_box(bounds, Vec3::new(-0.5, 0.0, -1.0), Vec3::new(4.0, 2.0, 2.0));
+    }
+}
