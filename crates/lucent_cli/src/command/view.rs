@@ -22,18 +22,32 @@ pub(crate) struct ViewArgs {
     /// Window height in pixels.
     #[arg(long, default_value_t = 640)]
     height: u32,
+    /// Write the last frame, as read back from the window, to this PNG when the window
+    /// closes (with --frames: a scripted screenshot).
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
 }
 
 pub(crate) fn run(args: ViewArgs) -> Result<(), Failure> {
     let choice = args.backend.gpu("lucent view")?;
+    if let Some(path) = &args.screenshot {
+        lucent::require_png(path).map_err(Failure::input)?;
+    }
     let mut app = lucent_cli::viewer::viewer(&args.path).map_err(Failure::input)?;
     app.set_size(args.width, args.height)
         .map_err(Failure::input)?;
     app.set_backend(choice)
         .set_frame_limit(args.frames)
-        .set_vsync(!args.no_vsync);
+        .set_vsync(!args.no_vsync)
+        .set_window_screenshots(args.screenshot.is_some());
     match app.run() {
-        Ok(_) => Ok(()),
+        Ok(app) => match (&args.screenshot, app.window_screenshot()) {
+            (Some(path), Some(image)) => lucent::write_png(image, path).map_err(Failure::input),
+            (Some(_), None) => Err(Failure::other(
+                "the window's surface cannot be read back on this adapter; no screenshot written",
+            )),
+            (None, _) => Ok(()),
+        },
         Err(lucent::app::AppError::NoWindow(reason)) => Err(Failure::input(format!(
             "cannot open a window: {reason} (`lucent view` needs a display; render headless with `lucent render {} --out out.png`)",
             args.path.display()

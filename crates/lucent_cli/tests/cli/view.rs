@@ -11,7 +11,12 @@ use std::process::Command;
 fn view_opens_a_window_under_xvfb_and_fails_clearly_without_one() {
     let showcase = showcase_path();
     let showcase = showcase.to_str().unwrap();
+    let dir = scratch("view-errors");
     for backend in gpu_backends() {
+        // wgpu's GL surfaces cannot be copied from, so only Vulkan's window is read back;
+        // on GL the run must still open, draw 12 frames and close cleanly.
+        let readable = backend == "vulkan";
+        let shot = dir.join(format!("shot-{backend}.png"));
         let out = Command::new("xvfb-run")
             .args([
                 "-a",
@@ -25,15 +30,45 @@ fn view_opens_a_window_under_xvfb_and_fails_clearly_without_one() {
                 "--frames",
                 "12",
                 "--no-vsync",
+                "--width",
+                "160",
+                "--height",
+                "120",
                 "--backend",
                 &backend,
             ])
+            .args(
+                readable
+                    .then_some(["--screenshot", shot.to_str().unwrap()])
+                    .into_iter()
+                    .flatten(),
+            )
             .output()
             .unwrap_or_else(|e| panic!("xvfb-run: {e} (install xvfb and xauth; .ci/run does)"));
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{backend}: {stderr}");
+        if !readable {
+            continue;
+        }
+        // What the window showed is the showcase as the library draws it offscreen at
+        // the window's size (nobody touched the orbit camera).
+        let image = image::open(&shot).expect("a screenshot").to_rgba8();
+        let mut world =
+            lucent::world_from(&lucent::load_scene(Some(&showcase_path())).expect("scene"));
+        let choice = match backend.as_str() {
+            "vulkan" => lucent::render::BackendChoice::Vulkan,
+            _ => lucent::render::BackendChoice::Gl,
+        };
+        let gpu = lucent::render::GpuContext::new(choice).expect("the backend");
+        let expected = lucent::render::Renderer::new(gpu)
+            .render(&mut world, image.width(), image.height())
+            .expect("renders");
+        let diff = lucent_cli::diff::compare(&expected, &image).expect("same size");
+        assert!(
+            diff.max_channel_diff <= 1,
+            "{backend}: the window showed something else than the showcase: {diff}"
+        );
     }
-    let dir = scratch("view-errors");
     // No display: exit 2 with a message that says so and suggests headless rendering.
     let out = Command::new(env!("CARGO_BIN_EXE_lucent"))
         .args(["view", showcase])
