@@ -7,6 +7,18 @@ use lucent::scene::{Camera, Material, Shading, TransparencyMode};
 use lucent_cli::viewer::{POLL_SECONDS, Viewer, viewer};
 use std::process::Command;
 
+// The examples' scenes, as the example binaries build them.
+#[path = "../../../lucent/examples/shared/flat_shaded_cube.rs"]
+mod flat_shaded_cube;
+#[path = "../../../lucent/examples/shared/game.rs"]
+mod game;
+#[path = "../../../lucent/examples/shared/gouraud_vs_phong.rs"]
+mod gouraud_vs_phong;
+#[path = "../../../lucent/examples/shared/lights.rs"]
+mod lights;
+#[path = "../../../lucent/examples/shared/transparency.rs"]
+mod transparency;
+
 #[test]
 fn view_opens_a_window_under_xvfb_and_fails_clearly_without_one() {
     let showcase = showcase_path();
@@ -211,13 +223,16 @@ fn example(name: &str) -> std::path::PathBuf {
 #[test]
 fn the_examples_run_headless_from_their_command_line_and_refuse_bad_arguments() {
     let dir = scratch("examples-cli");
-    for name in [
-        "flat_shaded_cube",
-        "gouraud_vs_phong",
-        "transparency",
-        "lights",
-        "game",
-    ] {
+    let builds: [(&str, fn(&mut lucent::app::App)); 5] = [
+        ("flat_shaded_cube", flat_shaded_cube::build),
+        ("gouraud_vs_phong", gouraud_vs_phong::build),
+        ("transparency", transparency::build),
+        ("lights", |app| {
+            lights::build(app).expect("the lights scene")
+        }),
+        ("game", game::build),
+    ];
+    for (name, build) in builds {
         let out = Command::new(example(name))
             .args(["--headless", "out.png", "--frames", "3"])
             .current_dir(&dir)
@@ -227,8 +242,17 @@ fn the_examples_run_headless_from_their_command_line_and_refuse_bad_arguments() 
             });
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(0), "{name}: {stderr}");
-        let image = image::open(dir.join("out.png")).expect("a PNG");
-        assert!(image.width() > 0, "{name}");
+        // The file is the example's third headless frame, as the library draws it.
+        let image = image::open(dir.join("out.png")).expect("a PNG").to_rgba8();
+        let mut app = lucent::app::App::new();
+        app.set_size(image.width(), image.height()).expect("a size");
+        build(&mut app);
+        let expected = app.run_headless(3).expect("renders headless");
+        let diff = lucent_cli::diff::compare(&expected, &image).expect("same size");
+        assert!(
+            diff.max_channel_diff <= 1,
+            "{name}: the binary's frame differs from the library's: {diff}"
+        );
         std::fs::remove_file(dir.join("out.png")).unwrap();
     }
     for args in [
