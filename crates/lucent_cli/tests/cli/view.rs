@@ -223,7 +223,8 @@ fn example(name: &str) -> std::path::PathBuf {
 #[test]
 fn the_examples_run_headless_from_their_command_line_and_refuse_bad_arguments() {
     let dir = scratch("examples-cli");
-    let builds: [(&str, fn(&mut lucent::app::App)); 5] = [
+    type Build = fn(&mut lucent::app::App);
+    let builds: [(&str, Build); 5] = [
         ("flat_shaded_cube", flat_shaded_cube::build),
         ("gouraud_vs_phong", gouraud_vs_phong::build),
         ("transparency", transparency::build),
