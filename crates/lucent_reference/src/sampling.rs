@@ -200,6 +200,11 @@ mod tests {
         assert!((at(1.5, LodRule::Log2) - want).abs() < 1e-12);
         // ρ ≤ 1: magnification, level 0 only.
         assert_eq!(at(0.8, LodRule::Log2), 1.0);
+        // An anisotropic footprint takes the larger side: 2.5 texels across, 1.5 down.
+        let (dx, dy) = (DVec2::new(2.5 / 4.0, 0.0), DVec2::new(0.0, 1.5 / 4.0));
+        let lambda = 2.5f64.log2();
+        let want = levels[1] + (levels[2] - levels[1]) * (lambda - 1.0);
+        assert!((sample(&t, uv, dx, dy, LodRule::Log2).x - want).abs() < 1e-12);
         // Mesa's rule differs where ρ² is no power of two: ½ · fastlog2(6.25) =
         // ½ · (2 + 0.5625) = 1.28125, not 1.3219…
         let want = levels[1] + (levels[2] - levels[1]) * 0.28125;
