@@ -1,6 +1,7 @@
 //! `camera.msaa: 4`: multisampled edges on the GPU, interiors as with one sample
 //! (within 1/255 under blending) (and as the reference, which samples pixel centres) — on every backend.
 
+use crate::support::accuracy::check_image;
 use crate::support::{backends, gpu, world};
 use lucent_render::Renderer;
 
@@ -130,5 +131,38 @@ fn bad_sample_counts_and_msaa_with_the_per_fragment_modes_are_scene_errors() {
         let text = format!("Scene(camera: ({camera}), entities: [])");
         let err = lucent_scene::SceneFile::parse(&text, "msaa.ron").unwrap_err();
         assert!(err.to_string().contains(needle), "{camera}: {err}");
+    }
+}
+
+/// The multisampled image, edges included, against the reference sampled at wgpu's
+/// four standard positions and resolved as the GPU resolves (each sample blended in
+/// 8 bits, the four averaged): SPEC §5 with only the pixels where a sample lies within
+/// 1/64 px of an edge exempt — the silhouette pixels that blend their samples are held
+/// too, where the test above could only count them.
+#[test]
+fn msaa_edges_match_the_reference_sampled_at_the_four_standard_positions() {
+    let expected =
+        lucent_reference::render_msaa4(&world(&scene(4)), 96, 96, lucent_reference::LodRule::Log2)
+            .unwrap();
+    let single = lucent_reference::render(&world(&scene(1)), 96, 96).unwrap();
+    // The resolve really mixes: silhouette pixels differ from the one-sample image.
+    let mixed = lucent_cli::diff::pixel_differences(&single.rgba, &expected.rgba)
+        .iter()
+        .filter(|&&d| d > 8)
+        .count();
+    assert!(mixed > 50, "only {mixed} pixels changed by 4 samples");
+    for backend in backends() {
+        let gpu = gpu(backend);
+        let four = Renderer::new(gpu.clone())
+            .render(&mut world(&scene(4)), 96, 96)
+            .unwrap();
+        let label = format!("msaa-edges-{}", backend.name());
+        check_image(
+            &label,
+            &gpu.adapter.name,
+            &expected,
+            &expected.ambiguous,
+            &four,
+        );
     }
 }

@@ -295,6 +295,9 @@ pub struct Snapshot {
     /// Composite blended fragments exactly per pixel (sorted by depth, in f64) instead
     /// of per draw in the camera's order with 8-bit rounding after each.
     pub exact: bool,
+    /// Where in each pixel coverage and depth are sampled, from its top-left corner in
+    /// pixels: the centre `(½, ½)`, or one of a multisample pattern's positions.
+    pub sample: (f64, f64),
 }
 
 /// Reads the scene components of `world` into a snapshot for an image of `aspect`.
@@ -438,6 +441,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         output: camera.output,
         lod: crate::sampling::LodRule::default(),
         transparency: camera.transparency,
+        sample: (0.5, 0.5),
         exact: false,
     })
 }

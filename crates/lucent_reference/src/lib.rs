@@ -122,6 +122,60 @@ pub fn render_with(
     draw(world, width, height, lod, false)
 }
 
+/// wgpu's 4× multisample positions (Vulkan's standard pattern), in pixels from each
+/// pixel's top-left corner.
+pub const MSAA4_SAMPLES: [(f64, f64); 4] = [
+    (0.375, 0.125),
+    (0.875, 0.375),
+    (0.125, 0.625),
+    (0.625, 0.875),
+];
+
+/// `world` as a 4× multisampled target holds it once resolved (`Camera::msaa = 4`):
+/// coverage and depth are tested at each of [`MSAA4_SAMPLES`], each sample drawn and
+/// blended in the 8-bit target on its own, and the four stored samples averaged and
+/// rounded to 8 bits. A sample's colour is evaluated at the sample (a GPU shades a pixel
+/// once, at its centre: the two differ by the colour's change over a fraction of a
+/// pixel). A pixel is [ambiguous](ReferenceImage::ambiguous) when any of its samples
+/// is; `linear` is the mean of the samples', the other per-pixel fields the first
+/// sample's.
+pub fn render_msaa4(
+    world: &World,
+    width: u32,
+    height: u32,
+    lod: LodRule,
+) -> Result<ReferenceImage, ExtractError> {
+    if width == 0 || height == 0 {
+        return Err(ExtractError::BadSize { width, height });
+    }
+    let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
+    snapshot.lod = lod;
+    let samples: Vec<ReferenceImage> = MSAA4_SAMPLES
+        .iter()
+        .map(|&sample| {
+            snapshot.sample = sample;
+            raster::rasterise(&snapshot, width, height)
+        })
+        .collect();
+    let mut out = samples[0].clone();
+    for (i, px) in out.rgba.pixels_mut().enumerate() {
+        let (x, y) = (i as u32 % width, i as u32 / width);
+        for c in 0..4 {
+            let sum: u32 = samples
+                .iter()
+                .map(|s| s.rgba.get_pixel(x, y).0[c] as u32)
+                .sum();
+            px.0[c] = ((sum as f64) / 4.0).round() as u8;
+        }
+    }
+    for (i, linear) in out.linear.iter_mut().enumerate() {
+        *linear =
+            std::array::from_fn(|c| samples.iter().map(|s| s.linear[i][c]).sum::<f64>() / 4.0);
+        out.ambiguous[i] = samples.iter().any(|s| s.ambiguous[i]);
+    }
+    Ok(out)
+}
+
 fn draw(
     world: &World,
     width: u32,

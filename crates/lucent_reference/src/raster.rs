@@ -296,8 +296,9 @@ struct Band<'a> {
 fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64]) {
     let rows = band.depth.len() / band.width;
     let [a, b, c] = &tri.v;
-    let top = ((tri.y_min - 0.5 - AMBIGUITY).ceil().max(band.y0 as f64)) as usize;
-    let bottom = ((tri.y_max - 0.5 + AMBIGUITY)
+    let (sx, sy) = s.sample;
+    let top = ((tri.y_min - sy - AMBIGUITY).ceil().max(band.y0 as f64)) as usize;
+    let bottom = ((tri.y_max - sy + AMBIGUITY)
         .floor()
         .min((band.y0 + rows) as f64 - 1.0))
     .max(-1.0);
@@ -307,8 +308,8 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
     let bottom = bottom as usize;
     let x_min = a.x.min(b.x).min(c.x);
     let x_max = a.x.max(b.x).max(c.x);
-    let left = (x_min - 0.5 - AMBIGUITY).ceil().max(0.0) as usize;
-    let right = (x_max - 0.5 + AMBIGUITY)
+    let left = (x_min - sx - AMBIGUITY).ceil().max(0.0) as usize;
+    let right = (x_max - sx + AMBIGUITY)
         .floor()
         .min(band.width as f64 - 1.0);
     if right < left as f64 {
@@ -321,9 +322,9 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
     let (la, lb, lc) = (length(b, c), length(c, a), length(a, b));
     let material = &draws[tri.draw as usize].material;
     for y in top..=bottom {
-        let py = y as f64 + 0.5;
+        let py = y as f64 + sy;
         for x in left..=right {
-            let px = x as f64 + 0.5;
+            let px = x as f64 + sx;
             let (wa, wb, wc) = (edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py));
             // Signed distances (pixels) of the centre from the three edges.
             let (da, db, dc) = (wa / la, wb / lb, wc / lc);
