@@ -9,6 +9,7 @@
 //! - `gltf`: every glTF sample renders on every backend, several against the reference, models in scene files (GPU);
 //! - `examples`: every example's headless frame against the reference, the game by scripted input (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
+//! - `harness`: the comparison harness's own rules on images made to break them (CPU only);
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
 //! - `lighting_probe`: property tests of lit.wgsl's lighting (compute pass) against the f64 reference (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
@@ -35,6 +36,7 @@ mod frame;
 mod gltf;
 mod gltf_lights;
 mod hardening;
+mod harness;
 mod lighting_probe;
 mod lights;
 mod msaa;
