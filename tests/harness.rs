@@ -4,13 +4,27 @@
 use crate::support::accuracy::check_image;
 use crate::support::world;
 
-/// A 16 × 16-pixel unlit square in a 128 × 128 frame: about 1.6 % of the image covered.
+/// A 24 × 24-pixel unlit square in a 128 × 128 frame (3.5 % of the image), placed off
+/// the pixel grid so no pixel centre lies on its edges or its diagonal: its edge mask is
+/// the outline, well under the harness's 30 % cap (asserted), so the tests below fail
+/// for the rule they break and no other.
 fn small_object() -> lucent_reference::ReferenceImage {
     let ron = r#"Scene(camera: (projection: Orthographic(height: 8.0, near: 0.1, far: 10.0),
             position: (0.0, 0.0, 5.0)),
-        entities: [(mesh: Quad(width: 1.0, height: 1.0),
+        entities: [(mesh: Quad(width: 1.5, height: 1.5),
+            transform: (translation: (0.013, 0.021, 0.0)),
             material: (diffuse: (0.8, 0.5, 0.2), unlit: true))])"#;
-    lucent_reference::render(&world(ron), 128, 128).unwrap()
+    let image = lucent_reference::render(&world(ron), 128, 128).unwrap();
+    let edges = image.edge_mask();
+    let covered = image.entity.iter().filter(|&&e| e != 0).count();
+    let edge = (0..edges.len())
+        .filter(|&i| edges[i] && image.entity[i] != 0)
+        .count();
+    assert!(
+        edge * 5 < covered,
+        "the fixture's edge share is {edge}/{covered}"
+    );
+    image
 }
 
 #[test]
