@@ -87,11 +87,10 @@ pub(crate) fn resolve(s: &Snapshot, fragments: &mut [Fragment], opaque: [f64; 4]
             // blends into the target's alpha); B = Σ w·α; R = Π (1 − α).
             let (mut a, mut b, mut r) = ([0.0f64; 4], 0.0f64, 1.0f64);
             let mut any = false;
-            for f in fragments.iter() {
+            for f in fragments.iter().filter(|f| f.mode.is_order_dependent()) {
                 let alpha = f.src[3];
                 let premultiplied = match f.mode {
                     AlphaMode::Premultiplied => [f.src[0], f.src[1], f.src[2], 1.0],
-                    AlphaMode::Add | AlphaMode::Multiply => continue,
                     _ => [f.src[0] * alpha, f.src[1] * alpha, f.src[2] * alpha, alpha],
                 };
                 let w = weight(f.z, alpha);
@@ -117,7 +116,7 @@ pub(crate) fn resolve(s: &Snapshot, fragments: &mut [Fragment], opaque: [f64; 4]
             // Order independent themselves: drawn after, in draw order.
             let mut rest: Vec<&Fragment> = fragments
                 .iter()
-                .filter(|f| matches!(f.mode, AlphaMode::Add | AlphaMode::Multiply))
+                .filter(|f| !f.mode.is_order_dependent())
                 .collect();
             rest.sort_by_key(|f| f.draw);
             for f in rest {

@@ -127,6 +127,12 @@ pub enum AlphaMode {
 }
 
 impl AlphaMode {
+    /// Whether the blend is the "over" operator, whose result depends on the order of the
+    /// draws (`Blend`, `Premultiplied`); `Add` and `Multiply` commute.
+    pub fn is_order_dependent(self) -> bool {
+        matches!(self, AlphaMode::Blend | AlphaMode::Premultiplied)
+    }
+
     /// Whether the mode is drawn in the transparent phase (sorted, depth writes off).
     pub fn is_blended(self) -> bool {
         matches!(

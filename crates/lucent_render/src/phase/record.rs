@@ -144,7 +144,7 @@ pub(crate) struct DrawRecorder<'a> {
 /// The attachments of a pass besides its label and timing.
 #[derive(Default)]
 pub(crate) struct PassTargets<'a> {
-    pub color: Vec<Option<wgpu::RenderPassColorAttachment<'a>>>,
+    pub color: &'a [Option<wgpu::RenderPassColorAttachment<'a>>],
     pub depth: Option<wgpu::RenderPassDepthStencilAttachment<'a>>,
     pub occlusion: Option<&'a wgpu::QuerySet>,
 }
@@ -162,7 +162,7 @@ impl DrawRecorder<'_> {
         let timestamp_writes = self.timer.as_mut().and_then(|t| t.pass_writes(timed_as));
         encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some(label),
-            color_attachments: &targets.color,
+            color_attachments: targets.color,
             depth_stencil_attachment: targets.depth,
             timestamp_writes,
             occlusion_query_set: targets.occlusion,
@@ -245,8 +245,9 @@ impl PassContext<'_> {
         };
         let (mut recorder, encoder) = self.recorder()?;
         let target = recorder.target;
+        let color = [Some(target.color_attachment(color_load))];
         let targets = PassTargets {
-            color: vec![Some(target.color_attachment(color_load))],
+            color: &color,
             depth: Some(target.depth_attachment(depth_load)),
             occlusion: None,
         };

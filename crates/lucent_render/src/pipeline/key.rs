@@ -45,7 +45,11 @@ impl Alpha {
     /// the draws (`Blend`, `Premultiplied`): what weighted blending approximates. `Add`
     /// and `Multiply` commute, so any order gives the same image.
     pub fn is_order_dependent(self) -> bool {
-        matches!(self, Alpha::Blend | Alpha::Premultiplied)
+        match self {
+            Alpha::Blend => AlphaMode::Blend.is_order_dependent(),
+            Alpha::Premultiplied => AlphaMode::Premultiplied.is_order_dependent(),
+            _ => false,
+        }
     }
 }
 

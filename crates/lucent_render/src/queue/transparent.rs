@@ -191,11 +191,12 @@ fn push_instance_draws(
             .record(item.slot)
             .ok_or_else(|| missing("a sorted instance"))?;
         let front = record.draw_key(lights);
-        let back = record.back_key(lights);
+        let pair;
         let keys: &[PipelineKey] = if record.two_sided {
-            &[back, front]
+            pair = [record.back_key(lights), front];
+            &pair
         } else {
-            &[front]
+            std::slice::from_ref(&front)
         };
         for key in keys {
             preparer.prepare(record, *key, record.mesh, record.texture, pipeline)?;

@@ -261,7 +261,7 @@ pub(crate) fn depth_peeling_pass(
             "transparent: peel depth"
         };
         let targets = PassTargets {
-            color: Vec::new(),
+            color: &[],
             depth: Some(depth_attachment(
                 &peel.layers[k].view,
                 wgpu::LoadOp::Clear(0.0),
@@ -285,8 +285,9 @@ pub(crate) fn depth_peeling_pass(
     let label = "transparent: peel colour";
     for k in (0..layers).rev() {
         let target = recorder.target;
+        let color = [Some(target.color_attachment(wgpu::LoadOp::Load))];
         let targets = PassTargets {
-            color: vec![Some(target.color_attachment(wgpu::LoadOp::Load))],
+            color: &color,
             depth: Some(depth_attachment(&peel.layers[k].view, wgpu::LoadOp::Load)),
             occlusion: None,
         };

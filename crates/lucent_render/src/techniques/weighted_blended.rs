@@ -221,10 +221,13 @@ pub(crate) fn prepare_weighted_blended(
     Ok(())
 }
 
-/// Frees the targets once the camera uses another mode (the composite pipelines stay).
+/// Frees the targets and the split draw lists once the camera uses another mode (the
+/// composite pipelines stay).
 fn release_weighted_blended(mut weighted: ResMut<WeightedBlended>) {
-    if weighted.targets.is_some() {
+    if weighted.targets.is_some() || !weighted.accumulated.is_empty() || !weighted.rest.is_empty() {
         weighted.targets = None;
+        weighted.accumulated = Vec::new();
+        weighted.rest = Vec::new();
     }
 }
 
@@ -251,25 +254,25 @@ pub(crate) fn weighted_blended_pass(
             .get(&recorder.target.format)
             .ok_or_else(|| missing("the composite pipeline"))?;
         let label = "transparent: weighted accumulation";
-        let clear = |c| wgpu::LoadOp::Clear(c);
+        let color = [
+            Some(color_attachment(
+                &targets.accum.view,
+                None,
+                wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            )),
+            Some(color_attachment(
+                &targets.alpha_accum.view,
+                None,
+                wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            )),
+            Some(color_attachment(
+                &targets.revealage.view,
+                None,
+                wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+            )),
+        ];
         let pass_targets = PassTargets {
-            color: vec![
-                Some(color_attachment(
-                    &targets.accum.view,
-                    None,
-                    clear(wgpu::Color::TRANSPARENT),
-                )),
-                Some(color_attachment(
-                    &targets.alpha_accum.view,
-                    None,
-                    clear(wgpu::Color::TRANSPARENT),
-                )),
-                Some(color_attachment(
-                    &targets.revealage.view,
-                    None,
-                    clear(wgpu::Color::WHITE),
-                )),
-            ],
+            color: &color,
             depth: Some(recorder.target.depth_attachment(wgpu::LoadOp::Load)),
             occlusion: None,
         };
@@ -283,8 +286,9 @@ pub(crate) fn weighted_blended_pass(
         )?;
         drop(pass);
         let label = "transparent: weighted composite";
+        let color = [Some(recorder.target.color_attachment(wgpu::LoadOp::Load))];
         let pass_targets = PassTargets {
-            color: vec![Some(recorder.target.color_attachment(wgpu::LoadOp::Load))],
+            color: &color,
             depth: None,
             occlusion: None,
         };
