@@ -38,6 +38,7 @@ pub mod raster;
 pub mod sampling;
 
 use bevy_ecs::world::World;
+use encoding::TargetEncoding;
 use image::RgbaImage;
 
 pub use extract::ExtractError;
@@ -65,8 +66,6 @@ pub struct ReferenceImage {
     pub ambiguous: Vec<bool>,
     /// Which triangle of that draw covers the pixel (meaningless for background).
     pub triangle: Vec<u32>,
-    /// Whether the covering draw is flat shaded (its triangle edges are colour edges).
-    pub flat: Vec<bool>,
 }
 
 impl ReferenceImage {
@@ -132,24 +131,20 @@ pub const MSAA4_SAMPLES: [(f64, f64); 4] = [
 ];
 
 /// `world` as a 4× multisampled target holds it once resolved (`Camera::msaa = 4`):
-/// coverage and depth are tested at each of [`MSAA4_SAMPLES`], each sample drawn and
-/// blended in the 8-bit target on its own, and the four stored samples averaged and
-/// rounded to 8 bits. A sample's colour is evaluated at the sample (a GPU shades a pixel
-/// once, at its centre: the two differ by the colour's change over a fraction of a
-/// pixel). A pixel is [ambiguous](ReferenceImage::ambiguous) when any of its samples
-/// is; `linear` is the mean of the samples', the other per-pixel fields the first
-/// sample's.
+/// coverage and depth are tested at each of [`MSAA4_SAMPLES`], each covered sample
+/// takes the fragment's colour evaluated once at the pixel centre (as a GPU shades it,
+/// extrapolated where the centre lies outside the triangle) and is blended in the 8-bit
+/// target on its own, and the resolve averages the four stored samples in linear
+/// values and stores the mean. A pixel is [ambiguous](ReferenceImage::ambiguous) when
+/// any of its samples is; `linear` is the mean of the samples', the other per-pixel
+/// fields the first sample's.
 pub fn render_msaa4(
     world: &World,
     width: u32,
     height: u32,
     lod: LodRule,
 ) -> Result<ReferenceImage, ExtractError> {
-    if width == 0 || height == 0 {
-        return Err(ExtractError::BadSize { width, height });
-    }
-    let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
-    snapshot.lod = lod;
+    let mut snapshot = snapshot(world, width, height, lod, false)?;
     let samples: Vec<ReferenceImage> = MSAA4_SAMPLES
         .iter()
         .map(|&sample| {
@@ -157,15 +152,26 @@ pub fn render_msaa4(
             raster::rasterise(&snapshot, width, height)
         })
         .collect();
+    // The resolve averages what the samples store, in linear values (an sRGB target is
+    // decoded first), and stores the mean once.
+    let srgb = snapshot.output == lucent_scene::OutputEncoding::Srgb;
+    let decode = |byte: u8, alpha: bool| {
+        let v = byte as f64 / 255.0;
+        if srgb && !alpha {
+            lucent_scene::srgb_to_linear(v)
+        } else {
+            v
+        }
+    };
     let mut out = samples[0].clone();
     for (i, px) in out.rgba.pixels_mut().enumerate() {
         let (x, y) = (i as u32 % width, i as u32 / width);
         for c in 0..4 {
-            let sum: u32 = samples
+            let sum: f64 = samples
                 .iter()
-                .map(|s| s.rgba.get_pixel(x, y).0[c] as u32)
+                .map(|s| decode(s.rgba.get_pixel(x, y).0[c], c == 3))
                 .sum();
-            px.0[c] = ((sum as f64) / 4.0).round() as u8;
+            px.0[c] = snapshot.output.encode(sum / 4.0, c == 3);
         }
     }
     for (i, linear) in out.linear.iter_mut().enumerate() {
@@ -176,6 +182,23 @@ pub fn render_msaa4(
     Ok(out)
 }
 
+/// The f64 snapshot of `world` for a `width × height` image (refusing an empty size).
+fn snapshot(
+    world: &World,
+    width: u32,
+    height: u32,
+    lod: LodRule,
+    exact: bool,
+) -> Result<extract::Snapshot, ExtractError> {
+    if width == 0 || height == 0 {
+        return Err(ExtractError::BadSize { width, height });
+    }
+    let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
+    snapshot.lod = lod;
+    snapshot.exact = exact;
+    Ok(snapshot)
+}
+
 fn draw(
     world: &World,
     width: u32,
@@ -183,12 +206,7 @@ fn draw(
     lod: LodRule,
     exact: bool,
 ) -> Result<ReferenceImage, ExtractError> {
-    if width == 0 || height == 0 {
-        return Err(ExtractError::BadSize { width, height });
-    }
-    let mut snapshot = extract::extract(world, width as f64 / height as f64)?;
-    snapshot.lod = lod;
-    snapshot.exact = exact;
+    let snapshot = snapshot(world, width, height, lod, exact)?;
     Ok(raster::rasterise(&snapshot, width, height))
 }
 

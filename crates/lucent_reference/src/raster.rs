@@ -290,7 +290,6 @@ struct Band<'a> {
     coverage: &'a mut [u64],
     ambiguous: &'a mut [bool],
     triangle: &'a mut [u32],
-    flat: &'a mut [bool],
 }
 
 fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64]) {
@@ -342,7 +341,16 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             if z <= band.depth[i] {
                 continue;
             }
-            // Perspective-correct weights.
+            // Perspective-correct weights of the shading point: the pixel centre, where a
+            // GPU evaluates the fragment even when coverage and depth were sampled
+            // elsewhere (multisampling; extrapolated when the centre lies outside).
+            let (ba, bb, bc) = if s.sample == (0.5, 0.5) {
+                (ba, bb, bc)
+            } else {
+                let (cx, cy) = (x as f64 + 0.5, y as f64 + 0.5);
+                let w = [edge(b, c, cx, cy), edge(c, a, cx, cy), edge(a, b, cx, cy)];
+                (w[0] / tri.area, w[1] / tri.area, w[2] / tri.area)
+            };
             let (qa, qb, qc) = (ba * a.inv_w, bb * b.inv_w, bc * c.inv_w);
             let q = qa + qb + qc;
             let q3 = [qa, qb, qc];
@@ -497,7 +505,6 @@ fn store_fragment(
     }
     band.entity[i] = tri.draw + 1;
     band.triangle[i] = tri.triangle;
-    band.flat[i] = tri.shading == Shading::Flat;
 }
 
 /// Whether blended fragments are kept per pixel and composited at the end (the exact
@@ -536,7 +543,6 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
     let mut coverage = vec![0u64; w * h];
     let mut ambiguous = vec![false; w * h];
     let mut triangle = vec![0u32; w * h];
-    let mut flat = vec![false; w * h];
     const BAND_ROWS: usize = 8;
     let band_len = BAND_ROWS * w;
     color
@@ -546,10 +552,9 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
         .zip(coverage.par_chunks_mut(band_len))
         .zip(ambiguous.par_chunks_mut(band_len))
         .zip(triangle.par_chunks_mut(band_len))
-        .zip(flat.par_chunks_mut(band_len))
         .enumerate()
         .for_each(
-            |(k, ((((((color, depth), entity), coverage), ambiguous), triangle), flat))| {
+            |(k, (((((color, depth), entity), coverage), ambiguous), triangle))| {
                 let mut band = Band {
                     y0: k * BAND_ROWS,
                     width: w,
@@ -564,7 +569,6 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                     coverage,
                     ambiguous,
                     triangle,
-                    flat,
                 };
                 let (y0, y1) = (band.y0 as f64, (band.y0 + band.depth.len() / w) as f64);
                 for tri in &triangles {
@@ -594,6 +598,5 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
         coverage,
         ambiguous,
         triangle,
-        flat,
     }
 }
