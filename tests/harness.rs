@@ -44,7 +44,7 @@ fn the_reference_against_itself_passes() {
 /// share (SPEC §5's 99.9 %) passes, and under 8/255, so the off-edge bound does too;
 /// only the share over the covered pixels off the edge mask catches it.
 #[test]
-#[should_panic(expected = "SPEC §5 needs")]
+#[should_panic(expected = "broken: [\"covered-off-edge-share\"]")]
 fn a_small_object_cannot_pass_on_its_background() {
     let expected = small_object();
     let edges = expected.edge_mask();
@@ -66,7 +66,7 @@ fn a_small_object_cannot_pass_on_its_background() {
 /// An edge mask that exempts the whole object leaves nothing to check: it fails even
 /// when the images agree.
 #[test]
-#[should_panic(expected = "may exempt at most 30%")]
+#[should_panic(expected = "broken: [\"edge-share\"]")]
 fn an_edge_mask_that_exempts_most_of_the_object_fails() {
     let expected = small_object();
     let everything = vec![true; expected.entity.len()];

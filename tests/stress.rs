@@ -65,7 +65,7 @@ fn a_million_triangles_in_one_mesh() {
     // SPEC §5 on every backend (the harness panics otherwise). The triangles are smaller
     // than a pixel at any size this test can afford, so most pixel centres lie within
     // 1/64 px of some edge (56 % at 64²): the edge cap is lifted for this scene.
-    check_against_reference_with("million-triangles", || world(scene), 64, 64, 1.0);
+    check_against_reference_with("million-triangles", || world(scene), 64, 64, 0.7);
     for backend in backends() {
         let mut w = world(scene);
         let mut renderer = Renderer::new(gpu(backend));

@@ -217,11 +217,19 @@ pub fn check_image_with(
     // SPEC §5's share over all pixels, the same share over the covered pixels off the
     // edge mask (so a small object on a large background cannot pass on the background),
     // no off-edge outlier, and an edge mask that leaves most of the object to check.
-    let failed = diff.within_2 < MIN_SHARE_WITHIN
-        || covered_off_edge_within_2 < MIN_SHARE_WITHIN
-        || off_edge > 0
-        || edge_share > max_edge_share;
-    if failed {
+    let broken: Vec<&str> = [
+        (diff.within_2 < MIN_SHARE_WITHIN, "share-within-2"),
+        (
+            covered_off_edge_within_2 < MIN_SHARE_WITHIN,
+            "covered-off-edge-share",
+        ),
+        (off_edge > 0, "off-edge-outliers"),
+        (edge_share > max_edge_share, "edge-share"),
+    ]
+    .into_iter()
+    .filter_map(|(failed, name)| failed.then_some(name))
+    .collect();
+    if !broken.is_empty() {
         let dir = output_dir(label);
         let paths = [
             dir.join("actual.png"),
@@ -237,7 +245,7 @@ pub fn check_image_with(
             lucent::write_png(image, path).unwrap_or_else(|e| panic!("{e}"));
         }
         panic!(
-            "{report}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 (of all pixels and of the covered ones off edges) and no pixel > {MAX_OFF_EDGE}/255 off edges; the edge mask may exempt at most {:.0}% of the covered pixels.\nwrote {}\n      {}\n      {}",
+            "{report}\nbroken: {broken:?}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 (of all pixels and of the covered ones off edges) and no pixel > {MAX_OFF_EDGE}/255 off edges; the edge mask may exempt at most {:.0}% of the covered pixels.\nwrote {}\n      {}\n      {}",
             MIN_SHARE_WITHIN * 100.0,
             max_edge_share * 100.0,
             paths[0].display(),
