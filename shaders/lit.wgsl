@@ -11,7 +11,9 @@
 //            instance draw_list[instance_index]; instanced draws are ranges of it)
 //            and `poses` (joint matrices and morph weights of deformed instances)
 //   group 2: the diffuse texture and its sampler (TEXTURED only), the emissive texture
-//            and its sampler (EMISSIVE_TEXTURED only)
+//            and its sampler (EMISSIVE_TEXTURED only), the normal, metallic-roughness
+//            and occlusion textures and their samplers (MAPS only; white where the
+//            material has none)
 //   group 3: the drawn mesh's deformation data (the *_deformed entry points only;
 //            lit_deform.wgsl)
 //   group 4: depth peeling's depth passes: the opaque depth and the previous layer's
@@ -31,6 +33,15 @@
 //             never evaluated (it would be exactly 0).
 //   ALPHA: 0 opaque (alpha 1), 1 mask (alpha test against the material's cutoff, then
 //          opaque), 2 blend. Alpha is the material's times the texture's (SPEC §6).
+//   MAPS: the material has surface maps or UV transforms (lucent_scene::SurfaceMaps):
+//         the *_maps vertex entry points read the second vertex buffer (texture
+//         coordinate set 1, tangents), Phong fragments read every texture at its set
+//         and transform and apply the normal, metallic-roughness and occlusion maps.
+//
+// Texture coordinates travel as a vec4. Flat and Gouraud: xy the diffuse texture's, zw
+// the emissive texture's, each at its set and transformed in the vertex stage (the
+// transform is affine, so interpolating transformed coordinates is transforming the
+// interpolated ones). Phong: xy set 0, zw set 1, transformed per fragment.
 //
 // Modulation (see lucent_scene::Material): lighting is split into `base` (ambient +
 // diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular`. The
@@ -91,6 +102,8 @@ override SPECULAR: bool = true;
 override ALPHA: u32 = 0u;
 // The material samples `emissive_texture` (group 2).
 override EMISSIVE_TEXTURED: bool = false;
+// Surface maps and UV transforms (see the header).
+override MAPS: bool = false;
 
 struct Instance {
     model: mat4x4<f32>,
@@ -113,6 +126,13 @@ struct MaterialData {
     pbr: vec4<f32>,
     // rgb: ρ_e; w: alpha cutoff (mask materials).
     emissive: vec4<f32>,
+    // x: normal scale, y: occlusion strength, z: 1 with a normal map, w: 1 with a
+    // metallic-roughness map (MAPS pipelines).
+    maps: vec4<f32>,
+    // Per texture slot (diffuse, emissive, normal, metallic-roughness, occlusion) two
+    // rows of the UV transform: u' = uv[2k].xyz · (u, v, 1), v' = uv[2k + 1].xyz ·
+    // (u, v, 1); uv[2k].w is the coordinate set (0 or 1).
+    uv: array<vec4<f32>, 10>,
 };
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -125,6 +145,12 @@ struct MaterialData {
 @group(2) @binding(1) var diffuse_sampler: sampler;
 @group(2) @binding(2) var emissive_texture: texture_2d<f32>;
 @group(2) @binding(3) var emissive_sampler: sampler;
+@group(2) @binding(4) var normal_texture: texture_2d<f32>;
+@group(2) @binding(5) var normal_sampler: sampler;
+@group(2) @binding(6) var metallic_roughness_texture: texture_2d<f32>;
+@group(2) @binding(7) var metallic_roughness_sampler: sampler;
+@group(2) @binding(8) var occlusion_texture: texture_2d<f32>;
+@group(2) @binding(9) var occlusion_sampler: sampler;
 
 // Squared lengths at or below this are treated as zero vectors.
 const TINY: f32 = 1e-20;
@@ -177,14 +203,32 @@ fn add(a: Lit, b: Lit, weight: f32) -> Lit {
     return lit(a.base + weight * b.base, a.specular + weight * b.specular);
 }
 
+// What a fragment's maps change in the equation (SPEC §6): the texel that multiplies
+// ρ_d in Cook-Torrance's F₀ (the diffuse texel under Phong, else 1), Cook-Torrance's
+// (roughness, metallic), and the factor of the ambient term (occlusion).
+struct Surface {
+    f0_texel: vec3<f32>,
+    roughness_metallic: vec2<f32>,
+    ambient_occlusion: f32,
+};
+
+// No map: the material's own values.
+fn plain_surface(material: MaterialData) -> Surface {
+    var out: Surface;
+    out.f0_texel = vec3<f32>(1.0);
+    out.roughness_metallic = material.pbr.xy;
+    out.ambient_occlusion = 1.0;
+    return out;
+}
+
 // diffuse and g · specular of one light with unit ŝ, m̂, v̂; `rho_d` is the tinted ρ_d
 // (see `Lighting` in lucent_scene for the formulas of the three models).
-fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>, rho_d: vec3<f32>, material: MaterialData) -> Lit {
+fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>, rho_d: vec3<f32>, material: MaterialData, surface: Surface) -> Lit {
     let sm = dot(s, m);
     let shininess = material.specular.w;
     if LIGHTING == 2u {
-        let roughness = material.pbr.x;
-        let metallic = material.pbr.y;
+        let roughness = surface.roughness_metallic.x;
+        let metallic = surface.roughness_metallic.y;
         let diffuse = max(vec3<f32>(0.0), intensity * rho_d * (1.0 - metallic) * sm);
         let nv = dot(m, v);
         let h_raw = s + v;
@@ -199,7 +243,7 @@ fn reflect_light(s: vec3<f32>, m: vec3<f32>, v: vec3<f32>, intensity: vec3<f32>,
         let q = nh * nh * (a2 - 1.0) + 1.0;
         let d = a2 / (PI * q * q);
         let g = smith_g1(sm, a2) * smith_g1(nv, a2);
-        let f0 = mix(material.specular.rgb, rho_d, metallic);
+        let f0 = mix(material.specular.rgb, rho_d * surface.f0_texel, metallic);
         // Rounding can put ĥ·v̂ a little above 1: clamp, so pow never sees a negative
         // base (undefined in WGSL, SPEC §2).
         let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - clamp(dot(h, v), 0.0, 1.0), 5.0);
@@ -269,11 +313,16 @@ fn positional(light: Light, p: vec3<f32>) -> Incidence {
 // I = I_a ρ_a + Σ att · spot · [diffuse + g · specular] with ρ_a, ρ_d tinted by the
 // vertex colour, split into base and specular, unclamped (SPEC §2).
 fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData) -> Lit {
+    return lighting_surface(p, normal, tint, material, plain_surface(material));
+}
+
+// `lighting` with a fragment's maps.
+fn lighting_surface(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData, surface: Surface) -> Lit {
     let rho_d = tint * material.diffuse.rgb;
     if UNLIT {
         return lit(rho_d, vec3<f32>(0.0));
     }
-    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb, vec3<f32>(0.0));
+    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb * surface.ambient_occlusion, vec3<f32>(0.0));
     let n2 = dot(normal, normal);
     if n2 <= TINY {
         return color;
@@ -288,14 +337,14 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: Material
             let light = lights[i];
             let inc = positional(light, p);
             if inc.att > 0.0 {
-                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material), inc.att);
+                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material, surface), inc.att);
             }
         }
     }
     if HAS_DIRECTIONAL {
         for (var i = points; i < points + directionals; i = i + 1u) {
             let light = lights[i];
-            color = add(color, reflect_light(-light.direction.xyz, m, v, light.intensity.rgb, rho_d, material), 1.0);
+            color = add(color, reflect_light(-light.direction.xyz, m, v, light.intensity.rgb, rho_d, material, surface), 1.0);
         }
     }
     if HAS_SPOT {
@@ -312,7 +361,7 @@ fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: Material
                 } else {
                     spot = pow_plus(max(cosine, 0.0), light.spot.y);
                 }
-                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material), inc.att * spot);
+                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material, surface), inc.att * spot);
             }
         }
     }
@@ -335,20 +384,78 @@ fn to_clip(relative: vec3<f32>) -> vec4<f32> {
     return frame.view_proj * vec4<f32>(relative, 1.0);
 }
 
+// Texture slot k's coordinates (0 diffuse, 1 emissive, 2 normal, 3 metallic-roughness,
+// 4 occlusion): its set, transformed (lucent_scene::UvTransform).
+fn slot_uv(material: MaterialData, k: u32, uv0: vec2<f32>, uv1: vec2<f32>) -> vec2<f32> {
+    let r0 = material.uv[2u * k];
+    let r1 = material.uv[2u * k + 1u];
+    var uv = uv0;
+    if r0.w > 0.5 {
+        uv = uv1;
+    }
+    let h = vec3<f32>(uv, 1.0);
+    return vec2<f32>(dot(r0.xyz, h), dot(r1.xyz, h));
+}
+
+// The coordinates flat and Gouraud fragments sample: the diffuse texture's (xy) and the
+// emissive texture's (zw), transformed here when MAPS (see the header).
+fn vertex_uvs(material: MaterialData, uv0: vec2<f32>, uv1: vec2<f32>) -> vec4<f32> {
+    if MAPS {
+        return vec4<f32>(slot_uv(material, 0u, uv0, uv1), slot_uv(material, 1u, uv0, uv1));
+    }
+    return vec4<f32>(uv0, uv0);
+}
+
+// A world tangent: the direction moves with the surface (the linear part `l`), and a
+// mirroring `l` flips the bitangent's handedness, so w takes the sign of det(l).
+fn world_tangent(l: mat3x3<f32>, tangent: vec4<f32>) -> vec4<f32> {
+    var w = tangent.w;
+    if determinant(l) < 0.0 {
+        w = -w;
+    }
+    return vec4<f32>(l * tangent.xyz, w);
+}
+
+// The second vertex buffer of MAPS pipelines (see lucent_render's `MapsVertex`).
+struct FlatExtra {
+    @location(6) uv1: vec2<f32>,
+};
+
+struct SmoothExtra {
+    @location(4) uv1: vec2<f32>,
+    // xyz: object-space tangent, w: bitangent sign.
+    @location(5) tangent: vec4<f32>,
+};
+
+// The diffuse texel at `uv` (1 without a diffuse texture).
+fn diffuse_texel(uv: vec2<f32>) -> vec4<f32> {
+    if TEXTURED {
+        return textureSample(diffuse_texture, diffuse_sampler, uv);
+    }
+    return vec4<f32>(1.0);
+}
+
+// The emissive texel at `uv` (1 without an emissive texture).
+fn emissive_texel(uv: vec2<f32>) -> vec3<f32> {
+    if EMISSIVE_TEXTURED {
+        return textureSample(emissive_texture, emissive_sampler, uv).rgb;
+    }
+    return vec3<f32>(1.0);
+}
+
 // texture · base + specular + ρ_e · emissive texture, clamped to [0, 1] before it is
 // written or blended (SPEC §4, §6). The material's alpha (diffuse.w) is read once per
 // vertex (flat, Gouraud) or with the material (Phong).
-// `emissive`: ρ_e; `alpha_cutoff`: x = the material's alpha times the vertex alpha, y =
-// its mask cutoff.
-fn output(base: vec3<f32>, specular: vec3<f32>, emissive: vec3<f32>, uv: vec2<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {
-    var t = vec4<f32>(1.0);
-    if TEXTURED {
-        t = textureSample(diffuse_texture, diffuse_sampler, uv);
-    }
-    var e = emissive;
-    if EMISSIVE_TEXTURED {
-        e = e * textureSample(emissive_texture, emissive_sampler, uv).rgb;
-    }
+// `emissive`: ρ_e; `uv`: xy the diffuse texture's coordinates, zw the emissive
+// texture's; `alpha_cutoff`: x = the material's alpha times the vertex alpha, y = its
+// mask cutoff.
+fn output(base: vec3<f32>, specular: vec3<f32>, emissive: vec3<f32>, uv: vec4<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {
+    return output_texels(base, specular, emissive, diffuse_texel(uv.xy), emissive_texel(uv.zw), alpha_cutoff);
+}
+
+// `output` with the texels sampled already (`t` diffuse, `glow` emissive).
+fn output_texels(base: vec3<f32>, specular: vec3<f32>, emissive: vec3<f32>, t: vec4<f32>, glow: vec3<f32>, alpha_cutoff: vec2<f32>) -> vec4<f32> {
+    let e = emissive * glow;
     let color = clamp(t.rgb * base + specular + e, vec3<f32>(0.0), vec3<f32>(1.0));
     if ALPHA == 0u {
         return vec4<f32>(color, 1.0);
@@ -411,18 +518,18 @@ struct FlatVarying {
     // The back face (TWO_SIDED only): lit with the negated normal.
     @location(2) @interpolate(flat, either) back_base: vec3<f32>,
     @location(3) @interpolate(flat, either) back_specular: vec3<f32>,
-    @location(4) uv: vec2<f32>,
+    @location(4) uv: vec4<f32>,
     // The material's alpha (the same on every vertex of an instance).
     @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
     @location(6) @interpolate(flat, either) emissive: vec3<f32>,
 };
 
 // The varyings of a flat vertex at camera-relative `own` in the triangle (p0, p1, p2).
-fn flat_varying(instance: Instance, own: vec3<f32>, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>, uv: vec2<f32>, tint0: vec4<f32>) -> FlatVarying {
+fn flat_varying(instance: Instance, own: vec3<f32>, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>, uv: vec2<f32>, uv1: vec2<f32>, tint0: vec4<f32>) -> FlatVarying {
     let material = materials[instance.material.x];
     var out: FlatVarying;
     out.clip = to_clip(own);
-    out.uv = uv;
+    out.uv = vertex_uvs(material, uv, uv1);
     out.alpha_cutoff = vec2<f32>(material.diffuse.w * tint0.a, material.emissive.w);
     out.emissive = material.emissive.rgb;
     let sides = light_sides(p0, cross(p1 - p0, p2 - p0), tint0.rgb, material);
@@ -439,7 +546,16 @@ fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> Flat
     let p0 = world_point(instance, in.corner0);
     let p1 = world_point(instance, in.corner1);
     let p2 = world_point(instance, in.corner2);
-    return flat_varying(instance, world_point(instance, in.position), p0, p1, p2, in.uv, in.tint0);
+    return flat_varying(instance, world_point(instance, in.position), p0, p1, p2, in.uv, in.uv, in.tint0);
+}
+
+@vertex
+fn vs_flat_maps(in: FlatVertex, extra: FlatExtra, @builtin(instance_index) instance_index: u32) -> FlatVarying {
+    let instance = instance_at(instance_index);
+    let p0 = world_point(instance, in.corner0);
+    let p1 = world_point(instance, in.corner1);
+    let p2 = world_point(instance, in.corner2);
+    return flat_varying(instance, world_point(instance, in.position), p0, p1, p2, in.uv, extra.uv1, in.tint0);
 }
 
 fn flat_color(in: FlatVarying, front_facing: bool) -> vec4<f32> {
@@ -475,17 +591,17 @@ struct GouraudVarying {
     // Back face (TWO_SIDED only), also unclamped.
     @location(2) back_base: vec3<f32>,
     @location(3) back_specular: vec3<f32>,
-    @location(4) uv: vec2<f32>,
+    @location(4) uv: vec4<f32>,
     @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
     @location(6) vertex_alpha: f32,
     @location(7) @interpolate(flat, either) emissive: vec3<f32>,
 };
 
-fn gouraud_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex) -> GouraudVarying {
+fn gouraud_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex, uv1: vec2<f32>) -> GouraudVarying {
     var out: GouraudVarying;
     out.clip = to_clip(p);
-    out.uv = in.uv;
     let material = materials[instance.material.x];
+    out.uv = vertex_uvs(material, in.uv, uv1);
     out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
     out.vertex_alpha = in.tint.a;
     out.emissive = material.emissive.rgb;
@@ -500,7 +616,13 @@ fn gouraud_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: Smoo
 @vertex
 fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
     let instance = instance_at(instance_index);
-    return gouraud_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in);
+    return gouraud_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, in.uv);
+}
+
+@vertex
+fn vs_gouraud_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
+    let instance = instance_at(instance_index);
+    return gouraud_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, extra.uv1);
 }
 
 fn gouraud_color(in: GouraudVarying, front_facing: bool) -> vec4<f32> {
@@ -522,37 +644,95 @@ struct PhongVarying {
     @builtin(position) clip: vec4<f32>,
     @location(0) relative_position: vec3<f32>, // camera-relative
     @location(1) world_normal: vec3<f32>,
-    @location(2) uv: vec2<f32>,
+    // xy: set 0, zw: set 1 (MAPS only).
+    @location(2) uv: vec4<f32>,
     @location(3) tint: vec4<f32>,
     @location(4) @interpolate(flat, either) material: u32,
+    // World tangent and bitangent sign (MAPS only).
+    @location(5) tangent: vec4<f32>,
 };
 
-fn phong_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex) -> PhongVarying {
+fn phong_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex, uv1: vec2<f32>, tangent: vec4<f32>) -> PhongVarying {
     var out: PhongVarying;
     out.clip = to_clip(p);
     out.relative_position = p;
     out.world_normal = normal;
     out.material = instance.material.x;
-    out.uv = in.uv;
+    out.uv = vec4<f32>(in.uv, uv1);
     out.tint = in.tint;
+    out.tangent = tangent;
     return out;
 }
 
 @vertex
 fn vs_phong(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> PhongVarying {
     let instance = instance_at(instance_index);
-    return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in);
+    return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, vec2<f32>(0.0), vec4<f32>(0.0));
+}
+
+@vertex
+fn vs_phong_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(instance_index) instance_index: u32) -> PhongVarying {
+    let instance = instance_at(instance_index);
+    let m = instance.model;
+    let tangent = world_tangent(mat3x3<f32>(m[0].xyz, m[1].xyz, m[2].xyz), extra.tangent);
+    return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, extra.uv1, tangent);
+}
+
+// SPEC §6's normal map: normalize(n.x t̂ + n.y b + n.z n̂) with b = w (n̂ × t̂); the
+// interpolated normal where a vector is zero (`lighting` normalises the result).
+fn perturbed_normal(normal: vec3<f32>, tangent: vec4<f32>, n: vec3<f32>) -> vec3<f32> {
+    let n2 = dot(normal, normal);
+    let t2 = dot(tangent.xyz, tangent.xyz);
+    if n2 <= TINY || t2 <= TINY {
+        return normal;
+    }
+    let nn = normal * inverseSqrt(n2);
+    let tt = tangent.xyz * inverseSqrt(t2);
+    var w = 1.0;
+    if tangent.w < 0.0 {
+        w = -1.0;
+    }
+    let m = n.x * tt + n.y * (w * cross(nn, tt)) + n.z * nn;
+    if dot(m, m) <= TINY {
+        return nn;
+    }
+    return m;
 }
 
 fn phong_color(in: PhongVarying, front_facing: bool) -> vec4<f32> {
+    let material = materials[in.material];
+    var uv_diffuse = in.uv.xy;
+    var uv_emissive = in.uv.xy;
+    if MAPS {
+        uv_diffuse = slot_uv(material, 0u, in.uv.xy, in.uv.zw);
+        uv_emissive = slot_uv(material, 1u, in.uv.xy, in.uv.zw);
+    }
+    let t = diffuse_texel(uv_diffuse);
+    let glow = emissive_texel(uv_emissive);
     var normal = in.world_normal;
+    var surface = plain_surface(material);
+    // Phong samples the texture where it evaluates the equation: F₀ takes it (SPEC §6).
+    surface.f0_texel = t.rgb;
+    if MAPS {
+        let texel_n = textureSample(normal_texture, normal_sampler, slot_uv(material, 2u, in.uv.xy, in.uv.zw)).rgb;
+        let texel_mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, slot_uv(material, 3u, in.uv.xy, in.uv.zw));
+        let texel_ao = textureSample(occlusion_texture, occlusion_sampler, slot_uv(material, 4u, in.uv.xy, in.uv.zw)).r;
+        if material.maps.z > 0.5 {
+            let scale = material.maps.x;
+            normal = perturbed_normal(normal, in.tangent, (2.0 * texel_n - vec3<f32>(1.0)) * vec3<f32>(scale, scale, 1.0));
+        }
+        if material.maps.w > 0.5 {
+            surface.roughness_metallic = vec2<f32>(max(0.01, material.pbr.x * texel_mr.g), material.pbr.y * texel_mr.b);
+        }
+        // A material without an occlusion map binds white: the factor is exactly 1.
+        surface.ambient_occlusion = 1.0 + material.maps.y * (texel_ao - 1.0);
+    }
     if TWO_SIDED && !front_facing {
         normal = -normal;
     }
     // `lighting` re-normalises the interpolated normal.
-    let material = materials[in.material];
-    let c = lighting(in.relative_position, normal, in.tint.rgb, material);
-    return output(c.base, c.specular, material.emissive.rgb, in.uv, vec2<f32>(material.diffuse.w * in.tint.a, material.emissive.w));
+    let c = lighting_surface(in.relative_position, normal, in.tint.rgb, material, surface);
+    return output_texels(c.base, c.specular, material.emissive.rgb, t, glow, vec2<f32>(material.diffuse.w * in.tint.a, material.emissive.w));
 }
 
 @fragment

@@ -30,6 +30,8 @@ struct Deformed {
     position: vec3<f32>,
     // World-space normal, not normalised.
     normal: vec3<f32>,
+    // World-space tangent and bitangent sign (`world_tangent` of the deformation).
+    tangent: vec4<f32>,
 };
 
 fn joint_matrix(base: u32, joint: u32) -> mat4x4<f32> {
@@ -37,7 +39,9 @@ fn joint_matrix(base: u32, joint: u32) -> mat4x4<f32> {
     return mat4x4<f32>(poses[i], poses[i + 1u], poses[i + 2u], poses[i + 3u]);
 }
 
-fn deform(instance: Instance, v: u32) -> Deformed {
+// `tangent`: the vertex's object-space tangent (zero where none is needed); morph
+// targets do not move it (SPEC §6).
+fn deform(instance: Instance, v: u32, tangent: vec4<f32>) -> Deformed {
     let source = deform_vertices[v];
     var p = source.position.xyz;
     var n = source.normal.xyz;
@@ -70,41 +74,68 @@ fn deform(instance: Instance, v: u32) -> Deformed {
             sign = -1.0;
         }
         out.normal = sign * (cof * n);
+        out.tangent = world_tangent(l, tangent);
     } else {
         out.position = world_point(instance, p);
         out.normal = instance.normal_matrix * n;
+        let m = instance.model;
+        out.tangent = world_tangent(mat3x3<f32>(m[0].xyz, m[1].xyz, m[2].xyz), tangent);
     }
     return out;
 }
 
 // Deformed: the corners are the deformed vertices of the triangle's indices, so the
 // geometric normal is the deformed triangle's (vertex i of the flat stream is index i).
-@vertex
-fn vs_flat_deformed(in: FlatVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatVarying {
+fn flat_deformed(in: FlatVertex, uv1: vec2<f32>, vertex_index: u32, instance_index: u32) -> FlatVarying {
     let instance = instance_at(instance_index);
     let first = vertex_index - vertex_index % 3u;
-    let p0 = deform(instance, mesh_indices[first]).position;
-    let p1 = deform(instance, mesh_indices[first + 1u]).position;
-    let p2 = deform(instance, mesh_indices[first + 2u]).position;
+    let none = vec4<f32>(0.0);
+    let p0 = deform(instance, mesh_indices[first], none).position;
+    let p1 = deform(instance, mesh_indices[first + 1u], none).position;
+    let p2 = deform(instance, mesh_indices[first + 2u], none).position;
     var own = p0;
     if vertex_index % 3u == 1u {
         own = p1;
     } else if vertex_index % 3u == 2u {
         own = p2;
     }
-    return flat_varying(instance, own, p0, p1, p2, in.uv, in.tint0);
+    return flat_varying(instance, own, p0, p1, p2, in.uv, uv1, in.tint0);
+}
+
+@vertex
+fn vs_flat_deformed(in: FlatVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatVarying {
+    return flat_deformed(in, in.uv, vertex_index, instance_index);
+}
+
+@vertex
+fn vs_flat_deformed_maps(in: FlatVertex, extra: FlatExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatVarying {
+    return flat_deformed(in, extra.uv1, vertex_index, instance_index);
 }
 
 @vertex
 fn vs_gouraud_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
     let instance = instance_at(instance_index);
-    let d = deform(instance, vertex_index);
-    return gouraud_varying(instance, d.position, d.normal, in);
+    let d = deform(instance, vertex_index, vec4<f32>(0.0));
+    return gouraud_varying(instance, d.position, d.normal, in, in.uv);
+}
+
+@vertex
+fn vs_gouraud_deformed_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
+    let instance = instance_at(instance_index);
+    let d = deform(instance, vertex_index, vec4<f32>(0.0));
+    return gouraud_varying(instance, d.position, d.normal, in, extra.uv1);
 }
 
 @vertex
 fn vs_phong_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> PhongVarying {
     let instance = instance_at(instance_index);
-    let d = deform(instance, vertex_index);
-    return phong_varying(instance, d.position, d.normal, in);
+    let d = deform(instance, vertex_index, vec4<f32>(0.0));
+    return phong_varying(instance, d.position, d.normal, in, vec2<f32>(0.0), vec4<f32>(0.0));
+}
+
+@vertex
+fn vs_phong_deformed_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> PhongVarying {
+    let instance = instance_at(instance_index);
+    let d = deform(instance, vertex_index, extra.tangent);
+    return phong_varying(instance, d.position, d.normal, in, extra.uv1, d.tangent);
 }

@@ -256,6 +256,15 @@ pub enum GltfError {
         /// What is wrong.
         reason: String,
     },
+    /// The file requires extensions Lucent does not implement
+    /// ([`crate::SUPPORTED_EXTENSIONS`] lists those it does).
+    #[error("{file}: requires glTF extensions Lucent does not implement: {}", .names.join(", "))]
+    UnsupportedExtensions {
+        /// The file.
+        file: String,
+        /// Every required extension that is not supported.
+        names: Vec<String>,
+    },
     /// An image could not be decoded (format, or larger than
     /// [`lucent_scene::MAX_IMAGE_SIDE`]).
     #[error("{file}: image {image}: {reason}")]
@@ -425,7 +434,10 @@ impl GltfError {
             GltfError::Animation {
                 animation, channel, ..
             } => Part::Animation { animation, channel },
-            GltfError::Io { .. } | GltfError::Json { .. } | GltfError::Validation { .. } => {
+            GltfError::Io { .. }
+            | GltfError::Json { .. }
+            | GltfError::Validation { .. }
+            | GltfError::UnsupportedExtensions { .. } => {
                 return None;
             }
         })

@@ -43,6 +43,7 @@ mod accessor;
 mod animation;
 mod buffers;
 mod error;
+mod extensions;
 mod material;
 mod mesh;
 mod model;
@@ -53,6 +54,7 @@ mod summary;
 
 pub use animation::ImportedAnimation;
 pub use error::{GltfError, Part};
+pub use extensions::{SUPPORTED_EXTENSIONS, is_supported as is_supported_extension};
 pub use material::ImportedMaterial;
 pub use mesh::Primitive;
 pub use model::Model;

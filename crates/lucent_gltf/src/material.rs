@@ -6,18 +6,21 @@ use crate::buffers::Source;
 use crate::error::GltfError;
 use crate::{ImportOptions, roughness_to_shininess};
 use gltf::json;
+use gltf::json::Value;
 use gltf::json::texture::{MagFilter, MinFilter, WrappingMode};
 use gltf::json::validation::Checked;
+use lucent_scene::glam::Vec2;
 use lucent_scene::glam::Vec3;
 use lucent_scene::{
-    AddressMode, AlphaMode, ColorSpace, Filter, Lighting, LightingModel, Material, Sampler, Texture,
+    AddressMode, AlphaMode, ColorSpace, Filter, Lighting, LightingModel, Material, Sampler,
+    Texture, TextureSlot, UvTransform,
 };
 use std::collections::HashMap;
 use std::sync::Arc;
 
-/// A material as imported: the Lucent [`Material`] (its `diffuse_texture` and
-/// `emissive_texture` are `None` here; [`crate::Model::spawn`] fills them in) and the
-/// textures it samples.
+/// A material as imported: the Lucent [`Material`] (its texture handles are `None`
+/// here; [`crate::Model::spawn`] fills them in; its `maps` hold the UV transforms,
+/// normal scale and occlusion strength) and the textures it samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ImportedMaterial {
     /// The glTF name; `None` for unnamed materials and for the glTF default material.
@@ -28,6 +31,38 @@ pub struct ImportedMaterial {
     pub texture: Option<usize>,
     /// Index into [`crate::Model::textures`] of the emissive texture, if any.
     pub emissive_texture: Option<usize>,
+    /// Index into [`crate::Model::textures`] of the normal texture (linear), if any.
+    pub normal_texture: Option<usize>,
+    /// Index into [`crate::Model::textures`] of the metallic-roughness texture (linear).
+    pub metallic_roughness_texture: Option<usize>,
+    /// Index into [`crate::Model::textures`] of the occlusion texture (linear), if any.
+    pub occlusion_texture: Option<usize>,
+}
+
+impl ImportedMaterial {
+    /// The model texture of each slot that has one.
+    pub fn textures(&self) -> impl Iterator<Item = (TextureSlot, usize)> {
+        [
+            (TextureSlot::Diffuse, self.texture),
+            (TextureSlot::Emissive, self.emissive_texture),
+            (TextureSlot::Normal, self.normal_texture),
+            (
+                TextureSlot::MetallicRoughness,
+                self.metallic_roughness_texture,
+            ),
+            (TextureSlot::Occlusion, self.occlusion_texture),
+        ]
+        .into_iter()
+        .filter_map(|(slot, t)| t.map(|t| (slot, t)))
+    }
+
+    /// Whether `mesh` can carry the texture of `slot`: it has the slot's texture
+    /// coordinate set (and, for the normal map, tangents). A primitive is drawn without
+    /// the textures it cannot carry (the import warns).
+    pub fn can_draw(&self, slot: TextureSlot, mesh: &lucent_scene::Mesh) -> bool {
+        mesh.uv_set(self.material.maps.uv(slot).set).is_some()
+            && (slot != TextureSlot::Normal || mesh.tangents().is_some())
+    }
 }
 
 /// The converted materials (the glTF default material last) and the textures they use.
@@ -83,10 +118,10 @@ pub(crate) struct Converter<'r, 'a> {
     pub options: &'r ImportOptions,
     pub model_name: &'r str,
     pub warnings: &'r mut Vec<String>,
-    /// Decoded images (sRGB), by image index.
-    images: HashMap<usize, Texture>,
-    /// Texture index by (image, sampler).
-    keys: HashMap<(usize, Sampler), usize>,
+    /// Decoded images (width, height, RGBA8), by image index.
+    images: HashMap<usize, Arc<(u32, u32, Vec<u8>)>>,
+    /// Texture index by (image, sampler, colour space).
+    keys: HashMap<(usize, Sampler, ColorSpace), usize>,
     textures: Vec<Arc<Texture>>,
     /// Texels of the images decoded so far (against [`crate::MAX_IMPORT_TEXELS`]).
     texels: u64,
@@ -143,6 +178,9 @@ impl<'r, 'a> Converter<'r, 'a> {
             material: default,
             texture: None,
             emissive_texture: None,
+            normal_texture: None,
+            metallic_roughness_texture: None,
+            occlusion_texture: None,
         });
         Ok(Materials {
             materials,
@@ -169,8 +207,9 @@ impl<'r, 'a> Converter<'r, 'a> {
     }
 
     fn material(&mut self, i: usize, m: &json::Material) -> Result<ImportedMaterial, GltfError> {
+        let file = self.file();
         let error = |reason: String| GltfError::Material {
-            file: self.file(),
+            file: file.clone(),
             material: i,
             name: m.name.clone(),
             reason,
@@ -197,12 +236,13 @@ impl<'r, 'a> Converter<'r, 'a> {
             }
             Checked::Invalid => return Err(error("invalid alphaMode".to_owned())),
         };
+        let strength = emissive_strength(m).map_err(&error)?;
         let color = Vec3::new(base[0], base[1], base[2]);
-        let material = self.finish(
+        let mut material = self.finish(
             Material {
                 ambient: color,
                 diffuse: color,
-                emissive: Vec3::from(emissive),
+                emissive: Vec3::from(emissive) * strength,
                 alpha: base[3],
                 alpha_mode,
                 two_sided: m.double_sided,
@@ -212,65 +252,155 @@ impl<'r, 'a> Converter<'r, 'a> {
             roughness,
             metallic,
         );
-        material.validate().map_err(error)?;
         let label = match &m.name {
             Some(name) => format!("material {i} `{name}`"),
             None => format!("material {i}"),
         };
-        for (what, present) in [
+        let others = |e: Option<&serde_json::Map<String, Value>>| e.cloned();
+        let refs = [
             (
-                "metallicRoughnessTexture",
-                pbr.metallic_roughness_texture.is_some(),
+                TextureSlot::Diffuse,
+                "baseColorTexture",
+                pbr.base_color_texture.as_ref().map(|t| {
+                    (
+                        t.index.value(),
+                        t.tex_coord,
+                        others(t.extensions.as_ref().map(|e| &e.others)),
+                    )
+                }),
+                ColorSpace::Srgb,
             ),
-            ("normalTexture", m.normal_texture.is_some()),
-            ("occlusionTexture", m.occlusion_texture.is_some()),
-        ] {
-            if present {
-                self.warnings
-                    .push(format!("{label}: {what} not supported; ignored"));
+            (
+                TextureSlot::Emissive,
+                "emissiveTexture",
+                m.emissive_texture.as_ref().map(|t| {
+                    (
+                        t.index.value(),
+                        t.tex_coord,
+                        others(t.extensions.as_ref().map(|e| &e.others)),
+                    )
+                }),
+                ColorSpace::Srgb,
+            ),
+            (
+                TextureSlot::Normal,
+                "normalTexture",
+                m.normal_texture.as_ref().map(|t| {
+                    (
+                        t.index.value(),
+                        t.tex_coord,
+                        others(t.extensions.as_ref().map(|e| &e.others)),
+                    )
+                }),
+                ColorSpace::Linear,
+            ),
+            (
+                TextureSlot::MetallicRoughness,
+                "metallicRoughnessTexture",
+                pbr.metallic_roughness_texture.as_ref().map(|t| {
+                    (
+                        t.index.value(),
+                        t.tex_coord,
+                        others(t.extensions.as_ref().map(|e| &e.others)),
+                    )
+                }),
+                ColorSpace::Linear,
+            ),
+            (
+                TextureSlot::Occlusion,
+                "occlusionTexture",
+                m.occlusion_texture.as_ref().map(|t| {
+                    (
+                        t.index.value(),
+                        t.tex_coord,
+                        others(t.extensions.as_ref().map(|e| &e.others)),
+                    )
+                }),
+                ColorSpace::Linear,
+            ),
+        ];
+        let mut found = [None; 5];
+        for (slot, what, reference, space) in refs {
+            let Some((texture, tex_coord, extensions)) = reference else {
+                continue;
+            };
+            let transform = texture_transform(tex_coord, extensions.as_ref())
+                .map_err(|reason| error(format!("{what}: {reason}")))?;
+            if transform.set > 1 {
+                self.warnings.push(format!(
+                    "{label}: {what} uses TEXCOORD_{}; only TEXCOORD_0 and TEXCOORD_1 are supported; texture dropped",
+                    transform.set
+                ));
+                continue;
             }
+            material.maps.uv[slot as usize] = transform;
+            found[slot as usize] = Some(self.texture(texture, space)?);
         }
-        let texture =
-            self.texture_info(&label, "baseColorTexture", pbr.base_color_texture.as_ref())?;
-        let emissive_texture =
-            self.texture_info(&label, "emissiveTexture", m.emissive_texture.as_ref())?;
+        if let Some(normal) = &m.normal_texture {
+            material.maps.normal_scale = normal.scale;
+        }
+        if let Some(occlusion) = &m.occlusion_texture {
+            material.maps.occlusion_strength = occlusion.strength.0;
+        }
+        if found[TextureSlot::MetallicRoughness as usize].is_some()
+            && material.lighting.model() != LightingModel::CookTorrance
+        {
+            self.warnings.push(format!(
+                "{label}: metallicRoughnessTexture is read by Cook-Torrance only; ignored under the {:?} model",
+                material.lighting.model()
+            ));
+        }
+        material.validate().map_err(&error)?;
         Ok(ImportedMaterial {
             name: m.name.clone(),
             material,
-            texture,
-            emissive_texture,
+            texture: found[TextureSlot::Diffuse as usize],
+            emissive_texture: found[TextureSlot::Emissive as usize],
+            normal_texture: found[TextureSlot::Normal as usize],
+            metallic_roughness_texture: found[TextureSlot::MetallicRoughness as usize],
+            occlusion_texture: found[TextureSlot::Occlusion as usize],
         })
     }
 
-    /// The model texture of a material's texture reference (both kinds are sRGB);
-    /// `None` (with a warning) for coordinate sets other than TEXCOORD_0.
-    fn texture_info(
-        &mut self,
-        label: &str,
-        what: &str,
-        info: Option<&json::texture::Info>,
-    ) -> Result<Option<usize>, GltfError> {
-        match info {
-            Some(info) if info.tex_coord != 0 => {
-                self.warnings.push(format!(
-                    "{label}: {what} uses TEXCOORD_{}; only TEXCOORD_0 is supported; texture dropped",
-                    info.tex_coord
-                ));
-                Ok(None)
-            }
-            Some(info) => Ok(Some(self.texture(info.index.value())?)),
-            None => Ok(None),
-        }
-    }
-
-    /// The model texture for glTF texture `t`: one per distinct (image, sampler).
-    fn texture(&mut self, t: usize) -> Result<usize, GltfError> {
+    /// The model texture for glTF texture `t` in `space`: one per distinct (image,
+    /// sampler, colour space). `EXT_texture_webp`'s source is preferred over the
+    /// fallback `source` (Lucent decodes WebP).
+    fn texture(&mut self, t: usize, space: ColorSpace) -> Result<usize, GltfError> {
         let root = self.reader.root;
         let texture = root.textures.get(t).ok_or_else(|| GltfError::Validation {
             file: self.file(),
             message: format!("texture {t} does not exist"),
         })?;
-        let image = texture.source.value();
+        let webp = texture
+            .extensions
+            .as_ref()
+            .and_then(|e| e.others.get("EXT_texture_webp"))
+            .map(|e| {
+                e.get("source")
+                    .and_then(Value::as_u64)
+                    .ok_or_else(|| GltfError::Validation {
+                        file: self.file(),
+                        message: format!("texture {t}: EXT_texture_webp has no integer `source`"),
+                    })
+            })
+            .transpose()?;
+        let image = match webp {
+            Some(source) => usize::try_from(source).unwrap_or(usize::MAX),
+            None if texture.source.value() != u32::MAX as usize => texture.source.value(),
+            None => {
+                let names: Vec<&String> = texture
+                    .extensions
+                    .as_ref()
+                    .map(|e| e.others.keys().collect())
+                    .unwrap_or_default();
+                return Err(GltfError::Validation {
+                    file: self.file(),
+                    message: format!(
+                        "texture {t} has no image Lucent can decode (no `source`; extensions: {names:?})"
+                    ),
+                });
+            }
+        };
         let sampler_json = match texture.sampler {
             Some(s) => Some(
                 root.samplers
@@ -283,29 +413,47 @@ impl<'r, 'a> Converter<'r, 'a> {
             None => None,
         };
         let sampler = sampler(sampler_json);
-        if let Some(&index) = self.keys.get(&(image, sampler)) {
+        if let Some(&index) = self.keys.get(&(image, sampler, space)) {
             return Ok(index);
         }
-        if !self.images.contains_key(&image) {
-            let decoded = self.decode(image)?;
-            self.images.insert(image, decoded);
-        }
-        let decoded = self
-            .images
-            .get(&image)
-            .cloned()
-            .ok_or_else(|| GltfError::Image {
-                file: self.file(),
-                image,
-                reason: "not decoded".to_owned(),
+        let decoded = match self.images.get(&image) {
+            Some(decoded) => decoded.clone(),
+            None => {
+                let decoded = Arc::new(self.decode(image)?);
+                self.images.insert(image, decoded.clone());
+                decoded
+            }
+        };
+        let name = self.image_name(image);
+        let (w, h, rgba) = &*decoded;
+        let texture =
+            Texture::with_color_space(&name, *w, *h, rgba.clone(), space).map_err(|e| {
+                GltfError::Image {
+                    file: self.file(),
+                    image,
+                    reason: e.to_string(),
+                }
             })?;
         let index = self.textures.len();
-        self.textures.push(Arc::new(decoded.with_sampler(sampler)));
-        self.keys.insert((image, sampler), index);
+        self.textures.push(Arc::new(texture.with_sampler(sampler)));
+        self.keys.insert((image, sampler, space), index);
         Ok(index)
     }
 
-    fn decode(&mut self, i: usize) -> Result<Texture, GltfError> {
+    fn image_name(&self, i: usize) -> String {
+        match self
+            .reader
+            .root
+            .images
+            .get(i)
+            .and_then(|image| image.name.as_ref())
+        {
+            Some(name) => format!("{}/{name}", self.model_name),
+            None => format!("{}/image {i}", self.model_name),
+        }
+    }
+
+    fn decode(&mut self, i: usize) -> Result<(u32, u32, Vec<u8>), GltfError> {
         let root = self.reader.root;
         let image = root.images.get(i).ok_or_else(|| GltfError::Validation {
             file: self.file(),
@@ -326,10 +474,7 @@ impl<'r, 'a> Converter<'r, 'a> {
                 });
             }
         };
-        let name = match &image.name {
-            Some(name) => format!("{}/{name}", self.model_name),
-            None => format!("{}/image {i}", self.model_name),
-        };
+        let name = self.image_name(i);
         let file = self.file();
         let image_error = |reason: String| GltfError::Image {
             file: file.clone(),
@@ -348,7 +493,82 @@ impl<'r, 'a> Converter<'r, 'a> {
             )));
         }
         self.texels = texels;
-        lucent_scene::decode_image(&name, bytes, ColorSpace::Srgb)
-            .map_err(|e| image_error(e.to_string()))
+        lucent_scene::decode_rgba8(&name, bytes).map_err(|e| image_error(e.to_string()))
     }
+}
+
+/// `KHR_materials_emissive_strength`'s factor (1 without the extension); finite, ≥ 0.
+fn emissive_strength(m: &json::Material) -> Result<f32, String> {
+    let Some(extension) = m
+        .extensions
+        .as_ref()
+        .and_then(|e| e.others.get("KHR_materials_emissive_strength"))
+    else {
+        return Ok(1.0);
+    };
+    let value = match extension.get("emissiveStrength") {
+        None => 1.0,
+        Some(v) => v
+            .as_f64()
+            .ok_or("KHR_materials_emissive_strength: emissiveStrength is not a number")?,
+    };
+    if !(value.is_finite() && value >= 0.0) {
+        return Err(format!(
+            "KHR_materials_emissive_strength: emissiveStrength {value} must be finite and ≥ 0"
+        ));
+    }
+    Ok(value as f32)
+}
+
+/// A texture reference's coordinate set and `KHR_texture_transform` (its `texCoord`
+/// overrides the reference's).
+fn texture_transform(
+    tex_coord: u32,
+    extensions: Option<&serde_json::Map<String, Value>>,
+) -> Result<UvTransform, String> {
+    let set = |n: u64| u8::try_from(n).unwrap_or(u8::MAX);
+    let mut transform = UvTransform {
+        set: set(tex_coord as u64),
+        ..UvTransform::IDENTITY
+    };
+    let Some(t) = extensions.and_then(|e| e.get("KHR_texture_transform")) else {
+        return Ok(transform);
+    };
+    let pair = |name: &str, default: Vec2| -> Result<Vec2, String> {
+        match t.get(name) {
+            None => Ok(default),
+            Some(v) => match v
+                .as_array()
+                .map(|a| a.iter().map(Value::as_f64).collect::<Vec<_>>())
+            {
+                Some(values)
+                    if values.len() == 2
+                        && values.iter().all(|x| x.is_some_and(f64::is_finite)) =>
+                {
+                    Ok(Vec2::new(
+                        values[0].unwrap_or(0.0) as f32,
+                        values[1].unwrap_or(0.0) as f32,
+                    ))
+                }
+                _ => Err(format!(
+                    "KHR_texture_transform: {name} must be two finite numbers"
+                )),
+            },
+        }
+    };
+    transform.offset = pair("offset", Vec2::ZERO)?;
+    transform.scale = pair("scale", Vec2::ONE)?;
+    if let Some(r) = t.get("rotation") {
+        transform.rotation = r
+            .as_f64()
+            .filter(|r| r.is_finite())
+            .ok_or("KHR_texture_transform: rotation must be a finite number")?
+            as f32;
+    }
+    if let Some(n) = t.get("texCoord") {
+        transform.set = set(n
+            .as_u64()
+            .ok_or("KHR_texture_transform: texCoord must be a non-negative integer")?);
+    }
+    Ok(transform)
 }

@@ -8,7 +8,7 @@ use gltf::json::accessor::Type;
 use gltf::json::mesh::{Mode, Semantic};
 use gltf::json::validation::Checked;
 use lucent_scene::Mesh;
-use lucent_scene::glam::{Vec2, Vec3};
+use lucent_scene::glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 
 /// One drawn glTF primitive: its Lucent mesh (shared by every node using the glTF
@@ -175,17 +175,54 @@ impl Builder<'_, '_> {
                     .map(|c| Vec2::new(c[0], c[1]))
                     .collect::<Vec<_>>()
             });
+        let uvs1 = self
+            .attribute(
+                primitive,
+                Semantic::TexCoords(1),
+                &[Type::Vec2],
+                "TEXCOORD_1",
+                n,
+            )?
+            .map(|(v, _)| {
+                v.chunks_exact(2)
+                    .map(|c| Vec2::new(c[0], c[1]))
+                    .collect::<Vec<_>>()
+            });
+        let tangents = self
+            .attribute(primitive, Semantic::Tangents, &[Type::Vec4], "TANGENT", n)?
+            .map(|(v, _)| {
+                v.chunks_exact(4)
+                    .map(|c| {
+                        // glTF's w is ±1; a file's rounding (or 0) is read by its sign.
+                        let w = if c[3] < 0.0 { -1.0 } else { 1.0 };
+                        Vec4::new(c[0], c[1], c[2], w)
+                    })
+                    .collect::<Vec<_>>()
+            });
         let colors = self.colors(primitive, n)?;
         let skin = self.skin(primitive, n)?;
         let targets = self.targets(primitive, n)?;
-        if uvs.is_none()
-            && let Some(texture) = materials.get(material).and_then(|m| m.texture)
-        {
-            self.warn(format!(
-                "has no TEXCOORD_0 but material {material} has a base colour texture (texture {texture}); drawn untextured"
-            ));
+        let imported = materials.get(material);
+        for (slot, texture) in imported.iter().flat_map(|m| m.textures()) {
+            let set = imported.map_or(0, |m| m.material.maps.uv(slot).set);
+            let present = if set == 0 {
+                uvs.is_some()
+            } else {
+                uvs1.is_some()
+            };
+            if !present {
+                self.warn(format!(
+                    "has no TEXCOORD_{set} but material {material} has a {} (texture {texture}) on it; drawn without it",
+                    slot.name()
+                ));
+            }
         }
         let normals_absent = normals.is_none();
+        if normals_absent && tangents.is_some() {
+            self.warn(
+                "TANGENT ignored: without NORMAL the normals are flat (glTF's rule)".to_owned(),
+            );
+        }
         let built = match normals {
             Some((normals, _)) => {
                 let normals = normals
@@ -211,6 +248,33 @@ impl Builder<'_, '_> {
         // Without NORMAL the mesh was de-indexed: per-vertex data follows the indices.
         let unindexed = normals_absent.then_some(indices.as_slice());
         let mesh = self.deform(mesh, skin, targets, unindexed)?;
+        let reorder = |values: Vec<Vec2>| match unindexed {
+            Some(order) => order.iter().map(|&i| values[i as usize]).collect(),
+            None => values,
+        };
+        let mut mesh = match uvs1 {
+            Some(uvs1) => mesh
+                .with_uvs1(reorder(uvs1))
+                .map_err(|e| self.error(e.to_string()))?,
+            None => mesh,
+        };
+        if let Some(tangents) = tangents.filter(|_| !normals_absent) {
+            mesh = mesh
+                .with_tangents(tangents)
+                .map_err(|e| self.error(e.to_string()))?;
+        }
+        // A normal map needs tangents: MikkTSpace from the normal texture's coordinate
+        // set where the file has none (glTF's rule).
+        if let Some(m) = imported.filter(|m| m.normal_texture.is_some())
+            && mesh.tangents().is_none()
+        {
+            let set = m.material.maps.uv(lucent_scene::TextureSlot::Normal).set;
+            if mesh.uv_set(set).is_some() {
+                mesh = mesh
+                    .with_generated_tangents(set)
+                    .map_err(|e| self.error(e.to_string()))?;
+            }
+        }
         Ok(Some(Primitive {
             mesh: Arc::new(mesh),
             material,

@@ -4,6 +4,7 @@ use crate::ImportOptions;
 use crate::accessor::Reader;
 use crate::buffers::{Source, split_glb};
 use crate::error::GltfError;
+use crate::extensions::Extensions;
 use crate::material::{Converter, ImportedMaterial};
 use crate::mesh::Primitive;
 use crate::nodes::{Light, Node};
@@ -33,6 +34,7 @@ pub struct Model {
     pub(crate) lights: Vec<Light>,
     pub(crate) animations: Vec<crate::ImportedAnimation>,
     pub(crate) skins: Vec<crate::Skin>,
+    pub(crate) extensions: Extensions,
     pub(crate) warnings: Vec<String>,
 }
 
@@ -62,16 +64,22 @@ fn precheck(file: &str, root: &json::Root) -> Result<(), GltfError> {
 }
 
 /// Parses and validates the JSON (the `gltf` crate's rules: indices in range,
-/// required fields present, enum values valid, required extensions supported).
-fn parse(file: &str, json_bytes: &[u8]) -> Result<json::Root, GltfError> {
-    let root: json::Root =
+/// required fields present, enum values valid) after Lucent's extension check
+/// ([`crate::extensions::check`]).
+fn parse(
+    file: &str,
+    json_bytes: &[u8],
+    warnings: &mut Vec<String>,
+) -> Result<(json::Root, Extensions), GltfError> {
+    let mut root: json::Root =
         json::deserialize::from_slice(json_bytes).map_err(|e| GltfError::Json {
             file: file.to_owned(),
             message: e.to_string(),
         })?;
+    let extensions = crate::extensions::check(file, &mut root, warnings)?;
     precheck(file, &root)?;
     match gltf::Document::from_json(root) {
-        Ok(document) => Ok(document.into_json()),
+        Ok(document) => Ok((document.into_json(), extensions)),
         Err(gltf::Error::Validation(errors)) => {
             let mut message: Vec<String> = errors
                 .iter()
@@ -125,7 +133,8 @@ impl Model {
         } else {
             (bytes, None)
         };
-        let root = parse(file, json_bytes)?;
+        let mut warnings = Vec::new();
+        let (root, extensions) = parse(file, json_bytes, &mut warnings)?;
         let model_name = Path::new(name)
             .file_stem()
             .and_then(|s| s.to_str())
@@ -144,7 +153,6 @@ impl Model {
             buffers: &buffers,
             elements: 0,
         };
-        let mut warnings = Vec::new();
         let materials =
             Converter::new(&reader, &source, options, &model_name, &mut warnings).convert()?;
         let meshes = crate::mesh::convert(
@@ -183,6 +191,7 @@ impl Model {
             lights: tree.lights,
             animations,
             skins,
+            extensions,
             warnings,
         })
     }
@@ -239,6 +248,18 @@ impl Model {
     /// `mesh 2 primitive 0: mode LINES skipped`.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// The glTF extensions the file uses (`extensionsUsed`, and any
+    /// `extensionsRequired` it forgot to list there).
+    pub fn extensions_used(&self) -> &[String] {
+        &self.extensions.used
+    }
+
+    /// The extensions the file uses that Lucent does not implement (each also a
+    /// warning; a required one would have been an error).
+    pub fn extensions_unsupported(&self) -> &[String] {
+        &self.extensions.unsupported
     }
 
     /// Every drawn primitive of every glTF mesh (also of meshes no scene node uses).

@@ -8,7 +8,7 @@ use bevy_ecs::world::World;
 use lucent_scene::glam::Mat4;
 use lucent_scene::{
     AnimationPlayer, ChildOf, MeshHandle, Meshes, MorphWeights, SkinnedMesh, TextureHandle,
-    Textures, Transform,
+    TextureSlot, Textures, Transform,
 };
 
 /// What [`Model::spawn`] created.
@@ -323,10 +323,10 @@ impl Model {
             }
         };
         let mut material = imported.material;
-        // A texture needs texture coordinates; without them the primitive is untextured
-        // (a warning said so at import).
-        let mut handle_of = |t: Option<usize>| {
-            let t = t.filter(|_| primitive.mesh.uvs().is_some())?;
+        // A texture needs its texture coordinates, a normal map tangents too; without
+        // them the primitive is drawn without it (a warning said so at import).
+        let mut handle_of = |slot: TextureSlot, t: Option<usize>| {
+            let t = t.filter(|_| imported.can_draw(slot, &primitive.mesh))?;
             let texture = self.textures.get(t)?;
             if let Some(handle) = texture_handles.get(t).copied().flatten()
                 && world
@@ -344,8 +344,33 @@ impl Model {
             }
             Some(handle)
         };
-        material.diffuse_texture = handle_of(imported.texture);
-        material.emissive_texture = handle_of(imported.emissive_texture);
+        let diffuse = handle_of(TextureSlot::Diffuse, imported.texture);
+        let emissive = handle_of(TextureSlot::Emissive, imported.emissive_texture);
+        let normal = handle_of(TextureSlot::Normal, imported.normal_texture);
+        let metallic_roughness = handle_of(
+            TextureSlot::MetallicRoughness,
+            imported.metallic_roughness_texture,
+        );
+        let occlusion = handle_of(TextureSlot::Occlusion, imported.occlusion_texture);
+        material.diffuse_texture = diffuse;
+        material.emissive_texture = emissive;
+        material.maps.normal = normal;
+        material.maps.metallic_roughness = metallic_roughness;
+        material.maps.occlusion = occlusion;
+        // A slot without its texture reads nothing: its transform is dropped, so an
+        // untextured primitive keeps the plain pipelines.
+        for slot in TextureSlot::ALL {
+            let has = match slot {
+                TextureSlot::Diffuse => diffuse.is_some(),
+                TextureSlot::Emissive => emissive.is_some(),
+                TextureSlot::Normal => normal.is_some(),
+                TextureSlot::MetallicRoughness => metallic_roughness.is_some(),
+                TextureSlot::Occlusion => occlusion.is_some(),
+            };
+            if !has {
+                material.maps.uv[slot as usize] = lucent_scene::UvTransform::IDENTITY;
+            }
+        }
         Some((mesh, material))
     }
 }

@@ -43,6 +43,12 @@ pub struct Summary {
     /// triangle uses; `None` if nothing is drawn. Exact up to
     /// [`MAX_TRANSFORMED_POINTS`] transformed vertices, conservative beyond.
     pub bounds: Option<Bounds>,
+    /// The glTF extensions the file uses ([`Model::extensions_used`]).
+    pub extensions_used: Vec<String>,
+    /// Those of them Lucent does not implement ([`Model::extensions_unsupported`]).
+    pub extensions_unsupported: Vec<String>,
+    /// What the import skipped or approximated ([`Model::warnings`]).
+    pub warnings: Vec<String>,
 }
 
 /// Most vertices [`Model::summary`] transforms one by one (2²⁶); past this (a large
@@ -85,10 +91,12 @@ impl Model {
                 };
                 meshes.insert(p);
                 materials.insert(primitive.material);
-                if let Some(m) = self.materials.get(primitive.material)
-                    && primitive.mesh.uvs().is_some()
-                {
-                    textures.extend(m.texture.into_iter().chain(m.emissive_texture));
+                if let Some(m) = self.materials.get(primitive.material) {
+                    textures.extend(
+                        m.textures()
+                            .filter(|&(slot, _)| m.can_draw(slot, &primitive.mesh))
+                            .map(|(_, t)| t),
+                    );
                 }
                 triangles += primitive.mesh.triangle_count();
                 // A skinned or morphed primitive: its posed vertices, exactly.
@@ -161,6 +169,9 @@ impl Model {
             lights: self.lights.len(),
             cameras: self.cameras.len(),
             bounds,
+            extensions_used: self.extensions.used.clone(),
+            extensions_unsupported: self.extensions.unsupported.clone(),
+            warnings: self.warnings.clone(),
         }
     }
 }

@@ -11,6 +11,9 @@ use lucent_scene::{Mesh, MorphWeights, SkinnedMesh, Transform};
 pub(crate) struct Deformed {
     pub positions: Vec<DVec3>,
     pub normals: Vec<DVec3>,
+    /// World-space tangents (xyz by the linear part, w times the sign of its
+    /// determinant), if the mesh has tangents.
+    pub tangents: Option<Vec<glam::DVec4>>,
     /// The pose in f32, for `lucent_scene::deform::deformed_bounds` (the sort key).
     pub pose: Option<lucent_scene::SkinPose>,
 }
@@ -90,6 +93,16 @@ pub(crate) fn deform(
     let count = mesh.positions().len();
     let mut positions = Vec::with_capacity(count);
     let mut normals = Vec::with_capacity(count);
+    let mut tangents = mesh.tangents().map(|_| Vec::with_capacity(count));
+    // A tangent moves with the surface (the linear part, not the normal matrix); a
+    // mirroring transform flips the bitangent's handedness, so w takes its sign.
+    let tangent = |l: DMat3, v: usize| {
+        mesh.tangents().map(|t| {
+            let t = t[v];
+            let sign = if l.determinant() < 0.0 { -1.0 } else { 1.0 };
+            (l * t.truncate().as_dvec3()).extend(t.w as f64 * sign)
+        })
+    };
     match (skinned, mesh.skin()) {
         (Some(_), Some(skin)) => {
             for v in 0..count {
@@ -103,6 +116,9 @@ pub(crate) fn deform(
                 }
                 positions.push(s.transform_point3(p));
                 normals.push(normal_matrix(DMat3::from_mat4(s)) * n);
+                if let (Some(out), Some(t)) = (&mut tangents, tangent(DMat3::from_mat4(s), v)) {
+                    out.push(t);
+                }
             }
         }
         _ => {
@@ -111,12 +127,16 @@ pub(crate) fn deform(
                 let (p, n) = morph(v);
                 positions.push(model.transform_point3(p));
                 normals.push(nm * n);
+                if let (Some(out), Some(t)) = (&mut tangents, tangent(DMat3::from_mat4(model), v)) {
+                    out.push(t);
+                }
             }
         }
     }
     Ok(Deformed {
         positions,
         normals,
+        tangents,
         pose,
     })
 }

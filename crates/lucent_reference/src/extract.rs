@@ -28,6 +28,15 @@ pub enum ExtractError {
     /// A textured material is on a mesh without texture coordinates; the mesh's name.
     #[error("mesh `{0}` has a textured material but no texture coordinates")]
     MissingUvs(String),
+    /// A material reads texture-coordinate set 1 or a normal map on a mesh without the
+    /// second set or without tangents.
+    #[error("mesh `{mesh}` has a material that needs {what}, which the mesh lacks")]
+    MissingAttribute {
+        /// The mesh's name.
+        mesh: String,
+        /// `texture coordinate set 1` or `tangents`.
+        what: &'static str,
+    },
     /// A light, transform or material component, or the `Ambient` resource, failed
     /// validation.
     #[error("entity {entity}: {reason}")]
@@ -204,6 +213,8 @@ pub struct MaterialF64 {
     pub texture: Option<std::sync::Arc<Texture>>,
     /// The emissive texture (multiplies `emissive`), copied out of the scene's store.
     pub emissive_texture: Option<std::sync::Arc<Texture>>,
+    /// The UV transforms and the normal, metallic-roughness and occlusion maps.
+    pub maps: crate::surface::MapsF64,
 }
 
 impl MaterialF64 {
@@ -219,6 +230,7 @@ impl MaterialF64 {
         Ok(Self {
             texture: lookup(m.diffuse_texture)?,
             emissive_texture: lookup(m.emissive_texture)?,
+            maps: crate::surface::MapsF64::new(m, textures)?,
             ..Self::from(m)
         })
     }
@@ -244,6 +256,7 @@ impl From<&Material> for MaterialF64 {
             unlit: m.unlit,
             texture: None,
             emissive_texture: None,
+            maps: crate::surface::MapsF64::plain(m),
         }
     }
 }
@@ -259,6 +272,12 @@ pub struct DrawF64 {
     pub indices: Vec<u32>,
     /// Texture coordinates, one per vertex (zero without them).
     pub uvs: Vec<glam::DVec2>,
+    /// The second texture-coordinate set, one per vertex (zero without it).
+    pub uvs1: Vec<glam::DVec2>,
+    /// World-space tangents (xyz, not normalised) with the bitangent sign `w` (times
+    /// the sign of the transform's determinant), one per vertex; empty unless the
+    /// material has a normal map.
+    pub tangents: Vec<DVec4>,
     /// Vertex colours (RGB), one per vertex (white without them).
     pub colors: Vec<DVec3>,
     /// Vertex alphas, one per vertex (1 without them).
@@ -396,19 +415,37 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
             )
             .center()
             .as_dvec3();
+            let needs = material.uv_sets_read();
+            let set = |set: u8| match mesh.uv_set(set) {
+                Some(uvs) => Ok(uvs.iter().map(|uv| uv.as_dvec2()).collect()),
+                None if needs[set as usize] => Err(if set == 0 {
+                    ExtractError::MissingUvs(mesh.name().to_owned())
+                } else {
+                    ExtractError::MissingAttribute {
+                        mesh: mesh.name().to_owned(),
+                        what: "texture coordinate set 1",
+                    }
+                }),
+                None => Ok(vec![glam::DVec2::ZERO; mesh.positions().len()]),
+            };
+            let (uvs, uvs1) = (set(0)?, set(1)?);
+            let tangents = match (material.maps.normal, deformed.tangents) {
+                (None, _) => Vec::new(),
+                (Some(_), Some(tangents)) => tangents,
+                (Some(_), None) => {
+                    return Err(ExtractError::MissingAttribute {
+                        mesh: mesh.name().to_owned(),
+                        what: "tangents",
+                    });
+                }
+            };
             draws.push(DrawF64 {
                 positions: deformed.positions,
                 normals: deformed.normals,
                 indices: mesh.indices().to_vec(),
-                uvs: match mesh.uvs() {
-                    Some(uvs) => uvs.iter().map(|uv| uv.as_dvec2()).collect(),
-                    None if material.diffuse_texture.is_some()
-                        || material.emissive_texture.is_some() =>
-                    {
-                        return Err(ExtractError::MissingUvs(mesh.name().to_owned()));
-                    }
-                    None => vec![glam::DVec2::ZERO; mesh.positions().len()],
-                },
+                uvs,
+                uvs1,
+                tangents,
                 colors: match mesh.colors() {
                     Some(colors) => colors.iter().map(|c| c.as_dvec3()).collect(),
                     None => vec![DVec3::ONE; mesh.positions().len()],

@@ -36,6 +36,7 @@ pub mod extract;
 pub mod lighting;
 pub mod raster;
 pub mod sampling;
+pub mod surface;
 
 use bevy_ecs::world::World;
 use encoding::TargetEncoding;

@@ -53,6 +53,27 @@ impl Lit {
     }
 }
 
+/// What a fragment's maps change in the equation (SPEC §6); [`SurfaceF64::PLAIN`]
+/// changes nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceF64 {
+    /// Multiplies `ρ_d` in Cook-Torrance's `F₀`: the diffuse texel under Phong shading.
+    pub f0_texel: DVec3,
+    /// Replaces Cook-Torrance's (roughness, metallic): the metallic-roughness map's.
+    pub roughness_metallic: Option<(f64, f64)>,
+    /// Multiplies the ambient term: the occlusion map's `1 + strength · (R − 1)`.
+    pub ambient_occlusion: f64,
+}
+
+impl SurfaceF64 {
+    /// No map.
+    pub const PLAIN: SurfaceF64 = SurfaceF64 {
+        f0_texel: DVec3::ONE,
+        roughness_metallic: None,
+        ambient_occlusion: 1.0,
+    };
+}
+
 /// Diffuse and `g · specular` of one light of intensity `i_s` with unit `s`, `m`, `v`;
 /// `rho_d` is the material's `ρ_d` times the vertex colour.
 pub fn reflect_light(
@@ -62,6 +83,7 @@ pub fn reflect_light(
     i_s: DVec3,
     rho_d: DVec3,
     material: &MaterialF64,
+    surface: &SurfaceF64,
 ) -> Lit {
     let lit = |base: DVec3, specular: DVec3| Lit { base, specular };
     let sm = s.dot(m);
@@ -70,7 +92,9 @@ pub fn reflect_light(
             roughness,
             metallic,
         } => {
-            let (roughness, metallic) = (roughness as f64, metallic as f64);
+            let (roughness, metallic) = surface
+                .roughness_metallic
+                .unwrap_or((roughness as f64, metallic as f64));
             let diffuse = (i_s * rho_d * (1.0 - metallic) * sm).max(DVec3::ZERO);
             let nv = m.dot(v);
             let Some(h) = (s + v).try_normalize() else {
@@ -84,7 +108,7 @@ pub fn reflect_light(
             let q = nh * nh * (a2 - 1.0) + 1.0;
             let d = a2 / (std::f64::consts::PI * q * q);
             let g = smith_g1(sm, a2) * smith_g1(nv, a2);
-            let f0 = material.specular * (1.0 - metallic) + rho_d * metallic;
+            let f0 = material.specular * (1.0 - metallic) + rho_d * surface.f0_texel * metallic;
             let f = f0 + (DVec3::ONE - f0) * (1.0 - h.dot(v).clamp(0.0, 1.0)).powi(5);
             lit(diffuse, i_s * f * (d * g / (4.0 * nv)))
         }
@@ -136,6 +160,20 @@ pub fn shade_tinted(
     lights: &[LightF64],
     view: &ViewF64,
 ) -> Lit {
+    let scene = (ambient, lights, view);
+    shade_surface(p, normal, tint, material, &SurfaceF64::PLAIN, scene)
+}
+
+/// [`shade_tinted`] with a fragment's maps (`surface`); `scene` is the ambient
+/// intensity, the lights and the view.
+pub fn shade_surface(
+    p: DVec3,
+    normal: DVec3,
+    tint: DVec3,
+    material: &MaterialF64,
+    surface: &SurfaceF64,
+    (ambient, lights, view): (DVec3, &[LightF64], &ViewF64),
+) -> Lit {
     let rho_d = tint * material.diffuse;
     // The emissive colour is added per fragment, with its texture (`raster`).
     if material.unlit {
@@ -145,7 +183,7 @@ pub fn shade_tinted(
         };
     }
     let mut color = Lit {
-        base: ambient * tint * material.ambient,
+        base: ambient * tint * material.ambient * surface.ambient_occlusion,
         specular: DVec3::ZERO,
     };
     let Some(m) = normal.try_normalize() else {
@@ -158,7 +196,7 @@ pub fn shade_tinted(
                 direction,
                 intensity,
             } => color.add(
-                reflect_light(-direction, m, v, intensity, rho_d, material),
+                reflect_light(-direction, m, v, intensity, rho_d, material, surface),
                 1.0,
             ),
             LightF64::Point {
@@ -167,7 +205,10 @@ pub fn shade_tinted(
                 attenuation,
             } => {
                 if let Some((s, att)) = positional(position, attenuation, p) {
-                    color.add(reflect_light(s, m, v, intensity, rho_d, material), att);
+                    color.add(
+                        reflect_light(s, m, v, intensity, rho_d, material, surface),
+                        att,
+                    );
                 }
             }
             LightF64::Spot {
@@ -191,7 +232,7 @@ pub fn shade_tinted(
                             None => pow_plus(cosine.max(0.0), exponent),
                         };
                         color.add(
-                            reflect_light(s, m, v, intensity, rho_d, material),
+                            reflect_light(s, m, v, intensity, rho_d, material, surface),
                             att * spot,
                         );
                     }
@@ -331,11 +372,27 @@ mod model_tests {
         let m = DVec3::Z;
         let v = DVec3::new(0.0, 0.6, 0.8);
         let material = material(Lighting::BlinnPhong);
-        let c = reflect_light(-v, m, v, DVec3::ONE, material.diffuse, &material);
+        let c = reflect_light(
+            -v,
+            m,
+            v,
+            DVec3::ONE,
+            material.diffuse,
+            &material,
+            &SurfaceF64::PLAIN,
+        );
         assert!(c.base.is_finite() && c.specular.is_finite());
         assert_eq!(c, Lit::default(), "ŝ·m̂ < 0 here, so nothing at all");
         // With the normal flipped towards the light, ŝ·m̂ > 0 but ŝ + v̂ = 0: diffuse only.
-        let c = reflect_light(-v, -v, v, DVec3::ONE, material.diffuse, &material);
+        let c = reflect_light(
+            -v,
+            -v,
+            v,
+            DVec3::ONE,
+            material.diffuse,
+            &material,
+            &SurfaceF64::PLAIN,
+        );
         assert_eq!(c.specular, DVec3::ZERO);
         assert!(c.base.is_finite() && c.base.x > 0.0);
     }
@@ -356,6 +413,7 @@ mod model_tests {
             DVec3::ONE,
             material.diffuse,
             &material,
+            &SurfaceF64::PLAIN,
         );
         let c = c.with_texture(DVec3::ONE);
         let a2 = roughness.powi(4);

@@ -78,6 +78,17 @@ pub enum RenderError {
         /// The mesh's name.
         mesh: String,
     },
+    /// A material reads texture-coordinate set 1 or a normal map on a mesh without the
+    /// second set or without tangents.
+    #[error("entity {entity}: its material needs {what}, which its mesh `{mesh}` lacks")]
+    MissingAttribute {
+        /// The entity, as bevy_ecs prints it.
+        entity: String,
+        /// The mesh's name.
+        mesh: String,
+        /// `texture coordinate set 1` or `tangents` (see `Mesh::with_generated_tangents`).
+        what: &'static str,
+    },
     /// A component or resource made through the API breaks its `validate` rule.
     #[error("entity {entity}: {reason}")]
     InvalidComponent {

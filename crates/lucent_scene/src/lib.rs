@@ -39,6 +39,8 @@ mod mesh;
 pub mod primitives;
 pub mod scene_file;
 pub mod showcase;
+mod surface;
+mod tangents;
 mod texture;
 mod transform;
 
@@ -59,10 +61,11 @@ pub use light::{
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Mesh, MeshError, MeshHandle, Meshes};
 pub use scene_file::{ModelImporter, SceneError, SceneFile, SceneModel};
+pub use surface::{SurfaceMaps, TextureSlot, UvTransform};
 pub use texture::{
     AddressMode, ColorSpace, Filter, MAX_IMAGE_ALLOC, MAX_IMAGE_SIDE, MipLevel, Sampler, Texture,
-    TextureError, TextureHandle, Textures, decode_image, image_dimensions, linear_to_srgb,
-    srgb_to_linear,
+    TextureError, TextureHandle, Textures, decode_image, decode_rgba8, image_dimensions,
+    linear_to_srgb, srgb_to_linear,
 };
 pub use transform::Transform;
 

@@ -1,6 +1,6 @@
 //! Surface reflection coefficients and the shading model.
 
-use crate::TextureHandle;
+use crate::{SurfaceMaps, TextureHandle};
 use bevy_ecs::component::Component;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -157,9 +157,11 @@ impl AlphaMode {
 /// `I = ρ_e·e + t · [I_a c ρ_a + Σ att·spot·max(0, I_s c ρ_d (ŝ·m̂))] + Σ att·spot·g·specular`,
 /// with `e` the emissive texture (1 without one). For Phong this is exactly the
 /// equation with `ρ` multiplied by `c·t`. Unlit materials output `ρ_e·e + t · c · ρ_d`.
-/// Cook-Torrance's `F₀` uses the tinted `c·ρ_d` but not the texture (it is part of the
-/// specular term), so a textured metal's highlight has its factor's colour, not its
-/// texture's (a known difference from glTF's BRDF).
+/// Cook-Torrance's `F₀ = (1 − metallic) ρ_sp + metallic · c · t · ρ_d` takes the texture
+/// with Phong shading, which samples it where it evaluates the equation, so a textured
+/// metal's highlight has its texture's colour (glTF's BRDF). Flat and Gouraud evaluate
+/// the equation at a face or a vertex, where no texel is defined: their `F₀` uses
+/// `c · ρ_d` (the factor's colour).
 ///
 /// **Alpha** (used by `Mask` and `Blend` only) is `alpha` × the diffuse texture's alpha
 /// × the vertex alpha (flat shading: the first vertex's).
@@ -197,6 +199,9 @@ pub struct Material {
     /// A texture whose colour, sampled per fragment at the same texture coordinates,
     /// multiplies `emissive` (glTF's `emissiveTexture`, usually sRGB).
     pub emissive_texture: Option<TextureHandle>,
+    /// Normal, metallic-roughness and occlusion textures (Phong only) and every
+    /// texture's coordinate set and transform (default: none, set 0, untransformed).
+    pub maps: SurfaceMaps,
 }
 
 impl Default for Material {
@@ -215,6 +220,7 @@ impl Default for Material {
             unlit: false,
             diffuse_texture: None,
             emissive_texture: None,
+            maps: SurfaceMaps::default(),
         }
     }
 }
@@ -223,7 +229,8 @@ impl Material {
     /// Checks the values a renderer relies on: reflection coefficients finite and in
     /// [0, 1], emissive finite and ≥ 0, shininess finite and ≥ 0, alpha and a mask cutoff
     /// in [0, 1], Cook-Torrance roughness in
-    /// [0.01, 1] (0 would divide 0 by 0 in GGX) and metallic in [0, 1]. Scene files are
+    /// [0.01, 1] (0 would divide 0 by 0 in GGX) and metallic in [0, 1], and the
+    /// [`SurfaceMaps`] rules. Scene files are
     /// checked field by field when loaded; this is the same rule for components made
     /// through the API, applied by both renderers where an entity enters a frame.
     pub fn validate(&self) -> Result<(), String> {
@@ -272,7 +279,7 @@ impl Material {
                 ));
             }
         }
-        Ok(())
+        self.maps.validate()
     }
 
     /// A material whose ambient and diffuse coefficients are both `color`.
@@ -290,6 +297,25 @@ impl Material {
         self.alpha = alpha;
         self.alpha_mode = AlphaMode::Blend;
         self
+    }
+
+    /// Which texture-coordinate sets the material's textures read, `[set 0, set 1]`
+    /// (a slot without a texture reads none, whatever its transform says).
+    pub fn uv_sets_read(&self) -> [bool; 2] {
+        use crate::TextureSlot as S;
+        let mut reads = [false; 2];
+        for (slot, present) in [
+            (S::Diffuse, self.diffuse_texture.is_some()),
+            (S::Emissive, self.emissive_texture.is_some()),
+            (S::Normal, self.maps.normal.is_some()),
+            (S::MetallicRoughness, self.maps.metallic_roughness.is_some()),
+            (S::Occlusion, self.maps.occlusion.is_some()),
+        ] {
+            if present {
+                reads[(self.maps.uv(slot).set as usize).min(1)] = true;
+            }
+        }
+        reads
     }
 
     /// Whether the material is drawn in the transparent phase.

@@ -2,7 +2,7 @@
 
 use crate::aabb::Aabb;
 use bevy_ecs::{component::Component, resource::Resource};
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 use std::sync::Arc;
 use thiserror::Error;
 
@@ -79,6 +79,24 @@ pub enum MeshError {
         /// Number of vertices in the mesh.
         vertices: usize,
     },
+    /// A tangent is not finite, has a zero direction, or its `w` is not ±1.
+    #[error("mesh `{mesh}`: tangent {at} is {value:?}; xyz must be finite and non-zero, w ±1")]
+    Tangent {
+        /// Name of the mesh.
+        mesh: String,
+        /// Index of the vertex.
+        at: usize,
+        /// The tangent.
+        value: [f32; 4],
+    },
+    /// Tangents were asked to be generated from a texture-coordinate set the mesh lacks.
+    #[error("mesh `{mesh}`: cannot generate tangents without texture coordinate set {set}")]
+    NoUvsForTangents {
+        /// Name of the mesh.
+        mesh: String,
+        /// The set asked for.
+        set: u8,
+    },
     /// A vertex colour is not finite or has a component outside [0, 1].
     #[error("mesh `{mesh}`: colour {at} is {value:?}; components must lie in [0, 1]")]
     ColorRange {
@@ -108,12 +126,16 @@ pub enum MeshError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     name: String,
-    positions: Vec<Vec3>,
-    normals: Vec<Vec3>,
-    indices: Vec<u32>,
-    uvs: Option<Vec<Vec2>>,
-    colors: Option<Vec<Vec3>>,
-    alphas: Option<Vec<f32>>,
+    pub(crate) positions: Vec<Vec3>,
+    pub(crate) normals: Vec<Vec3>,
+    pub(crate) indices: Vec<u32>,
+    pub(crate) uvs: Option<Vec<Vec2>>,
+    /// The second texture-coordinate set (see `crate::tangents`).
+    pub(crate) uvs1: Option<Vec<Vec2>>,
+    /// Tangents with their bitangent sign (see `crate::tangents`).
+    pub(crate) tangents: Option<Vec<Vec4>>,
+    pub(crate) colors: Option<Vec<Vec3>>,
+    pub(crate) alphas: Option<Vec<f32>>,
     bounds: Aabb,
     /// Joints and weights (see `crate::deform`).
     pub(crate) skin: Option<std::sync::Arc<MeshSkin>>,
@@ -179,6 +201,8 @@ impl Mesh {
             normals,
             indices,
             uvs: None,
+            uvs1: None,
+            tangents: None,
             colors: None,
             alphas: None,
             bounds,
@@ -240,7 +264,7 @@ impl Mesh {
         Ok(self)
     }
 
-    fn check_count(&self, what: &'static str, count: usize) -> Result<(), MeshError> {
+    pub(crate) fn check_count(&self, what: &'static str, count: usize) -> Result<(), MeshError> {
         if count == self.positions.len() {
             Ok(())
         } else {
@@ -355,10 +379,10 @@ pub const WEIGHT_SUM_TOLERANCE: f32 = 0.02;
 /// Per-vertex skinning data of a mesh: four joint indices and four weights per vertex.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeshSkin {
-    joints: Vec<[u16; 4]>,
-    weights: Vec<[f32; 4]>,
-    joint_count: usize,
-    joint_bounds: Vec<Option<Aabb>>,
+    pub(crate) joints: Vec<[u16; 4]>,
+    pub(crate) weights: Vec<[f32; 4]>,
+    pub(crate) joint_count: usize,
+    pub(crate) joint_bounds: Vec<Option<Aabb>>,
 }
 
 impl MeshSkin {
@@ -386,9 +410,9 @@ impl MeshSkin {
 /// One morph target: a position and a normal offset per vertex.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MorphTarget {
-    positions: Vec<Vec3>,
-    normals: Vec<Vec3>,
-    delta_bounds: Aabb,
+    pub(crate) positions: Vec<Vec3>,
+    pub(crate) normals: Vec<Vec3>,
+    pub(crate) delta_bounds: Aabb,
 }
 
 impl MorphTarget {

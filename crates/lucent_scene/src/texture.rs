@@ -324,15 +324,24 @@ pub fn image_dimensions(name: &str, bytes: &[u8]) -> Result<(u32, u32), TextureE
         })
 }
 
-/// Decodes an encoded image (PNG, or any format `image` was built with) under limits: at
-/// most [`MAX_IMAGE_SIDE`] pixels a side and [`MAX_IMAGE_ALLOC`] bytes of decoder memory,
-/// so a file declaring 100000×100000 pixels is an error, not an out-of-memory kill.
-/// `name` appears in every error.
+/// Decodes an encoded image (PNG, JPEG — baseline or progressive —, WebP — lossy or
+/// lossless) under limits: at most [`MAX_IMAGE_SIDE`] pixels a side and
+/// [`MAX_IMAGE_ALLOC`] bytes of decoder memory, so a file declaring 100000×100000
+/// pixels is an error, not an out-of-memory kill. `name` appears in every error.
+/// Grey-scale images are expanded to RGB and CMYK JPEGs converted to RGB by the decoder;
+/// images without alpha get alpha 1; 16-bit channels are rounded to 8 bits.
 pub fn decode_image(
     name: &str,
     bytes: &[u8],
     color_space: ColorSpace,
 ) -> Result<Texture, TextureError> {
+    let (width, height, rgba) = decode_rgba8(name, bytes)?;
+    Texture::with_color_space(name, width, height, rgba, color_space)
+}
+
+/// [`decode_image`]'s decoding alone: the width, height and RGBA8 texels (rows top to
+/// bottom), under the same limits.
+pub fn decode_rgba8(name: &str, bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), TextureError> {
     let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|source| TextureError::Io {
@@ -350,7 +359,7 @@ pub fn decode_image(
     })?;
     let rgba = image.to_rgba8();
     let (width, height) = rgba.dimensions();
-    Texture::with_color_space(name, width, height, rgba.into_raw(), color_space)
+    Ok((width, height, rgba.into_raw()))
 }
 
 /// Which texture of the [`Textures`] store a material samples.

@@ -73,6 +73,15 @@ pub(crate) fn run(args: InspectArgs) -> Result<(), Failure> {
             Some(b) => println!("  bounds     min {:?} max {:?}", b.min, b.max),
             None => println!("  bounds     none (nothing is drawn)"),
         }
+        let list = |names: &[String]| {
+            if names.is_empty() {
+                "none".to_owned()
+            } else {
+                names.join(", ")
+            }
+        };
+        println!("  extensions {}", list(&summary.extensions_used));
+        println!("  unsupported {}", list(&summary.extensions_unsupported));
         println!("  imported in {:.2} ms", elapsed.as_secs_f64() * 1e3);
     }
     for warning in model.warnings() {

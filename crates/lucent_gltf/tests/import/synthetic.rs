@@ -293,9 +293,16 @@ fn material_modes_textures_and_samplers() {
             imported[3].texture,
             imported[4].texture
         ],
-        [None, Some(0), Some(1), Some(0)]
+        [Some(2), Some(0), Some(2), Some(0)]
     );
-    assert_eq!(model.textures().len(), 2);
+    // Material 0's normal texture is texture 0 again, linear: a texture of its own.
+    assert_eq!(imported[0].normal_texture, Some(1));
+    assert_eq!(
+        model.textures()[1].color_space(),
+        lucent_scene::ColorSpace::Linear
+    );
+    assert_eq!(imported[1].material.maps.uv[0].set, 1);
+    assert_eq!(model.textures().len(), 3);
     assert_eq!(
         model.textures()[0].sampler(),
         lucent_scene::Sampler::default()
@@ -318,20 +325,15 @@ fn material_modes_textures_and_samplers() {
     assert_eq!(texture.name(), "test/checker");
     let warnings = model.warnings();
     assert!(
-        warnings.contains(&"material 0 `mask`: normalTexture not supported; ignored".to_owned()),
-        "{warnings:?}"
-    );
-    assert!(
-        warnings
-            .iter()
-            .any(|w| w.starts_with("material 1 `blend`: baseColorTexture uses TEXCOORD_1")),
+        warnings.iter().any(|w| w
+            == "mesh 0 primitive 1: has no TEXCOORD_1 but material 1 has a diffuse texture (texture 2) on it; drawn without it"),
         "{warnings:?}"
     );
     let s = model.summary();
-    assert_eq!((s.entities, s.materials, s.textures), (6, 5, 2));
+    assert_eq!((s.entities, s.materials, s.textures), (6, 5, 3));
     let mut world = World::new();
     let spawned = model.spawn(&mut world, None);
-    assert_eq!(world.resource::<Textures>().len(), 2);
+    assert_eq!(world.resource::<Textures>().len(), 3);
     let textures: Vec<_> = spawned.entities[1..]
         .iter()
         .map(|&e| {
@@ -342,7 +344,9 @@ fn material_modes_textures_and_samplers() {
                 .map(|t| t.0)
         })
         .collect();
-    assert_eq!(textures, [None, None, Some(0), Some(1), Some(0)]);
+    // Handles in first-use order: primitive 0 adds its emissive (0) and normal (1)
+    // textures, primitive 3 texture 2; primitive 1 cannot carry its TEXCOORD_1 texture.
+    assert_eq!(textures, [None, None, Some(0), Some(2), Some(0)]);
 }
 
 #[test]

@@ -36,6 +36,8 @@ pub(crate) struct InstanceRecord {
     /// `faces = Back`, then this key's front faces.
     pub key: PipelineKey,
     pub texture: super::textures::TextureSet,
+    /// The texture-coordinate sets its textures read (`Material::uv_sets_read`).
+    pub uv_sets: [bool; 2],
     pub blended: bool,
     pub two_sided: bool,
     pub bounds: Aabb,
@@ -69,7 +71,7 @@ impl InstanceRecord {
 /// Materials by value, each stored once in the material buffer.
 pub(crate) struct MaterialTable {
     pub gpu: GpuArray<MaterialData>,
-    by_bits: HashMap<[u32; 20], u32>,
+    by_bits: HashMap<[u32; 64], u32>,
     refs: Vec<u32>,
     free: Vec<u32>,
 }
@@ -544,6 +546,7 @@ fn record_of<'a>(
         key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces)
             .with_deform(skinned, morphed),
         texture: super::textures::TextureSet::of(material),
+        uv_sets: material.uv_sets_read(),
         blended,
         two_sided: material.two_sided,
         bounds,

@@ -4,7 +4,9 @@
 //! and only the streams a visible material needs: the indexed smooth stream for Gouraud
 //! and Phong, the de-indexed flat stream (see `shaders/lit.wgsl`) for flat shading.
 
-use crate::gpu::data::{DeformVertex, FlatVertex, SmoothVertex};
+use crate::gpu::data::{
+    DeformVertex, FlatExtraVertex, FlatVertex, SmoothExtraVertex, SmoothVertex,
+};
 use lucent_scene::{Mesh, MeshHandle, Shading};
 use std::collections::HashMap;
 use wgpu::util::DeviceExt;
@@ -29,6 +31,10 @@ pub(crate) struct GpuMesh {
     /// Group 3 of deformed pipelines (see `shaders/lit.wgsl`): the mesh's vertices with
     /// joints and weights, its morph offsets and its indices.
     pub deform: Option<wgpu::BindGroup>,
+    /// The second vertex buffer of `MAPS` pipelines for the smooth stream (set 1 and
+    /// tangents) and for the flat stream (set 1).
+    pub smooth_extra: Option<wgpu::Buffer>,
+    pub flat_extra: Option<wgpu::Buffer>,
 }
 
 /// A draw's vertex source, borrowed from [`GpuMeshes`].
@@ -72,6 +78,66 @@ impl GpuMeshes {
                 MeshUpload { streams: 1, bytes }
             }
             _ => MeshUpload::default(),
+        }
+    }
+
+    /// Uploads the second vertex buffer `MAPS` pipelines read for `shading`'s stream
+    /// unless it is already there.
+    pub fn ensure_extra(
+        &mut self,
+        device: &wgpu::Device,
+        handle: MeshHandle,
+        mesh: &Mesh,
+        shading: Shading,
+    ) -> MeshUpload {
+        let entry = self.meshes.entry(handle).or_default();
+        let uv1 = |i: usize| mesh.uvs1().map_or([0.0; 2], |uvs| uvs[i].to_array());
+        let buffer = |contents: &[u8]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(mesh.name()),
+                contents,
+                usage: wgpu::BufferUsages::VERTEX,
+            })
+        };
+        let slot = match shading {
+            Shading::Flat => &mut entry.flat_extra,
+            Shading::Gouraud | Shading::Phong => &mut entry.smooth_extra,
+        };
+        if slot.is_some() {
+            return MeshUpload::default();
+        }
+        let made = match shading {
+            Shading::Flat => {
+                let vertices: Vec<FlatExtraVertex> = mesh
+                    .indices()
+                    .iter()
+                    .map(|&i| FlatExtraVertex {
+                        uv1: uv1(i as usize),
+                    })
+                    .collect();
+                buffer(bytemuck::cast_slice(&vertices))
+            }
+            Shading::Gouraud | Shading::Phong => {
+                let vertices: Vec<SmoothExtraVertex> = (0..mesh.positions().len())
+                    .map(|i| SmoothExtraVertex {
+                        uv1: uv1(i),
+                        tangent: mesh.tangents().map_or([0.0; 4], |t| t[i].to_array()),
+                    })
+                    .collect();
+                buffer(bytemuck::cast_slice(&vertices))
+            }
+        };
+        let bytes = made.size();
+        *slot = Some(made);
+        MeshUpload { streams: 1, bytes }
+    }
+
+    /// The second vertex buffer of `MAPS` pipelines for `shading`'s stream, once uploaded.
+    pub fn extra(&self, handle: MeshHandle, shading: Shading) -> Option<&wgpu::Buffer> {
+        let mesh = self.meshes.get(&handle)?;
+        match shading {
+            Shading::Flat => mesh.flat_extra.as_ref(),
+            Shading::Gouraud | Shading::Phong => mesh.smooth_extra.as_ref(),
         }
     }
 

@@ -1,19 +1,25 @@
 //! GPU copies of the scene's textures, each uploaded once on first use with its whole
 //! mipmap chain, one wgpu sampler per distinct `lucent_scene::Sampler` (whose
 //! documentation is the rule both renderers follow), and one bind group per
-//! [`TextureSet`] (diffuse and emissive texture) in use.
+//! [`TextureSet`] (the five texture slots of a material) in use.
 
 use lucent_scene::{AddressMode, ColorSpace, Filter, Sampler, Texture, TextureHandle};
 use std::collections::HashMap;
 
-/// The textures one draw samples: its diffuse and emissive textures (group 2). Draws
-/// with equal sets share a bind group.
+/// The textures one draw samples: its diffuse, emissive, normal, metallic-roughness and
+/// occlusion textures (group 2). Draws with equal sets share a bind group.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TextureSet {
     /// The material's `diffuse_texture`.
     pub diffuse: Option<TextureHandle>,
     /// The material's `emissive_texture`.
     pub emissive: Option<TextureHandle>,
+    /// The material's `maps.normal`.
+    pub normal: Option<TextureHandle>,
+    /// The material's `maps.metallic_roughness`.
+    pub metallic_roughness: Option<TextureHandle>,
+    /// The material's `maps.occlusion`.
+    pub occlusion: Option<TextureHandle>,
 }
 
 impl TextureSet {
@@ -22,12 +28,26 @@ impl TextureSet {
         Self {
             diffuse: material.diffuse_texture,
             emissive: material.emissive_texture,
+            normal: material.maps.normal,
+            metallic_roughness: material.maps.metallic_roughness,
+            occlusion: material.maps.occlusion,
         }
+    }
+
+    /// The five slots in binding order (diffuse first).
+    fn slots(&self) -> [Option<TextureHandle>; 5] {
+        [
+            self.diffuse,
+            self.emissive,
+            self.normal,
+            self.metallic_roughness,
+            self.occlusion,
+        ]
     }
 
     /// The handles it names, diffuse first.
     pub fn handles(&self) -> impl Iterator<Item = TextureHandle> {
-        self.diffuse.into_iter().chain(self.emissive)
+        self.slots().into_iter().flatten()
     }
 }
 
@@ -182,36 +202,36 @@ impl GpuTextures {
             None => Some(&self.white),
             Some(h) => self.views.get(&h),
         };
-        let (Some(diffuse), Some(emissive)) = (lookup(set.diffuse), lookup(set.emissive)) else {
-            return false;
-        };
-        let (Some(diffuse_sampler), Some(emissive_sampler)) = (
-            self.samplers.get(&diffuse.1),
-            self.samplers.get(&emissive.1),
-        ) else {
-            return false;
-        };
+        let mut bound = Vec::with_capacity(5);
+        for handle in set.slots() {
+            let Some((view, sampler)) = lookup(handle) else {
+                return false;
+            };
+            let Some(sampler) = self.samplers.get(sampler) else {
+                return false;
+            };
+            bound.push((view, sampler));
+        }
+        let entries: Vec<wgpu::BindGroupEntry> = bound
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (view, sampler))| {
+                [
+                    wgpu::BindGroupEntry {
+                        binding: 2 * i as u32,
+                        resource: wgpu::BindingResource::TextureView(view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2 * i as u32 + 1,
+                        resource: wgpu::BindingResource::Sampler(sampler),
+                    },
+                ]
+            })
+            .collect();
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("textures"),
             layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&diffuse.0),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(diffuse_sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&emissive.0),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::Sampler(emissive_sampler),
-                },
-            ],
+            entries: &entries,
         });
         self.groups.insert(set, group);
         true

@@ -134,7 +134,7 @@ impl InstanceData {
 }
 
 /// A material's coefficients: element of the material storage buffer (WGSL
-/// `MaterialData`), 80 bytes. Entities with equal materials share one slot.
+/// `MaterialData`), 256 bytes. Entities with equal materials share one slot.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
 pub(crate) struct MaterialData {
@@ -147,6 +147,11 @@ pub(crate) struct MaterialData {
     pub pbr: [f32; 4],
     /// rgb: ρ_e; w: the alpha cutoff of `Mask` materials.
     pub emissive: [f32; 4],
+    /// Normal scale, occlusion strength, 1 with a normal map, 1 with a
+    /// metallic-roughness map.
+    pub maps: [f32; 4],
+    /// Per texture slot, the two rows of its UV transform; row 0's w is the set.
+    pub uv: [[f32; 4]; 10],
 }
 
 impl MaterialData {
@@ -173,12 +178,31 @@ impl MaterialData {
                     _ => 0.0,
                 })
                 .to_array(),
+            maps: {
+                let maps = &material.maps;
+                let flag = |b: bool| if b { 1.0 } else { 0.0 };
+                [
+                    maps.normal_scale,
+                    maps.occlusion_strength,
+                    flag(maps.normal.is_some()),
+                    flag(maps.metallic_roughness.is_some()),
+                ]
+            },
+            uv: {
+                let mut rows = [[0.0; 4]; 10];
+                for (k, t) in material.maps.uv.iter().enumerate() {
+                    let [r0, r1] = t.rows();
+                    rows[2 * k] = r0.extend(t.set as f32).to_array();
+                    rows[2 * k + 1] = r1.extend(0.0).to_array();
+                }
+                rows
+            },
         }
     }
 
     /// The exact bits, for sharing equal materials (`-0.0` and `0.0` stay distinct,
     /// which only costs a slot).
-    pub fn bits(&self) -> [u32; 20] {
+    pub fn bits(&self) -> [u32; 64] {
         bytemuck::cast(*self)
     }
 }
@@ -204,6 +228,23 @@ pub(crate) struct SmoothVertex {
     pub uv: [f32; 2],
     /// rgb: vertex colour; a: vertex alpha.
     pub tint: [f32; 4],
+}
+
+/// The second vertex buffer of `MAPS` pipelines drawing the indexed stream: texture
+/// coordinate set 1 and the tangent (zeros where the mesh has none).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct SmoothExtraVertex {
+    pub uv1: [f32; 2],
+    pub tangent: [f32; 4],
+}
+
+/// The second vertex buffer of `MAPS` pipelines drawing the flat stream: texture
+/// coordinate set 1 of each de-indexed vertex.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct FlatExtraVertex {
+    pub uv1: [f32; 2],
 }
 
 /// Vertex of the de-indexed flat stream: its own position and texture coordinate, its

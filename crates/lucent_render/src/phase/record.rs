@@ -53,6 +53,7 @@ pub(crate) fn record_draws(
     let mut bound_texture = None;
     let mut bound_mesh: Option<(MeshHandle, bool)> = None;
     let mut bound_deform: Option<MeshHandle> = None;
+    let mut bound_extra: Option<(MeshHandle, bool)> = None;
     let mut recorded = DrawCounts::default();
     for item in items {
         let key = item.key.in_variant(variant);
@@ -83,6 +84,13 @@ pub(crate) fn record_draws(
         } * count as u64;
         let rebind = bound_mesh != Some((item.mesh, flat));
         bound_mesh = Some((item.mesh, flat));
+        if key.maps && bound_extra != Some((item.mesh, flat)) {
+            let extra = meshes
+                .extra(item.mesh, item.key.shading)
+                .ok_or_else(|| missing("mesh maps stream"))?;
+            pass.set_vertex_buffer(1, extra.slice(..));
+            bound_extra = Some((item.mesh, flat));
+        }
         if item.key.deformed() && bound_deform != Some(item.mesh) {
             let group = meshes
                 .deform(item.mesh)

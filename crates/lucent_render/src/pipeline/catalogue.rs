@@ -104,6 +104,36 @@ fn all_keys() -> Vec<PipelineKey> {
             }
         }
     }
+    // Surface maps: with every shading, reflection model (lit or unlit), alpha, faces,
+    // deformation and the ordinary and order-independent variants that draw colour.
+    let all = LightKinds::all().last().unwrap_or(LightKinds::NONE);
+    for shading in Shading::ALL {
+        for (lighting, unlit) in [
+            (LightingModel::Phong, false),
+            (LightingModel::BlinnPhong, false),
+            (LightingModel::CookTorrance, false),
+            (LightingModel::Phong, true),
+        ] {
+            for faces in Faces::ALL {
+                for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend, Alpha::Multiply] {
+                    for (skinned, morphed) in [(false, false), (true, false), (true, true)] {
+                        let key = PipelineKey::new(
+                            shading, lighting, unlit, all, true, true, true, alpha, faces,
+                        )
+                        .with_deform(skinned, morphed)
+                        .with_maps(true);
+                        keys.push(key);
+                        if alpha.is_blended() {
+                            keys.push(key.in_variant(DrawVariant::PeelColor));
+                        }
+                        if alpha.is_order_dependent() {
+                            keys.push(key.in_variant(DrawVariant::WeightedAccum));
+                        }
+                    }
+                }
+            }
+        }
+    }
     keys.sort();
     keys.dedup();
     keys

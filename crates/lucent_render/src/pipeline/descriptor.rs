@@ -5,7 +5,7 @@
 
 use super::key::{Alpha, DrawVariant, PipelineKey};
 use super::layouts::PipelineLayouts;
-use crate::gpu::data::{FlatVertex, SmoothVertex};
+use crate::gpu::data::{FlatExtraVertex, FlatVertex, SmoothExtraVertex, SmoothVertex};
 use crate::gpu::formats::{ACCUM_FORMAT, DEPTH_FORMAT, REVEALAGE_FORMAT};
 use lucent_scene::Shading;
 
@@ -14,6 +14,10 @@ const SMOOTH_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
 const FLAT_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
     0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32x3, 4 => Float32x2, 5 => Float32x4
 ];
+// The second vertex buffer of MAPS pipelines.
+const SMOOTH_EXTRA_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![4 => Float32x2, 5 => Float32x4];
+const FLAT_EXTRA_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![6 => Float32x2];
 
 /// The blend state of `alpha`'s equation (see `lucent_scene::AlphaMode`): the colour's
 /// factors apply to alpha too, except for Multiply, which keeps the target's alpha.
@@ -82,6 +86,12 @@ pub(crate) fn build_pipeline(
         (_, true) => &layouts.deformed,
     };
     let vertex_layout = vertex_layout(key.shading);
+    let extra_layout = extra_layout(key.shading);
+    let buffers = if key.maps {
+        vec![Some(vertex_layout), Some(extra_layout)]
+    } else {
+        vec![Some(vertex_layout)]
+    };
     let (targets, depth_compare, depth_write) = targets_and_depth(key, format);
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(&label),
@@ -90,7 +100,7 @@ pub(crate) fn build_pipeline(
             module,
             entry_point: Some(vs),
             compilation_options: options.clone(),
-            buffers: &[Some(vertex_layout)],
+            buffers: &buffers,
         },
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
@@ -132,6 +142,22 @@ fn vertex_layout(shading: Shading) -> wgpu::VertexBufferLayout<'static> {
             array_stride: std::mem::size_of::<SmoothVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &SMOOTH_ATTRIBUTES,
+        },
+    }
+}
+
+/// The layout of the second vertex buffer of `MAPS` pipelines.
+fn extra_layout(shading: Shading) -> wgpu::VertexBufferLayout<'static> {
+    match shading {
+        Shading::Flat => wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<FlatExtraVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &FLAT_EXTRA_ATTRIBUTES,
+        },
+        Shading::Gouraud | Shading::Phong => wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<SmoothExtraVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &SMOOTH_EXTRA_ATTRIBUTES,
         },
     }
 }

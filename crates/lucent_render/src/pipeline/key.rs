@@ -161,6 +161,9 @@ pub struct PipelineKey {
     pub skinned: bool,
     /// Morphed by weighted targets (`MORPHED`, the `*_deformed` entry points).
     pub morphed: bool,
+    /// The material has surface maps or UV transforms (`MAPS`, the `*_maps` vertex
+    /// entry points and the second vertex buffer; see `lucent_scene::SurfaceMaps`).
+    pub maps: bool,
     /// The variant of the draw (ordinary, or an order-independent technique's).
     pub variant: DrawVariant,
 }
@@ -202,6 +205,7 @@ impl PipelineKey {
             faces,
             skinned: false,
             morphed: false,
+            maps: false,
             variant: DrawVariant::Main,
         }
     }
@@ -219,6 +223,7 @@ impl PipelineKey {
             self.emissive_textured = false;
             self.specular = false;
             self.alpha = Alpha::Blend;
+            self.maps = false;
         }
         self
     }
@@ -227,6 +232,12 @@ impl PipelineKey {
     pub fn with_deform(mut self, skinned: bool, morphed: bool) -> Self {
         self.skinned = skinned;
         self.morphed = morphed;
+        self
+    }
+
+    /// This key with or without the surface-maps path.
+    pub fn with_maps(mut self, maps: bool) -> Self {
+        self.maps = maps;
         self
     }
 
@@ -253,17 +264,24 @@ impl PipelineKey {
             alpha,
             faces,
         )
+        .with_maps(material.maps.is_extended())
     }
 
     /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
     pub fn entry_points(&self) -> (&'static str, &'static str) {
-        let vs = match (self.shading, self.deformed()) {
-            (Shading::Flat, false) => "vs_flat",
-            (Shading::Gouraud, false) => "vs_gouraud",
-            (Shading::Phong, false) => "vs_phong",
-            (Shading::Flat, true) => "vs_flat_deformed",
-            (Shading::Gouraud, true) => "vs_gouraud_deformed",
-            (Shading::Phong, true) => "vs_phong_deformed",
+        let vs = match (self.shading, self.deformed(), self.maps) {
+            (Shading::Flat, false, false) => "vs_flat",
+            (Shading::Gouraud, false, false) => "vs_gouraud",
+            (Shading::Phong, false, false) => "vs_phong",
+            (Shading::Flat, true, false) => "vs_flat_deformed",
+            (Shading::Gouraud, true, false) => "vs_gouraud_deformed",
+            (Shading::Phong, true, false) => "vs_phong_deformed",
+            (Shading::Flat, false, true) => "vs_flat_maps",
+            (Shading::Gouraud, false, true) => "vs_gouraud_maps",
+            (Shading::Phong, false, true) => "vs_phong_maps",
+            (Shading::Flat, true, true) => "vs_flat_deformed_maps",
+            (Shading::Gouraud, true, true) => "vs_gouraud_deformed_maps",
+            (Shading::Phong, true, true) => "vs_phong_deformed_maps",
         };
         let fs = match (self.variant, self.shading) {
             (DrawVariant::PeelDepth { first: true }, _) => "fs_peel_first",
@@ -279,7 +297,7 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 13] {
+    pub fn constants(&self) -> [(&'static str, f64); 14] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -300,6 +318,7 @@ impl PipelineKey {
             ("SPECULAR", flag(self.specular)),
             ("SKINNED", flag(self.skinned)),
             ("MORPHED", flag(self.morphed)),
+            ("MAPS", flag(self.maps)),
             ("PREMULTIPLIED", flag(self.alpha == Alpha::Premultiplied)),
             (
                 "ALPHA",
@@ -315,7 +334,7 @@ impl PipelineKey {
 
     pub(crate) fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}/{:?}",
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}/maps={}/{:?}",
             self.shading.name(),
             self.lighting,
             self.unlit,
@@ -327,6 +346,7 @@ impl PipelineKey {
             self.faces,
             self.skinned,
             self.morphed,
+            self.maps,
             self.variant
         )
     }

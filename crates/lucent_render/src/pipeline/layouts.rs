@@ -3,7 +3,8 @@
 //! ```text
 //! group 0  frame      frame uniform, lights
 //! group 1  instances  instance data, materials, draw list, poses
-//! group 2  textures   diffuse texture and sampler, emissive texture and sampler
+//! group 2  textures   diffuse, emissive, normal, metallic-roughness and occlusion
+//!                     textures, each with its sampler
 //! group 3  deform     a mesh's deformation data (deformed pipelines only)
 //! group 4  peel       the opaque depth and the previous layer (depth peeling's depth draws)
 //! ```
@@ -94,7 +95,18 @@ impl BindGroupLayouts {
             texture: layout(
                 device,
                 "textures",
-                &[texture(0, true), sampler(1), texture(2, true), sampler(3)],
+                &[
+                    texture(0, true),
+                    sampler(1),
+                    texture(2, true),
+                    sampler(3),
+                    texture(4, true),
+                    sampler(5),
+                    texture(6, true),
+                    sampler(7),
+                    texture(8, true),
+                    sampler(9),
+                ],
             ),
             deform: layout(
                 device,

@@ -47,7 +47,8 @@ impl DrawPreparer<'_> {
         let textured = texture != TextureSet::default();
         let stream_ready = self.mesh_buffers.0.has(mesh, key.shading);
         let deform_ready = !key.deformed() || self.mesh_buffers.0.deform(mesh).is_some();
-        if !stream_ready || textured || !deform_ready {
+        let extra_ready = !key.maps || self.mesh_buffers.0.extra(mesh, key.shading).is_some();
+        if !stream_ready || textured || !deform_ready || !extra_ready {
             let data = self
                 .meshes
                 .as_deref()
@@ -73,11 +74,36 @@ impl DrawPreparer<'_> {
                 self.stats.mesh_uploads += upload.streams;
                 self.stats.bytes_uploaded += upload.bytes;
             }
-            if textured && data.uvs().is_none() {
-                return Err(RenderError::MissingUvs {
-                    entity: entity(),
-                    mesh: data.name().to_owned(),
-                });
+            if textured {
+                let [set0, set1] = record.uv_sets;
+                if set0 && data.uvs().is_none() {
+                    return Err(RenderError::MissingUvs {
+                        entity: entity(),
+                        mesh: data.name().to_owned(),
+                    });
+                }
+                let lacks = if set1 && data.uvs1().is_none() {
+                    Some("texture coordinate set 1")
+                } else if texture.normal.is_some() && data.tangents().is_none() {
+                    Some("tangents")
+                } else {
+                    None
+                };
+                if let Some(what) = lacks {
+                    return Err(RenderError::MissingAttribute {
+                        entity: entity(),
+                        mesh: data.name().to_owned(),
+                        what,
+                    });
+                }
+            }
+            if !extra_ready {
+                let upload = self
+                    .mesh_buffers
+                    .0
+                    .ensure_extra(&gpu.device, mesh, data, key.shading);
+                self.stats.mesh_uploads += upload.streams;
+                self.stats.bytes_uploaded += upload.bytes;
             }
         }
         // The set's bind group exists only once every texture of it was uploaded.

@@ -345,6 +345,8 @@ impl EntityDesc {
             Ok(Some(c.texture(&texture_field, &path)?))
         };
         let material = Material {
+            // Scene files have no normal, metallic-roughness or occlusion maps.
+            maps: Default::default(),
             emissive: c.intensity(&format!("{field}.material.emissive"), m.emissive)?,
             ambient: c.unit_rgb(&format!("{field}.material.ambient"), m.ambient)?,
             diffuse: c.unit_rgb(&format!("{field}.material.diffuse"), m.diffuse)?,

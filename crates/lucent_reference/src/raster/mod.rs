@@ -21,12 +21,14 @@
 use crate::ReferenceImage;
 use crate::encoding::TargetEncoding;
 pub use crate::encoding::to_unorm8;
-use crate::extract::{DrawF64, MaterialF64, Snapshot};
+use crate::extract::{DrawF64, Snapshot};
 use crate::lighting::{Lit, shade_tinted};
-use crate::sampling::sample;
+use fragment::{shade_fragment, textures_at};
 use glam::DVec2;
 use glam::{DVec3, DVec4};
 use lucent_scene::{AlphaMode, Shading};
+
+mod fragment;
 use rayon::prelude::*;
 
 /// What is interpolated across a triangle. Flat and Gouraud use `front` and `back` (the
@@ -37,6 +39,9 @@ struct Varying {
     world: DVec3,
     normal: DVec3,
     uv: DVec2,
+    uv1: DVec2,
+    /// World tangent and bitangent sign (zero without a normal map).
+    tangent: DVec4,
     tint: DVec3,
     /// Vertex alpha (flat: the first corner's on every vertex).
     alpha: f64,
@@ -57,6 +62,8 @@ impl Varying {
             world: a.world.lerp(b.world, t),
             normal: a.normal.lerp(b.normal, t),
             uv: a.uv.lerp(b.uv, t),
+            uv1: a.uv1.lerp(b.uv1, t),
+            tangent: a.tangent.lerp(b.tangent, t),
             tint: a.tint.lerp(b.tint, t),
             alpha: a.alpha + (b.alpha - a.alpha) * t,
             front: lerp_lit(&a.front, &b.front, t),
@@ -207,6 +214,8 @@ fn setup_draw(
                         world: p[k],
                         normal: draw.normals[idx[k]],
                         uv: draw.uvs[idx[k]],
+                        uv1: draw.uvs1[idx[k]],
+                        tangent: draw.tangents.get(idx[k]).copied().unwrap_or_default(),
                         tint: draw.colors[idx[k]],
                         alpha: if shading == Shading::Flat {
                             draw.alphas[idx[0]]
@@ -354,10 +363,11 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let (qa, qb, qc) = (ba * a.inv_w, bb * b.inv_w, bc * c.inv_w);
             let q = qa + qb + qc;
             let q3 = [qa, qb, qc];
-            let lit = shade_fragment(tri, q3, material, s);
-            let (texel, glow) = textures_at(tri, x, y, q3, material, s);
+            let texels = textures_at(tri, x, y, q3, material, s);
+            let lit = shade_fragment(tri, q3, material, &texels, s);
+            let texel = texels.diffuse;
             // SPEC §6: I = ρ_e · e + t · base + specular, clamped below.
-            let color = lit.with_texture(texel.truncate()) + material.emissive * glow;
+            let color = lit.with_texture(texel.truncate()) + material.emissive * texels.emissive;
             // Alpha: the material's times the texture's times the vertex's (SPEC §6).
             let vertex_alpha =
                 (a.varying.alpha * qa + b.varying.alpha * qb + c.varying.alpha * qc) / q;
@@ -377,88 +387,6 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             store_fragment(band, i, tri, z, color, alpha_scale, s);
         }
     }
-}
-
-/// The lit colour of a fragment with perspective-correct weights `q` (not normalised):
-/// the first vertex's for flat shading, the interpolated vertex colours for Gouraud,
-/// the equation at the interpolated position and normal for Phong.
-fn shade_fragment(tri: &ScreenTriangle, q: [f64; 3], material: &MaterialF64, s: &Snapshot) -> Lit {
-    let [a, b, c] = &tri.v;
-    let [qa, qb, qc] = q;
-    let q = qa + qb + qc;
-    let mix = |f: fn(&Varying) -> DVec3| {
-        (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
-    };
-    match (tri.shading, tri.front) {
-        (Shading::Flat, true) => a.varying.front,
-        (Shading::Flat, false) => a.varying.back,
-        (Shading::Gouraud, true) => Lit {
-            base: mix(|v| v.front.base),
-            specular: mix(|v| v.front.specular),
-        },
-        (Shading::Gouraud, false) => Lit {
-            base: mix(|v| v.back.base),
-            specular: mix(|v| v.back.specular),
-        },
-        (Shading::Phong, front) => {
-            let normal = mix(|v| v.normal);
-            shade_tinted(
-                mix(|v| v.world),
-                if front { normal } else { -normal },
-                mix(|v| v.tint),
-                material,
-                s.ambient,
-                &s.lights,
-                &s.view,
-            )
-        }
-    }
-}
-
-/// The diffuse texel (RGBA, 1 without a texture) and emissive texel (RGB) of the
-/// fragment at pixel `(x, y)` with perspective-correct weights `q`.
-fn textures_at(
-    tri: &ScreenTriangle,
-    x: usize,
-    y: usize,
-    q3: [f64; 3],
-    material: &MaterialF64,
-    s: &Snapshot,
-) -> (DVec4, DVec3) {
-    let [a, b, c] = &tri.v;
-    let [qa, qb, qc] = q3;
-    let q = qa + qb + qc;
-    // Textures: at the fragment's UV, with the level of detail from the UV plane
-    // at the centres of the pixel's 2×2 quad (inside the triangle or not, as a
-    // GPU's helper invocations).
-    // (uv, ddx, ddy), computed once for every texture of the fragment.
-    let footprint =
-        (material.texture.is_some() || material.emissive_texture.is_some()).then(|| {
-            let uv_at = |px: f64, py: f64| {
-                let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
-                let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
-                (a.varying.uv * q[0] + b.varying.uv * q[1] + c.varying.uv * q[2])
-                    / (q[0] + q[1] + q[2])
-            };
-            let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
-            let origin = uv_at(qx, qy);
-            let uv = (a.varying.uv * qa + b.varying.uv * qb + c.varying.uv * qc) / q;
-            (
-                uv,
-                uv_at(qx + 1.0, qy) - origin,
-                uv_at(qx, qy + 1.0) - origin,
-            )
-        });
-    let sample_at = |texture: &lucent_scene::Texture| match footprint {
-        Some((uv, ddx, ddy)) => sample(texture, uv, ddx, ddy, s.lod),
-        None => DVec4::ONE,
-    };
-    let texel = material.texture.as_deref().map_or(DVec4::ONE, sample_at);
-    let glow = material
-        .emissive_texture
-        .as_deref()
-        .map_or(DVec3::ONE, |t| sample_at(t).truncate());
-    (texel, glow)
 }
 
 /// Writes a fragment that passed the depth and alpha tests into pixel `i`: opaque ones

@@ -1,0 +1,139 @@
+//! What one fragment of a covered pixel is: its texels (SPEC §6: every texture at its
+//! coordinate set and transform, the level of detail from the pixel's quad) and its lit
+//! colour at the shading model's frequency (SPEC §3).
+
+use super::{ScreenTriangle, Varying, edge};
+use crate::extract::{MaterialF64, Snapshot};
+use crate::lighting::{Lit, SurfaceF64, shade_surface};
+use crate::surface::{Footprint, Texels, perturbed_normal, texels};
+use glam::DVec3;
+use lucent_scene::{Lighting, Shading, TextureSlot};
+
+/// The lit colour of a fragment with perspective-correct weights `q` (not normalised):
+/// the first vertex's for flat shading, the interpolated vertex colours for Gouraud,
+/// the equation at the interpolated position and normal for Phong, with the maps of
+/// SPEC §6 (`texels`).
+pub(super) fn shade_fragment(
+    tri: &ScreenTriangle,
+    q: [f64; 3],
+    material: &MaterialF64,
+    texels: &Texels,
+    s: &Snapshot,
+) -> Lit {
+    let [a, b, c] = &tri.v;
+    let [qa, qb, qc] = q;
+    let q = qa + qb + qc;
+    let mix = |f: fn(&Varying) -> DVec3| {
+        (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
+    };
+    match (tri.shading, tri.front) {
+        (Shading::Flat, true) => a.varying.front,
+        (Shading::Flat, false) => a.varying.back,
+        (Shading::Gouraud, true) => Lit {
+            base: mix(|v| v.front.base),
+            specular: mix(|v| v.front.specular),
+        },
+        (Shading::Gouraud, false) => Lit {
+            base: mix(|v| v.back.base),
+            specular: mix(|v| v.back.specular),
+        },
+        (Shading::Phong, front) => {
+            let mut normal = mix(|v| v.normal);
+            if let Some(n) = texels.normal {
+                let t =
+                    (a.varying.tangent * qa + b.varying.tangent * qb + c.varying.tangent * qc) / q;
+                let w = if t.w < 0.0 { -1.0 } else { 1.0 };
+                normal = perturbed_normal(normal, t.truncate(), w, n);
+            }
+            let roughness_metallic = match (material.lighting, texels.metallic_roughness) {
+                (
+                    Lighting::CookTorrance {
+                        roughness,
+                        metallic,
+                    },
+                    Some(gb),
+                ) => Some(((roughness as f64 * gb.x).max(0.01), metallic as f64 * gb.y)),
+                _ => None,
+            };
+            let surface = SurfaceF64 {
+                f0_texel: texels.diffuse.truncate(),
+                roughness_metallic,
+                ambient_occlusion: texels.ambient_occlusion(material.maps.occlusion_strength),
+            };
+            shade_surface(
+                mix(|v| v.world),
+                if front { normal } else { -normal },
+                mix(|v| v.tint),
+                material,
+                &surface,
+                (s.ambient, &s.lights, &s.view),
+            )
+        }
+    }
+}
+
+/// Every texel of the fragment at pixel `(x, y)` with perspective-correct weights `q`:
+/// the diffuse and emissive textures always, the normal, metallic-roughness and
+/// occlusion maps under Phong shading (SPEC §6).
+pub(super) fn textures_at(
+    tri: &ScreenTriangle,
+    x: usize,
+    y: usize,
+    q3: [f64; 3],
+    material: &MaterialF64,
+    s: &Snapshot,
+) -> Texels {
+    let [a, b, c] = &tri.v;
+    let [qa, qb, qc] = q3;
+    let q = qa + qb + qc;
+    let maps_too = tri.shading == Shading::Phong;
+    let maps = &material.maps;
+    let mut reads = [false; 2];
+    let slots = [
+        (TextureSlot::Diffuse, material.texture.is_some()),
+        (TextureSlot::Emissive, material.emissive_texture.is_some()),
+        (TextureSlot::Normal, maps_too && maps.normal.is_some()),
+        (
+            TextureSlot::MetallicRoughness,
+            maps_too && maps.metallic_roughness.is_some(),
+        ),
+        (TextureSlot::Occlusion, maps_too && maps.occlusion.is_some()),
+    ];
+    for (slot, present) in slots {
+        if present {
+            reads[(maps.uv(slot).set as usize).min(1)] = true;
+        }
+    }
+    // Textures: at the fragment's UV, with the level of detail from the UV plane
+    // at the centres of the pixel's 2×2 quad (inside the triangle or not, as a
+    // GPU's helper invocations). (uv, ddx, ddy) per coordinate set, computed once for
+    // every texture of the fragment; each slot's transform is applied to it.
+    let footprint = |set: usize| -> Option<Footprint> {
+        if !reads[set] {
+            return None;
+        }
+        let pick = |v: &Varying| if set == 0 { v.uv } else { v.uv1 };
+        let (ua, ub, uc) = (pick(&a.varying), pick(&b.varying), pick(&c.varying));
+        let uv_at = |px: f64, py: f64| {
+            let w = [edge(b, c, px, py), edge(c, a, px, py), edge(a, b, px, py)];
+            let q = [w[0] * a.inv_w, w[1] * b.inv_w, w[2] * c.inv_w];
+            (ua * q[0] + ub * q[1] + uc * q[2]) / (q[0] + q[1] + q[2])
+        };
+        let (qx, qy) = ((x & !1) as f64 + 0.5, (y & !1) as f64 + 0.5);
+        let origin = uv_at(qx, qy);
+        let uv = (ua * qa + ub * qb + uc * qc) / q;
+        Some((
+            uv,
+            uv_at(qx + 1.0, qy) - origin,
+            uv_at(qx, qy + 1.0) - origin,
+        ))
+    };
+    texels(
+        material.texture.as_deref(),
+        material.emissive_texture.as_deref(),
+        maps,
+        [footprint(0), footprint(1)],
+        s.lod,
+        maps_too,
+    )
+}
