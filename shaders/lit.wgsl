@@ -38,10 +38,10 @@
 //         coordinate set 1, tangents), Phong fragments read every texture at its set
 //         and transform and apply the normal, metallic-roughness and occlusion maps.
 //
-// Texture coordinates travel as a vec4. Flat and Gouraud: xy the diffuse texture's, zw
-// the emissive texture's, each at its set and transformed in the vertex stage (the
+// Texture coordinates: each slot's at its set, transformed in the vertex stage (the
 // transform is affine, so interpolating transformed coordinates is transforming the
-// interpolated ones). Phong: xy set 0, zw set 1, transformed per fragment.
+// interpolated ones). Flat and Gouraud carry a vec4 (xy the diffuse texture's, zw the
+// emissive texture's); MAPS Phong pipelines all five (PhongMapsVarying, fs_phong_maps).
 //
 // Modulation (see lucent_scene::Material): lighting is split into `base` (ambient +
 // diffuse, with ρ_a and ρ_d multiplied by the vertex colour `tint`) and `specular`. The
@@ -644,21 +644,50 @@ struct PhongVarying {
     @builtin(position) clip: vec4<f32>,
     @location(0) relative_position: vec3<f32>, // camera-relative
     @location(1) world_normal: vec3<f32>,
-    // xy: set 0, zw: set 1 (MAPS only).
+    @location(2) uv: vec2<f32>,
+    @location(3) tint: vec4<f32>,
+    @location(4) @interpolate(flat, either) material: u32,
+};
+
+// The varyings of MAPS pipelines: every slot's coordinates at its set, transformed in
+// the vertex stage (see the header; a fragment never computes texture coordinates from
+// a buffer read, which a helper invocation may not perform), and the world tangent.
+struct PhongMapsVarying {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) relative_position: vec3<f32>,
+    @location(1) world_normal: vec3<f32>,
+    // xy: the diffuse texture's, zw: the emissive texture's.
     @location(2) uv: vec4<f32>,
     @location(3) tint: vec4<f32>,
     @location(4) @interpolate(flat, either) material: u32,
-    // World tangent and bitangent sign (MAPS only).
+    // xyz: world tangent, w: bitangent sign.
     @location(5) tangent: vec4<f32>,
+    // xy: the normal map's, zw: the metallic-roughness map's.
+    @location(6) uv_maps: vec4<f32>,
+    @location(7) uv_occlusion: vec2<f32>,
 };
 
-fn phong_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex, uv1: vec2<f32>, tangent: vec4<f32>) -> PhongVarying {
+fn phong_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex) -> PhongVarying {
     var out: PhongVarying;
     out.clip = to_clip(p);
     out.relative_position = p;
     out.world_normal = normal;
     out.material = instance.material.x;
-    out.uv = vec4<f32>(in.uv, uv1);
+    out.uv = in.uv;
+    out.tint = in.tint;
+    return out;
+}
+
+fn phong_maps_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex, uv1: vec2<f32>, tangent: vec4<f32>) -> PhongMapsVarying {
+    var out: PhongMapsVarying;
+    out.clip = to_clip(p);
+    out.relative_position = p;
+    out.world_normal = normal;
+    out.material = instance.material.x;
+    let material = materials[instance.material.x];
+    out.uv = vec4<f32>(slot_uv(material, 0u, in.uv, uv1), slot_uv(material, 1u, in.uv, uv1));
+    out.uv_maps = vec4<f32>(slot_uv(material, 2u, in.uv, uv1), slot_uv(material, 3u, in.uv, uv1));
+    out.uv_occlusion = slot_uv(material, 4u, in.uv, uv1);
     out.tint = in.tint;
     out.tangent = tangent;
     return out;
@@ -667,15 +696,15 @@ fn phong_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: Smooth
 @vertex
 fn vs_phong(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> PhongVarying {
     let instance = instance_at(instance_index);
-    return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, vec2<f32>(0.0), vec4<f32>(0.0));
+    return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in);
 }
 
 @vertex
-fn vs_phong_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(instance_index) instance_index: u32) -> PhongVarying {
+fn vs_phong_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(instance_index) instance_index: u32) -> PhongMapsVarying {
     let instance = instance_at(instance_index);
     let m = instance.model;
     let tangent = world_tangent(mat3x3<f32>(m[0].xyz, m[1].xyz, m[2].xyz), extra.tangent);
-    return phong_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, extra.uv1, tangent);
+    return phong_maps_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, extra.uv1, tangent);
 }
 
 // SPEC §6's normal map: normalize(n.x t̂ + n.y b + n.z n̂) with b = w (n̂ × t̂); the
@@ -699,24 +728,31 @@ fn perturbed_normal(normal: vec3<f32>, tangent: vec4<f32>, n: vec3<f32>) -> vec3
     return m;
 }
 
-fn phong_color(in: PhongVarying, front_facing: bool) -> vec4<f32> {
+// What a Phong fragment shades, from either varying struct.
+struct PhongFragment {
+    p: vec3<f32>,
+    normal: vec3<f32>,
+    tint: vec4<f32>,
+    material: u32,
+    // xy diffuse, zw emissive; xy normal, zw metallic-roughness; occlusion.
+    uv: vec4<f32>,
+    uv_maps: vec4<f32>,
+    uv_occlusion: vec2<f32>,
+    tangent: vec4<f32>,
+};
+
+fn phong_shade(in: PhongFragment, front_facing: bool) -> vec4<f32> {
     let material = materials[in.material];
-    var uv_diffuse = in.uv.xy;
-    var uv_emissive = in.uv.xy;
-    if MAPS {
-        uv_diffuse = slot_uv(material, 0u, in.uv.xy, in.uv.zw);
-        uv_emissive = slot_uv(material, 1u, in.uv.xy, in.uv.zw);
-    }
-    let t = diffuse_texel(uv_diffuse);
-    let glow = emissive_texel(uv_emissive);
-    var normal = in.world_normal;
+    let t = diffuse_texel(in.uv.xy);
+    let glow = emissive_texel(in.uv.zw);
+    var normal = in.normal;
     var surface = plain_surface(material);
     // Phong samples the texture where it evaluates the equation: F₀ takes it (SPEC §6).
     surface.f0_texel = t.rgb;
     if MAPS {
-        let texel_n = textureSample(normal_texture, normal_sampler, slot_uv(material, 2u, in.uv.xy, in.uv.zw)).rgb;
-        let texel_mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, slot_uv(material, 3u, in.uv.xy, in.uv.zw));
-        let texel_ao = textureSample(occlusion_texture, occlusion_sampler, slot_uv(material, 4u, in.uv.xy, in.uv.zw)).r;
+        let texel_n = textureSample(normal_texture, normal_sampler, in.uv_maps.xy).rgb;
+        let texel_mr = textureSample(metallic_roughness_texture, metallic_roughness_sampler, in.uv_maps.zw);
+        let texel_ao = textureSample(occlusion_texture, occlusion_sampler, in.uv_occlusion).r;
         if material.maps.z > 0.5 {
             let scale = material.maps.x;
             normal = perturbed_normal(normal, in.tangent, (2.0 * texel_n - vec3<f32>(1.0)) * vec3<f32>(scale, scale, 1.0));
@@ -731,11 +767,39 @@ fn phong_color(in: PhongVarying, front_facing: bool) -> vec4<f32> {
         normal = -normal;
     }
     // `lighting` re-normalises the interpolated normal.
-    let c = lighting_surface(in.relative_position, normal, in.tint.rgb, material, surface);
+    let c = lighting_surface(in.p, normal, in.tint.rgb, material, surface);
     return output_texels(c.base, c.specular, material.emissive.rgb, t, glow, vec2<f32>(material.diffuse.w * in.tint.a, material.emissive.w));
+}
+
+fn phong_color(in: PhongVarying, front_facing: bool) -> vec4<f32> {
+    var f: PhongFragment;
+    f.p = in.relative_position;
+    f.normal = in.world_normal;
+    f.tint = in.tint;
+    f.material = in.material;
+    f.uv = vec4<f32>(in.uv, in.uv);
+    return phong_shade(f, front_facing);
+}
+
+fn phong_maps_color(in: PhongMapsVarying, front_facing: bool) -> vec4<f32> {
+    var f: PhongFragment;
+    f.p = in.relative_position;
+    f.normal = in.world_normal;
+    f.tint = in.tint;
+    f.material = in.material;
+    f.uv = in.uv;
+    f.uv_maps = in.uv_maps;
+    f.uv_occlusion = in.uv_occlusion;
+    f.tangent = in.tangent;
+    return phong_shade(f, front_facing);
 }
 
 @fragment
 fn fs_phong(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
     return phong_color(in, front_facing);
+}
+
+@fragment
+fn fs_phong_maps(in: PhongMapsVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
+    return phong_maps_color(in, front_facing);
 }

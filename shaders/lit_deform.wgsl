@@ -130,12 +130,12 @@ fn vs_gouraud_deformed_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(verte
 fn vs_phong_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> PhongVarying {
     let instance = instance_at(instance_index);
     let d = deform(instance, vertex_index, vec4<f32>(0.0));
-    return phong_varying(instance, d.position, d.normal, in, vec2<f32>(0.0), vec4<f32>(0.0));
+    return phong_varying(instance, d.position, d.normal, in);
 }
 
 @vertex
-fn vs_phong_deformed_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> PhongVarying {
+fn vs_phong_deformed_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> PhongMapsVarying {
     let instance = instance_at(instance_index);
     let d = deform(instance, vertex_index, extra.tangent);
-    return phong_varying(instance, d.position, d.normal, in, extra.uv1, d.tangent);
+    return phong_maps_varying(instance, d.position, d.normal, in, extra.uv1, d.tangent);
 }

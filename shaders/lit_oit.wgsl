@@ -25,6 +25,11 @@ fn fs_phong_weighted(in: PhongVarying, @builtin(front_facing) front_facing: bool
     return weighted(phong_color(in, front_facing), in.clip.z);
 }
 
+@fragment
+fn fs_phong_maps_weighted(in: PhongMapsVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
+    return weighted(phong_maps_color(in, front_facing), in.clip.z);
+}
+
 // ---- Depth peeling (TransparencyMode::DepthPeeling) --------------------------------
 // Layer k's depth pass keeps, per pixel, the nearest transparent fragment that is in
 // front of the opaque surface and strictly behind layer k − 1 (reversed-Z: nearer is

@@ -7,6 +7,7 @@
 //! - `sampling`: sRGB textures and output, samplers and mipmaps, the level of detail (GPU);
 //! - `gltf_lights`: glTF light falloff and cones, the infinite far plane (GPU);
 //! - `gltf`: every glTF sample renders on every backend, several against the reference, models in scene files (GPU);
+//! - `gltf_materials`: the Khronos material samples — warnings, maps, transforms — against the reference in every shading model (GPU);
 //! - `examples`: every example's headless frame against the reference, the game by scripted input (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `harness`: the comparison harness's own rules on images made to break them (CPU only);
@@ -36,6 +37,7 @@ mod examples;
 mod frame;
 mod gltf;
 mod gltf_lights;
+mod gltf_materials;
 mod hardening;
 mod harness;
 mod lighting_probe;

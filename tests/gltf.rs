@@ -237,64 +237,10 @@ fn a_scene_file_places_a_model_as_a_subtree() {
     assert!(e.to_string().contains("entities[0] `left`.mesh"), "{e}");
 }
 
-/// FNV-1a, 64 bits (Fowler, Noll, Vo), written here as the checksum of `CHECKSUMS`.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
 #[test]
 fn the_vendored_samples_match_their_checksum_list_and_the_shared_originals() {
-    // The list kept in the repository: every copy matches it, and it names every copy,
-    // so a clean clone (which has no shared folder) notices a file that drifted.
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/gltf-samples");
-    let list = std::fs::read_to_string(dir.join("CHECKSUMS")).expect("CHECKSUMS");
-    let mut listed = Vec::new();
-    for line in list
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.is_empty())
-    {
-        let fields: Vec<&str> = line.split_whitespace().collect();
-        let [hash, size, name] = fields[..] else {
-            panic!("CHECKSUMS: bad line `{line}`")
-        };
-        let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert_eq!(bytes.len().to_string(), size, "{name}: size");
-        assert_eq!(
-            format!("{:016x}", fnv1a64(&bytes)),
-            hash,
-            "{name}: checksum"
-        );
-        listed.push(name.to_owned());
-    }
-    let mut present: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != "CHECKSUMS")
-        .collect();
-    present.sort();
-    listed.sort();
-    assert_eq!(
-        present, listed,
-        "every vendored file is listed, and only those"
-    );
-    assert!(listed.len() >= SAMPLES.len(), "{listed:?}");
-    // Where the shared originals sit beside the repository (development machines, CI),
-    // the copies equal them byte for byte too.
-    let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/gltf-samples");
-    if let Ok(entries) = std::fs::read_dir(&shared) {
-        for entry in entries {
-            let path = entry.unwrap().path();
-            let name = path.file_name().unwrap().to_string_lossy().into_owned();
-            assert_eq!(
-                std::fs::read(&path).unwrap(),
-                std::fs::read(dir.join(&name)).unwrap_or_else(|e| panic!("{name}: {e}")),
-                "{name} differs from {}",
-                path.display()
-            );
-        }
-    }
+    let listed = crate::support::check_vendored("gltf-samples");
+    assert!(listed >= SAMPLES.len(), "{listed} files");
 }
 
 fn box_animated_at(time: f32) -> World {

@@ -111,3 +111,84 @@ pub fn to_u8(c: [f64; 3]) -> [u8; 3] {
 pub fn channel_distance(a: [u8; 3], b: [u8; 3]) -> u8 {
     (0..3).map(|i| a[i].abs_diff(b[i])).max().unwrap_or(0)
 }
+
+/// FNV-1a, 64 bits (Fowler, Noll, Vo), written here as the checksum of `CHECKSUMS`.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// Every file under `dir`, as paths relative to it with `/` separators, sorted.
+fn files_under(dir: &std::path::Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                let relative = path.strip_prefix(dir).unwrap();
+                let parts: Vec<String> = relative
+                    .components()
+                    .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                    .collect();
+                out.push(parts.join("/"));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Checks the vendored copy `tests/data/<folder>` against its `CHECKSUMS` list (`hash
+/// size path` per line; the path may contain spaces) — every copy matches it and it
+/// names every copy, so a clean clone (which has no shared folder) notices a file that
+/// drifted — and, where the shared originals sit beside the repository
+/// (`../shared/<folder>`), against them byte for byte. Returns the number of files.
+pub fn check_vendored(folder: &str) -> usize {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data")
+        .join(folder);
+    let list = std::fs::read_to_string(dir.join("CHECKSUMS")).expect("CHECKSUMS");
+    let mut listed = Vec::new();
+    for line in list
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
+        let mut fields = line.splitn(3, ' ');
+        let (Some(hash), Some(size), Some(name)) = (fields.next(), fields.next(), fields.next())
+        else {
+            panic!("{folder}/CHECKSUMS: bad line `{line}`")
+        };
+        let bytes = std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(bytes.len().to_string(), size, "{name}: size");
+        assert_eq!(
+            format!("{:016x}", fnv1a64(&bytes)),
+            hash,
+            "{name}: checksum"
+        );
+        listed.push(name.to_owned());
+    }
+    let mut present = files_under(&dir);
+    present.retain(|n| n != "CHECKSUMS");
+    listed.sort();
+    assert_eq!(
+        present, listed,
+        "every vendored file is listed, and only those"
+    );
+    let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared")
+        .join(folder);
+    if shared.is_dir() {
+        for name in files_under(&shared) {
+            assert_eq!(
+                std::fs::read(shared.join(&name)).unwrap(),
+                std::fs::read(dir.join(&name)).unwrap_or_else(|e| panic!("{name}: {e}")),
+                "{name} differs from the shared original"
+            );
+        }
+    }
+    listed.len()
+}

@@ -4,7 +4,7 @@
 
 use bevy_ecs::world::World;
 use glam::Vec3;
-use lucent_gltf::{GltfError, ImportOptions, Model};
+use lucent_gltf::{Framing, GltfError, ImportOptions, Model};
 use lucent_scene::{
     Ambient, Camera, ClearColor, DirectionalLight, Lighting, LightingModel, Material,
     ModelImporter, OutputEncoding, SceneModel,
@@ -33,7 +33,8 @@ pub struct Pose {
 pub struct ModelWorld {
     /// The import's warnings (skipped primitives, ignored textures …).
     pub warnings: Vec<String>,
-    /// The file had no camera: one frames the model's bounds ([`lucent_gltf::frame_camera`]).
+    /// The file had no camera: one frames the model's bounds
+    /// ([`lucent_gltf::frame_camera_with`]).
     pub framed: bool,
     /// The file had no light: [`DEFAULT_AMBIENT`] and a directional light over the
     /// camera's shoulder were added.
@@ -103,6 +104,18 @@ pub fn model_world(
     pose: &Pose,
     world: &mut World,
 ) -> Result<ModelWorld, ModelError> {
+    model_world_framed(path, options, pose, &Framing::default(), world)
+}
+
+/// [`model_world`] with the framing camera (of a model without one) looking from
+/// `framing`'s direction at an image of its aspect ([`lucent_gltf::frame_camera_with`]).
+pub fn model_world_framed(
+    path: &Path,
+    options: &ImportOptions,
+    pose: &Pose,
+    framing: &Framing,
+    world: &mut World,
+) -> Result<ModelWorld, ModelError> {
     let model = Model::load(path, options)?;
     let animation = pose_index(&model, path, pose)?;
     let spawned = model.spawn(world, None);
@@ -124,7 +137,7 @@ pub fn model_world(
     };
     if spawned.cameras == 0 {
         let camera = match bounds {
-            Some(bounds) => lucent_gltf::frame_camera(&bounds),
+            Some(bounds) => lucent_gltf::frame_camera_with(&bounds, framing),
             None => Camera::default(),
         };
         world.spawn(camera);

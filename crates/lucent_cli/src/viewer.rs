@@ -71,10 +71,14 @@ fn spawn(loaded: Loaded, path: &Path, world: &mut World) -> Result<(), String> {
             scene.spawn(world);
             Ok(())
         }
-        Loaded::Model => lucent::gltf_world::model_world(
+        Loaded::Model => lucent::gltf_world::model_world_framed(
             path,
             &Default::default(),
             &lucent::gltf_world::Pose::default(),
+            &world
+                .get_resource::<ViewFraming>()
+                .map(|f| f.0)
+                .unwrap_or_default(),
             world,
         )
         .map(|_| ())
@@ -143,11 +147,21 @@ fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// How a glTF model without a camera is framed (as `lucent render` frames it).
+#[derive(Resource, Clone, Copy, Debug, Default)]
+pub struct ViewFraming(pub lucent::gltf::Framing);
+
 /// An app showing `path` with the viewer's systems; fails when the file cannot be
 /// loaded the first time.
 pub fn viewer(path: &Path) -> Result<App, String> {
+    viewer_framed(path, lucent::gltf::Framing::default())
+}
+
+/// [`viewer`] with a model without a camera framed by `framing` (on every load).
+pub fn viewer_framed(path: &Path, framing: lucent::gltf::Framing) -> Result<App, String> {
     let mut app = App::new();
     app.set_title(format!("lucent view {}", path.display()));
+    app.world_mut().insert_resource(ViewFraming(framing));
     reload(app.world_mut(), path)?;
     let transparency = {
         let world = app.world_mut();

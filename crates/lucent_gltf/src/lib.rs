@@ -44,6 +44,7 @@ mod animation;
 mod buffers;
 mod error;
 mod extensions;
+mod framing;
 mod material;
 mod mesh;
 mod model;
@@ -55,13 +56,16 @@ mod summary;
 pub use animation::ImportedAnimation;
 pub use error::{GltfError, Part};
 pub use extensions::{SUPPORTED_EXTENSIONS, is_supported as is_supported_extension};
+pub use framing::{
+    FRAMING_MARGIN, Framing, default_pitch_degrees, frame_camera, frame_camera_with,
+};
 pub use material::ImportedMaterial;
 pub use mesh::Primitive;
 pub use model::Model;
 pub use nodes::{Light, Node};
 pub use skin::Skin;
 pub use spawn::Spawned;
-pub use summary::{Bounds, MAX_TRANSFORMED_POINTS, Summary, frame_camera};
+pub use summary::{Bounds, MAX_TRANSFORMED_POINTS, Summary};
 
 use lucent_scene::{LightingModel, Shading};
 

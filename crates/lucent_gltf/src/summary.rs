@@ -1,10 +1,9 @@
-//! [`Summary`]: what [`Model::spawn`] would create, counted and bounded, and
-//! [`frame_camera`], a camera that shows a box.
+//! [`Summary`]: what [`Model::spawn`] would create, counted and bounded.
 
 use crate::Model;
 use crate::nodes::walk;
+use lucent_scene::Aabb;
 use lucent_scene::glam::Vec3;
-use lucent_scene::{Aabb, Camera, Projection};
 use serde::Serialize;
 use std::collections::{BTreeSet, HashMap};
 
@@ -173,37 +172,5 @@ impl Model {
             extensions_unsupported: self.extensions.unsupported.clone(),
             warnings: self.warnings.clone(),
         }
-    }
-}
-
-/// A camera showing `bounds`: it looks at the box's centre from the +Z side, slightly
-/// above (along `normalize(0, 0.35, 1)`), with a 45° vertical field of view, at the
-/// distance where the box's bounding sphere (radius = half the diagonal) fills the
-/// field of view with a 10 % margin: `d = 1.1 r / sin(22.5°)`; `near = d / 100`,
-/// `far = 100 d`. A box of zero size is framed as if its radius were 1; a box with
-/// non-finite corners gives `Camera::default()`.
-pub fn frame_camera(bounds: &Bounds) -> Camera {
-    let (min, max) = (Vec3::from(bounds.min), Vec3::from(bounds.max));
-    let center = (min + max) * 0.5;
-    let mut radius = (max - min).length() * 0.5;
-    if !(center.is_finite() && radius.is_finite()) {
-        return Camera::default();
-    }
-    if radius <= f32::EPSILON * center.length().max(1.0) {
-        radius = 1.0;
-    }
-    let fov_y_degrees = 45.0f32;
-    let distance = 1.1 * radius / (fov_y_degrees.to_radians() * 0.5).sin();
-    let direction = Vec3::new(0.0, 0.35, 1.0).normalize();
-    Camera {
-        projection: Projection::Perspective {
-            fov_y_degrees,
-            near: distance / 100.0,
-            far: distance * 100.0,
-        },
-        position: center + direction * distance,
-        target: center,
-        up: Vec3::Y,
-        ..Camera::default()
     }
 }

@@ -49,6 +49,14 @@ pub(crate) struct RenderArgs {
     /// glTF models: the animation to pose, by name or index [default: the first].
     #[arg(long)]
     animation: Option<String>,
+    /// glTF models without a camera: turn the framing camera about the vertical axis by
+    /// this many degrees (180 shows the back) [default: 0, from the +Z side].
+    #[arg(long, allow_hyphen_values = true)]
+    camera_yaw: Option<f32>,
+    /// glTF models without a camera: the framing camera's elevation in degrees, in
+    /// (−90, 90) [default: 19.3, slightly above].
+    #[arg(long, allow_hyphen_values = true)]
+    camera_pitch: Option<f32>,
     /// Render this many frames; the image is the last one.
     #[arg(long, default_value_t = 1)]
     frames: u32,
@@ -280,8 +288,16 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
                 animation: args.animation.clone(),
                 time: args.time,
             };
-            let report = lucent::gltf_world::model_world(path, &options, &pose, &mut world)
-                .map_err(Failure::input)?;
+            let framing = framing(args.camera_yaw, args.camera_pitch, args.width, args.height)?;
+            let report =
+                lucent::gltf_world::model_world_framed(path, &options, &pose, &framing, &mut world)
+                    .map_err(Failure::input)?;
+            if !report.framed && (args.camera_yaw.is_some() || args.camera_pitch.is_some()) {
+                eprintln!(
+                    "lucent: warning: {}: the model has its own camera; --camera-yaw and --camera-pitch apply to the framing camera only",
+                    path.display()
+                );
+            }
             for warning in &report.warnings {
                 eprintln!("lucent: warning: {}: {warning}", path.display());
             }
@@ -302,6 +318,11 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
                     "--time and --animation apply to glTF models (.gltf, .glb)",
                 ));
             }
+            if args.camera_yaw.is_some() || args.camera_pitch.is_some() {
+                return Err(Failure::input(
+                    "--camera-yaw and --camera-pitch apply to glTF models (.gltf, .glb)",
+                ));
+            }
             lucent::world_from(&lucent::load_scene(path).map_err(Failure::input)?)
         }
     };
@@ -318,6 +339,33 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
         lucent::gltf_world::override_lighting(&mut world, lighting.model());
     }
     Ok(world)
+}
+
+/// The framing of `--camera-yaw` / `--camera-pitch` for a `width × height` image; a
+/// pitch outside (−90°, 90°) or a non-finite angle is an input error.
+pub(crate) fn framing(
+    yaw: Option<f32>,
+    pitch: Option<f32>,
+    width: u32,
+    height: u32,
+) -> Result<lucent::gltf::Framing, Failure> {
+    let yaw = yaw.unwrap_or(0.0);
+    let pitch = pitch.unwrap_or_else(lucent::gltf::default_pitch_degrees);
+    if !yaw.is_finite() {
+        return Err(Failure::input(format!(
+            "--camera-yaw {yaw}: must be a finite number of degrees"
+        )));
+    }
+    if !(pitch.is_finite() && pitch.abs() < 90.0) {
+        return Err(Failure::input(format!(
+            "--camera-pitch {pitch}: must lie strictly between -90 and 90 degrees"
+        )));
+    }
+    Ok(lucent::gltf::Framing {
+        yaw_degrees: yaw,
+        pitch_degrees: pitch,
+        aspect: width.max(1) as f32 / height.max(1) as f32,
+    })
 }
 
 /// Turns the world's camera to `frame · degrees` about its target, from where it was

@@ -26,6 +26,14 @@ pub(crate) struct ViewArgs {
     /// closes (with --frames: a scripted screenshot).
     #[arg(long)]
     screenshot: Option<PathBuf>,
+    /// glTF models without a camera: turn the framing camera about the vertical axis by
+    /// this many degrees (as `lucent render --camera-yaw`).
+    #[arg(long, allow_hyphen_values = true)]
+    camera_yaw: Option<f32>,
+    /// glTF models without a camera: the framing camera's elevation in degrees (as
+    /// `lucent render --camera-pitch`).
+    #[arg(long, allow_hyphen_values = true)]
+    camera_pitch: Option<f32>,
 }
 
 pub(crate) fn run(args: ViewArgs) -> Result<(), Failure> {
@@ -33,7 +41,9 @@ pub(crate) fn run(args: ViewArgs) -> Result<(), Failure> {
     if let Some(path) = &args.screenshot {
         lucent::require_png(path).map_err(Failure::input)?;
     }
-    let mut app = lucent_cli::viewer::viewer(&args.path).map_err(Failure::input)?;
+    let framing =
+        super::render::framing(args.camera_yaw, args.camera_pitch, args.width, args.height)?;
+    let mut app = lucent_cli::viewer::viewer_framed(&args.path, framing).map_err(Failure::input)?;
     app.set_size(args.width, args.height)
         .map_err(Failure::input)?;
     app.set_backend(choice)

@@ -142,6 +142,9 @@ fn uris_leaving_the_folder_are_refused_unless_allowed() {
     };
     let mut cases = vec![
         ("../x.bin".to_owned(), "`..` leaves"),
+        // Percent-encoded, `..` and `/` are decoded before the folder rule applies.
+        ("%2E%2E/x.bin".to_owned(), "`..` leaves"),
+        ("%2e%2e%2Fx.bin".to_owned(), "`..` leaves"),
         (absolute.display().to_string(), "absolute"),
     ];
     #[cfg(unix)]

@@ -350,42 +350,80 @@ fn material_modes_textures_and_samplers() {
 }
 
 #[test]
-fn frame_camera_fits_the_bounding_sphere() {
+fn frame_camera_fits_the_box_into_the_image_with_its_margin() {
     let bounds = lucent_gltf::Bounds {
         min: [-1.0, -1.0, -1.0],
-        max: [1.0, 1.0, 3.0],
+        max: [1.0, 2.0, 3.0],
     };
-    let camera = lucent_gltf::frame_camera(&bounds);
-    camera.validate().unwrap();
-    // Centre (0, 0, 1), radius √(4+4+16)/2 = √6; d = 1.1 √6 / sin 22.5°.
-    let d = 1.1 * 6f32.sqrt() / 22.5f32.to_radians().sin();
-    assert_eq!(camera.target, Vec3::new(0.0, 0.0, 1.0));
-    let offset = camera.position - camera.target;
-    assert!((offset.length() - d).abs() < 1e-4);
-    assert!(close(
-        offset.normalize(),
-        Vec3::new(0.0, 0.35, 1.0).normalize()
-    ));
-    let Projection::Perspective {
-        fov_y_degrees,
-        near,
-        far,
-    } = camera.projection
-    else {
-        panic!()
-    };
-    assert_eq!(fov_y_degrees, 45.0);
-    assert!((near - d / 100.0).abs() < 1e-5 && (far - d * 100.0).abs() < 1e-2);
-    // The sphere's angular radius asin(r/d) is within half the field of view, with margin.
-    let angular = (6f32.sqrt() / d).asin().to_degrees();
-    assert!(angular < 22.5 / 1.05, "{angular}");
-    // A single point still gives a usable camera.
+    let corners: Vec<Vec3> = (0..8)
+        .map(|i| {
+            Vec3::new(
+                [-1.0, 1.0][i & 1],
+                [-1.0, 2.0][(i >> 1) & 1],
+                [-1.0, 3.0][(i >> 2) & 1],
+            )
+        })
+        .collect();
+    let default_pitch = lucent_gltf::default_pitch_degrees();
+    for (yaw, pitch, aspect) in [
+        (0.0, default_pitch, 4.0 / 3.0),
+        (90.0, 0.0, 2.0),
+        (180.0, 45.0, 0.5),
+        (-30.0, -60.0, 1.0),
+    ] {
+        let framing = lucent_gltf::Framing {
+            yaw_degrees: yaw,
+            pitch_degrees: pitch,
+            aspect,
+        };
+        let camera = lucent_gltf::frame_camera_with(&bounds, &framing);
+        camera.validate().unwrap();
+        assert_eq!(camera.target, Vec3::new(0.0, 0.5, 1.0));
+        // Looking from (cos p sin y, sin p, cos p cos y), worked out here.
+        let (y, p) = (yaw.to_radians(), pitch.to_radians());
+        let back = Vec3::new(p.cos() * y.sin(), p.sin(), p.cos() * y.cos());
+        assert!(
+            close((camera.position - camera.target).normalize(), back),
+            "{yaw} {pitch}"
+        );
+        // Every corner inside the central 1/1.1 of the image; one on that limit.
+        let view = camera.view(aspect);
+        let mut largest = 0.0f32;
+        for &c in &corners {
+            let clip = view.view_projection * c.extend(1.0);
+            assert!(clip.w > 0.0, "{yaw} {pitch}: a corner behind the camera");
+            let ndc = clip.truncate() / clip.w;
+            assert!(
+                (0.0..=1.0).contains(&ndc.z),
+                "{yaw} {pitch}: depth {}",
+                ndc.z
+            );
+            largest = largest.max(ndc.x.abs()).max(ndc.y.abs());
+        }
+        assert!(
+            (largest - 1.0 / 1.1).abs() < 1e-4,
+            "{yaw} {pitch} {aspect}: {largest}"
+        );
+        let Projection::Perspective { fov_y_degrees, .. } = camera.projection else {
+            panic!()
+        };
+        assert_eq!(fov_y_degrees, 45.0);
+    }
+    // A single point still gives a usable camera; a bad framing the default one.
     lucent_gltf::frame_camera(&lucent_gltf::Bounds {
         min: [2.0; 3],
         max: [2.0; 3],
     })
     .validate()
     .unwrap();
+    let straight_down = lucent_gltf::Framing {
+        pitch_degrees: 90.0,
+        ..Default::default()
+    };
+    assert_eq!(
+        lucent_gltf::frame_camera_with(&bounds, &straight_down),
+        lucent_scene::Camera::default()
+    );
 }
 
 #[test]

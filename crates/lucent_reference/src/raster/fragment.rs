@@ -137,3 +137,59 @@ pub(super) fn textures_at(
         maps_too,
     )
 }
+
+/// Whether the fragment's colour `color` is ill-conditioned in its maps (Phong with a
+/// normal or metallic-roughness map): shading it again with the tangent-space normal's
+/// x or y moved by ±2·[`super::MAP_TEXEL_AMBIGUITY`], or the roughness and metallic
+/// texels by ±[`super::MAP_TEXEL_AMBIGUITY`], moves a channel of the clamped colour by
+/// more than [`super::MAP_SENSITIVITY`].
+pub(super) fn map_sensitive(
+    tri: &ScreenTriangle,
+    q: [f64; 3],
+    material: &MaterialF64,
+    texels: &Texels,
+    s: &Snapshot,
+    color: DVec3,
+) -> bool {
+    if tri.shading != Shading::Phong
+        || (texels.normal.is_none() && texels.metallic_roughness.is_none())
+    {
+        return false;
+    }
+    let d = super::MAP_TEXEL_AMBIGUITY;
+    let scale = material.maps.normal_scale;
+    let mut variants: Vec<Texels> = Vec::with_capacity(8);
+    if let Some(n) = texels.normal {
+        for delta in [
+            DVec3::new(2.0 * d * scale, 0.0, 0.0),
+            DVec3::new(-2.0 * d * scale, 0.0, 0.0),
+            DVec3::new(0.0, 2.0 * d * scale, 0.0),
+            DVec3::new(0.0, -2.0 * d * scale, 0.0),
+        ] {
+            variants.push(Texels {
+                normal: Some(n + delta),
+                ..*texels
+            });
+        }
+    }
+    if let Some(gb) = texels.metallic_roughness {
+        for delta in [
+            glam::DVec2::new(d, 0.0),
+            glam::DVec2::new(-d, 0.0),
+            glam::DVec2::new(0.0, d),
+            glam::DVec2::new(0.0, -d),
+        ] {
+            variants.push(Texels {
+                metallic_roughness: Some((gb + delta).clamp(glam::DVec2::ZERO, glam::DVec2::ONE)),
+                ..*texels
+            });
+        }
+    }
+    let clamp = |c: DVec3| c.clamp(DVec3::ZERO, DVec3::ONE);
+    let centre = clamp(color);
+    variants.iter().any(|v| {
+        let lit = shade_fragment(tri, q, material, v, s);
+        let other = clamp(lit.with_texture(v.diffuse.truncate()) + material.emissive * v.emissive);
+        (other - centre).abs().max_element() > super::MAP_SENSITIVITY
+    })
+}

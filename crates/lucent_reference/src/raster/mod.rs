@@ -23,7 +23,7 @@ use crate::encoding::TargetEncoding;
 pub use crate::encoding::to_unorm8;
 use crate::extract::{DrawF64, Snapshot};
 use crate::lighting::{Lit, shade_tinted};
-use fragment::{shade_fragment, textures_at};
+use fragment::{map_sensitive, shade_fragment, textures_at};
 use glam::DVec2;
 use glam::{DVec3, DVec4};
 use lucent_scene::{AlphaMode, Shading};
@@ -285,6 +285,16 @@ pub const AMBIGUITY: f64 = 1.0 / 64.0;
 /// GPU's alpha (f32, filtered 8-bit texels) may land on the other side.
 pub const MASK_AMBIGUITY: f64 = 1.0 / 255.0;
 
+/// How far a GPU's filtered map texel may be from the exact one, per channel: 1/255
+/// (8-bit texels, filtering weights of a few bits). A normal-map channel `2t − 1` moves
+/// twice that.
+pub const MAP_TEXEL_AMBIGUITY: f64 = 1.0 / 255.0;
+
+/// A fragment is map-sensitive when moving its normal or metallic-roughness texel by
+/// [`MAP_TEXEL_AMBIGUITY`] moves a channel of its 8-bit colour by more than this (SPEC
+/// §5's bound off edges).
+pub const MAP_SENSITIVITY: f64 = 8.0 / 255.0;
+
 /// One band of rows of the framebuffer.
 use crate::composite::{Fragment, blend};
 
@@ -368,6 +378,12 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let texel = texels.diffuse;
             // SPEC §6: I = ρ_e · e + t · base + specular, clamped below.
             let color = lit.with_texture(texel.truncate()) + material.emissive * texels.emissive;
+            // A normal or metallic-roughness map sampled in 8-bit filtering may move the
+            // colour past SPEC §5's bound where the equation is steep (a sharp highlight):
+            // such a pixel is exempt like an edge.
+            if map_sensitive(tri, q3, material, &texels, s, color) {
+                band.ambiguous[i] = true;
+            }
             // Alpha: the material's times the texture's times the vertex's (SPEC §6).
             let vertex_alpha =
                 (a.varying.alpha * qa + b.varying.alpha * qb + c.varying.alpha * qc) / q;

@@ -283,14 +283,18 @@ impl PipelineKey {
             (Shading::Gouraud, true, true) => "vs_gouraud_deformed_maps",
             (Shading::Phong, true, true) => "vs_phong_deformed_maps",
         };
+        // Phong's MAPS pipelines have varyings of their own (every slot's coordinates).
+        let maps = self.maps && self.shading == Shading::Phong;
         let fs = match (self.variant, self.shading) {
             (DrawVariant::PeelDepth { first: true }, _) => "fs_peel_first",
             (DrawVariant::PeelDepth { first: false }, _) => "fs_peel",
             (DrawVariant::WeightedAccum, Shading::Flat) => "fs_flat_weighted",
             (DrawVariant::WeightedAccum, Shading::Gouraud) => "fs_gouraud_weighted",
+            (DrawVariant::WeightedAccum, Shading::Phong) if maps => "fs_phong_maps_weighted",
             (DrawVariant::WeightedAccum, Shading::Phong) => "fs_phong_weighted",
             (_, Shading::Flat) => "fs_flat",
             (_, Shading::Gouraud) => "fs_gouraud",
+            (_, Shading::Phong) if maps => "fs_phong_maps",
             (_, Shading::Phong) => "fs_phong",
         };
         (vs, fs)
