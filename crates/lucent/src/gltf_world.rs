@@ -7,7 +7,7 @@ use glam::Vec3;
 use lucent_gltf::{Framing, GltfError, ImportOptions, Model};
 use lucent_scene::{
     Ambient, Camera, ClearColor, DirectionalLight, Lighting, LightingModel, Material,
-    ModelImporter, OutputEncoding, SceneModel,
+    ModelImporter, ModelPose, OutputEncoding, SceneModel,
 };
 use std::path::Path;
 use std::sync::Arc;
@@ -196,24 +196,62 @@ pub struct GltfImporter {
     pub options: ImportOptions,
 }
 
-/// A model placed by a scene file.
+/// A model placed by a scene file, and the file it came from (for its warnings).
 #[derive(Debug)]
-struct PlacedModel(Model);
+struct PlacedModel {
+    model: Model,
+    file: String,
+}
 
 impl SceneModel for PlacedModel {
-    fn spawn_under(&self, world: &mut World, parent: bevy_ecs::entity::Entity) {
-        let spawned = self.0.spawn(world, Some(parent));
+    fn spawn_under(&self, world: &mut World, parent: bevy_ecs::entity::Entity, pose: &ModelPose) {
+        let spawned = self.model.spawn(world, Some(parent));
         // The scene has its own camera; a model's would make two.
-        for entity in spawned.entities {
+        for entity in spawned.entities.iter().copied() {
             world.entity_mut(entity).remove::<Camera>();
         }
+        // The player `spawn` made plays animation 0 from 0 s; another pose replaces it
+        // (checked by `check_pose` when the scene was loaded).
+        if *pose != ModelPose::default()
+            && let Ok(Some(index)) = pose_index(&self.model, Path::new(&self.file), &as_pose(pose))
+            && let Some(mut player) = self.model.player(index, &spawned)
+        {
+            player.seek(pose.time);
+            world.entity_mut(spawned.root).insert(player);
+        }
+    }
+
+    fn check_pose(&self, pose: &ModelPose) -> Result<(), String> {
+        pose_index(&self.model, Path::new(&self.file), &as_pose(pose))
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+
+    fn warnings(&self) -> Vec<String> {
+        self.model
+            .warnings()
+            .iter()
+            .map(|w| format!("{}: {w}", self.file))
+            .collect()
+    }
+}
+
+fn as_pose(pose: &ModelPose) -> Pose {
+    Pose {
+        animation: pose.animation.clone(),
+        time: pose.time,
     }
 }
 
 impl ModelImporter for GltfImporter {
     fn import(&self, path: &Path) -> Result<Arc<dyn SceneModel>, String> {
         Model::load(path, &self.options)
-            .map(|model| Arc::new(PlacedModel(model)) as Arc<dyn SceneModel>)
+            .map(|model| {
+                Arc::new(PlacedModel {
+                    model,
+                    file: path.display().to_string(),
+                }) as Arc<dyn SceneModel>
+            })
             .map_err(|e| e.to_string())
     }
 }

@@ -60,7 +60,7 @@ pub use light::{
 };
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Mesh, MeshError, MeshHandle, Meshes};
-pub use scene_file::{ModelImporter, SceneError, SceneFile, SceneModel};
+pub use scene_file::{ModelImporter, ModelPose, SceneError, SceneFile, SceneModel};
 pub use surface::{SurfaceMaps, TextureSlot, UvTransform};
 pub use texture::{
     AddressMode, ColorSpace, Filter, MAX_IMAGE_ALLOC, MAX_IMAGE_SIDE, MipLevel, Sampler, Texture,

@@ -12,7 +12,8 @@ pub(crate) struct InspectArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
-    /// Bound the model posed by its animation at this time in seconds (it loops).
+    /// Bound the model posed by its animation at this time in seconds (it loops)
+    /// [default: 0, as `lucent render` draws it; the rest pose without animations].
     #[arg(long)]
     time: Option<f32>,
     /// The animation to pose, by name or index [default: the first].
@@ -31,11 +32,13 @@ pub(crate) fn run(args: InspectArgs) -> Result<(), Failure> {
     let model = lucent::gltf::Model::load(&args.model, &ImportOptions::default())
         .map_err(Failure::input)?;
     let elapsed = start.elapsed();
-    let summary = if args.time.is_some() || args.animation.is_some() {
-        let pose = lucent::gltf_world::Pose {
-            animation: args.animation.clone(),
-            time: args.time.unwrap_or(0.0),
-        };
+    // "No time" means what `lucent render` draws: the first animation at 0 s (the rest
+    // pose for a model without animations).
+    let pose = lucent::gltf_world::Pose {
+        animation: args.animation.clone(),
+        time: args.time.unwrap_or(0.0),
+    };
+    let summary =
         match lucent::gltf_world::pose_index(&model, &args.model, &pose).map_err(Failure::input)? {
             Some(index) => {
                 // Loop like the player: the clip time it would sample.
@@ -46,16 +49,8 @@ pub(crate) fn run(args: InspectArgs) -> Result<(), Failure> {
                     .map(|m| m.summary())
                     .unwrap_or_else(|| model.summary())
             }
-            None => {
-                return Err(Failure::input(format!(
-                    "{}: --time: the model has no animation",
-                    args.model.display()
-                )));
-            }
-        }
-    } else {
-        model.summary()
-    };
+            None => model.summary(),
+        };
     if args.json {
         let json = serde_json::to_string_pretty(&summary)
             .map_err(|e| Failure::other(format!("summary: {e}")))?;

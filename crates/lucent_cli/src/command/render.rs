@@ -323,7 +323,12 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
                     "--camera-yaw and --camera-pitch apply to glTF models (.gltf, .glb)",
                 ));
             }
-            lucent::world_from(&lucent::load_scene(path).map_err(Failure::input)?)
+            let scene = lucent::load_scene(path).map_err(Failure::input)?;
+            // The models it places warn as `lucent render MODEL` does.
+            for warning in scene.model_warnings() {
+                eprintln!("lucent: warning: {warning}");
+            }
+            lucent::world_from(&scene)
         }
     };
     // On the world, so models placed by the scene file follow too.

@@ -295,3 +295,132 @@ fn inspect_bounds_a_skinned_and_a_morphed_model_as_posed() {
     let top = json["bounds"]["max"][1].as_f64().unwrap();
     assert!((top - 1.25).abs() < 1e-6, "{json}");
 }
+
+#[test]
+fn no_time_means_the_first_animation_at_zero_for_inspect_and_render_alike() {
+    let dir = scratch("gltf-no-time");
+    let model = samples().join("BoxAnimated.gltf");
+    let model = model.to_str().unwrap();
+    let (plain, _) = lucent_ok(&["inspect", model, "--json"], &dir, "inspect");
+    let (zero, _) = lucent_ok(
+        &["inspect", model, "--json", "--time", "0"],
+        &dir,
+        "inspect --time 0",
+    );
+    let bounds =
+        |text: &str| serde_json::from_str::<serde_json::Value>(text).unwrap()["bounds"].clone();
+    assert_eq!(bounds(&plain), bounds(&zero));
+    for (out, time) in [("plain.png", None), ("zero.png", Some("0"))] {
+        let mut args = vec![
+            "render",
+            model,
+            "--backend",
+            "reference",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--out",
+            out,
+        ];
+        if let Some(t) = time {
+            args.extend(["--time", t]);
+        }
+        lucent_ok(&args, &dir, "render");
+    }
+    assert_eq!(
+        std::fs::read(dir.join("plain.png")).unwrap(),
+        std::fs::read(dir.join("zero.png")).unwrap()
+    );
+}
+
+#[test]
+fn a_scene_file_poses_its_models_and_prints_their_import_warnings() {
+    let dir = scratch("gltf-scene-pose");
+    let boxed = samples().join("BoxAnimated.gltf");
+    let multi = Path::new(env!("CARGO_MANIFEST_DIR")).join(
+        "../../tests/data/gltf-materials/TextureTransformMultiTest/TextureTransformMultiTest.gltf",
+    );
+    let scene = |pose: &str| {
+        format!(
+            r#"Scene(camera: (position: (0.0, 1.5, 9.0)), lights: [Directional(direction: (0.0, -1.0, -1.0), intensity: (1.0, 1.0, 1.0))],
+            entities: [(mesh: Gltf({:?}){pose}), (mesh: Gltf({:?}), transform: (translation: (3.0, 0.0, 0.0)))])"#,
+            boxed.display().to_string(),
+            multi.display().to_string()
+        )
+    };
+    for (name, pose) in [
+        ("rest.ron", ""),
+        ("posed.ron", ", pose: (time: 1.875)"),
+        (
+            "named.ron",
+            r#", pose: (animation: Some("0"), time: 1.875)"#,
+        ),
+    ] {
+        std::fs::write(dir.join(name), scene(pose)).unwrap();
+        let png = name.replace(".ron", ".png");
+        let (_, stderr) = lucent_ok(
+            &[
+                "render",
+                name,
+                "--backend",
+                "reference",
+                "--width",
+                "48",
+                "--height",
+                "32",
+                "--out",
+                &png,
+            ],
+            &dir,
+            name,
+        );
+        assert!(
+            stderr.contains(
+                "TextureTransformMultiTest.gltf: extension KHR_materials_clearcoat is not supported"
+            ),
+            "{name}: {stderr}"
+        );
+    }
+    let read = |n: &str| std::fs::read(dir.join(n)).unwrap();
+    // The posed box moved: its image differs from the t = 0 one; naming animation 0 is
+    // the same as naming none.
+    assert_ne!(read("rest.png"), read("posed.png"));
+    assert_eq!(read("posed.png"), read("named.png"));
+    // A pose on a primitive, an unknown animation and a non-finite time are errors
+    // naming the field.
+    for (pose, needle) in [
+        ("", "pose"),
+        (
+            r#", pose: (animation: Some("walk"))"#,
+            "no animation `walk`",
+        ),
+        (", pose: (time: inf)", "pose.time"),
+    ] {
+        let text = if pose.is_empty() {
+            "Scene(entities: [(mesh: Cube(), pose: (time: 1.0))])".to_owned()
+        } else {
+            scene(pose)
+        };
+        std::fs::write(dir.join("bad.ron"), text).unwrap();
+        let out = lucent(
+            &[
+                "render",
+                "bad.ron",
+                "--backend",
+                "reference",
+                "--out",
+                "bad.png",
+            ],
+            &dir,
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains("entities[0].pose") || stderr.contains(needle),
+            "{needle}: {stderr}"
+        );
+        assert!(stderr.contains(needle), "{needle}: {stderr}");
+        assert!(!dir.join("bad.png").exists());
+    }
+}

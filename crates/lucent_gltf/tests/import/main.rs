@@ -1,10 +1,11 @@
 //! lucent_gltf's tests, one binary: every sample against numbers worked from its JSON
 //! (`samples`), synthetic files for the rest (`synthetic`),
 //! every class of bad input (`robustness`), a mutation corpus (`mutations`), animations
-//! (`animation`), and skins and morph targets (`deform`).
+//! (`animation`), skins and morph targets (`deform`), and JPEG and WebP images (`images`).
 
 mod animation;
 mod deform;
+mod images;
 mod mutations;
 mod robustness;
 mod samples;

@@ -127,12 +127,38 @@ pub enum Light {
     Spot(SpotLight),
 }
 
+/// Which animation of a placed model plays, and from when (`pose: (animation:
+/// "Walk", time: 1.5)` on the entity). The default — no `pose` — is the meaning of "no
+/// time" everywhere (`lucent render MODEL`, `lucent inspect MODEL`, scene files): the
+/// first animation at 0 s, or the rest pose for a model without animations.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModelPose {
+    /// The animation's name or index (`None`: the first).
+    pub animation: Option<String>,
+    /// Seconds into it (it loops); finite.
+    pub time: f32,
+}
+
 /// A model a scene file places with `mesh: Gltf("file")`, imported when the file is
 /// loaded (by a [`ModelImporter`]) and spawned as a subtree of its entity.
 pub trait SceneModel: Send + Sync + std::fmt::Debug {
-    /// Spawns the model's entities into `world` as descendants of `parent` (`ChildOf`).
-    /// The scene's own camera stays the only one: a model's cameras are not spawned.
-    fn spawn_under(&self, world: &mut World, parent: Entity);
+    /// Spawns the model's entities into `world` as descendants of `parent` (`ChildOf`),
+    /// its animation player set to `pose`. The scene's own camera stays the only one: a
+    /// model's cameras are not spawned.
+    fn spawn_under(&self, world: &mut World, parent: Entity, pose: &ModelPose);
+
+    /// Whether the model can take `pose` (its animation exists); the error text is
+    /// shown with the field's name. Checked when the scene file is loaded.
+    fn check_pose(&self, pose: &ModelPose) -> Result<(), String> {
+        let _ = pose;
+        Ok(())
+    }
+
+    /// What the import skipped or approximated, one line each, naming the file (shown
+    /// by `lucent render` as it shows a model's own).
+    fn warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// Imports the models of `Gltf(...)` meshes (the `lucent` crate provides one built on
@@ -154,6 +180,8 @@ pub struct EntityDescription {
     pub mesh: Option<Arc<Mesh>>,
     /// The model of a `Gltf("file")` mesh, spawned under the entity.
     pub model: Option<Arc<dyn SceneModel>>,
+    /// The model's pose (`pose: (...)`; default: [`ModelPose::default`]).
+    pub pose: ModelPose,
     /// Placement of the entity, relative to its parent entity for children.
     pub transform: Transform,
     /// Its material (used with `mesh` only); a `diffuse_texture` handle indexes
@@ -235,6 +263,26 @@ impl SceneFile {
         raw.validate(origin, base, importer)
     }
 
+    /// The import warnings of every model the file places, once per model file, in the
+    /// order the entities name them.
+    pub fn model_warnings(&self) -> Vec<String> {
+        fn walk(entities: &[EntityDescription], seen: &mut Vec<*const ()>, out: &mut Vec<String>) {
+            for e in entities {
+                if let Some(model) = &e.model {
+                    let key = Arc::as_ptr(model) as *const ();
+                    if !seen.contains(&key) {
+                        seen.push(key);
+                        out.extend(model.warnings());
+                    }
+                }
+                walk(&e.children, seen, out);
+            }
+        }
+        let mut out = Vec::new();
+        walk(&self.entities, &mut Vec::new(), &mut out);
+        out
+    }
+
     /// Spawns the camera, lights and entities into `world` and sets its [`Ambient`] and
     /// [`ClearColor`] resources. Meshes are added to the world's [`Meshes`] store.
     pub fn spawn(&self, world: &mut World) {
@@ -300,7 +348,7 @@ fn spawn_entity(
         world.entity_mut(id).insert((handle, material));
     }
     if let Some(model) = &entity.model {
-        model.spawn_under(world, id);
+        model.spawn_under(world, id, &entity.pose);
     }
     for child in &entity.children {
         spawn_entity(world, child, Some(id), textures, shared);

@@ -211,6 +211,16 @@ pub struct EntityDesc {
     transform: TransformDesc,
     #[serde(default)]
     material: MaterialDesc,
+    /// The placed model's pose (`Gltf` meshes only).
+    #[serde(default)]
+    pose: Option<PoseDesc>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoseDesc {
+    animation: Option<String>,
+    time: f32,
 }
 
 #[derive(Deserialize)]

@@ -280,6 +280,27 @@ impl EntityDesc {
                 None,
             ),
         };
+        let pose = match (self.pose, &model) {
+            (None, _) => crate::ModelPose::default(),
+            (Some(_), None) => {
+                return Err(c.invalid(
+                    &format!("{field}.pose"),
+                    "applies to Gltf meshes only (a placed model's animation)",
+                ));
+            }
+            (Some(p), Some(model)) => {
+                let pose_field = format!("{field}.pose");
+                c.finite(&format!("{pose_field}.time"), &[p.time])?;
+                let pose = crate::ModelPose {
+                    animation: p.animation,
+                    time: p.time,
+                };
+                model
+                    .check_pose(&pose)
+                    .map_err(|reason| c.invalid(&pose_field, reason))?;
+                pose
+            }
+        };
         let children = self
             .children
             .into_iter()
@@ -387,6 +408,7 @@ impl EntityDesc {
             name: self.name,
             mesh,
             model,
+            pose,
             transform,
             material,
             children,
