@@ -473,3 +473,72 @@ fn a_map_on_a_mesh_without_its_attributes_is_an_error_in_both_renderers() {
         }
     }
 }
+
+#[test]
+fn only_steep_pixels_of_a_normal_map_are_exempt_as_map_sensitive() {
+    // SPEC §5: a pixel is map-sensitive when an 8-bit texel step moves its colour by
+    // more than 8/255. A Lambertian quad under a broad light has none (its colour moves
+    // by about cos-weighted 2/255); a glossy Cook-Torrance one has them where the
+    // highlight is steep, and only there.
+    let map = nearest("bumps", 4, 1, BUMPS.concat());
+    let mesh = quad(None).with_generated_tangents(0).unwrap();
+    // Head-on (ŝ = v̂ = +Z): the nearly flat texel (0.2° off the normal) sits on the flank
+    // of a narrow GGX highlight, where a 2/255 step of the normal changes D many times
+    // over; the light is dim so the highlight does not saturate.
+    let light = DirectionalLight {
+        direction: Vec3::NEG_Z,
+        intensity: Vec3::splat(0.02),
+    };
+    // The geometry alone marks the quad's diagonal (pixel centres on a triangle edge):
+    // count only what the map adds.
+    let plain = lucent_reference::render(
+        &world_with(&mesh, &[], |_| Material::default(), Some(light), Vec3::ZERO),
+        SIZE,
+        SIZE,
+    )
+    .unwrap();
+    let added = |image: &lucent_reference::ReferenceImage| {
+        (0..image.ambiguous.len())
+            .filter(|&i| image.ambiguous[i] && !plain.ambiguous[i])
+            .count()
+    };
+    for (lighting, expect_some) in [
+        (Lighting::Phong, false),
+        (
+            Lighting::CookTorrance {
+                roughness: 0.08,
+                metallic: 0.0,
+            },
+            true,
+        ),
+    ] {
+        let material = |h: &[lucent_scene::TextureHandle]| {
+            let mut m = Material {
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::splat(0.5),
+                specular: Vec3::splat(0.04),
+                lighting,
+                ..Material::default()
+            };
+            m.maps.normal = Some(h[0]);
+            m
+        };
+        let world = world_with(
+            &mesh,
+            std::slice::from_ref(&map),
+            material,
+            Some(light),
+            Vec3::ZERO,
+        );
+        let image = lucent_reference::render(&world, SIZE, SIZE).unwrap();
+        let sensitive = added(&image);
+        if expect_some {
+            assert!(
+                sensitive > 0 && sensitive < (SIZE * SIZE / 4) as usize,
+                "{lighting:?}: {sensitive} sensitive pixels"
+            );
+        } else {
+            assert_eq!(sensitive, 0, "{lighting:?}");
+        }
+    }
+}
