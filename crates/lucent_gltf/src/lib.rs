@@ -21,17 +21,31 @@
 //! - **Meshes**: one Lucent mesh per glTF (mesh, primitive), shared by every node that
 //!   uses the mesh. TRIANGLES, TRIANGLE_STRIP and TRIANGLE_FAN become triangle lists;
 //!   POINTS and LINES* are skipped with a warning. Without NORMAL the triangles are
-//!   un-indexed with flat normals. TEXCOORD_0 and COLOR_0 (RGB clamped to [0, 1]; its
-//!   alpha, when not all 1, becomes the mesh's vertex alpha) are kept.
+//!   un-indexed with flat normals (and TANGENT is ignored, as glTF says). TEXCOORD_0,
+//!   TEXCOORD_1, TANGENT and COLOR_0 (RGB clamped to [0, 1]; its alpha, when not all 1,
+//!   becomes the mesh's vertex alpha) are kept. A primitive whose material has a normal
+//!   texture but no TANGENT gets MikkTSpace tangents from the normal texture's
+//!   coordinate set (`Mesh::with_generated_tangents`, glTF's rule).
 //! - **Materials**: `baseColorFactor` rgb → `ambient` and `diffuse`, alpha → `alpha`;
 //!   `baseColorTexture` → `diffuse_texture` (sRGB, the glTF sampler);
 //!   `Lighting::CookTorrance { roughness: max(roughnessFactor, 0.01), metallic }` with
 //!   `specular = 0.04` (glTF's dielectric `F₀`) and
 //!   `shininess = `[`roughness_to_shininess`]`(roughness)` (used if
 //!   [`ImportOptions::lighting`] selects Phong or Blinn-Phong); `emissiveFactor` →
-//!   `emissive`, `emissiveTexture` → `emissive_texture` (sRGB); `alphaMode`,
-//!   `alphaCutoff`, `doubleSided`, `KHR_materials_unlit`. Other textures
-//!   (metallic-roughness, normal, occlusion) are ignored with a warning.
+//!   `emissive` (times `KHR_materials_emissive_strength`), `emissiveTexture` →
+//!   `emissive_texture` (sRGB); `normalTexture` (with `scale`), `occlusionTexture`
+//!   (with `strength`) and `metallicRoughnessTexture` → `Material::maps` (linear);
+//!   every texture's `texCoord` (0 or 1; others are dropped with a warning) and
+//!   `KHR_texture_transform` → its slot's `UvTransform`; `alphaMode`, `alphaCutoff`,
+//!   `doubleSided`, `KHR_materials_unlit`. A primitive without the coordinate set a
+//!   texture reads is drawn without that texture (a warning says so).
+//! - **Images**: PNG, JPEG (baseline and progressive; grey-scale expanded, CMYK
+//!   converted to RGB by the decoder) and WebP (lossy and lossless; `EXT_texture_webp`'s
+//!   source is preferred over the fallback `source`), from `data:` URIs, buffer views or
+//!   files (percent-decoded, inside the model's folder).
+//! - **Extensions**: [`SUPPORTED_EXTENSIONS`] are implemented; a file *requiring*
+//!   another is an error naming every such extension, one *using* another optionally
+//!   loads with a warning per extension ([`Model::extensions_unsupported`]).
 //! - **Nodes**: TRS or a decomposed matrix (skew is an error) → `Transform`;
 //!   `ChildOf` the parent's entity.
 //! - **Cameras** and **lights** are placed in world space by the rest pose;
