@@ -542,3 +542,103 @@ fn only_steep_pixels_of_a_normal_map_are_exempt_as_map_sensitive() {
         }
     }
 }
+
+/// A model of `tests/data/gltf-maps/` (written by its `make.py`) imported and spawned
+/// under the orthographic camera, lit by `light`; `edit` adjusts each material.
+fn made_model(name: &str, light: Option<DirectionalLight>, edit: fn(&mut Material)) -> World {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("data/gltf-maps")
+        .join(format!("{name}.gltf"));
+    let model = lucent::gltf::Model::load(&path, &Default::default())
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(
+        model.warnings().is_empty(),
+        "{name}: {:?}",
+        model.warnings()
+    );
+    let mut world = ortho_world(2.0);
+    model.spawn(&mut world, None);
+    for mut m in world.query::<&mut Material>().iter_mut(&mut world) {
+        edit(&mut m);
+    }
+    if let Some(light) = light {
+        world.spawn(light);
+    }
+    world.insert_resource(Ambient(Vec3::ZERO));
+    lucent_scene::pose_world(&mut world);
+    world
+}
+
+#[test]
+fn our_gltf_models_import_as_written_and_draw_the_hand_values() {
+    let s = DVec3::new(1.0, 1.0, 2.0).normalize();
+    let light = DirectionalLight {
+        direction: -s.as_vec3(),
+        intensity: Vec3::ONE,
+    };
+    // Lambert only, so the hand value is ŝ·m (the files' material is Cook-Torrance).
+    let lambert = |m: &mut Material| {
+        m.lighting = Lighting::Phong;
+        m.specular = Vec3::ZERO;
+        m.ambient = Vec3::ZERO;
+    };
+    for (name, tangent, mirrored) in [
+        ("NormalQuadTangents", Vec4::new(1.0, 0.0, 0.0, 1.0), false),
+        ("NormalQuadGenerated", Vec4::new(1.0, 0.0, 0.0, 1.0), false),
+        ("NormalQuadMirrored", Vec4::new(-1.0, 0.0, 0.0, -1.0), true),
+    ] {
+        let mut world = made_model(name, Some(light), lambert);
+        let meshes = world.resource::<Meshes>();
+        let mesh = meshes.get(lucent_scene::MeshHandle(0)).unwrap();
+        for t in mesh.tangents().expect("tangents") {
+            assert!(t.abs_diff_eq(tangent, 1e-5), "{name}: {t}");
+        }
+        let m = *world.query::<&Material>().single(&world).unwrap();
+        assert!(m.maps.normal.is_some(), "{name}");
+        let expect: Vec<(u32, u32, [f64; 3])> = (0..4u32)
+            .map(|k| {
+                let x = if mirrored {
+                    SIZE - 1 - (16 * k + 8)
+                } else {
+                    16 * k + 8
+                };
+                let n = texel_normal(BUMPS[k as usize], 1.0);
+                let t = tangent.truncate().as_dvec3();
+                let m = (n.x * t + n.y * DVec3::Y + n.z * DVec3::Z).normalize();
+                (x, 40, [s.dot(m).max(0.0); 3])
+            })
+            .collect();
+        let make = || made_model(name, Some(light), lambert);
+        check_by_hand(&format!("made-{name}"), make, &expect, 2);
+    }
+    // TEXCOORD_1 through KHR_texture_transform, and ρ_e = (0.5, 0.25, 0) × strength 2.
+    let (_, texel) = pattern();
+    let by_hand = |uv: DVec2| {
+        let uv = uv * 0.5 + DVec2::splat(0.25);
+        let (s, c) = 0.3f64.sin_cos();
+        let scaled = DVec2::new(1.5 * uv.x, 0.8 * uv.y);
+        DVec2::new(c * scaled.x + s * scaled.y, -s * scaled.x + c * scaled.y)
+            + DVec2::new(0.1, -0.2)
+    };
+    let mut expect = Vec::new();
+    for y in (2..SIZE).step_by(5) {
+        for x in (2..SIZE).step_by(5) {
+            if let Some((tx, ty)) = texel_at(by_hand(pixel_uv(x, y))) {
+                // glTF base colour textures are sRGB: decoded per texel (SPEC §6).
+                let t = texel(tx, ty).map(lucent_scene::srgb_to_linear);
+                expect.push((x, y, [t[0] + 1.0, t[1] + 0.5, t[2]]));
+            }
+        }
+    }
+    let keep = |_: &mut Material| {};
+    let mut world = made_model("TransformQuad", None, keep);
+    let m = *world.query::<&Material>().single(&world).unwrap();
+    assert_eq!(m.emissive, Vec3::new(1.0, 0.5, 0.0));
+    assert_eq!(m.maps.uv(TextureSlot::Diffuse).set, 1);
+    check_by_hand(
+        "made-TransformQuad",
+        || made_model("TransformQuad", None, keep),
+        &expect,
+        1,
+    );
+}
