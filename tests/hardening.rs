@@ -389,26 +389,42 @@ fn regression_pin_the_images_in_docs_are_what_the_code_renders_now() {
             );
         }
     }
-    // The glTF screenshot: `lucent render tests/data/gltf-samples/BoxTextured.gltf
-    // --out docs/gltf.png --width 640 --height 480`.
+    // The glTF screenshots: `lucent render tests/data/gltf-samples/BoxTextured.gltf
+    // --out docs/gltf.png --width 640 --height 480` and `lucent render
+    // tests/data/gltf-materials/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf
+    // --shading phong --out docs/normal-map-after.png --width 640 --height 480`
+    // (`normal-map-before.png` is the same command before normal maps existed, kept as
+    // history).
     let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs");
-    let expected = image::open(docs.join("gltf.png"))
-        .unwrap_or_else(|e| panic!("docs/gltf.png: {e}"))
-        .to_rgba8();
-    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gltf-samples/BoxTextured.gltf");
-    for backend in backends() {
-        let mut w = World::new();
-        lucent::gltf_world::model_world(&model, &Default::default(), &Default::default(), &mut w)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let actual = Renderer::new(gpu(backend))
-            .render(&mut w, expected.width(), expected.height())
-            .unwrap_or_else(|e| panic!("gltf: {e}"));
-        let diff = lucent_cli::diff::compare(&expected, &actual).unwrap();
-        assert!(
-            diff.within_2 >= 0.999,
-            "docs/gltf.png is stale against {}: {diff}",
-            backend.name()
-        );
+    for (png, model) in [
+        ("gltf.png", "data/gltf-samples/BoxTextured.gltf"),
+        (
+            "normal-map-after.png",
+            "data/gltf-materials/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf",
+        ),
+    ] {
+        let expected = image::open(docs.join(png))
+            .unwrap_or_else(|e| panic!("docs/{png}: {e}"))
+            .to_rgba8();
+        let model = Path::new(env!("CARGO_MANIFEST_DIR")).join(model);
+        let options = lucent::gltf::ImportOptions {
+            shading: Some(lucent_scene::Shading::Phong),
+            ..Default::default()
+        };
+        for backend in backends() {
+            let mut w = World::new();
+            lucent::gltf_world::model_world(&model, &options, &Default::default(), &mut w)
+                .unwrap_or_else(|e| panic!("{e}"));
+            let actual = Renderer::new(gpu(backend))
+                .render(&mut w, expected.width(), expected.height())
+                .unwrap_or_else(|e| panic!("{png}: {e}"));
+            let diff = lucent_cli::diff::compare(&expected, &actual).unwrap();
+            assert!(
+                diff.within_2 >= 0.999,
+                "docs/{png} is stale against {}: {diff}",
+                backend.name()
+            );
+        }
     }
 }
 

@@ -642,3 +642,108 @@ fn our_gltf_models_import_as_written_and_draw_the_hand_values() {
         1,
     );
 }
+
+#[test]
+fn normal_maps_under_skins_mirroring_transforms_and_on_back_faces_match_the_reference() {
+    use glam::{Mat4, Quat};
+    let map = nearest("bumps", 4, 1, BUMPS.concat());
+    let s = Vec3::new(1.0, 1.0, 2.0).normalize();
+    let light = DirectionalLight {
+        direction: -s,
+        intensity: Vec3::ONE,
+    };
+    let mesh = quad(None).with_generated_tangents(0).unwrap();
+    let material = |two_sided: bool| {
+        move |h: &[lucent_scene::TextureHandle]| {
+            let mut m = Material {
+                ambient: Vec3::ZERO,
+                diffuse: Vec3::ONE,
+                specular: Vec3::splat(0.3),
+                shininess: 20.0,
+                two_sided,
+                ..Material::default()
+            };
+            m.maps.normal = Some(h[0]);
+            m
+        }
+    };
+    // A mirroring instance (det < 0: the tangent's w flips; its winding turns, so the
+    // camera sees the two-sided back face, lit with −m: the light comes from behind, or
+    // both renderers would draw it black whatever w is) and the quad turned to show its
+    // back.
+    let behind = DirectionalLight {
+        direction: -Vec3::new(1.0, 1.0, -2.0).normalize(),
+        intensity: Vec3::ONE,
+    };
+    for (case, transform, light) in [
+        (
+            "mirrored",
+            lucent_scene::Transform::IDENTITY.with_scale(Vec3::new(-1.0, 1.0, 1.0)),
+            behind,
+        ),
+        (
+            "back-face",
+            lucent_scene::Transform::IDENTITY.with_rotation(Quat::from_rotation_y(2.8)),
+            light,
+        ),
+    ] {
+        let make = || {
+            let mut w = world_with(
+                &mesh,
+                std::slice::from_ref(&map),
+                material(true),
+                Some(light),
+                Vec3::ZERO,
+            );
+            for mut t in w.query::<&mut lucent_scene::Transform>().iter_mut(&mut w) {
+                *t = transform;
+            }
+            w
+        };
+        check_against_reference(&format!("normal-map-{case}"), make, SIZE, SIZE);
+    }
+    // Skinned: the right edge follows a joint turned about Y; the tangents turn with it.
+    let skinned = mesh
+        .clone()
+        .with_skin(
+            mesh.positions().iter().map(|_| [0u16, 1, 0, 0]).collect(),
+            mesh.positions()
+                .iter()
+                .map(|p| {
+                    if p.x < 0.0 {
+                        [1.0, 0.0, 0.0, 0.0]
+                    } else {
+                        [0.0, 1.0, 0.0, 0.0]
+                    }
+                })
+                .collect(),
+        )
+        .unwrap();
+    let make = || {
+        let mut w = world_with(
+            &skinned,
+            std::slice::from_ref(&map),
+            material(false),
+            Some(light),
+            Vec3::ZERO,
+        );
+        let root = w.spawn(lucent_scene::Transform::IDENTITY).id();
+        let joint = w
+            .spawn((
+                lucent_scene::Transform::IDENTITY.with_rotation(Quat::from_rotation_y(0.7)),
+                lucent_scene::ChildOf(root),
+            ))
+            .id();
+        let quad = w
+            .query_filtered::<bevy_ecs::entity::Entity, bevy_ecs::query::With<Material>>()
+            .single(&w)
+            .unwrap();
+        w.entity_mut(quad).insert(lucent_scene::SkinnedMesh {
+            joints: vec![root, joint],
+            inverse_bind_matrices: std::sync::Arc::from([Mat4::IDENTITY, Mat4::IDENTITY]),
+        });
+        lucent_scene::pose_world(&mut w);
+        w
+    };
+    check_against_reference("normal-map-skinned", make, SIZE, SIZE);
+}

@@ -130,9 +130,10 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
             + 3 * 3 * 2 * 2
             + 3 * 3 * 2 * 2 * (4 + 2)
             // Surface maps (the *_maps vertex entry points): 3 shading × 4 reflection
-            // models (Phong, Blinn-Phong, Cook-Torrance, unlit) × 3 face modes × 3
-            // deformations (none, skinned, both) × (4 alpha modes + colour peeling of
-            // the 2 blended ones + weighted accumulation of the 1 order-dependent one).
-            + 3 * 4 * 3 * 3 * (4 + 2 + 1)
+            // models (Phong, Blinn-Phong, Cook-Torrance, unlit) × 3 face modes × 5
+            // (deformation, textures) pairs (none textured and not, skinned, morphed
+            // untextured, both) × (4 alpha modes + colour peeling of the 2 blended ones
+            // + weighted accumulation of the 1 order-dependent one).
+            + 3 * 4 * 3 * 5 * (4 + 2 + 1)
     );
 }

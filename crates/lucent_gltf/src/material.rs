@@ -417,7 +417,25 @@ impl<'r, 'a> Converter<'r, 'a> {
             return Ok(index);
         }
         let decoded = match self.images.get(&image) {
-            Some(decoded) => decoded.clone(),
+            Some(decoded) => {
+                // The same image in another colour space is another texture (and mipmap
+                // chain) in memory: it counts against the texel budget again.
+                let texels = self
+                    .texels
+                    .saturating_add(decoded.0 as u64 * decoded.1 as u64);
+                if texels > crate::MAX_IMPORT_TEXELS {
+                    return Err(GltfError::Image {
+                        file: self.file(),
+                        image,
+                        reason: format!(
+                            "a second colour space would bring the file's textures to {texels} texels, above the limit of {}",
+                            crate::MAX_IMPORT_TEXELS
+                        ),
+                    });
+                }
+                self.texels = texels;
+                decoded.clone()
+            }
             None => {
                 let decoded = Arc::new(self.decode(image)?);
                 self.images.insert(image, decoded.clone());

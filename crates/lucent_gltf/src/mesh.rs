@@ -259,9 +259,21 @@ impl Builder<'_, '_> {
             None => mesh,
         };
         if let Some(tangents) = tangents.filter(|_| !normals_absent) {
-            mesh = mesh
-                .with_tangents(tangents)
-                .map_err(|e| self.error(e.to_string()))?;
+            // Exporters write zero tangents on faces without a UV area; such a file
+            // still loads: its tangents are generated instead.
+            let unusable = tangents
+                .iter()
+                .filter(|t| !t.is_finite() || t.truncate().length_squared() == 0.0)
+                .count();
+            if unusable == 0 {
+                mesh = mesh
+                    .with_tangents(tangents)
+                    .map_err(|e| self.error(e.to_string()))?;
+            } else {
+                self.warn(format!(
+                    "TANGENT has {unusable} zero or non-finite tangents; generated with MikkTSpace instead"
+                ));
+            }
         }
         // A normal map needs tangents: MikkTSpace from the normal texture's coordinate
         // set where the file has none (glTF's rule).

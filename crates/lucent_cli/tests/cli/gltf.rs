@@ -424,3 +424,134 @@ fn a_scene_file_poses_its_models_and_prints_their_import_warnings() {
         assert!(!dir.join("bad.png").exists());
     }
 }
+
+#[test]
+fn camera_yaw_and_pitch_turn_the_framing_camera_and_are_checked() {
+    let dir = scratch("gltf-yaw");
+    let model = samples().join("BoxTextured.gltf");
+    let model = model.to_str().unwrap();
+    lucent_ok(
+        &[
+            "render",
+            model,
+            "--backend",
+            "reference",
+            "--width",
+            "48",
+            "--height",
+            "32",
+            "--camera-yaw",
+            "-150",
+            "--camera-pitch",
+            "60",
+            "--out",
+            "turned.png",
+        ],
+        &dir,
+        "render --camera-yaw",
+    );
+    let turned = image::open(dir.join("turned.png")).unwrap().to_rgba8();
+    // The library frames the same way from there, for the image's aspect.
+    let framing = lucent::gltf::Framing {
+        yaw_degrees: -150.0,
+        pitch_degrees: 60.0,
+        aspect: 48.0 / 32.0,
+    };
+    let mut world = bevy_ecs::world::World::new();
+    lucent::gltf_world::model_world_framed(
+        Path::new(model),
+        &Default::default(),
+        &Default::default(),
+        &framing,
+        &mut world,
+    )
+    .unwrap();
+    let camera = *world
+        .query::<&lucent::scene::Camera>()
+        .single(&world)
+        .unwrap();
+    let from = (camera.position - camera.target).normalize();
+    let (y, p) = ((-150.0f32).to_radians(), 60.0f32.to_radians());
+    let want = lucent::scene::glam::Vec3::new(p.cos() * y.sin(), p.sin(), p.cos() * y.cos());
+    assert!(from.abs_diff_eq(want, 1e-5), "{from} vs {want}");
+    let expected = lucent::reference::render(&world, 48, 32).unwrap();
+    assert!(
+        turned == expected.rgba,
+        "render --camera-yaw drew another view"
+    );
+    for (args, needle) in [
+        (
+            vec!["render", model, "--camera-pitch", "90", "--out", "x.png"],
+            "--camera-pitch",
+        ),
+        (
+            vec!["render", model, "--camera-yaw", "NaN", "--out", "x.png"],
+            "--camera-yaw",
+        ),
+        (
+            vec!["render", "--camera-yaw", "10", "--out", "x.png"],
+            "apply to glTF models",
+        ),
+    ] {
+        let out = lucent(&args, &dir);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!dir.join("x.png").exists());
+    }
+}
+
+#[test]
+fn inspect_lists_extensions_used_unsupported_and_the_warnings() {
+    let dir = scratch("gltf-extensions");
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join(
+        "../../tests/data/gltf-materials/TextureTransformMultiTest/TextureTransformMultiTest.gltf",
+    );
+    let (stdout, stderr) = lucent_ok(
+        &["inspect", model.to_str().unwrap(), "--json"],
+        &dir,
+        "inspect",
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let list = |key: &str| -> Vec<String> {
+        json[key]
+            .as_array()
+            .unwrap_or_else(|| panic!("{key} missing: {json}"))
+            .iter()
+            .map(|v| v.as_str().unwrap().to_owned())
+            .collect()
+    };
+    assert_eq!(
+        list("extensions_used"),
+        [
+            "KHR_texture_transform",
+            "KHR_materials_unlit",
+            "KHR_materials_clearcoat"
+        ]
+    );
+    assert_eq!(list("extensions_unsupported"), ["KHR_materials_clearcoat"]);
+    let warnings = list("warnings");
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(stderr.contains(&warnings[0]), "{stderr}");
+    // A file requiring an extension Lucent lacks is an error naming it.
+    let text = std::fs::read_to_string(&model).unwrap().replace(
+        "\"extensionsRequired\" : [",
+        "\"extensionsRequired\" : [ \"KHR_draco_mesh_compression\",",
+    );
+    assert!(
+        text.contains("KHR_draco_mesh_compression"),
+        "the file's layout changed"
+    );
+    // (Refused before any buffer is read, so the copy needs none of the model's files.)
+    let copy = dir.join("required-draco.gltf");
+    std::fs::write(&copy, text).unwrap();
+    let out = lucent(&["inspect", copy.to_str().unwrap()], &dir);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(
+            "requires glTF extensions Lucent does not implement: KHR_draco_mesh_compression"
+        ),
+        "{stderr}"
+    );
+}

@@ -492,3 +492,66 @@ fn cameras_compose_parent_transforms_and_accept_an_infinite_far_plane() {
         Some(&first)
     );
 }
+
+#[test]
+fn tangents_and_the_second_coordinate_set_are_imported_and_repaired() {
+    // Quad corners (0,0), (1,0), (0,1), (1,1); triangles 0 1 2 and 2 1 3.
+    let mut bin = Bin::default();
+    let positions = quad_positions(&mut bin);
+    let normals = bin.view(
+        &f32s(&[0., 0., 1., 0., 0., 1., 0., 0., 1., 0., 0., 1.]),
+        None,
+    );
+    let uv0 = bin.view(&f32s(&[0., 1., 1., 1., 0., 0., 1., 0.]), None);
+    let uv1 = bin.view(&f32s(&[0.5, 0.5, 0.6, 0.5, 0.5, 0.6, 0.6, 0.6]), None);
+    // One zero tangent among good ones, as exporters write on faces without UV area.
+    let tangents = bin.view(
+        &f32s(&[
+            1., 0., 0., 1., 1., 0., 0., 1., 0., 0., 0., 1., 1., 0., 0., 1.,
+        ]),
+        None,
+    );
+    let indices = bin.view(&[0, 1, 2, 2, 1, 3], None);
+    let accessor = |view: usize, ty: &str| json!({ "bufferView": view, "componentType": 5126, "count": 4, "type": ty });
+    let mut json = json!({
+        "asset": { "version": "2.0" },
+        "scenes": [{ "nodes": [0, 1] }],
+        "nodes": [{ "mesh": 0 }, { "mesh": 1 }],
+        "meshes": [
+            { "primitives": [{ "attributes": { "POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "TEXCOORD_1": 3, "TANGENT": 4 }, "indices": 5, "material": 0 }] },
+            { "primitives": [{ "attributes": { "POSITION": 0, "TEXCOORD_1": 3 }, "indices": 5 }] }
+        ],
+        "accessors": [positions, accessor(normals, "VEC3"), accessor(uv0, "VEC2"), accessor(uv1, "VEC2"),
+            accessor(tangents, "VEC4"),
+            { "bufferView": indices, "componentType": 5121, "count": 6, "type": "SCALAR" }],
+        "images": [{ "uri": "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAIAAACQd1PeAAAADElEQVR4nGNgYPgPAAEDAQAIicLsAAAAAElFTkSuQmCC" }],
+        "textures": [{ "source": 0 }],
+        "materials": [{ "normalTexture": { "index": 0 } }]
+    });
+    bin.finish(&mut json);
+    let model = import(&json).unwrap();
+    let warnings = model.warnings();
+    assert!(
+        warnings.iter().any(|w| w
+            == "mesh 0 primitive 0: TANGENT has 1 zero or non-finite tangents; generated with MikkTSpace instead"),
+        "{warnings:?}"
+    );
+    let primitives = model.primitives();
+    let mapped = &primitives[0].mesh;
+    // Generated from set 0 (u along +X, v down): +X with w = +1, every vertex.
+    for t in mapped.tangents().unwrap() {
+        assert!(
+            t.abs_diff_eq(lucent_scene::glam::Vec4::new(1.0, 0.0, 0.0, 1.0), 1e-5),
+            "{t}"
+        );
+    }
+    assert_eq!(mapped.uvs1().unwrap().len(), mapped.positions().len());
+    // Without NORMAL the mesh is de-indexed; set 1 follows the indices like set 0.
+    let flat = &primitives[1].mesh;
+    let expected: Vec<[f32; 2]> = [0usize, 1, 2, 2, 1, 3]
+        .iter()
+        .map(|&i| [[0.5, 0.5], [0.6, 0.5], [0.5, 0.6], [0.6, 0.6]][i])
+        .collect();
+    let got: Vec<[f32; 2]> = flat.uvs1().unwrap().iter().map(|v| v.to_array()).collect();
+    assert_eq!(got, expected);
+}

@@ -140,7 +140,8 @@ pub(super) fn textures_at(
 
 /// Whether the fragment's colour `color` is ill-conditioned in its maps (Phong with a
 /// normal or metallic-roughness map): shading it again with the tangent-space normal's
-/// x or y moved by ±2·[`super::MAP_TEXEL_AMBIGUITY`], or the roughness and metallic
+/// x or y moved by ±2·scale·[`super::MAP_TEXEL_AMBIGUITY`] (a texel step through
+/// `(2t − 1) · scale`), or the roughness and metallic
 /// texels by ±[`super::MAP_TEXEL_AMBIGUITY`], moves a channel of the clamped colour by
 /// more than [`super::MAP_SENSITIVITY`].
 pub(super) fn map_sensitive(

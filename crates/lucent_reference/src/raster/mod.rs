@@ -378,12 +378,6 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let texel = texels.diffuse;
             // SPEC §6: I = ρ_e · e + t · base + specular, clamped below.
             let color = lit.with_texture(texel.truncate()) + material.emissive * texels.emissive;
-            // A normal or metallic-roughness map sampled in 8-bit filtering may move the
-            // colour past SPEC §5's bound where the equation is steep (a sharp highlight):
-            // such a pixel is exempt like an edge.
-            if map_sensitive(tri, q3, material, &texels, s, color) {
-                band.ambiguous[i] = true;
-            }
             // Alpha: the material's times the texture's times the vertex's (SPEC §6).
             let vertex_alpha =
                 (a.varying.alpha * qa + b.varying.alpha * qb + c.varying.alpha * qc) / q;
@@ -399,6 +393,13 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
                 if alpha < cutoff {
                     continue;
                 }
+            }
+            // A normal or metallic-roughness map sampled in 8-bit filtering may move the
+            // colour past SPEC §5's bound where the equation is steep (a sharp highlight):
+            // such a pixel is exempt like an edge. (Like every ambiguity, the mark stays
+            // if a nearer fragment later covers the pixel: conservative.)
+            if map_sensitive(tri, q3, material, &texels, s, color) {
+                band.ambiguous[i] = true;
             }
             store_fragment(band, i, tri, z, color, alpha_scale, s);
         }

@@ -31,9 +31,11 @@ pub(crate) struct GpuMesh {
     /// Group 3 of deformed pipelines (see `shaders/lit.wgsl`): the mesh's vertices with
     /// joints and weights, its morph offsets and its indices.
     pub deform: Option<wgpu::BindGroup>,
-    /// The second vertex buffer of `MAPS` pipelines for the smooth stream (set 1 and
-    /// tangents) and for the flat stream (set 1).
+    /// The second vertex buffer of `MAPS` pipelines for the smooth stream: set 1 and
+    /// the tangents of each vertex.
     pub smooth_extra: Option<wgpu::Buffer>,
+    /// The second vertex buffer of `MAPS` pipelines for the flat stream: set 1 of each
+    /// de-indexed vertex.
     pub flat_extra: Option<wgpu::Buffer>,
 }
 

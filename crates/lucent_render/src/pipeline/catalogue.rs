@@ -105,7 +105,9 @@ fn all_keys() -> Vec<PipelineKey> {
         }
     }
     // Surface maps: with every shading, reflection model (lit or unlit), alpha, faces,
-    // deformation and the ordinary and order-independent variants that draw colour.
+    // deformation (none, skinned, morphed, both), with and without the diffuse and
+    // emissive textures, and the ordinary and order-independent variants that draw
+    // colour.
     let all = LightKinds::all().last().unwrap_or(LightKinds::NONE);
     for shading in Shading::ALL {
         for (lighting, unlit) in [
@@ -116,9 +118,15 @@ fn all_keys() -> Vec<PipelineKey> {
         ] {
             for faces in Faces::ALL {
                 for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend, Alpha::Multiply] {
-                    for (skinned, morphed) in [(false, false), (true, false), (true, true)] {
+                    for (skinned, morphed, textured) in [
+                        (false, false, true),
+                        (false, false, false),
+                        (true, false, true),
+                        (false, true, false),
+                        (true, true, true),
+                    ] {
                         let key = PipelineKey::new(
-                            shading, lighting, unlit, all, true, true, true, alpha, faces,
+                            shading, lighting, unlit, all, textured, textured, true, alpha, faces,
                         )
                         .with_deform(skinned, morphed)
                         .with_maps(true);
