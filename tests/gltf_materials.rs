@@ -106,3 +106,27 @@ fn every_material_sample_matches_the_reference_in_each_shading_model() {
         }
     }
 }
+
+#[test]
+fn texture_encoding_test_ignores_gamma_chunks_and_icc_profiles() {
+    // TextureEncodingTest's README: each colour comes as a plain PNG, one with a gAMA
+    // chunk and one with an ICC profile; a loader must use the stored bytes of all three.
+    let dir =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data/gltf-materials/TextureEncodingTest");
+    for colour in ["0_136_0", "0_136_255"] {
+        let decode = |name: String| {
+            let bytes = std::fs::read(dir.join(&name)).unwrap();
+            lucent_scene::decode_rgba8(&name, &bytes).unwrap()
+        };
+        let plain = decode(format!("{colour}.png"));
+        assert_eq!(
+            decode(format!("{colour}_gamma.png")),
+            plain,
+            "{colour}: gamma"
+        );
+        assert_eq!(decode(format!("{colour}_icc.png")), plain, "{colour}: ICC");
+        // And the stored bytes are the colour the name says (0, 136, 0|255).
+        let want: Vec<u8> = colour.split('_').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(&plain.2[..3], &want[..], "{colour}");
+    }
+}
