@@ -13,6 +13,7 @@
 //! - `harness`: the comparison harness's own rules on images made to break them (CPU only);
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
 //! - `lighting_probe`: property tests of lit.wgsl's lighting (compute pass) against the f64 reference (GPU);
+//! - `material_models`: our glTF map models by hand, maps under skins, mirrors and back faces, the map-sensitive exemption (GPU);
 //! - `materials`: normal, metallic-roughness and occlusion maps, UV transforms and set 1, by hand and against the reference (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
 //! - `msaa`: multisampled edges, unchanged interiors, and its errors (GPU);
@@ -42,6 +43,7 @@ mod hardening;
 mod harness;
 mod lighting_probe;
 mod lights;
+mod material_models;
 mod materials;
 mod msaa;
 mod oit;

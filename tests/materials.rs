@@ -17,11 +17,11 @@ use lucent_scene::{
 };
 
 /// Image side: the 2×2 quad fills the 2-unit-high orthographic view.
-const SIZE: u32 = 64;
+pub(crate) const SIZE: u32 = 64;
 
 /// A linear texture sampled nearest, without mipmaps, repeating: each pixel reads one
 /// texel, unmixed.
-fn nearest(name: &str, width: u32, height: u32, rgba: Vec<u8>) -> Texture {
+pub(crate) fn nearest(name: &str, width: u32, height: u32, rgba: Vec<u8>) -> Texture {
     Texture::with_color_space(name, width, height, rgba, ColorSpace::Linear)
         .unwrap()
         .with_sampler(Sampler {
@@ -35,7 +35,7 @@ fn nearest(name: &str, width: u32, height: u32, rgba: Vec<u8>) -> Texture {
 
 /// The quad (u along +X, v along −Y) with the given texture coordinates of its four
 /// corners replaced by `uv` of each position (`None`: the primitive's).
-fn quad(uv: Option<fn(Vec2) -> Vec2>) -> Mesh {
+pub(crate) fn quad(uv: Option<fn(Vec2) -> Vec2>) -> Mesh {
     let mesh = primitives::quad(2.0, 2.0).unwrap();
     match uv {
         None => mesh,
@@ -52,7 +52,7 @@ fn quad(uv: Option<fn(Vec2) -> Vec2>) -> Mesh {
 
 /// An orthographic world with `mesh` drawn with `material` (its textures added to the
 /// store in order: the closure gets their handles), lit by `light` and `ambient`.
-fn world_with(
+pub(crate) fn world_with(
     mesh: &Mesh,
     textures: &[Texture],
     material: impl Fn(&[lucent_scene::TextureHandle]) -> Material,
@@ -78,7 +78,7 @@ fn world_with(
 }
 
 /// The quad's texture coordinate at the centre of pixel `(x, y)`.
-fn pixel_uv(x: u32, y: u32) -> DVec2 {
+pub(crate) fn pixel_uv(x: u32, y: u32) -> DVec2 {
     DVec2::new(
         (x as f64 + 0.5) / SIZE as f64,
         (y as f64 + 0.5) / SIZE as f64,
@@ -87,7 +87,7 @@ fn pixel_uv(x: u32, y: u32) -> DVec2 {
 
 /// Every backend's image and the reference's at the pixels `expect` names, each within
 /// `tolerance` of the hand value; and the whole image against the reference.
-fn check_by_hand(
+pub(crate) fn check_by_hand(
     case: &str,
     make: impl Fn() -> World,
     expect: &[(u32, u32, [f64; 3])],
@@ -120,14 +120,14 @@ fn check_by_hand(
 }
 
 /// Tangent-space normal of a normal-map texel: `(2t − 1) · (scale, scale, 1)`.
-fn texel_normal(texel: [u8; 4], scale: f64) -> DVec3 {
+pub(crate) fn texel_normal(texel: [u8; 4], scale: f64) -> DVec3 {
     let t = |i: usize| 2.0 * texel[i] as f64 / 255.0 - 1.0;
     DVec3::new(t(0) * scale, t(1) * scale, t(2))
 }
 
 /// Four normal-map texels in a row: nearly flat, tilted towards +u, towards +b (up the
 /// image), towards −u.
-const BUMPS: [[u8; 4]; 4] = [
+pub(crate) const BUMPS: [[u8; 4]; 4] = [
     [128, 128, 255, 255],
     [218, 128, 218, 255],
     [128, 218, 218, 255],
@@ -300,7 +300,7 @@ fn metallic_roughness_and_occlusion_maps_as_worked_by_hand() {
 }
 
 /// A 4×4 texture whose texels all differ: `(40 + 60x, 40 + 60y, 230 − 25(x + y))`.
-fn pattern() -> (Texture, impl Fn(u32, u32) -> [f64; 3]) {
+pub(crate) fn pattern() -> (Texture, impl Fn(u32, u32) -> [f64; 3]) {
     let texel = |x: u32, y: u32| [40 + 60 * x, 40 + 60 * y, 230 - 25 * (x + y)].map(|c| c as u8);
     let rgba = (0..4)
         .flat_map(|y| {
@@ -317,7 +317,7 @@ fn pattern() -> (Texture, impl Fn(u32, u32) -> [f64; 3]) {
 
 /// The texel of the 4×4 repeating pattern at `uv`, unless `uv` lies within 0.06 texel
 /// of a texel edge (where f32 and f64 may pick different texels).
-fn texel_at(uv: DVec2) -> Option<(u32, u32)> {
+pub(crate) fn texel_at(uv: DVec2) -> Option<(u32, u32)> {
     let (tu, tv) = (4.0 * uv.x, 4.0 * uv.y);
     let clear = |t: f64| (t - t.round()).abs() > 0.06;
     (clear(tu) && clear(tv)).then(|| {
@@ -472,278 +472,4 @@ fn a_map_on_a_mesh_without_its_attributes_is_an_error_in_both_renderers() {
             assert!(error.to_string().contains(what), "{error}");
         }
     }
-}
-
-#[test]
-fn only_steep_pixels_of_a_normal_map_are_exempt_as_map_sensitive() {
-    // SPEC §5: a pixel is map-sensitive when an 8-bit texel step moves its colour by
-    // more than 8/255. A Lambertian quad under a broad light has none (its colour moves
-    // by about cos-weighted 2/255); a glossy Cook-Torrance one has them where the
-    // highlight is steep, and only there.
-    let map = nearest("bumps", 4, 1, BUMPS.concat());
-    let mesh = quad(None).with_generated_tangents(0).unwrap();
-    // Head-on (ŝ = v̂ = +Z): the nearly flat texel (0.2° off the normal) sits on the flank
-    // of a narrow GGX highlight, where a 2/255 step of the normal changes D many times
-    // over; the light is dim so the highlight does not saturate.
-    let light = DirectionalLight {
-        direction: Vec3::NEG_Z,
-        intensity: Vec3::splat(0.02),
-    };
-    // The geometry alone marks the quad's diagonal (pixel centres on a triangle edge):
-    // count only what the map adds.
-    let plain = lucent_reference::render(
-        &world_with(&mesh, &[], |_| Material::default(), Some(light), Vec3::ZERO),
-        SIZE,
-        SIZE,
-    )
-    .unwrap();
-    let added = |image: &lucent_reference::ReferenceImage| {
-        (0..image.ambiguous.len())
-            .filter(|&i| image.ambiguous[i] && !plain.ambiguous[i])
-            .count()
-    };
-    for (lighting, expect_some) in [
-        (Lighting::Phong, false),
-        (
-            Lighting::CookTorrance {
-                roughness: 0.08,
-                metallic: 0.0,
-            },
-            true,
-        ),
-    ] {
-        let material = |h: &[lucent_scene::TextureHandle]| {
-            let mut m = Material {
-                ambient: Vec3::ZERO,
-                diffuse: Vec3::splat(0.5),
-                specular: Vec3::splat(0.04),
-                lighting,
-                ..Material::default()
-            };
-            m.maps.normal = Some(h[0]);
-            m
-        };
-        let world = world_with(
-            &mesh,
-            std::slice::from_ref(&map),
-            material,
-            Some(light),
-            Vec3::ZERO,
-        );
-        let image = lucent_reference::render(&world, SIZE, SIZE).unwrap();
-        let sensitive = added(&image);
-        if expect_some {
-            assert!(
-                sensitive > 0 && sensitive < (SIZE * SIZE / 4) as usize,
-                "{lighting:?}: {sensitive} sensitive pixels"
-            );
-        } else {
-            assert_eq!(sensitive, 0, "{lighting:?}");
-        }
-    }
-}
-
-/// A model of `tests/data/gltf-maps/` (written by its `make.py`) imported and spawned
-/// under the orthographic camera, lit by `light`; `edit` adjusts each material.
-fn made_model(name: &str, light: Option<DirectionalLight>, edit: fn(&mut Material)) -> World {
-    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("data/gltf-maps")
-        .join(format!("{name}.gltf"));
-    let model = lucent::gltf::Model::load(&path, &Default::default())
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
-    assert!(
-        model.warnings().is_empty(),
-        "{name}: {:?}",
-        model.warnings()
-    );
-    let mut world = ortho_world(2.0);
-    model.spawn(&mut world, None);
-    for mut m in world.query::<&mut Material>().iter_mut(&mut world) {
-        edit(&mut m);
-    }
-    if let Some(light) = light {
-        world.spawn(light);
-    }
-    world.insert_resource(Ambient(Vec3::ZERO));
-    lucent_scene::pose_world(&mut world);
-    world
-}
-
-#[test]
-fn our_gltf_models_import_as_written_and_draw_the_hand_values() {
-    let s = DVec3::new(1.0, 1.0, 2.0).normalize();
-    let light = DirectionalLight {
-        direction: -s.as_vec3(),
-        intensity: Vec3::ONE,
-    };
-    // Lambert only, so the hand value is ŝ·m (the files' material is Cook-Torrance).
-    let lambert = |m: &mut Material| {
-        m.lighting = Lighting::Phong;
-        m.specular = Vec3::ZERO;
-        m.ambient = Vec3::ZERO;
-    };
-    for (name, tangent, mirrored) in [
-        ("NormalQuadTangents", Vec4::new(1.0, 0.0, 0.0, 1.0), false),
-        ("NormalQuadGenerated", Vec4::new(1.0, 0.0, 0.0, 1.0), false),
-        ("NormalQuadMirrored", Vec4::new(-1.0, 0.0, 0.0, -1.0), true),
-    ] {
-        let mut world = made_model(name, Some(light), lambert);
-        let meshes = world.resource::<Meshes>();
-        let mesh = meshes.get(lucent_scene::MeshHandle(0)).unwrap();
-        for t in mesh.tangents().expect("tangents") {
-            assert!(t.abs_diff_eq(tangent, 1e-5), "{name}: {t}");
-        }
-        let m = *world.query::<&Material>().single(&world).unwrap();
-        assert!(m.maps.normal.is_some(), "{name}");
-        let expect: Vec<(u32, u32, [f64; 3])> = (0..4u32)
-            .map(|k| {
-                let x = if mirrored {
-                    SIZE - 1 - (16 * k + 8)
-                } else {
-                    16 * k + 8
-                };
-                let n = texel_normal(BUMPS[k as usize], 1.0);
-                let t = tangent.truncate().as_dvec3();
-                let m = (n.x * t + n.y * DVec3::Y + n.z * DVec3::Z).normalize();
-                (x, 40, [s.dot(m).max(0.0); 3])
-            })
-            .collect();
-        let make = || made_model(name, Some(light), lambert);
-        check_by_hand(&format!("made-{name}"), make, &expect, 2);
-    }
-    // TEXCOORD_1 through KHR_texture_transform, and ρ_e = (0.5, 0.25, 0) × strength 2.
-    let (_, texel) = pattern();
-    let by_hand = |uv: DVec2| {
-        let uv = uv * 0.5 + DVec2::splat(0.25);
-        let (s, c) = 0.3f64.sin_cos();
-        let scaled = DVec2::new(1.5 * uv.x, 0.8 * uv.y);
-        DVec2::new(c * scaled.x + s * scaled.y, -s * scaled.x + c * scaled.y)
-            + DVec2::new(0.1, -0.2)
-    };
-    let mut expect = Vec::new();
-    for y in (2..SIZE).step_by(5) {
-        for x in (2..SIZE).step_by(5) {
-            if let Some((tx, ty)) = texel_at(by_hand(pixel_uv(x, y))) {
-                // glTF base colour textures are sRGB: decoded per texel (SPEC §6).
-                let t = texel(tx, ty).map(lucent_scene::srgb_to_linear);
-                expect.push((x, y, [t[0] + 1.0, t[1] + 0.5, t[2]]));
-            }
-        }
-    }
-    let keep = |_: &mut Material| {};
-    let mut world = made_model("TransformQuad", None, keep);
-    let m = *world.query::<&Material>().single(&world).unwrap();
-    assert_eq!(m.emissive, Vec3::new(1.0, 0.5, 0.0));
-    assert_eq!(m.maps.uv(TextureSlot::Diffuse).set, 1);
-    check_by_hand(
-        "made-TransformQuad",
-        || made_model("TransformQuad", None, keep),
-        &expect,
-        1,
-    );
-}
-
-#[test]
-fn normal_maps_under_skins_mirroring_transforms_and_on_back_faces_match_the_reference() {
-    use glam::{Mat4, Quat};
-    let map = nearest("bumps", 4, 1, BUMPS.concat());
-    let s = Vec3::new(1.0, 1.0, 2.0).normalize();
-    let light = DirectionalLight {
-        direction: -s,
-        intensity: Vec3::ONE,
-    };
-    let mesh = quad(None).with_generated_tangents(0).unwrap();
-    let material = |two_sided: bool| {
-        move |h: &[lucent_scene::TextureHandle]| {
-            let mut m = Material {
-                ambient: Vec3::ZERO,
-                diffuse: Vec3::ONE,
-                specular: Vec3::splat(0.3),
-                shininess: 20.0,
-                two_sided,
-                ..Material::default()
-            };
-            m.maps.normal = Some(h[0]);
-            m
-        }
-    };
-    // A mirroring instance (det < 0: the tangent's w flips; its winding turns, so the
-    // camera sees the two-sided back face, lit with −m: the light comes from behind, or
-    // both renderers would draw it black whatever w is) and the quad turned to show its
-    // back.
-    let behind = DirectionalLight {
-        direction: -Vec3::new(1.0, 1.0, -2.0).normalize(),
-        intensity: Vec3::ONE,
-    };
-    for (case, transform, light) in [
-        (
-            "mirrored",
-            lucent_scene::Transform::IDENTITY.with_scale(Vec3::new(-1.0, 1.0, 1.0)),
-            behind,
-        ),
-        (
-            "back-face",
-            lucent_scene::Transform::IDENTITY.with_rotation(Quat::from_rotation_y(2.8)),
-            light,
-        ),
-    ] {
-        let make = || {
-            let mut w = world_with(
-                &mesh,
-                std::slice::from_ref(&map),
-                material(true),
-                Some(light),
-                Vec3::ZERO,
-            );
-            for mut t in w.query::<&mut lucent_scene::Transform>().iter_mut(&mut w) {
-                *t = transform;
-            }
-            w
-        };
-        check_against_reference(&format!("normal-map-{case}"), make, SIZE, SIZE);
-    }
-    // Skinned: the right edge follows a joint turned about Y; the tangents turn with it.
-    let skinned = mesh
-        .clone()
-        .with_skin(
-            mesh.positions().iter().map(|_| [0u16, 1, 0, 0]).collect(),
-            mesh.positions()
-                .iter()
-                .map(|p| {
-                    if p.x < 0.0 {
-                        [1.0, 0.0, 0.0, 0.0]
-                    } else {
-                        [0.0, 1.0, 0.0, 0.0]
-                    }
-                })
-                .collect(),
-        )
-        .unwrap();
-    let make = || {
-        let mut w = world_with(
-            &skinned,
-            std::slice::from_ref(&map),
-            material(false),
-            Some(light),
-            Vec3::ZERO,
-        );
-        let root = w.spawn(lucent_scene::Transform::IDENTITY).id();
-        let joint = w
-            .spawn((
-                lucent_scene::Transform::IDENTITY.with_rotation(Quat::from_rotation_y(0.7)),
-                lucent_scene::ChildOf(root),
-            ))
-            .id();
-        let quad = w
-            .query_filtered::<bevy_ecs::entity::Entity, bevy_ecs::query::With<Material>>()
-            .single(&w)
-            .unwrap();
-        w.entity_mut(quad).insert(lucent_scene::SkinnedMesh {
-            joints: vec![root, joint],
-            inverse_bind_matrices: std::sync::Arc::from([Mat4::IDENTITY, Mat4::IDENTITY]),
-        });
-        lucent_scene::pose_world(&mut w);
-        w
-    };
-    check_against_reference("normal-map-skinned", make, SIZE, SIZE);
 }

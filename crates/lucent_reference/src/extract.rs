@@ -230,7 +230,12 @@ impl MaterialF64 {
         Ok(Self {
             texture: lookup(m.diffuse_texture)?,
             emissive_texture: lookup(m.emissive_texture)?,
-            maps: crate::surface::MapsF64::new(m, textures)?,
+            maps: crate::surface::MapsF64 {
+                normal: lookup(m.maps.normal)?,
+                metallic_roughness: lookup(m.maps.metallic_roughness)?,
+                occlusion: lookup(m.maps.occlusion)?,
+                ..crate::surface::MapsF64::plain(m)
+            },
             ..Self::from(m)
         })
     }

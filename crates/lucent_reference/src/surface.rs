@@ -2,10 +2,9 @@
 //! transform of every texture slot, the normal, metallic-roughness and occlusion
 //! textures, and what they make of one fragment.
 
-use crate::extract::ExtractError;
 use crate::sampling::{LodRule, sample};
 use glam::{DVec2, DVec3, DVec4};
-use lucent_scene::{Material, Texture, TextureSlot, Textures, UvTransform};
+use lucent_scene::{Material, Texture, TextureSlot, UvTransform};
 use std::sync::Arc;
 
 /// A slot's coordinate set and its transform's 2×3 matrix in `f64`.
@@ -77,23 +76,6 @@ impl MapsF64 {
             occlusion: None,
             occlusion_strength: maps.occlusion_strength as f64,
         }
-    }
-
-    /// `material`'s maps with their textures from `textures`.
-    pub fn new(material: &Material, textures: Option<&Textures>) -> Result<Self, ExtractError> {
-        let lookup = |handle: Option<lucent_scene::TextureHandle>| match handle {
-            None => Ok(None),
-            Some(handle) => textures
-                .and_then(|t| t.shared(handle))
-                .map(Some)
-                .ok_or(ExtractError::MissingTexture(handle.0)),
-        };
-        Ok(MapsF64 {
-            normal: lookup(material.maps.normal)?,
-            metallic_roughness: lookup(material.maps.metallic_roughness)?,
-            occlusion: lookup(material.maps.occlusion)?,
-            ..Self::plain(material)
-        })
     }
 
     /// The slot's coordinates.
