@@ -69,6 +69,28 @@ const SAMPLES: [&str; 9] = [
 ];
 
 #[test]
+fn every_sample_imports_with_exactly_its_warnings() {
+    for name in SAMPLES {
+        let mut world = World::new();
+        let report = lucent::gltf_world::model_world(
+            &sample(name),
+            &ImportOptions::default(),
+            &Default::default(),
+            &mut world,
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let expected: &[&str] = match name {
+            "Cameras.gltf" => &[
+                "camera 0: aspectRatio ignored (Lucent uses the image's aspect)",
+                "camera 1: xmag ignored (Lucent uses the image's aspect)",
+            ],
+            _ => &[],
+        };
+        assert_eq!(report.warnings, expected, "{name}");
+    }
+}
+
+#[test]
 fn every_sample_renders_on_every_backend_identically_twice() {
     for name in SAMPLES {
         for backend in backends() {

@@ -239,6 +239,15 @@ fn normal_maps_under_skins_mirroring_transforms_and_on_back_faces_match_the_refe
             }
             w
         };
+        // Not vacuous: most of the quad is lit (a case drawn black would match the
+        // reference whatever the tangent frame).
+        let reference = lucent_reference::render(&make(), SIZE, SIZE).unwrap();
+        let lit = reference
+            .rgba
+            .pixels()
+            .filter(|p| p.0[..3].iter().any(|&c| c > 20))
+            .count();
+        assert!(lit > (SIZE * SIZE / 2) as usize, "{case}: {lit} lit pixels");
         check_against_reference(&format!("normal-map-{case}"), make, SIZE, SIZE);
     }
     // Skinned: the right edge follows a joint turned about Y; the tangents turn with it.

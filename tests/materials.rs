@@ -213,7 +213,8 @@ fn metallic_roughness_and_occlusion_maps_as_worked_by_hand() {
     let texels: [[u8; 4]; 4] = [
         [0, 255, 0, 255],
         [0, 255, 255, 255],
-        [0, 200, 128, 255],
+        // G = 0: roughness clamped to 0.01 (a narrow, saturated highlight, not NaN).
+        [0, 0, 128, 255],
         [0, 170, 64, 255],
     ];
     let map = nearest("metallic-roughness", 4, 1, texels.concat());
@@ -257,7 +258,8 @@ fn metallic_roughness_and_occlusion_maps_as_worked_by_hand() {
         .collect();
     check_by_hand("metallic-roughness", make, &expect, 2);
 
-    // Occlusion scales the ambient term only: I = I_a ρ_a (1 + strength (R − 1)).
+    // Occlusion scales the ambient term only: I = I_a ρ_a (1 + strength (R − 1)) plus
+    // the diffuse term of a dim head-on light, 0.1 · 0.5, which it must not scale.
     let occlusion = nearest(
         "occlusion",
         4,
@@ -271,19 +273,23 @@ fn metallic_roughness_and_occlusion_maps_as_worked_by_hand() {
         let material = |h: &[lucent_scene::TextureHandle]| {
             let mut m = Material {
                 ambient: Vec3::splat(0.8),
-                diffuse: Vec3::ZERO,
+                diffuse: Vec3::splat(0.5),
                 ..Material::default()
             };
             m.maps.occlusion = Some(h[0]);
             m.maps.occlusion_strength = strength;
             m
         };
+        let dim = DirectionalLight {
+            direction: Vec3::NEG_Z,
+            intensity: Vec3::splat(0.1),
+        };
         let make = || {
             world_with(
                 &mesh,
                 std::slice::from_ref(&occlusion),
                 material,
-                None,
+                Some(dim),
                 Vec3::ONE,
             )
         };
@@ -291,7 +297,7 @@ fn metallic_roughness_and_occlusion_maps_as_worked_by_hand() {
             .iter()
             .enumerate()
             .map(|(k, &r)| {
-                let i = 0.8 * (1.0 + strength as f64 * (r as f64 / 255.0 - 1.0));
+                let i = 0.8 * (1.0 + strength as f64 * (r as f64 / 255.0 - 1.0)) + 0.1 * 0.5;
                 (16 * k as u32 + 8, 24, [i; 3])
             })
             .collect();

@@ -46,7 +46,8 @@ impl TextureSlot {
 /// Which texture coordinates a texture reads, and their affine transform
 /// (`KHR_texture_transform`): `uv' = T(offset) · R(rotation) · S(scale) · uv`, with
 /// `R(r) = [[cos r, sin r], [−sin r, cos r]]` (a counter-clockwise rotation of the UVs
-/// in glTF's top-left-origin convention), applied per fragment before sampling, so the
+/// in glTF's top-left-origin convention), applied to the interpolated coordinates before
+/// sampling (the GPU transforms per vertex, which is the same for an affine map), so the
 /// level of detail follows the transformed coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UvTransform {

@@ -298,8 +298,11 @@ fn inspect_bounds_a_skinned_and_a_morphed_model_as_posed() {
 
 #[test]
 fn no_time_means_the_first_animation_at_zero_for_inspect_and_render_alike() {
+    // MorphQuad's rest weight is 0.25 and its animation starts at weight 0, so its 0 s
+    // pose is not its rest pose: vertex (1, 1) sits 0.25 · 0.5 lower at 0 s.
     let dir = scratch("gltf-no-time");
-    let model = samples().join("BoxAnimated.gltf");
+    let model =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/gltf-deform/MorphQuad.gltf");
     let model = model.to_str().unwrap();
     let (plain, _) = lucent_ok(&["inspect", model, "--json"], &dir, "inspect");
     let (zero, _) = lucent_ok(
@@ -310,6 +313,21 @@ fn no_time_means_the_first_animation_at_zero_for_inspect_and_render_alike() {
     let bounds =
         |text: &str| serde_json::from_str::<serde_json::Value>(text).unwrap()["bounds"].clone();
     assert_eq!(bounds(&plain), bounds(&zero));
+    let rest = lucent::gltf::Model::load(Path::new(model), &Default::default())
+        .unwrap()
+        .summary()
+        .bounds
+        .unwrap();
+    let top = bounds(&plain)["max"][1].as_f64().unwrap();
+    assert!(
+        (top - 1.0).abs() < 1e-6,
+        "0 s: weight 0, top at y = 1: {top}"
+    );
+    assert!(
+        (rest.max[1] as f64 - 1.125).abs() < 1e-6,
+        "rest: weight 0.25: {:?}",
+        rest.max
+    );
     for (out, time) in [("plain.png", None), ("zero.png", Some("0"))] {
         let mut args = vec![
             "render",
@@ -416,10 +434,7 @@ fn a_scene_file_poses_its_models_and_prints_their_import_warnings() {
         );
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{stderr}");
-        assert!(
-            stderr.contains("entities[0].pose") || stderr.contains(needle),
-            "{needle}: {stderr}"
-        );
+        assert!(stderr.contains("entities[0].pose"), "the field: {stderr}");
         assert!(stderr.contains(needle), "{needle}: {stderr}");
         assert!(!dir.join("bad.png").exists());
     }

@@ -491,3 +491,58 @@ fn box_animated_imports_its_rest_pose() {
     assert_eq!(names, ["node 3", "node 0", "node 1", "node 2"]);
     assert_eq!(spawned.lights, 0);
 }
+
+#[test]
+fn generated_tangents_follow_the_convention_of_a_files_own() {
+    // NormalTangentMirrorTest supplies TANGENT (exported with its normal map). MikkTSpace
+    // on the same positions, normals and TEXCOORD_0 must give each corner a tangent
+    // pointing the same way with the same sign w: the (u, 1 − v) convention of
+    // `Mesh::with_generated_tangents`. (Measured: every one of the 15 720 corners agrees.)
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(
+        "../../tests/data/gltf-materials/NormalTangentMirrorTest/NormalTangentMirrorTest.gltf",
+    );
+    let model = Model::load(&path, &ImportOptions::default()).unwrap();
+    let (mut corners, mut same_sign, mut same_direction) = (0usize, 0usize, 0usize);
+    for primitive in model.primitives() {
+        let mesh = &primitive.mesh;
+        let Some(file) = mesh.tangents() else {
+            continue;
+        };
+        let bare = lucent_scene::Mesh::new(
+            "bare",
+            mesh.positions().to_vec(),
+            mesh.normals().to_vec(),
+            mesh.indices().to_vec(),
+        )
+        .unwrap()
+        .with_uvs(mesh.uvs().unwrap().to_vec())
+        .unwrap()
+        .with_generated_tangents(0)
+        .unwrap();
+        let generated = bare.tangents().unwrap();
+        for (&i, &j) in mesh.indices().iter().zip(bare.indices()) {
+            let (a, b) = (file[i as usize], generated[j as usize]);
+            corners += 1;
+            same_sign += usize::from(a.w == b.w);
+            same_direction +=
+                usize::from(a.truncate().normalize().dot(b.truncate().normalize()) > 0.9);
+        }
+    }
+    assert!(corners > 10_000, "{corners} corners");
+    let share = |n: usize| n as f64 / corners as f64;
+    eprintln!(
+        "generated vs file tangents: w agrees at {:.4}, direction at {:.4} of {corners} corners",
+        share(same_sign),
+        share(same_direction)
+    );
+    assert!(
+        share(same_sign) >= 0.999,
+        "w agrees at {:.4} of {corners} corners",
+        share(same_sign)
+    );
+    assert!(
+        share(same_direction) >= 0.999,
+        "direction agrees at {:.4} of {corners} corners",
+        share(same_direction)
+    );
+}
