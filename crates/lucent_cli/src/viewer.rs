@@ -160,7 +160,8 @@ pub fn viewer(path: &Path) -> Result<App, String> {
 /// [`viewer`] with a model without a camera framed by `framing` (on every load).
 pub fn viewer_framed(path: &Path, framing: lucent::gltf::Framing) -> Result<App, String> {
     let mut app = App::new();
-    app.set_title(format!("lucent view {}", path.display()));
+    app.set_title(format!("lucent view {}", path.display()))
+        .set_title_statistics(true);
     app.world_mut().insert_resource(ViewFraming(framing));
     reload(app.world_mut(), path)?;
     let transparency = {

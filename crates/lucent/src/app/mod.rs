@@ -2,9 +2,7 @@
 //! scene world and the renderer.
 //!
 //! ```no_run
-//! use lucent::app::{App, Update};
-//! use lucent::scene::{Camera, Material, Meshes, PointLight, Shading, Transform, primitives};
-//! use lucent::scene::glam::{Quat, Vec3};
+//! use lucent::prelude::*;
 //!
 //! let mut app = App::new();
 //! let world = app.world_mut();
@@ -12,8 +10,7 @@
 //! world.spawn((cube, Material::colored(Vec3::new(0.8, 0.3, 0.2), Shading::Flat), Transform::IDENTITY));
 //! world.spawn(PointLight::new(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
 //! world.spawn(Camera::default());
-//! app.add_systems(Update, |time: bevy_ecs::prelude::Res<lucent::app::Time>,
-//!                          mut q: bevy_ecs::prelude::Query<&mut Transform>| {
+//! app.add_systems(Update, |time: Res<Time>, mut q: Query<&mut Transform>| {
 //!     for mut t in &mut q {
 //!         t.rotation = Quat::from_rotation_y(time.elapsed() as f32);
 //!     }
@@ -21,12 +18,28 @@
 //! let image = app.run_headless(60).unwrap();
 //! ```
 //!
-//! A frame ([`App::step`]): the clock advances by the frame's time; the `FixedUpdate`
-//! schedule runs once per whole fixed step accumulated (at most
-//! [`MAX_FIXED_STEPS_PER_FRAME`], so a stall cannot snowball); then `Update`; then the
-//! camera controllers; then the renderer's frame, which ends by clearing the world's
-//! change trackers (change detection is per frame, as in Bevy); then the input's
-//! one-frame states are cleared. "Just pressed" lasts one *frame*: a `FixedUpdate`
+//! A label that is not one of the app's five schedules does not compile:
+//!
+//! ```compile_fail
+//! use lucent::prelude::*;
+//! use lucent::ecs::schedule::ScheduleLabel;
+//!
+//! #[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+//! struct Mine;
+//!
+//! App::new().add_systems(Mine, || {});
+//! ```
+//!
+//! A frame ([`App::step`]), in the order a Bevy user expects: [`Startup`] (the first
+//! frame only); the clock advances by the frame's time; [`PreUpdate`]; the
+//! [`FixedUpdate`] schedule once per whole fixed step accumulated (at most
+//! [`MAX_FIXED_STEPS_PER_FRAME`], so a stall cannot snowball); [`Update`]; the camera
+//! controllers and the animation players (each playing [`AnimationPlayer`] advances by
+//! the frame's time; paused ones stay put); [`PostUpdate`]; then the renderer's frame,
+//! which poses the animated entities, propagates transforms and ends by clearing the
+//! world's change trackers (change detection is per frame, as in Bevy); then the input's
+//! one-frame states are cleared. [`App::add_systems`] takes exactly these five labels: any
+//! other is a compile-time error. "Just pressed" lasts one *frame*: a `FixedUpdate`
 //! system may see it on several steps of a frame or, on a frame without a step, not at
 //! all — read presses in `Update`, held keys anywhere. Headless runs ([`App::run_headless`]) step by exactly `1 / fps` seconds, so
 //! they are deterministic; windowed runs ([`App::run`], `window.rs`) by the wall clock.
@@ -38,14 +51,22 @@ mod window;
 
 pub use controllers::{FlyController, MAX_PITCH, OrbitController, fly_cameras, orbit_cameras};
 pub use input::{Input, Key, MouseButton};
-pub use time::{Time, WindowSize, WindowStatus};
+pub use time::{Time, WindowSize, WindowStatus, WindowTitle};
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel};
 use bevy_ecs::system::ScheduleSystem;
 use image::RgbaImage;
 use lucent_render::{BackendChoice, GpuContext, RenderError, Renderer};
-use lucent_scene::{Meshes, Textures};
+use lucent_scene::{AnimationPlayer, Meshes, Textures};
+
+/// The schedule run once, at the start of the first frame (before [`PreUpdate`]).
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Startup;
+
+/// The schedule run once per frame, first (after the clock advanced).
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct PreUpdate;
 
 /// The schedule run once per frame, before the frame is drawn.
 #[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
@@ -54,6 +75,70 @@ pub struct Update;
 /// The schedule run once per fixed step ([`Time::fixed_step`]), before `Update`.
 #[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
 pub struct FixedUpdate;
+
+/// The schedule run once per frame after `Update`, the camera controllers and the
+/// animation players, before the frame is drawn.
+#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
+pub struct PostUpdate;
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for super::Startup {}
+    impl Sealed for super::PreUpdate {}
+    impl Sealed for super::Update {}
+    impl Sealed for super::FixedUpdate {}
+    impl Sealed for super::PostUpdate {}
+}
+
+/// Which of the app's schedules a label names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AppScheduleKind {
+    /// [`Startup`].
+    Startup,
+    /// [`PreUpdate`].
+    PreUpdate,
+    /// [`FixedUpdate`].
+    FixedUpdate,
+    /// [`Update`].
+    Update,
+    /// [`PostUpdate`].
+    PostUpdate,
+}
+
+/// A schedule label the [`App`] runs: [`Startup`], [`PreUpdate`], [`FixedUpdate`],
+/// [`Update`] or [`PostUpdate`] (sealed, so `add_systems` with any other label does not
+/// compile).
+pub trait AppSchedule: ScheduleLabel + sealed::Sealed {
+    /// Which schedule this is.
+    const KIND: AppScheduleKind;
+}
+
+impl AppSchedule for Startup {
+    const KIND: AppScheduleKind = AppScheduleKind::Startup;
+}
+impl AppSchedule for PreUpdate {
+    const KIND: AppScheduleKind = AppScheduleKind::PreUpdate;
+}
+impl AppSchedule for FixedUpdate {
+    const KIND: AppScheduleKind = AppScheduleKind::FixedUpdate;
+}
+impl AppSchedule for Update {
+    const KIND: AppScheduleKind = AppScheduleKind::Update;
+}
+impl AppSchedule for PostUpdate {
+    const KIND: AppScheduleKind = AppScheduleKind::PostUpdate;
+}
+
+/// Advances every playing [`AnimationPlayer`] by the frame's time (paused players are
+/// not touched, so they are not marked changed).
+pub fn advance_animation_players(time: Res<Time>, mut players: Query<&mut AnimationPlayer>) {
+    let dt = time.delta();
+    for mut player in &mut players {
+        if player.playing && dt > 0.0 {
+            player.advance(dt);
+        }
+    }
+}
 
 /// Most fixed steps one frame runs; time beyond them is dropped.
 pub const MAX_FIXED_STEPS_PER_FRAME: u32 = 8;
@@ -76,12 +161,17 @@ pub enum AppError {
 /// The game loop around a scene world: see the module docs.
 pub struct App {
     world: World,
+    startup: Schedule,
+    started: bool,
+    pre_update: Schedule,
     update: Schedule,
     fixed: Schedule,
+    post_update: Schedule,
     controllers: Schedule,
     accumulator: f32,
     size: (u32, u32),
     title: String,
+    title_statistics: bool,
     vsync: bool,
     backend: BackendChoice,
     renderer: Option<Renderer>,
@@ -111,16 +201,22 @@ impl App {
             width: 640,
             height: 480,
         });
+        world.insert_resource(WindowTitle("Lucent".into()));
         let mut controllers = Schedule::default();
-        controllers.add_systems((orbit_cameras, fly_cameras));
+        controllers.add_systems((orbit_cameras, fly_cameras, advance_animation_players));
         Self {
             world,
+            startup: Schedule::new(Startup),
+            started: false,
+            pre_update: Schedule::new(PreUpdate),
             update: Schedule::new(Update),
             fixed: Schedule::new(FixedUpdate),
+            post_update: Schedule::new(PostUpdate),
             controllers,
             accumulator: 0.0,
             size: (640, 480),
             title: "Lucent".into(),
+            title_statistics: false,
             vsync: true,
             backend: BackendChoice::Auto,
             renderer: None,
@@ -142,19 +238,22 @@ impl App {
         &self.world
     }
 
-    /// Adds systems to [`FixedUpdate`] when `schedule` is it, else to [`Update`] (the
-    /// app has no other schedules).
-    pub fn add_systems<M>(
+    /// Adds systems to one of the app's schedules ([`Startup`], [`PreUpdate`],
+    /// [`FixedUpdate`], [`Update`], [`PostUpdate`]; see the module docs for their
+    /// order). Systems added to `Startup` after the first frame never run.
+    pub fn add_systems<S: AppSchedule, M>(
         &mut self,
-        schedule: impl ScheduleLabel,
+        _schedule: S,
         systems: impl IntoScheduleConfigs<ScheduleSystem, M>,
     ) -> &mut Self {
-        let label = schedule.intern();
-        if label == FixedUpdate.intern() {
-            self.fixed.add_systems(systems);
-        } else {
-            self.update.add_systems(systems);
-        }
+        let schedule = match S::KIND {
+            AppScheduleKind::Startup => &mut self.startup,
+            AppScheduleKind::PreUpdate => &mut self.pre_update,
+            AppScheduleKind::FixedUpdate => &mut self.fixed,
+            AppScheduleKind::Update => &mut self.update,
+            AppScheduleKind::PostUpdate => &mut self.post_update,
+        };
+        schedule.add_systems(systems);
         self
     }
 
@@ -181,9 +280,18 @@ impl App {
         Ok(self)
     }
 
-    /// The window title.
+    /// The window title; systems change it later through the [`WindowTitle`]
+    /// resource (this sets that too).
     pub fn set_title(&mut self, title: impl Into<String>) -> &mut Self {
         self.title = title.into();
+        self.world.insert_resource(WindowTitle(self.title.clone()));
+        self
+    }
+
+    /// Whether the window's title ends with the frame statistics (draws, triangles, CPU
+    /// time, frame rate); default off.
+    pub fn set_title_statistics(&mut self, on: bool) -> &mut Self {
+        self.title_statistics = on;
         self
     }
 
@@ -245,19 +353,25 @@ impl App {
         self
     }
 
-    /// Runs the game logic of one frame of `delta` seconds (without drawing it): the
-    /// fixed steps due, `Update`, the camera controllers.
+    /// Runs the game logic of one frame of `delta` seconds (without drawing it):
+    /// `Startup` on the first call, `PreUpdate`, the fixed steps due, `Update`, the
+    /// camera controllers and animation players, `PostUpdate`.
     pub fn update(&mut self, delta: f32) {
         let delta = if delta.is_finite() {
             delta.max(0.0)
         } else {
             0.0
         };
+        if !self.started {
+            self.started = true;
+            self.startup.run(&mut self.world);
+        }
         let step = {
             let mut time = self.world.resource_mut::<Time>();
             time.begin_frame(delta);
             time.fixed_step()
         };
+        self.pre_update.run(&mut self.world);
         self.accumulator += delta;
         let mut steps = 0;
         while self.accumulator >= step && steps < MAX_FIXED_STEPS_PER_FRAME {
@@ -271,6 +385,7 @@ impl App {
         }
         self.update.run(&mut self.world);
         self.controllers.run(&mut self.world);
+        self.post_update.run(&mut self.world);
     }
 
     /// Ends a frame: the input's one-frame states are cleared. (The renderer's frame
@@ -414,5 +529,99 @@ impl App {
     /// the app, so its world (and [`App::read_image`], the last frame) can be inspected.
     pub fn run(self) -> Result<App, AppError> {
         window::run(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lucent_scene::Transform;
+    use lucent_scene::animation::{AnimationClip, Channel, Interpolation, Keyframes, Property};
+
+    #[derive(Resource, Default)]
+    struct Log(Vec<&'static str>);
+
+    fn logger(name: &'static str) -> impl FnMut(ResMut<Log>) {
+        move |mut log: ResMut<Log>| log.0.push(name)
+    }
+
+    #[test]
+    fn the_title_is_the_games_with_its_status_and_statistics_only_when_asked() {
+        use super::time::title_text;
+        assert_eq!(title_text("Breakout", None, None), "Breakout");
+        assert_eq!(title_text("Breakout", Some(""), None), "Breakout");
+        assert_eq!(
+            title_text("Breakout", Some("paused"), None),
+            "Breakout — paused"
+        );
+        assert_eq!(
+            title_text("Breakout", Some("paused"), Some("3 draws".into())),
+            "Breakout — paused — 3 draws"
+        );
+        let mut app = App::new();
+        app.set_title("Breakout");
+        assert_eq!(app.world().resource::<WindowTitle>().0, "Breakout");
+        assert!(!app.title_statistics, "statistics only when asked");
+    }
+
+    #[test]
+    fn schedules_run_in_bevy_order_and_startup_once() {
+        let mut app = App::new();
+        app.world_mut().insert_resource(Log::default());
+        // Added out of order on purpose.
+        app.add_systems(PostUpdate, logger("post"))
+            .add_systems(Update, logger("update"))
+            .add_systems(FixedUpdate, logger("fixed"))
+            .add_systems(Startup, logger("startup"))
+            .add_systems(PreUpdate, logger("pre"));
+        let step = app.world().resource::<Time>().fixed_step();
+        app.update(0.0);
+        app.update(step);
+        app.update(step);
+        assert_eq!(
+            app.world().resource::<Log>().0,
+            [
+                "startup", "pre", "update", "post", // frame 0: no fixed step due yet
+                "pre", "fixed", "update", "post", //
+                "pre", "fixed", "update", "post",
+            ]
+        );
+    }
+
+    #[test]
+    fn playing_animation_players_advance_with_time_and_paused_ones_stay() {
+        let mut app = App::new();
+        let target = app.world_mut().spawn(Transform::IDENTITY).id();
+        let keys = Keyframes::new(
+            Property::Translation,
+            Interpolation::Linear,
+            vec![0.0, 10.0],
+            vec![0.0, 0.0, 0.0, 10.0, 0.0, 0.0],
+        )
+        .unwrap();
+        let clip = std::sync::Arc::new(AnimationClip {
+            name: "slide".into(),
+            channels: vec![Channel {
+                target: 0,
+                keyframes: keys,
+            }],
+        });
+        let playing = app
+            .world_mut()
+            .spawn(AnimationPlayer::new(clip.clone(), vec![target]))
+            .id();
+        let mut paused = AnimationPlayer::new(clip, vec![target]);
+        paused.pause();
+        let paused = app.world_mut().spawn(paused).id();
+        for _ in 0..3 {
+            app.update(0.25);
+        }
+        let time = |e: Entity, app: &App| app.world().get::<AnimationPlayer>(e).unwrap().time;
+        assert!(
+            (time(playing, &app) - 0.75).abs() < 1e-6,
+            "{}",
+            time(playing, &app)
+        );
+        assert_eq!(time(paused, &app), 0.0);
     }
 }

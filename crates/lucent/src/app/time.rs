@@ -78,6 +78,27 @@ pub struct WindowSize {
 }
 
 /// A line the window shows in its title after the app's name (a mode, an error), set
-/// by the app's systems; the frame statistics follow it.
+/// by the app's systems; the frame statistics follow it when the app asks for them
+/// (`App::set_title_statistics`).
 #[derive(Resource, Clone, Debug, Default, PartialEq, Eq)]
 pub struct WindowStatus(pub String);
+
+/// The window's title, which the game's systems may change at any time (`App::set_title`
+/// sets it before the run); the window shows a change within a quarter of a second.
+#[derive(Resource, Clone, Debug, PartialEq, Eq)]
+pub struct WindowTitle(pub String);
+
+/// The text of the window's title: `title`, then ` — status` when there is a status,
+/// then the frame statistics when they are asked for.
+pub(crate) fn title_text(title: &str, status: Option<&str>, statistics: Option<String>) -> String {
+    let mut text = title.to_owned();
+    if let Some(status) = status.filter(|s| !s.is_empty()) {
+        text.push_str(" — ");
+        text.push_str(status);
+    }
+    if let Some(statistics) = statistics {
+        text.push_str(" — ");
+        text.push_str(&statistics);
+    }
+    text
+}

@@ -35,6 +35,8 @@ struct Presenter {
     pipeline: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
     /// When the title was last set.
     titled: Instant,
+    /// The title last shown.
+    title_shown: String,
     /// The blit's bind group and the target texture it reads (remade when the renderer
     /// makes a new target: a resize, another encoding).
     source: Option<(wgpu::Texture, wgpu::BindGroup)>,
@@ -134,6 +136,7 @@ impl Runner {
             module,
             pipeline: None,
             titled: Instant::now() - std::time::Duration::from_secs(1),
+            title_shown: String::new(),
             source: None,
             shot: None,
         });
@@ -359,26 +362,35 @@ impl Presenter {
         lucent_render::read_texture_into(gpu, &frame.texture, buffer, padded).ok()
     }
 
-    /// The title with the frame statistics — at most four times a second, as they
-    /// change every frame.
+    /// The title — the game's [`super::WindowTitle`], its status line, and the frame
+    /// statistics when the app asks for them — at most four times a second.
     fn update_title(&mut self, app: &App, now: Instant, delta: f32) {
         if now.duration_since(self.titled).as_secs_f32() < 0.25 {
             return;
         }
-        let stats = Renderer::stats(&app.world);
+        let title = app
+            .world
+            .get_resource::<super::WindowTitle>()
+            .map_or(app.title.as_str(), |t| t.0.as_str());
         let status = app
             .world
             .get_resource::<super::WindowStatus>()
-            .map(|s| format!(" — {}", s.0))
-            .unwrap_or_default();
-        self.window.set_title(&format!(
-            "{}{status} — {} draws, {} triangles, {:.0} µs CPU, {:.0} fps",
-            app.title,
-            stats.draws,
-            stats.triangles,
-            stats.cpu_us.total(),
-            if delta > 0.0 { 1.0 / delta } else { 0.0 }
-        ));
+            .map(|s| s.0.as_str());
+        let statistics = app.title_statistics.then(|| {
+            let stats = Renderer::stats(&app.world);
+            format!(
+                "{} draws, {} triangles, {:.0} µs CPU, {:.0} fps",
+                stats.draws,
+                stats.triangles,
+                stats.cpu_us.total(),
+                if delta > 0.0 { 1.0 / delta } else { 0.0 }
+            )
+        });
+        let text = super::time::title_text(title, status, statistics);
+        if text != self.title_shown {
+            self.window.set_title(&text);
+            self.title_shown = text;
+        }
         self.titled = now;
     }
 }
