@@ -9,6 +9,7 @@
 //! - `gltf`: every glTF sample renders on every backend, several against the reference, models in scene files (GPU);
 //! - `gltf_materials`: the Khronos material samples — warnings, maps, transforms — against the reference in every shading model (GPU);
 //! - `examples`: every example's headless frame against the reference, the game by scripted input (GPU);
+//! - `gameplay`: rays from the camera through pixel centres hit what both renderers draw (GPU);
 //! - `frame`: `FrameStats` (lazy pipelines, one upload per mesh) and validation errors (GPU);
 //! - `harness`: the comparison harness's own rules on images made to break them (CPU only);
 //! - `hardening`: API component validation, unknown meshes, in-frame validation errors, examples and docs images (GPU);
@@ -36,6 +37,7 @@ mod assets;
 mod deform;
 mod examples;
 mod frame;
+mod gameplay;
 mod gltf;
 mod gltf_lights;
 mod gltf_materials;

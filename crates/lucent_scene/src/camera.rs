@@ -210,6 +210,50 @@ impl Camera {
 }
 
 impl Camera {
+    /// The ray through `pixel` of a `size` image (pixels, `(0, 0)` the top-left corner,
+    /// `y` down; pass `(x + 0.5, y + 0.5)` for the centre of pixel `(x, y)`), as the
+    /// renderers project: it starts on the near plane and runs away from the camera
+    /// (along the view direction under an orthographic camera). `None` for an empty
+    /// image or a camera that fails [`Camera::validate`].
+    pub fn ray_from_screen(&self, pixel: glam::Vec2, size: (u32, u32)) -> Option<crate::Ray> {
+        if size.0 == 0 || size.1 == 0 || self.validate().is_err() || !pixel.is_finite() {
+            return None;
+        }
+        let view = self.view(size.0 as f32 / size.1 as f32);
+        let inverse = view.view_projection.inverse();
+        let ndc = glam::Vec2::new(
+            2.0 * pixel.x / size.0 as f32 - 1.0,
+            1.0 - 2.0 * pixel.y / size.1 as f32,
+        );
+        // Reversed-Z: depth 1 is the near plane; 0.5 lies beyond it, inside the view
+        // (also for an infinite far plane).
+        let near = inverse.project_point3(ndc.extend(1.0));
+        let beyond = inverse.project_point3(ndc.extend(0.5));
+        crate::Ray::new(near, beyond - near)
+    }
+
+    /// Where `point` lands in a `size` image (pixels, `(0, 0)` the top-left corner, `y`
+    /// down): the inverse of [`Camera::ray_from_screen`]. `None` when the point is
+    /// behind the camera (or on its plane), for an empty image or an invalid camera.
+    /// Points outside the view give coordinates outside the image.
+    pub fn world_to_screen(&self, point: Vec3, size: (u32, u32)) -> Option<glam::Vec2> {
+        if size.0 == 0 || size.1 == 0 || self.validate().is_err() {
+            return None;
+        }
+        let view = self.view(size.0 as f32 / size.1 as f32);
+        let clip = view.view_projection * point.extend(1.0);
+        if clip.w <= 0.0 || !clip.is_finite() {
+            return None;
+        }
+        let ndc = clip.truncate() / clip.w;
+        Some(glam::Vec2::new(
+            (ndc.x + 1.0) * 0.5 * size.0 as f32,
+            (1.0 - ndc.y) * 0.5 * size.1 as f32,
+        ))
+    }
+}
+
+impl Camera {
     /// The camera turned about the axis through `target` along `up` by `degrees`
     /// (counter-clockwise seen from above): an orbit step. Distance to the target,
     /// height along `up` and the projection are kept.
@@ -279,5 +323,100 @@ impl Camera {
             _ => return Err("msaa must be 1 or 4"),
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+
+    fn perspective() -> Camera {
+        Camera {
+            projection: Projection::Perspective {
+                fov_y_degrees: 90.0,
+                near: 0.5,
+                far: 100.0,
+            },
+            position: Vec3::new(0.0, 0.0, 10.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            ..Camera::default()
+        }
+    }
+
+    #[test]
+    fn rays_through_pixels_follow_the_field_of_view_by_hand() {
+        let camera = perspective();
+        // 90° vertically on a square image: the right edge's middle is 45° to the right.
+        let centre = camera
+            .ray_from_screen(Vec2::new(50.0, 50.0), (100, 100))
+            .unwrap();
+        assert!(centre.direction.abs_diff_eq(Vec3::NEG_Z, 1e-6));
+        assert!(
+            centre.origin.abs_diff_eq(Vec3::new(0.0, 0.0, 9.5), 1e-4),
+            "on the near plane"
+        );
+        let right = camera
+            .ray_from_screen(Vec2::new(100.0, 50.0), (100, 100))
+            .unwrap();
+        assert!(
+            right
+                .direction
+                .abs_diff_eq(Vec3::new(1.0, 0.0, -1.0).normalize(), 1e-5)
+        );
+        let top = camera
+            .ray_from_screen(Vec2::new(50.0, 0.0), (100, 100))
+            .unwrap();
+        assert!(
+            top.direction
+                .abs_diff_eq(Vec3::new(0.0, 1.0, -1.0).normalize(), 1e-5)
+        );
+        // Twice as wide: the right edge is atan(2) off the axis.
+        let wide = camera
+            .ray_from_screen(Vec2::new(200.0, 50.0), (200, 100))
+            .unwrap();
+        assert!(
+            wide.direction
+                .abs_diff_eq(Vec3::new(2.0, 0.0, -1.0).normalize(), 1e-5)
+        );
+        // And back: points along a ray land on its pixel.
+        let pixel = Vec2::new(12.5, 81.5);
+        let ray = camera.ray_from_screen(pixel, (100, 100)).unwrap();
+        for t in [0.0, 3.0, 40.0] {
+            let back = camera.world_to_screen(ray.at(t), (100, 100)).unwrap();
+            assert!(back.abs_diff_eq(pixel, 1e-3), "{t}: {back}");
+        }
+        assert_eq!(
+            camera.world_to_screen(Vec3::new(0.0, 0.0, 20.0), (100, 100)),
+            None
+        );
+        assert_eq!(camera.ray_from_screen(pixel, (0, 100)), None);
+    }
+
+    #[test]
+    fn orthographic_rays_are_parallel_and_offset_by_hand() {
+        let camera = Camera {
+            projection: Projection::Orthographic {
+                height: 4.0,
+                near: 1.0,
+                far: 50.0,
+            },
+            ..perspective()
+        };
+        // 4 units over 100 pixels: pixel (75, 25) is 1 unit right of and 1 above the axis.
+        let ray = camera
+            .ray_from_screen(Vec2::new(75.0, 25.0), (100, 100))
+            .unwrap();
+        assert!(ray.direction.abs_diff_eq(Vec3::NEG_Z, 1e-6));
+        assert!(
+            ray.origin.abs_diff_eq(Vec3::new(1.0, 1.0, 9.0), 1e-4),
+            "{}",
+            ray.origin
+        );
+        let back = camera
+            .world_to_screen(Vec3::new(1.0, 1.0, 0.0), (100, 100))
+            .unwrap();
+        assert!(back.abs_diff_eq(Vec2::new(75.0, 25.0), 1e-3));
     }
 }

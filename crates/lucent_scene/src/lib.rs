@@ -44,7 +44,7 @@ mod tangents;
 mod texture;
 mod transform;
 
-pub use aabb::Aabb;
+pub use aabb::{Aabb, Ray};
 pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
 /// bevy_ecs's parent–child relationship, re-exported: [`ChildOf`] on the child,
 /// [`Children`] maintained on the parent.

@@ -1,0 +1,94 @@
+//! Gameplay queries in `lucent_scene` (no GPU in them): a ray from the camera through a
+//! pixel's centre hits what both renderers draw at that pixel.
+
+use crate::support::{backends, render, rgb};
+use bevy_ecs::world::World;
+use glam::{Vec2, Vec3};
+use lucent_scene::{Aabb, Camera, Material, Meshes, Projection, Transform, primitives};
+
+const W: u32 = 96;
+const H: u32 = 64;
+
+/// Two unlit axis-aligned cubes (their world boxes are their geometry), one in front of
+/// the other, under a camera looking down at them from the side.
+fn scene() -> (World, Camera, Vec<(Aabb, [u8; 3])>) {
+    let mut world = World::new();
+    world.insert_resource(Meshes::default());
+    let camera = Camera {
+        projection: Projection::Perspective {
+            fov_y_degrees: 50.0,
+            near: 0.1,
+            far: 50.0,
+        },
+        position: Vec3::new(1.6, 1.3, 2.6),
+        target: Vec3::new(0.0, 0.0, -0.5),
+        ..Camera::default()
+    };
+    world.spawn(camera);
+    let cube = world
+        .resource_mut::<Meshes>()
+        .add(primitives::cube(1.0).unwrap());
+    let mut boxes = Vec::new();
+    for (at, colour) in [
+        (Vec3::new(0.0, 0.0, 0.0), [255u8, 64, 0]),
+        (Vec3::new(-0.8, 0.3, -2.0), [0, 128, 255]),
+    ] {
+        let c = Vec3::from(colour.map(|v| v as f32 / 255.0));
+        world.spawn((
+            cube,
+            Material {
+                diffuse: c,
+                unlit: true,
+                ..Material::default()
+            },
+            Transform::from_translation(at),
+        ));
+        boxes.push((
+            Aabb {
+                min: at - Vec3::splat(0.5),
+                max: at + Vec3::splat(0.5),
+            },
+            colour,
+        ));
+    }
+    (world, camera, boxes)
+}
+
+#[test]
+fn a_ray_through_a_pixel_centre_hits_what_the_renderers_draw_there() {
+    let (world, camera, boxes) = scene();
+    let reference = lucent_reference::render(&world, W, H).unwrap();
+    let edges = reference.edge_mask();
+    // What the ray says each pixel shows: the nearest box it enters, or nothing.
+    let mut expected = Vec::new();
+    for y in 0..H {
+        for x in 0..W {
+            let i = (y * W + x) as usize;
+            if edges[i] {
+                continue;
+            }
+            let ray = camera
+                .ray_from_screen(Vec2::new(x as f32 + 0.5, y as f32 + 0.5), (W, H))
+                .unwrap();
+            let hit = boxes
+                .iter()
+                .filter_map(|(b, colour)| b.ray_distance(&ray).map(|t| (t, *colour)))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, colour)| colour)
+                .unwrap_or([0, 0, 0]);
+            expected.push((x, y, hit));
+        }
+    }
+    let hits = expected.iter().filter(|e| e.2 != [0, 0, 0]).count();
+    assert!(hits > 400 && hits < expected.len() - 400, "{hits} hits");
+    for &(x, y, want) in &expected {
+        assert_eq!(rgb(&reference.rgba, x, y), want, "reference at ({x}, {y})");
+    }
+    for backend in backends() {
+        let mut w = scene().0;
+        let image = render(backend, &mut w, W, H);
+        for &(x, y, want) in &expected {
+            assert_eq!(rgb(&image, x, y), want, "{} at ({x}, {y})", backend.name());
+        }
+    }
+}
