@@ -92,3 +92,76 @@ fn a_ray_through_a_pixel_centre_hits_what_the_renderers_draw_there() {
         }
     }
 }
+
+#[test]
+fn hidden_entities_vanish_with_their_inheriting_children_and_return_uploading_nothing_meanwhile() {
+    use crate::support::accuracy::check_image;
+    use crate::support::gpu;
+    use lucent_render::Renderer;
+    use lucent_scene::{ChildOf, Visibility};
+    for backend in backends() {
+        let (mut world, _, _) = scene();
+        let cubes: Vec<bevy_ecs::entity::Entity> = world
+            .query_filtered::<bevy_ecs::entity::Entity, bevy_ecs::query::With<Material>>()
+            .iter(&world)
+            .collect();
+        // A child of the first cube (inherits) and one that is Visible whatever its
+        // parent says.
+        let cube_mesh = *world.get::<lucent_scene::MeshHandle>(cubes[0]).unwrap();
+        let child = world
+            .spawn((
+                cube_mesh,
+                Material::default(),
+                Transform::from_translation(Vec3::new(0.0, 1.2, 0.0)).with_scale(Vec3::splat(0.4)),
+                ChildOf(cubes[0]),
+            ))
+            .id();
+        let shown = world
+            .spawn((
+                cube_mesh,
+                Material::default(),
+                Transform::from_translation(Vec3::new(0.9, 0.0, 0.3)).with_scale(Vec3::splat(0.3)),
+                ChildOf(cubes[0]),
+                Visibility::Visible,
+            ))
+            .id();
+        let mut renderer = Renderer::new(gpu(backend));
+        let adapter = renderer.gpu().adapter.name.clone();
+        let all = renderer.render(&mut world, W, H).unwrap();
+        let expected = lucent_reference::render(&world, W, H).unwrap();
+        check_image(
+            &format!("visibility-all-{}", backend.name()),
+            &adapter,
+            &expected,
+            &expected.edge_mask(),
+            &all,
+        );
+        world.entity_mut(cubes[0]).insert(Visibility::Hidden);
+        let hidden = renderer.render(&mut world, W, H).unwrap();
+        let expected_hidden = lucent_reference::render(&world, W, H).unwrap();
+        assert!(
+            !lucent_scene::is_visible(&world, child) && lucent_scene::is_visible(&world, shown)
+        );
+        check_image(
+            &format!("visibility-hidden-{}", backend.name()),
+            &adapter,
+            &expected_hidden,
+            &expected_hidden.edge_mask(),
+            &hidden,
+        );
+        assert_ne!(all, hidden, "hiding changed nothing");
+        let stats = Renderer::stats(&world);
+        assert_eq!(
+            stats.instances, 2,
+            "the other cube and the Visible child: {stats:?}"
+        );
+        // While hidden, nothing is uploaded or sorted again.
+        renderer.render(&mut world, W, H).unwrap();
+        let stats = Renderer::stats(&world);
+        assert_eq!(stats.bytes_uploaded, 0, "{stats:?}");
+        // Shown again: the first image comes back.
+        world.entity_mut(cubes[0]).insert(Visibility::Inherited);
+        let back = renderer.render(&mut world, W, H).unwrap();
+        assert_eq!(back, all, "{}", backend.name());
+    }
+}

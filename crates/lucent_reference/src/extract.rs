@@ -396,6 +396,11 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         world.try_query::<(bevy_ecs::entity::Entity, &MeshHandle, &Transform, &Material)>()
     {
         for (entity, handle, transform, material) in q.iter(world) {
+            // Hidden entities are not drawn (`lucent_scene::Visibility`, from the
+            // hierarchy itself).
+            if !lucent_scene::is_visible(world, entity) {
+                continue;
+            }
             let mesh = meshes
                 .get(*handle)
                 .ok_or(ExtractError::MissingMesh(handle.0))?;

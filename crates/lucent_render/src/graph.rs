@@ -3,7 +3,8 @@
 //! the system that owns it.
 //!
 //! ```text
-//! RenderSet::Prepare      begin_frame, animate, propagate_transforms, update_skins,
+//! RenderSet::Prepare      begin_frame, animate, propagate_transforms,
+//!                         propagate_visibility, update_skins,
 //!                         update_world_bounds, sync_instances,
 //!                         prepare_view (the one camera read), prepare_target, prepare_lights
 //! RenderSet::Queue        track_queue_inputs, cull_instances, queue_opaque,
@@ -63,6 +64,11 @@ pub fn build_schedule() -> Schedule {
             (
                 lucent_scene::propagate_transforms.run_if(frame_ok),
                 lap("propagate_transforms"),
+            )
+                .chain(),
+            (
+                lucent_scene::propagate_visibility.run_if(frame_ok),
+                lap("propagate_visibility"),
             )
                 .chain(),
             (

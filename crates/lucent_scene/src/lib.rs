@@ -43,6 +43,7 @@ mod surface;
 mod tangents;
 mod texture;
 mod transform;
+mod visibility;
 
 pub use aabb::{Aabb, Ray};
 pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
@@ -68,6 +69,9 @@ pub use texture::{
     linear_to_srgb, srgb_to_linear,
 };
 pub use transform::Transform;
+pub use visibility::{
+    InheritedVisibility, Visibility, is_visible, propagate_visibility, resolve_visibility,
+};
 
 /// Re-exported so users of the scene model need no direct glam dependency.
 pub use glam;

@@ -12,7 +12,7 @@ use glam::{Mat3, Mat4, Quat, Vec3};
 /// because scene files depend on it: first about the X axis, then Y, then Z, all about
 /// the fixed world axes (so `R = Rz · Ry · Rx`).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
-#[require(crate::GlobalTransform)]
+#[require(crate::GlobalTransform, crate::InheritedVisibility)]
 pub struct Transform {
     /// Translation `T`, in world units.
     pub translation: Vec3,

@@ -21,8 +21,8 @@ use bevy_ecs::entity::EntityHashMap;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use lucent_scene::{
-    Aabb, GlobalTransform, Material, MeshHandle, Meshes, MorphWeights, SkinPose, SkinnedMesh,
-    Transform, WorldBounds,
+    Aabb, GlobalTransform, InheritedVisibility, Material, MeshHandle, Meshes, MorphWeights,
+    SkinPose, SkinnedMesh, Transform, WorldBounds,
 };
 use std::collections::HashMap;
 
@@ -388,6 +388,7 @@ pub(crate) fn sync_instances(
             Option<&SkinnedMesh>,
             Option<&SkinPose>,
             Option<&MorphWeights>,
+            Option<&InheritedVisibility>,
         ),
     )>,
     changed: Query<
@@ -404,6 +405,7 @@ pub(crate) fn sync_instances(
                 Changed<SkinnedMesh>,
                 Changed<SkinPose>,
                 Changed<MorphWeights>,
+                Changed<InheritedVisibility>,
             )>,
         ),
     >,
@@ -427,11 +429,24 @@ pub(crate) fn sync_instances(
     pending.extend(removals.skins.read().chain(removals.weights.read()));
     let mut first_error = None;
     for entity in changed.iter().chain(pending) {
-        let Ok((entity, &mesh, transform, global, material, bounds, (skin, pose, weights))) =
-            drawables.get(entity)
+        let Ok((
+            entity,
+            &mesh,
+            transform,
+            global,
+            material,
+            bounds,
+            (skin, pose, weights, visibility),
+        )) = drawables.get(entity)
         else {
             continue;
         };
+        // Hidden: out of the store (not drawn, sorted or uploaded) until shown again.
+        if visibility.is_some_and(|v| !v.0) {
+            instances.remove(entity);
+            instances.invalid.retain(|&e| e != entity);
+            continue;
+        }
         // `SkinPose` outlives a removed `SkinnedMesh`: it counts only with the skin.
         let pose = pose.filter(|_| skin.is_some());
         let data = meshes.as_deref().and_then(|m| m.get(mesh));
