@@ -25,25 +25,7 @@ pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;
 
-/// What a game uses, in one import: `use lucent::prelude::*;` — the [`app::App`] and its
-/// schedules, time and input, the scene's components and resources, the primitives,
-/// glam's vector types, and bevy_ecs's prelude (`Query`, `Res`, `Commands`, `Entity`,
-/// `With`, …).
-pub mod prelude {
-    pub use crate::app::{
-        App, FixedUpdate, FlyController, Input, Key, MouseButton, OrbitController, PostUpdate,
-        PreUpdate, Startup, Time, Update, WindowSize,
-    };
-    pub use crate::gltf::{ImportOptions, Model};
-    pub use crate::scene::glam::{Mat4, Quat, Vec2, Vec3, Vec4};
-    pub use crate::scene::{
-        AlphaMode, Ambient, AnimationPlayer, Camera, ChildOf, Children, ClearColor,
-        DirectionalLight, GlobalTransform, Lighting, Material, Mesh, MeshHandle, Meshes,
-        MorphWeights, PointLight, Projection, Shading, SkinnedMesh, SpotLight, Texture,
-        TextureHandle, Textures, Transform, WorldBounds, primitives,
-    };
-    pub use bevy_ecs::prelude::*;
-}
+pub mod prelude;
 
 pub mod app;
 mod atomic_write;
