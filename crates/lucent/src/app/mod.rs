@@ -35,9 +35,12 @@
 //! [`FixedUpdate`] schedule once per whole fixed step accumulated (at most
 //! [`MAX_FIXED_STEPS_PER_FRAME`], so a stall cannot snowball); [`Update`]; the camera
 //! controllers and the animation players (each playing [`AnimationPlayer`] advances by
-//! the frame's time; paused ones stay put); [`PostUpdate`]; then the renderer's frame,
-//! which poses the animated entities, propagates transforms and ends by clearing the
-//! world's change trackers (change detection is per frame, as in Bevy); then the input's
+//! the frame's time; paused ones stay put); the scene's bookkeeping — animated entities
+//! posed, transforms and visibility propagated, skins and [`lucent_scene::WorldBounds`]
+//! updated — so
+//! [`PostUpdate`] systems (and the next frame's) read current `GlobalTransform`s and
+//! bounds; [`PostUpdate`]; then the renderer's frame (which repeats that bookkeeping
+//! for what `PostUpdate` changed) and ends by clearing the world's change trackers (change detection is per frame, as in Bevy); then the input's
 //! one-frame states are cleared. [`App::add_systems`] takes exactly these five labels: any
 //! other is a compile-time error. "Just pressed" lasts one *frame*: a `FixedUpdate`
 //! system may see it on several steps of a frame or, on a frame without a step, not at
@@ -168,6 +171,8 @@ pub struct App {
     fixed: Schedule,
     post_update: Schedule,
     controllers: Schedule,
+    /// Poses, propagates transforms and visibility, updates skins and world bounds.
+    scene: Schedule,
     accumulator: f32,
     size: (u32, u32),
     title: String,
@@ -204,6 +209,17 @@ impl App {
         world.insert_resource(WindowTitle("Lucent".into()));
         let mut controllers = Schedule::default();
         controllers.add_systems((orbit_cameras, fly_cameras, advance_animation_players));
+        let mut scene = Schedule::default();
+        scene.add_systems(
+            (
+                lucent_scene::animate,
+                lucent_scene::propagate_transforms,
+                lucent_scene::propagate_visibility,
+                lucent_scene::update_skins,
+                lucent_scene::update_world_bounds,
+            )
+                .chain(),
+        );
         Self {
             world,
             startup: Schedule::new(Startup),
@@ -213,6 +229,7 @@ impl App {
             fixed: Schedule::new(FixedUpdate),
             post_update: Schedule::new(PostUpdate),
             controllers,
+            scene,
             accumulator: 0.0,
             size: (640, 480),
             title: "Lucent".into(),
@@ -355,7 +372,8 @@ impl App {
 
     /// Runs the game logic of one frame of `delta` seconds (without drawing it):
     /// `Startup` on the first call, `PreUpdate`, the fixed steps due, `Update`, the
-    /// camera controllers and animation players, `PostUpdate`.
+    /// camera controllers and animation players, the scene's bookkeeping (poses,
+    /// `GlobalTransform`, visibility, skins, `WorldBounds`), `PostUpdate`.
     pub fn update(&mut self, delta: f32) {
         let delta = if delta.is_finite() {
             delta.max(0.0)
@@ -385,6 +403,7 @@ impl App {
         }
         self.update.run(&mut self.world);
         self.controllers.run(&mut self.world);
+        self.scene.run(&mut self.world);
         self.post_update.run(&mut self.world);
     }
 
@@ -535,8 +554,8 @@ impl App {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lucent_scene::Transform;
     use lucent_scene::animation::{AnimationClip, Channel, Interpolation, Keyframes, Property};
+    use lucent_scene::{Transform, WorldBounds};
 
     #[derive(Resource, Default)]
     struct Log(Vec<&'static str>);
@@ -562,6 +581,49 @@ mod tests {
         app.set_title("Breakout");
         assert_eq!(app.world().resource::<WindowTitle>().0, "Breakout");
         assert!(!app.title_statistics, "statistics only when asked");
+    }
+
+    #[test]
+    fn post_update_reads_current_world_bounds_without_a_renderer() {
+        #[derive(Resource, Default)]
+        struct Seen(Option<lucent_scene::Aabb>);
+        let mut app = App::new();
+        let cube = app
+            .world_mut()
+            .resource_mut::<Meshes>()
+            .add(lucent_scene::primitives::cube(1.0).unwrap());
+        let parent = app
+            .world_mut()
+            .spawn(Transform::from_translation(glam::Vec3::new(3.0, 0.0, 0.0)))
+            .id();
+        app.world_mut().spawn((
+            cube,
+            lucent_scene::Material::default(),
+            Transform::from_translation(glam::Vec3::new(0.0, 1.0, 0.0)),
+            bevy_ecs::hierarchy::ChildOf(parent),
+        ));
+        app.world_mut().insert_resource(Seen::default());
+        app.add_systems(
+            PostUpdate,
+            |bounds: Query<&WorldBounds>, mut seen: ResMut<Seen>| {
+                seen.0 = bounds.iter().next().map(|b| b.0);
+            },
+        );
+        app.update(0.0);
+        let b = app
+            .world()
+            .resource::<Seen>()
+            .0
+            .expect("bounds in PostUpdate");
+        // The unit cube at (0, 1, 0) under a parent at (3, 0, 0).
+        assert!(
+            b.min.abs_diff_eq(glam::Vec3::new(2.5, 0.5, -0.5), 1e-6),
+            "{b:?}"
+        );
+        assert!(
+            b.max.abs_diff_eq(glam::Vec3::new(3.5, 1.5, 0.5), 1e-6),
+            "{b:?}"
+        );
     }
 
     #[test]
