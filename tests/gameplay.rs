@@ -165,3 +165,35 @@ fn hidden_entities_vanish_with_their_inheriting_children_and_return_uploading_no
         assert_eq!(back, all, "{}", backend.name());
     }
 }
+
+#[test]
+fn an_entity_with_only_a_mesh_is_drawn_with_the_default_transform_and_material() {
+    use crate::support::accuracy::check_against_reference;
+    let make = || {
+        let mut world = World::new();
+        world.insert_resource(Meshes::default());
+        world.insert_resource(lucent_scene::Ambient(Vec3::splat(1.0)));
+        world.spawn(Camera {
+            position: Vec3::new(1.5, 1.2, 3.0),
+            ..Camera::default()
+        });
+        let cube = world
+            .resource_mut::<Meshes>()
+            .add(primitives::cube(1.0).unwrap());
+        world.spawn(cube);
+        world
+    };
+    let mut world = make();
+    let (transform, material) = world
+        .query::<(&Transform, &Material)>()
+        .single(&world)
+        .expect("the required components");
+    assert_eq!(
+        (*transform, *material),
+        (Transform::IDENTITY, Material::default())
+    );
+    // Ambient only: ρ_a · I_a = 0.2 where the cube is, black around it.
+    let image = lucent_reference::render(&world, W, H).unwrap();
+    assert_eq!(rgb(&image.rgba, W / 2, H / 2), [51, 51, 51]);
+    check_against_reference("mesh-only-entity", make, W, H);
+}

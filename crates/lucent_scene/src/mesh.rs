@@ -333,7 +333,11 @@ impl Mesh {
 }
 
 /// Which mesh of the [`Meshes`] store an entity draws. Many entities may share one.
+/// An entity spawned with a mesh but without a [`crate::Transform`] or a
+/// [`crate::Material`] gets the default one (at the origin; OpenGL's default material),
+/// so it is drawn rather than silently left out.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[require(crate::Transform, crate::Material)]
 pub struct MeshHandle(pub u32);
 
 /// The mesh store: meshes are immutable once added and shared by handle, so renderers
