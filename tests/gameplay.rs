@@ -155,11 +155,17 @@ fn hidden_entities_vanish_with_their_inheriting_children_and_return_uploading_no
             stats.instances, 2,
             "the other cube and the Visible child: {stats:?}"
         );
-        // While hidden, nothing is uploaded or sorted again.
+        // While hidden, moving and recolouring the hidden child uploads nothing (a
+        // visible entity changed so would upload its instance; moving the hidden parent
+        // would move its Visible child, which rightly uploads).
+        world.get_mut::<Transform>(child).unwrap().translation.x += 0.25;
+        world.get_mut::<Material>(child).unwrap().diffuse = Vec3::new(0.1, 0.9, 0.1);
         renderer.render(&mut world, W, H).unwrap();
         let stats = Renderer::stats(&world);
         assert_eq!(stats.bytes_uploaded, 0, "{stats:?}");
-        // Shown again: the first image comes back.
+        // Shown again, put back and recoloured back: the first image returns.
+        world.get_mut::<Transform>(child).unwrap().translation.x -= 0.25;
+        world.get_mut::<Material>(child).unwrap().diffuse = Material::default().diffuse;
         world.entity_mut(cubes[0]).insert(Visibility::Inherited);
         let back = renderer.render(&mut world, W, H).unwrap();
         assert_eq!(back, all, "{}", backend.name());

@@ -256,67 +256,50 @@ impl<'r, 'a> Converter<'r, 'a> {
             Some(name) => format!("material {i} `{name}`"),
             None => format!("material {i}"),
         };
-        let others = |e: Option<&serde_json::Map<String, Value>>| e.cloned();
+        // (texture index, texCoord, the reference's extensions) of each slot's texture:
+        // the glTF reference types differ, so a macro reads the fields they share.
+        macro_rules! reference {
+            ($t:expr) => {
+                $t.as_ref().map(|t| {
+                    (
+                        t.index.value(),
+                        t.tex_coord,
+                        t.extensions.as_ref().map(|e| &e.others),
+                    )
+                })
+            };
+        }
+        use ColorSpace::{Linear, Srgb};
         let refs = [
             (
                 TextureSlot::Diffuse,
                 "baseColorTexture",
-                pbr.base_color_texture.as_ref().map(|t| {
-                    (
-                        t.index.value(),
-                        t.tex_coord,
-                        others(t.extensions.as_ref().map(|e| &e.others)),
-                    )
-                }),
-                ColorSpace::Srgb,
+                reference!(pbr.base_color_texture),
+                Srgb,
             ),
             (
                 TextureSlot::Emissive,
                 "emissiveTexture",
-                m.emissive_texture.as_ref().map(|t| {
-                    (
-                        t.index.value(),
-                        t.tex_coord,
-                        others(t.extensions.as_ref().map(|e| &e.others)),
-                    )
-                }),
-                ColorSpace::Srgb,
+                reference!(m.emissive_texture),
+                Srgb,
             ),
             (
                 TextureSlot::Normal,
                 "normalTexture",
-                m.normal_texture.as_ref().map(|t| {
-                    (
-                        t.index.value(),
-                        t.tex_coord,
-                        others(t.extensions.as_ref().map(|e| &e.others)),
-                    )
-                }),
-                ColorSpace::Linear,
+                reference!(m.normal_texture),
+                Linear,
             ),
             (
                 TextureSlot::MetallicRoughness,
                 "metallicRoughnessTexture",
-                pbr.metallic_roughness_texture.as_ref().map(|t| {
-                    (
-                        t.index.value(),
-                        t.tex_coord,
-                        others(t.extensions.as_ref().map(|e| &e.others)),
-                    )
-                }),
-                ColorSpace::Linear,
+                reference!(pbr.metallic_roughness_texture),
+                Linear,
             ),
             (
                 TextureSlot::Occlusion,
                 "occlusionTexture",
-                m.occlusion_texture.as_ref().map(|t| {
-                    (
-                        t.index.value(),
-                        t.tex_coord,
-                        others(t.extensions.as_ref().map(|e| &e.others)),
-                    )
-                }),
-                ColorSpace::Linear,
+                reference!(m.occlusion_texture),
+                Linear,
             ),
         ];
         let mut found = [None; 5];
@@ -324,7 +307,7 @@ impl<'r, 'a> Converter<'r, 'a> {
             let Some((texture, tex_coord, extensions)) = reference else {
                 continue;
             };
-            let transform = texture_transform(tex_coord, extensions.as_ref())
+            let transform = texture_transform(tex_coord, extensions)
                 .map_err(|reason| error(format!("{what}: {reason}")))?;
             if transform.set > 1 {
                 self.warnings.push(format!(

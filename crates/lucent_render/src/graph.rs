@@ -40,6 +40,12 @@ use crate::view::target::prepare_target;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
 
+/// Whether the frame keeps the scene's bookkeeping itself: not when the world's owner
+/// already has (`lucent_scene::SceneKeptCurrent`, the `lucent` App).
+fn bookkeeping(kept: Option<bevy_ecs::prelude::Res<lucent_scene::SceneKeptCurrent>>) -> bool {
+    kept.is_none()
+}
+
 /// Builds the frame schedule: the core systems, then each technique's.
 pub fn build_schedule() -> Schedule {
     let mut schedule = Schedule::new(RenderFrame);
@@ -60,25 +66,37 @@ pub fn build_schedule() -> Schedule {
     schedule.add_systems(
         (
             begin_frame,
-            (lucent_scene::animate.run_if(frame_ok), lap("animate")).chain(),
             (
-                lucent_scene::propagate_transforms.run_if(frame_ok),
+                lucent_scene::animate.run_if(frame_ok).run_if(bookkeeping),
+                lap("animate"),
+            )
+                .chain(),
+            (
+                lucent_scene::propagate_transforms
+                    .run_if(frame_ok)
+                    .run_if(bookkeeping),
                 lap("propagate_transforms"),
             )
                 .chain(),
             (
-                lucent_scene::propagate_visibility.run_if(frame_ok),
+                lucent_scene::propagate_visibility
+                    .run_if(frame_ok)
+                    .run_if(bookkeeping),
                 lap("propagate_visibility"),
             )
                 .chain(),
             (
-                lucent_scene::update_skins.run_if(frame_ok),
+                lucent_scene::update_skins
+                    .run_if(frame_ok)
+                    .run_if(bookkeeping),
                 lap("update_skins"),
             )
                 .chain(),
             // Inserts bounds through commands; the chain applies them before syncing.
             (
-                lucent_scene::update_world_bounds.run_if(frame_ok),
+                lucent_scene::update_world_bounds
+                    .run_if(frame_ok)
+                    .run_if(bookkeeping),
                 lap("update_world_bounds"),
             )
                 .chain(),

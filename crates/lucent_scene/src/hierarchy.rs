@@ -103,6 +103,12 @@ pub fn compose_world_matrix(world: &World, entity: Entity) -> Option<Mat4> {
     None
 }
 
+/// Present when the world's owner (the `lucent` App) keeps the scene's bookkeeping —
+/// poses, `GlobalTransform`, visibility, skins, `WorldBounds` — current itself before
+/// each frame, so a renderer skips its own copies of those systems.
+#[derive(bevy_ecs::resource::Resource, Clone, Copy, Debug, Default)]
+pub struct SceneKeptCurrent;
+
 /// Brings every [`GlobalTransform`] up to date, visiting only the subtrees under an
 /// entity whose `Transform` or parent changed (or that lost its parent) since the
 /// system last ran. Unchanged subtrees are not touched, so their change ticks stay put.
@@ -121,33 +127,42 @@ pub fn propagate_transforms(
     // An entity that lost its parent or its own `Transform` (with or without one left)
     // moves its whole subtree; `update_subtree` passes placement through entities
     // without a `Transform`.
-    let mut dirty: Vec<Entity> = changed.iter().collect();
-    dirty.extend(orphaned.read().chain(unplaced.read()));
-    if dirty.is_empty() {
-        return;
-    }
-    dirty.sort_unstable();
-    dirty.dedup();
-    let is_dirty = |e: Entity| dirty.binary_search(&e).is_ok();
-    for &entity in &dirty {
-        // A dirty ancestor's subtree covers this entity; the walk also finds cycles.
-        let mut ancestor = entity;
-        let mut depth = 0;
-        let mut covered = false;
-        while let Ok(ChildOf(parent)) = parents.get(ancestor) {
-            ancestor = *parent;
-            depth += 1;
-            if is_dirty(ancestor) || depth > MAX_DEPTH {
-                covered = true;
-                break;
-            }
-        }
-        if covered {
-            continue;
-        }
+    let dirty: Vec<Entity> = changed
+        .iter()
+        .chain(orphaned.read())
+        .chain(unplaced.read())
+        .collect();
+    for entity in subtree_roots(dirty, &parents) {
         let parent = parent_matrix(entity, &parents, &locals, &globals);
         update_subtree(entity, parent, &children, &locals, &mut globals);
     }
+}
+
+/// The entities of `dirty` that no other dirty entity has as an ancestor: walking the
+/// subtree of each visits every dirty entity once. An entity more than [`MAX_DEPTH`]
+/// levels deep (or on a `ChildOf` cycle) is left out. Shared by the propagation
+/// systems (transforms, visibility).
+pub(crate) fn subtree_roots(mut dirty: Vec<Entity>, parents: &Query<&ChildOf>) -> Vec<Entity> {
+    dirty.sort_unstable();
+    dirty.dedup();
+    let is_dirty = |e: Entity| dirty.binary_search(&e).is_ok();
+    dirty
+        .iter()
+        .copied()
+        .filter(|&entity| {
+            // A dirty ancestor's subtree covers this entity; the walk also finds cycles.
+            let mut ancestor = entity;
+            let mut depth = 0;
+            while let Ok(ChildOf(parent)) = parents.get(ancestor) {
+                ancestor = *parent;
+                depth += 1;
+                if is_dirty(ancestor) || depth > MAX_DEPTH {
+                    return false;
+                }
+            }
+            true
+        })
+        .collect()
 }
 
 /// Sets the `GlobalTransform` of `entity` and its descendants, depth first with an

@@ -55,7 +55,9 @@ pub use camera::{Camera, MAX_PEEL_LAYERS, OutputEncoding, Projection, Transparen
 pub use deform::{
     DeformError, MeshSkin, MorphTarget, MorphWeights, SkinPose, SkinnedMesh, update_skins,
 };
-pub use hierarchy::{GlobalTransform, MAX_DEPTH, compose_world_matrix, propagate_transforms};
+pub use hierarchy::{
+    GlobalTransform, MAX_DEPTH, SceneKeptCurrent, compose_world_matrix, propagate_transforms,
+};
 pub use light::{
     Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight, invalid_light,
 };

@@ -62,35 +62,18 @@ pub fn propagate_visibility(
     own: Query<&Visibility>,
     mut inherited: Query<&mut InheritedVisibility>,
 ) {
-    let mut dirty: Vec<Entity> = changed.iter().collect();
-    dirty.extend(orphaned.read().chain(cleared.read()));
-    if dirty.is_empty() {
-        return;
-    }
-    dirty.sort_unstable();
-    dirty.dedup();
-    let is_dirty = |e: Entity| dirty.binary_search(&e).is_ok();
-    for &entity in &dirty {
-        // A dirty ancestor's walk covers this entity (the depth bound stops a cycle).
-        let mut ancestor = entity;
-        let mut depth = 0;
-        let mut covered = false;
-        while let Ok(ChildOf(parent)) = parents.get(ancestor) {
-            ancestor = *parent;
-            depth += 1;
-            if is_dirty(ancestor) || depth > MAX_DEPTH {
-                covered = true;
-                break;
-            }
-        }
-        if covered {
-            continue;
-        }
-        let parent = parents
-            .get(entity)
-            .ok()
-            .and_then(|ChildOf(p)| inherited.get(*p).ok().map(|v| v.0))
-            .unwrap_or(true);
+    let dirty: Vec<Entity> = changed
+        .iter()
+        .chain(orphaned.read())
+        .chain(cleared.read())
+        .collect();
+    for entity in crate::hierarchy::subtree_roots(dirty, &parents) {
+        // The parent's visibility from the chain itself: a parent without a
+        // `Transform` has no `InheritedVisibility` to read.
+        let parent = match parents.get(entity) {
+            Ok(ChildOf(parent)) => chain_visible(*parent, &parents, &own),
+            Err(_) => true,
+        };
         let mut stack = vec![(entity, parent, 0usize)];
         while let Some((entity, parent, depth)) = stack.pop() {
             let visible = resolve_visibility(own.get(entity).ok().copied(), parent);
@@ -106,23 +89,44 @@ pub fn propagate_visibility(
     }
 }
 
-/// Whether `entity` is drawn, from its own and its ancestors' [`Visibility`] (walking
-/// up the `ChildOf` chain, not reading [`InheritedVisibility`]): the rule the reference
-/// renderer applies.
-pub fn is_visible(world: &World, entity: Entity) -> bool {
-    let mut chain = vec![world.get::<Visibility>(entity).copied()];
+/// Whether `entity` is drawn: the nearest of itself and its ancestors whose
+/// [`Visibility`] is not `Inherited` decides (visible when there is none) — the fold of
+/// [`resolve_visibility`] down the chain, read from the components, not from
+/// [`InheritedVisibility`].
+fn chain_visible(entity: Entity, parents: &Query<&ChildOf>, own: &Query<&Visibility>) -> bool {
     let mut at = entity;
-    while let Some(ChildOf(parent)) = world.get::<ChildOf>(at) {
-        at = *parent;
-        chain.push(world.get::<Visibility>(at).copied());
-        if chain.len() > MAX_DEPTH {
-            break;
+    for _ in 0..=MAX_DEPTH {
+        match own.get(at) {
+            Ok(Visibility::Visible) => return true,
+            Ok(Visibility::Hidden) => return false,
+            _ => {}
+        }
+        match parents.get(at) {
+            Ok(ChildOf(parent)) => at = *parent,
+            Err(_) => return true,
         }
     }
-    chain
-        .into_iter()
-        .rev()
-        .fold(true, |parent, own| resolve_visibility(own, parent))
+    true
+}
+
+/// Whether `entity` is drawn, from its own and its ancestors' [`Visibility`] (the
+/// nearest one that is not `Inherited` decides; visible when there is none), walking up
+/// the `ChildOf` chain rather than reading [`InheritedVisibility`]: the rule the
+/// reference renderer applies.
+pub fn is_visible(world: &World, entity: Entity) -> bool {
+    let mut at = entity;
+    for _ in 0..=MAX_DEPTH {
+        match world.get::<Visibility>(at) {
+            Some(Visibility::Visible) => return true,
+            Some(Visibility::Hidden) => return false,
+            _ => {}
+        }
+        match world.get::<ChildOf>(at) {
+            Some(ChildOf(parent)) => at = *parent,
+            None => return true,
+        }
+    }
+    true
 }
 
 #[cfg(test)]
@@ -158,6 +162,12 @@ mod tests {
             [root, child, shown, grandchild].map(|e| get(&world, e)),
             [true, true, false, false]
         );
+        // A Hidden parent without a Transform (so without InheritedVisibility) still
+        // hides a child spawned under it.
+        let group = world.spawn(Visibility::Hidden).id();
+        let under = world.spawn((Transform::IDENTITY, ChildOf(group))).id();
+        schedule.run(&mut world);
+        assert!(!get(&world, under) && !is_visible(&world, under));
         // Removing the component means Inherited.
         world.entity_mut(shown).remove::<Visibility>();
         schedule.run(&mut world);

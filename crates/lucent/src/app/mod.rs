@@ -34,13 +34,16 @@
 //! frame only); the clock advances by the frame's time; [`PreUpdate`]; the
 //! [`FixedUpdate`] schedule once per whole fixed step accumulated (at most
 //! [`MAX_FIXED_STEPS_PER_FRAME`], so a stall cannot snowball); [`Update`]; the camera
-//! controllers and the animation players (each playing [`AnimationPlayer`] advances by
+//! controllers and the animation players (each playing
+//! [`lucent_scene::AnimationPlayer`] advances by
 //! the frame's time; paused ones stay put); the scene's bookkeeping — animated entities
 //! posed, transforms and visibility propagated, skins and [`lucent_scene::WorldBounds`]
 //! updated — so
 //! [`PostUpdate`] systems (and the next frame's) read current `GlobalTransform`s and
-//! bounds; [`PostUpdate`]; then the renderer's frame (which repeats that bookkeeping
-//! for what `PostUpdate` changed) and ends by clearing the world's change trackers (change detection is per frame, as in Bevy); then the input's
+//! bounds; [`PostUpdate`]; the bookkeeping again, for what `PostUpdate` changed (the
+//! same systems, so only that); then the renderer's frame, which skips its own copies
+//! of the bookkeeping (the world holds `lucent_scene::SceneKeptCurrent`) and ends by
+//! clearing the world's change trackers (change detection is per frame, as in Bevy); then the input's
 //! one-frame states are cleared. [`App::add_systems`] takes exactly these five labels: any
 //! other is a compile-time error. "Just pressed" lasts one *frame*: a `FixedUpdate`
 //! system may see it on several steps of a frame or, on a frame without a step, not at
@@ -49,99 +52,24 @@
 
 mod controllers;
 mod input;
+mod schedules;
 mod time;
 mod window;
 
 pub use controllers::{FlyController, MAX_PITCH, OrbitController, fly_cameras, orbit_cameras};
 pub use input::{Input, Key, MouseButton};
+pub use schedules::{
+    AppSchedule, AppScheduleKind, FixedUpdate, PostUpdate, PreUpdate, Startup, Update,
+    advance_animation_players,
+};
 pub use time::{Time, WindowSize, WindowStatus, WindowTitle};
 
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::{IntoScheduleConfigs, ScheduleLabel};
+use bevy_ecs::schedule::IntoScheduleConfigs;
 use bevy_ecs::system::ScheduleSystem;
 use image::RgbaImage;
 use lucent_render::{BackendChoice, GpuContext, RenderError, Renderer};
-use lucent_scene::{AnimationPlayer, Meshes, Textures};
-
-/// The schedule run once, at the start of the first frame (before [`PreUpdate`]).
-#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
-pub struct Startup;
-
-/// The schedule run once per frame, first (after the clock advanced).
-#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
-pub struct PreUpdate;
-
-/// The schedule run once per frame, before the frame is drawn.
-#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
-pub struct Update;
-
-/// The schedule run once per fixed step ([`Time::fixed_step`]), before `Update`.
-#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
-pub struct FixedUpdate;
-
-/// The schedule run once per frame after `Update`, the camera controllers and the
-/// animation players, before the frame is drawn.
-#[derive(ScheduleLabel, Clone, Debug, PartialEq, Eq, Hash)]
-pub struct PostUpdate;
-
-mod sealed {
-    pub trait Sealed {}
-    impl Sealed for super::Startup {}
-    impl Sealed for super::PreUpdate {}
-    impl Sealed for super::Update {}
-    impl Sealed for super::FixedUpdate {}
-    impl Sealed for super::PostUpdate {}
-}
-
-/// Which of the app's schedules a label names.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AppScheduleKind {
-    /// [`Startup`].
-    Startup,
-    /// [`PreUpdate`].
-    PreUpdate,
-    /// [`FixedUpdate`].
-    FixedUpdate,
-    /// [`Update`].
-    Update,
-    /// [`PostUpdate`].
-    PostUpdate,
-}
-
-/// A schedule label the [`App`] runs: [`Startup`], [`PreUpdate`], [`FixedUpdate`],
-/// [`Update`] or [`PostUpdate`] (sealed, so `add_systems` with any other label does not
-/// compile).
-pub trait AppSchedule: ScheduleLabel + sealed::Sealed {
-    /// Which schedule this is.
-    const KIND: AppScheduleKind;
-}
-
-impl AppSchedule for Startup {
-    const KIND: AppScheduleKind = AppScheduleKind::Startup;
-}
-impl AppSchedule for PreUpdate {
-    const KIND: AppScheduleKind = AppScheduleKind::PreUpdate;
-}
-impl AppSchedule for FixedUpdate {
-    const KIND: AppScheduleKind = AppScheduleKind::FixedUpdate;
-}
-impl AppSchedule for Update {
-    const KIND: AppScheduleKind = AppScheduleKind::Update;
-}
-impl AppSchedule for PostUpdate {
-    const KIND: AppScheduleKind = AppScheduleKind::PostUpdate;
-}
-
-/// Advances every playing [`AnimationPlayer`] by the frame's time (paused players are
-/// not touched, so they are not marked changed).
-pub fn advance_animation_players(time: Res<Time>, mut players: Query<&mut AnimationPlayer>) {
-    let dt = time.delta();
-    for mut player in &mut players {
-        if player.playing && dt > 0.0 {
-            player.advance(dt);
-        }
-    }
-}
+use lucent_scene::{Meshes, Textures};
 
 /// Most fixed steps one frame runs; time beyond them is dropped.
 pub const MAX_FIXED_STEPS_PER_FRAME: u32 = 8;
@@ -175,7 +103,6 @@ pub struct App {
     scene: Schedule,
     accumulator: f32,
     size: (u32, u32),
-    title: String,
     title_statistics: bool,
     vsync: bool,
     backend: BackendChoice,
@@ -207,6 +134,7 @@ impl App {
             height: 480,
         });
         world.insert_resource(WindowTitle("Lucent".into()));
+        world.insert_resource(lucent_scene::SceneKeptCurrent);
         let mut controllers = Schedule::default();
         controllers.add_systems((orbit_cameras, fly_cameras, advance_animation_players));
         let mut scene = Schedule::default();
@@ -232,7 +160,6 @@ impl App {
             scene,
             accumulator: 0.0,
             size: (640, 480),
-            title: "Lucent".into(),
             title_statistics: false,
             vsync: true,
             backend: BackendChoice::Auto,
@@ -300,9 +227,15 @@ impl App {
     /// The window title; systems change it later through the [`WindowTitle`]
     /// resource (this sets that too).
     pub fn set_title(&mut self, title: impl Into<String>) -> &mut Self {
-        self.title = title.into();
-        self.world.insert_resource(WindowTitle(self.title.clone()));
+        self.world.insert_resource(WindowTitle(title.into()));
         self
+    }
+
+    /// The window's title: the [`WindowTitle`] resource ("Lucent" if a system removed it).
+    pub fn title(&self) -> String {
+        self.world
+            .get_resource::<WindowTitle>()
+            .map_or_else(|| "Lucent".to_owned(), |t| t.0.clone())
     }
 
     /// Whether the window's title ends with the frame statistics (draws, triangles, CPU
@@ -405,6 +338,9 @@ impl App {
         self.controllers.run(&mut self.world);
         self.scene.run(&mut self.world);
         self.post_update.run(&mut self.world);
+        // Again, for what PostUpdate changed (the same systems see only that); the
+        // renderer then skips its own copies (`SceneKeptCurrent`).
+        self.scene.run(&mut self.world);
     }
 
     /// Ends a frame: the input's one-frame states are cleared. (The renderer's frame
@@ -552,138 +488,4 @@ impl App {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use lucent_scene::animation::{AnimationClip, Channel, Interpolation, Keyframes, Property};
-    use lucent_scene::{Transform, WorldBounds};
-
-    #[derive(Resource, Default)]
-    struct Log(Vec<&'static str>);
-
-    fn logger(name: &'static str) -> impl FnMut(ResMut<Log>) {
-        move |mut log: ResMut<Log>| log.0.push(name)
-    }
-
-    #[test]
-    fn the_title_is_the_games_with_its_status_and_statistics_only_when_asked() {
-        use super::time::title_text;
-        assert_eq!(title_text("Breakout", None, None), "Breakout");
-        assert_eq!(title_text("Breakout", Some(""), None), "Breakout");
-        assert_eq!(
-            title_text("Breakout", Some("paused"), None),
-            "Breakout — paused"
-        );
-        assert_eq!(
-            title_text("Breakout", Some("paused"), Some("3 draws".into())),
-            "Breakout — paused — 3 draws"
-        );
-        let mut app = App::new();
-        app.set_title("Breakout");
-        assert_eq!(app.world().resource::<WindowTitle>().0, "Breakout");
-        assert!(!app.title_statistics, "statistics only when asked");
-    }
-
-    #[test]
-    fn post_update_reads_current_world_bounds_without_a_renderer() {
-        #[derive(Resource, Default)]
-        struct Seen(Option<lucent_scene::Aabb>);
-        let mut app = App::new();
-        let cube = app
-            .world_mut()
-            .resource_mut::<Meshes>()
-            .add(lucent_scene::primitives::cube(1.0).unwrap());
-        let parent = app
-            .world_mut()
-            .spawn(Transform::from_translation(glam::Vec3::new(3.0, 0.0, 0.0)))
-            .id();
-        app.world_mut().spawn((
-            cube,
-            lucent_scene::Material::default(),
-            Transform::from_translation(glam::Vec3::new(0.0, 1.0, 0.0)),
-            bevy_ecs::hierarchy::ChildOf(parent),
-        ));
-        app.world_mut().insert_resource(Seen::default());
-        app.add_systems(
-            PostUpdate,
-            |bounds: Query<&WorldBounds>, mut seen: ResMut<Seen>| {
-                seen.0 = bounds.iter().next().map(|b| b.0);
-            },
-        );
-        app.update(0.0);
-        let b = app
-            .world()
-            .resource::<Seen>()
-            .0
-            .expect("bounds in PostUpdate");
-        // The unit cube at (0, 1, 0) under a parent at (3, 0, 0).
-        assert!(
-            b.min.abs_diff_eq(glam::Vec3::new(2.5, 0.5, -0.5), 1e-6),
-            "{b:?}"
-        );
-        assert!(
-            b.max.abs_diff_eq(glam::Vec3::new(3.5, 1.5, 0.5), 1e-6),
-            "{b:?}"
-        );
-    }
-
-    #[test]
-    fn schedules_run_in_bevy_order_and_startup_once() {
-        let mut app = App::new();
-        app.world_mut().insert_resource(Log::default());
-        // Added out of order on purpose.
-        app.add_systems(PostUpdate, logger("post"))
-            .add_systems(Update, logger("update"))
-            .add_systems(FixedUpdate, logger("fixed"))
-            .add_systems(Startup, logger("startup"))
-            .add_systems(PreUpdate, logger("pre"));
-        let step = app.world().resource::<Time>().fixed_step();
-        app.update(0.0);
-        app.update(step);
-        app.update(step);
-        assert_eq!(
-            app.world().resource::<Log>().0,
-            [
-                "startup", "pre", "update", "post", // frame 0: no fixed step due yet
-                "pre", "fixed", "update", "post", //
-                "pre", "fixed", "update", "post",
-            ]
-        );
-    }
-
-    #[test]
-    fn playing_animation_players_advance_with_time_and_paused_ones_stay() {
-        let mut app = App::new();
-        let target = app.world_mut().spawn(Transform::IDENTITY).id();
-        let keys = Keyframes::new(
-            Property::Translation,
-            Interpolation::Linear,
-            vec![0.0, 10.0],
-            vec![0.0, 0.0, 0.0, 10.0, 0.0, 0.0],
-        )
-        .unwrap();
-        let clip = std::sync::Arc::new(AnimationClip {
-            name: "slide".into(),
-            channels: vec![Channel {
-                target: 0,
-                keyframes: keys,
-            }],
-        });
-        let playing = app
-            .world_mut()
-            .spawn(AnimationPlayer::new(clip.clone(), vec![target]))
-            .id();
-        let mut paused = AnimationPlayer::new(clip, vec![target]);
-        paused.pause();
-        let paused = app.world_mut().spawn(paused).id();
-        for _ in 0..3 {
-            app.update(0.25);
-        }
-        let time = |e: Entity, app: &App| app.world().get::<AnimationPlayer>(e).unwrap().time;
-        assert!(
-            (time(playing, &app) - 0.75).abs() < 1e-6,
-            "{}",
-            time(playing, &app)
-        );
-        assert_eq!(time(paused, &app), 0.0);
-    }
-}
+mod tests;

@@ -100,7 +100,7 @@ impl Runner {
     fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), AppError> {
         let (width, height) = self.app.size;
         let attributes = Window::default_attributes()
-            .with_title(self.app.title.clone())
+            .with_title(self.app.title())
             .with_inner_size(winit::dpi::PhysicalSize::new(width, height));
         let window = Arc::new(
             event_loop
@@ -368,10 +368,7 @@ impl Presenter {
         if now.duration_since(self.titled).as_secs_f32() < 0.25 {
             return;
         }
-        let title = app
-            .world
-            .get_resource::<super::WindowTitle>()
-            .map_or(app.title.as_str(), |t| t.0.as_str());
+        let title = app.title();
         let status = app
             .world
             .get_resource::<super::WindowStatus>()
@@ -386,7 +383,7 @@ impl Presenter {
                 if delta > 0.0 { 1.0 / delta } else { 0.0 }
             )
         });
-        let text = super::time::title_text(title, status, statistics);
+        let text = super::time::title_text(&title, status, statistics);
         if text != self.title_shown {
             self.window.set_title(&text);
             self.title_shown = text;

@@ -444,7 +444,6 @@ pub(crate) fn sync_instances(
         // Hidden: out of the store (not drawn, sorted or uploaded) until shown again.
         if visibility.is_some_and(|v| !v.0) {
             instances.remove(entity);
-            instances.invalid.retain(|&e| e != entity);
             continue;
         }
         // `SkinPose` outlives a removed `SkinnedMesh`: it counts only with the skin.

@@ -5,7 +5,11 @@ use super::key::{Alpha, DrawVariant, Faces, LightKinds, PipelineKey};
 use lucent_scene::{LightingModel, Shading};
 
 impl PipelineKey {
-    /// Every distinct key the renderer can ask for (naga validates each in a CPU test).
+    /// Every distinct key of the material axes, and a sample of the orthogonal ones
+    /// (deformation, the order-independent variants, `MAPS`: each combined with every
+    /// shading, alpha group and face mode, not with every light kind or texture set),
+    /// which naga validates in a CPU test. A key outside it compiles from the same
+    /// entry points and constants.
     pub fn all() -> impl Iterator<Item = PipelineKey> {
         all_keys().into_iter()
     }
