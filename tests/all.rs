@@ -49,6 +49,7 @@ mod material_models;
 mod materials;
 mod msaa;
 mod oit;
+mod placed;
 mod sampling;
 mod scale;
 mod scene_file;

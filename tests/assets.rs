@@ -156,7 +156,11 @@ fn a_three_level_lit_hierarchy_matches_the_reference_and_follows_its_root() {
         let mut w = make(0.0)();
         let mut renderer = lucent_render::Renderer::new(crate::support::gpu(backend));
         renderer.render(&mut w, 160, 120).unwrap();
-        let mut roots = w.query_filtered::<&mut Transform, bevy_ecs::query::Without<ChildOf>>();
+        // The root of the drawn hierarchy (the light and camera are roots too, and stay).
+        let mut roots = w.query_filtered::<&mut Transform, (
+            bevy_ecs::query::Without<ChildOf>,
+            bevy_ecs::query::With<lucent_scene::MeshHandle>,
+        )>();
         for mut t in roots.iter_mut(&mut w) {
             t.rotation = Quat::from_rotation_y(0.7);
         }

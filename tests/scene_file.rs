@@ -273,10 +273,17 @@ fn children_are_placed_relative_to_their_parents_and_errors_name_their_path() {
     let mut schedule = bevy_ecs::schedule::Schedule::default();
     schedule.add_systems(lucent_scene::propagate_transforms);
     schedule.run(&mut world);
+    // The placed entities of the scene (its lights and camera, placed at the
+    // origin by identity transforms, are left out).
     let mut placed: Vec<(bool, glam::Vec3)> = world
-        .query::<(
+        .query_filtered::<(
             Option<&lucent_scene::MeshHandle>,
             &lucent_scene::GlobalTransform,
+        ), (
+            bevy_ecs::query::Without<lucent_scene::Camera>,
+            bevy_ecs::query::Without<lucent_scene::PointLight>,
+            bevy_ecs::query::Without<lucent_scene::DirectionalLight>,
+            bevy_ecs::query::Without<lucent_scene::SpotLight>,
         )>()
         .iter(&world)
         .map(|(mesh, global)| (mesh.is_some(), global.translation()))

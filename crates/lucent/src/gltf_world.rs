@@ -2,6 +2,8 @@
 //! camera and lit when the file has neither), and scene files place models with
 //! `mesh: Gltf("file")` through [`GltfImporter`].
 
+use bevy_ecs::entity::Entity;
+use bevy_ecs::query::With;
 use bevy_ecs::world::World;
 use glam::Vec3;
 use lucent_gltf::{Framing, GltfError, ImportOptions, Model};
@@ -147,10 +149,14 @@ pub fn model_world_framed(
         camera.output = OutputEncoding::Srgb;
     }
     if spawned.lights == 0 {
-        let camera = *world
-            .query::<&Camera>()
+        // The camera as it sees the model: in world space (a model's camera is in its
+        // node's frame).
+        let camera = world
+            .query_filtered::<Entity, With<Camera>>()
             .single(world)
-            .unwrap_or(&Camera::default());
+            .ok()
+            .and_then(|entity| lucent_scene::world_camera(world, entity))
+            .unwrap_or_default();
         let forward = (camera.target - camera.position).normalize_or_zero();
         let right = forward.cross(camera.up).normalize_or_zero();
         let up = right.cross(forward);

@@ -133,17 +133,23 @@ fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
         .map(|e| e.id())
         .filter(|e| !before.contains(e))
         .collect();
-    app_world.insert_resource(SceneEntities(spawned));
-    let cameras: Vec<(Entity, Camera)> = app_world
-        .query::<(Entity, &Camera)>()
+    let mut spawned = spawned;
+    let cameras: Vec<Entity> = app_world
+        .query_filtered::<Entity, With<Camera>>()
         .iter(app_world)
-        .map(|(e, c)| (e, *c))
         .collect();
-    for (entity, camera) in cameras {
+    for entity in cameras {
+        // A model's camera lives in its node's frame; the viewer orbits in world space,
+        // so the camera moves to an entity of its own, placed where the node put it.
+        let Some(camera) = lucent::scene::world_camera(app_world, entity) else {
+            continue;
+        };
+        app_world.entity_mut(entity).remove::<Camera>();
         // The view the user orbited to survives a save.
         let orbit = view.unwrap_or_else(|| OrbitController::for_camera(&camera));
-        app_world.entity_mut(entity).insert(orbit);
+        spawned.push(app_world.spawn((camera, orbit)).id());
     }
+    app_world.insert_resource(SceneEntities(spawned));
     Ok(())
 }
 

@@ -48,7 +48,9 @@
 //!   loads with a warning per extension ([`Model::extensions_unsupported`]).
 //! - **Nodes**: TRS or a decomposed matrix (skew is an error) → `Transform`;
 //!   `ChildOf` the parent's entity.
-//! - **Cameras** and **lights** are placed in world space by the rest pose;
+//! - **Cameras** and **lights**: [`Model::cameras`] and [`Model::lights`] hold their
+//!   world-space values in the rest pose; spawned, each sits on its node's entity in
+//!   the node's frame (looking or shining along its local −Z), so it follows the node;
 //!   light intensity is `colour · intensity · `[`KHR_LIGHT_SCALE`].
 
 #![warn(missing_docs)]

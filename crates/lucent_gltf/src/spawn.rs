@@ -5,10 +5,10 @@ use crate::nodes::{Light, Node, walk};
 use bevy_ecs::entity::Entity;
 use bevy_ecs::name::Name;
 use bevy_ecs::world::World;
-use lucent_scene::glam::Mat4;
+use lucent_scene::glam::Vec3;
 use lucent_scene::{
-    AnimationPlayer, ChildOf, MeshHandle, Meshes, MorphWeights, SkinnedMesh, TextureHandle,
-    TextureSlot, Textures, Transform,
+    AnimationPlayer, Camera, ChildOf, DirectionalLight, MeshHandle, Meshes, MorphWeights,
+    PointLight, SkinnedMesh, SpotLight, TextureHandle, TextureSlot, Textures, Transform,
 };
 
 /// What [`Model::spawn`] created.
@@ -49,11 +49,10 @@ impl Model {
     /// entity with an identity transform. Each (mesh, primitive) is added to the
     /// [`Meshes`] resource, each texture to [`Textures`], once per world: later spawns
     /// of the same model (or a clone) reuse the handles, so its copies share meshes and
-    /// draw instanced (both resources are inserted if missing). The first camera and every light are
-    /// components of their node's entity, with world-space values computed from the
-    /// rest pose, placed by the `parent`'s world transform at the time of the call
-    /// (composed from the `Transform`s up its `ChildOf` chain; a parent that moves
-    /// later does not move them). Entities drawing a morphed mesh get its
+    /// draw instanced (both resources are inserted if missing). The first camera and
+    /// every light are components of their node's entity, in the node's frame (at its
+    /// origin, looking or shining along its −Z), so they follow the node as it is
+    /// animated or as `parent` moves (SPEC §6). Entities drawing a morphed mesh get its
     /// `MorphWeights`; those drawing a skinned node's primitives a `SkinnedMesh` whose
     /// joints are the joint nodes' entities. The root also gets an `AnimationPlayer` of animation
     /// 0 when the file has animations ([`Model::player`]), and the world a private
@@ -78,11 +77,6 @@ impl Model {
             root.insert(ChildOf(parent));
         }
         let root = root.id();
-        // Cameras and lights hold world-space values: those of the model's rest pose,
-        // placed by the parent's world transform as it is now.
-        let placement = parent
-            .and_then(|p| lucent_scene::compose_world_matrix(world, p))
-            .unwrap_or(Mat4::IDENTITY);
         let mut entities = Vec::new();
         let mut node_entities: Vec<Option<Entity>> = vec![None; self.nodes.len()];
         let mut cameras = 0;
@@ -111,10 +105,10 @@ impl Model {
             if node.skin.is_some() {
                 skinned.push((i, drawing));
             }
-            if cameras == 0 && self.attach_camera(world, node, entity, &placement) {
+            if cameras == 0 && self.attach_camera(world, node, entity) {
                 cameras += 1;
             }
-            if self.attach_light(world, node, entity, &placement) {
+            if self.attach_light(world, node, entity) {
                 lights += 1;
             }
         }
@@ -186,52 +180,40 @@ impl Model {
         drawing
     }
 
-    /// Puts `node`'s camera, in world space (`placement` · rest pose), on `entity`;
-    /// whether it had one.
-    fn attach_camera(
-        &self,
-        world: &mut World,
-        node: &Node,
-        entity: Entity,
-        placement: &Mat4,
-    ) -> bool {
+    /// Puts `node`'s camera on `entity`, in the node's frame (glTF's convention: at the
+    /// origin looking down −Z, +Y up), so it follows the node; whether it had one.
+    fn attach_camera(&self, world: &mut World, node: &Node, entity: Entity) -> bool {
         let Some(camera) = node.camera.and_then(|c| self.cameras.get(c)) else {
             return false;
         };
-        let mut camera = *camera;
-        camera.position = placement.transform_point3(camera.position);
-        camera.target = placement.transform_point3(camera.target);
-        camera.up = placement.transform_vector3(camera.up);
-        world.entity_mut(entity).insert(camera);
+        world.entity_mut(entity).insert(Camera {
+            projection: camera.projection,
+            ..Camera::at_entity()
+        });
         true
     }
 
-    /// Puts `node`'s light, in world space, on `entity`; whether it had one.
-    fn attach_light(
-        &self,
-        world: &mut World,
-        node: &Node,
-        entity: Entity,
-        placement: &Mat4,
-    ) -> bool {
+    /// Puts `node`'s light on `entity`, in the node's frame (at the origin, shining
+    /// along −Z), so it follows the node; whether it had one.
+    fn attach_light(&self, world: &mut World, node: &Node, entity: Entity) -> bool {
         let Some(light) = node.light.and_then(|l| self.lights.get(l)) else {
             return false;
         };
         let mut e = world.entity_mut(entity);
         match *light {
-            Light::Point(mut l) => {
-                l.position = placement.transform_point3(l.position);
-                e.insert(l)
-            }
-            Light::Spot(mut l) => {
-                l.position = placement.transform_point3(l.position);
-                l.direction = placement.transform_vector3(l.direction);
-                e.insert(l)
-            }
-            Light::Directional(mut l) => {
-                l.direction = placement.transform_vector3(l.direction);
-                e.insert(l)
-            }
+            Light::Point(l) => e.insert(PointLight {
+                position: Vec3::ZERO,
+                ..l
+            }),
+            Light::Spot(l) => e.insert(SpotLight {
+                position: Vec3::ZERO,
+                direction: Vec3::NEG_Z,
+                ..l
+            }),
+            Light::Directional(l) => e.insert(DirectionalLight {
+                direction: Vec3::NEG_Z,
+                ..l
+            }),
         };
         true
     }

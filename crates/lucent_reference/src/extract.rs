@@ -326,67 +326,64 @@ pub struct Snapshot {
 
 /// Reads the scene components of `world` into a snapshot for an image of `aspect`.
 pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
-    let cameras: Vec<Camera> = match world.try_query::<&Camera>() {
-        Some(mut q) => q.iter(world).copied().collect(),
-        None => Vec::new(),
-    };
-    let [camera] = cameras[..] else {
+    let cameras: Vec<(bevy_ecs::entity::Entity, Camera)> =
+        match world.try_query::<(bevy_ecs::entity::Entity, &Camera)>() {
+            Some(mut q) => q.iter(world).map(|(e, c)| (e, *c)).collect(),
+            None => Vec::new(),
+        };
+    let [(camera_entity, camera)] = cameras[..] else {
         return Err(ExtractError::CameraCount(cameras.len()));
     };
+    // The camera's values are in its entity's frame (SPEC §6).
+    let frame = entity_frame(world, camera_entity)
+        .map_err(|_| ExtractError::BadCamera(lucent_scene::BAD_CAMERA_TRANSFORM))?;
+    let camera = camera.placed(&lucent_scene::GlobalTransform(frame.as_mat4()));
     camera.validate().map_err(ExtractError::BadCamera)?;
     let view = ViewF64::new(&camera, aspect);
 
-    // Lights made through the API follow the scene file's rules, as on the GPU.
-    use bevy_ecs::entity::Entity;
-    let points: Vec<(Entity, &PointLight)> = world
-        .try_query::<(Entity, &PointLight)>()
-        .map(|mut q| q.iter(world).collect())
-        .unwrap_or_default();
-    let directionals: Vec<(Entity, &DirectionalLight)> = world
-        .try_query::<(Entity, &DirectionalLight)>()
-        .map(|mut q| q.iter(world).collect())
-        .unwrap_or_default();
-    let spots: Vec<(Entity, &SpotLight)> = world
-        .try_query::<(Entity, &SpotLight)>()
-        .map(|mut q| q.iter(world).collect())
-        .unwrap_or_default();
+    // Lights in world space (their values are in their entity's frame, SPEC §6); a
+    // hidden light does not shine. They follow the scene file's rules, as on the GPU.
+    let points: Vec<_> = placed_lights::<PointLight>(world, PointLight::placed)?;
+    let directionals: Vec<_> = placed_lights::<DirectionalLight>(world, DirectionalLight::placed)?;
+    let spots: Vec<_> = placed_lights::<SpotLight>(world, SpotLight::placed)?;
     if let Some((entity, reason)) = lucent_scene::invalid_light(
-        points.iter().copied(),
-        directionals.iter().copied(),
-        spots.iter().copied(),
+        points.iter().map(|(e, l, _)| (*e, l)),
+        directionals.iter().map(|(e, l, _)| (*e, l)),
+        spots.iter().map(|(e, l, _)| (*e, l)),
         world.get_resource::<Ambient>(),
     ) {
         return Err(ExtractError::InvalidComponent { entity, reason });
     }
+    // Placed again in f64 from the f64 frame (the f32 copies above are for the checks).
     let mut lights = Vec::new();
-    if let Some(mut q) = world.try_query::<&PointLight>() {
-        lights.extend(q.iter(world).map(|l| LightF64::Point {
-            position: l.position.as_dvec3(),
+    lights.extend(points.iter().map(|(_, _, (l, frame))| LightF64::Point {
+        position: frame.transform_point3(l.position.as_dvec3()),
+        intensity: l.intensity.as_dvec3(),
+        attenuation: attenuation(&l.attenuation),
+    }));
+    lights.extend(spots.iter().map(|(_, _, (l, frame))| {
+        LightF64::Spot {
+            position: frame.transform_point3(l.position.as_dvec3()),
+            direction: frame
+                .transform_vector3(l.direction.as_dvec3())
+                .normalize_or_zero(),
+            cos_cutoff: (l.cutoff_degrees as f64).to_radians().cos(),
+            exponent: l.exponent as f64,
+            cos_inner: l
+                .inner_cutoff_degrees
+                .map(|inner| (inner as f64).to_radians().cos()),
             intensity: l.intensity.as_dvec3(),
             attenuation: attenuation(&l.attenuation),
-        }));
-    }
-    if let Some(mut q) = world.try_query::<&SpotLight>() {
-        lights.extend(q.iter(world).map(|l| {
-            LightF64::Spot {
-                position: l.position.as_dvec3(),
-                direction: l.direction.as_dvec3().normalize_or_zero(),
-                cos_cutoff: (l.cutoff_degrees as f64).to_radians().cos(),
-                exponent: l.exponent as f64,
-                cos_inner: l
-                    .inner_cutoff_degrees
-                    .map(|inner| (inner as f64).to_radians().cos()),
-                intensity: l.intensity.as_dvec3(),
-                attenuation: attenuation(&l.attenuation),
-            }
-        }));
-    }
-    if let Some(mut q) = world.try_query::<&DirectionalLight>() {
-        lights.extend(q.iter(world).map(|l| LightF64::Directional {
-            direction: l.direction.as_dvec3().normalize_or_zero(),
+        }
+    }));
+    lights.extend(directionals.iter().map(|(_, _, (l, frame))| {
+        LightF64::Directional {
+            direction: frame
+                .transform_vector3(l.direction.as_dvec3())
+                .normalize_or_zero(),
             intensity: l.intensity.as_dvec3(),
-        }));
-    }
+        }
+    }));
 
     let empty = Meshes::default();
     let meshes = world.get_resource::<Meshes>().unwrap_or(&empty);
@@ -498,6 +495,45 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
 /// ancestors without a `Transform` count as identity). As on the GPU, the entity's own
 /// transform and the composed product are checked, not each ancestor: fails for a chain
 /// deeper than `lucent_scene::MAX_DEPTH` (a cycle) or a singular or non-finite product.
+/// A light of kind `L` as `(entity, the light placed in f32 for the checks, (the
+/// light as written, its entity's f64 frame))`, for every visible one.
+type PlacedLight<L> = (bevy_ecs::entity::Entity, L, (L, DMat4));
+
+/// Every visible light of kind `L`, with its frame (see [`PlacedLight`]).
+fn placed_lights<L: bevy_ecs::component::Component + Copy>(
+    world: &World,
+    place: impl Fn(&L, &lucent_scene::GlobalTransform) -> L,
+) -> Result<Vec<PlacedLight<L>>, ExtractError> {
+    let Some(mut query) = world.try_query::<(bevy_ecs::entity::Entity, &L)>() else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for (entity, light) in query.iter(world) {
+        if !lucent_scene::is_visible(world, entity) {
+            continue;
+        }
+        let frame =
+            entity_frame(world, entity).map_err(|reason| ExtractError::InvalidComponent {
+                entity: format!("{entity}"),
+                reason,
+            })?;
+        let checked = place(light, &lucent_scene::GlobalTransform(frame.as_mat4()));
+        out.push((entity, checked, (*light, frame)));
+    }
+    Ok(out)
+}
+
+/// The world matrix of `entity` (identity for its own missing `Transform`), checked
+/// as a mesh entity's is.
+fn entity_frame(world: &World, entity: bevy_ecs::entity::Entity) -> Result<DMat4, String> {
+    let local = world
+        .get::<Transform>(entity)
+        .copied()
+        .unwrap_or(Transform::IDENTITY);
+    local.validate()?;
+    world_matrix(world, entity, &local)
+}
+
 fn world_matrix(
     world: &World,
     entity: bevy_ecs::entity::Entity,

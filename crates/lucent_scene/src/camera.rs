@@ -109,16 +109,18 @@ pub enum OutputEncoding {
 /// A camera looking from `position` at `target`, with `up` fixing the roll.
 ///
 /// A scene renders through exactly one camera; renderers report an error for none or
-/// several.
+/// several. `position`, `target` and `up` are in the frame of the camera's entity, whose
+/// `Transform` it requires (SPEC §6; [`Camera::placed`], [`Camera::at_entity`]).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[require(crate::Transform)]
 pub struct Camera {
     /// How view space maps to clip space (default: 45° perspective, near 0.1, far 100).
     pub projection: Projection,
-    /// The eye, in world space.
+    /// The eye, in the entity's frame (world space under an identity `Transform`).
     pub position: Vec3,
-    /// The world-space point looked at; must differ from `position`.
+    /// The point looked at, in the entity's frame; must differ from `position`.
     pub target: Vec3,
-    /// World-space up direction fixing the roll; need not be unit length, must not be
+    /// Up direction fixing the roll, in the entity's frame; need not be unit length, must not be
     /// parallel to `target − position`.
     pub up: Vec3,
     /// How the transparent entities are ordered (default: sorted back to front).

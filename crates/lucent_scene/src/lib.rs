@@ -36,6 +36,7 @@ mod hierarchy;
 mod light;
 mod material;
 mod mesh;
+mod placement;
 pub mod primitives;
 pub mod scene_file;
 pub mod showcase;
@@ -63,6 +64,7 @@ pub use light::{
 };
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Mesh, MeshError, MeshHandle, Meshes};
+pub use placement::{BAD_CAMERA_TRANSFORM, world_camera};
 pub use scene_file::{ModelImporter, ModelPose, SceneError, SceneFile, SceneModel};
 pub use surface::{SurfaceMaps, TextureSlot, UvTransform};
 pub use texture::{

@@ -64,9 +64,14 @@ impl Attenuation {
 }
 
 /// A point light at `position` with RGB intensity `I_s` and distance attenuation.
+///
+/// `position` is in the frame of the light's entity, whose `Transform` it requires
+/// (SPEC §6: the world position is `GlobalTransform · position`; see [`PointLight::placed`]).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[require(crate::Transform)]
 pub struct PointLight {
-    /// World-space position of the light.
+    /// Position of the light in its entity's frame (world space under an identity
+    /// `Transform`).
     pub position: Vec3,
     /// RGB intensity `I_s`, each component ≥ 0 (not limited to 1).
     pub intensity: Vec3,
@@ -92,9 +97,14 @@ impl PointLight {
 /// With `inner_cutoff_degrees` set, the cone is `KHR_lights_punctual`'s instead (SPEC
 /// §6): `t = clamp((cos θ − cos θ_outer) / max(1e-3, cos θ_inner − cos θ_outer), 0, 1)`,
 /// `spot = t²`, with `θ_outer = cutoff_degrees`; `exponent` is then unused.
+///
+/// `position` and `direction` are in the frame of the light's entity, whose `Transform`
+/// it requires ([`SpotLight::placed`]; [`SpotLight::along_local_z`] shines along the
+/// entity's local −Z).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[require(crate::Transform)]
 pub struct SpotLight {
-    /// World-space position of the light (the apex of the cone).
+    /// Position of the light (the apex of the cone) in its entity's frame.
     pub position: Vec3,
     /// Axis of the cone, pointing away from the light; need not be unit length, must
     /// not be zero.
@@ -114,9 +124,14 @@ pub struct SpotLight {
 
 /// A light infinitely far away shining along `direction` (need not be unit length;
 /// renderers normalise it). `ŝ = −normalize(direction)`.
+///
+/// `direction` is in the frame of the light's entity, whose `Transform` it requires
+/// ([`DirectionalLight::placed`]; [`DirectionalLight::along_local_z`] shines along the
+/// entity's local −Z).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[require(crate::Transform)]
 pub struct DirectionalLight {
-    /// World-space direction the light travels in (from the light towards the scene);
+    /// Direction the light travels in, in its entity's frame (from the light towards the scene);
     /// need not be unit length, must not be zero.
     pub direction: Vec3,
     /// RGB intensity `I_s`, each component ≥ 0 (not limited to 1); never attenuated.

@@ -3,7 +3,9 @@
 //! and [`FlyController`] (WASD to move, Q/E down/up, Shift faster, drag with the right
 //! button to look). The [`crate::app::App`] runs both systems every frame; a camera
 //! without a controller is left alone, and a still controller writes nothing (so the
-//! renderer re-sorts and re-uploads nothing).
+//! renderer re-sorts and re-uploads nothing). Controllers write the `Camera`'s own
+//! `position`, `target` and `up`, which are in its entity's frame: on a camera whose
+//! entity has an identity `Transform` (the usual case) that is world space.
 
 use super::input::{Input, Key, MouseButton};
 use super::time::Time;

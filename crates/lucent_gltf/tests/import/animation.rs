@@ -187,3 +187,49 @@ fn a_weight_channel_on_a_node_without_morph_targets_is_skipped_with_a_warning() 
         model.warnings()
     );
 }
+
+#[test]
+fn a_light_and_a_camera_on_an_animated_node_follow_it() {
+    // Node 0 slides from x = 0 to x = 4 over a second and carries a point light and a
+    // camera: at 0.5 s both stand at (2, 0, 0), the camera looking down −Z.
+    let mut json = animated(
+        "translation",
+        &[0.0, 1.0],
+        &[0., 0., 0., 4., 0., 0.],
+        "VEC3",
+    );
+    json["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+    json["extensions"] = json!({ "KHR_lights_punctual": { "lights": [{ "type": "point" }] } });
+    json["nodes"][0]["extensions"] = json!({ "KHR_lights_punctual": { "light": 0 } });
+    json["nodes"][0]["camera"] = json!(0);
+    json["cameras"] =
+        json!([{ "type": "perspective", "perspective": { "yfov": 1.0, "znear": 0.1 } }]);
+    let model = import(&json).unwrap();
+    let mut world = World::new();
+    let spawned = model.spawn(&mut world, None);
+    let node = spawned.nodes[0].unwrap();
+    world
+        .get_mut::<AnimationPlayer>(spawned.root)
+        .unwrap()
+        .seek(0.5);
+    pose_world(&mut world);
+    let frame = *world.get::<GlobalTransform>(node).unwrap();
+    let light = world
+        .get::<lucent_scene::PointLight>(node)
+        .unwrap()
+        .placed(&frame);
+    assert!(
+        close(light.position, Vec3::new(2.0, 0.0, 0.0)),
+        "{}",
+        light.position
+    );
+    let camera = lucent_scene::world_camera(&world, node).unwrap();
+    assert!(
+        close(camera.position, Vec3::new(2.0, 0.0, 0.0)),
+        "{camera:?}"
+    );
+    assert!(
+        close(camera.target, Vec3::new(2.0, 0.0, -1.0)),
+        "{camera:?}"
+    );
+}

@@ -3,7 +3,9 @@
 //! where noted, from its decoded buffer bytes at the offsets the buffer views give. Small
 //! synthetic files for what the samples do not cover are in `synthetic`.
 
+use bevy_ecs::entity::Entity;
 use bevy_ecs::name::Name;
+use bevy_ecs::query::With;
 use bevy_ecs::world::World;
 use lucent_gltf::{ImportOptions, Model};
 use lucent_scene::glam::{Quat, Vec2, Vec3};
@@ -344,9 +346,22 @@ fn cameras_are_placed_by_their_nodes() {
     let mut world = World::new();
     let spawned = model.spawn(&mut world, None);
     assert_eq!(spawned.cameras, 1);
-    let mut query = world.query::<&lucent_scene::Camera>();
-    let spawned_cameras: Vec<_> = query.iter(&world).copied().collect();
-    assert_eq!(spawned_cameras, vec![perspective]);
+    // On its node's entity, in the node's frame: placed by the node, it is the
+    // model's world-space camera.
+    let mut query = world.query_filtered::<Entity, With<lucent_scene::Camera>>();
+    let entities: Vec<Entity> = query.iter(&world).collect();
+    let [entity] = entities[..] else {
+        panic!("{entities:?}")
+    };
+    let local = *world.get::<lucent_scene::Camera>(entity).unwrap();
+    assert_eq!(
+        (local.position, local.target, local.up),
+        (Vec3::ZERO, Vec3::NEG_Z, Vec3::Y)
+    );
+    let placed = lucent_scene::world_camera(&world, entity).unwrap();
+    assert!(close(placed.position, perspective.position), "{placed:?}");
+    assert!(close(placed.target, perspective.target) && close(placed.up, perspective.up));
+    assert_eq!(placed.projection, perspective.projection);
 }
 
 #[test]

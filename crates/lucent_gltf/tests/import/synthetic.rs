@@ -2,6 +2,7 @@
 //! attribute formats, sparse accessors, materials and samplers, cameras.
 
 use crate::support::{Bin, close, f32s, import};
+use bevy_ecs::entity::Entity;
 use bevy_ecs::name::Name;
 use bevy_ecs::world::World;
 use lucent_scene::glam::{Quat, Vec2, Vec3};
@@ -84,14 +85,38 @@ fn khr_lights_punctual_lights_are_placed_and_scaled() {
         ))
         .id();
     model.spawn(&mut world, Some(parent));
-    let point = *world.query::<&PointLight>().single(&world).unwrap();
+    // Each light is in its node's frame: placed by the chain of transforms.
+    let frame = |world: &World, entity| {
+        lucent_scene::GlobalTransform(lucent_scene::compose_world_matrix(world, entity).unwrap())
+    };
+    let (entity, point) = world
+        .query::<(Entity, &PointLight)>()
+        .single(&world)
+        .unwrap();
+    let point = point.placed(&frame(&world, entity));
     assert!(
         close(point.position, Vec3::new(9.0, 2.0, -3.0)),
         "{}",
         point.position
     );
-    let spot = *world.query::<&SpotLight>().single(&world).unwrap();
+    let (entity, spot) = world
+        .query::<(Entity, &SpotLight)>()
+        .single(&world)
+        .unwrap();
+    let spot = spot.placed(&frame(&world, entity));
     assert!(close(spot.position, Vec3::new(10.0, 5.0, 0.0)) && close(spot.direction, Vec3::NEG_Y));
+    // Moving the parent later moves the lights with it (they follow their nodes).
+    world.get_mut::<Transform>(grandparent).unwrap().translation = Vec3::new(20.0, 0.0, 0.0);
+    let (entity, point) = world
+        .query::<(Entity, &PointLight)>()
+        .single(&world)
+        .unwrap();
+    let point = point.placed(&frame(&world, entity));
+    assert!(
+        close(point.position, Vec3::new(19.0, 2.0, -3.0)),
+        "{}",
+        point.position
+    );
 }
 
 fn quad_positions(bin: &mut Bin) -> Value {
@@ -487,10 +512,15 @@ fn cameras_compose_parent_transforms_and_accept_an_infinite_far_plane() {
     let spawned = model.spawn(&mut world, None);
     assert_eq!((spawned.cameras, model.summary().cameras), (1, 2));
     // The first in spawn order (pre-order: node 0, 1, 2, 3) is the one spawned.
-    assert_eq!(
-        world.get::<lucent_scene::Camera>(spawned.entities[1]),
-        Some(&first)
+    // In its node's frame, which places it where the model said.
+    assert!(
+        world
+            .get::<lucent_scene::Camera>(spawned.entities[1])
+            .is_some()
     );
+    let placed = lucent_scene::world_camera(&world, spawned.entities[1]).unwrap();
+    assert!(close(placed.position, first.position) && close(placed.target, first.target));
+    assert!(close(placed.up, first.up) && placed.projection == first.projection);
 }
 
 #[test]

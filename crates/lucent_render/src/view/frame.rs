@@ -7,7 +7,7 @@ use crate::gpu::formats::color_format;
 use crate::schedule::FrameClock;
 use crate::stats::FrameStats;
 use bevy_ecs::prelude::*;
-use lucent_scene::{Camera, TransparencyMode, View};
+use lucent_scene::{Camera, GlobalTransform, TransparencyMode, View};
 
 /// Size of the image the next frame renders.
 #[derive(Resource, Clone, Copy, Debug)]
@@ -83,7 +83,7 @@ pub(crate) fn prepare_view(
     mut prepared: ResMut<PreparedView>,
     request: Res<FrameRequest>,
     device: Res<RenderDevice>,
-    cameras: Query<&Camera>,
+    cameras: Query<(&Camera, Option<&GlobalTransform>)>,
 ) -> Result<(), RenderError> {
     prepared.0 = None;
     let FrameRequest { width, height } = *request;
@@ -96,10 +96,16 @@ pub(crate) fn prepare_view(
         });
     }
     let count = cameras.iter().len();
-    let camera = match cameras.single() {
-        Ok(camera) => camera,
+    let (camera, frame) = match cameras.single() {
+        Ok(found) => found,
         Err(_) => return Err(RenderError::CameraCount { count }),
     };
+    // The camera's values are in its entity's frame (SPEC §6).
+    let frame = frame.copied().unwrap_or_default();
+    frame.validate().map_err(|_| RenderError::BadCamera {
+        reason: lucent_scene::BAD_CAMERA_TRANSFORM,
+    })?;
+    let camera = camera.placed(&frame);
     camera
         .validate()
         .map_err(|reason| RenderError::BadCamera { reason })?;

@@ -9,7 +9,32 @@ use crate::gpu::data::{FrameUniform, LightUniform};
 use crate::pipeline::{LightKinds, Pipelines};
 use crate::stats::FrameStats;
 use bevy_ecs::prelude::*;
-use lucent_scene::{Ambient, DirectionalLight, PointLight, SpotLight};
+use lucent_scene::{
+    Ambient, DirectionalLight, GlobalTransform, InheritedVisibility, PointLight, SpotLight,
+};
+
+/// A light component with the entity's placement and computed visibility.
+type Placed<'a, L> = (
+    Entity,
+    &'a L,
+    Option<&'a GlobalTransform>,
+    Option<&'a InheritedVisibility>,
+);
+
+/// The visible lights of a query in world space (SPEC §6: their values are in their
+/// entity's frame; a `Hidden` light does not shine).
+fn placed<L: Component>(
+    query: &Query<Placed<L>>,
+    place: impl Fn(&L, &GlobalTransform) -> L,
+) -> Vec<(Entity, L)> {
+    query
+        .iter()
+        .filter(|(_, _, _, visible)| visible.is_none_or(|v| v.0))
+        .map(|(entity, light, frame, _)| {
+            (entity, place(light, &frame.copied().unwrap_or_default()))
+        })
+        .collect()
+}
 
 /// Which light kinds this frame has (a pipeline-key axis), set by `prepare_lights`.
 #[derive(Resource, Clone, Copy, Default)]
@@ -49,9 +74,9 @@ pub(crate) fn prepare_lights(
     pipelines: Res<Pipelines>,
     view: Res<PreparedView>,
     ambient: Option<Res<Ambient>>,
-    points: Query<(Entity, &PointLight)>,
-    directionals: Query<(Entity, &DirectionalLight)>,
-    spots: Query<(Entity, &SpotLight)>,
+    points: Query<Placed<PointLight>>,
+    directionals: Query<Placed<DirectionalLight>>,
+    spots: Query<Placed<SpotLight>>,
     mut kinds: ResMut<FrameLightKinds>,
     mut bindings: ResMut<FrameBindings>,
     mut stats: ResMut<FrameStats>,
@@ -60,11 +85,14 @@ pub(crate) fn prepare_lights(
     let gpu = &device.0;
     // One buffer, grouped by kind: points, then directionals, then spots.
     let eye = view.position;
+    let points = placed(&points, PointLight::placed);
+    let directionals = placed(&directionals, DirectionalLight::placed);
+    let spots = placed(&spots, SpotLight::placed);
     // Lights made through the API follow the scene file's rules (no NaN reaches a pixel).
     if let Some((entity, reason)) = lucent_scene::invalid_light(
-        points.iter(),
-        directionals.iter(),
-        spots.iter(),
+        points.iter().map(|(e, l)| (*e, l)),
+        directionals.iter().map(|(e, l)| (*e, l)),
+        spots.iter().map(|(e, l)| (*e, l)),
         ambient.as_deref(),
     ) {
         return Err(RenderError::InvalidComponent { entity, reason });
