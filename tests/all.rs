@@ -50,6 +50,7 @@ mod materials;
 mod msaa;
 mod oit;
 mod placed;
+mod ray_cast;
 mod sampling;
 mod scale;
 mod scene_file;

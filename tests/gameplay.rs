@@ -203,3 +203,70 @@ fn an_entity_with_only_a_mesh_is_drawn_with_the_default_transform_and_material()
     assert_eq!(rgb(&image.rgba, W / 2, H / 2), [51, 51, 51]);
     check_against_reference("mesh-only-entity", make, W, H);
 }
+
+#[test]
+fn churn_without_a_camera_move_culls_and_draws_as_a_fresh_renderer_does() {
+    // Culling re-tests only what changed while the camera keeps still: after spawning,
+    // despawning and moving cubes into and out of the view, the image and the visible
+    // and culled counts equal those of a renderer seeing the world for the first time.
+    use crate::support::gpu;
+    use lucent_render::Renderer;
+    for backend in backends() {
+        let (mut world, _, _) = scene();
+        let cube = world
+            .resource_mut::<Meshes>()
+            .add(primitives::cube(0.3).unwrap());
+        let mut renderer = Renderer::new(gpu(backend));
+        let spawn = |world: &mut World, x: f32, blended: bool| {
+            let material = Material::default();
+            let material = if blended {
+                material.blended(0.5)
+            } else {
+                material
+            };
+            world
+                .spawn((
+                    cube,
+                    material,
+                    Transform::from_translation(Vec3::new(x, 0.8, 0.5)),
+                ))
+                .id()
+        };
+        // In view: x near 0; out of view: x = 40.
+        let inside = spawn(&mut world, -0.6, false);
+        let outside = spawn(&mut world, 40.0, true);
+        renderer.render(&mut world, W, H).unwrap();
+        let steps: [&dyn Fn(&mut World); 3] = [
+            &|w| {
+                // Into the view, out of it, and a new blended cube.
+                w.get_mut::<Transform>(outside).unwrap().translation.x = 0.6;
+                w.get_mut::<Transform>(inside).unwrap().translation.x = -40.0;
+                spawn(w, 0.0, true);
+            },
+            &|w| {
+                w.despawn(outside);
+                spawn(w, 0.3, false);
+                spawn(w, 50.0, false);
+            },
+            &|w| {
+                w.get_mut::<Transform>(inside).unwrap().translation.x = -0.2;
+            },
+        ];
+        for (i, step) in steps.iter().enumerate() {
+            step(&mut world);
+            let churned = renderer.render(&mut world, W, H).unwrap();
+            let stats = Renderer::stats(&world);
+            let fresh = Renderer::new(gpu(backend))
+                .render(&mut world, W, H)
+                .unwrap();
+            let fresh_stats = Renderer::stats(&world);
+            assert_eq!(churned, fresh, "step {i} on {}", backend.name());
+            assert_eq!(
+                (stats.entities_visible, stats.entities_culled),
+                (fresh_stats.entities_visible, fresh_stats.entities_culled),
+                "step {i}"
+            );
+            assert!(stats.entities_culled > 0 || i == 2, "step {i}: {stats:?}");
+        }
+    }
+}

@@ -12,7 +12,7 @@ pub use crate::scene::glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 pub use crate::scene::{
     Aabb, AlphaMode, Ambient, AnimationPlayer, Camera, ChildOf, Children, ClearColor,
     DirectionalLight, GlobalTransform, Lighting, Material, Mesh, MeshHandle, Meshes, MorphWeights,
-    PointLight, Projection, Ray, Shading, SkinnedMesh, SpotLight, Texture, TextureHandle, Textures,
-    Transform, Visibility, WorldBounds, primitives,
+    PointLight, Projection, Ray, RayCast, RayCastSettings, RayHit, Shading, SkinnedMesh, SpotLight,
+    Texture, TextureHandle, Textures, Transform, Visibility, WorldBounds, primitives,
 };
 pub use bevy_ecs::prelude::*;

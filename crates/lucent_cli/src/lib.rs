@@ -7,6 +7,7 @@
 //! | module | what |
 //! |---|---|
 //! | [`diff`] | image metrics: shares within 1/255 and 2/255, max difference, PSNR, FLIP (`lucent diff`, the accuracy tests) |
+//! | [`gameplay`] | ray casts into the many-cubes scene and entity churn (`lucent bench gameplay`) |
 //! | [`scale`] | the many-cubes scene of the Bevy anchor and its measurement (`lucent bench scale`) |
 //! | [`accuracy`] | scenes with an exact answer per pixel, the shading × tessellation × size sweep, its plot (`lucent bench accuracy`) |
 //! | [`transparency`] | every transparency mode against the exact per-fragment composite (`lucent bench transparency`) |
@@ -19,6 +20,7 @@
 
 pub mod accuracy;
 pub mod diff;
+pub mod gameplay;
 pub mod scale;
 pub mod transparency;
 pub mod viewer;

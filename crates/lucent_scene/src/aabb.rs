@@ -72,9 +72,14 @@ impl Aabb {
     /// behind it (the slab method; a direction component of 0 is handled by IEEE
     /// infinities).
     pub fn ray_distance(&self, ray: &Ray) -> Option<f32> {
-        let inverse = ray.direction.recip();
-        let t0 = (self.min - ray.origin) * inverse;
-        let t1 = (self.max - ray.origin) * inverse;
+        self.slab(ray.origin, ray.direction.recip())
+    }
+
+    /// [`Aabb::ray_distance`] for a ray from `origin` whose direction's reciprocal is
+    /// `inverse` (computed once per ray by the ray-cast tree).
+    pub(crate) fn slab(&self, origin: Vec3, inverse: Vec3) -> Option<f32> {
+        let t0 = (self.min - origin) * inverse;
+        let t1 = (self.max - origin) * inverse;
         let near = t0.min(t1);
         let far = t0.max(t1);
         // A NaN slab (origin on a face plane, direction 0 along it) does not limit.

@@ -6,11 +6,25 @@ use bevy_ecs::prelude::*;
 
 /// The world-space bounding box of an entity's mesh under its [`GlobalTransform`]. Maintained by
 /// [`update_world_bounds`]; the transparent sort key is the view depth of its centre.
+///
+/// Inserted with every [`MeshHandle`] (a required component, so spawning moves no
+/// entity between archetypes later) as an empty box at the origin, and filled in by the
+/// next [`update_world_bounds`] (the `lucent` App runs it after `Update`, renderers at
+/// the start of a frame).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct WorldBounds(pub Aabb);
 
-/// Computes [`WorldBounds`] for entities that have none yet and recomputes it for those
-/// whose transform, mesh, skin, skin pose or morph weights changed, or that lost their
+impl Default for WorldBounds {
+    fn default() -> Self {
+        Self(Aabb {
+            min: glam::Vec3::ZERO,
+            max: glam::Vec3::ZERO,
+        })
+    }
+}
+
+/// Computes [`WorldBounds`] for new entities (and any whose box was removed) and
+/// recomputes it for those whose transform, mesh, skin, skin pose or morph weights changed, or that lost their
 /// skin or weights; every other entity keeps its cached box. Deformed meshes get
 /// [`crate::deform::deformed_bounds`].
 #[allow(clippy::type_complexity)]

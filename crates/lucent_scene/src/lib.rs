@@ -38,6 +38,7 @@ mod material;
 mod mesh;
 mod placement;
 pub mod primitives;
+mod raycast;
 pub mod scene_file;
 pub mod showcase;
 mod surface;
@@ -65,6 +66,7 @@ pub use light::{
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Mesh, MeshError, MeshHandle, Meshes};
 pub use placement::{BAD_CAMERA_TRANSFORM, world_camera};
+pub use raycast::{RayCast, RayCastSettings, RayHit, ray_cast};
 pub use scene_file::{ModelImporter, ModelPose, SceneError, SceneFile, SceneModel};
 pub use surface::{SurfaceMaps, TextureSlot, UvTransform};
 pub use texture::{

@@ -337,7 +337,7 @@ impl Mesh {
 /// [`crate::Material`] gets the default one (at the origin; OpenGL's default material),
 /// so it is drawn rather than silently left out.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[require(crate::Transform, crate::Material)]
+#[require(crate::Transform, crate::Material, crate::WorldBounds)]
 pub struct MeshHandle(pub u32);
 
 /// The mesh store: meshes are immutable once added and shared by handle, so renderers

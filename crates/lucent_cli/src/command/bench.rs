@@ -24,6 +24,30 @@ pub(crate) enum BenchCommand {
     /// intersecting planes, a concave sheet, the glass example and a field of blended
     /// cubes, each in every mode, against the exact per-fragment answer.
     Transparency(TransparencyArgs),
+    /// What a game does besides drawing: ray casts into the many-cubes scene (10 000
+    /// cubes; the hierarchy against a scan of every box) and churn (1 000 cubes spawned
+    /// and 1 000 despawned per frame with 20 000 alive, rendered at 320×180).
+    Gameplay(GameplayArgs),
+}
+
+#[derive(clap::Args)]
+pub(crate) struct GameplayArgs {
+    /// Fewer rays and frames, ray casts into 1 000 and 10 000 cubes only (a few
+    /// seconds).
+    #[arg(long)]
+    quick: bool,
+    /// Graphics backend (for the churn frames).
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    backend: Backend,
+    /// Rays cast per scene [default: 20 000, 2 000 with --quick]; 0 skips the ray casts.
+    #[arg(long)]
+    rays: Option<u32>,
+    /// Cubes alive during the churn frames.
+    #[arg(long, default_value_t = 20_000)]
+    alive: u32,
+    /// Cubes despawned and as many spawned per churn frame (0: a static frame).
+    #[arg(long, default_value_t = 1_000)]
+    churn: u32,
 }
 
 #[derive(clap::Args)]
@@ -114,7 +138,60 @@ pub(crate) fn run(command: BenchCommand) -> Result<(), Failure> {
         BenchCommand::Scale(args) => bench_scale(args),
         BenchCommand::Accuracy(args) => bench_accuracy(args),
         BenchCommand::Transparency(args) => bench_transparency(args),
+        BenchCommand::Gameplay(args) => bench_gameplay(args),
     }
+}
+
+fn bench_gameplay(args: GameplayArgs) -> Result<(), Failure> {
+    use lucent_cli::gameplay::{ChurnResult, RayCastResult, measure_churn, measure_ray_casts};
+    let (rays, frames, warmup) = if args.quick {
+        (2_000, 10, 3)
+    } else {
+        (20_000, 40, 10)
+    };
+    let rays = args.rays.unwrap_or(rays);
+    let choice = args.backend.gpu("bench gameplay")?;
+    println!("lucent bench gameplay: ray casts ({rays} rays), then churn");
+    if rays > 0 {
+        let mut casts = Vec::new();
+        let counts: &[u32] = if args.quick {
+            &[1_000, 10_000]
+        } else {
+            &[1_000, 10_000, 100_000]
+        };
+        for &entities in counts {
+            casts.push(measure_ray_casts(entities, rays).map_err(Failure::other)?);
+        }
+        println!("{}", RayCastResult::HEADER);
+        for r in &casts {
+            println!("{}", r.row());
+        }
+    }
+    let gpu = GpuContext::new(choice)?;
+    println!();
+    println!(
+        "churn on {}: {frames} frames after {warmup} of warm-up",
+        gpu.adapter
+    );
+    let bar = progress_bar((warmup + frames) as u64, "frames")?;
+    let mut renderer = Renderer::new(gpu);
+    if args.alive == 0 || args.churn > args.alive {
+        return Err(Failure::input(
+            "--alive must be at least 1 and at least --churn",
+        ));
+    }
+    let churn = measure_churn(
+        &mut renderer,
+        args.alive,
+        args.churn,
+        warmup,
+        frames,
+        || bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    println!("{}", ChurnResult::HEADER);
+    println!("{}", churn.row());
+    Ok(())
 }
 
 /// A progress bar over `len` `unit`s.

@@ -1,4 +1,5 @@
-//! `lucent bench scale | accuracy | transparency`: tables, CSV, plots and bad flags.
+//! `lucent bench scale | accuracy | transparency | gameplay`: tables, CSV, plots and bad
+//! flags.
 
 use super::{gpu_backends, lucent, lucent_ok, scratch};
 
@@ -163,4 +164,42 @@ fn bench_transparency_quick_measures_every_mode_against_the_exact_answer() {
         assert!(within("crossed", "DepthPeeling(6)") >= 0.999, "{csv}");
         assert!(within("crossed", "SortedBackToFront") < 0.9, "{csv}");
     }
+}
+
+#[test]
+fn bench_gameplay_prints_its_ray_cast_and_churn_tables() {
+    let dir = scratch("bench-gameplay");
+    for backend in gpu_backends() {
+        let args = [
+            "bench",
+            "gameplay",
+            "--quick",
+            "--rays",
+            "300",
+            "--alive",
+            "400",
+            "--churn",
+            "40",
+            "--backend",
+            &backend,
+        ];
+        let (stdout, _) = lucent_ok(&args, &dir, &backend);
+        let casts = stdout
+            .lines()
+            .filter(|l| l.starts_with("| 1000 | 300 |") || l.starts_with("| 10000 | 300 |"));
+        assert_eq!(casts.count(), 2, "{backend}:\n{stdout}");
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.starts_with("| 400 | 40 + 40 | 10 |")),
+            "{stdout}"
+        );
+    }
+    for bad in [&["--alive", "0"][..], &["--alive", "10", "--churn", "20"]] {
+        let mut args = vec!["bench", "gameplay", "--rays", "0"];
+        args.extend_from_slice(bad);
+        let out = lucent(&args, &dir);
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

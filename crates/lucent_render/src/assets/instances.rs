@@ -24,7 +24,7 @@ use lucent_scene::{
     Aabb, GlobalTransform, InheritedVisibility, Material, MeshHandle, Meshes, MorphWeights,
     SkinPose, SkinnedMesh, Transform, WorldBounds,
 };
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// What the queue systems need to know about one drawable entity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,7 +80,7 @@ impl Default for MaterialTable {
     fn default() -> Self {
         Self {
             gpu: GpuArray::new("materials"),
-            by_bits: HashMap::new(),
+            by_bits: HashMap::default(),
             refs: Vec::new(),
             free: Vec::new(),
         }
@@ -164,6 +164,9 @@ pub(crate) struct Instances {
     pub opaque_moved: bool,
     /// Entities that could not be drawn last frame, checked again every frame.
     invalid: Vec<Entity>,
+    /// Slots added, removed or changed since the last frame (maybe repeated): what
+    /// culling re-tests when the camera kept still.
+    pub dirty_slots: Vec<u32>,
 }
 
 impl Default for Instances {
@@ -172,7 +175,7 @@ impl Default for Instances {
             records: Vec::new(),
             cull: Vec::new(),
             blended: 0,
-            classes: HashMap::new(),
+            classes: HashMap::default(),
             slots: EntityHashMap::default(),
             free: Vec::new(),
             data: GpuArray::new("instances"),
@@ -183,6 +186,7 @@ impl Default for Instances {
             opaque_membership_changed: false,
             opaque_moved: false,
             invalid: Vec::new(),
+            dirty_slots: Vec::new(),
         }
     }
 }
@@ -216,6 +220,7 @@ impl Instances {
         self.transparent_moved = false;
         self.opaque_membership_changed = false;
         self.opaque_moved = false;
+        self.dirty_slots.clear();
     }
 
     /// World-space vertex positions of the deformed instance in `slot` (its joint
@@ -265,6 +270,7 @@ impl Instances {
         }
         self.cull[slot as usize].kind = SlotKind::Free;
         self.free.push(slot);
+        self.dirty_slots.push(slot);
     }
 
     fn note_change(&mut self, record: &InstanceRecord, membership: bool) {
@@ -339,6 +345,7 @@ impl Instances {
             },
         };
         self.blended += record.blended as usize;
+        self.dirty_slots.push(slot);
         match self.records[slot as usize].replace(record) {
             Some(old) => {
                 self.blended -= old.blended as usize;

@@ -24,17 +24,62 @@ pub(crate) struct VisibleInstances {
     pub blended: usize,
     /// Instances outside the frustum.
     pub culled: usize,
+    /// What each slot was found to be at its last test.
+    states: Vec<Seen>,
+}
+
+/// A slot's culling result.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum Seen {
+    /// Free, or not tested yet.
+    #[default]
+    Nothing,
+    /// Outside the frustum.
+    Culled,
+    /// A visible opaque instance.
+    Opaque,
+    /// A visible blended instance.
+    Blended,
 }
 
 impl VisibleInstances {
     /// CPU bytes held.
     pub fn memory(&self) -> u64 {
-        (self.opaque.capacity() * 4 + self.blended_visible.capacity()) as u64
+        (self.opaque.capacity() * 4 + self.blended_visible.capacity() + self.states.capacity())
+            as u64
+    }
+
+    /// Records `seen` for `slot`, keeping the counts and the blended flags.
+    fn set(&mut self, slot: usize, seen: Seen) {
+        let old = std::mem::replace(&mut self.states[slot], seen);
+        match old {
+            Seen::Culled => self.culled -= 1,
+            Seen::Blended => self.blended -= 1,
+            Seen::Nothing | Seen::Opaque => {}
+        }
+        match seen {
+            Seen::Culled => self.culled += 1,
+            Seen::Blended => self.blended += 1,
+            Seen::Nothing | Seen::Opaque => {}
+        }
+        self.blended_visible[slot] = seen == Seen::Blended;
     }
 }
 
-/// Tests every instance's world box against the view frustum — only when the camera,
-/// the options or some instance changed; otherwise last frame's lists stand.
+/// What `entry` is under `frustum` seen from `eye`.
+fn test(entry: &crate::assets::instances::CullEntry, frustum: &Frustum, eye: glam::Vec3) -> Seen {
+    match entry.kind {
+        SlotKind::Free => Seen::Nothing,
+        _ if !frustum.intersects(&relative_bounds(&entry.bounds, eye)) => Seen::Culled,
+        SlotKind::Blended => Seen::Blended,
+        SlotKind::Opaque => Seen::Opaque,
+    }
+}
+
+/// Tests every instance's world box against the view frustum when the camera, the
+/// light kinds or the options changed; otherwise re-tests only the instances added,
+/// removed or changed since the last frame (so churn costs what churned), and last
+/// frame's lists stand for the rest.
 pub(crate) fn cull_instances(
     inputs: Res<QueueInputs>,
     instances: Res<Instances>,
@@ -43,35 +88,68 @@ pub(crate) fn cull_instances(
 ) -> Result<(), RenderError> {
     let view = inputs.get()?.view.camera;
     let visible = &mut *visible;
-    let instances_changed = instances.opaque_membership_changed
-        || instances.opaque_moved
-        || instances.transparent_moved
-        || instances.transparent_membership_changed;
-    if inputs.changed || instances_changed {
-        // Camera-relative, as the shaders draw: far from the origin the planes of the
-        // absolute matrix lose their precision.
-        let frustum = Frustum::from_view_projection(&view.view_projection_relative);
-        let eye = view.position;
+    // Camera-relative, as the shaders draw: far from the origin the planes of the
+    // absolute matrix lose their precision.
+    let frustum = Frustum::from_view_projection(&view.view_projection_relative);
+    let eye = view.position;
+    let slots = instances.cull.len();
+    if inputs.changed {
         std::mem::swap(&mut visible.opaque, &mut visible.previous_opaque);
         visible.opaque.clear();
         visible.blended_visible.clear();
-        visible.blended_visible.resize(instances.cull.len(), false);
+        visible.blended_visible.resize(slots, false);
+        visible.states.clear();
+        visible.states.resize(slots, Seen::Nothing);
         visible.blended = 0;
         visible.culled = 0;
         for (slot, entry) in instances.cull.iter().enumerate() {
-            if entry.kind == SlotKind::Free {
-                continue;
-            }
-            if !frustum.intersects(&relative_bounds(&entry.bounds, eye)) {
-                visible.culled += 1;
-            } else if entry.kind == SlotKind::Blended {
-                visible.blended_visible[slot] = true;
-                visible.blended += 1;
-            } else {
+            let seen = test(entry, &frustum, eye);
+            visible.set(slot, seen);
+            if seen == Seen::Opaque {
                 visible.opaque.push(slot as u32);
             }
         }
         visible.opaque_changed = visible.opaque != visible.previous_opaque;
+    } else if !instances.dirty_slots.is_empty() {
+        visible.blended_visible.resize(slots, false);
+        visible.states.resize(slots, Seen::Nothing);
+        let mut dirty = instances.dirty_slots.clone();
+        dirty.sort_unstable();
+        dirty.dedup();
+        // Slots that became visible opaque, and whether any stopped being so.
+        let mut added = Vec::new();
+        let mut removed = false;
+        for &slot in &dirty {
+            let seen = test(&instances.cull[slot as usize], &frustum, eye);
+            let was = visible.states[slot as usize];
+            match (was == Seen::Opaque, seen == Seen::Opaque) {
+                (false, true) => added.push(slot),
+                (true, false) => removed = true,
+                _ => {}
+            }
+            visible.set(slot as usize, seen);
+        }
+        let opaque_changed = removed || !added.is_empty();
+        if opaque_changed {
+            // Both lists ascend: keep what is still opaque, merge the new ones in.
+            let states = &visible.states;
+            let kept = visible
+                .opaque
+                .iter()
+                .copied()
+                .filter(|&s| states[s as usize] == Seen::Opaque);
+            let mut merged = Vec::with_capacity(visible.opaque.len() + added.len());
+            let mut added = added.into_iter().peekable();
+            for slot in kept {
+                while let Some(a) = added.next_if(|&a| a < slot) {
+                    merged.push(a);
+                }
+                merged.push(slot);
+            }
+            merged.extend(added);
+            visible.previous_opaque = std::mem::replace(&mut visible.opaque, merged);
+        }
+        visible.opaque_changed = opaque_changed;
     } else {
         visible.opaque_changed = false;
     }

@@ -10,7 +10,7 @@ use crate::phase::items::{DrawItem, DrawList, OpaquePhase};
 use crate::pipeline::PipelineKey;
 use bevy_ecs::prelude::*;
 use lucent_scene::MeshHandle;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// One (pipeline, mesh, texture) group of visible opaque instances.
 struct Group {

@@ -496,12 +496,23 @@ pub fn animate(
     }
 }
 
-/// Runs [`animate`], [`crate::propagate_transforms`] and [`crate::update_skins`] once on `world`: what a frame
-/// of `lucent_render` does first, for code that renders with the reference renderer
-/// alone (or inspects poses) after changing a player.
+/// Runs [`animate`], [`crate::propagate_transforms`], [`crate::propagate_visibility`],
+/// [`crate::update_skins`] and [`crate::update_world_bounds`] once on `world`: the
+/// bookkeeping a frame of `lucent_render` (or the `lucent` App) does first, for code
+/// that renders with the reference renderer alone, inspects poses or casts rays
+/// ([`crate::ray_cast`]) in a bare `World` after changing it.
 pub fn pose_world(world: &mut World) {
     let mut schedule = bevy_ecs::schedule::Schedule::default();
-    schedule.add_systems((animate, crate::propagate_transforms, crate::update_skins).chain());
+    schedule.add_systems(
+        (
+            animate,
+            crate::propagate_transforms,
+            crate::propagate_visibility,
+            crate::update_skins,
+            crate::update_world_bounds,
+        )
+            .chain(),
+    );
     schedule.run(world);
 }
 
