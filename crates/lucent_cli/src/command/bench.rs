@@ -150,6 +150,11 @@ fn bench_gameplay(args: GameplayArgs) -> Result<(), Failure> {
         (20_000, 40, 10)
     };
     let rays = args.rays.unwrap_or(rays);
+    if args.alive == 0 || args.churn > args.alive {
+        return Err(Failure::input(
+            "--alive must be at least 1 and at least --churn",
+        ));
+    }
     let choice = args.backend.gpu("bench gameplay")?;
     println!("lucent bench gameplay: ray casts ({rays} rays), then churn");
     if rays > 0 {
@@ -175,11 +180,6 @@ fn bench_gameplay(args: GameplayArgs) -> Result<(), Failure> {
     );
     let bar = progress_bar((warmup + frames) as u64, "frames")?;
     let mut renderer = Renderer::new(gpu);
-    if args.alive == 0 || args.churn > args.alive {
-        return Err(Failure::input(
-            "--alive must be at least 1 and at least --churn",
-        ));
-    }
     let churn = measure_churn(
         &mut renderer,
         args.alive,
