@@ -36,6 +36,7 @@ mod analytic_models;
 mod assets;
 mod deform;
 mod examples;
+mod forgiving;
 mod frame;
 mod gameplay;
 mod gltf;

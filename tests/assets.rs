@@ -154,7 +154,7 @@ fn a_three_level_lit_hierarchy_matches_the_reference_and_follows_its_root() {
     let expected = lucent_reference::render(&make(0.7)(), 160, 120).unwrap();
     for backend in backends() {
         let mut w = make(0.0)();
-        let mut renderer = lucent_render::Renderer::new(crate::support::gpu(backend));
+        let mut renderer = crate::support::strict(crate::support::gpu(backend));
         renderer.render(&mut w, 160, 120).unwrap();
         // The root of the drawn hierarchy (the light and camera are roots too, and stay).
         let mut roots = w.query_filtered::<&mut Transform, (

@@ -283,7 +283,7 @@ fn many_skinned_strips_share_one_instanced_draw_and_each_follows_its_skeleton() 
     };
     check_against_reference("skinned-strips-instanced", make, 288, 240);
     let mut world = make();
-    let mut renderer = Renderer::new(gpu(backends()[0]));
+    let mut renderer = crate::support::strict(gpu(backends()[0]));
     renderer.render(&mut world, 96, 80).unwrap();
     let stats = Renderer::stats(&world);
     assert_eq!((stats.draws, stats.instances), (1, 8), "{stats:?}");
@@ -293,7 +293,7 @@ fn many_skinned_strips_share_one_instanced_draw_and_each_follows_its_skeleton() 
 fn a_still_skeleton_uploads_nothing_and_a_moved_joint_uploads_its_skin() {
     for backend in backends() {
         let (mut world, _) = bent_strip(Shading::Phong, 0.5, 5);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         renderer.render(&mut world, 160, 160).unwrap();
         renderer.render(&mut world, 160, 160).unwrap();
         let still = Renderer::stats(&world).bytes_uploaded;
@@ -382,7 +382,7 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
                 }
                 other => panic!("reference: {other:?}"),
             }
-            let mut renderer = Renderer::new(gpu(backend));
+            let mut renderer = crate::support::strict(gpu(backend));
             match renderer.render(&mut world, 96, 96).map(|_| "an image") {
                 Err(RenderError::InvalidComponent { reason, .. }) => {
                     assert!(reason.contains(message), "{}: {reason}", backend.name())
@@ -392,7 +392,7 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
         }
     }
     let (mut world, e) = morphed(Shading::Phong, f32::NAN);
-    let err = Renderer::new(gpu(backends()[0])).render(&mut world, 96, 96);
+    let err = crate::support::strict(gpu(backends()[0])).render(&mut world, 96, 96);
     assert!(
         matches!(err, Err(RenderError::InvalidComponent { .. })),
         "{err:?}"
@@ -400,7 +400,7 @@ fn bad_skins_and_weights_are_typed_errors_in_both_renderers() {
     // Fixed, both renderers draw it again, alike.
     world.get_mut::<MorphWeights>(e).unwrap().0[0] = 0.25;
     let expected = lucent_reference::render(&world, 96, 96).unwrap();
-    let mut renderer = Renderer::new(gpu(backends()[0]));
+    let mut renderer = crate::support::strict(gpu(backends()[0]));
     let image = renderer.render(&mut world, 96, 96).unwrap();
     let adapter = &renderer.gpu().adapter.name;
     check_image(
@@ -487,7 +487,7 @@ fn a_despawned_joint_or_a_removed_skin_is_handled_alike_by_both_renderers() {
     for backend in backends() {
         // A despawned joint: both renderers refuse the skinned entity, naming the joint.
         let (mut world, strip) = bent_strip(Shading::Phong, 0.5, 5);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         renderer.render(&mut world, 144, 144).unwrap();
         let elbow = world.get::<SkinnedMesh>(strip).unwrap().joints[1];
         world.despawn(elbow);

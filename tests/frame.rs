@@ -9,7 +9,7 @@ fn pipelines_and_uploads_happen_once_and_only_when_needed() {
     let showcase = lucent_scene::showcase::SHOWCASE_RON;
     for backend in backends() {
         let mut w = world(showcase);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         renderer
             .render(&mut w, 64, 48)
             .unwrap_or_else(|e| panic!("{e}"));

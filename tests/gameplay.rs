@@ -125,7 +125,7 @@ fn hidden_entities_vanish_with_their_inheriting_children_and_return_uploading_no
                 Visibility::Visible,
             ))
             .id();
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let adapter = renderer.gpu().adapter.name.clone();
         let all = renderer.render(&mut world, W, H).unwrap();
         let expected = lucent_reference::render(&world, W, H).unwrap();
@@ -216,7 +216,7 @@ fn churn_without_a_camera_move_culls_and_draws_as_a_fresh_renderer_does() {
         let cube = world
             .resource_mut::<Meshes>()
             .add(primitives::cube(0.3).unwrap());
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let spawn = |world: &mut World, x: f32, blended: bool| {
             let material = Material::default();
             let material = if blended {
@@ -256,7 +256,7 @@ fn churn_without_a_camera_move_culls_and_draws_as_a_fresh_renderer_does() {
             step(&mut world);
             let churned = renderer.render(&mut world, W, H).unwrap();
             let stats = Renderer::stats(&world);
-            let fresh = Renderer::new(gpu(backend))
+            let fresh = crate::support::strict(gpu(backend))
                 .render(&mut world, W, H)
                 .unwrap();
             let fresh_stats = Renderer::stats(&world);

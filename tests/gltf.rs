@@ -97,7 +97,7 @@ fn every_sample_renders_on_every_backend_identically_twice() {
             let gpu = gpu(backend);
             let render = || {
                 let mut world = model(name);
-                Renderer::new(gpu.clone())
+                crate::support::strict(gpu.clone())
                     .render(&mut world, 96, 72)
                     .unwrap_or_else(|e| panic!("{name} on {}: {e}", gpu.adapter))
             };
@@ -196,7 +196,7 @@ fn an_unlit_override_shows_each_samples_base_colour() {
                 m.unlit = true;
             }
             let (x, y) = pixel_of(&mut world, point, 96, 72);
-            let image = Renderer::new(gpu(backend))
+            let image = crate::support::strict(gpu(backend))
                 .render(&mut world, 96, 72)
                 .unwrap();
             let got = rgb(&image, x, y);
@@ -303,7 +303,7 @@ fn box_animated_poses_match_the_reference_and_the_gpu_frame_animates() {
         for mut c in world.query::<&mut Camera>().iter_mut(&mut world) {
             *c = camera;
         }
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         renderer.render(&mut world, 96, 72).unwrap();
         for mut player in world
             .query::<&mut lucent_scene::AnimationPlayer>()

@@ -107,7 +107,7 @@ fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
         for (case, transform, material) in &cases {
             let mut w = world(SHOWCASE);
             let bad = spawn_bad(&mut w, *transform, *material);
-            let mut renderer = Renderer::new(gpu(backend));
+            let mut renderer = crate::support::strict(gpu(backend));
             let name = format!("{bad}");
             for _ in 0..2 {
                 // Reported every frame until fixed, not once.
@@ -228,7 +228,7 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
             let mut w = world(SHOWCASE);
             let bad = spawn(&mut w);
             let name = bad.map_or("the Ambient resource".to_owned(), |e| format!("{e}"));
-            let result = Renderer::new(gpu(backend)).render(&mut w, 32, 24);
+            let result = crate::support::strict(gpu(backend)).render(&mut w, 32, 24);
             assert_invalid(result, &name, case, backend);
             assert!(
                 matches!(
@@ -247,7 +247,7 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
 #[test]
 fn a_bad_size_is_reported_before_a_missing_or_extra_camera() {
     for backend in backends() {
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let too_big = renderer.gpu().device.limits().max_texture_dimension_2d + 1;
         let mut no_camera = World::new();
         let mut two_cameras = world(SHOWCASE);
@@ -279,7 +279,7 @@ fn an_unknown_mesh_is_the_same_error_opaque_or_blended() {
         for material in [Material::default(), Material::default().blended(0.5)] {
             let mut w = world(SHOWCASE);
             w.spawn((MeshHandle(99), Transform::IDENTITY, material));
-            let mut renderer = Renderer::new(gpu(backend));
+            let mut renderer = crate::support::strict(gpu(backend));
             match renderer.render(&mut w, 32, 24) {
                 Err(RenderError::MissingMesh { mesh: 99, .. }) => {}
                 other => panic!(
@@ -311,7 +311,7 @@ fn a_validation_error_during_a_frame_fails_that_frame() {
     for backend in backends() {
         // A device of its own: the deliberate error must not reach other tests' frames.
         let gpu = lucent_render::GpuContext::new(backend).unwrap_or_else(|e| panic!("{e}"));
-        let mut renderer = Renderer::new(gpu);
+        let mut renderer = crate::support::strict(gpu);
         let mut w = world(SHOWCASE);
         renderer.attach(&mut w);
         w.schedule_scope(lucent_render::RenderFrame, |_, schedule| {
@@ -377,7 +377,7 @@ fn regression_pin_the_images_in_docs_are_what_the_code_renders_now() {
         for backend in backends() {
             let mut w = World::new();
             scene.spawn(&mut w);
-            let actual = Renderer::new(gpu(backend))
+            let actual = crate::support::strict(gpu(backend))
                 .render(&mut w, expected.width(), expected.height())
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
             let diff = lucent_cli::diff::compare(&expected, &actual).unwrap();
@@ -415,7 +415,7 @@ fn regression_pin_the_images_in_docs_are_what_the_code_renders_now() {
             let mut w = World::new();
             lucent::gltf_world::model_world(&model, &options, &Default::default(), &mut w)
                 .unwrap_or_else(|e| panic!("{e}"));
-            let actual = Renderer::new(gpu(backend))
+            let actual = crate::support::strict(gpu(backend))
                 .render(&mut w, expected.width(), expected.height())
                 .unwrap_or_else(|e| panic!("{png}: {e}"));
             let diff = lucent_cli::diff::compare(&expected, &actual).unwrap();

@@ -10,7 +10,7 @@ use crate::support::accuracy::check_against_reference;
 use crate::support::{backends, channel_distance, render, rgb, to_u8};
 use bevy_ecs::world::World;
 use glam::{DVec2, DVec3, Vec2, Vec3, Vec4};
-use lucent_render::{RenderError, Renderer};
+use lucent_render::RenderError;
 use lucent_scene::{
     AddressMode, Ambient, ColorSpace, DirectionalLight, Filter, Lighting, Material, Mesh, Meshes,
     Sampler, Shading, Texture, TextureSlot, Textures, UvTransform, primitives,
@@ -469,7 +469,9 @@ fn a_map_on_a_mesh_without_its_attributes_is_an_error_in_both_renderers() {
         );
         for backend in backends() {
             let gpu = crate::support::gpu(backend);
-            let error = Renderer::new(gpu).render(&mut make(), 8, 8).unwrap_err();
+            let error = crate::support::strict(gpu)
+                .render(&mut make(), 8, 8)
+                .unwrap_err();
             assert!(
                 matches!(&error, RenderError::MissingAttribute { what: w, .. } if *w == what),
                 "{}: {error}",

@@ -3,7 +3,6 @@
 
 use crate::support::accuracy::check_image;
 use crate::support::{backends, gpu, world};
-use lucent_render::Renderer;
 
 fn scene(msaa: u32) -> String {
     scene_with(msaa, true)
@@ -61,7 +60,7 @@ fn msaa_smooths_edges_and_leaves_every_interior_pixel_unchanged() {
         .map(|(a, b)| a || b)
         .collect();
     for backend in backends() {
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let one = renderer.render(&mut world(&scene(1)), 96, 96).unwrap();
         let four = renderer.render(&mut world(&scene(4)), 96, 96).unwrap();
         let per_pixel = lucent_cli::diff::pixel_differences(&one, &four);
@@ -153,7 +152,7 @@ fn msaa_edges_match_the_reference_sampled_at_the_four_standard_positions() {
     assert!(mixed > 50, "only {mixed} pixels changed by 4 samples");
     for backend in backends() {
         let gpu = gpu(backend);
-        let four = Renderer::new(gpu.clone())
+        let four = crate::support::strict(gpu.clone())
             .render(&mut world(&scene(4)), 96, 96)
             .unwrap();
         let label = format!("msaa-edges-{}", backend.name());

@@ -56,7 +56,7 @@ fn depth_peeling_with_enough_layers_equals_the_exact_answer_on_intersecting_quad
         render_exact(&world(&crossed("SortedBackToFront")), 64, 64, LodRule::Log2).unwrap();
     let exact = &exact_image.rgba;
     for backend in backends() {
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         for (layers, exact_expected) in [(2, true), (3, true), (1, false)] {
             let mut w = world(&crossed(&format!("DepthPeeling(layers: {layers})")));
             let image = renderer.render(&mut w, 64, 64).unwrap();
@@ -228,7 +228,7 @@ fn every_blend_function_mixed_follows_the_reference_in_each_order_independent_mo
         check_against_reference(&format!("mixed-{mode}"), || world(&quads(mode)), 48, 48);
     }
     for backend in backends() {
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let mut w = world(&quads("DepthPeeling(layers: 1)"));
         // An unread peeling frame, then a resize: the count of the read frame is its own.
         renderer.render_frame(&mut w, 40, 40).unwrap();

@@ -7,7 +7,6 @@ use crate::support::{backends, gpu};
 use bevy_ecs::entity::Entity;
 use bevy_ecs::world::World;
 use glam::{Quat, Vec3};
-use lucent_render::Renderer;
 use lucent_scene::{
     Ambient, Camera, ChildOf, Material, Meshes, PointLight, Shading, SpotLight, Transform,
     Visibility, primitives,
@@ -88,7 +87,7 @@ fn by_hand(x: f32) -> World {
 fn lights_parented_to_a_moving_entity_light_the_scene_as_the_same_lights_placed_by_hand() {
     for backend in backends() {
         let (mut world, carrier) = parented(-0.8);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let adapter = renderer.gpu().adapter.name.clone();
         let mut previous = None;
         for (frame, x) in [-0.8f32, 0.9].into_iter().enumerate() {
@@ -165,7 +164,7 @@ fn a_camera_parented_to_a_moving_entity_sees_what_the_same_camera_placed_by_hand
         lit(&mut world);
         let rig = world.spawn(rig_at(0.0)).id();
         world.spawn((local, ChildOf(rig)));
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let adapter = renderer.gpu().adapter.name.clone();
         let mut previous = None;
         for (frame, x) in [0.0f32, 1.2].into_iter().enumerate() {
@@ -209,7 +208,7 @@ fn world_camera_composes_the_chain_and_a_singular_camera_transform_is_an_error()
         "{reference}"
     );
     for backend in backends() {
-        let error = Renderer::new(gpu(backend))
+        let error = crate::support::strict(gpu(backend))
             .render(&mut world, 8, 8)
             .unwrap_err()
             .to_string();

@@ -23,7 +23,7 @@ fn setup(
 ) -> (ScaleScene, World, Renderer) {
     let scene = ScaleScene::new(entities, fraction);
     let world = scene.world();
-    (scene, world, Renderer::new(gpu(backend)))
+    (scene, world, crate::support::strict(gpu(backend)))
 }
 
 fn frame(renderer: &mut Renderer, world: &mut World, width: u32, height: u32) -> FrameStats {
@@ -135,7 +135,7 @@ fn a_camera_looking_away_draws_nothing_and_clears() {
         let scene = ScaleScene::new(1000, 0.5);
         let mut w = scene.world();
         scene.look_away(&mut w);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let stats = frame(&mut renderer, &mut w, 64, 36);
         assert_eq!(stats.draws, 0, "{}: {stats:?}", backend.name());
         assert_eq!(stats.instances, 0);
@@ -184,7 +184,7 @@ fn culling_keeps_everything_that_shows() {
             w
         };
         let mut probe = make();
-        let mut renderer = Renderer::new(gpu(backends()[0]));
+        let mut renderer = crate::support::strict(gpu(backends()[0]));
         let stats = frame(&mut renderer, &mut probe, 96, 54);
         assert!(
             stats.entities_culled > 300 && stats.entities_visible > 50,
@@ -228,7 +228,7 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
     let scene = ScaleScene::new(10_000, 1.0);
     for backend in backends() {
         let mut batched = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let image = renderer.render(&mut batched, 96, 54).unwrap();
         let stats = Renderer::stats(&batched);
         assert!(stats.transparent_sorted);
@@ -237,9 +237,10 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
         assert_eq!(stats.instances, stats.entities_visible);
 
         let mut single = scene.world();
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         renderer.set_options(RenderOptions {
             batching: false,
+            strict: true,
             ..RenderOptions::default()
         });
         let reference_image = renderer.render(&mut single, 96, 54).unwrap();
@@ -267,7 +268,7 @@ fn ten_thousand_blended_cubes_instanced_equal_one_draw_per_entity() {
     let edges = expected.edge_mask();
     for backend in backends() {
         let mut world = scene.world();
-        let actual = Renderer::new(gpu(backend))
+        let actual = crate::support::strict(gpu(backend))
             .render(&mut world, w, h)
             .unwrap();
         let label = format!("scale-10k-blended-{}", backend.name());
@@ -370,7 +371,7 @@ fn scene_file_primitives_share_one_mesh_and_instance() {
         "10 000 identical cubes, one mesh"
     );
     for backend in backends() {
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let stats = frame(&mut renderer, &mut w, 64, 36);
         assert_eq!(stats.draws, 1, "{}: {stats:?}", backend.name());
         assert_eq!(stats.instances, stats.entities_visible);
@@ -406,7 +407,7 @@ fn a_material_without_specular_uses_a_pipeline_without_the_specular_term() {
             ),
         ] {
             let mut w = crate::support::world(&scene(specular, lighting));
-            let mut renderer = Renderer::new(gpu(backend));
+            let mut renderer = crate::support::strict(gpu(backend));
             frame(&mut renderer, &mut w, 32, 24);
             let keys = Renderer::pipeline_keys(&w);
             assert_eq!(keys.len(), 1);

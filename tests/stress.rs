@@ -68,7 +68,7 @@ fn a_million_triangles_in_one_mesh() {
     check_against_reference_with("million-triangles", || world(scene), 64, 64, 0.7);
     for backend in backends() {
         let mut w = world(scene);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         renderer.render(&mut w, 16, 16).unwrap();
         assert_eq!(Renderer::stats(&w).triangles, 1_000_000);
     }
@@ -166,7 +166,7 @@ fn up_parallel_to_the_view_is_a_clear_error_not_a_nan_matrix() {
         camera.up = glam::Vec3::Y;
     }
     for backend in backends() {
-        match Renderer::new(gpu(backend)).render(&mut w, 16, 16) {
+        match crate::support::strict(gpu(backend)).render(&mut w, 16, 16) {
             Err(RenderError::BadCamera { reason }) => {
                 assert!(reason.contains("parallel"), "{reason}")
             }
@@ -196,7 +196,7 @@ fn jittered_equal_depths_never_reorder_between_frames() {
         ])"#;
     for backend in backends() {
         let mut w = world(scene);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let first = renderer.render(&mut w, 64, 32).unwrap();
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let entities: Vec<Entity> = w
@@ -252,9 +252,10 @@ fn nearer_wins(backend: lucent_render::BackendChoice, gap: f32) -> f64 {
         z = -100.0 + gap
     );
     let mut w = world(&scene);
-    let mut renderer = Renderer::new(gpu(backend));
+    let mut renderer = crate::support::strict(gpu(backend));
     renderer.set_options(lucent_render::RenderOptions {
         opaque_front_to_back: false,
+        strict: true,
         ..Default::default()
     });
     let image = renderer.render(&mut w, 32, 32).unwrap();
@@ -355,7 +356,7 @@ fn a_scene_a_million_units_from_the_origin_looks_like_the_same_scene_at_the_orig
     for backend in backends() {
         let image = |text: &str| {
             let mut w = world(text);
-            let image = Renderer::new(gpu(backend))
+            let image = crate::support::strict(gpu(backend))
                 .render(&mut w, 160, 120)
                 .unwrap();
             assert_eq!(Renderer::non_finite_cpu_values(&w), 0, "{}", backend.name());

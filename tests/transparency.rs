@@ -255,7 +255,7 @@ fn equal_depth_order_is_stable_over_frames_and_reverses_with_the_camera() {
     }
     for backend in backends() {
         let mut w = world(&quads_scene(&equal, "SortedBackToFront"));
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let first = renderer
             .render(&mut w, 32, 32)
             .unwrap_or_else(|e| panic!("{e}"));
@@ -295,7 +295,7 @@ fn equal_depth_order_is_stable_over_frames_and_reverses_with_the_camera() {
     let blue_then_red = blend(blend([0, 0, 0], [0.0, 0.0, 1.0], 0.5), [1.0, 0.0, 0.0], 0.5);
     for backend in backends() {
         let mut w = world(pair);
-        let mut renderer = Renderer::new(gpu(backend));
+        let mut renderer = crate::support::strict(gpu(backend));
         let front = renderer
             .render(&mut w, 32, 32)
             .unwrap_or_else(|e| panic!("{e}"));
@@ -331,7 +331,7 @@ fn moving_one_transparent_entity_re_sorts() {
         quad(0.0, 0.0, (1.0, 0.0, 0.0), Some(0.5)) + &quad(1.0, 0.0, (0.0, 0.0, 1.0), Some(0.5));
     let backend = backends()[0];
     let mut w = world(&quads_scene(&quads, "SortedBackToFront"));
-    let mut renderer = Renderer::new(gpu(backend));
+    let mut renderer = crate::support::strict(gpu(backend));
     renderer
         .render(&mut w, 16, 16)
         .unwrap_or_else(|e| panic!("{e}"));

@@ -125,7 +125,7 @@ pub fn check_against_reference_with(
         });
         let (expected, edges): (&lucent_reference::ReferenceImage, &[bool]) = (expected, edges);
         let mut world = make_world();
-        let actual = Renderer::new(gpu.clone())
+        let actual = crate::support::strict(gpu.clone())
             .render(&mut world, width, height)
             .unwrap_or_else(|e| panic!("{label}: render on {} failed: {e}", gpu.adapter));
         // No NaN or infinity in anything the renderer computed on the CPU.

@@ -5,7 +5,7 @@ pub mod accuracy;
 
 use bevy_ecs::world::World;
 use image::RgbaImage;
-use lucent_render::{BackendChoice, GpuContext, Renderer};
+use lucent_render::{BackendChoice, GpuContext};
 use lucent_scene::SceneFile;
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -38,6 +38,17 @@ pub fn parse_backends(spec: &str) -> Vec<BackendChoice> {
     list
 }
 
+/// A renderer on `gpu` in strict mode (`RenderOptions::strict`): the suite's frames fail
+/// at the first entity they cannot draw, so no test passes by leaving one out.
+pub fn strict(gpu: GpuContext) -> lucent_render::Renderer {
+    let mut renderer = lucent_render::Renderer::new(gpu);
+    renderer.set_options(lucent_render::RenderOptions {
+        strict: true,
+        ..Default::default()
+    });
+    renderer
+}
+
 /// The shared device of `backend`. Panics — never skips — when there is no adapter.
 pub fn gpu(backend: BackendChoice) -> GpuContext {
     static VULKAN: OnceLock<Result<GpuContext, String>> = OnceLock::new();
@@ -68,7 +79,7 @@ pub fn world(ron: &str) -> World {
 pub fn render(backend: BackendChoice, world: &mut World, width: u32, height: u32) -> RgbaImage {
     let gpu = gpu(backend);
     let adapter = gpu.adapter.to_string();
-    let mut renderer = Renderer::new(gpu);
+    let mut renderer = strict(gpu);
     renderer
         .render(world, width, height)
         .unwrap_or_else(|e| panic!("render on {adapter} failed: {e}"))

@@ -343,16 +343,14 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
 
     // Lights in world space (their values are in their entity's frame, SPEC §6); a
     // hidden light does not shine. They follow the scene file's rules, as on the GPU.
-    let points: Vec<_> = placed_lights::<PointLight>(world, PointLight::placed)?;
-    let directionals: Vec<_> = placed_lights::<DirectionalLight>(world, DirectionalLight::placed)?;
-    let spots: Vec<_> = placed_lights::<SpotLight>(world, SpotLight::placed)?;
-    if let Some((entity, reason)) = lucent_scene::invalid_light(
-        points.iter().map(|(e, l, _)| (*e, l)),
-        directionals.iter().map(|(e, l, _)| (*e, l)),
-        spots.iter().map(|(e, l, _)| (*e, l)),
-        world.get_resource::<Ambient>(),
-    ) {
-        return Err(ExtractError::InvalidComponent { entity, reason });
+    let points = placed_lights(world, PointLight::placed, PointLight::validate)?;
+    let directionals = placed_lights(world, DirectionalLight::placed, DirectionalLight::validate)?;
+    let spots = placed_lights(world, SpotLight::placed, SpotLight::validate)?;
+    if let Some(Err(reason)) = world.get_resource::<Ambient>().map(Ambient::validate) {
+        return Err(ExtractError::InvalidComponent {
+            entity: "the Ambient resource".to_owned(),
+            reason,
+        });
     }
     // Placed again in f64 from the f64 frame (the f32 copies above are for the checks).
     let mut lights = Vec::new();
@@ -402,7 +400,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 .get(*handle)
                 .ok_or(ExtractError::MissingMesh(handle.0))?;
             let invalid = |reason| ExtractError::InvalidComponent {
-                entity: format!("{entity}"),
+                entity: label(world, entity),
                 reason,
             };
             transform
@@ -499,10 +497,12 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
 /// light as written, its entity's f64 frame))`, for every visible one.
 type PlacedLight<L> = (bevy_ecs::entity::Entity, L, (L, DMat4));
 
-/// Every visible light of kind `L`, with its frame (see [`PlacedLight`]).
+/// Every visible light of kind `L`, with its frame (see [`PlacedLight`]), each placed
+/// in f32 and checked by `validate` as on the GPU (an error names the entity).
 fn placed_lights<L: bevy_ecs::component::Component + Copy>(
     world: &World,
     place: impl Fn(&L, &lucent_scene::GlobalTransform) -> L,
+    validate: impl Fn(&L) -> Result<(), String>,
 ) -> Result<Vec<PlacedLight<L>>, ExtractError> {
     let Some(mut query) = world.try_query::<(bevy_ecs::entity::Entity, &L)>() else {
         return Ok(Vec::new());
@@ -512,15 +512,21 @@ fn placed_lights<L: bevy_ecs::component::Component + Copy>(
         if !lucent_scene::is_visible(world, entity) {
             continue;
         }
-        let frame =
-            entity_frame(world, entity).map_err(|reason| ExtractError::InvalidComponent {
-                entity: format!("{entity}"),
-                reason,
-            })?;
+        let invalid = |reason| ExtractError::InvalidComponent {
+            entity: label(world, entity),
+            reason,
+        };
+        let frame = entity_frame(world, entity).map_err(invalid)?;
         let checked = place(light, &lucent_scene::GlobalTransform(frame.as_mat4()));
+        validate(&checked).map_err(invalid)?;
         out.push((entity, checked, (*light, frame)));
     }
     Ok(out)
+}
+
+/// How errors name `entity` (by its `Name` when it has one, as on the GPU).
+fn label(world: &World, entity: bevy_ecs::entity::Entity) -> String {
+    lucent_scene::entity_label(entity, world.get::<bevy_ecs::name::Name>(entity))
 }
 
 /// The world matrix of `entity` (identity for its own missing `Transform`), checked

@@ -55,7 +55,7 @@ pub enum RenderError {
     /// An entity's mesh handle is not in the `Meshes` store.
     #[error("entity {entity} refers to mesh {mesh}, which is not in the mesh store")]
     MissingMesh {
-        /// The entity, as bevy_ecs prints it.
+        /// The entity, by its `Name` when it has one (`lucent_scene::entity_label`).
         entity: String,
         /// The unknown handle.
         mesh: u32,
@@ -63,7 +63,7 @@ pub enum RenderError {
     /// An entity's material names a texture that is not in the `Textures` store.
     #[error("entity {entity} uses texture {texture}, which is not in the texture store")]
     MissingTexture {
-        /// The entity, as bevy_ecs prints it.
+        /// The entity, by its `Name` when it has one (`lucent_scene::entity_label`).
         entity: String,
         /// The unknown handle.
         texture: u32,
@@ -73,7 +73,7 @@ pub enum RenderError {
         "entity {entity} has a diffuse texture but its mesh `{mesh}` has no texture coordinates"
     )]
     MissingUvs {
-        /// The entity, as bevy_ecs prints it.
+        /// The entity, by its `Name` when it has one (`lucent_scene::entity_label`).
         entity: String,
         /// The mesh's name.
         mesh: String,
@@ -82,7 +82,7 @@ pub enum RenderError {
     /// second set or without tangents.
     #[error("entity {entity}: its material needs {what}, which its mesh `{mesh}` lacks")]
     MissingAttribute {
-        /// The entity, as bevy_ecs prints it.
+        /// The entity, by its `Name` when it has one (`lucent_scene::entity_label`).
         entity: String,
         /// The mesh's name.
         mesh: String,
@@ -92,7 +92,8 @@ pub enum RenderError {
     /// A component or resource made through the API breaks its `validate` rule.
     #[error("entity {entity}: {reason}")]
     InvalidComponent {
-        /// The entity, as bevy_ecs prints it (or the resource's name).
+        /// The entity, by its `Name` when it has one (`lucent_scene::entity_label`), or
+        /// the resource's name.
         entity: String,
         /// The rule it breaks.
         reason: String,
@@ -110,4 +111,27 @@ pub(crate) fn missing(what: &str) -> RenderError {
     RenderError::Validation(format!(
         "internal: {what} is missing; the render graph ran out of order"
     ))
+}
+
+impl RenderError {
+    /// What is wrong with the entity an entity error names, without naming it (the
+    /// reason of a `FrameStats::skipped` entry); the whole message for other errors.
+    pub(crate) fn reason(&self) -> String {
+        match self {
+            RenderError::InvalidComponent { reason, .. } => reason.clone(),
+            RenderError::MissingMesh { mesh, .. } => {
+                format!("mesh {mesh} is not in the mesh store")
+            }
+            RenderError::MissingTexture { texture, .. } => {
+                format!("texture {texture} is not in the texture store")
+            }
+            RenderError::MissingUvs { mesh, .. } => {
+                format!("its material is textured but its mesh `{mesh}` has no texture coordinates")
+            }
+            RenderError::MissingAttribute { mesh, what, .. } => {
+                format!("its material needs {what}, which its mesh `{mesh}` lacks")
+            }
+            other => other.to_string(),
+        }
+    }
 }

@@ -50,7 +50,7 @@ pub use options::RenderOptions;
 pub use pipeline::{Alpha, DrawVariant, Faces, LightKinds, PipelineCache, PipelineKey};
 pub use queue::frustum::Frustum;
 pub use queue::sort;
-pub use stats::{FrameStats, MemoryStats, Timings};
+pub use stats::{FrameStats, MemoryStats, Skipped, Timings};
 
 /// The resources of a rendered world that systems of your own (see
 /// [`Renderer::attach`]) may read: the device, the frame's size, its first error and
@@ -384,6 +384,7 @@ impl Renderer {
         world.insert_resource(TransparentPhase::default());
         world.insert_resource(FrameEncoder::default());
         world.insert_resource(FrameStats::default());
+        world.insert_resource(stats::Reported::default());
         world.insert_resource(FrameCount::default());
         match gpu::timing::GpuTimer::new(&self.gpu.device, &self.gpu.queue) {
             Some(timer) => world.insert_resource(timer),

@@ -14,6 +14,12 @@ pub struct RenderOptions {
     /// `false` keeps them in a fixed order (fewer draw-list uploads while the camera
     /// moves, more overdraw).
     pub opaque_front_to_back: bool,
+    /// Fail the frame at the first entity that cannot be drawn (a non-finite transform,
+    /// a bad material, an unknown mesh or texture, an invalid light), naming it — for
+    /// tests and CI. Off by default: such an entity is left out, listed in
+    /// `FrameStats::skipped` and printed once on stderr, and the rest is drawn, so one
+    /// NaN from gameplay code does not end a game.
+    pub strict: bool,
 }
 
 impl Default for RenderOptions {
@@ -21,6 +27,7 @@ impl Default for RenderOptions {
         Self {
             batching: true,
             opaque_front_to_back: true,
+            strict: false,
         }
     }
 }

@@ -123,4 +123,49 @@ pub struct FrameStats {
     pub lights: usize,
     /// Mesh vertex streams uploaded this frame.
     pub mesh_uploads: usize,
+    /// Entities (and the Ambient resource) left out of this frame because a component
+    /// breaks its rule — a non-finite transform, a bad material, an unknown mesh or
+    /// texture, an invalid light — each with the reason; the rest of the frame is drawn.
+    /// Listed every frame until fixed (printed once on stderr). Empty under
+    /// [`crate::RenderOptions::strict`], where the first such problem fails the frame.
+    pub skipped: Vec<Skipped>,
+}
+
+/// One entity a frame left out (see [`FrameStats::skipped`]).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Skipped {
+    /// The entity, by its `Name` when it has one (`` `ball` (9v0) ``), else as bevy_ecs
+    /// prints it; or "the Ambient resource".
+    pub entity: String,
+    /// What is wrong with it.
+    pub reason: String,
+}
+
+/// The problems already printed on stderr, so each is printed once (again only after
+/// it was fixed and came back, or changed).
+#[derive(Resource, Default)]
+pub(crate) struct Reported(std::collections::HashMap<String, String>);
+
+impl Reported {
+    /// Leaves `who` out of this frame for `reason`: listed in `stats`, printed once.
+    pub fn skip(&mut self, stats: &mut FrameStats, who: String, reason: String) {
+        if self.0.get(&who) != Some(&reason) {
+            eprintln!("lucent: not drawing {who}: {reason} (drawing the rest)");
+            self.0.insert(who.clone(), reason.clone());
+        }
+        stats.skipped.push(Skipped {
+            entity: who,
+            reason,
+        });
+    }
+
+    /// `who` is drawn again: a later problem is printed anew.
+    pub fn fixed(&mut self, who: &str) {
+        self.0.remove(who);
+    }
+
+    /// Whether nothing is being reported (so nothing can be fixed).
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
 }

@@ -36,6 +36,7 @@ mod hierarchy;
 mod light;
 mod material;
 mod mesh;
+mod names;
 mod placement;
 pub mod primitives;
 mod raycast;
@@ -60,11 +61,10 @@ pub use deform::{
 pub use hierarchy::{
     GlobalTransform, MAX_DEPTH, SceneKeptCurrent, compose_world_matrix, propagate_transforms,
 };
-pub use light::{
-    Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight, invalid_light,
-};
+pub use light::{Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight};
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
 pub use mesh::{Mesh, MeshError, MeshHandle, Meshes};
+pub use names::entity_label;
 pub use placement::{BAD_CAMERA_TRANSFORM, world_camera};
 pub use raycast::{RayCast, RayCastSettings, RayHit, ray_cast};
 pub use scene_file::{ModelImporter, ModelPose, SceneError, SceneFile, SceneModel};

@@ -1,6 +1,6 @@
 //! Light sources and the scene-wide light and background resources.
 
-use bevy_ecs::{component::Component, entity::Entity, resource::Resource};
+use bevy_ecs::{component::Component, resource::Resource};
 use glam::{Vec3, Vec4};
 
 /// OpenGL's distance attenuation `att = 1 / (k_c + k_l·d + k_q·d²)` (SPEC §2), times
@@ -228,33 +228,4 @@ impl Ambient {
     pub fn validate(&self) -> Result<(), String> {
         intensity_ok(self.0).map_err(|e| e.replace("light intensity", "ambient intensity"))
     }
-}
-
-/// The first light or ambient value that breaks its `validate` rule, as
-/// `(who, reason)` — `who` is the entity as bevy_ecs prints it, or "the Ambient
-/// resource". Both renderers call it every frame, so lights made through the API follow
-/// the scene file's rules and no NaN reaches a pixel.
-pub fn invalid_light<'a>(
-    points: impl IntoIterator<Item = (Entity, &'a PointLight)>,
-    directionals: impl IntoIterator<Item = (Entity, &'a DirectionalLight)>,
-    spots: impl IntoIterator<Item = (Entity, &'a SpotLight)>,
-    ambient: Option<&Ambient>,
-) -> Option<(String, String)> {
-    let named = |entity: Entity, result: Result<(), String>| {
-        result.err().map(|reason| (format!("{entity}"), reason))
-    };
-    points
-        .into_iter()
-        .find_map(|(e, l)| named(e, l.validate()))
-        .or_else(|| {
-            directionals
-                .into_iter()
-                .find_map(|(e, l)| named(e, l.validate()))
-        })
-        .or_else(|| spots.into_iter().find_map(|(e, l)| named(e, l.validate())))
-        .or_else(|| {
-            ambient
-                .and_then(|a| a.validate().err())
-                .map(|reason| ("the Ambient resource".to_owned(), reason))
-        })
 }

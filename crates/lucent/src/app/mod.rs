@@ -107,6 +107,7 @@ pub struct App {
     vsync: bool,
     backend: BackendChoice,
     renderer: Option<Renderer>,
+    render_options: lucent_render::RenderOptions,
     close_on_escape: bool,
     frame_limit: Option<u64>,
     frame_time: Option<f32>,
@@ -169,6 +170,7 @@ impl App {
             frame_time: None,
             screenshot: None,
             wants_screenshot: false,
+            render_options: lucent_render::RenderOptions::default(),
         }
     }
 
@@ -242,6 +244,17 @@ impl App {
     /// time, frame rate); default off.
     pub fn set_title_statistics(&mut self, on: bool) -> &mut Self {
         self.title_statistics = on;
+        self
+    }
+
+    /// How frames are drawn (default [`lucent_render::RenderOptions::default`]: an
+    /// entity that cannot be drawn is left out and reported, the game goes on); set
+    /// `strict` in tests to fail on the first such entity instead.
+    pub fn set_render_options(&mut self, options: lucent_render::RenderOptions) -> &mut Self {
+        self.render_options = options;
+        if let Some(renderer) = &mut self.renderer {
+            renderer.set_options(options);
+        }
         self
     }
 
@@ -366,7 +379,9 @@ impl App {
     /// The renderer, opened on first use.
     pub fn renderer(&mut self) -> Result<&mut Renderer, AppError> {
         if self.renderer.is_none() {
-            self.renderer = Some(Renderer::new(GpuContext::new(self.backend)?));
+            let mut renderer = Renderer::new(GpuContext::new(self.backend)?);
+            renderer.set_options(self.render_options);
+            self.renderer = Some(renderer);
         }
         self.renderer
             .as_mut()

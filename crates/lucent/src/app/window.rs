@@ -126,7 +126,9 @@ impl Runner {
                 count: None,
             }],
         });
-        self.app.renderer = Some(Renderer::new(gpu));
+        let mut renderer = Renderer::new(gpu);
+        renderer.set_options(self.app.render_options);
+        self.app.renderer = Some(renderer);
         self.presenter = Some(Presenter {
             window,
             surface,

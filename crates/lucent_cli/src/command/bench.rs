@@ -255,6 +255,7 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
             renderer.set_options(lucent::render::RenderOptions {
                 batching: !args.no_batching,
                 opaque_front_to_back: !args.no_front_to_back,
+                strict: true,
             });
             let result = measure(&mut renderer, &scene, width, height, warmup, frames, || {
                 bar.inc(1)

@@ -225,7 +225,12 @@ pub(crate) fn run(args: RenderArgs) -> Result<(), Failure> {
             };
             let gpu = GpuContext::new(choice)?;
             let adapter = gpu.adapter.to_string();
+            // A render job fails on an entity it cannot draw rather than leave it out.
             let mut renderer = Renderer::new(gpu);
+            renderer.set_options(lucent::render::RenderOptions {
+                strict: true,
+                ..Default::default()
+            });
             let mut world = world;
             let mut lines = String::new();
             let start = Instant::now();

@@ -18,11 +18,12 @@ use crate::gpu::array::GpuArray;
 use crate::gpu::data::{InstanceData, MaterialData};
 use crate::pipeline::{Alpha, Faces, LightKinds, PipelineKey};
 use bevy_ecs::entity::EntityHashMap;
+use bevy_ecs::name::Name;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use lucent_scene::{
     Aabb, GlobalTransform, InheritedVisibility, Material, MeshHandle, Meshes, MorphWeights,
-    SkinPose, SkinnedMesh, Transform, WorldBounds,
+    SkinPose, SkinnedMesh, Textures, Transform, WorldBounds,
 };
 use rustc_hash::FxHashMap as HashMap;
 
@@ -378,12 +379,18 @@ pub(crate) struct Removals<'w, 's> {
 /// Brings the instance store up to date with the entities added, changed or removed
 /// since the last frame; every other entity costs nothing here.
 ///
-/// An entity that cannot be drawn (its mesh is not in the store, or its transform or
-/// material fails `validate`) fails the frame with an error naming it, every frame
-/// until it is fixed; the other entities are still brought up to date.
-#[allow(clippy::type_complexity)]
+/// An entity that cannot be drawn (its mesh or a texture is not in the store, its mesh
+/// lacks what its material reads, or its transform or material fails `validate`) is
+/// left out and listed in `FrameStats::skipped` (printed once on stderr), by `Name`
+/// when it has one, every frame until it is fixed; under `RenderOptions::strict` it
+/// fails the frame instead. The other entities are brought up to date either way.
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub(crate) fn sync_instances(
     meshes: Option<Res<Meshes>>,
+    textures: Option<Res<Textures>>,
+    options: Option<Res<crate::RenderOptions>>,
+    mut stats: ResMut<crate::stats::FrameStats>,
+    mut reported: ResMut<crate::stats::Reported>,
     drawables: Query<(
         Entity,
         &MeshHandle,
@@ -396,6 +403,7 @@ pub(crate) fn sync_instances(
             Option<&SkinPose>,
             Option<&MorphWeights>,
             Option<&InheritedVisibility>,
+            Option<&Name>,
         ),
     )>,
     changed: Query<
@@ -435,6 +443,7 @@ pub(crate) fn sync_instances(
     let mut pending = std::mem::take(&mut instances.invalid);
     pending.extend(removals.skins.read().chain(removals.weights.read()));
     let mut first_error = None;
+    let strict = options.is_some_and(|o| o.strict);
     for entity in changed.iter().chain(pending) {
         let Ok((
             entity,
@@ -443,11 +452,12 @@ pub(crate) fn sync_instances(
             global,
             material,
             bounds,
-            (skin, pose, weights, visibility),
+            (skin, pose, weights, visibility, name),
         )) = drawables.get(entity)
         else {
             continue;
         };
+        let label = || lucent_scene::entity_label(entity, name);
         // Hidden: out of the store (not drawn, sorted or uploaded) until shown again.
         if visibility.is_some_and(|v| !v.0) {
             instances.remove(entity);
@@ -457,9 +467,10 @@ pub(crate) fn sync_instances(
         let pose = pose.filter(|_| skin.is_some());
         let data = meshes.as_deref().and_then(|m| m.get(mesh));
         let problem = why_not_drawable(
-            entity,
+            label,
             mesh,
             data,
+            textures.as_deref(),
             transform,
             global,
             material,
@@ -471,11 +482,18 @@ pub(crate) fn sync_instances(
             if !instances.invalid.contains(&entity) {
                 instances.invalid.push(entity);
             }
-            if let Some(problem) = problem {
-                first_error.get_or_insert(problem);
+            match problem {
+                Some(problem) if strict => {
+                    first_error.get_or_insert(problem);
+                }
+                Some(problem) => reported.skip(&mut stats, label(), problem.reason()),
+                None => {}
             }
             continue;
         };
+        if !reported.is_empty() {
+            reported.fixed(&label());
+        }
         let deform = (skin, pose, weights);
         let (record, pose_data) = record_of(entity, mesh, data, global, material, bounds, deform);
         instances.upsert(record, global, material, pose_data);
@@ -491,12 +509,15 @@ type Deform<'a> = (
     Option<&'a MorphWeights>,
 );
 
-/// Why an entity cannot be drawn this frame (an unknown mesh, an invalid component or
-/// deformation), or `None` when it can.
+/// Why an entity cannot be drawn this frame (an unknown mesh or texture, a mesh lacking
+/// what its textures read, an invalid component or deformation), or `None` when it can.
+/// `label` names the entity.
+#[allow(clippy::too_many_arguments)]
 fn why_not_drawable(
-    entity: Entity,
+    label: impl Fn() -> String,
     mesh: MeshHandle,
     data: Option<&lucent_scene::Mesh>,
+    textures: Option<&Textures>,
     transform: &Transform,
     global: &GlobalTransform,
     material: &Material,
@@ -504,11 +525,11 @@ fn why_not_drawable(
 ) -> Option<RenderError> {
     let Some(data) = data else {
         return Some(RenderError::MissingMesh {
-            entity: format!("{entity}"),
+            entity: label(),
             mesh: mesh.0,
         });
     };
-    transform
+    let invalid = transform
         .validate()
         .and_then(|()| global.validate())
         .and_then(|()| material.validate())
@@ -518,8 +539,49 @@ fn why_not_drawable(
         })
         .err()
         .map(|reason| RenderError::InvalidComponent {
-            entity: format!("{entity}"),
+            entity: label(),
             reason,
+        });
+    invalid.or_else(|| missing_for_textures(label, data, textures, material))
+}
+
+/// What `material`'s textures need that the mesh or the texture store lacks.
+fn missing_for_textures(
+    label: impl Fn() -> String,
+    data: &lucent_scene::Mesh,
+    textures: Option<&Textures>,
+    material: &Material,
+) -> Option<RenderError> {
+    let set = super::textures::TextureSet::of(material);
+    if set == super::textures::TextureSet::default() {
+        return None;
+    }
+    let [set0, set1] = material.uv_sets_read();
+    if set0 && data.uvs().is_none() {
+        return Some(RenderError::MissingUvs {
+            entity: label(),
+            mesh: data.name().to_owned(),
+        });
+    }
+    let lacks = if set1 && data.uvs1().is_none() {
+        Some("texture coordinate set 1")
+    } else if set.normal.is_some() && data.tangents().is_none() {
+        Some("tangents")
+    } else {
+        None
+    };
+    if let Some(what) = lacks {
+        return Some(RenderError::MissingAttribute {
+            entity: label(),
+            mesh: data.name().to_owned(),
+            what,
+        });
+    }
+    set.handles()
+        .find(|&h| textures.and_then(|t| t.get(h)).is_none())
+        .map(|h| RenderError::MissingTexture {
+            entity: label(),
+            texture: h.0,
         })
 }
 

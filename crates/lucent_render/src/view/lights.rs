@@ -7,33 +7,71 @@ use crate::error::{RenderError, missing};
 use crate::gpu::RenderDevice;
 use crate::gpu::data::{FrameUniform, LightUniform};
 use crate::pipeline::{LightKinds, Pipelines};
-use crate::stats::FrameStats;
+use crate::stats::{FrameStats, Reported};
+use bevy_ecs::name::Name;
 use bevy_ecs::prelude::*;
 use lucent_scene::{
     Ambient, DirectionalLight, GlobalTransform, InheritedVisibility, PointLight, SpotLight,
 };
 
-/// A light component with the entity's placement and computed visibility.
+/// A light component with the entity's placement, computed visibility and name.
 type Placed<'a, L> = (
     Entity,
     &'a L,
     Option<&'a GlobalTransform>,
     Option<&'a InheritedVisibility>,
+    Option<&'a Name>,
 );
 
 /// The visible lights of a query in world space (SPEC §6: their values are in their
-/// entity's frame; a `Hidden` light does not shine).
+/// entity's frame; a `Hidden` light does not shine) that pass `validate`. One that
+/// fails it fails the frame under `strict`; otherwise it is left out and reported.
 fn placed<L: Component>(
     query: &Query<Placed<L>>,
     place: impl Fn(&L, &GlobalTransform) -> L,
-) -> Vec<(Entity, L)> {
-    query
-        .iter()
-        .filter(|(_, _, _, visible)| visible.is_none_or(|v| v.0))
-        .map(|(entity, light, frame, _)| {
-            (entity, place(light, &frame.copied().unwrap_or_default()))
-        })
-        .collect()
+    validate: impl Fn(&L) -> Result<(), String>,
+    checks: &mut Checks,
+) -> Result<Vec<L>, RenderError> {
+    let mut out = Vec::new();
+    for (entity, light, frame, visible, name) in query {
+        if visible.is_some_and(|v| !v.0) {
+            continue;
+        }
+        let light = place(light, &frame.copied().unwrap_or_default());
+        match validate(&light) {
+            Ok(()) => {
+                if !checks.reported.is_empty() {
+                    checks
+                        .reported
+                        .fixed(&lucent_scene::entity_label(entity, name));
+                }
+                out.push(light)
+            }
+            Err(reason) => checks.problem(lucent_scene::entity_label(entity, name), reason)?,
+        }
+    }
+    Ok(out)
+}
+
+/// How this frame treats lights (and the ambient value) that break their rules.
+struct Checks<'a> {
+    strict: bool,
+    reported: &'a mut Reported,
+    stats: &'a mut FrameStats,
+}
+
+impl Checks<'_> {
+    /// `who` breaks its rule: the frame's error under `strict`, else left out.
+    fn problem(&mut self, who: String, reason: String) -> Result<(), RenderError> {
+        if self.strict {
+            return Err(RenderError::InvalidComponent {
+                entity: who,
+                reason,
+            });
+        }
+        self.reported.skip(self.stats, who, reason);
+        Ok(())
+    }
 }
 
 /// Which light kinds this frame has (a pipeline-key axis), set by `prepare_lights`.
@@ -74,6 +112,8 @@ pub(crate) fn prepare_lights(
     pipelines: Res<Pipelines>,
     view: Res<PreparedView>,
     ambient: Option<Res<Ambient>>,
+    options: Option<Res<crate::RenderOptions>>,
+    mut reported: ResMut<Reported>,
     points: Query<Placed<PointLight>>,
     directionals: Query<Placed<DirectionalLight>>,
     spots: Query<Placed<SpotLight>>,
@@ -85,30 +125,42 @@ pub(crate) fn prepare_lights(
     let gpu = &device.0;
     // One buffer, grouped by kind: points, then directionals, then spots.
     let eye = view.position;
-    let points = placed(&points, PointLight::placed);
-    let directionals = placed(&directionals, DirectionalLight::placed);
-    let spots = placed(&spots, SpotLight::placed);
     // Lights made through the API follow the scene file's rules (no NaN reaches a pixel).
-    if let Some((entity, reason)) = lucent_scene::invalid_light(
-        points.iter().map(|(e, l)| (*e, l)),
-        directionals.iter().map(|(e, l)| (*e, l)),
-        spots.iter().map(|(e, l)| (*e, l)),
-        ambient.as_deref(),
-    ) {
-        return Err(RenderError::InvalidComponent { entity, reason });
-    }
-    let mut lights: Vec<LightUniform> = points
-        .iter()
-        .map(|(_, l)| LightUniform::point(l, eye))
-        .collect();
+    let mut checks = Checks {
+        strict: options.is_some_and(|o| o.strict),
+        reported: &mut reported,
+        stats: &mut stats,
+    };
+    let points = placed(
+        &points,
+        PointLight::placed,
+        PointLight::validate,
+        &mut checks,
+    )?;
+    let directionals = placed(
+        &directionals,
+        DirectionalLight::placed,
+        DirectionalLight::validate,
+        &mut checks,
+    )?;
+    let spots = placed(&spots, SpotLight::placed, SpotLight::validate, &mut checks)?;
+    let ambient = match ambient.as_deref().map(|a| (a.0, a.validate())) {
+        Some((value, Ok(()))) => {
+            checks.reported.fixed("the Ambient resource");
+            value
+        }
+        Some((_, Err(reason))) => {
+            checks.problem("the Ambient resource".to_owned(), reason)?;
+            glam::Vec3::ZERO
+        }
+        None => glam::Vec3::ZERO,
+    };
+    let mut lights: Vec<LightUniform> =
+        points.iter().map(|l| LightUniform::point(l, eye)).collect();
     let point_count = lights.len() as u32;
-    lights.extend(
-        directionals
-            .iter()
-            .map(|(_, l)| LightUniform::directional(l)),
-    );
+    lights.extend(directionals.iter().map(LightUniform::directional));
     let directional_count = lights.len() as u32 - point_count;
-    lights.extend(spots.iter().map(|(_, l)| LightUniform::spot(l, eye)));
+    lights.extend(spots.iter().map(|l| LightUniform::spot(l, eye)));
     let spot_count = lights.len() as u32 - point_count - directional_count;
     kinds.0 = LightKinds {
         point: point_count > 0,
@@ -116,7 +168,6 @@ pub(crate) fn prepare_lights(
         spot: spot_count > 0,
     };
     stats.lights = lights.len();
-    let ambient = ambient.map(|a| a.0).unwrap_or_default();
     let frame = FrameUniform::new(&view, ambient, [point_count, directional_count, spot_count]);
 
     let bindings = &mut *bindings;
