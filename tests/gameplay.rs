@@ -270,3 +270,43 @@ fn churn_without_a_camera_move_culls_and_draws_as_a_fresh_renderer_does() {
         }
     }
 }
+
+#[test]
+fn a_gltf_level_loaded_and_unloaded_a_hundred_times_leaves_the_stores_and_gpu_flat() {
+    // Each round imports BoxTextured afresh (a new model: its mesh and texture are added
+    // again), spawns it, draws a frame, despawns it and removes the unused assets.
+    use lucent_scene::{Meshes, Textures};
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/gltf-samples/BoxTextured.gltf");
+    for backend in backends() {
+        let mut world = World::new();
+        world.spawn(Camera {
+            position: Vec3::new(1.5, 1.5, 3.0),
+            ..Camera::default()
+        });
+        let mut renderer = crate::support::strict(crate::support::gpu(backend));
+        let mut after = Vec::new();
+        for _ in 0..100 {
+            let model =
+                lucent::gltf::Model::load(&path, &lucent::gltf::ImportOptions::default()).unwrap();
+            let level = model.spawn(&mut world, None).root;
+            renderer.render(&mut world, 32, 32).unwrap();
+            let loaded = lucent_render::Renderer::asset_memory(&world);
+            assert_eq!((loaded.meshes, loaded.textures), (1, 1), "{loaded:?}");
+            world.entity_mut(level).despawn();
+            let removed = lucent_scene::remove_unused_assets(&mut world);
+            assert_eq!((removed.meshes, removed.textures), (1, 1));
+            renderer.render(&mut world, 32, 32).unwrap();
+            after.push((
+                world.resource::<Meshes>().len(),
+                world.resource::<Textures>().len(),
+                world.iter_entities().count(),
+                lucent_render::Renderer::asset_memory(&world),
+            ));
+        }
+        // Unloaded, nothing of the level is left: not in the stores, not on the GPU.
+        assert!(after.iter().all(|a| *a == after[0]), "{:?}", after.last());
+        assert_eq!(after[0].3, lucent_render::AssetMemory::default());
+        assert_eq!((after[0].0, after[0].1), (0, 0));
+    }
+}

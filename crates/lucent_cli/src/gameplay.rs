@@ -286,3 +286,62 @@ fn churn_once(
         .collect();
     queue.extend(world.spawn_batch(batch));
 }
+
+/// Resident memory of this process, bytes (Linux `/proc/self/statm`; `None` elsewhere).
+pub fn resident_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
+
+/// What reloading a file many times leaves behind.
+#[derive(Clone, Debug)]
+pub struct ReloadResult {
+    /// After which reload each sample was taken.
+    pub after: Vec<u32>,
+    /// Resident memory then, MiB.
+    pub rss_mib: Vec<f64>,
+    /// The renderer's GPU copies of meshes and textures then, bytes.
+    pub gpu_asset_bytes: Vec<u64>,
+    /// Meshes and textures in the stores then.
+    pub stored: Vec<(usize, usize)>,
+}
+
+/// Reloads `path` `reloads` times in `lucent view`'s way (despawn, load, remove the
+/// unused assets), drawing a 64×48 frame after each, and samples memory after the
+/// 1st, 10th, 100th, 1000th and last reload.
+pub fn measure_reloads(
+    renderer: &mut Renderer,
+    path: &std::path::Path,
+    reloads: u32,
+) -> Result<ReloadResult, String> {
+    let mut app = crate::viewer::viewer(path)?;
+    let mut result = ReloadResult {
+        after: Vec::new(),
+        rss_mib: Vec::new(),
+        gpu_asset_bytes: Vec::new(),
+        stored: Vec::new(),
+    };
+    for reload in 1..=reloads {
+        crate::viewer::reload(app.world_mut(), path)?;
+        let world = app.world_mut();
+        renderer
+            .render_frame(world, 64, 48)
+            .map_err(|e| e.to_string())?;
+        if reload == 1 || reload == reloads || [10, 100, 1000].contains(&reload) {
+            let assets = Renderer::asset_memory(world);
+            result.after.push(reload);
+            result
+                .rss_mib
+                .push(resident_bytes().unwrap_or(0) as f64 / (1 << 20) as f64);
+            result
+                .gpu_asset_bytes
+                .push(assets.mesh_bytes + assets.texture_bytes);
+            result.stored.push((
+                world.resource::<lucent::scene::Meshes>().len(),
+                world.resource::<lucent::scene::Textures>().len(),
+            ));
+        }
+    }
+    Ok(result)
+}

@@ -92,10 +92,12 @@ fn spawn(loaded: Loaded, path: &Path, world: &mut World) -> Result<(), String> {
 struct SceneEntities(Vec<Entity>);
 
 /// Replaces the entities loaded from the file with those of `path`, keeping the
-/// world's resources and the orbit camera's view. Each load adds its meshes and
-/// textures to the stores (which have no removal), so a long editing session grows
-/// them; resources a file sets (ambient, clear colour) keep the last value set.
-fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
+/// world's resources and the orbit camera's view, and removes the meshes and textures
+/// no entity uses any more (`lucent_scene::remove_unused_assets`; the renderer frees
+/// their GPU copies at the next frame), so a long editing session keeps its memory
+/// flat. Resources a file sets (ambient, clear colour) keep the last value set. A file
+/// that fails to load changes nothing.
+pub fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
     // Read first, so a bad file changes nothing.
     let loaded = read(path)?;
     // Commands queued by earlier spawns (hooks) apply first.
@@ -150,6 +152,7 @@ fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
         spawned.push(app_world.spawn((camera, orbit)).id());
     }
     app_world.insert_resource(SceneEntities(spawned));
+    lucent::scene::remove_unused_assets(app_world);
     Ok(())
 }
 

@@ -61,6 +61,7 @@ impl Model {
     pub fn spawn(&self, world: &mut World, parent: Option<Entity>) -> Spawned {
         world.get_resource_or_insert_with(Meshes::default);
         world.get_resource_or_insert_with(Textures::default);
+        world.get_resource_or_insert_with(ModelHandles::default);
         // Meshes and textures this model already added to this world are reused, so
         // placing a model many times stores (and uploads, and instances) them once.
         let (mut mesh_handles, mut texture_handles) = world
@@ -72,6 +73,20 @@ impl Model {
                     vec![None; self.textures.len()],
                 )
             });
+        // Handles removed from the stores since (`lucent_scene::remove_unused_assets`)
+        // are added again; handles are never reused, so a live one is still ours.
+        let meshes = world.resource::<Meshes>();
+        for handle in &mut mesh_handles {
+            if handle.is_some_and(|h| meshes.get(h).is_none()) {
+                *handle = None;
+            }
+        }
+        let textures = world.resource::<Textures>();
+        for handle in &mut texture_handles {
+            if handle.is_some_and(|h| textures.get(h).is_none()) {
+                *handle = None;
+            }
+        }
         let mut root = world.spawn((Transform::IDENTITY, Name::new(self.name.clone())));
         if let Some(parent) = parent {
             root.insert(ChildOf(parent));
@@ -113,10 +128,18 @@ impl Model {
             }
         }
         self.bind_skins(world, skinned, &node_entities);
-        world
-            .get_resource_or_insert_with(ModelHandles::default)
-            .0
-            .insert(self.id, (mesh_handles, texture_handles));
+        world.resource_scope(
+            |world, mut cache: bevy_ecs::change_detection::Mut<ModelHandles>| {
+                // Forget models none of whose meshes or textures are stored any more (a
+                // reloaded file is a new model): the cache stays as small as the stores.
+                let (meshes, textures) = (world.resource::<Meshes>(), world.resource::<Textures>());
+                cache.0.retain(|_, (m, t)| {
+                    m.iter().flatten().any(|&h| meshes.get(h).is_some())
+                        || t.iter().flatten().any(|&h| textures.get(h).is_some())
+                });
+                cache.0.insert(self.id, (mesh_handles, texture_handles));
+            },
+        );
         let spawned = Spawned {
             root,
             entities,

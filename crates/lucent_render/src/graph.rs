@@ -100,6 +100,11 @@ pub fn build_schedule() -> Schedule {
                 lap("update_world_bounds"),
             )
                 .chain(),
+            (
+                crate::assets::release_removed_assets.run_if(frame_ok),
+                lap("release_removed_assets"),
+            )
+                .chain(),
             timed!(sync_instances),
             timed!(prepare_view),
             timed!(prepare_target),

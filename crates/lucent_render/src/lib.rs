@@ -50,7 +50,7 @@ pub use options::RenderOptions;
 pub use pipeline::{Alpha, DrawVariant, Faces, LightKinds, PipelineCache, PipelineKey};
 pub use queue::frustum::Frustum;
 pub use queue::sort;
-pub use stats::{FrameStats, MemoryStats, Skipped, Timings};
+pub use stats::{AssetMemory, FrameStats, MemoryStats, Skipped, Timings};
 
 /// The resources of a rendered world that systems of your own (see
 /// [`Renderer::attach`]) may read: the device, the frame's size, its first error and
@@ -327,6 +327,23 @@ impl Renderer {
         count
     }
 
+    /// The GPU copies of `world`'s meshes and textures: freed a frame after the meshes
+    /// and textures are removed from their stores (`lucent_scene::remove_unused_assets`).
+    pub fn asset_memory(world: &World) -> AssetMemory {
+        let (meshes, mesh_bytes) = world
+            .get_resource::<MeshBuffers>()
+            .map_or((0, 0), |m| m.0.memory());
+        let (textures, texture_bytes) = world
+            .get_resource::<TextureBindings>()
+            .map_or((0, 0), |t| t.0.memory());
+        AssetMemory {
+            meshes,
+            mesh_bytes,
+            textures,
+            texture_bytes,
+        }
+    }
+
     /// Memory held for `world`'s entities (instance store, transparent order, draw list).
     pub fn memory(world: &World) -> MemoryStats {
         let Some(instances) = world.get_resource::<Instances>() else {
@@ -368,6 +385,7 @@ impl Renderer {
         );
         world.insert_resource(Pipelines(pipelines));
         world.insert_resource(MeshBuffers::default());
+        world.insert_resource(assets::SeenRemovals::default());
         world.insert_resource(TextureBindings(textures));
         world.insert_resource(Target::default());
         world.insert_resource(PreparedView::default());

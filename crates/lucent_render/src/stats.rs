@@ -66,6 +66,20 @@ impl MemoryStats {
     }
 }
 
+/// The GPU copies of a world's meshes and textures (see [`crate::Renderer::asset_memory`]):
+/// what unloading assets must bring back down.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct AssetMemory {
+    /// Meshes with a stream on the GPU.
+    pub meshes: usize,
+    /// Bytes of their vertex, index and deformation buffers.
+    pub mesh_bytes: u64,
+    /// Textures on the GPU.
+    pub textures: usize,
+    /// Bytes of their texels, every mipmap level.
+    pub texture_bytes: u64,
+}
+
 /// What the last frame did, filled by the render systems every frame. The field names
 /// are also the JSON keys of `lucent render --stats`.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Serialize)]

@@ -29,6 +29,7 @@
 
 mod aabb;
 pub mod animation;
+mod assets;
 mod bounds;
 mod camera;
 pub mod deform;
@@ -50,6 +51,7 @@ mod visibility;
 
 pub use aabb::{Aabb, Ray};
 pub use animation::{AnimationClip, AnimationPlayer, animate, pose_world};
+pub use assets::{AssetError, RemovedAssets, remove_mesh, remove_texture, remove_unused_assets};
 /// bevy_ecs's parent–child relationship, re-exported: [`ChildOf`] on the child,
 /// [`Children`] maintained on the parent.
 pub use bevy_ecs::hierarchy::{ChildOf, Children};

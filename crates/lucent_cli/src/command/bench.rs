@@ -42,6 +42,13 @@ pub(crate) struct GameplayArgs {
     /// Rays cast per scene [default: 20 000, 2 000 with --quick]; 0 skips the ray casts.
     #[arg(long)]
     rays: Option<u32>,
+    /// Also reload this scene file or glTF model 100 times as `lucent view` does and
+    /// report the process's resident memory and the renderer's GPU asset memory.
+    #[arg(long)]
+    reload: Option<PathBuf>,
+    /// How many times `--reload` reloads [default: 100, 20 with --quick].
+    #[arg(long)]
+    reloads: Option<u32>,
     /// Cubes alive during the churn frames.
     #[arg(long, default_value_t = 20_000)]
     alive: u32,
@@ -191,6 +198,26 @@ fn bench_gameplay(args: GameplayArgs) -> Result<(), Failure> {
     bar.finish_and_clear();
     println!("{}", ChurnResult::HEADER);
     println!("{}", churn.row());
+    if let Some(path) = &args.reload {
+        let reloads = args.reloads.unwrap_or(if args.quick { 20 } else { 100 });
+        if reloads == 0 {
+            return Err(Failure::input("--reloads must be at least 1"));
+        }
+        let r = lucent_cli::gameplay::measure_reloads(&mut renderer, path, reloads)
+            .map_err(Failure::input)?;
+        println!();
+        println!("{reloads} reloads of {}:", path.display());
+        println!(
+            "| after reload | resident MiB | GPU mesh + texture bytes | meshes, textures stored |"
+        );
+        println!("|---:|---:|---:|---|");
+        for i in 0..r.after.len() {
+            println!(
+                "| {} | {:.1} | {} | {}, {} |",
+                r.after[i], r.rss_mib[i], r.gpu_asset_bytes[i], r.stored[i].0, r.stored[i].1
+            );
+        }
+    }
     Ok(())
 }
 

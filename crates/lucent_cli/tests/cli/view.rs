@@ -304,3 +304,48 @@ fn t_cycles_every_mode_and_skips_the_order_independent_ones_for_a_multisampled_c
         assert!(camera.validate().is_ok(), "{mode:?}");
     }
 }
+
+#[test]
+fn reloading_a_model_a_hundred_times_keeps_the_stores_and_the_gpu_copies_flat() {
+    // Every reload adds the file's meshes and textures again (a new model) and removes
+    // those of the last load: the stores, the renderer's GPU copies, the entity count
+    // and the renderer's per-entity memory after the 100th reload equal those after
+    // the tenth (by when the renderer's free lists have their working size).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data/gltf-samples/BoxTextured.gltf");
+    for backend in gpu_backends() {
+        let mut app = viewer(&path).unwrap();
+        app.set_backend(match backend.as_str() {
+            "gl" => lucent::render::BackendChoice::Gl,
+            _ => lucent::render::BackendChoice::Vulkan,
+        })
+        .set_size(64, 48)
+        .unwrap();
+        let measure = |app: &mut lucent::app::App| {
+            app.run_headless(1).unwrap();
+            let world = app.world_mut();
+            (
+                world.resource::<lucent::scene::Meshes>().len(),
+                world.resource::<lucent::scene::Textures>().len(),
+                world.iter_entities().count(),
+                lucent::render::Renderer::asset_memory(world),
+                lucent::render::Renderer::memory(world),
+            )
+        };
+        let mut first = None;
+        for reload in 1..=100 {
+            lucent_cli::viewer::reload(app.world_mut(), &path).unwrap();
+            app.run_headless(1).unwrap();
+            if reload == 10 {
+                first = Some(measure(&mut app));
+            }
+        }
+        let first = first.unwrap();
+        assert!(
+            first.0 > 0 && first.1 > 0 && first.3.textures > 0,
+            "{first:?}"
+        );
+        let last = measure(&mut app);
+        assert_eq!(first, last, "{backend}");
+    }
+}

@@ -37,6 +37,8 @@ pub(crate) struct GpuMesh {
     /// The second vertex buffer of `MAPS` pipelines for the flat stream: set 1 of each
     /// de-indexed vertex.
     pub flat_extra: Option<wgpu::Buffer>,
+    /// Bytes of every buffer above.
+    bytes: u64,
 }
 
 /// A draw's vertex source, borrowed from [`GpuMeshes`].
@@ -68,7 +70,7 @@ impl GpuMeshes {
         shading: Shading,
     ) -> MeshUpload {
         let entry = self.meshes.entry(handle).or_default();
-        match shading {
+        let upload = match shading {
             Shading::Flat if entry.flat.is_none() => {
                 let (buffers, bytes) = upload_flat(device, mesh);
                 entry.flat = Some(buffers);
@@ -80,7 +82,22 @@ impl GpuMeshes {
                 MeshUpload { streams: 1, bytes }
             }
             _ => MeshUpload::default(),
-        }
+        };
+        entry.bytes += upload.bytes;
+        upload
+    }
+
+    /// Frees the GPU copies of meshes for which `keep` is false.
+    pub fn retain(&mut self, keep: impl Fn(MeshHandle) -> bool) {
+        self.meshes.retain(|&h, _| keep(h));
+    }
+
+    /// Meshes on the GPU and the bytes of their buffers.
+    pub fn memory(&self) -> (usize, u64) {
+        (
+            self.meshes.len(),
+            self.meshes.values().map(|m| m.bytes).sum(),
+        )
     }
 
     /// Uploads the second vertex buffer `MAPS` pipelines read for `shading`'s stream
@@ -131,6 +148,7 @@ impl GpuMeshes {
         };
         let bytes = made.size();
         *slot = Some(made);
+        entry.bytes += bytes;
         MeshUpload { streams: 1, bytes }
     }
 
@@ -208,6 +226,7 @@ impl GpuMeshes {
             entries: &entries,
         }));
         let bytes = buffers.iter().map(|b| b.size()).sum();
+        entry.bytes += bytes;
         MeshUpload { streams: 1, bytes }
     }
 

@@ -58,6 +58,8 @@ pub(crate) struct GpuTextures {
     samplers: HashMap<Sampler, wgpu::Sampler>,
     /// Views of the uploaded textures and the sampler each is sampled with.
     views: HashMap<TextureHandle, (wgpu::TextureView, Sampler)>,
+    /// Bytes of each uploaded texture (every level).
+    bytes: HashMap<TextureHandle, u64>,
     /// Bound in place of a texture a set does not have (its pipelines never sample it).
     white: (wgpu::TextureView, Sampler),
     groups: HashMap<TextureSet, wgpu::BindGroup>,
@@ -155,6 +157,7 @@ impl GpuTextures {
         let mut textures = Self {
             samplers: HashMap::new(),
             views: HashMap::new(),
+            bytes: HashMap::new(),
             white: (upload(device, queue, &white), white.sampler()),
             groups: HashMap::new(),
         };
@@ -184,7 +187,21 @@ impl GpuTextures {
         self.sampler(device, texture.sampler());
         let view = upload(device, queue, texture);
         self.views.insert(handle, (view, texture.sampler()));
-        texture.levels().iter().map(|l| l.rgba.len() as u64).sum()
+        let bytes = texture.levels().iter().map(|l| l.rgba.len() as u64).sum();
+        self.bytes.insert(handle, bytes);
+        bytes
+    }
+
+    /// Frees the textures for which `keep` is false, and the bind groups naming them.
+    pub fn retain(&mut self, keep: impl Fn(TextureHandle) -> bool) {
+        self.views.retain(|&h, _| keep(h));
+        self.bytes.retain(|&h, _| keep(h));
+        self.groups.retain(|set, _| set.handles().all(&keep));
+    }
+
+    /// Textures on the GPU and their bytes (every level).
+    pub fn memory(&self) -> (usize, u64) {
+        (self.views.len(), self.bytes.values().sum())
     }
 
     /// Makes the bind group of `set` once every texture it names is uploaded
