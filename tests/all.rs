@@ -35,6 +35,7 @@ mod analytic;
 mod analytic_models;
 mod assets;
 mod deform;
+mod example_hunt;
 mod examples;
 mod forgiving;
 mod frame;

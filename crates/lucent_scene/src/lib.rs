@@ -37,6 +37,7 @@ mod hierarchy;
 mod light;
 mod material;
 mod mesh;
+mod mesh_store;
 mod names;
 mod placement;
 pub mod primitives;
@@ -65,7 +66,8 @@ pub use hierarchy::{
 };
 pub use light::{Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight};
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};
-pub use mesh::{Mesh, MeshError, MeshHandle, Meshes};
+pub use mesh::{Mesh, MeshError};
+pub use mesh_store::{MeshHandle, Meshes};
 pub use names::entity_label;
 pub use placement::{BAD_CAMERA_TRANSFORM, world_camera};
 pub use raycast::{RayCast, RayCastSettings, RayHit, ray_cast};

@@ -6,6 +6,7 @@
 //! Each is uploaded once and then only where the scene changed. Imports the GPU
 //! primitives and pipeline keys below it, nothing of the frame's order.
 
+mod drawable;
 pub mod instances;
 pub mod meshes;
 pub mod poses;

@@ -122,7 +122,9 @@ type Target<'a> = (
     Option<&'a InheritedVisibility>,
 );
 
-/// The ray-cast system parameter (see the [module docs](self)).
+/// The ray-cast system parameter: the hierarchy it keeps between runs of its system,
+/// the boxes that moved since, and the narrow phase against posed triangles (see
+/// [`ray_cast`] for a one-off query outside systems).
 ///
 /// ```
 /// use bevy_ecs::prelude::*;
