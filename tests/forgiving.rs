@@ -152,3 +152,80 @@ fn strict_mode_fails_the_frame_naming_the_entity_and_the_reference_names_it_too(
         .to_string();
     assert!(error.contains("`ball` ("), "{error}");
 }
+
+#[test]
+fn a_mesh_removed_from_under_a_drawn_entity_and_a_broken_camera_do_not_end_the_frame() {
+    for backend in backends() {
+        let mut world = scene(false);
+        let mut renderer = Renderer::new(gpu(backend));
+        let first = renderer.render(&mut world, W, H).unwrap();
+        // The camera's transform breaks (a NaN from gameplay code): the frame is drawn
+        // from the last good view, and the camera is reported.
+        let camera = world
+            .query_filtered::<bevy_ecs::entity::Entity, bevy_ecs::query::With<Camera>>()
+            .single(&world)
+            .unwrap();
+        world.entity_mut(camera).insert(Name::new("eye"));
+        world.get_mut::<Transform>(camera).unwrap().translation.x = f32::NAN;
+        let held = renderer.render(&mut world, W, H).unwrap();
+        assert_eq!(held, first, "{}", backend.name());
+        let skipped = Renderer::stats(&world).skipped;
+        assert!(skipped[0].entity.starts_with("`eye`"), "{skipped:?}");
+        // Strict mode refuses the broken camera instead.
+        let error = crate::support::strict(gpu(backend))
+            .render(&mut world, W, H)
+            .unwrap_err();
+        assert!(matches!(error, RenderError::BadCamera { .. }), "{error}");
+        world.get_mut::<Transform>(camera).unwrap().translation.x = 0.0;
+        // The cubes' mesh is removed from the store without the checked removal: the
+        // entities drawing it are left out (named), the frame goes on without them.
+        let cube = *world.query::<&MeshHandle>().iter(&world).next().unwrap();
+        world.resource_mut::<Meshes>().remove(cube).unwrap();
+        renderer.render(&mut world, W, H).unwrap();
+        let skipped = Renderer::stats(&world).skipped;
+        assert_eq!(skipped.len(), 2, "{skipped:?}");
+        assert!(
+            skipped
+                .iter()
+                .all(|s| s.reason.contains("not in the mesh store"))
+        );
+        let empty = {
+            let mut w = scene(false);
+            let cubes: Vec<_> = w
+                .query_filtered::<bevy_ecs::entity::Entity, bevy_ecs::query::With<MeshHandle>>()
+                .iter(&w)
+                .collect();
+            for e in cubes {
+                w.despawn(e);
+            }
+            lucent_reference::render(&w, W, H).unwrap()
+        };
+        let image = renderer.read_image(&mut world).unwrap();
+        assert_eq!(image, empty.rgba, "{}", backend.name());
+    }
+}
+
+#[test]
+fn a_light_under_a_collapsed_parent_is_refused_alike_by_both_renderers() {
+    let mut world = scene(false);
+    let parent = world
+        .spawn(Transform::IDENTITY.with_scale(Vec3::new(1.0, 0.0, 1.0)))
+        .id();
+    world.spawn((
+        PointLight::new(Vec3::Y, Vec3::ONE),
+        bevy_ecs::hierarchy::ChildOf(parent),
+        Name::new("lamp"),
+    ));
+    let reference = lucent_reference::render(&world, W, H)
+        .unwrap_err()
+        .to_string();
+    assert!(reference.contains("`lamp`"), "{reference}");
+    for backend in backends() {
+        match crate::support::strict(gpu(backend)).render(&mut world, W, H) {
+            Err(RenderError::InvalidComponent { entity, .. }) => {
+                assert!(entity.starts_with("`lamp`"), "{entity}")
+            }
+            other => panic!("{}: {other:?}", backend.name()),
+        }
+    }
+}

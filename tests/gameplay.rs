@@ -207,66 +207,87 @@ fn an_entity_with_only_a_mesh_is_drawn_with_the_default_transform_and_material()
 #[test]
 fn churn_without_a_camera_move_culls_and_draws_as_a_fresh_renderer_does() {
     // Culling re-tests only what changed while the camera keeps still: after spawning,
-    // despawning and moving cubes into and out of the view, the image and the visible
-    // and culled counts equal those of a renderer seeing the world for the first time.
-    use crate::support::gpu;
+    // despawning and moving cubes into and out of the view, frame after frame, the
+    // image and the visible and culled counts equal those of a new renderer drawing a
+    // new world brought to the same state without frames in between.
     use lucent_render::Renderer;
-    for backend in backends() {
+    type Step = fn(&mut World, [bevy_ecs::entity::Entity; 2]);
+    fn spawn(world: &mut World, x: f32, blended: bool) -> bevy_ecs::entity::Entity {
+        let cube = lucent_scene::MeshHandle(world.resource::<Meshes>().len() as u32 - 1);
+        let material = Material::default();
+        let material = if blended {
+            material.blended(0.5)
+        } else {
+            material
+        };
+        world
+            .spawn((
+                cube,
+                material,
+                Transform::from_translation(Vec3::new(x, 0.8, 0.5)),
+            ))
+            .id()
+    }
+    // Two cubes of their own: in view (x near 0) and out of it (x = 40).
+    let start = || {
         let (mut world, _, _) = scene();
-        let cube = world
+        world
             .resource_mut::<Meshes>()
             .add(primitives::cube(0.3).unwrap());
-        let mut renderer = crate::support::strict(gpu(backend));
-        let spawn = |world: &mut World, x: f32, blended: bool| {
-            let material = Material::default();
-            let material = if blended {
-                material.blended(0.5)
-            } else {
-                material
-            };
-            world
-                .spawn((
-                    cube,
-                    material,
-                    Transform::from_translation(Vec3::new(x, 0.8, 0.5)),
-                ))
-                .id()
-        };
-        // In view: x near 0; out of view: x = 40.
         let inside = spawn(&mut world, -0.6, false);
         let outside = spawn(&mut world, 40.0, true);
+        (world, [inside, outside])
+    };
+    let steps: [Step; 3] = [
+        |w, [inside, outside]| {
+            // Into the view, out of it, and a new blended cube.
+            w.get_mut::<Transform>(outside).unwrap().translation.x = 0.6;
+            w.get_mut::<Transform>(inside).unwrap().translation.x = -40.0;
+            spawn(w, 0.0, true);
+        },
+        |w, [_, outside]| {
+            w.despawn(outside);
+            spawn(w, 0.3, false);
+            spawn(w, 50.0, false);
+        },
+        |w, [inside, _]| {
+            w.get_mut::<Transform>(inside).unwrap().translation.x = -0.2;
+        },
+    ];
+    for backend in backends() {
+        let (mut world, cubes) = start();
+        let mut renderer = crate::support::strict(crate::support::gpu(backend));
         renderer.render(&mut world, W, H).unwrap();
-        let steps: [&dyn Fn(&mut World); 3] = [
-            &|w| {
-                // Into the view, out of it, and a new blended cube.
-                w.get_mut::<Transform>(outside).unwrap().translation.x = 0.6;
-                w.get_mut::<Transform>(inside).unwrap().translation.x = -40.0;
-                spawn(w, 0.0, true);
-            },
-            &|w| {
-                w.despawn(outside);
-                spawn(w, 0.3, false);
-                spawn(w, 50.0, false);
-            },
-            &|w| {
-                w.get_mut::<Transform>(inside).unwrap().translation.x = -0.2;
-            },
-        ];
         for (i, step) in steps.iter().enumerate() {
-            step(&mut world);
+            step(&mut world, cubes);
             let churned = renderer.render(&mut world, W, H).unwrap();
             let stats = Renderer::stats(&world);
-            let fresh = crate::support::strict(gpu(backend))
-                .render(&mut world, W, H)
+            let (mut fresh_world, fresh_cubes) = start();
+            for earlier in &steps[..=i] {
+                earlier(&mut fresh_world, fresh_cubes);
+            }
+            let fresh = crate::support::strict(crate::support::gpu(backend))
+                .render(&mut fresh_world, W, H)
                 .unwrap();
-            let fresh_stats = Renderer::stats(&world);
-            assert_eq!(churned, fresh, "step {i} on {}", backend.name());
+            let fresh_stats = Renderer::stats(&fresh_world);
+            assert_eq!(fresh_stats.frame, 0, "a first frame");
+            let differing = churned
+                .pixels()
+                .zip(fresh.pixels())
+                .filter(|(a, b)| a != b)
+                .count();
+            assert_eq!(
+                differing,
+                0,
+                "step {i} on {}: pixels differ",
+                backend.name()
+            );
             assert_eq!(
                 (stats.entities_visible, stats.entities_culled),
                 (fresh_stats.entities_visible, fresh_stats.entities_culled),
                 "step {i}"
             );
-            assert!(stats.entities_culled > 0 || i == 2, "step {i}: {stats:?}");
+            assert!(stats.entities_culled > 0, "step {i}: {stats:?}");
         }
     }
 }

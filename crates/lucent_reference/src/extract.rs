@@ -488,11 +488,6 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     })
 }
 
-/// SPEC §6's `world = world(parent) · T · R · S`, composed in `f64` from the local
-/// transforms up the `ChildOf` chain (independently of the GPU's `GlobalTransform`;
-/// ancestors without a `Transform` count as identity). As on the GPU, the entity's own
-/// transform and the composed product are checked, not each ancestor: fails for a chain
-/// deeper than `lucent_scene::MAX_DEPTH` (a cycle) or a singular or non-finite product.
 /// A light of kind `L` as `(entity, the light placed in f32 for the checks, (the
 /// light as written, its entity's f64 frame))`, for every visible one.
 type PlacedLight<L> = (bevy_ecs::entity::Entity, L, (L, DMat4));
@@ -540,6 +535,11 @@ fn entity_frame(world: &World, entity: bevy_ecs::entity::Entity) -> Result<DMat4
     world_matrix(world, entity, &local)
 }
 
+/// SPEC §6's `world = world(parent) · T · R · S`, composed in `f64` from the local
+/// transforms up the `ChildOf` chain (independently of the GPU's `GlobalTransform`;
+/// ancestors without a `Transform` count as identity). As on the GPU, the entity's own
+/// transform and the composed product are checked, not each ancestor: fails for a chain
+/// deeper than `lucent_scene::MAX_DEPTH` (a cycle) or a singular or non-finite product.
 fn world_matrix(
     world: &World,
     entity: bevy_ecs::entity::Entity,

@@ -155,31 +155,37 @@ pub struct Skipped {
     pub reason: String,
 }
 
-/// The problems already printed on stderr, so each is printed once (again only after
-/// it was fixed and came back, or changed).
+/// The problems already printed on stderr, so each is printed once while it lasts: a
+/// problem not seen again in a frame is forgotten at the next (so one that comes back
+/// after a fix is printed anew, and despawned entities leave nothing behind).
 #[derive(Resource, Default)]
-pub(crate) struct Reported(std::collections::HashMap<String, String>);
+pub(crate) struct Reported {
+    /// Printed, as who → reason.
+    told: std::collections::HashMap<String, String>,
+    /// Seen since the frame began.
+    seen: std::collections::HashSet<String>,
+}
 
 impl Reported {
     /// Leaves `who` out of this frame for `reason`: listed in `stats`, printed once.
     pub fn skip(&mut self, stats: &mut FrameStats, who: String, reason: String) {
-        if self.0.get(&who) != Some(&reason) {
+        if self.told.get(&who) != Some(&reason) {
             eprintln!("lucent: not drawing {who}: {reason} (drawing the rest)");
-            self.0.insert(who.clone(), reason.clone());
+            self.told.insert(who.clone(), reason.clone());
         }
+        self.seen.insert(who.clone());
         stats.skipped.push(Skipped {
             entity: who,
             reason,
         });
     }
 
-    /// `who` is drawn again: a later problem is printed anew.
-    pub fn fixed(&mut self, who: &str) {
-        self.0.remove(who);
-    }
-
-    /// Whether nothing is being reported (so nothing can be fixed).
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
+    /// A new frame: forgets the problems the last frame did not see.
+    pub fn begin_frame(&mut self) {
+        if self.told.is_empty() {
+            return;
+        }
+        let seen = std::mem::take(&mut self.seen);
+        self.told.retain(|who, _| seen.contains(who));
     }
 }

@@ -24,31 +24,44 @@ impl Default for WorldBounds {
 }
 
 /// Computes [`WorldBounds`] for new entities (and any whose box was removed) and
-/// recomputes it for those whose transform, mesh, skin, skin pose or morph weights changed, or that lost their
-/// skin or weights; every other entity keeps its cached box. Deformed meshes get
+/// recomputes it for those whose transform, mesh, skin, skin pose or morph weights
+/// changed, or that lost their skin or weights; every other entity keeps its cached
+/// box. An entity whose mesh is not in the store yet is tried again every run until it
+/// is (its box stays the default until then). Deformed meshes get
 /// [`crate::deform::deformed_bounds`].
-#[allow(clippy::type_complexity)]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub fn update_world_bounds(
     mut commands: Commands,
     meshes: Option<Res<Meshes>>,
     missing: Query<(Entity, &MeshHandle, &GlobalTransform, Deformers), Without<WorldBounds>>,
     mut placed: ParamSet<(
         Query<
-            (&MeshHandle, &GlobalTransform, Deformers, &mut WorldBounds),
-            Or<(
-                Changed<GlobalTransform>,
-                Changed<MeshHandle>,
-                Changed<SkinnedMesh>,
-                Changed<SkinPose>,
-                Changed<MorphWeights>,
-            )>,
+            Entity,
+            (
+                With<WorldBounds>,
+                Or<(
+                    Changed<GlobalTransform>,
+                    Changed<MeshHandle>,
+                    Changed<SkinnedMesh>,
+                    Changed<SkinPose>,
+                    Changed<MorphWeights>,
+                )>,
+            ),
         >,
         Query<(&MeshHandle, &GlobalTransform, Deformers, &mut WorldBounds)>,
     )>,
     mut lost_skins: RemovedComponents<SkinnedMesh>,
     mut lost_weights: RemovedComponents<MorphWeights>,
+    mut waiting: Local<Vec<Entity>>,
 ) {
+    // Changed, lost a skin or weights (no Changed fires for that), or waiting for mesh.
+    let mut due: Vec<Entity> = placed.p0().iter().collect();
+    due.extend(lost_skins.read().chain(lost_weights.read()));
+    due.append(&mut waiting);
+    due.sort_unstable();
+    due.dedup();
     let Some(meshes) = meshes else {
+        *waiting = due;
         return;
     };
     for (entity, handle, transform, deformers) in &missing {
@@ -56,19 +69,16 @@ pub fn update_world_bounds(
             commands.entity(entity).insert(WorldBounds(aabb));
         }
     }
-    for (handle, transform, deformers, mut bounds) in &mut placed.p0() {
-        if let Some(aabb) = entity_bounds(&meshes, *handle, transform, deformation(deformers)) {
-            bounds.set_if_neq(WorldBounds(aabb));
-        }
-    }
-    // A skin or weights removed: the box of what remains (no Changed fires for that).
-    let lost: Vec<Entity> = lost_skins.read().chain(lost_weights.read()).collect();
     let mut all = placed.p1();
-    for entity in lost {
-        if let Ok((handle, transform, deformers, mut bounds)) = all.get_mut(entity)
-            && let Some(aabb) = entity_bounds(&meshes, *handle, transform, deformation(deformers))
-        {
-            bounds.set_if_neq(WorldBounds(aabb));
+    for entity in due {
+        let Ok((handle, transform, deformers, mut bounds)) = all.get_mut(entity) else {
+            continue;
+        };
+        match entity_bounds(&meshes, *handle, transform, deformation(deformers)) {
+            Some(aabb) => {
+                bounds.set_if_neq(WorldBounds(aabb));
+            }
+            None => waiting.push(entity),
         }
     }
 }

@@ -169,6 +169,8 @@ pub(crate) struct Instances {
     /// Slots added, removed or changed since the last frame (maybe repeated): what
     /// culling re-tests when the camera kept still.
     pub dirty_slots: Vec<u32>,
+    /// The mesh and texture stores' removal counts at the last sync.
+    seen_removals: (u64, u64),
 }
 
 impl Default for Instances {
@@ -189,6 +191,7 @@ impl Default for Instances {
             opaque_moved: false,
             invalid: Vec::new(),
             dirty_slots: Vec::new(),
+            seen_removals: (0, 0),
         }
     }
 }
@@ -389,7 +392,7 @@ pub(crate) struct Removals<'w, 's> {
 pub(crate) fn sync_instances(
     meshes: Option<Res<Meshes>>,
     textures: Option<Res<Textures>>,
-    options: Option<Res<crate::RenderOptions>>,
+    options: Option<Res<crate::options::RenderOptions>>,
     mut stats: ResMut<crate::stats::FrameStats>,
     mut reported: ResMut<crate::stats::Reported>,
     drawables: Query<(
@@ -443,6 +446,23 @@ pub(crate) fn sync_instances(
     // An entity that lost its skin or weights is still drawable, undeformed.
     let mut pending = std::mem::take(&mut instances.invalid);
     pending.extend(removals.skins.read().chain(removals.weights.read()));
+    // Meshes or textures removed from their stores (unchecked): the entities still
+    // drawing them are checked again (and left out, or fail a strict frame).
+    let removals_now = (
+        meshes.as_deref().map_or(0, Meshes::removals),
+        textures.as_deref().map_or(0, Textures::removals),
+    );
+    if removals_now != instances.seen_removals {
+        instances.seen_removals = removals_now;
+        pending.extend(instances.records.iter().flatten().filter_map(|r| {
+            let mesh_gone = meshes.as_deref().is_none_or(|m| m.get(r.mesh).is_none());
+            let texture_gone = r
+                .texture
+                .handles()
+                .any(|h| textures.as_deref().is_none_or(|t| t.get(h).is_none()));
+            (mesh_gone || texture_gone).then_some(r.entity)
+        }));
+    }
     let mut first_error = None;
     let strict = options.is_some_and(|o| o.strict);
     for entity in changed.iter().chain(pending) {
@@ -492,9 +512,7 @@ pub(crate) fn sync_instances(
             }
             continue;
         };
-        if !reported.is_empty() {
-            reported.fixed(&label());
-        }
+
         let deform = (skin, pose, weights);
         let (record, pose_data) = record_of(entity, mesh, data, global, material, bounds, deform);
         instances.upsert(record, global, material, pose_data);

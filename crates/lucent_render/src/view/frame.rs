@@ -48,7 +48,7 @@ impl FrameView {
 /// This frame's [`FrameView`], set by `prepare_view` (the only system that reads the
 /// camera component).
 #[derive(Resource, Clone, Copy, Default)]
-pub(crate) struct PreparedView(pub Option<FrameView>);
+pub(crate) struct PreparedView(pub Option<FrameView>, Option<(FrameView, u32, u32)>);
 
 impl PreparedView {
     /// The frame's view, or an ordering error before `prepare_view` ran.
@@ -67,7 +67,9 @@ pub(crate) fn begin_frame(
     mut count: ResMut<FrameCount>,
     mut stats: ResMut<FrameStats>,
     mut clock: ResMut<FrameClock>,
+    mut reported: ResMut<crate::stats::Reported>,
 ) {
+    reported.begin_frame();
     *stats = FrameStats {
         frame: count.0,
         ..FrameStats::default()
@@ -76,6 +78,15 @@ pub(crate) fn begin_frame(
     clock.0 = std::time::Instant::now();
 }
 
+/// A camera with its entity's placement and name.
+type CameraEntity = (
+    Entity,
+    &'static Camera,
+    Option<&'static GlobalTransform>,
+    Option<&'static lucent_scene::Transform>,
+    Option<&'static bevy_ecs::name::Name>,
+);
+
 /// Reads the one camera, checks it, and computes the frame's view. The requested size
 /// is checked first (as the reference renderer does), so a bad size is `BadSize`
 /// whatever the camera.
@@ -83,7 +94,10 @@ pub(crate) fn prepare_view(
     mut prepared: ResMut<PreparedView>,
     request: Res<FrameRequest>,
     device: Res<RenderDevice>,
-    cameras: Query<(&Camera, Option<&GlobalTransform>)>,
+    cameras: Query<CameraEntity>,
+    options: Option<Res<crate::options::RenderOptions>>,
+    mut reported: ResMut<crate::stats::Reported>,
+    mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
     prepared.0 = None;
     let FrameRequest { width, height } = *request;
@@ -96,25 +110,46 @@ pub(crate) fn prepare_view(
         });
     }
     let count = cameras.iter().len();
-    let (camera, frame) = match cameras.single() {
+    let (entity, camera, frame, local, name) = match cameras.single() {
         Ok(found) => found,
         Err(_) => return Err(RenderError::CameraCount { count }),
     };
-    // The camera's values are in its entity's frame (SPEC §6).
+    // The camera's values are in its entity's frame (SPEC §6), whose transforms follow
+    // the rule of a mesh entity's.
     let frame = frame.copied().unwrap_or_default();
-    frame.validate().map_err(|_| RenderError::BadCamera {
-        reason: lucent_scene::BAD_CAMERA_TRANSFORM,
-    })?;
-    let camera = camera.placed(&frame);
-    camera
-        .validate()
-        .map_err(|reason| RenderError::BadCamera { reason })?;
+    let placed = local
+        .map_or(Ok(()), |t| t.validate())
+        .and_then(|()| frame.validate())
+        .map_err(|_| lucent_scene::BAD_CAMERA_TRANSFORM)
+        .map(|()| camera.placed(&frame))
+        .and_then(|camera| camera.validate().map(|()| camera));
+    let camera = match placed {
+        Ok(camera) => camera,
+        Err(reason) => {
+            // Not strict, and a good view of this size to keep: the frame is drawn from
+            // it and the camera is reported, so a NaN from gameplay code does not end
+            // the game.
+            let strict = options.is_some_and(|o| o.strict);
+            match prepared.1 {
+                Some((view, w, h)) if !strict && (w, h) == (width, height) => {
+                    let who = lucent_scene::entity_label(entity, name);
+                    let why = format!("invalid camera: {reason} (drawn from its last good view)");
+                    reported.skip(&mut stats, who, why);
+                    prepared.0 = Some(view);
+                    return Ok(());
+                }
+                _ => return Err(RenderError::BadCamera { reason }),
+            }
+        }
+    };
     let aspect = width as f32 / height as f32;
-    prepared.0 = Some(FrameView {
+    let view = FrameView {
         camera: camera.view(aspect),
         transparency: camera.transparency,
         format: color_format(camera.output),
         samples: camera.msaa,
-    });
+    };
+    prepared.0 = Some(view);
+    prepared.1 = Some((view, width, height));
     Ok(())
 }

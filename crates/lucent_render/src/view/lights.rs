@@ -18,7 +18,10 @@ use lucent_scene::{
 type Placed<'a, L> = (
     Entity,
     &'a L,
-    Option<&'a GlobalTransform>,
+    (
+        Option<&'a GlobalTransform>,
+        Option<&'a lucent_scene::Transform>,
+    ),
     Option<&'a InheritedVisibility>,
     Option<&'a Name>,
 );
@@ -33,20 +36,18 @@ fn placed<L: Component>(
     checks: &mut Checks,
 ) -> Result<Vec<L>, RenderError> {
     let mut out = Vec::new();
-    for (entity, light, frame, visible, name) in query {
+    for (entity, light, (frame, local), visible, name) in query {
         if visible.is_some_and(|v| !v.0) {
             continue;
         }
-        let light = place(light, &frame.copied().unwrap_or_default());
-        match validate(&light) {
-            Ok(()) => {
-                if !checks.reported.is_empty() {
-                    checks
-                        .reported
-                        .fixed(&lucent_scene::entity_label(entity, name));
-                }
-                out.push(light)
-            }
+        // The light's entity follows a mesh entity's rule for its transforms.
+        let frame = frame.copied().unwrap_or_default();
+        let placed = local
+            .map_or(Ok(()), |t| t.validate())
+            .and_then(|()| frame.validate())
+            .map(|()| place(light, &frame));
+        match placed.and_then(|light| validate(&light).map(|()| light)) {
+            Ok(light) => out.push(light),
             Err(reason) => checks.problem(lucent_scene::entity_label(entity, name), reason)?,
         }
     }
@@ -112,7 +113,7 @@ pub(crate) fn prepare_lights(
     pipelines: Res<Pipelines>,
     view: Res<PreparedView>,
     ambient: Option<Res<Ambient>>,
-    options: Option<Res<crate::RenderOptions>>,
+    options: Option<Res<crate::options::RenderOptions>>,
     mut reported: ResMut<Reported>,
     points: Query<Placed<PointLight>>,
     directionals: Query<Placed<DirectionalLight>>,
@@ -145,10 +146,7 @@ pub(crate) fn prepare_lights(
     )?;
     let spots = placed(&spots, SpotLight::placed, SpotLight::validate, &mut checks)?;
     let ambient = match ambient.as_deref().map(|a| (a.0, a.validate())) {
-        Some((value, Ok(()))) => {
-            checks.reported.fixed("the Ambient resource");
-            value
-        }
+        Some((value, Ok(()))) => value,
         Some((_, Err(reason))) => {
             checks.problem("the Ambient resource".to_owned(), reason)?;
             glam::Vec3::ZERO
