@@ -37,7 +37,7 @@ impl SpotLight {
 
     /// A spot light at its entity's origin shining along the entity's local −Z (glTF's
     /// convention): a 30° cone without falloff exponent, unattenuated. Aim it with the
-    /// entity's `Transform`.
+    /// entity's `Transform` ([`crate::Transform::looking_at`]).
     pub fn along_local_z(intensity: Vec3, cutoff_degrees: f32) -> SpotLight {
         SpotLight {
             position: Vec3::ZERO,
@@ -84,7 +84,8 @@ impl Camera {
 
     /// A camera at its entity's origin looking along the entity's local −Z with +Y up
     /// (glTF's convention), otherwise [`Camera::default`]: place and aim it with the
-    /// entity's `Transform` (or make it a child of what it follows).
+    /// entity's `Transform` (`Transform::from_translation(eye).looking_at(target, up)`)
+    /// or make it a child of what it follows.
     pub fn at_entity() -> Camera {
         Camera {
             position: Vec3::ZERO,

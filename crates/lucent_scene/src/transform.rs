@@ -57,6 +57,29 @@ impl Transform {
         self
     }
 
+    /// The same transform turned so that its local −Z points from its translation at
+    /// `target` and its local +Y lies in the plane of −Z and `up` (Bevy's `looking_at`):
+    /// how a camera (`Camera::at_entity`) or a spot or directional light
+    /// (`along_local_z`) is aimed. Unchanged when `target` is the translation or `up` is
+    /// parallel to the direction (no such turn exists).
+    pub fn looking_at(self, target: Vec3, up: Vec3) -> Self {
+        self.looking_to(target - self.translation, up)
+    }
+
+    /// The same transform turned so that its local −Z points along `direction` (see
+    /// [`Transform::looking_at`]).
+    pub fn looking_to(mut self, direction: Vec3, up: Vec3) -> Self {
+        let (Some(back), Some(up)) = ((-direction).try_normalize(), up.try_normalize()) else {
+            return self;
+        };
+        let Some(right) = up.cross(back).try_normalize() else {
+            return self;
+        };
+        let up = back.cross(right);
+        self.rotation = Quat::from_mat3(&Mat3::from_cols(right, up, back));
+        self
+    }
+
     /// The same transform with `scale` in place of its own.
     pub fn with_scale(mut self, scale: Vec3) -> Self {
         self.scale = scale;
@@ -102,5 +125,38 @@ impl Transform {
     /// Not normalised; shaders normalise the transformed normal.
     pub fn normal_matrix(&self) -> Mat3 {
         Mat3::from_mat4(self.matrix()).inverse().transpose()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn looking_at_points_local_minus_z_at_the_target_with_up_kept_upright() {
+        let eye = Vec3::new(1.0, 2.0, 3.0);
+        let target = Vec3::new(-2.0, 0.5, -1.0);
+        let t = Transform::from_translation(eye).looking_at(target, Vec3::Y);
+        let forward = t.rotation * Vec3::NEG_Z;
+        assert!(
+            (forward - (target - eye).normalize()).length() < 1e-6,
+            "{forward}"
+        );
+        // Local +Y has no sideways tilt: it lies in the plane of forward and world up.
+        let up = t.rotation * Vec3::Y;
+        assert!(up.y > 0.0 && up.dot(forward).abs() < 1e-6);
+        assert!(up.dot(forward.cross(Vec3::Y)).abs() < 1e-6, "{up}");
+        assert!((t.rotation.length() - 1.0).abs() < 1e-6);
+        // Straight down with up along −Z; degenerate cases leave the rotation alone.
+        let down = Transform::IDENTITY.looking_to(Vec3::NEG_Y, Vec3::NEG_Z);
+        assert!((down.rotation * Vec3::NEG_Z - Vec3::NEG_Y).length() < 1e-6);
+        assert_eq!(
+            Transform::IDENTITY.looking_to(Vec3::Y, Vec3::Y),
+            Transform::IDENTITY
+        );
+        assert_eq!(
+            Transform::IDENTITY.looking_at(Vec3::ZERO, Vec3::Y),
+            Transform::IDENTITY
+        );
     }
 }

@@ -74,10 +74,10 @@ pub fn build(app: &mut App, model: &Path) -> Result<(), String> {
         ground,
         Material::colored(Vec3::new(0.35, 0.45, 0.3), Shading::Phong),
     ));
-    // The moon: dim, from the side.
+    // The moon: dim, from the side, aimed with its transform.
     world.spawn((
         DirectionalLight::along_local_z(Vec3::splat(0.25)),
-        Transform::IDENTITY.with_rotation(Quat::from_rotation_y(0.6) * Quat::from_rotation_x(-0.9)),
+        Transform::IDENTITY.looking_to(Vec3::new(-0.5, -1.0, -0.4), Vec3::Y),
     ));
     // The player with its body, its lantern and its camera.
     let player = world.spawn((Player, Transform::IDENTITY)).id();
