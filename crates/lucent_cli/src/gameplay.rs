@@ -162,6 +162,8 @@ pub struct ChurnResult {
     pub churn: u32,
     /// Frames measured.
     pub frames: u32,
+    /// Whether the camera orbited (as in `bench scale`) instead of keeping still.
+    pub orbit: bool,
     /// Median CPU time of the renderer's systems per frame (submit excluded), µs.
     pub cpu_us: f64,
     /// Median wall time of the spawns and despawns themselves, µs.
@@ -172,7 +174,7 @@ pub struct ChurnResult {
 
 impl ChurnResult {
     /// Column names of [`ChurnResult::row`].
-    pub const HEADER: &'static str = "| alive | spawned + despawned per frame | frames | Lucent CPU µs/frame (median) | spawn+despawn µs | top systems µs |\n|---:|---:|---:|---:|---:|---|";
+    pub const HEADER: &'static str = "| alive | spawned + despawned per frame | frames | camera | Lucent CPU µs/frame (median) | spawn+despawn µs | top systems µs |\n|---:|---:|---:|---|---:|---:|---|";
 
     /// One table row.
     pub fn row(&self) -> String {
@@ -182,11 +184,12 @@ impl ChurnResult {
             .map(|(n, us)| format!("{n} {us:.0}"))
             .collect();
         format!(
-            "| {} | {} + {} | {} | {:.0} | {:.0} | {} |",
+            "| {} | {} + {} | {} | {} | {:.0} | {:.0} | {} |",
             self.alive,
             self.churn,
             self.churn,
             self.frames,
+            if self.orbit { "orbiting" } else { "still" },
             self.cpu_us,
             self.spawn_us,
             top.join(", ")
@@ -196,13 +199,16 @@ impl ChurnResult {
 
 /// Renders the scene of `alive` cubes at 320×180 for `warmup + frames` frames; before
 /// each, despawns the `churn` oldest cubes and spawns `churn` new ones (new positions
-/// beside the grid, half blended, as the scene's own).
+/// beside the grid, half blended, as the scene's own); with `orbit` the camera moves
+/// every frame as in `bench scale`.
+#[allow(clippy::too_many_arguments)]
 pub fn measure_churn(
     renderer: &mut Renderer,
     alive: u32,
     churn: u32,
     warmup: u32,
     frames: u32,
+    orbit: bool,
     mut progress: impl FnMut(),
 ) -> Result<ChurnResult, RenderError> {
     let scene = ScaleScene::new(alive, 0.5);
@@ -226,6 +232,9 @@ pub fn measure_churn(
             churn_once(&mut world, &mut queue, &template, churn, &mut next);
         }
         let spawned = start.elapsed().as_secs_f64() * 1e6;
+        if orbit {
+            scene.set_frame(&mut world, frame);
+        }
         renderer.render_frame(&mut world, 320, 180)?;
         progress();
         if frame < warmup {
@@ -249,6 +258,7 @@ pub fn measure_churn(
         alive,
         churn,
         frames,
+        orbit,
         cpu_us: median(&mut cpu),
         spawn_us: median(&mut spawn),
         top,

@@ -185,19 +185,26 @@ fn bench_gameplay(args: GameplayArgs) -> Result<(), Failure> {
         "churn on {}: {frames} frames after {warmup} of warm-up",
         gpu.adapter
     );
-    let bar = progress_bar((warmup + frames) as u64, "frames")?;
+    let bar = progress_bar(2 * (warmup + frames) as u64, "frames")?;
     let mut renderer = Renderer::new(gpu);
-    let churn = measure_churn(
-        &mut renderer,
-        args.alive,
-        args.churn,
-        warmup,
-        frames,
-        || bar.inc(1),
-    )?;
+    let mut rows = Vec::new();
+    // The camera still (culling re-tests only what changed), then orbiting.
+    for orbit in [false, true] {
+        rows.push(measure_churn(
+            &mut renderer,
+            args.alive,
+            args.churn,
+            warmup,
+            frames,
+            orbit,
+            || bar.inc(1),
+        )?);
+    }
     bar.finish_and_clear();
     println!("{}", ChurnResult::HEADER);
-    println!("{}", churn.row());
+    for row in &rows {
+        println!("{}", row.row());
+    }
     if let Some(path) = &args.reload {
         let reloads = args.reloads.unwrap_or(if args.quick { 20 } else { 100 });
         if reloads == 0 {

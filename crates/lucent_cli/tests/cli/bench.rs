@@ -191,7 +191,7 @@ fn bench_gameplay_prints_its_ray_cast_and_churn_tables() {
         assert!(
             stdout
                 .lines()
-                .any(|l| l.starts_with("| 400 | 40 + 40 | 10 |")),
+                .any(|l| l.starts_with("| 400 | 40 + 40 | 10 | orbiting |")),
             "{stdout}"
         );
     }
