@@ -44,6 +44,7 @@ pub mod primitives;
 mod raycast;
 pub mod scene_file;
 pub mod showcase;
+mod slots;
 mod surface;
 mod tangents;
 mod texture;

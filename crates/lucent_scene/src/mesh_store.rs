@@ -20,56 +20,45 @@ pub struct MeshHandle(pub u32);
 /// remembered it can mistake another mesh for it.
 #[derive(Resource, Default, Debug)]
 pub struct Meshes {
-    meshes: Vec<Option<Box<Mesh>>>,
-    live: usize,
-    removed: u64,
+    meshes: crate::slots::Slots<Box<Mesh>>,
 }
 
 impl Meshes {
     /// Stores `mesh` and returns its handle; handles count up from 0.
     pub fn add(&mut self, mesh: Mesh) -> MeshHandle {
-        let handle = MeshHandle(self.meshes.len() as u32);
-        self.meshes.push(Some(Box::new(mesh)));
-        self.live += 1;
-        handle
+        MeshHandle(self.meshes.push(Box::new(mesh)))
     }
 
     /// The mesh behind `handle`, or `None` if this store never issued it or it was
     /// removed.
     pub fn get(&self, handle: MeshHandle) -> Option<&Mesh> {
-        self.meshes.get(handle.0 as usize)?.as_deref()
+        self.meshes.get(handle.0).map(|m| &**m)
     }
 
     /// Removes the mesh behind `handle` whether or not an entity still draws it (such
     /// an entity is then reported as drawing an unknown mesh); see
     /// [`crate::remove_mesh`] for the checked removal.
     pub fn remove(&mut self, handle: MeshHandle) -> Option<Mesh> {
-        let mesh = self.meshes.get_mut(handle.0 as usize)?.take()?;
-        self.live -= 1;
-        self.removed += 1;
-        Some(*mesh)
+        self.meshes.remove(handle.0).map(|m| *m)
     }
 
     /// Every stored mesh with its handle.
     pub fn iter(&self) -> impl Iterator<Item = (MeshHandle, &Mesh)> {
-        self.meshes
-            .iter()
-            .enumerate()
-            .filter_map(|(i, m)| m.as_deref().map(|m| (MeshHandle(i as u32), m)))
+        self.meshes.iter().map(|(i, m)| (MeshHandle(i), &**m))
     }
 
     /// How many meshes were ever removed: renderers free their copies when it changes.
     pub fn removals(&self) -> u64 {
-        self.removed
+        self.meshes.removals()
     }
 
     /// Number of meshes stored.
     pub fn len(&self) -> usize {
-        self.live
+        self.meshes.len()
     }
 
     /// Whether no mesh is stored.
     pub fn is_empty(&self) -> bool {
-        self.live == 0
+        self.len() == 0
     }
 }

@@ -370,9 +370,7 @@ pub struct TextureHandle(pub u32);
 /// so renderers and importers never copy texels).
 #[derive(Resource, Default, Debug)]
 pub struct Textures {
-    textures: Vec<Option<std::sync::Arc<Texture>>>,
-    live: usize,
-    removed: u64,
+    textures: crate::slots::Slots<std::sync::Arc<Texture>>,
 }
 
 impl Textures {
@@ -383,55 +381,46 @@ impl Textures {
 
     /// Stores a texture shared with its owner (no copy) and returns its handle.
     pub fn add_shared(&mut self, texture: std::sync::Arc<Texture>) -> TextureHandle {
-        self.textures.push(Some(texture));
-        self.live += 1;
-        TextureHandle(self.textures.len() as u32 - 1)
+        TextureHandle(self.textures.push(texture))
     }
 
     /// The texture behind `handle`, or `None` if this store never issued it or it was
     /// removed.
     pub fn get(&self, handle: TextureHandle) -> Option<&Texture> {
-        self.textures.get(handle.0 as usize)?.as_deref()
+        self.textures.get(handle.0).map(|t| &**t)
     }
 
     /// The texture behind `handle`, shared (a reference count, not a copy).
     pub fn shared(&self, handle: TextureHandle) -> Option<std::sync::Arc<Texture>> {
-        self.textures.get(handle.0 as usize)?.clone()
+        self.textures.get(handle.0).cloned()
     }
 
     /// Removes the texture behind `handle` whether or not a material still reads it;
     /// see [`crate::remove_texture`] for the checked removal. Its handle is never
     /// issued again.
     pub fn remove(&mut self, handle: TextureHandle) -> Option<std::sync::Arc<Texture>> {
-        let texture = self.textures.get_mut(handle.0 as usize)?.take()?;
-        self.live -= 1;
-        self.removed += 1;
-        Some(texture)
+        self.textures.remove(handle.0)
     }
 
     /// Every stored texture's handle.
     pub fn handles(&self) -> impl Iterator<Item = TextureHandle> + '_ {
-        self.textures
-            .iter()
-            .enumerate()
-            .filter(|(_, t)| t.is_some())
-            .map(|(i, _)| TextureHandle(i as u32))
+        self.textures.iter().map(|(i, _)| TextureHandle(i))
     }
 
     /// How many textures were ever removed: renderers free their copies when it
     /// changes.
     pub fn removals(&self) -> u64 {
-        self.removed
+        self.textures.removals()
     }
 
     /// Number of textures stored.
     pub fn len(&self) -> usize {
-        self.live
+        self.textures.len()
     }
 
     /// Whether no texture is stored.
     pub fn is_empty(&self) -> bool {
-        self.live == 0
+        self.len() == 0
     }
 }
 

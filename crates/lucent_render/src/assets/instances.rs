@@ -38,8 +38,6 @@ pub(crate) struct InstanceRecord {
     /// `faces = Back`, then this key's front faces.
     pub key: PipelineKey,
     pub texture: super::textures::TextureSet,
-    /// The texture-coordinate sets its textures read (`Material::uv_sets_read`).
-    pub uv_sets: [bool; 2],
     pub blended: bool,
     pub two_sided: bool,
     pub bounds: Aabb,
@@ -564,7 +562,6 @@ fn record_of<'a>(
         key: PipelineKey::for_material(material, LightKinds::NONE, alpha, faces)
             .with_deform(skinned, morphed),
         texture: super::textures::TextureSet::of(material),
-        uv_sets: material.uv_sets_read(),
         blended,
         two_sided: material.two_sided,
         bounds,

@@ -44,11 +44,12 @@ impl DrawPreparer<'_> {
     ) -> Result<(), RenderError> {
         let gpu = &self.device.0;
         let entity = || format!("{}", record.entity);
-        let textured = texture != TextureSet::default();
         let stream_ready = self.mesh_buffers.0.has(mesh, key.shading);
         let deform_ready = !key.deformed() || self.mesh_buffers.0.deform(mesh).is_some();
         let extra_ready = !key.maps || self.mesh_buffers.0.extra(mesh, key.shading).is_some();
-        if !stream_ready || textured || !deform_ready || !extra_ready {
+        // What the material needs of the mesh was checked when the instance entered the
+        // store (`assets/drawable.rs`).
+        if !stream_ready || !deform_ready || !extra_ready {
             let data = self
                 .meshes
                 .as_deref()
@@ -73,29 +74,6 @@ impl DrawPreparer<'_> {
                     .ensure_deform(&gpu.device, layout, mesh, data);
                 self.stats.mesh_uploads += upload.streams;
                 self.stats.bytes_uploaded += upload.bytes;
-            }
-            if textured {
-                let [set0, set1] = record.uv_sets;
-                if set0 && data.uvs().is_none() {
-                    return Err(RenderError::MissingUvs {
-                        entity: entity(),
-                        mesh: data.name().to_owned(),
-                    });
-                }
-                let lacks = if set1 && data.uvs1().is_none() {
-                    Some("texture coordinate set 1")
-                } else if texture.normal.is_some() && data.tangents().is_none() {
-                    Some("tangents")
-                } else {
-                    None
-                };
-                if let Some(what) = lacks {
-                    return Err(RenderError::MissingAttribute {
-                        entity: entity(),
-                        mesh: data.name().to_owned(),
-                        what,
-                    });
-                }
             }
             if !extra_ready {
                 let upload = self
