@@ -69,6 +69,16 @@ fn bad_entities_are_left_out_and_named_and_the_rest_is_drawn() {
         let mut renderer = Renderer::new(gpu(backend));
         let adapter = renderer.gpu().adapter.name.clone();
         for frame in 0..2 {
+            // Gameplay code writes the NaN again every frame: the ball is both changed
+            // and still waiting from the last frame, and is listed once.
+            for (mut t, name) in world
+                .query::<(&mut Transform, &Name)>()
+                .iter_mut(&mut world)
+            {
+                if name.as_str() == "ball" {
+                    t.translation.y = f32::NAN;
+                }
+            }
             let image = renderer.render(&mut world, W, H).unwrap();
             check_image(
                 &format!("forgiving-{frame}-{}", backend.name()),

@@ -354,12 +354,12 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     }
     // Placed again in f64 from the f64 frame (the f32 copies above are for the checks).
     let mut lights = Vec::new();
-    lights.extend(points.iter().map(|(_, _, (l, frame))| LightF64::Point {
+    lights.extend(points.iter().map(|(l, frame)| LightF64::Point {
         position: frame.transform_point3(l.position.as_dvec3()),
         intensity: l.intensity.as_dvec3(),
         attenuation: attenuation(&l.attenuation),
     }));
-    lights.extend(spots.iter().map(|(_, _, (l, frame))| {
+    lights.extend(spots.iter().map(|(l, frame)| {
         LightF64::Spot {
             position: frame.transform_point3(l.position.as_dvec3()),
             direction: frame
@@ -374,7 +374,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
             attenuation: attenuation(&l.attenuation),
         }
     }));
-    lights.extend(directionals.iter().map(|(_, _, (l, frame))| {
+    lights.extend(directionals.iter().map(|(l, frame)| {
         LightF64::Directional {
             direction: frame
                 .transform_vector3(l.direction.as_dvec3())
@@ -488,17 +488,14 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     })
 }
 
-/// A light of kind `L` as `(entity, the light placed in f32 for the checks, (the
-/// light as written, its entity's f64 frame))`, for every visible one.
-type PlacedLight<L> = (bevy_ecs::entity::Entity, L, (L, DMat4));
-
-/// Every visible light of kind `L`, with its frame (see [`PlacedLight`]), each placed
-/// in f32 and checked by `validate` as on the GPU (an error names the entity).
+/// Every visible light of kind `L` as written, with its entity's f64 frame; each is
+/// placed in f32 and checked by `validate` as on the GPU first (an error names the
+/// entity).
 fn placed_lights<L: bevy_ecs::component::Component + Copy>(
     world: &World,
     place: impl Fn(&L, &lucent_scene::GlobalTransform) -> L,
     validate: impl Fn(&L) -> Result<(), String>,
-) -> Result<Vec<PlacedLight<L>>, ExtractError> {
+) -> Result<Vec<(L, DMat4)>, ExtractError> {
     let Some(mut query) = world.try_query::<(bevy_ecs::entity::Entity, &L)>() else {
         return Ok(Vec::new());
     };
@@ -512,9 +509,12 @@ fn placed_lights<L: bevy_ecs::component::Component + Copy>(
             reason,
         };
         let frame = entity_frame(world, entity).map_err(invalid)?;
-        let checked = place(light, &lucent_scene::GlobalTransform(frame.as_mat4()));
-        validate(&checked).map_err(invalid)?;
-        out.push((entity, checked, (*light, frame)));
+        validate(&place(
+            light,
+            &lucent_scene::GlobalTransform(frame.as_mat4()),
+        ))
+        .map_err(invalid)?;
+        out.push((*light, frame));
     }
     Ok(out)
 }

@@ -185,7 +185,8 @@ impl Reported {
         if self.told.is_empty() {
             return;
         }
-        let seen = std::mem::take(&mut self.seen);
+        let seen = &self.seen;
         self.told.retain(|who, _| seen.contains(who));
+        self.seen.clear();
     }
 }

@@ -54,6 +54,14 @@ impl GlobalTransform {
     }
 }
 
+/// The rule the transforms of every placed entity follow — a mesh's, a light's, a
+/// camera's: its own [`Transform`], when it has one, passes `validate`, and so does the
+/// composed [`GlobalTransform`]. Both renderers apply it where the entity enters a frame.
+pub fn check_placement(local: Option<&Transform>, global: &GlobalTransform) -> Result<(), String> {
+    local.map_or(Ok(()), Transform::validate)?;
+    global.validate()
+}
+
 /// Deepest hierarchy followed (levels of `ChildOf` above an entity); deeper chains, or a
 /// cycle made through the API, are left unpropagated rather than looping forever (the
 /// reference renderer reports them as an error). glTF import allows a quarter of it,

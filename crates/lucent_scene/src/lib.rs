@@ -63,7 +63,8 @@ pub use deform::{
     DeformError, MeshSkin, MorphTarget, MorphWeights, SkinPose, SkinnedMesh, update_skins,
 };
 pub use hierarchy::{
-    GlobalTransform, MAX_DEPTH, SceneKeptCurrent, compose_world_matrix, propagate_transforms,
+    GlobalTransform, MAX_DEPTH, SceneKeptCurrent, check_placement, compose_world_matrix,
+    propagate_transforms,
 };
 pub use light::{Ambient, Attenuation, ClearColor, DirectionalLight, PointLight, SpotLight};
 pub use material::{AlphaMode, Lighting, LightingModel, Material, Shading};

@@ -35,9 +35,7 @@ pub(crate) fn why_not_drawable(
             mesh: mesh.0,
         });
     };
-    let invalid = transform
-        .validate()
-        .and_then(|()| global.validate())
+    let invalid = lucent_scene::check_placement(Some(transform), global)
         .and_then(|()| material.validate())
         .and_then(|()| {
             let problem = lucent_scene::deform::deform_problem(data, skin.zip(pose), weights);

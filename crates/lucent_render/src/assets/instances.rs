@@ -463,7 +463,11 @@ pub(crate) fn sync_instances(
     }
     let mut first_error = None;
     let strict = options.is_some_and(|o| o.strict);
-    for entity in changed.iter().chain(pending) {
+    // Each entity once, whether it changed, waits from an earlier frame, or both.
+    let mut due: Vec<Entity> = changed.iter().chain(pending).collect();
+    due.sort_unstable();
+    due.dedup();
+    for entity in due {
         let Ok((
             entity,
             &mesh,
@@ -498,9 +502,8 @@ pub(crate) fn sync_instances(
         let (Some(data), None) = (data, &problem) else {
             // Not drawable: forget any earlier record and ask again next frame.
             instances.remove(entity);
-            if !instances.invalid.contains(&entity) {
-                instances.invalid.push(entity);
-            }
+            // (Each entity comes through once a frame, so no duplicate is pushed.)
+            instances.invalid.push(entity);
             match problem {
                 Some(problem) if strict => {
                     first_error.get_or_insert(problem);

@@ -117,9 +117,7 @@ pub(crate) fn prepare_view(
     // The camera's values are in its entity's frame (SPEC §6), whose transforms follow
     // the rule of a mesh entity's.
     let frame = frame.copied().unwrap_or_default();
-    let placed = local
-        .map_or(Ok(()), |t| t.validate())
-        .and_then(|()| frame.validate())
+    let placed = lucent_scene::check_placement(local, &frame)
         .map_err(|_| lucent_scene::BAD_CAMERA_TRANSFORM)
         .map(|()| camera.placed(&frame))
         .and_then(|camera| camera.validate().map(|()| camera));

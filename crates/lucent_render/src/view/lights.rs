@@ -42,10 +42,7 @@ fn placed<L: Component>(
         }
         // The light's entity follows a mesh entity's rule for its transforms.
         let frame = frame.copied().unwrap_or_default();
-        let placed = local
-            .map_or(Ok(()), |t| t.validate())
-            .and_then(|()| frame.validate())
-            .map(|()| place(light, &frame));
+        let placed = lucent_scene::check_placement(local, &frame).map(|()| place(light, &frame));
         match placed.and_then(|light| validate(&light).map(|()| light)) {
             Ok(light) => out.push(light),
             Err(reason) => checks.problem(lucent_scene::entity_label(entity, name), reason)?,

@@ -24,10 +24,7 @@
 mod tree;
 
 use crate::deform::deform_points;
-use crate::{
-    GlobalTransform, InheritedVisibility, Material, MeshHandle, Meshes, MorphWeights, Ray,
-    SkinPose, WorldBounds,
-};
+use crate::{GlobalTransform, InheritedVisibility, Material, MeshHandle, Meshes, Ray, WorldBounds};
 use bevy_ecs::change_detection::Tick;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::{SystemChangeTick, SystemParam, SystemState};
@@ -116,8 +113,7 @@ impl Index {
 type Target<'a> = (
     &'a MeshHandle,
     &'a GlobalTransform,
-    Option<&'a SkinPose>,
-    Option<&'a MorphWeights>,
+    crate::bounds::Deformers,
     Option<&'a Material>,
     Option<&'a InheritedVisibility>,
 );
@@ -233,12 +229,14 @@ impl RayCast<'_, '_> {
     fn visible(&self, entity: Entity) -> bool {
         self.targets
             .get(entity)
-            .is_ok_and(|t| t.5.is_none_or(|v| v.0))
+            .is_ok_and(|t| t.4.is_none_or(|v| v.0))
     }
 
     /// The nearest triangle of `entity`'s mesh on `ray`.
     fn hit(&self, entity: Entity, ray: &Ray, settings: &RayCastSettings) -> Option<RayHit> {
-        let (handle, global, pose, weights, material, _) = self.targets.get(entity).ok()?;
+        let (handle, global, deformers, material, _) = self.targets.get(entity).ok()?;
+        // A pose counts only with its skin, as for the bounds and the renderers.
+        let (pose, weights) = crate::bounds::deformation(deformers);
         let mesh = self.meshes.as_ref()?.get(*handle)?;
         let two_sided = material.is_some_and(|m| m.two_sided);
         let morphs = weights.map_or(&[][..], |w| &w.0[..]);

@@ -2,7 +2,7 @@
 //! back faces, hidden entities, a skinned and a morphed mesh.
 
 use super::*;
-use crate::{Mesh, SkinnedMesh, Transform, Visibility, pose_world, primitives};
+use crate::{Mesh, MorphWeights, SkinnedMesh, Transform, Visibility, pose_world, primitives};
 use glam::{Quat, Vec3};
 use std::f32::consts::FRAC_1_SQRT_2;
 
@@ -193,6 +193,14 @@ fn a_skinned_mesh_is_hit_where_its_turned_joint_put_it() {
     // Where the unposed quad would be (at the entity's transform), nothing.
     let stale = ray(Vec3::new(100.5, 100.5, 105.0), Vec3::NEG_Z);
     assert!(ray_cast(&mut world, &stale, &RayCastSettings::default()).is_empty());
+    // Its skin removed, it is drawn undeformed at its own transform (its pose stays
+    // behind but no longer counts): hit there, not where the joint put it.
+    world.entity_mut(skinned).remove::<SkinnedMesh>();
+    pose_world(&mut world);
+    let hits = ray_cast(&mut world, &stale, &RayCastSettings::default());
+    assert_eq!(hits.len(), 1, "{hits:?}");
+    assert!(close(hits[0].distance, 5.0), "{:?}", hits[0]);
+    assert!(ray_cast(&mut world, &from, &RayCastSettings::default()).is_empty());
 }
 
 #[test]
