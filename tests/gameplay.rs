@@ -288,6 +288,16 @@ fn churn_without_a_camera_move_culls_and_draws_as_a_fresh_renderer_does() {
                 "step {i}"
             );
             assert!(stats.entities_culled > 0, "step {i}: {stats:?}");
+            // The still camera's frames tested only what changed; the new renderer all.
+            assert!(
+                stats.cull_tests > 0 && stats.cull_tests <= 3,
+                "step {i}: {}",
+                stats.cull_tests
+            );
+            assert_eq!(
+                fresh_stats.cull_tests,
+                fresh_stats.entities_visible + fresh_stats.entities_culled
+            );
         }
     }
 }

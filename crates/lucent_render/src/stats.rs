@@ -108,6 +108,10 @@ pub struct FrameStats {
     pub entities_visible: usize,
     /// Drawable entities outside it: neither drawn nor sorted.
     pub entities_culled: usize,
+    /// Instances whose box culling tested this frame: every one when the camera, the
+    /// light kinds or the options changed, only those added, removed or changed while
+    /// the camera keeps still, none in a frame where nothing changed.
+    pub cull_tests: usize,
     /// Whether the transparent phase was sorted this frame (false when the camera and
     /// every transparent entity kept still, or when nothing visible is transparent).
     pub transparent_sorted: bool,

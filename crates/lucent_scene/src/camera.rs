@@ -216,7 +216,10 @@ impl Camera {
     /// `y` down; pass `(x + 0.5, y + 0.5)` for the centre of pixel `(x, y)`), as the
     /// renderers project: it starts on the near plane and runs away from the camera
     /// (along the view direction under an orthographic camera). `None` for an empty
-    /// image or a camera that fails [`Camera::validate`].
+    /// image or a camera that fails [`Camera::validate`]. The ray is in the frame the
+    /// camera's values are in: for a camera whose entity has a non-identity transform
+    /// (a parented camera) call it on `camera.placed(global_transform)` to get a world
+    /// ray.
     pub fn ray_from_screen(&self, pixel: glam::Vec2, size: (u32, u32)) -> Option<crate::Ray> {
         if size.0 == 0 || size.1 == 0 || self.validate().is_err() || !pixel.is_finite() {
             return None;

@@ -102,6 +102,7 @@ pub(crate) fn cull_instances(
         visible.states.resize(slots, Seen::Nothing);
         visible.blended = 0;
         visible.culled = 0;
+        stats.cull_tests = slots;
         for (slot, entry) in instances.cull.iter().enumerate() {
             let seen = test(entry, &frustum, eye);
             visible.set(slot, seen);
@@ -116,6 +117,7 @@ pub(crate) fn cull_instances(
         let mut dirty = instances.dirty_slots.clone();
         dirty.sort_unstable();
         dirty.dedup();
+        stats.cull_tests = dirty.len();
         // Slots that became visible opaque, and whether any stopped being so.
         let mut added = Vec::new();
         let mut removed = false;
