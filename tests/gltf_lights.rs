@@ -35,6 +35,7 @@ fn gltf_falloff_and_smooth_cones_match_the_reference() {
             point.attenuation = Attenuation::inverse_square(Some(3.0));
             w.spawn(point);
             w.spawn(SpotLight {
+                shadows: None,
                 position: Vec3::new(2.0, 2.0, 0.0),
                 direction: Vec3::NEG_Y,
                 cutoff_degrees: 40.0,
@@ -95,6 +96,7 @@ fn gltf_falloff_and_cone_by_hand_and_an_infinite_far_plane_draws_far_away() {
     // ŝ·m̂ = cos 45°: I = 0.8 · 1 · ½ · t² · cos 45°. Pixel 48's centre is x = 1.03125.
     let spot = quad_under(Box::new(|w: &mut World| {
         w.spawn(SpotLight {
+            shadows: None,
             position: Vec3::Z,
             direction: Vec3::NEG_Z,
             cutoff_degrees: 60.0,

@@ -166,6 +166,7 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
             Box::new(|w| {
                 Some(
                     w.spawn(DirectionalLight {
+                        shadows: None,
                         direction: glam::Vec3::ZERO,
                         intensity: glam::Vec3::ONE,
                     })
@@ -178,6 +179,7 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
             Box::new(|w| {
                 Some(
                     w.spawn(SpotLight {
+                        shadows: None,
                         position: glam::Vec3::ONE,
                         direction: -glam::Vec3::Y,
                         cutoff_degrees: 120.0,
@@ -195,6 +197,7 @@ fn bad_lights_and_ambient_made_through_the_api_are_errors() {
             Box::new(|w| {
                 Some(
                     w.spawn(SpotLight {
+                        shadows: None,
                         position: glam::Vec3::ONE,
                         direction: -glam::Vec3::Y,
                         cutoff_degrees: 30.0,

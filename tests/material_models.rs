@@ -25,6 +25,7 @@ fn only_steep_pixels_of_a_normal_map_are_exempt_as_map_sensitive() {
     // of a narrow GGX highlight, where a 2/255 step of the normal changes D many times
     // over; the light is dim so the highlight does not saturate.
     let light = DirectionalLight {
+        shadows: None,
         direction: Vec3::NEG_Z,
         intensity: Vec3::splat(0.02),
     };
@@ -112,6 +113,7 @@ fn made_model(name: &str, light: Option<DirectionalLight>, edit: fn(&mut Materia
 fn our_gltf_models_import_as_written_and_draw_the_hand_values() {
     let s = DVec3::new(1.0, 1.0, 2.0).normalize();
     let light = DirectionalLight {
+        shadows: None,
         direction: -s.as_vec3(),
         intensity: Vec3::ONE,
     };
@@ -188,6 +190,7 @@ fn normal_maps_under_skins_mirroring_transforms_and_on_back_faces_match_the_refe
     let map = nearest("bumps", 4, 1, BUMPS.concat());
     let s = Vec3::new(1.0, 1.0, 2.0).normalize();
     let light = DirectionalLight {
+        shadows: None,
         direction: -s,
         intensity: Vec3::ONE,
     };
@@ -211,6 +214,7 @@ fn normal_maps_under_skins_mirroring_transforms_and_on_back_faces_match_the_refe
     // both renderers would draw it black whatever w is) and the quad turned to show its
     // back.
     let behind = DirectionalLight {
+        shadows: None,
         direction: -Vec3::new(1.0, 1.0, -2.0).normalize(),
         intensity: Vec3::ONE,
     };

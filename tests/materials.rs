@@ -140,6 +140,7 @@ fn normal_maps_tilt_the_phong_normal_as_worked_by_hand() {
     // Light from the upper right, in front: ŝ = normalize(1, 1, 2).
     let s = DVec3::new(1.0, 1.0, 2.0).normalize();
     let light = DirectionalLight {
+        shadows: None,
         direction: -s.as_vec3(),
         intensity: Vec3::ONE,
     };
@@ -222,6 +223,7 @@ fn metallic_roughness_and_occlusion_maps_as_worked_by_hand() {
     let diffuse = nearest("base", 1, 1, base.to_vec());
     let rho_d = 0.3;
     let light = DirectionalLight {
+        shadows: None,
         direction: Vec3::NEG_Z,
         intensity: Vec3::ONE,
     };
@@ -281,6 +283,7 @@ fn metallic_roughness_and_occlusion_maps_as_worked_by_hand() {
             m
         };
         let dim = DirectionalLight {
+            shadows: None,
             direction: Vec3::NEG_Z,
             intensity: Vec3::splat(0.1),
         };

@@ -162,6 +162,7 @@ pub fn model_world_framed(
         let up = right.cross(forward);
         let direction = (forward - 0.6 * up - 0.4 * right).normalize_or(Vec3::NEG_Y);
         world.spawn(DirectionalLight {
+            shadows: None,
             direction,
             intensity: Vec3::ONE,
         });

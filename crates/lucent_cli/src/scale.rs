@@ -105,6 +105,7 @@ impl ScaleScene {
             .collect();
         world.spawn_batch(batch);
         world.spawn(DirectionalLight {
+            shadows: None,
             direction: -Vec3::new(1.0, 2.0, 1.5),
             intensity: Vec3::splat(0.6),
         });

@@ -445,6 +445,7 @@ fn convert_light(light: &khr_lights_punctual::Light, world: &Mat4) -> Result<Lig
     let attenuation = Attenuation::inverse_square(light.range);
     let converted = match light.type_ {
         Checked::Valid(khr_lights_punctual::Type::Point) => Light::Point(PointLight {
+            shadows: None,
             position,
             intensity,
             attenuation,
@@ -456,6 +457,7 @@ fn convert_light(light: &khr_lights_punctual::Light, world: &Mat4) -> Result<Lig
                 return Err("spot cone angles must be finite".to_owned());
             }
             Light::Spot(SpotLight {
+                shadows: None,
                 position,
                 direction,
                 cutoff_degrees: outer.to_degrees().min(90.0),
@@ -467,6 +469,7 @@ fn convert_light(light: &khr_lights_punctual::Light, world: &Mat4) -> Result<Lig
         }
         Checked::Valid(khr_lights_punctual::Type::Directional) => {
             Light::Directional(DirectionalLight {
+                shadows: None,
                 direction,
                 intensity,
             })

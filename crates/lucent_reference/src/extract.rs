@@ -1,60 +1,15 @@
 //! From a `World` of scene components to an `f64` snapshot of one frame.
 
+use crate::frames::{entity_frame, label, world_matrix};
 use bevy_ecs::world::World;
-use glam::{DMat3, DMat4, DVec3, DVec4};
+use glam::{DMat4, DVec3, DVec4};
 use lucent_scene::{
-    AlphaMode, Ambient, Attenuation, Camera, ChildOf, ClearColor, DirectionalLight, Lighting,
-    Material, MeshHandle, Meshes, OutputEncoding, PointLight, Projection, Shading, SpotLight,
-    Texture, Textures, Transform, TransparencyMode,
+    AlphaMode, Ambient, Camera, ClearColor, Lighting, Material, MeshHandle, Meshes, OutputEncoding,
+    Projection, Shading, Texture, Textures, Transform, TransparencyMode,
 };
 
-/// Why a world cannot be rendered.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum ExtractError {
-    /// The world does not hold exactly one `Camera`; the number it holds.
-    #[error("the scene has {0} cameras; exactly one is needed")]
-    CameraCount(usize),
-    /// The camera failed `Camera::validate`; the reason.
-    #[error("invalid camera: {0}")]
-    BadCamera(&'static str),
-    /// A `MeshHandle` names no mesh in the `Meshes` resource; the handle's index.
-    #[error("an entity refers to mesh {0}, which is not in the mesh store")]
-    MissingMesh(u32),
-    /// A material's diffuse texture is not in the `Textures` resource (or there is
-    /// none); the handle's index.
-    #[error("a material refers to texture {0}, which is not in the texture store")]
-    MissingTexture(u32),
-    /// A textured material is on a mesh without texture coordinates; the mesh's name.
-    #[error("mesh `{0}` has a textured material but no texture coordinates")]
-    MissingUvs(String),
-    /// A material reads texture-coordinate set 1 or a normal map on a mesh without the
-    /// second set or without tangents.
-    #[error("mesh `{mesh}` has a material that needs {what}, which the mesh lacks")]
-    MissingAttribute {
-        /// The mesh's name.
-        mesh: String,
-        /// `texture coordinate set 1` or `tangents`.
-        what: &'static str,
-    },
-    /// A light, transform or material component, or the `Ambient` resource, failed
-    /// validation.
-    #[error("entity {entity}: {reason}")]
-    InvalidComponent {
-        /// The entity as `Display` writes it, or `the Ambient resource`.
-        entity: String,
-        /// Why validation failed.
-        reason: String,
-    },
-    /// The requested image has a side of 0 pixels.
-    #[error("image size {width}×{height} is invalid: both sides must be at least 1")]
-    BadSize {
-        /// Requested width in pixels.
-        width: u32,
-        /// Requested height in pixels.
-        height: u32,
-    },
-}
+pub use crate::error::ExtractError;
+pub use crate::lights::{AttenuationF64, LightF64};
 
 /// The camera in `f64`.
 #[derive(Clone, Copy, Debug)]
@@ -132,56 +87,6 @@ impl ViewF64 {
             (self.position - p).normalize_or_zero()
         }
     }
-}
-
-/// `(k_c, k_l, k_q, range)` in `f64`; a range of 0 means none.
-pub type AttenuationF64 = DVec4;
-
-/// A light in `f64`.
-#[derive(Clone, Copy, Debug)]
-pub enum LightF64 {
-    /// A point light: attenuated, `spot = 1`.
-    Point {
-        /// Position in world space.
-        position: DVec3,
-        /// RGB intensity `I_s` (≥ 0).
-        intensity: DVec3,
-        /// `(k_c, k_l, k_q, range)` of `att = window/(k_c + k_l d + k_q d²)`.
-        attenuation: AttenuationF64,
-    },
-    /// A directional light: `ŝ = −direction`, `att = 1`, `spot = 1`.
-    Directional {
-        /// Unit direction the light travels along.
-        direction: DVec3,
-        /// RGB intensity `I_s` (≥ 0).
-        intensity: DVec3,
-    },
-    /// A spot light: a point light limited to a cone around `direction`.
-    Spot {
-        /// Apex of the cone in world space.
-        position: DVec3,
-        /// Unit axis of the cone.
-        direction: DVec3,
-        /// Cosine of the cone's half-angle; no light where `−ŝ·axis` is below it.
-        cos_cutoff: f64,
-        /// OpenGL's spot exponent `e ≥ 0`: `spot = max(0, −ŝ·axis)^e` inside the cone.
-        exponent: f64,
-        /// glTF's smooth cone instead: the cosine of the inner angle (SPEC §6).
-        cos_inner: Option<f64>,
-        /// RGB intensity `I_s` (≥ 0).
-        intensity: DVec3,
-        /// `(k_c, k_l, k_q, range)` of `att = window/(k_c + k_l d + k_q d²)`.
-        attenuation: AttenuationF64,
-    },
-}
-
-fn attenuation(a: &Attenuation) -> AttenuationF64 {
-    DVec4::new(
-        a.constant as f64,
-        a.linear as f64,
-        a.quadratic as f64,
-        a.range.unwrap_or(0.0) as f64,
-    )
 }
 
 /// Material coefficients in `f64`.
@@ -293,6 +198,10 @@ pub struct DrawF64 {
     pub depth: f64,
     /// The entity's index, the tie-break of both phases' orders.
     pub entity: u32,
+    /// Its surfaces cast shadows (SPEC §9; `lucent_scene::Shadowing`).
+    pub casts_shadows: bool,
+    /// Shadows fall on it: each shadowed light's `V` multiplies its terms.
+    pub receives_shadows: bool,
 }
 
 /// Everything one frame needs.
@@ -306,6 +215,11 @@ pub struct Snapshot {
     pub clear: DVec4,
     /// Every light: point lights, then spot lights, then directional lights.
     pub lights: Vec<LightF64>,
+    /// Per light (as `lights`), its shadow settings; `None` casts no shadow.
+    pub shadows: Vec<Option<lucent_scene::ShadowSettings>>,
+    /// What the exact visibility of SPEC §9 casts rays against: the triangles of every
+    /// draw that casts shadows, built once per snapshot.
+    pub casters: std::sync::Arc<crate::shadow::Casters>,
     /// All opaque draws (in the GPU's opaque order), then all blended draws in the
     /// camera's transparent order.
     pub draws: Vec<DrawF64>,
@@ -322,6 +236,23 @@ pub struct Snapshot {
     /// Where in each pixel coverage and depth are sampled, from its top-left corner in
     /// pixels: the centre `(½, ½)`, or one of a multisample pattern's positions.
     pub sample: (f64, f64),
+}
+
+impl Snapshot {
+    /// Per light (as `lights`), its shadow slot: lights with shadows are numbered in
+    /// order from 0 (at most `lucent_scene::MAX_SHADOWED_LIGHTS`).
+    pub fn shadow_slots(&self) -> Vec<Option<usize>> {
+        let mut next = 0;
+        self.shadows
+            .iter()
+            .map(|s| {
+                s.map(|_| {
+                    next += 1;
+                    next - 1
+                })
+            })
+            .collect()
+    }
 }
 
 /// Reads the scene components of `world` into a snapshot for an image of `aspect`.
@@ -341,47 +272,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     camera.validate().map_err(ExtractError::BadCamera)?;
     let view = ViewF64::new(&camera, aspect);
 
-    // Lights in world space (their values are in their entity's frame, SPEC §6); a
-    // hidden light does not shine. They follow the scene file's rules, as on the GPU.
-    let points = placed_lights(world, PointLight::placed, PointLight::validate)?;
-    let directionals = placed_lights(world, DirectionalLight::placed, DirectionalLight::validate)?;
-    let spots = placed_lights(world, SpotLight::placed, SpotLight::validate)?;
-    if let Some(Err(reason)) = world.get_resource::<Ambient>().map(Ambient::validate) {
-        return Err(ExtractError::InvalidComponent {
-            entity: "the Ambient resource".to_owned(),
-            reason,
-        });
-    }
-    // Placed again in f64 from the f64 frame (the f32 copies above are for the checks).
-    let mut lights = Vec::new();
-    lights.extend(points.iter().map(|(l, frame)| LightF64::Point {
-        position: frame.transform_point3(l.position.as_dvec3()),
-        intensity: l.intensity.as_dvec3(),
-        attenuation: attenuation(&l.attenuation),
-    }));
-    lights.extend(spots.iter().map(|(l, frame)| {
-        LightF64::Spot {
-            position: frame.transform_point3(l.position.as_dvec3()),
-            direction: frame
-                .transform_vector3(l.direction.as_dvec3())
-                .normalize_or_zero(),
-            cos_cutoff: (l.cutoff_degrees as f64).to_radians().cos(),
-            exponent: l.exponent as f64,
-            cos_inner: l
-                .inner_cutoff_degrees
-                .map(|inner| (inner as f64).to_radians().cos()),
-            intensity: l.intensity.as_dvec3(),
-            attenuation: attenuation(&l.attenuation),
-        }
-    }));
-    lights.extend(directionals.iter().map(|(l, frame)| {
-        LightF64::Directional {
-            direction: frame
-                .transform_vector3(l.direction.as_dvec3())
-                .normalize_or_zero(),
-            intensity: l.intensity.as_dvec3(),
-        }
-    }));
+    let crate::lights::LightList { lights, shadows } = crate::lights::extract_lights(world)?;
 
     let empty = Meshes::default();
     let meshes = world.get_resource::<Meshes>().unwrap_or(&empty);
@@ -399,6 +290,10 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
             let mesh = meshes
                 .get(*handle)
                 .ok_or(ExtractError::MissingMesh(handle.0))?;
+            let shadowing = world
+                .get::<lucent_scene::Shadowing>(entity)
+                .copied()
+                .unwrap_or_default();
             let invalid = |reason| ExtractError::InvalidComponent {
                 entity: label(world, entity),
                 reason,
@@ -462,11 +357,20 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 material: MaterialF64::new(material, textures)?,
                 depth: (center - view.position).dot(view.forward),
                 entity: entity.index_u32(),
+                casts_shadows: shadowing.casts_shadows,
+                receives_shadows: shadowing.receives_shadows,
             });
         }
     }
     order_draws(&mut draws, camera.transparency);
+    let casters = std::sync::Arc::new(if shadows.iter().any(Option::is_some) {
+        crate::shadow::Casters::new(&draws)
+    } else {
+        crate::shadow::Casters::default()
+    });
     Ok(Snapshot {
+        shadows,
+        casters,
         view,
         ambient: world
             .get_resource::<Ambient>()
@@ -486,88 +390,6 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         sample: (0.5, 0.5),
         exact: false,
     })
-}
-
-/// Every visible light of kind `L` as written, with its entity's f64 frame; each is
-/// placed in f32 and checked by `validate` as on the GPU first (an error names the
-/// entity).
-fn placed_lights<L: bevy_ecs::component::Component + Copy>(
-    world: &World,
-    place: impl Fn(&L, &lucent_scene::GlobalTransform) -> L,
-    validate: impl Fn(&L) -> Result<(), String>,
-) -> Result<Vec<(L, DMat4)>, ExtractError> {
-    let Some(mut query) = world.try_query::<(bevy_ecs::entity::Entity, &L)>() else {
-        return Ok(Vec::new());
-    };
-    let mut out = Vec::new();
-    for (entity, light) in query.iter(world) {
-        if !lucent_scene::is_visible(world, entity) {
-            continue;
-        }
-        let invalid = |reason| ExtractError::InvalidComponent {
-            entity: label(world, entity),
-            reason,
-        };
-        let frame = entity_frame(world, entity).map_err(invalid)?;
-        validate(&place(
-            light,
-            &lucent_scene::GlobalTransform(frame.as_mat4()),
-        ))
-        .map_err(invalid)?;
-        out.push((*light, frame));
-    }
-    Ok(out)
-}
-
-/// How errors name `entity` (by its `Name` when it has one, as on the GPU).
-fn label(world: &World, entity: bevy_ecs::entity::Entity) -> String {
-    lucent_scene::entity_label(entity, world.get::<bevy_ecs::name::Name>(entity))
-}
-
-/// The world matrix of `entity` (identity for its own missing `Transform`), checked
-/// as a mesh entity's is.
-fn entity_frame(world: &World, entity: bevy_ecs::entity::Entity) -> Result<DMat4, String> {
-    let local = world
-        .get::<Transform>(entity)
-        .copied()
-        .unwrap_or(Transform::IDENTITY);
-    local.validate()?;
-    world_matrix(world, entity, &local)
-}
-
-/// SPEC §6's `world = world(parent) · T · R · S`, composed in `f64` from the local
-/// transforms up the `ChildOf` chain (independently of the GPU's `GlobalTransform`;
-/// ancestors without a `Transform` count as identity). As on the GPU, the entity's own
-/// transform and the composed product are checked, not each ancestor: fails for a chain
-/// deeper than `lucent_scene::MAX_DEPTH` (a cycle) or a singular or non-finite product.
-fn world_matrix(
-    world: &World,
-    entity: bevy_ecs::entity::Entity,
-    transform: &Transform,
-) -> Result<DMat4, String> {
-    let mut model = transform.matrix().as_dmat4();
-    let mut current = entity;
-    let mut depth = 0;
-    while let Some(ChildOf(parent)) = world.get::<ChildOf>(current) {
-        depth += 1;
-        if depth > lucent_scene::MAX_DEPTH {
-            return Err(format!(
-                "its parent chain is deeper than {} (a cycle?)",
-                lucent_scene::MAX_DEPTH
-            ));
-        }
-        current = *parent;
-        if let Some(local) = world.get::<Transform>(current) {
-            model = local.matrix().as_dmat4() * model;
-        }
-    }
-    let linear = DMat3::from_mat4(model);
-    // The GPU's f32 world matrix must be usable too (SPEC: the same rule everywhere).
-    lucent_scene::GlobalTransform(model.as_mat4()).validate()?;
-    if !(model.is_finite() && linear.determinant().abs() > 0.0) {
-        return Err("the composed world transform is singular".into());
-    }
-    Ok(model)
 }
 
 /// SPEC §4's order, by its own rule rather than the GPU's: every opaque draw first, in

@@ -32,17 +32,21 @@
 pub mod composite;
 pub mod deform;
 mod encoding;
+mod error;
 pub mod extract;
+mod frames;
 pub mod lighting;
+pub mod lights;
 pub mod raster;
 pub mod sampling;
+pub mod shadow;
 pub mod surface;
 
 use bevy_ecs::world::World;
 use encoding::TargetEncoding;
 use image::RgbaImage;
 
-pub use extract::ExtractError;
+pub use error::ExtractError;
 pub use sampling::LodRule;
 
 /// What the reference produced for one frame.

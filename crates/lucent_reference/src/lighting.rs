@@ -53,6 +53,58 @@ impl Lit {
     }
 }
 
+/// A lit colour with the contribution of each light that has shadows kept apart (SPEC
+/// §9): `shadowed[k]` is the light in shadow slot `k`, multiplied by its visibility
+/// `V_k` per fragment ([`LitParts::combine`]); `rest` is ambient and every other light.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LitParts {
+    /// Ambient and the lights without shadows.
+    pub rest: Lit,
+    /// Each shadowed light's diffuse and specular terms, by shadow slot.
+    pub shadowed: [Lit; lucent_scene::MAX_SHADOWED_LIGHTS],
+}
+
+impl LitParts {
+    /// `rest + Σ V_k · shadowed[k]` (each channel of `V_k` multiplies that channel of
+    /// both parts).
+    pub fn combine(&self, visibility: &[DVec3; lucent_scene::MAX_SHADOWED_LIGHTS]) -> Lit {
+        let mut out = self.rest;
+        for (part, v) in self.shadowed.iter().zip(visibility) {
+            out.base += *v * part.base;
+            out.specular += *v * part.specular;
+        }
+        out
+    }
+
+    /// Linear interpolation of every part (Gouraud's varyings).
+    pub fn lerp(&self, other: &LitParts, t: f64) -> LitParts {
+        let lerp = |a: &Lit, b: &Lit| Lit {
+            base: a.base.lerp(b.base, t),
+            specular: a.specular.lerp(b.specular, t),
+        };
+        LitParts {
+            rest: lerp(&self.rest, &other.rest),
+            shadowed: std::array::from_fn(|k| lerp(&self.shadowed[k], &other.shadowed[k])),
+        }
+    }
+
+    /// `Σ w_i · parts_i / Σ w_i`: perspective-correct interpolation with weights `w`.
+    pub fn mix(parts: [&LitParts; 3], w: [f64; 3]) -> LitParts {
+        let q = w[0] + w[1] + w[2];
+        let mix = |f: &dyn Fn(&LitParts) -> Lit| {
+            let [a, b, c] = parts.map(f);
+            Lit {
+                base: (a.base * w[0] + b.base * w[1] + c.base * w[2]) / q,
+                specular: (a.specular * w[0] + b.specular * w[1] + c.specular * w[2]) / q,
+            }
+        };
+        LitParts {
+            rest: mix(&|p| p.rest),
+            shadowed: std::array::from_fn(|k| mix(&|p| p.shadowed[k])),
+        }
+    }
+}
+
 /// What a fragment's maps change in the equation (SPEC §6); [`SurfaceF64::PLAIN`]
 /// changes nothing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -172,25 +224,39 @@ pub fn shade_surface(
     tint: DVec3,
     material: &MaterialF64,
     surface: &SurfaceF64,
-    (ambient, lights, view): (DVec3, &[LightF64], &ViewF64),
+    scene: (DVec3, &[LightF64], &ViewF64),
 ) -> Lit {
+    shade_parts(p, normal, tint, material, surface, scene, &[]).rest
+}
+
+/// [`shade_surface`] with the light `i` kept apart in [`LitParts::shadowed`]`[k]` where
+/// `slots[i] = Some(k)` (lights past the end of `slots` go to `rest`).
+pub fn shade_parts(
+    p: DVec3,
+    normal: DVec3,
+    tint: DVec3,
+    material: &MaterialF64,
+    surface: &SurfaceF64,
+    (ambient, lights, view): (DVec3, &[LightF64], &ViewF64),
+    slots: &[Option<usize>],
+) -> LitParts {
     let rho_d = tint * material.diffuse;
+    let mut parts = LitParts::default();
     // The emissive colour is added per fragment, with its texture (`raster`).
     if material.unlit {
-        return Lit {
-            base: rho_d,
-            specular: DVec3::ZERO,
-        };
+        parts.rest.base = rho_d;
+        return parts;
     }
-    let mut color = Lit {
-        base: ambient * tint * material.ambient * surface.ambient_occlusion,
-        specular: DVec3::ZERO,
-    };
+    parts.rest.base = ambient * tint * material.ambient * surface.ambient_occlusion;
     let Some(m) = normal.try_normalize() else {
-        return color;
+        return parts;
     };
     let v = view.view_vector(p);
-    for light in lights {
+    for (i, light) in lights.iter().enumerate() {
+        let color = match slots.get(i) {
+            Some(Some(k)) => &mut parts.shadowed[*k],
+            _ => &mut parts.rest,
+        };
         match *light {
             LightF64::Directional {
                 direction,
@@ -240,7 +306,7 @@ pub fn shade_surface(
             }
         }
     }
-    color
+    parts
 }
 
 /// [`shade_tinted`] without vertex colour or texture: the plain equation of SPEC §2.

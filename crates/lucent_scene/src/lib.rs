@@ -43,6 +43,7 @@ mod placement;
 pub mod primitives;
 mod raycast;
 pub mod scene_file;
+mod shadow;
 pub mod showcase;
 mod slots;
 mod surface;
@@ -74,6 +75,7 @@ pub use names::entity_label;
 pub use placement::{BAD_CAMERA_TRANSFORM, world_camera};
 pub use raycast::{RayCast, RayCastSettings, RayHit, ray_cast};
 pub use scene_file::{ModelImporter, ModelPose, SceneError, SceneFile, SceneModel};
+pub use shadow::{MAX_SHADOWED_LIGHTS, ShadowBias, ShadowFilter, ShadowSettings, Shadowing};
 pub use surface::{SurfaceMaps, TextureSlot, UvTransform};
 pub use texture::{
     AddressMode, ColorSpace, Filter, MAX_IMAGE_ALLOC, MAX_IMAGE_SIDE, MipLevel, Sampler, Texture,

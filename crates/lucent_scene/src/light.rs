@@ -77,15 +77,18 @@ pub struct PointLight {
     pub intensity: Vec3,
     /// Distance attenuation; [`Attenuation::NONE`] for the lecture's unattenuated light.
     pub attenuation: Attenuation,
+    /// Its shadow map, or `None` (the default): no shadow, no shadow work (SPEC §9).
+    pub shadows: Option<crate::ShadowSettings>,
 }
 
 impl PointLight {
-    /// An unattenuated point light.
+    /// An unattenuated point light without shadows.
     pub fn new(position: Vec3, intensity: Vec3) -> Self {
         Self {
             position,
             intensity,
             attenuation: Attenuation::NONE,
+            shadows: None,
         }
     }
 }
@@ -120,6 +123,8 @@ pub struct SpotLight {
     /// glTF's inner cone angle in degrees, in [0, `cutoff_degrees`], or `None` for
     /// OpenGL's exponent falloff.
     pub inner_cutoff_degrees: Option<f32>,
+    /// Its shadow map, or `None` (the default): no shadow, no shadow work (SPEC §9).
+    pub shadows: Option<crate::ShadowSettings>,
 }
 
 /// A light infinitely far away shining along `direction` (need not be unit length;
@@ -136,6 +141,8 @@ pub struct DirectionalLight {
     pub direction: Vec3,
     /// RGB intensity `I_s`, each component ≥ 0 (not limited to 1); never attenuated.
     pub intensity: Vec3,
+    /// Its shadow map, or `None` (the default): no shadow, no shadow work (SPEC §9).
+    pub shadows: Option<crate::ShadowSettings>,
 }
 
 /// The ambient intensity `I_a` of the scene. Defaults to black (no ambient light).
@@ -161,6 +168,12 @@ fn intensity_ok(intensity: Vec3) -> Result<(), String> {
     Ok(())
 }
 
+fn shadows_ok(shadows: &Option<crate::ShadowSettings>) -> Result<(), String> {
+    shadows
+        .as_ref()
+        .map_or(Ok(()), crate::ShadowSettings::validate)
+}
+
 fn direction_ok(direction: Vec3) -> Result<(), String> {
     if !direction.is_finite() || direction.length_squared() <= f32::MIN_POSITIVE {
         return Err(format!(
@@ -178,15 +191,33 @@ impl PointLight {
             return Err(format!("light position {} must be finite", self.position));
         }
         intensity_ok(self.intensity)?;
+        shadows_ok(&self.shadows)?;
         self.attenuation.validate().map_err(str::to_owned)
+    }
+
+    /// This light with a shadow map of `settings`.
+    pub fn with_shadows(self, settings: crate::ShadowSettings) -> Self {
+        Self {
+            shadows: Some(settings),
+            ..self
+        }
     }
 }
 
 impl DirectionalLight {
-    /// Finite, non-zero direction and intensity ≥ 0.
+    /// Finite, non-zero direction, intensity ≥ 0 and valid shadow settings.
     pub fn validate(&self) -> Result<(), String> {
         direction_ok(self.direction)?;
+        shadows_ok(&self.shadows)?;
         intensity_ok(self.intensity)
+    }
+
+    /// This light with a shadow map of `settings`.
+    pub fn with_shadows(self, settings: crate::ShadowSettings) -> Self {
+        Self {
+            shadows: Some(settings),
+            ..self
+        }
     }
 }
 
@@ -219,7 +250,16 @@ impl SpotLight {
                 self.cutoff_degrees
             ));
         }
+        shadows_ok(&self.shadows)?;
         self.attenuation.validate().map_err(str::to_owned)
+    }
+
+    /// This light with a shadow map of `settings`.
+    pub fn with_shadows(self, settings: crate::ShadowSettings) -> Self {
+        Self {
+            shadows: Some(settings),
+            ..self
+        }
     }
 }
 

@@ -40,6 +40,7 @@ impl SpotLight {
     /// entity's `Transform` ([`crate::Transform::looking_at`]).
     pub fn along_local_z(intensity: Vec3, cutoff_degrees: f32) -> SpotLight {
         SpotLight {
+            shadows: None,
             position: Vec3::ZERO,
             direction: Vec3::NEG_Z,
             cutoff_degrees,
@@ -64,6 +65,7 @@ impl DirectionalLight {
     /// aim it with the entity's `Transform`.
     pub fn along_local_z(intensity: Vec3) -> DirectionalLight {
         DirectionalLight {
+            shadows: None,
             direction: Vec3::NEG_Z,
             intensity,
         }

@@ -120,6 +120,7 @@ impl ExactScene {
             ExactScene::Sphere => {
                 world.insert_resource(Ambient(Vec3::splat(0.1)));
                 world.spawn(DirectionalLight {
+                    shadows: None,
                     direction: Vec3::new(-1.0, -1.0, -2.0),
                     intensity: Vec3::splat(0.7),
                 });
@@ -132,6 +133,7 @@ impl ExactScene {
             ExactScene::SpotPlane => {
                 world.insert_resource(Ambient(Vec3::splat(0.05)));
                 world.spawn(SpotLight {
+                    shadows: None,
                     position: Vec3::new(1.0, 4.0, 0.0),
                     direction: Vec3::new(-0.2, -1.0, 0.1),
                     cutoff_degrees: 60.0,

@@ -4,7 +4,7 @@
 
 use super::{ScreenTriangle, Varying, edge};
 use crate::extract::{MaterialF64, Snapshot};
-use crate::lighting::{Lit, SurfaceF64, shade_surface};
+use crate::lighting::{Lit, LitParts, SurfaceF64, shade_parts};
 use crate::surface::{Footprint, Texels, perturbed_normal, texels};
 use glam::DVec3;
 use lucent_scene::{Lighting, Shading, TextureSlot};
@@ -26,17 +26,20 @@ pub(super) fn shade_fragment(
     let mix = |f: fn(&Varying) -> DVec3| {
         (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
     };
+    // SPEC §9: every shadowed light's share times its visibility at this fragment.
+    let shadowed =
+        |parts: &LitParts| parts.combine(&visibility(mix(|v| v.world), tri.receives_shadows, s));
+    let gouraud = |side: fn(&Varying) -> &LitParts| {
+        LitParts::mix(
+            [side(&a.varying), side(&b.varying), side(&c.varying)],
+            [qa, qb, qc],
+        )
+    };
     match (tri.shading, tri.front) {
-        (Shading::Flat, true) => a.varying.front,
-        (Shading::Flat, false) => a.varying.back,
-        (Shading::Gouraud, true) => Lit {
-            base: mix(|v| v.front.base),
-            specular: mix(|v| v.front.specular),
-        },
-        (Shading::Gouraud, false) => Lit {
-            base: mix(|v| v.back.base),
-            specular: mix(|v| v.back.specular),
-        },
+        (Shading::Flat, true) => shadowed(&a.varying.front),
+        (Shading::Flat, false) => shadowed(&a.varying.back),
+        (Shading::Gouraud, true) => shadowed(&gouraud(|v| &v.front)),
+        (Shading::Gouraud, false) => shadowed(&gouraud(|v| &v.back)),
         (Shading::Phong, front) => {
             let mut normal = mix(|v| v.normal);
             if let Some(n) = texels.normal {
@@ -60,16 +63,43 @@ pub(super) fn shade_fragment(
                 roughness_metallic,
                 ambient_occlusion: texels.ambient_occlusion(material.maps.occlusion_strength),
             };
-            shade_surface(
+            let slots = if tri.receives_shadows && !s.casters.is_empty() {
+                s.shadow_slots()
+            } else {
+                Vec::new()
+            };
+            shadowed(&shade_parts(
                 mix(|v| v.world),
                 if front { normal } else { -normal },
                 mix(|v| v.tint),
                 material,
                 &surface,
                 (s.ambient, &s.lights, &s.view),
-            )
+                &slots,
+            ))
         }
     }
+}
+
+/// `V_k(p)` of each shadow slot for a fragment at `p` (SPEC §9): 1 for a draw
+/// that does not receive shadows and for unused slots.
+fn visibility(
+    p: DVec3,
+    receives_shadows: bool,
+    s: &Snapshot,
+) -> [DVec3; lucent_scene::MAX_SHADOWED_LIGHTS] {
+    let mut v = [DVec3::ONE; lucent_scene::MAX_SHADOWED_LIGHTS];
+    if !receives_shadows || s.casters.is_empty() {
+        return v;
+    }
+    let mut k = 0;
+    for (light, shadows) in s.lights.iter().zip(&s.shadows) {
+        if shadows.is_some() {
+            v[k] = s.casters.visibility(p, light);
+            k += 1;
+        }
+    }
+    v
 }
 
 /// Every texel of the fragment at pixel `(x, y)` with perspective-correct weights `q`:

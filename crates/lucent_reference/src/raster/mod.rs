@@ -22,7 +22,7 @@ use crate::ReferenceImage;
 use crate::encoding::TargetEncoding;
 pub use crate::encoding::to_unorm8;
 use crate::extract::{DrawF64, Snapshot};
-use crate::lighting::{Lit, shade_tinted};
+use crate::lighting::{LitParts, SurfaceF64, shade_parts};
 use fragment::{map_sensitive, shade_fragment, textures_at};
 use glam::DVec2;
 use glam::{DVec3, DVec4};
@@ -45,15 +45,8 @@ struct Varying {
     tint: DVec3,
     /// Vertex alpha (flat: the first corner's on every vertex).
     alpha: f64,
-    front: Lit,
-    back: Lit,
-}
-
-fn lerp_lit(a: &Lit, b: &Lit, t: f64) -> Lit {
-    Lit {
-        base: a.base.lerp(b.base, t),
-        specular: a.specular.lerp(b.specular, t),
-    }
+    front: LitParts,
+    back: LitParts,
 }
 
 impl Varying {
@@ -66,8 +59,8 @@ impl Varying {
             tangent: a.tangent.lerp(b.tangent, t),
             tint: a.tint.lerp(b.tint, t),
             alpha: a.alpha + (b.alpha - a.alpha) * t,
-            front: lerp_lit(&a.front, &b.front, t),
-            back: lerp_lit(&a.back, &b.back, t),
+            front: a.front.lerp(&b.front, t),
+            back: a.back.lerp(&b.back, t),
         }
     }
 }
@@ -99,6 +92,8 @@ struct ScreenTriangle {
     shading: Shading,
     /// Whether the triangle faces the camera (false only for two-sided materials).
     front: bool,
+    /// Its draw receives shadows (SPEC §9).
+    receives_shadows: bool,
     /// `Some((α, mode))` for blended draws.
     blend: Option<(f64, AlphaMode)>,
     /// View depth of the (unclipped) triangle's centroid: the `SortedTriangles` key.
@@ -165,11 +160,19 @@ fn setup_draw(
     let material = &draw.material;
     let shading = material.shading;
     let two_sided = material.two_sided;
-    let light = |p: DVec3, n: DVec3, tint: DVec3| {
-        shade_tinted(p, n, tint, material, s.ambient, &s.lights, &s.view)
+    // Each shadowed light apart (SPEC §9), for a draw that receives shadows.
+    let slots = if draw.receives_shadows {
+        s.shadow_slots()
+    } else {
+        Vec::new()
     };
-    let (vertex_front, vertex_back): (Vec<Lit>, Vec<Lit>) = if shading == Shading::Gouraud {
-        let lit_all = |sign: f64| -> Vec<Lit> {
+    let scene = (s.ambient, s.lights.as_slice(), &s.view);
+    let light = |p: DVec3, n: DVec3, tint: DVec3| {
+        shade_parts(p, n, tint, material, &SurfaceF64::PLAIN, scene, &slots)
+    };
+    let (vertex_front, vertex_back): (Vec<LitParts>, Vec<LitParts>) = if shading == Shading::Gouraud
+    {
+        let lit_all = |sign: f64| -> Vec<LitParts> {
             (0..draw.positions.len())
                 .map(|i| light(draw.positions[i], sign * draw.normals[i], draw.colors[i]))
                 .collect()
@@ -192,11 +195,11 @@ fn setup_draw(
             let back = if two_sided {
                 light(p[0], -geometric, tint)
             } else {
-                Lit::default()
+                LitParts::default()
             };
             (light(p[0], geometric, tint), back)
         } else {
-            (Lit::default(), Lit::default())
+            (LitParts::default(), LitParts::default())
         };
         let polygon: Vec<ClipVertex> = (0..3)
             .map(|k| {
@@ -206,7 +209,7 @@ fn setup_draw(
                         vertex_front[idx[k]],
                         vertex_back.get(idx[k]).copied().unwrap_or_default(),
                     ),
-                    Shading::Phong => (Lit::default(), Lit::default()),
+                    Shading::Phong => (LitParts::default(), LitParts::default()),
                 };
                 ClipVertex {
                     clip: s.view.view_projection * p[k].extend(1.0),
@@ -254,6 +257,7 @@ fn setup_draw(
                 triangle: t as u32,
                 shading,
                 front,
+                receives_shadows: draw.receives_shadows,
                 blend: material.blend,
                 depth: ((p[0] + p[1] + p[2]) / 3.0 - s.view.position).dot(s.view.forward),
             };

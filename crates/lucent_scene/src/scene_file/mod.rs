@@ -189,6 +189,9 @@ pub struct EntityDescription {
     pub material: Material,
     /// Entities placed relative to this one (`children: [...]` in the file).
     pub children: Vec<EntityDescription>,
+    /// `casts_shadows` and `receives_shadows` (both `true` by default); spawned as a
+    /// [`crate::Shadowing`] component only when one of them is false.
+    pub shadowing: crate::Shadowing,
 }
 
 /// A loaded and validated scene file; [`SceneFile::spawn`] puts it into a `World`.
@@ -334,6 +337,9 @@ fn spawn_entity(
     if let Some(parent) = parent {
         spawned.insert(ChildOf(parent));
     }
+    if entity.shadowing != crate::Shadowing::BOTH {
+        spawned.insert(entity.shadowing);
+    }
     let id = spawned.id();
     if let Some(mesh) = &entity.mesh {
         let handle = *shared
@@ -349,6 +355,16 @@ fn spawn_entity(
     }
     if let Some(model) = &entity.model {
         model.spawn_under(world, id, &entity.pose);
+        if entity.shadowing != crate::Shadowing::BOTH {
+            // A model's meshes are its entity's descendants: the flags cover them.
+            let mut stack = vec![id];
+            while let Some(e) = stack.pop() {
+                if let Some(children) = world.get::<crate::Children>(e) {
+                    stack.extend(children.iter());
+                }
+                world.entity_mut(e).insert(entity.shadowing);
+            }
+        }
     }
     for child in &entity.children {
         spawn_entity(world, child, Some(id), textures, shared);

@@ -160,10 +160,14 @@ pub enum LightDesc {
         intensity: Rgb,
         #[serde(default = "no_attenuation")]
         attenuation: Rgb,
+        #[serde(default)]
+        shadows: Option<ShadowDesc>,
     },
     Directional {
         direction: Rgb,
         intensity: Rgb,
+        #[serde(default)]
+        shadows: Option<ShadowDesc>,
     },
     Spot {
         position: Rgb,
@@ -174,7 +178,60 @@ pub enum LightDesc {
         intensity: Rgb,
         #[serde(default = "no_attenuation")]
         attenuation: Rgb,
+        #[serde(default)]
+        shadows: Option<ShadowDesc>,
     },
+}
+
+/// `shadows: Some((...))` of a light; every field has the default of
+/// `ShadowSettings::default()`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadowDesc {
+    #[serde(default = "default_shadow_resolution")]
+    pub resolution: u32,
+    #[serde(default = "default_shadow_filter")]
+    pub filter: ShadowFilterDesc,
+    #[serde(default = "default_shadow_cascades")]
+    pub cascades: u32,
+    #[serde(default = "default_shadow_bias")]
+    pub bias: ShadowBiasDesc,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ShadowFilterDesc {
+    Hard,
+    Pcf(u32),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ShadowBiasDesc {
+    Auto,
+    Manual { depth: f32, normal: f32 },
+}
+
+fn default_shadow_resolution() -> u32 {
+    crate::ShadowSettings::default().resolution
+}
+
+fn default_shadow_cascades() -> u32 {
+    crate::ShadowSettings::default().cascades
+}
+
+fn default_shadow_filter() -> ShadowFilterDesc {
+    match crate::ShadowSettings::default().filter {
+        crate::ShadowFilter::Hard => ShadowFilterDesc::Hard,
+        crate::ShadowFilter::Pcf(k) => ShadowFilterDesc::Pcf(k),
+    }
+}
+
+fn default_shadow_bias() -> ShadowBiasDesc {
+    match crate::ShadowSettings::default().bias {
+        crate::ShadowBias::Auto => ShadowBiasDesc::Auto,
+        crate::ShadowBias::Manual { depth, normal } => ShadowBiasDesc::Manual { depth, normal },
+    }
 }
 
 fn no_attenuation() -> Rgb {
@@ -214,6 +271,14 @@ pub struct EntityDesc {
     /// The placed model's pose (`Gltf` meshes only).
     #[serde(default)]
     pose: Option<PoseDesc>,
+    #[serde(default = "yes")]
+    casts_shadows: bool,
+    #[serde(default = "yes")]
+    receives_shadows: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Deserialize, Default)]

@@ -216,6 +216,38 @@ impl Checker<'_> {
     }
 }
 
+impl Checker<'_> {
+    fn shadows(
+        &self,
+        field: &str,
+        desc: Option<super::ShadowDesc>,
+    ) -> Result<Option<crate::ShadowSettings>, SceneError> {
+        let Some(d) = desc else {
+            return Ok(None);
+        };
+        let bias = match d.bias {
+            super::ShadowBiasDesc::Auto => crate::ShadowBias::Auto,
+            super::ShadowBiasDesc::Manual { depth, normal } => {
+                self.finite(&format!("{field}.bias"), &[depth, normal])?;
+                crate::ShadowBias::Manual { depth, normal }
+            }
+        };
+        let settings = crate::ShadowSettings {
+            resolution: d.resolution,
+            filter: match d.filter {
+                super::ShadowFilterDesc::Hard => crate::ShadowFilter::Hard,
+                super::ShadowFilterDesc::Pcf(k) => crate::ShadowFilter::Pcf(k),
+            },
+            cascades: d.cascades,
+            bias,
+        };
+        settings
+            .validate()
+            .map_err(|reason| self.invalid(field, reason))?;
+        Ok(Some(settings))
+    }
+}
+
 impl LightDesc {
     fn validate(self, c: &Checker, field: &str) -> Result<Light, SceneError> {
         let f = |name: &str| format!("{field}.{name}");
@@ -224,7 +256,9 @@ impl LightDesc {
                 position,
                 intensity,
                 attenuation,
+                shadows,
             } => Light::Point(PointLight {
+                shadows: c.shadows(&f("shadows"), shadows)?,
                 position: c.vec3(&f("position"), position)?,
                 intensity: c.intensity(&f("intensity"), intensity)?,
                 attenuation: c.attenuation(&f("attenuation"), attenuation)?,
@@ -232,7 +266,9 @@ impl LightDesc {
             LightDesc::Directional {
                 direction,
                 intensity,
+                shadows,
             } => Light::Directional(DirectionalLight {
+                shadows: c.shadows(&f("shadows"), shadows)?,
                 direction: c.direction(&f("direction"), direction)?,
                 intensity: c.intensity(&f("intensity"), intensity)?,
             }),
@@ -243,6 +279,7 @@ impl LightDesc {
                 exponent,
                 intensity,
                 attenuation,
+                shadows,
             } => {
                 c.finite(&f("cutoff_degrees"), &[cutoff_degrees])?;
                 if !(cutoff_degrees > 0.0 && cutoff_degrees <= 90.0) {
@@ -256,6 +293,7 @@ impl LightDesc {
                     return Err(c.invalid(&f("exponent"), "must not be negative"));
                 }
                 Light::Spot(SpotLight {
+                    shadows: c.shadows(&f("shadows"), shadows)?,
                     position: c.vec3(&f("position"), position)?,
                     direction: c.direction(&f("direction"), direction)?,
                     cutoff_degrees,
@@ -405,6 +443,10 @@ impl EntityDesc {
             emissive_texture: textured("emissive_texture", m.emissive_texture)?,
         };
         Ok(EntityDescription {
+            shadowing: crate::Shadowing {
+                casts_shadows: self.casts_shadows,
+                receives_shadows: self.receives_shadows,
+            },
             name: self.name,
             mesh,
             model,

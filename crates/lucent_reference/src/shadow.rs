@@ -1,0 +1,244 @@
+//! SPEC §9's exact visibility `V_i(p)`: the open segment from the shaded point to the
+//! light (for a directional light, the ray against its direction) is cast in `f64`
+//! against every triangle of every draw that casts shadows, front and back faces alike,
+//! and the transmittances of the surfaces it crosses multiply: `0` for `Opaque`, `Mask`
+//! by its cutoff (`0` where the alpha is at or above it, else `1`), `1 − α` for `Blend`
+//! and `Premultiplied`, the surface colour for `Multiply`, `1` for `Add`. The alpha and
+//! colour of a crossed surface are its material's times its vertices' (interpolated at
+//! the hit) times its diffuse texture's, sampled at level 0 — the rule the GPU's shadow
+//! pass follows.
+
+use crate::extract::{DrawF64, LightF64};
+use crate::sampling::{LodRule, sample};
+use glam::{DVec2, DVec3};
+use lucent_scene::{AlphaMode, TextureSlot};
+
+/// What one crossed surface lets through.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Transmit {
+    Opaque,
+    /// `(material α, cutoff)`.
+    Mask(f64, f64),
+    /// `1 − α` with the material's `α` (times vertex and texture alpha).
+    Over(f64),
+    /// The surface's colour.
+    Multiply,
+}
+
+/// One shadow-casting draw in world space.
+#[derive(Debug)]
+struct Caster {
+    transmit: Transmit,
+    /// World-space box of its vertices.
+    min: DVec3,
+    max: DVec3,
+    draw: DrawF64,
+}
+
+/// The triangles rays are cast against, built once per snapshot from its draws.
+#[derive(Debug, Default)]
+pub struct Casters {
+    casters: Vec<Caster>,
+}
+
+/// Hits closer than this fraction of `1 + |p|` to the segment's ends are the receiver
+/// itself (or the light): `p` lies on its own triangle up to `f64` rounding.
+const SELF_HIT: f64 = 1e-9;
+
+impl Casters {
+    /// The draws that cast shadows (`casts_shadows`, and not `Add`: it transmits all).
+    pub fn new(draws: &[DrawF64]) -> Self {
+        let casters = draws
+            .iter()
+            .filter(|d| d.casts_shadows && !d.positions.is_empty())
+            .filter_map(|d| {
+                let transmit = match (d.material.mask, d.material.blend) {
+                    (Some((alpha, cutoff)), _) => Transmit::Mask(alpha, cutoff),
+                    (None, Some((_, AlphaMode::Add))) => return None,
+                    (None, Some((_, AlphaMode::Multiply))) => Transmit::Multiply,
+                    (None, Some((alpha, _))) => Transmit::Over(alpha),
+                    (None, None) => Transmit::Opaque,
+                };
+                let min = d.positions.iter().fold(DVec3::INFINITY, |m, p| m.min(*p));
+                let max = d
+                    .positions
+                    .iter()
+                    .fold(DVec3::NEG_INFINITY, |m, p| m.max(*p));
+                Some(Caster {
+                    transmit,
+                    min,
+                    max,
+                    draw: d.clone(),
+                })
+            })
+            .collect();
+        Self { casters }
+    }
+
+    /// Whether no draw casts a shadow.
+    pub fn is_empty(&self) -> bool {
+        self.casters.is_empty()
+    }
+
+    /// `V(p)` of `light` (RGB in [0, 1]).
+    pub fn visibility(&self, p: DVec3, light: &LightF64) -> DVec3 {
+        let eps = SELF_HIT * (1.0 + p.length());
+        let (direction, t_max) = match *light {
+            LightF64::Directional { direction, .. } => (-direction, f64::INFINITY),
+            LightF64::Point { position, .. } | LightF64::Spot { position, .. } => {
+                let d = position - p;
+                let length = d.length();
+                if length <= 2.0 * eps {
+                    return DVec3::ONE;
+                }
+                (d / length, length - eps)
+            }
+        };
+        let mut v = DVec3::ONE;
+        for caster in &self.casters {
+            if !slab(p, direction, caster.min, caster.max, t_max) {
+                continue;
+            }
+            let d = &caster.draw;
+            for tri in d.indices.chunks_exact(3) {
+                let idx = [tri[0], tri[1], tri[2]].map(|i| i as usize);
+                let Some((t, b1, b2)) = intersect(p, direction, idx.map(|i| d.positions[i])) else {
+                    continue;
+                };
+                if t <= eps || t >= t_max {
+                    continue;
+                }
+                v *= transmittance(caster, idx, [1.0 - b1 - b2, b1, b2]);
+                if v == DVec3::ZERO {
+                    return v;
+                }
+            }
+        }
+        v
+    }
+}
+
+/// Whether the ray `p + t·d`, `0 ≤ t ≤ t_max`, meets the box (slab test, inclusive).
+fn slab(p: DVec3, d: DVec3, min: DVec3, max: DVec3, t_max: f64) -> bool {
+    let (mut lo, mut hi) = (0.0f64, t_max);
+    for axis in 0..3 {
+        let (o, dir) = (p[axis], d[axis]);
+        if dir == 0.0 {
+            if o < min[axis] || o > max[axis] {
+                return false;
+            }
+            continue;
+        }
+        let (a, b) = ((min[axis] - o) / dir, (max[axis] - o) / dir);
+        lo = lo.max(a.min(b));
+        hi = hi.min(a.max(b));
+        if lo > hi {
+            return false;
+        }
+    }
+    true
+}
+
+/// Möller–Trumbore, both faces: `(t, b1, b2)` with the hit at `p + t·d` and barycentric
+/// weights `(1 − b1 − b2, b1, b2)` of the corners; `None` when the ray misses or is
+/// parallel to the plane.
+fn intersect(p: DVec3, d: DVec3, [a, b, c]: [DVec3; 3]) -> Option<(f64, f64, f64)> {
+    let (e1, e2) = (b - a, c - a);
+    let q = d.cross(e2);
+    let det = e1.dot(q);
+    if det == 0.0 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = p - a;
+    let b1 = s.dot(q) * inv;
+    if !(0.0..=1.0).contains(&b1) {
+        return None;
+    }
+    let r = s.cross(e1);
+    let b2 = d.dot(r) * inv;
+    if b2 < 0.0 || b1 + b2 > 1.0 {
+        return None;
+    }
+    Some((e2.dot(r) * inv, b1, b2))
+}
+
+/// The transmittance of `caster`'s triangle `idx` at barycentric weights `w`.
+fn transmittance(caster: &Caster, idx: [usize; 3], w: [f64; 3]) -> DVec3 {
+    let d = &caster.draw;
+    let mix = |f: &dyn Fn(usize) -> f64| w[0] * f(idx[0]) + w[1] * f(idx[1]) + w[2] * f(idx[2]);
+    let texel = || match &d.material.texture {
+        None => glam::DVec4::ONE,
+        Some(texture) => {
+            let transform = d.material.maps.uv(TextureSlot::Diffuse);
+            let set = if transform.set == 1 { &d.uvs1 } else { &d.uvs };
+            let uv: DVec2 = w[0] * set[idx[0]] + w[1] * set[idx[1]] + w[2] * set[idx[2]];
+            sample(
+                texture,
+                transform.point(uv),
+                DVec2::ZERO,
+                DVec2::ZERO,
+                LodRule::Log2,
+            )
+        }
+    };
+    let alpha = |material_alpha: f64| material_alpha * mix(&|i| d.alphas[i]) * texel().w;
+    match caster.transmit {
+        Transmit::Opaque => DVec3::ZERO,
+        Transmit::Mask(material_alpha, cutoff) => {
+            if alpha(material_alpha) >= cutoff {
+                DVec3::ZERO
+            } else {
+                DVec3::ONE
+            }
+        }
+        Transmit::Over(material_alpha) => DVec3::splat(1.0 - alpha(material_alpha).clamp(0.0, 1.0)),
+        Transmit::Multiply => {
+            let tint = w[0] * d.colors[idx[0]] + w[1] * d.colors[idx[1]] + w[2] * d.colors[idx[2]];
+            (d.material.diffuse * tint * texel().truncate()).clamp(DVec3::ZERO, DVec3::ONE)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_ray_meets_a_triangle_from_either_side_and_misses_beside_it() {
+        let tri = [DVec3::ZERO, DVec3::X, DVec3::Y];
+        let hit = intersect(DVec3::new(0.25, 0.25, 1.0), DVec3::NEG_Z, tri).unwrap();
+        assert!((hit.0 - 1.0).abs() < 1e-15 && (hit.1 - 0.25).abs() < 1e-15);
+        let back = intersect(DVec3::new(0.25, 0.25, -2.0), DVec3::Z, tri).unwrap();
+        assert!((back.0 - 2.0).abs() < 1e-15);
+        assert!(intersect(DVec3::new(0.75, 0.75, 1.0), DVec3::NEG_Z, tri).is_none());
+        assert!(intersect(DVec3::new(0.25, 0.25, 1.0), DVec3::X, tri).is_none());
+    }
+
+    #[test]
+    fn the_slab_test_bounds_the_segment() {
+        let (min, max) = (DVec3::splat(-1.0), DVec3::splat(1.0));
+        assert!(slab(
+            DVec3::new(0.0, 0.0, 5.0),
+            DVec3::NEG_Z,
+            min,
+            max,
+            10.0
+        ));
+        assert!(!slab(
+            DVec3::new(0.0, 0.0, 5.0),
+            DVec3::NEG_Z,
+            min,
+            max,
+            3.0
+        ));
+        assert!(!slab(DVec3::new(0.0, 0.0, 5.0), DVec3::Z, min, max, 10.0));
+        assert!(!slab(
+            DVec3::new(2.0, 0.0, 5.0),
+            DVec3::NEG_Z,
+            min,
+            max,
+            10.0
+        ));
+    }
+}
