@@ -68,7 +68,7 @@ struct Frame {
     // rgb: I_a.
     ambient: vec4<f32>,
     // x: point lights, y: directional lights, z: spot lights, stored in `lights` in
-    // that order.
+    // that order; w: shadow slots in use (`shadow_lights`, lit_shadow.wgsl).
     light_count: vec4<u32>,
 };
 
@@ -85,6 +85,8 @@ struct Light {
     // Spot lights: x = cos(cutoff), y = exponent e, z = cos(inner cutoff), w = 1 for
     // glTF's smooth cone t² (SPEC §6) instead of OpenGL's exponent.
     spot: vec4<f32>,
+    // x: the light's shadow slot (SPEC §9), −1 without shadows.
+    shadow: vec4<f32>,
 };
 
 override TWO_SIDED: bool = false;
@@ -106,6 +108,9 @@ override ALPHA: u32 = 0u;
 override EMISSIVE_TEXTURED: bool = false;
 // Surface maps and UV transforms (see the header).
 override MAPS: bool = false;
+// The frame has lights with shadows and the entity receives them (SPEC §9): each
+// shadowed light's share is kept apart and multiplied by its visibility per fragment.
+override SHADOWS: bool = false;
 
 struct Instance {
     model: mat4x4<f32>,
@@ -203,6 +208,35 @@ fn lit(base: vec3<f32>, specular: vec3<f32>) -> Lit {
 
 fn add(a: Lit, b: Lit, weight: f32) -> Lit {
     return lit(a.base + weight * b.base, a.specular + weight * b.specular);
+}
+
+// A lit colour with each shadowed light's share apart (SPEC §9): `parts[k]` is the
+// light of shadow slot k; `rest` holds ambient and every other light. Without SHADOWS
+// everything is in `rest` and the parts are compiled out.
+struct Shaded {
+    rest: Lit,
+    parts: array<Lit, 4>,
+};
+
+fn unshadowed(rest: Lit) -> Shaded {
+    var out: Shaded;
+    out.rest = rest;
+    for (var k = 0u; k < 4u; k = k + 1u) {
+        out.parts[k] = lit(vec3<f32>(0.0), vec3<f32>(0.0));
+    }
+    return out;
+}
+
+// `s` plus `weight · l` of `light`, in its slot's part or in `rest`.
+fn accumulate(s: Shaded, light: Light, l: Lit, weight: f32) -> Shaded {
+    var out = s;
+    if SHADOWS && light.shadow.x >= 0.0 {
+        let k = u32(light.shadow.x);
+        out.parts[k] = add(out.parts[k], l, weight);
+    } else {
+        out.rest = add(out.rest, l, weight);
+    }
+    return out;
 }
 
 // What a fragment's maps change in the equation (SPEC §6): the texel that multiplies
@@ -315,16 +349,22 @@ fn positional(light: Light, p: vec3<f32>) -> Incidence {
 // I = I_a ρ_a + Σ att · spot · [diffuse + g · specular] with ρ_a, ρ_d tinted by the
 // vertex colour, split into base and specular, unclamped (SPEC §2).
 fn lighting(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData) -> Lit {
-    return lighting_surface(p, normal, tint, material, plain_surface(material));
+    return lighting_parts(p, normal, tint, material, plain_surface(material)).rest;
 }
 
-// `lighting` with a fragment's maps.
+// `lighting` with a fragment's maps: the parts combined with the visibility at p
+// (normal offsets along `normal`).
 fn lighting_surface(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData, surface: Surface) -> Lit {
+    return shadowed(lighting_parts(p, normal, tint, material, surface), p, normal);
+}
+
+// The equation of SPEC §2 at p with each shadowed light's share apart.
+fn lighting_parts(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData, surface: Surface) -> Shaded {
     let rho_d = tint * material.diffuse.rgb;
     if UNLIT {
-        return lit(rho_d, vec3<f32>(0.0));
+        return unshadowed(lit(rho_d, vec3<f32>(0.0)));
     }
-    var color = lit(frame.ambient.rgb * tint * material.ambient.rgb * surface.ambient_occlusion, vec3<f32>(0.0));
+    var color = unshadowed(lit(frame.ambient.rgb * tint * material.ambient.rgb * surface.ambient_occlusion, vec3<f32>(0.0)));
     let n2 = dot(normal, normal);
     if n2 <= TINY {
         return color;
@@ -339,14 +379,14 @@ fn lighting_surface(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: 
             let light = lights[i];
             let inc = positional(light, p);
             if inc.att > 0.0 {
-                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material, surface), inc.att);
+                color = accumulate(color, light, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material, surface), inc.att);
             }
         }
     }
     if HAS_DIRECTIONAL {
         for (var i = points; i < points + directionals; i = i + 1u) {
             let light = lights[i];
-            color = add(color, reflect_light(-light.direction.xyz, m, v, light.intensity.rgb, rho_d, material, surface), 1.0);
+            color = accumulate(color, light, reflect_light(-light.direction.xyz, m, v, light.intensity.rgb, rho_d, material, surface), 1.0);
         }
     }
     if HAS_SPOT {
@@ -363,7 +403,7 @@ fn lighting_surface(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: 
                 } else {
                     spot = pow_plus(max(cosine, 0.0), light.spot.y);
                 }
-                color = add(color, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material, surface), inc.att * spot);
+                color = accumulate(color, light, reflect_light(inc.s, m, v, light.intensity.rgb, rho_d, material, surface), inc.att * spot);
             }
         }
     }
@@ -427,174 +467,4 @@ fn output_texels(base: vec3<f32>, specular: vec3<f32>, emissive: vec3<f32>, t: v
         return vec4<f32>(color, 1.0);
     }
     return vec4<f32>(color, alpha);
-}
-
-// Flat and Gouraud light both sides in the vertex stage; the fragment picks one.
-struct Sides {
-    front: Lit,
-    // Lit with the negated normal; zero unless TWO_SIDED.
-    back: Lit,
-};
-
-fn light_sides(p: vec3<f32>, normal: vec3<f32>, tint: vec3<f32>, material: MaterialData) -> Sides {
-    var out: Sides;
-    out.front = lighting(p, normal, tint, material);
-    out.back = lit(vec3<f32>(0.0), vec3<f32>(0.0));
-    if TWO_SIDED {
-        out.back = lighting(p, -normal, tint, material);
-    }
-    return out;
-}
-
-fn pick_side(front: vec3<f32>, back: vec3<f32>, front_facing: bool) -> vec3<f32> {
-    if TWO_SIDED && !front_facing {
-        return back;
-    }
-    return front;
-}
-
-// ---- Flat -------------------------------------------------------------------------
-// The flat vertex stream is de-indexed: every vertex carries its own position and
-// texture coordinate, the three corners of its triangle in index order and the colour
-// of the first corner. All three vertices compute the same colour from the same inputs,
-// so whichever vertex the API treats as provoking (first on Vulkan, last on GL) yields
-// the colour of the *first* vertex, as SPEC §3 demands.
-
-struct FlatVertex {
-    @location(0) position: vec3<f32>,
-    @location(1) corner0: vec3<f32>,
-    @location(2) corner1: vec3<f32>,
-    @location(3) corner2: vec3<f32>,
-    @location(4) uv: vec2<f32>,
-    // rgb: colour, a: alpha of the first corner.
-    @location(5) tint0: vec4<f32>,
-};
-
-struct FlatVarying {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) @interpolate(flat, either) base: vec3<f32>,
-    @location(1) @interpolate(flat, either) specular: vec3<f32>,
-    // The back face (TWO_SIDED only): lit with the negated normal.
-    @location(2) @interpolate(flat, either) back_base: vec3<f32>,
-    @location(3) @interpolate(flat, either) back_specular: vec3<f32>,
-    @location(4) uv: vec4<f32>,
-    // The material's alpha (the same on every vertex of an instance).
-    @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
-    @location(6) @interpolate(flat, either) emissive: vec3<f32>,
-};
-
-// The varyings of a flat vertex at camera-relative `own` in the triangle (p0, p1, p2).
-fn flat_varying(instance: Instance, own: vec3<f32>, p0: vec3<f32>, p1: vec3<f32>, p2: vec3<f32>, uv: vec2<f32>, uv1: vec2<f32>, tint0: vec4<f32>) -> FlatVarying {
-    let material = materials[instance.material.x];
-    var out: FlatVarying;
-    out.clip = to_clip(own);
-    out.uv = vertex_uvs(material, uv, uv1);
-    out.alpha_cutoff = vec2<f32>(material.diffuse.w * tint0.a, material.emissive.w);
-    out.emissive = material.emissive.rgb;
-    let sides = light_sides(p0, cross(p1 - p0, p2 - p0), tint0.rgb, material);
-    out.base = sides.front.base;
-    out.specular = sides.front.specular;
-    out.back_base = sides.back.base;
-    out.back_specular = sides.back.specular;
-    return out;
-}
-
-@vertex
-fn vs_flat(in: FlatVertex, @builtin(instance_index) instance_index: u32) -> FlatVarying {
-    let instance = instance_at(instance_index);
-    let p0 = world_point(instance, in.corner0);
-    let p1 = world_point(instance, in.corner1);
-    let p2 = world_point(instance, in.corner2);
-    return flat_varying(instance, world_point(instance, in.position), p0, p1, p2, in.uv, in.uv, in.tint0);
-}
-
-@vertex
-fn vs_flat_maps(in: FlatVertex, extra: FlatExtra, @builtin(instance_index) instance_index: u32) -> FlatVarying {
-    let instance = instance_at(instance_index);
-    let p0 = world_point(instance, in.corner0);
-    let p1 = world_point(instance, in.corner1);
-    let p2 = world_point(instance, in.corner2);
-    return flat_varying(instance, world_point(instance, in.position), p0, p1, p2, in.uv, extra.uv1, in.tint0);
-}
-
-fn flat_color(in: FlatVarying, front_facing: bool) -> vec4<f32> {
-    return output(
-        pick_side(in.base, in.back_base, front_facing),
-        pick_side(in.specular, in.back_specular, front_facing),
-        in.emissive,
-        in.uv,
-        in.alpha_cutoff,
-    );
-}
-
-@fragment
-fn fs_flat(in: FlatVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    return flat_color(in, front_facing);
-}
-
-// ---- Gouraud and Phong share the indexed smooth vertex stream -----------------------
-
-struct SmoothVertex {
-    @location(0) position: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) uv: vec2<f32>,
-    // rgb: vertex colour, a: vertex alpha.
-    @location(3) tint: vec4<f32>,
-};
-
-struct GouraudVarying {
-    @builtin(position) clip: vec4<f32>,
-    // Unclamped: the clamp happens on the framebuffer write (SPEC §3).
-    @location(0) base: vec3<f32>,
-    @location(1) specular: vec3<f32>,
-    // Back face (TWO_SIDED only), also unclamped.
-    @location(2) back_base: vec3<f32>,
-    @location(3) back_specular: vec3<f32>,
-    @location(4) uv: vec4<f32>,
-    @location(5) @interpolate(flat, either) alpha_cutoff: vec2<f32>,
-    @location(6) vertex_alpha: f32,
-    @location(7) @interpolate(flat, either) emissive: vec3<f32>,
-};
-
-fn gouraud_varying(instance: Instance, p: vec3<f32>, normal: vec3<f32>, in: SmoothVertex, uv1: vec2<f32>) -> GouraudVarying {
-    var out: GouraudVarying;
-    out.clip = to_clip(p);
-    let material = materials[instance.material.x];
-    out.uv = vertex_uvs(material, in.uv, uv1);
-    out.alpha_cutoff = vec2<f32>(material.diffuse.w, material.emissive.w);
-    out.vertex_alpha = in.tint.a;
-    out.emissive = material.emissive.rgb;
-    let sides = light_sides(p, normal, in.tint.rgb, material);
-    out.base = sides.front.base;
-    out.specular = sides.front.specular;
-    out.back_base = sides.back.base;
-    out.back_specular = sides.back.specular;
-    return out;
-}
-
-@vertex
-fn vs_gouraud(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
-    let instance = instance_at(instance_index);
-    return gouraud_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, in.uv);
-}
-
-@vertex
-fn vs_gouraud_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
-    let instance = instance_at(instance_index);
-    return gouraud_varying(instance, world_point(instance, in.position), instance.normal_matrix * in.normal, in, extra.uv1);
-}
-
-fn gouraud_color(in: GouraudVarying, front_facing: bool) -> vec4<f32> {
-    return output(
-        pick_side(in.base, in.back_base, front_facing),
-        pick_side(in.specular, in.back_specular, front_facing),
-        in.emissive,
-        in.uv,
-        in.alpha_cutoff * vec2<f32>(in.vertex_alpha, 1.0),
-    );
-}
-
-@fragment
-fn fs_gouraud(in: GouraudVarying, @builtin(front_facing) front_facing: bool) -> @location(0) vec4<f32> {
-    return gouraud_color(in, front_facing);
 }

@@ -264,6 +264,8 @@ impl Probes {
                 l.inner_degrees.map_or(1.0, |i| i.to_radians().cos()),
                 if l.inner_degrees.is_some() { 1.0 } else { 0.0 },
             ],
+            // No shadow slot.
+            [-1.0, 0.0, 0.0, 0.0],
         ]
         .concat();
         let probes: Vec<f32> = batch
@@ -434,6 +436,7 @@ fn reference(batch: &Batch, probe: &Probe) -> Option<DVec3> {
         position: DVec3::ZERO,
         forward: DVec3::NEG_Z,
         orthographic: false,
+        y_scale: 1.0,
     };
     Some(lucent_reference::lighting::shade(
         p,

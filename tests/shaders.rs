@@ -135,5 +135,11 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
             // untextured, both) × (4 alpha modes + colour peeling of the 2 blended ones
             // + weighted accumulation of the 1 order-dependent one).
             + 3 * 4 * 3 * 5 * (4 + 2 + 1)
+            // Shadows: receivers by 3 shading × 3 faces × textured or not × 4 alpha
+            // modes (opaque, mask, blend, multiply), each plain, with maps and skinned,
+            // plus colour peeling of the 2 blended and weighted accumulation of the 1
+            // order-dependent; the shadow pass: 4 (alpha, texture, maps) × 4 deformations.
+            + 3 * 3 * 2 * (4 * 3 + 2 + 1)
+            + 4 * 4
     );
 }

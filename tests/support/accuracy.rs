@@ -62,15 +62,22 @@ pub struct Report {
     pub edge_outliers: usize,
     /// Up to five off-edge outliers: `(x, y, expected RGBA, actual RGBA)`.
     pub worst: Vec<(u32, u32, [u8; 4], [u8; 4])>,
+    /// Share of the pixels in SPEC §9's band around exact shadow edges, which every
+    /// other criterion leaves out.
+    pub shadow_band: f64,
+    /// Share of all pixels outside the band within 2/255 (SPEC §5's share).
+    pub within_2_off_band: f64,
 }
 
 impl std::fmt::Display for Report {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{}: {}; covered pixels within 2/255 {:.3}% of {} ({:.3}% off edges; {:.1}% are edges); >8/255 off edges: {}, on edges: {}",
+            "{}: {}; shadow band {:.1}% (off it within 2/255 {:.3}%); covered pixels within 2/255 {:.3}% of {} ({:.3}% off edges; {:.1}% are edges); >8/255 off edges: {}, on edges: {}",
             self.case,
             self.diff,
+            self.shadow_band * 100.0,
+            self.within_2_off_band * 100.0,
             self.covered_within_2 * 100.0,
             self.covered,
             self.covered_off_edge_within_2 * 100.0,
@@ -164,11 +171,24 @@ pub fn check_image_with(
     let width = expected.rgba.width();
     let diff = compare(&expected.rgba, actual).unwrap_or_else(|e| panic!("{label}: {e}"));
     let per_pixel = pixel_differences(&expected.rgba, actual);
+    // SPEC §9: shadow maps may move a shadow's edge within the band; SPEC §5 holds
+    // everywhere else.
+    let band = expected.shadow_band();
+    let off_band = band.iter().filter(|b| !**b).count();
+    let within_off_band = per_pixel
+        .iter()
+        .zip(&band)
+        .filter(|(d, b)| !**b && **d <= WITHIN)
+        .count();
+    let within_2_off_band = within_off_band as f64 / off_band.max(1) as f64;
+    let shadow_band = 1.0 - off_band as f64 / band.len().max(1) as f64;
     let (mut off_edge, mut on_edge) = (0, 0);
     let (mut covered, mut covered_within) = (0usize, 0usize);
     let (mut covered_edge, mut off_edge_within) = (0usize, 0usize);
-    for ((d, &draw), &edge) in per_pixel.iter().zip(&expected.entity).zip(edges) {
-        if draw != 0 {
+    for (((d, &draw), &edge), &in_band) in
+        per_pixel.iter().zip(&expected.entity).zip(edges).zip(&band)
+    {
+        if draw != 0 && !in_band {
             covered += 1;
             covered_within += (*d <= WITHIN) as usize;
             covered_edge += edge as usize;
@@ -185,7 +205,7 @@ pub fn check_image_with(
     let edge_share = covered_edge as f64 / covered.max(1) as f64;
     let mut worst = Vec::new();
     for (i, (d, &edge)) in per_pixel.iter().zip(edges).enumerate() {
-        if *d > MAX_OFF_EDGE {
+        if *d > MAX_OFF_EDGE && !band[i] {
             if edge {
                 on_edge += 1;
             } else {
@@ -212,13 +232,15 @@ pub fn check_image_with(
         off_edge_outliers: off_edge,
         edge_outliers: on_edge,
         worst,
+        shadow_band,
+        within_2_off_band,
     };
     eprintln!("{report}");
     // SPEC §5's share over all pixels, the same share over the covered pixels off the
     // edge mask (so a small object on a large background cannot pass on the background),
     // no off-edge outlier, and an edge mask that leaves most of the object to check.
     let broken: Vec<&str> = [
-        (diff.within_2 < MIN_SHARE_WITHIN, "share-within-2"),
+        (within_2_off_band < MIN_SHARE_WITHIN, "share-within-2"),
         (
             covered_off_edge_within_2 < MIN_SHARE_WITHIN,
             "covered-off-edge-share",

@@ -4,10 +4,11 @@ use crate::frames::{entity_frame, label, world_matrix};
 use bevy_ecs::world::World;
 use glam::{DMat4, DVec3, DVec4};
 use lucent_scene::{
-    AlphaMode, Ambient, Camera, ClearColor, Lighting, Material, MeshHandle, Meshes, OutputEncoding,
-    Projection, Shading, Texture, Textures, Transform, TransparencyMode,
+    Ambient, Camera, ClearColor, Material, MeshHandle, Meshes, OutputEncoding, Projection,
+    Textures, Transform, TransparencyMode,
 };
 
+pub use crate::draws::{DrawF64, MaterialF64};
 pub use crate::error::ExtractError;
 pub use crate::lights::{AttenuationF64, LightF64};
 
@@ -23,6 +24,21 @@ pub struct ViewF64 {
     pub forward: DVec3,
     /// Whether the projection is orthographic (then `v̂ = −forward` everywhere).
     pub orthographic: bool,
+    /// The projection's `P[1][1]`: `1/tan(fov_y/2)` (perspective) or `2/height`
+    /// (orthographic), which sizes a pixel in the world.
+    pub y_scale: f64,
+}
+
+impl ViewF64 {
+    /// The world size of a pixel of an image `height` pixels high at `p`.
+    pub fn pixel_size(&self, p: DVec3, height: f64) -> f64 {
+        let depth = if self.orthographic {
+            1.0
+        } else {
+            (p - self.position).dot(self.forward).max(1e-12)
+        };
+        2.0 * depth / (self.y_scale * height)
+    }
 }
 
 impl ViewF64 {
@@ -75,6 +91,7 @@ impl ViewF64 {
             position,
             forward: (target - position).normalize(),
             orthographic,
+            y_scale: projection.y_axis.y,
         }
     }
 
@@ -87,121 +104,6 @@ impl ViewF64 {
             (self.position - p).normalize_or_zero()
         }
     }
-}
-
-/// Material coefficients in `f64`.
-#[derive(Clone, Debug)]
-pub struct MaterialF64 {
-    /// `ρ_a`, RGB in [0, 1].
-    pub ambient: DVec3,
-    /// `ρ_d`, RGB in [0, 1].
-    pub diffuse: DVec3,
-    /// `ρ_sp`, RGB in [0, 1]; Cook-Torrance's `F₀` for non-metals.
-    pub specular: DVec3,
-    /// The Phong and Blinn-Phong exponent `f ≥ 0` (unused by Cook-Torrance).
-    pub shininess: f64,
-    /// Where the equation is evaluated: flat, Gouraud or Phong (SPEC §3).
-    pub shading: Shading,
-    /// `Some((α, mode))` for the blended alpha modes, `None` otherwise.
-    pub blend: Option<(f64, AlphaMode)>,
-    /// `Some((α, cutoff))` for `AlphaMode::Mask`.
-    pub mask: Option<(f64, f64)>,
-    /// `ρ_e`, RGB ≥ 0, added after the texture (SPEC §6).
-    pub emissive: DVec3,
-    /// Back faces are drawn and lit with the negated normal; else they are culled.
-    pub two_sided: bool,
-    /// The reflection model: Phong, Blinn-Phong or Cook-Torrance.
-    pub lighting: Lighting,
-    /// No lighting: the colour is `ρ_d` times the vertex colour and the texture.
-    pub unlit: bool,
-    /// The diffuse texture, copied out of the scene's store.
-    pub texture: Option<std::sync::Arc<Texture>>,
-    /// The emissive texture (multiplies `emissive`), copied out of the scene's store.
-    pub emissive_texture: Option<std::sync::Arc<Texture>>,
-    /// The UV transforms and the normal, metallic-roughness and occlusion maps.
-    pub maps: crate::surface::MapsF64,
-}
-
-impl MaterialF64 {
-    /// The material with its texture looked up in `textures`.
-    pub fn new(m: &Material, textures: Option<&Textures>) -> Result<Self, ExtractError> {
-        let lookup = |handle: Option<lucent_scene::TextureHandle>| match handle {
-            None => Ok(None),
-            Some(handle) => textures
-                .and_then(|t| t.shared(handle))
-                .map(Some)
-                .ok_or(ExtractError::MissingTexture(handle.0)),
-        };
-        Ok(Self {
-            texture: lookup(m.diffuse_texture)?,
-            emissive_texture: lookup(m.emissive_texture)?,
-            maps: crate::surface::MapsF64 {
-                normal: lookup(m.maps.normal)?,
-                metallic_roughness: lookup(m.maps.metallic_roughness)?,
-                occlusion: lookup(m.maps.occlusion)?,
-                ..crate::surface::MapsF64::plain(m)
-            },
-            ..Self::from(m)
-        })
-    }
-}
-
-impl From<&Material> for MaterialF64 {
-    /// The material without its texture.
-    fn from(m: &Material) -> Self {
-        Self {
-            ambient: m.ambient.as_dvec3(),
-            diffuse: m.diffuse.as_dvec3(),
-            specular: m.specular.as_dvec3(),
-            shininess: m.shininess as f64,
-            shading: m.shading,
-            blend: m.is_blended().then_some((m.alpha as f64, m.alpha_mode)),
-            mask: match m.alpha_mode {
-                AlphaMode::Mask(cutoff) => Some((m.alpha as f64, cutoff as f64)),
-                _ => None,
-            },
-            emissive: m.emissive.as_dvec3(),
-            two_sided: m.two_sided,
-            lighting: m.lighting,
-            unlit: m.unlit,
-            texture: None,
-            emissive_texture: None,
-            maps: crate::surface::MapsF64::plain(m),
-        }
-    }
-}
-
-/// One entity to draw, in world space.
-#[derive(Clone, Debug)]
-pub struct DrawF64 {
-    /// Vertex positions in world space.
-    pub positions: Vec<DVec3>,
-    /// Vertex normals times the normal matrix, not normalised.
-    pub normals: Vec<DVec3>,
-    /// Triangle list: three vertex indices per triangle, counter-clockwise = front.
-    pub indices: Vec<u32>,
-    /// Texture coordinates, one per vertex (zero without them).
-    pub uvs: Vec<glam::DVec2>,
-    /// The second texture-coordinate set, one per vertex (zero without it).
-    pub uvs1: Vec<glam::DVec2>,
-    /// World-space tangents (xyz, not normalised) with the bitangent sign `w` (times
-    /// the sign of the transform's determinant), one per vertex; empty unless the
-    /// material has a normal map.
-    pub tangents: Vec<DVec4>,
-    /// Vertex colours (RGB), one per vertex (white without them).
-    pub colors: Vec<DVec3>,
-    /// Vertex alphas, one per vertex (1 without them).
-    pub alphas: Vec<f64>,
-    /// The entity's material, with its texture looked up.
-    pub material: MaterialF64,
-    /// View depth of the centre of the world-space bounding box.
-    pub depth: f64,
-    /// The entity's index, the tie-break of both phases' orders.
-    pub entity: u32,
-    /// Its surfaces cast shadows (SPEC §9; `lucent_scene::Shadowing`).
-    pub casts_shadows: bool,
-    /// Shadows fall on it: each shadowed light's `V` multiplies its terms.
-    pub receives_shadows: bool,
 }
 
 /// Everything one frame needs.
@@ -220,6 +122,9 @@ pub struct Snapshot {
     /// What the exact visibility of SPEC §9 casts rays against: the triangles of every
     /// draw that casts shadows, built once per snapshot.
     pub casters: std::sync::Arc<crate::shadow::Casters>,
+    /// Per shadow slot, the maps the GPU fits for that light (the same
+    /// `lucent_scene::shadow_views` fitting): what sizes SPEC §9's band.
+    pub shadow_maps: Vec<lucent_scene::shadow_views::ShadowLayout>,
     /// All opaque draws (in the GPU's opaque order), then all blended draws in the
     /// camera's transparent order.
     pub draws: Vec<DrawF64>,
@@ -278,6 +183,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     let meshes = world.get_resource::<Meshes>().unwrap_or(&empty);
     let textures = world.get_resource::<Textures>();
     let mut draws = Vec::new();
+    let mut scene_box = None;
     if let Some(mut q) =
         world.try_query::<(bevy_ecs::entity::Entity, &MeshHandle, &Transform, &Material)>()
     {
@@ -307,14 +213,20 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 crate::deform::deform(world, entity, mesh, model, |e, t| world_matrix(world, e, t))
                     .map_err(invalid)?;
             // The sort key: the centre of the (posed) world box, as the GPU's bounds.
-            let center = lucent_scene::deform::deformed_bounds(
+            let bounds = lucent_scene::deform::deformed_bounds(
                 mesh,
                 &model.as_mat4(),
                 deformed.pose.as_ref(),
                 world.get::<lucent_scene::MorphWeights>(entity),
-            )
-            .center()
-            .as_dvec3();
+            );
+            scene_box =
+                Some(
+                    scene_box.map_or(bounds, |b: lucent_scene::Aabb| lucent_scene::Aabb {
+                        min: b.min.min(bounds.min),
+                        max: b.max.max(bounds.max),
+                    }),
+                );
+            let center = bounds.center().as_dvec3();
             let needs = material.uv_sets_read();
             let set = |set: u8| match mesh.uv_set(set) {
                 Some(uvs) => Ok(uvs.iter().map(|uv| uv.as_dvec2()).collect()),
@@ -363,6 +275,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         }
     }
     order_draws(&mut draws, camera.transparency);
+    let shadow_maps = crate::lights::fit_shadow_maps(&lights, &shadows, &camera, aspect, scene_box);
     let casters = std::sync::Arc::new(if shadows.iter().any(Option::is_some) {
         crate::shadow::Casters::new(&draws)
     } else {
@@ -371,6 +284,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     Ok(Snapshot {
         shadows,
         casters,
+        shadow_maps,
         view,
         ambient: world
             .get_resource::<Ambient>()

@@ -31,6 +31,7 @@
 
 pub mod composite;
 pub mod deform;
+mod draws;
 mod encoding;
 mod error;
 pub mod extract;
@@ -71,6 +72,9 @@ pub struct ReferenceImage {
     pub ambiguous: Vec<bool>,
     /// Which triangle of that draw covers the pixel (meaningless for background).
     pub triangle: Vec<u32>,
+    /// SPEC §9: each pixel's exact shadow state (of every shadowed light) and the
+    /// radius in pixels of the band around shadow edges its fragments need.
+    pub shadow: Vec<shadow::ShadowMark>,
 }
 
 impl ReferenceImage {
@@ -107,6 +111,14 @@ impl ReferenceImage {
             }
         }
         mask
+    }
+}
+
+impl ReferenceImage {
+    /// SPEC §9's band: pixels within their fragments' band radius of a pixel whose
+    /// exact shadow state differs, where a shadow map may put the edge elsewhere.
+    pub fn shadow_band(&self) -> Vec<bool> {
+        shadow::band(&self.shadow, self.width as usize, self.height as usize)
     }
 }
 

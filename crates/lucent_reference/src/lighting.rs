@@ -331,6 +331,7 @@ mod tests {
             position: DVec3::new(0.0, 0.0, 5.0),
             forward: DVec3::NEG_Z,
             orthographic: true,
+            y_scale: 1.0,
         }
     }
 

@@ -157,3 +157,45 @@ fn placed_lights<L: bevy_ecs::component::Component + Copy>(
     }
     Ok(out)
 }
+
+/// Per shadow slot, the maps the GPU fits for that light (`lucent_scene::shadow_views`)
+/// with the box of everything drawn; none for an empty scene.
+pub fn fit_shadow_maps(
+    lights: &[LightF64],
+    shadows: &[Option<ShadowSettings>],
+    camera: &lucent_scene::Camera,
+    aspect: f64,
+    scene: Option<lucent_scene::Aabb>,
+) -> Vec<lucent_scene::shadow_views::ShadowLayout> {
+    use lucent_scene::shadow_views::{ShadowCaster, ShadowLayout};
+    let Some(scene) = scene else {
+        return Vec::new();
+    };
+    lights
+        .iter()
+        .zip(shadows)
+        .filter_map(|(light, settings)| {
+            let settings = settings.as_ref()?;
+            // As on the GPU: the f32 light placed, then widened.
+            let caster = match *light {
+                LightF64::Point { position, .. } => ShadowCaster::Point {
+                    position: position.as_vec3().as_dvec3(),
+                },
+                LightF64::Directional { direction, .. } => ShadowCaster::Directional {
+                    direction: direction.as_vec3().as_dvec3().normalize(),
+                },
+                LightF64::Spot {
+                    position,
+                    direction,
+                    cos_cutoff,
+                    ..
+                } => ShadowCaster::Spot {
+                    position: position.as_vec3().as_dvec3(),
+                    direction: direction.as_vec3().as_dvec3().normalize(),
+                    cutoff_degrees: cos_cutoff.acos().to_degrees() as f32,
+                },
+            };
+            Some(ShadowLayout::fit(caster, settings, camera, aspect, &scene))
+        })
+        .collect()
+}

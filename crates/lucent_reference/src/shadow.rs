@@ -8,7 +8,8 @@
 //! the hit) times its diffuse texture's, sampled at level 0 — the rule the GPU's shadow
 //! pass follows.
 
-use crate::extract::{DrawF64, LightF64};
+use crate::draws::DrawF64;
+use crate::lights::LightF64;
 use crate::sampling::{LodRule, sample};
 use glam::{DVec2, DVec3};
 use lucent_scene::{AlphaMode, TextureSlot};
@@ -200,6 +201,122 @@ fn transmittance(caster: &Caster, idx: [usize; 3], w: [f64; 3]) -> DVec3 {
     }
 }
 
+/// A pixel's exact shadow state (2 bits per shadow slot: 0 lit, 1 shadowed, 2 in
+/// between) and the radius in pixels of SPEC §9's band its fragments need.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowMark {
+    /// The states of every slot (of the last opaque fragment, mixed with the blended
+    /// ones over it).
+    pub state: u32,
+    /// How far (pixels, Chebyshev) from an edge of the exact state a shadow map may put
+    /// it: 0 where no shadowed light reaches.
+    pub radius: f32,
+}
+
+/// What a pixel without shadowed light carries: lit, no band.
+pub const UNSHADOWED: ShadowMark = ShadowMark {
+    state: 0,
+    radius: 0.0,
+};
+
+/// The widest band, in pixels.
+pub const MAX_BAND: f64 = 64.0;
+
+impl ShadowMark {
+    /// This pixel's mark with a blended fragment's over it.
+    pub fn layered(self, over: ShadowMark) -> ShadowMark {
+        ShadowMark {
+            state: self
+                .state
+                .wrapping_mul(0x9E37_79B9)
+                .wrapping_add(over.state),
+            radius: self.radius.max(over.radius),
+        }
+    }
+}
+
+/// A visibility's state: 0 lit, 1 shadowed, 2 in between.
+pub(crate) fn quantise(v: DVec3) -> u32 {
+    if v.min_element() >= 1.0 - 1e-9 {
+        0
+    } else if v.max_element() <= 1e-9 {
+        1
+    } else {
+        2
+    }
+}
+
+/// Pixels within their radius (Chebyshev, in pixels) of a pixel whose 8-neighbour has
+/// another shadow state.
+pub fn band(marks: &[ShadowMark], width: usize, height: usize) -> Vec<bool> {
+    let far = u32::MAX / 2;
+    let mut d = vec![far; marks.len()];
+    if marks.iter().all(|m| m.radius == 0.0) {
+        return vec![false; marks.len()];
+    }
+    for y in 0..height {
+        for x in 0..width {
+            let i = y * width + x;
+            let differs = (-1i64..=1).any(|dy| {
+                (-1i64..=1).any(|dx| {
+                    let (nx, ny) = (x as i64 + dx, y as i64 + dy);
+                    nx >= 0
+                        && ny >= 0
+                        && (nx as usize) < width
+                        && (ny as usize) < height
+                        && marks[ny as usize * width + nx as usize].state != marks[i].state
+                })
+            });
+            if differs {
+                d[i] = 0;
+            }
+        }
+    }
+    // Chebyshev distance transform: a forward and a backward pass over 8-neighbours.
+    let at = |x: usize, y: usize| y * width + x;
+    for y in 0..height {
+        for x in 0..width {
+            let mut best = d[at(x, y)];
+            if x > 0 {
+                best = best.min(d[at(x - 1, y)] + 1);
+            }
+            if y > 0 {
+                best = best.min(d[at(x, y - 1)] + 1);
+                if x > 0 {
+                    best = best.min(d[at(x - 1, y - 1)] + 1);
+                }
+                if x + 1 < width {
+                    best = best.min(d[at(x + 1, y - 1)] + 1);
+                }
+            }
+            d[at(x, y)] = best;
+        }
+    }
+    for y in (0..height).rev() {
+        for x in (0..width).rev() {
+            let mut best = d[at(x, y)];
+            if x + 1 < width {
+                best = best.min(d[at(x + 1, y)] + 1);
+            }
+            if y + 1 < height {
+                best = best.min(d[at(x, y + 1)] + 1);
+                if x + 1 < width {
+                    best = best.min(d[at(x + 1, y + 1)] + 1);
+                }
+                if x > 0 {
+                    best = best.min(d[at(x - 1, y + 1)] + 1);
+                }
+            }
+            d[at(x, y)] = best;
+        }
+    }
+    marks
+        .iter()
+        .zip(&d)
+        .map(|(m, &dist)| m.radius > 0.0 && dist as f32 <= m.radius)
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -213,6 +330,21 @@ mod tests {
         assert!((back.0 - 2.0).abs() < 1e-15);
         assert!(intersect(DVec3::new(0.75, 0.75, 1.0), DVec3::NEG_Z, tri).is_none());
         assert!(intersect(DVec3::new(0.25, 0.25, 1.0), DVec3::X, tri).is_none());
+    }
+
+    #[test]
+    fn the_band_reaches_its_radius_from_a_state_edge() {
+        // A 9 × 1 strip: lit on the left, shadowed from x = 5; radius 2 everywhere.
+        let marks: Vec<ShadowMark> = (0..9)
+            .map(|x| ShadowMark {
+                state: u32::from(x >= 5),
+                radius: 2.0,
+            })
+            .collect();
+        let band = band(&marks, 9, 1);
+        // Pixels 4 and 5 differ from a neighbour (distance 0); 2..=7 lie within 2.
+        let want = [false, false, true, true, true, true, true, true, false];
+        assert_eq!(band, want);
     }
 
     #[test]

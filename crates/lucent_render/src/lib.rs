@@ -390,6 +390,7 @@ impl Renderer {
         world.insert_resource(Target::default());
         world.insert_resource(PreparedView::default());
         world.insert_resource(FrameLightKinds::default());
+        world.insert_resource(view::shadows::ShadowInputs::default());
         world.insert_resource(FrameBindings::default());
         // A new device: every entity is uploaded again.
         world.insert_resource(Instances::default());
@@ -440,5 +441,8 @@ fn forget_queue_results(world: &mut World) {
     }
     if let Some(mut order) = world.get_resource_mut::<TransparentOrder>() {
         order.forget();
+    }
+    for technique in &TECHNIQUES {
+        (technique.forget)(world);
     }
 }

@@ -141,6 +141,14 @@ pub struct FrameStats {
     pub lights: usize,
     /// Mesh vertex streams uploaded this frame.
     pub mesh_uploads: usize,
+    /// Shadow maps (layers: a spot map, a cube face, a cascade) drawn this frame.
+    pub shadow_maps_rendered: usize,
+    /// Shadow maps kept from an earlier frame: nothing in them changed.
+    pub shadow_maps_reused: usize,
+    /// Casters drawn into this frame's shadow maps (summed over the maps).
+    pub shadow_casters_drawn: usize,
+    /// Casters left out of this frame's shadow maps: outside the map's view.
+    pub shadow_casters_culled: usize,
     /// Entities (and the Ambient resource) left out of this frame because a component
     /// breaks its rule — a non-finite transform, a bad material, an unknown mesh or
     /// texture, an invalid light — each with the reason; the rest of the frame is drawn.

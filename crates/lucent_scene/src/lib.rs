@@ -44,6 +44,7 @@ pub mod primitives;
 mod raycast;
 pub mod scene_file;
 mod shadow;
+pub mod shadow_views;
 pub mod showcase;
 mod slots;
 mod surface;

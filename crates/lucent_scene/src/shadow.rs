@@ -59,13 +59,12 @@ pub struct ShadowSettings {
 }
 
 impl Default for ShadowSettings {
-    /// 2048 texels, 3 × 3 PCF, 4 cascades, automatic bias: what BENCHMARKS.md
-    /// recommends.
+    /// 1024 texels, 3 × 3 PCF, 2 cascades, automatic bias.
     fn default() -> Self {
         Self {
-            resolution: 2048,
+            resolution: 1024,
             filter: ShadowFilter::Pcf(3),
-            cascades: 4,
+            cascades: 2,
             bias: ShadowBias::Auto,
         }
     }

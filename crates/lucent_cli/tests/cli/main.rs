@@ -317,12 +317,12 @@ fn render_frames_prints_one_json_object_per_frame() {
             }
         }
         // The camera orbits: every frame after the first uploads its new frame uniform
-        // (128 B) and the light buffer (2 lights × 80 B: positions are camera-relative),
+        // (128 B) and the light buffer (2 lights × 96 B: positions are camera-relative),
         // and nothing else (the entities keep still).
         assert_eq!(lines[0]["pipelines_created"], 3);
         for line in &lines[1..] {
             assert_eq!(line["pipelines_created"], 0, "{backend}");
-            assert_eq!(line["bytes_uploaded"], 128 + 2 * 80, "{backend}: {line}");
+            assert_eq!(line["bytes_uploaded"], 128 + 2 * 96, "{backend}: {line}");
         }
         // lavapipe and llvmpipe have timestamp queries: GPU pass times must appear
         // (for an earlier frame, named by gpu_frame).

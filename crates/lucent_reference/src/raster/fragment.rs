@@ -19,7 +19,7 @@ pub(super) fn shade_fragment(
     material: &MaterialF64,
     texels: &Texels,
     s: &Snapshot,
-) -> Lit {
+) -> (Lit, Visibility) {
     let [a, b, c] = &tri.v;
     let [qa, qb, qc] = q;
     let q = qa + qb + qc;
@@ -27,8 +27,8 @@ pub(super) fn shade_fragment(
         (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
     };
     // SPEC §9: every shadowed light's share times its visibility at this fragment.
-    let shadowed =
-        |parts: &LitParts| parts.combine(&visibility(mix(|v| v.world), tri.receives_shadows, s));
+    let v = visibility(mix(|v| v.world), tri.receives_shadows, s);
+    let shadowed = |parts: &LitParts| (parts.combine(&v), v);
     let gouraud = |side: fn(&Varying) -> &LitParts| {
         LitParts::mix(
             [side(&a.varying), side(&b.varying), side(&c.varying)],
@@ -81,13 +81,12 @@ pub(super) fn shade_fragment(
     }
 }
 
+/// `V_k` of each shadow slot at a fragment.
+pub(super) type Visibility = [DVec3; lucent_scene::MAX_SHADOWED_LIGHTS];
+
 /// `V_k(p)` of each shadow slot for a fragment at `p` (SPEC §9): 1 for a draw
 /// that does not receive shadows and for unused slots.
-fn visibility(
-    p: DVec3,
-    receives_shadows: bool,
-    s: &Snapshot,
-) -> [DVec3; lucent_scene::MAX_SHADOWED_LIGHTS] {
+fn visibility(p: DVec3, receives_shadows: bool, s: &Snapshot) -> Visibility {
     let mut v = [DVec3::ONE; lucent_scene::MAX_SHADOWED_LIGHTS];
     if !receives_shadows || s.casters.is_empty() {
         return v;
@@ -219,7 +218,7 @@ pub(super) fn map_sensitive(
     let clamp = |c: DVec3| c.clamp(DVec3::ZERO, DVec3::ONE);
     let centre = clamp(color);
     variants.iter().any(|v| {
-        let lit = shade_fragment(tri, q, material, v, s);
+        let (lit, _) = shade_fragment(tri, q, material, v, s);
         let other = clamp(lit.with_texture(v.diffuse.truncate()) + material.emissive * v.emissive);
         (other - centre).abs().max_element() > super::MAP_SENSITIVITY
     })

@@ -28,6 +28,7 @@ use glam::DVec2;
 use glam::{DVec3, DVec4};
 use lucent_scene::{AlphaMode, Shading};
 
+mod band;
 mod fragment;
 use rayon::prelude::*;
 
@@ -313,6 +314,10 @@ struct Band<'a> {
     coverage: &'a mut [u64],
     ambiguous: &'a mut [bool],
     triangle: &'a mut [u32],
+    /// SPEC §9's shadow state and band radius of the fragments that made each pixel.
+    shadow: &'a mut [crate::shadow::ShadowMark],
+    /// The image's height in pixels (what sizes a pixel in the world).
+    height: f64,
 }
 
 fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64]) {
@@ -378,7 +383,7 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             let q = qa + qb + qc;
             let q3 = [qa, qb, qc];
             let texels = textures_at(tri, x, y, q3, material, s);
-            let lit = shade_fragment(tri, q3, material, &texels, s);
+            let (lit, visibility) = shade_fragment(tri, q3, material, &texels, s);
             let texel = texels.diffuse;
             // SPEC §6: I = ρ_e · e + t · base + specular, clamped below.
             let color = lit.with_texture(texel.truncate()) + material.emissive * texels.emissive;
@@ -405,7 +410,15 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             if map_sensitive(tri, q3, material, &texels, s, color) {
                 band.ambiguous[i] = true;
             }
-            store_fragment(band, i, tri, z, color, alpha_scale, s);
+            let mark = if tri.receives_shadows && !s.shadow_maps.is_empty() {
+                let p = (a.varying.world * qa + b.varying.world * qb + c.varying.world * qc) / q;
+                let n =
+                    (b.varying.world - a.varying.world).cross(c.varying.world - a.varying.world);
+                band::mark(s, p, n, &visibility, band.height)
+            } else {
+                crate::shadow::UNSHADOWED
+            };
+            store_fragment(band, i, tri, (z, mark), color, alpha_scale, s);
         }
     }
 }
@@ -417,13 +430,14 @@ fn store_fragment(
     band: &mut Band,
     i: usize,
     tri: &ScreenTriangle,
-    z: f64,
+    (z, mark): (f64, crate::shadow::ShadowMark),
     color: DVec3,
     alpha_scale: f64,
     s: &Snapshot,
 ) {
     match tri.blend.map(|(alpha, mode)| (alpha * alpha_scale, mode)) {
         None => {
+            band.shadow[i] = mark;
             band.depth[i] = z;
             band.color[i] = [color.x, color.y, color.z, 1.0];
             band.coverage[i] = tri.draw as u64 + 1;
@@ -450,6 +464,7 @@ fn store_fragment(
             band.coverage[i] = band.coverage[i]
                 .wrapping_mul(0x9E37_79B9_7F4A_7C15)
                 .wrapping_add(tri.draw as u64 + 1);
+            band.shadow[i] = band.shadow[i].layered(mark);
         }
     }
     band.entity[i] = tri.draw + 1;
@@ -492,6 +507,7 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
     let mut coverage = vec![0u64; w * h];
     let mut ambiguous = vec![false; w * h];
     let mut triangle = vec![0u32; w * h];
+    let mut shadow = vec![crate::shadow::UNSHADOWED; w * h];
     const BAND_ROWS: usize = 8;
     let band_len = BAND_ROWS * w;
     color
@@ -501,9 +517,10 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
         .zip(coverage.par_chunks_mut(band_len))
         .zip(ambiguous.par_chunks_mut(band_len))
         .zip(triangle.par_chunks_mut(band_len))
+        .zip(shadow.par_chunks_mut(band_len))
         .enumerate()
         .for_each(
-            |(k, (((((color, depth), entity), coverage), ambiguous), triangle))| {
+            |(k, ((((((color, depth), entity), coverage), ambiguous), triangle), shadow))| {
                 let mut band = Band {
                     y0: k * BAND_ROWS,
                     width: w,
@@ -518,6 +535,8 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                     coverage,
                     ambiguous,
                     triangle,
+                    shadow,
+                    height: height as f64,
                 };
                 let (y0, y1) = (band.y0 as f64, (band.y0 + band.depth.len() / w) as f64);
                 for tri in &triangles {
@@ -547,5 +566,6 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
         coverage,
         ambiguous,
         triangle,
+        shadow,
     }
 }

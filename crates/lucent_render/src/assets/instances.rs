@@ -41,6 +41,8 @@ pub(crate) struct InstanceRecord {
     pub blended: bool,
     pub two_sided: bool,
     pub bounds: Aabb,
+    /// `lucent_scene::Shadowing`: it casts shadows, and shadows fall on it.
+    pub shadowing: lucent_scene::Shadowing,
     material_slot: u32,
     /// Joint matrices and morph weights of a deformed instance.
     pose: Option<super::poses::PoseRange>,
@@ -51,10 +53,14 @@ impl InstanceRecord {
     fn key(&self, lights: LightKinds, faces: Faces) -> PipelineKey {
         let mut key = self.key;
         if !key.unlit {
-            key.lights = lights;
+            key.lights = LightKinds {
+                shadows: false,
+                ..lights
+            };
         }
         key.faces = faces;
-        key
+        // The record's key has `shadows` set where the entity receives them.
+        key.with_shadows(lights.shadows && self.key.shadows)
     }
 
     /// The pipeline of this instance's (front or only) draw under the frame's lights.
@@ -356,7 +362,8 @@ impl Instances {
                 let membership = old.blended != record.blended
                     || old.key != record.key
                     || old.mesh != record.mesh
-                    || old.texture != record.texture;
+                    || old.texture != record.texture
+                    || old.shadowing != record.shadowing;
                 self.note_change(&old, membership);
                 self.note_change(&record, membership);
             }
@@ -376,6 +383,7 @@ pub(crate) struct Removals<'w, 's> {
     materials: RemovedComponents<'w, 's, Material>,
     skins: RemovedComponents<'w, 's, SkinnedMesh>,
     weights: RemovedComponents<'w, 's, MorphWeights>,
+    shadowing: RemovedComponents<'w, 's, lucent_scene::Shadowing>,
 }
 
 /// Brings the instance store up to date with the entities added, changed or removed
@@ -406,6 +414,7 @@ pub(crate) fn sync_instances(
             Option<&MorphWeights>,
             Option<&InheritedVisibility>,
             Option<&Name>,
+            Option<&lucent_scene::Shadowing>,
         ),
     )>,
     changed: Query<
@@ -423,6 +432,7 @@ pub(crate) fn sync_instances(
                 Changed<SkinPose>,
                 Changed<MorphWeights>,
                 Changed<InheritedVisibility>,
+                Changed<lucent_scene::Shadowing>,
             )>,
         ),
     >,
@@ -443,7 +453,13 @@ pub(crate) fn sync_instances(
     }
     // An entity that lost its skin or weights is still drawable, undeformed.
     let mut pending = std::mem::take(&mut instances.invalid);
-    pending.extend(removals.skins.read().chain(removals.weights.read()));
+    pending.extend(
+        removals
+            .skins
+            .read()
+            .chain(removals.weights.read())
+            .chain(removals.shadowing.read()),
+    );
     // Meshes or textures removed from their stores (unchecked): the entities still
     // drawing them are checked again (and left out, or fail a strict frame).
     let removals_now = (
@@ -475,7 +491,7 @@ pub(crate) fn sync_instances(
             global,
             material,
             bounds,
-            (skin, pose, weights, visibility, name),
+            (skin, pose, weights, visibility, name, shadowing),
         )) = drawables.get(entity)
         else {
             continue;
@@ -515,7 +531,10 @@ pub(crate) fn sync_instances(
         };
 
         let deform = (skin, pose, weights);
-        let (record, pose_data) = record_of(entity, mesh, data, global, material, bounds, deform);
+        let (mut record, pose_data) =
+            record_of(entity, mesh, data, global, material, bounds, deform);
+        record.shadowing = shadowing.copied().unwrap_or_default();
+        record.key = record.key.with_shadows(record.shadowing.receives_shadows);
         instances.upsert(record, global, material, pose_data);
     }
     first_error.map_or(Ok(()), Err)
@@ -568,6 +587,7 @@ fn record_of<'a>(
         blended,
         two_sided: material.two_sided,
         bounds,
+        shadowing: lucent_scene::Shadowing::BOTH,
         material_slot: 0,
         pose: None,
     };

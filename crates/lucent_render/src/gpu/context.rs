@@ -56,14 +56,17 @@ pub struct AdapterSummary {
     pub device_type: wgpu::DeviceType,
     /// Driver name and version, as reported.
     pub driver: String,
+    /// Varyings (vec4 locations) a vertex stage may pass to a fragment stage: flat and
+    /// Gouraud shadows need `lucent_render::SHADOW_VARYINGS` of them.
+    pub inter_stage_variables: u32,
 }
 
 impl std::fmt::Display for AdapterSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{:?}: {} ({:?}; driver {})",
-            self.backend, self.name, self.device_type, self.driver
+            "{:?}: {} ({:?}; driver {}; {} inter-stage variables)",
+            self.backend, self.name, self.device_type, self.driver, self.inter_stage_variables
         )
     }
 }
@@ -83,6 +86,7 @@ fn summary(adapter: &wgpu::Adapter) -> AdapterSummary {
         driver: format!("{} {}", info.driver, info.driver_info)
             .trim()
             .to_owned(),
+        inter_stage_variables: adapter.limits().max_inter_stage_shader_variables,
     }
 }
 

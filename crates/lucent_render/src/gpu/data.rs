@@ -14,12 +14,13 @@ pub(crate) struct FrameUniform {
     pub camera_position: [f32; 4],
     pub camera_forward: [f32; 4],
     pub ambient: [f32; 4],
-    /// Point, directional and spot lights, stored in that order in the light buffer.
+    /// Point, directional and spot lights, stored in that order in the light buffer;
+    /// shadow slots in use.
     pub light_count: [u32; 4],
 }
 
 impl FrameUniform {
-    pub fn new(view: &View, ambient: Vec3, light_count: [u32; 3]) -> Self {
+    pub fn new(view: &View, ambient: Vec3, light_count: [u32; 4]) -> Self {
         Self {
             // Camera-relative: the shaders transform `world − camera position`.
             view_proj: view.view_projection_relative.to_cols_array_2d(),
@@ -29,7 +30,18 @@ impl FrameUniform {
                 .to_array(),
             camera_forward: view.forward.extend(0.0).to_array(),
             ambient: ambient.extend(0.0).to_array(),
-            light_count: [light_count[0], light_count[1], light_count[2], 0],
+            light_count,
+        }
+    }
+}
+
+impl FrameUniform {
+    /// The uniform of a shadow pass: the map's camera-relative `clip` in place of the
+    /// camera's, the eye of `view` (positions stay camera-relative), no lights.
+    pub fn shadow_pass(clip: &Mat4, view: &View) -> Self {
+        Self {
+            view_proj: clip.to_cols_array_2d(),
+            ..Self::new(view, Vec3::ZERO, [0; 4])
         }
     }
 }
@@ -55,6 +67,39 @@ pub(crate) struct LightUniform {
     pub attenuation: [f32; 4],
     /// Spot lights: cos(cutoff), exponent, cos(inner cutoff), 1 for glTF's smooth cone.
     pub spot: [f32; 4],
+    /// x: the light's shadow slot, −1 without shadows (SPEC §9).
+    pub shadow: [f32; 4],
+}
+
+/// No shadow slot.
+const NO_SHADOW: [f32; 4] = [-1.0, 0.0, 0.0, 0.0];
+
+/// One shadowed light (WGSL `ShadowLight`, lit_shadow.wgsl), by shadow slot.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct ShadowLightData {
+    /// First layer, layers, filter radius (texels), kind (0 cascades, 1 perspective,
+    /// 2 cube).
+    pub layers: [f32; 4],
+    /// The cascades' far view depths.
+    pub splits: [f32; 4],
+    /// Normal offset (texels, manual), depth offset (texels, manual), the maps'
+    /// resolution, its share of a layer's side.
+    pub bias: [f32; 4],
+    /// The light's index in the light buffer, 1 for the automatic bias.
+    pub light: [u32; 4],
+}
+
+/// One shadow map's view (WGSL `ShadowView`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub(crate) struct ShadowViewData {
+    /// Camera-relative position to the map's clip space.
+    pub clip: [[f32; 4]; 4],
+    /// Unit axis; texel size (orthographic) or at unit distance (perspective).
+    pub axis: [f32; 4],
+    /// The light's camera-relative position; 1 for a perspective map.
+    pub origin: [f32; 4],
 }
 
 fn attenuation(a: &Attenuation) -> [f32; 4] {
@@ -69,6 +114,7 @@ impl LightUniform {
             intensity: light.intensity.extend(0.0).to_array(),
             attenuation: attenuation(&light.attenuation),
             spot: [0.0; 4],
+            shadow: NO_SHADOW,
         }
     }
 
@@ -79,6 +125,7 @@ impl LightUniform {
             intensity: light.intensity.extend(0.0).to_array(),
             attenuation: attenuation(&Attenuation::NONE),
             spot: [0.0; 4],
+            shadow: NO_SHADOW,
         }
     }
 
@@ -100,6 +147,7 @@ impl LightUniform {
                     0.0
                 },
             ],
+            shadow: NO_SHADOW,
         }
     }
 }

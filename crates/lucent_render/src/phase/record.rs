@@ -188,8 +188,22 @@ impl DrawRecorder<'_> {
         base: u32,
         variant: DrawVariant,
     ) -> Result<(), RenderError> {
-        pass.set_bind_group(0, self.frame_group, &[]);
-        pass.set_bind_group(1, self.instance_group, &[]);
+        let groups = (self.frame_group, self.instance_group);
+        self.draw_with(pass, label, items, (base, variant), groups)
+    }
+
+    /// [`DrawRecorder::draw`] with groups 0 and 1 of the caller's (the shadow pass:
+    /// a map's frame and its own draw list).
+    pub(crate) fn draw_with(
+        &mut self,
+        pass: &mut wgpu::RenderPass<'_>,
+        label: &'static str,
+        items: &[DrawItem],
+        (base, variant): (u32, DrawVariant),
+        (frame, instances): (&wgpu::BindGroup, &wgpu::BindGroup),
+    ) -> Result<(), RenderError> {
+        pass.set_bind_group(0, frame, &[]);
+        pass.set_bind_group(1, instances, &[]);
         let counts = record_draws(
             pass,
             items,

@@ -56,12 +56,20 @@ impl PipelineCache {
         true
     }
 
+    /// Where `key`'s pipeline is kept: under the current target's format and samples,
+    /// except the shadow pass's, which draws into single-sampled depth maps.
+    fn slot(&self, key: PipelineKey) -> (wgpu::TextureFormat, u32, PipelineKey) {
+        if key.variant == super::key::DrawVariant::Shadow {
+            (COLOR_FORMAT, 1, key)
+        } else {
+            (self.format, self.samples, key)
+        }
+    }
+
     /// Builds the pipeline for `key` unless it exists; returns whether it was built now.
     pub fn ensure(&mut self, device: &wgpu::Device, key: PipelineKey) -> bool {
-        if self
-            .pipelines
-            .contains_key(&(self.format, self.samples, key))
-        {
+        let slot = self.slot(key);
+        if self.pipelines.contains_key(&slot) {
             return false;
         }
         let pipeline = build_pipeline(
@@ -69,17 +77,16 @@ impl PipelineCache {
             &self.module,
             &self.pipeline_layouts,
             key,
-            self.format,
-            self.samples,
+            slot.0,
+            slot.1,
         );
-        self.pipelines
-            .insert((self.format, self.samples, key), pipeline);
+        self.pipelines.insert(slot, pipeline);
         true
     }
 
     /// The pipeline for `key` if it has been built.
     pub fn built(&self, key: PipelineKey) -> Option<&wgpu::RenderPipeline> {
-        self.pipelines.get(&(self.format, self.samples, key))
+        self.pipelines.get(&self.slot(key))
     }
 
     /// The keys of the pipelines built so far for the current target format, sorted.

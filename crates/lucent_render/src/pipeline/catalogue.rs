@@ -146,6 +146,42 @@ fn all_keys() -> Vec<PipelineKey> {
             }
         }
     }
+    // Shadows (SHADOWS, the *_shadow entry points of the shadow pass): receivers with
+    // every shading, faces, alpha group and texture, with maps, skinned, and in the
+    // order-independent colour variants; the shadow pass's own keys (opaque, and mask
+    // with or without a texture and maps, each plain, skinned, morphed or both).
+    for shading in Shading::ALL {
+        for faces in Faces::ALL {
+            for textured in [false, true] {
+                for alpha in [Alpha::Opaque, Alpha::Mask, Alpha::Blend, Alpha::Multiply] {
+                    let key = lit(shading, alpha, faces, textured).with_shadows(true);
+                    keys.push(key);
+                    keys.push(key.with_maps(true));
+                    keys.push(key.with_deform(true, false));
+                    if alpha.is_blended() {
+                        keys.push(key.in_variant(DrawVariant::PeelColor));
+                    }
+                    if alpha.is_order_dependent() {
+                        keys.push(key.in_variant(DrawVariant::WeightedAccum));
+                    }
+                }
+            }
+        }
+    }
+    for (alpha, textured, maps) in [
+        (Alpha::Opaque, false, false),
+        (Alpha::Mask, false, false),
+        (Alpha::Mask, true, false),
+        (Alpha::Mask, true, true),
+    ] {
+        for (skinned, morphed) in [(false, false), (true, false), (false, true), (true, true)] {
+            let key = lit(Shading::Phong, alpha, Faces::Front, textured)
+                .with_maps(maps)
+                .with_deform(skinned, morphed)
+                .in_variant(DrawVariant::Shadow);
+            keys.push(key);
+        }
+    }
     keys.sort();
     keys.dedup();
     keys

@@ -82,6 +82,8 @@ pub(crate) fn build_pipeline(
     let layout = match (key.variant, key.deformed()) {
         (DrawVariant::PeelDepth { .. }, false) => &layouts.peel,
         (DrawVariant::PeelDepth { .. }, true) => &layouts.peel_deformed,
+        (DrawVariant::Shadow, false) => &layouts.shadow,
+        (DrawVariant::Shadow, true) => &layouts.shadow_deformed,
         (_, false) => &layouts.lit,
         (_, true) => &layouts.deformed,
     };
@@ -93,6 +95,24 @@ pub(crate) fn build_pipeline(
         vec![Some(vertex_layout)]
     };
     let (targets, depth_compare, depth_write) = targets_and_depth(key, format);
+    let shadow = key.variant == DrawVariant::Shadow;
+    // The shadow pass: a slope-scaled depth bias of one texel's slope, away from the
+    // light (reversed-Z: towards 0), SPEC §9; an opaque caster writes depth only.
+    let bias = if shadow {
+        wgpu::DepthBiasState {
+            constant: 0,
+            slope_scale: -1.0,
+            clamp: 0.0,
+        }
+    } else {
+        Default::default()
+    };
+    let fragment = (!shadow || key.alpha == Alpha::Mask).then(|| wgpu::FragmentState {
+        module,
+        entry_point: Some(fs),
+        compilation_options: options.clone(),
+        targets: &targets,
+    });
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some(&label),
         layout: Some(layout),
@@ -113,18 +133,13 @@ pub(crate) fn build_pipeline(
             depth_write_enabled: Some(depth_write),
             depth_compare: Some(depth_compare),
             stencil: Default::default(),
-            bias: Default::default(),
+            bias,
         }),
         multisample: wgpu::MultisampleState {
             count: samples,
             ..Default::default()
         },
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some(fs),
-            compilation_options: options,
-            targets: &targets,
-        }),
+        fragment,
         multiview_mask: None,
         cache: None,
     })
@@ -188,7 +203,9 @@ fn targets_and_depth(
         ),
         // The nearest fragment behind the previous layer (the shader discards the
         // rest) into the layer's own depth target; no colour.
-        DrawVariant::PeelDepth { .. } => (Vec::new(), wgpu::CompareFunction::Greater, true),
+        DrawVariant::PeelDepth { .. } | DrawVariant::Shadow => {
+            (Vec::new(), wgpu::CompareFunction::Greater, true)
+        }
         // Exactly the fragments of the layer, blended into the target.
         DrawVariant::PeelColor => (
             main_target(blend_state(key.alpha)),

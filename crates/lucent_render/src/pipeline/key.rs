@@ -93,6 +93,9 @@ pub struct LightKinds {
     pub directional: bool,
     /// At least one spot light.
     pub spot: bool,
+    /// At least one light with shadows (the `SHADOWS` axis of receiving keys; never in
+    /// a key's own `lights`).
+    pub shadows: bool,
 }
 
 impl LightKinds {
@@ -101,14 +104,16 @@ impl LightKinds {
         point: false,
         directional: false,
         spot: false,
+        shadows: false,
     };
 
-    /// All eight combinations.
+    /// All eight combinations of the kinds (without shadows).
     pub fn all() -> impl Iterator<Item = LightKinds> {
         (0..8u8).map(|bits| LightKinds {
             point: bits & 1 != 0,
             directional: bits & 2 != 0,
             spot: bits & 4 != 0,
+            shadows: false,
         })
     }
 }
@@ -131,6 +136,9 @@ pub enum DrawVariant {
     PeelColor,
     /// Weighted blended OIT: accumulates into its two targets.
     WeightedAccum,
+    /// The shadow pass: a caster's depth into a shadow map (SPEC §9), both faces, no
+    /// colour; `Mask` casters discard by their cutoff.
+    Shadow,
 }
 
 /// Everything that distinguishes one render pipeline from another. Ordered so that
@@ -166,6 +174,9 @@ pub struct PipelineKey {
     pub maps: bool,
     /// The variant of the draw (ordinary, or an order-independent technique's).
     pub variant: DrawVariant,
+    /// Receives shadows (`SHADOWS`): the frame has lights with shadows and the entity
+    /// is not `receives_shadows: false` (SPEC §9).
+    pub shadows: bool,
 }
 
 impl PipelineKey {
@@ -207,6 +218,7 @@ impl PipelineKey {
             morphed: false,
             maps: false,
             variant: DrawVariant::Main,
+            shadows: false,
         }
     }
 
@@ -224,7 +236,29 @@ impl PipelineKey {
             self.specular = false;
             self.alpha = Alpha::Blend;
             self.maps = false;
+            self.shadows = false;
         }
+        if variant == DrawVariant::Shadow {
+            // Only what places a vertex and what a Mask caster's cut-out reads.
+            let mask = self.alpha == Alpha::Mask;
+            self.shading = Shading::Phong;
+            self.lighting = LightingModel::Phong;
+            self.unlit = true;
+            self.lights = LightKinds::NONE;
+            self.textured = mask && self.textured;
+            self.emissive_textured = false;
+            self.specular = false;
+            self.alpha = if mask { Alpha::Mask } else { Alpha::Opaque };
+            self.maps = mask && self.maps;
+            self.faces = Faces::Both;
+            self.shadows = false;
+        }
+        self
+    }
+
+    /// This key receiving shadows or not (unlit keys never do: `V` does not apply).
+    pub fn with_shadows(mut self, shadows: bool) -> Self {
+        self.shadows = shadows && !self.unlit;
         self
     }
 
@@ -269,6 +303,15 @@ impl PipelineKey {
 
     /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
     pub fn entry_points(&self) -> (&'static str, &'static str) {
+        if self.variant == DrawVariant::Shadow {
+            let vs = match (self.deformed(), self.maps) {
+                (false, false) => "vs_shadow",
+                (false, true) => "vs_shadow_maps",
+                (true, false) => "vs_shadow_deformed",
+                (true, true) => "vs_shadow_deformed_maps",
+            };
+            return (vs, "fs_shadow_mask");
+        }
         let vs = match (self.shading, self.deformed(), self.maps) {
             (Shading::Flat, false, false) => "vs_flat",
             (Shading::Gouraud, false, false) => "vs_gouraud",
@@ -301,7 +344,7 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 14] {
+    pub fn constants(&self) -> [(&'static str, f64); 15] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -323,6 +366,7 @@ impl PipelineKey {
             ("SKINNED", flag(self.skinned)),
             ("MORPHED", flag(self.morphed)),
             ("MAPS", flag(self.maps)),
+            ("SHADOWS", flag(self.shadows)),
             ("PREMULTIPLIED", flag(self.alpha == Alpha::Premultiplied)),
             (
                 "ALPHA",
@@ -338,7 +382,7 @@ impl PipelineKey {
 
     pub(crate) fn label(&self) -> String {
         format!(
-            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}/maps={}/{:?}",
+            "lit/{}/{:?}/unlit={}/{:?}/textured={}/emissive_textured={}/specular={}/{:?}/{:?}/skinned={}/morphed={}/maps={}/shadows={}/{:?}",
             self.shading.name(),
             self.lighting,
             self.unlit,
@@ -351,6 +395,7 @@ impl PipelineKey {
             self.skinned,
             self.morphed,
             self.maps,
+            self.shadows,
             self.variant
         )
     }

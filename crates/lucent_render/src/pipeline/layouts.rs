@@ -1,7 +1,9 @@
 //! The bind-group and pipeline layouts every lit pipeline shares.
 //!
 //! ```text
-//! group 0  frame      frame uniform, lights
+//! group 0  frame      frame uniform, lights, shadow maps, their comparison sampler,
+//!                     the shadowed lights and the maps' views (the shadow pass: its
+//!                     own group 0 of the map's frame uniform only)
 //! group 1  instances  instance data, materials, draw list, poses
 //! group 2  textures   diffuse, emissive, normal, metallic-roughness and occlusion
 //!                     textures, each with its sampler
@@ -58,6 +60,8 @@ pub(crate) struct BindGroupLayouts {
     pub deform: wgpu::BindGroupLayout,
     /// Group 4 of depth peeling's depth draws: the opaque depth and the previous layer.
     pub peel: wgpu::BindGroupLayout,
+    /// Group 0 of the shadow pass: the frame uniform of the map being rendered.
+    pub shadow_frame: wgpu::BindGroupLayout,
 }
 
 impl BindGroupLayouts {
@@ -79,8 +83,36 @@ impl BindGroupLayouts {
             ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
             count: None,
         };
+        let shadow_maps = wgpu::BindGroupLayoutEntry {
+            binding: 2,
+            visibility: S::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Depth,
+                view_dimension: wgpu::TextureViewDimension::D2Array,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let shadow_sampler = wgpu::BindGroupLayoutEntry {
+            binding: 3,
+            visibility: S::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+            count: None,
+        };
         Self {
-            frame: layout(device, "frame", &[uniform, storage(1, S::VERTEX_FRAGMENT)]),
+            frame: layout(
+                device,
+                "frame",
+                &[
+                    uniform,
+                    storage(1, S::VERTEX_FRAGMENT),
+                    shadow_maps,
+                    shadow_sampler,
+                    storage(4, S::FRAGMENT),
+                    storage(5, S::FRAGMENT),
+                ],
+            ),
+            shadow_frame: layout(device, "shadow frame", &[uniform]),
             // Instances and the draw list are read per vertex, materials also per fragment.
             instance: layout(
                 device,
@@ -130,16 +162,20 @@ pub(crate) struct PipelineLayouts {
     pub deformed: wgpu::PipelineLayout,
     pub peel: wgpu::PipelineLayout,
     pub peel_deformed: wgpu::PipelineLayout,
+    /// The shadow pass: the map's frame, instances, textures (Mask casters).
+    pub shadow: wgpu::PipelineLayout,
+    pub shadow_deformed: wgpu::PipelineLayout,
 }
 
 impl PipelineLayouts {
     pub fn new(device: &wgpu::Device, groups: &BindGroupLayouts) -> Self {
-        let make = |label, deform: Option<&wgpu::BindGroupLayout>, peel| {
-            let mut layouts = vec![
-                Some(&groups.frame),
-                Some(&groups.instance),
-                Some(&groups.texture),
-            ];
+        let make = |label: &str, deform: Option<&wgpu::BindGroupLayout>, peel| {
+            let frame = if label.starts_with("shadow") {
+                &groups.shadow_frame
+            } else {
+                &groups.frame
+            };
+            let mut layouts = vec![Some(frame), Some(&groups.instance), Some(&groups.texture)];
             if deform.is_some() || peel {
                 layouts.push(deform);
             }
@@ -157,6 +193,8 @@ impl PipelineLayouts {
             deformed: make("lit/deformed", Some(&groups.deform), false),
             peel: make("lit/peel", None, true),
             peel_deformed: make("lit/peel/deformed", Some(&groups.deform), true),
+            shadow: make("shadow", None, false),
+            shadow_deformed: make("shadow/deformed", Some(&groups.deform), false),
         }
     }
 }

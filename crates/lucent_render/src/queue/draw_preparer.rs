@@ -25,6 +25,46 @@ pub(crate) struct DrawPreparer<'w> {
 }
 
 impl DrawPreparer<'_> {
+    /// The device and its queue (cheap handles).
+    pub(crate) fn device(&self) -> (wgpu::Device, wgpu::Queue) {
+        (self.device.0.device.clone(), self.device.0.queue.clone())
+    }
+
+    /// A group 1 (instances, materials, a draw list, poses) over `buffers`.
+    pub(crate) fn instance_group(&self, buffers: &[wgpu::Buffer; 4]) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        self.device
+            .0
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("instances"),
+                layout: &self.pipelines.0.layouts.instance,
+                entries: &entries,
+            })
+    }
+
+    /// The shadow pass's group 0 over a map's frame `uniform`.
+    pub(crate) fn shadow_frame_group(&self, uniform: &wgpu::Buffer) -> wgpu::BindGroup {
+        self.device
+            .0
+            .device
+            .create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("shadow frame"),
+                layout: &self.pipelines.0.layouts.shadow_frame,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                }],
+            })
+    }
+
     /// The scene's mesh behind `handle`.
     pub(crate) fn mesh(&self, handle: MeshHandle) -> Option<&lucent_scene::Mesh> {
         self.meshes.as_deref().and_then(|m| m.get(handle))

@@ -46,6 +46,7 @@ pub(crate) const TECHNIQUE: Technique = Technique {
     install: |world| world.insert_resource(DepthPeeling::default()),
     add_systems,
     after_readback,
+    forget: |_| {},
 };
 
 fn add_systems(schedule: &mut Schedule) {

@@ -5,10 +5,11 @@
 //!
 //! | technique | prepares in | draws in |
 //! |---|---|---|
+//! | [`shadows`] | `TechniqueSet::Prepare` | `TechniqueSet::Prepare` (before the opaque pass) |
 //! | [`depth_peeling`] | `TechniqueSet::Prepare` | `RenderSet::Transparent` |
 //! | [`weighted_blended`] | `TechniqueSet::Prepare` | `RenderSet::Transparent` |
 //!
-//! Adding a technique (shadows next) is a module with a [`Technique`] constant and one
+//! Adding a technique is a module with a [`Technique`] constant and one
 //! line in [`TECHNIQUES`]: the schedule (`graph.rs`), the renderer's setup
 //! (`Renderer::attach`) and its read-back (`Renderer::read_image`) loop over that list,
 //! and nowhere else names a technique.
@@ -19,6 +20,7 @@ use bevy_ecs::schedule::Schedule;
 use bevy_ecs::world::World;
 
 pub mod depth_peeling;
+pub mod shadows;
 pub mod weighted_blended;
 
 /// How a technique joins the frame.
@@ -31,8 +33,13 @@ pub(crate) struct Technique {
     /// Runs after `Renderer::read_image` waited for the frame: reads back what the GPU
     /// reported for it (depth peeling's occlusion query).
     pub after_readback: fn(&mut World, &GpuContext) -> Result<(), RenderError>,
+    /// A frame failed: forget what was kept from earlier frames (drawn again next).
+    pub forget: fn(&mut World),
 }
 
 /// Every technique, in the order their systems are added.
-pub(crate) const TECHNIQUES: [Technique; 2] =
-    [depth_peeling::TECHNIQUE, weighted_blended::TECHNIQUE];
+pub(crate) const TECHNIQUES: [Technique; 3] = [
+    shadows::TECHNIQUE,
+    depth_peeling::TECHNIQUE,
+    weighted_blended::TECHNIQUE,
+];

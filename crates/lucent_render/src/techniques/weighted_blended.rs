@@ -41,6 +41,7 @@ pub(crate) const TECHNIQUE: Technique = Technique {
     install: |world| world.insert_resource(WeightedBlended::default()),
     add_systems,
     after_readback: |_, _| Ok(()),
+    forget: |_| {},
 };
 
 fn add_systems(schedule: &mut Schedule) {

@@ -32,6 +32,10 @@ pub(crate) struct FrameCount(pub u64);
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct FrameView {
     pub camera: View,
+    /// The camera placed in world space (what shadow cascades are fitted to).
+    pub placed: lucent_scene::Camera,
+    /// The image's width over its height.
+    pub aspect: f32,
     pub transparency: TransparencyMode,
     pub format: wgpu::TextureFormat,
     pub samples: u32,
@@ -143,6 +147,8 @@ pub(crate) fn prepare_view(
     let aspect = width as f32 / height as f32;
     let view = FrameView {
         camera: camera.view(aspect),
+        placed: camera,
+        aspect,
         transparency: camera.transparency,
         format: color_format(camera.output),
         samples: camera.msaa,

@@ -104,10 +104,62 @@ fn write_if_changed(
     bytes.len() as u64
 }
 
+/// The lights that ask for shadows, in the buffer's order (points, directionals,
+/// spots): at most four keep them; under `strict` more is the frame's error, otherwise
+/// the rest are drawn without shadows and reported (SPEC §9).
+fn shadow_candidates(
+    points: &[PointLight],
+    directionals: &[DirectionalLight],
+    spots: &[SpotLight],
+    checks: &mut Checks,
+) -> Result<Vec<super::shadows::Candidate>, RenderError> {
+    use lucent_scene::shadow_views::ShadowCaster;
+    let mut out = Vec::new();
+    let mut index = 0;
+    for l in points {
+        if let Some(settings) = l.shadows {
+            let position = l.position.as_dvec3();
+            out.push((index, ShadowCaster::Point { position }, settings));
+        }
+        index += 1;
+    }
+    for l in directionals {
+        if let Some(settings) = l.shadows {
+            let direction = l.direction.as_dvec3().normalize();
+            out.push((index, ShadowCaster::Directional { direction }, settings));
+        }
+        index += 1;
+    }
+    for l in spots {
+        if let Some(settings) = l.shadows {
+            let caster = ShadowCaster::Spot {
+                position: l.position.as_dvec3(),
+                direction: l.direction.as_dvec3().normalize(),
+                cutoff_degrees: l.cutoff_degrees,
+            };
+            out.push((index, caster, settings));
+        }
+        index += 1;
+    }
+    let max = lucent_scene::MAX_SHADOWED_LIGHTS;
+    if out.len() > max {
+        let reason = format!(
+            "{} lights have shadows; at most {max} may (the first {max}, points, then \
+             directionals, then spots, keep them)",
+            out.len()
+        );
+        checks.problem("the scene's lights".to_owned(), reason)?;
+        out.truncate(max);
+    }
+    Ok(out)
+}
+
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn prepare_lights(
     device: Res<RenderDevice>,
     pipelines: Res<Pipelines>,
+    instances: Res<crate::assets::Instances>,
+    mut shadows: ResMut<super::shadows::ShadowInputs>,
     view: Res<PreparedView>,
     ambient: Option<Res<Ambient>>,
     options: Option<Res<crate::options::RenderOptions>>,
@@ -119,7 +171,8 @@ pub(crate) fn prepare_lights(
     mut bindings: ResMut<FrameBindings>,
     mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
-    let view = view.get()?.camera;
+    let frame_view = *view.get()?;
+    let view = frame_view.camera;
     let gpu = &device.0;
     // One buffer, grouped by kind: points, then directionals, then spots.
     let eye = view.position;
@@ -150,6 +203,16 @@ pub(crate) fn prepare_lights(
         }
         None => glam::Vec3::ZERO,
     };
+    let candidates = shadow_candidates(&points, &directionals, &spots, &mut checks)?;
+    let scene = super::shadows::scene_box(
+        instances
+            .cull
+            .iter()
+            .filter(|c| c.kind != crate::assets::instances::SlotKind::Free)
+            .map(|c| c.bounds),
+    );
+    stats.bytes_uploaded +=
+        shadows.prepare(&gpu.device, &gpu.queue, &frame_view, &candidates, scene);
     let mut lights: Vec<LightUniform> =
         points.iter().map(|l| LightUniform::point(l, eye)).collect();
     let point_count = lights.len() as u32;
@@ -157,13 +220,22 @@ pub(crate) fn prepare_lights(
     let directional_count = lights.len() as u32 - point_count;
     lights.extend(spots.iter().map(|l| LightUniform::spot(l, eye)));
     let spot_count = lights.len() as u32 - point_count - directional_count;
+    for (slot, shadowed) in shadows.lights.iter().enumerate() {
+        lights[shadowed.light].shadow[0] = slot as f32;
+    }
+    let slots = shadows.lights.len() as u32;
     kinds.0 = LightKinds {
         point: point_count > 0,
         directional: directional_count > 0,
         spot: spot_count > 0,
+        shadows: slots > 0,
     };
     stats.lights = lights.len();
-    let frame = FrameUniform::new(&view, ambient, [point_count, directional_count, spot_count]);
+    let frame = FrameUniform::new(
+        &view,
+        ambient,
+        [point_count, directional_count, spot_count, slots],
+    );
 
     let bindings = &mut *bindings;
     let new_uniform = bindings.uniform.is_none();
@@ -199,6 +271,9 @@ pub(crate) fn prepare_lights(
         bindings.light_contents.clear();
         bindings.bind_group = None;
     }
+    if shadows.replaced {
+        bindings.bind_group = None;
+    }
     let light_buffer = bindings
         .lights
         .as_ref()
@@ -210,6 +285,15 @@ pub(crate) fn prepare_lights(
         bytemuck::cast_slice(&lights),
     );
     if bindings.bind_group.is_none() {
+        let shadow = &*shadows;
+        let (Some(maps), Some(sampler), Some(shadow_lights), Some(shadow_views)) = (
+            &shadow.maps,
+            &shadow.sampler,
+            &shadow.light_buffer,
+            &shadow.view_buffer,
+        ) else {
+            return Err(missing("the shadow inputs"));
+        };
         bindings.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("frame"),
             layout: &pipelines.0.layouts.frame,
@@ -221,6 +305,22 @@ pub(crate) fn prepare_lights(
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: light_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&maps.sampled),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: shadow_lights.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: shadow_views.as_entire_binding(),
                 },
             ],
         }));

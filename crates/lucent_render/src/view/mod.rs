@@ -5,4 +5,5 @@
 
 pub mod frame;
 pub mod lights;
+pub mod shadows;
 pub mod target;

@@ -1,0 +1,340 @@
+//! Shadow maps (SPEC §9): for every view of every light with shadows (the layers
+//! `view/shadows.rs` fitted), the casters whose world box meets the view's frustum are
+//! drawn, depth only and both faces, into the view's layer before the opaque pass.
+//!
+//! Only what changed is drawn again: a layer is re-rendered when its view moved (a
+//! cascade refitted to the camera, a light that moved), when the array was made anew,
+//! or when an instance that changed this frame — moved, added, removed, restyled — is
+//! a caster inside the view or was one of the casters it holds; every other layer is
+//! reused as it is (`FrameStats::shadow_maps_reused`). So a static scene under an
+//! orbiting camera renders no spot or point map after its first frame, and no work at
+//! all runs while no light has shadows.
+//!
+//! Casters are the `Opaque` and `Mask` entities that cast shadows; blended ones cast
+//! none yet (SPEC §9 says what the exact answer is).
+
+use super::Technique;
+use crate::assets::Instances;
+use crate::error::{RenderError, missing};
+use crate::gpu::array::GpuArray;
+use crate::gpu::data::FrameUniform;
+use crate::phase::items::DrawItem;
+use crate::phase::record::{PassContext, PassTargets};
+use crate::pipeline::{DrawVariant, PipelineKey};
+use crate::queue::draw_preparer::DrawPreparer;
+use crate::queue::frustum::Frustum;
+use crate::schedule::{TechniqueSet, frame_ok, timed};
+use crate::view::frame::PreparedView;
+use crate::view::shadows::ShadowInputs;
+use bevy_ecs::prelude::*;
+use lucent_scene::MeshHandle;
+use lucent_scene::shadow_views::ShadowLayoutKind;
+use rustc_hash::FxHashMap as HashMap;
+
+/// Shadows in the frame: their resource and systems.
+pub(crate) const TECHNIQUE: Technique = Technique {
+    install: |world| world.insert_resource(ShadowPasses::default()),
+    add_systems,
+    after_readback: |_, _| Ok(()),
+    forget: |world| {
+        if let Some(mut passes) = world.get_resource_mut::<ShadowPasses>() {
+            passes.forget();
+        }
+    },
+};
+
+fn add_systems(schedule: &mut Schedule) {
+    schedule.add_systems(
+        (
+            (timed!(prepare_shadow_draws), timed!(shadow_pass))
+                .chain()
+                .run_if(active),
+            release_shadows.run_if(frame_ok).run_if(not(active)),
+        )
+            .in_set(TechniqueSet::Prepare),
+    );
+}
+
+/// Whether a light has shadows this frame.
+fn active(inputs: Option<Res<ShadowInputs>>) -> bool {
+    inputs.is_some_and(|i| !i.lights.is_empty())
+}
+
+/// What a layer holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Signature {
+    /// The view's world-to-clip matrix, bit for bit.
+    world: [u32; 16],
+    resolution: u32,
+    generation: u64,
+}
+
+/// One layer of the map array: what it holds, the casters drawn into it, and the
+/// frame uniform its pass draws with.
+struct Layer {
+    signature: Option<Signature>,
+    /// Slots drawn into it, ascending.
+    casters: Vec<u32>,
+    uniform: wgpu::Buffer,
+    group: wgpu::BindGroup,
+}
+
+/// One layer to draw this frame.
+struct Planned {
+    layer: usize,
+    resolution: u32,
+    items: Vec<DrawItem>,
+    /// Where its entries start in the shadow draw list.
+    base: u32,
+    timed_as: &'static str,
+}
+
+/// The shadow technique's state between frames.
+#[derive(Resource)]
+pub(crate) struct ShadowPasses {
+    layers: Vec<Layer>,
+    list: GpuArray<u32>,
+    /// Group 1 over the instance store's buffers and `list`, with the buffers it was
+    /// made over (remade when one is replaced).
+    instance_group: Option<(wgpu::BindGroup, [wgpu::Buffer; 4])>,
+    plan: Vec<Planned>,
+}
+
+impl Default for ShadowPasses {
+    fn default() -> Self {
+        Self {
+            layers: Vec::new(),
+            list: GpuArray::new("shadow draw list"),
+            instance_group: None,
+            plan: Vec::new(),
+        }
+    }
+}
+
+impl ShadowPasses {
+    /// Every layer is drawn again next frame (a failed frame left them unknown).
+    fn forget(&mut self) {
+        for layer in &mut self.layers {
+            layer.signature = None;
+        }
+        self.plan.clear();
+    }
+}
+
+/// The pass name each kind of map is timed under (`FrameStats::gpu_us`).
+fn timed_as(kind: ShadowLayoutKind) -> &'static str {
+    match kind {
+        ShadowLayoutKind::Cascades => "shadow_directional",
+        ShadowLayoutKind::Perspective => "shadow_spot",
+        ShadowLayoutKind::Cube => "shadow_point",
+    }
+}
+
+/// Decides which layers to draw, culls and groups their casters, and makes their
+/// streams, pipelines, draw list and uniforms ready.
+pub(crate) fn prepare_shadow_draws(
+    inputs: Res<ShadowInputs>,
+    instances: Res<Instances>,
+    view: Res<PreparedView>,
+    mut passes: ResMut<ShadowPasses>,
+    mut preparer: DrawPreparer,
+) -> Result<(), RenderError> {
+    let device = preparer.device();
+    let eye = view.get()?.camera;
+    let maps = inputs
+        .maps
+        .as_ref()
+        .ok_or_else(|| missing("the shadow maps"))?;
+    let passes = &mut *passes;
+    passes.plan.clear();
+    let mut list: Vec<u32> = Vec::new();
+    let mut dirty = instances.dirty_slots.clone();
+    dirty.sort_unstable();
+    dirty.dedup();
+    let casts = |slot: u32| {
+        instances
+            .record(slot)
+            .filter(|r| r.shadowing.casts_shadows && !r.blended)
+    };
+    let (mut rendered, mut reused, mut drawn, mut culled) = (0, 0, 0, 0);
+    for light in &inputs.lights {
+        for (view_index, world) in light.world.iter().enumerate() {
+            let index = light.first_layer as usize + view_index;
+            while passes.layers.len() <= index {
+                passes.layers.push(new_layer(&device, &preparer));
+            }
+            let signature = Signature {
+                world: world.to_cols_array().map(f32::to_bits),
+                resolution: light.settings.resolution,
+                generation: maps.generation,
+            };
+            let frustum = Frustum::from_view_projection(world);
+            let layer = &mut passes.layers[index];
+            let stale = layer.signature != Some(signature)
+                || dirty.iter().any(|&slot| {
+                    layer.casters.binary_search(&slot).is_ok()
+                        || casts(slot).is_some_and(|r| frustum.intersects(&r.bounds))
+                });
+            if !stale {
+                reused += 1;
+                continue;
+            }
+            rendered += 1;
+            // Every caster inside the view, grouped into instanced draws.
+            let mut groups: HashMap<
+                (PipelineKey, MeshHandle, crate::assets::TextureSet),
+                Vec<u32>,
+            > = HashMap::default();
+            let mut inside = Vec::new();
+            for (slot, entry) in instances.cull.iter().enumerate() {
+                let Some(record) = casts(slot as u32) else {
+                    continue;
+                };
+                if !frustum.intersects(&entry.bounds) {
+                    culled += 1;
+                    continue;
+                }
+                inside.push(slot as u32);
+                let key = record.key.in_variant(DrawVariant::Shadow);
+                groups
+                    .entry((key, record.mesh, record.texture))
+                    .or_default()
+                    .push(slot as u32);
+            }
+            drawn += inside.len();
+            let base = list.len() as u32;
+            let mut items = Vec::with_capacity(groups.len());
+            let mut sorted: Vec<_> = groups.into_iter().collect();
+            sorted.sort_unstable_by_key(|g| g.0);
+            for ((key, mesh, texture), slots) in sorted {
+                let record = instances
+                    .record(slots[0])
+                    .ok_or_else(|| missing("a caster's record"))?;
+                preparer.prepare(record, key, mesh, texture, true)?;
+                let start = list.len() as u32 - base;
+                list.extend_from_slice(&slots);
+                DrawItem::push_run(&mut items, key, mesh, texture, start, slots.len(), true);
+            }
+            let layer = &mut passes.layers[index];
+            layer.casters = inside;
+            layer.signature = Some(signature);
+            let uniform = FrameUniform::shadow_pass(&light.relative[view_index], &eye);
+            device
+                .1
+                .write_buffer(&layer.uniform, 0, bytemuck::bytes_of(&uniform));
+            passes.plan.push(Planned {
+                layer: index,
+                resolution: light.settings.resolution,
+                items,
+                base,
+                timed_as: timed_as(light.layout.kind),
+            });
+        }
+    }
+    let stats = &mut preparer.stats;
+    stats.shadow_maps_rendered = rendered;
+    stats.shadow_maps_reused = reused;
+    stats.shadow_casters_drawn = drawn;
+    stats.shadow_casters_culled = culled;
+    if passes.plan.is_empty() {
+        return Ok(());
+    }
+    passes.list.replace(&list);
+    let flush = passes.list.flush(&device.0, &device.1);
+    preparer.stats.bytes_uploaded += flush.bytes;
+    let buffers = [
+        instances.data.buffer(),
+        instances.materials.gpu.buffer(),
+        passes.list.buffer(),
+        instances.poses.gpu.buffer(),
+    ];
+    let [Some(a), Some(b), Some(c), Some(d)] = buffers else {
+        return Err(missing("an instance buffer"));
+    };
+    let current = [a.clone(), b.clone(), c.clone(), d.clone()];
+    if passes
+        .instance_group
+        .as_ref()
+        .is_none_or(|(_, made_over)| *made_over != current)
+    {
+        let group = preparer.instance_group(&current);
+        passes.instance_group = Some((group, current));
+    }
+    Ok(())
+}
+
+/// A layer's frame uniform and its bind group (the shadow pass's group 0).
+fn new_layer(device: &(wgpu::Device, wgpu::Queue), preparer: &DrawPreparer) -> Layer {
+    let uniform = device.0.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("shadow pass uniform"),
+        size: std::mem::size_of::<FrameUniform>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let group = preparer.shadow_frame_group(&uniform);
+    Layer {
+        signature: None,
+        casters: Vec::new(),
+        uniform,
+        group,
+    }
+}
+
+/// Records the planned layers: each cleared to the far plane (0, reversed-Z), its
+/// casters drawn into its corner of `resolution` texels.
+pub(crate) fn shadow_pass(
+    inputs: Res<ShadowInputs>,
+    passes: Res<ShadowPasses>,
+    mut context: PassContext,
+) -> Result<(), RenderError> {
+    if passes.plan.is_empty() {
+        return Ok(());
+    }
+    let maps = inputs
+        .maps
+        .as_ref()
+        .ok_or_else(|| missing("the shadow maps"))?;
+    let (instance_group, _) = passes
+        .instance_group
+        .as_ref()
+        .ok_or_else(|| missing("the shadow instance group"))?;
+    let (mut recorder, encoder) = context.recorder()?;
+    for planned in &passes.plan {
+        let layer = &passes.layers[planned.layer];
+        let target = maps
+            .layers
+            .get(planned.layer)
+            .ok_or_else(|| missing("a shadow map layer"))?;
+        let depth = wgpu::RenderPassDepthStencilAttachment {
+            view: target,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(0.0),
+                store: wgpu::StoreOp::Store,
+            }),
+            stencil_ops: None,
+        };
+        let targets = PassTargets {
+            color: &[],
+            depth: Some(depth),
+            occlusion: None,
+        };
+        let mut pass = recorder.begin_pass(encoder, "shadow map", planned.timed_as, targets);
+        let side = planned.resolution as f32;
+        pass.set_viewport(0.0, 0.0, side, side, 0.0, 1.0);
+        recorder.draw_with(
+            &mut pass,
+            "shadow",
+            &planned.items,
+            (planned.base, DrawVariant::Shadow),
+            (&layer.group, instance_group),
+        )?;
+    }
+    Ok(())
+}
+
+/// No light has shadows: what the passes held is freed.
+fn release_shadows(mut passes: ResMut<ShadowPasses>) {
+    if !passes.layers.is_empty() || passes.instance_group.is_some() {
+        *passes = ShadowPasses::default();
+    }
+}
