@@ -113,8 +113,14 @@ impl ShadowInputs {
             .map(|l| l.settings.resolution)
             .max()
             .unwrap_or(1);
-        // GL makes a one-layer texture a plain 2D one: keep at least two layers.
-        let count = layers.max(2);
+        // GL makes a one-layer texture a plain 2D one, and a square one with a multiple of
+        // six layers a cube map (wgpu's GL backend fixes the kind at creation): neither
+        // can be sampled as an array, so keep at least two layers and never a multiple
+        // of six.
+        let mut count = layers.max(2);
+        if count % 6 == 0 {
+            count += 1;
+        }
         if self
             .maps
             .as_ref()
