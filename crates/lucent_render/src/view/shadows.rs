@@ -118,7 +118,7 @@ impl ShadowInputs {
         // can be sampled as an array, so keep at least two layers and never a multiple
         // of six.
         let mut count = layers.max(2);
-        if count % 6 == 0 {
+        if count.is_multiple_of(6) {
             count += 1;
         }
         if self
