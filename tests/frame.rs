@@ -14,13 +14,15 @@ fn pipelines_and_uploads_happen_once_and_only_when_needed() {
             .render(&mut w, 64, 48)
             .unwrap_or_else(|e| panic!("{e}"));
         let first = Renderer::stats(&w);
-        // One flat cube, one Gouraud and one Phong sphere: three pipelines, and two
-        // mesh streams (flat cube; the two identical spheres share one mesh and so
-        // one smooth stream).
-        assert_eq!(first.pipelines_created, 3, "{first:?}");
-        assert_eq!(first.pipelines_cached, 3, "{first:?}");
-        assert_eq!(first.mesh_uploads, 2, "{first:?}");
-        assert_eq!((first.draws, first.instances), (3, 3), "{first:?}");
+        // A Phong floor, one flat cube, one Gouraud and one Phong sphere: three
+        // pipelines (the floor draws like the Phong sphere) plus the shadow pass's one
+        // for opaque casters, and four mesh streams (the flat cube's, and the smooth
+        // ones of the floor, of the two identical spheres' shared mesh, and of the cube
+        // for the shadow pass, which draws every caster's smooth stream).
+        assert_eq!(first.pipelines_created, 4, "{first:?}");
+        assert_eq!(first.pipelines_cached, 4, "{first:?}");
+        assert_eq!(first.mesh_uploads, 4, "{first:?}");
+        assert_eq!((first.draws, first.instances), (4, 4), "{first:?}");
         assert!(
             !first.transparent_sorted,
             "nothing transparent, nothing sorted"
@@ -32,8 +34,10 @@ fn pipelines_and_uploads_happen_once_and_only_when_needed() {
         let second = Renderer::stats(&w);
         assert_eq!(second.mesh_uploads, 0, "meshes are uploaded once");
         assert_eq!(second.pipelines_created, 0, "no new pipelines");
-        assert_eq!(second.pipelines_cached, 3);
-        // Grouped by pipeline: one switch per pipeline.
+        assert_eq!(second.pipelines_cached, 4);
+        // Grouped by pipeline: one switch per pipeline; the shadow maps are reused (the
+        // camera kept still), so no shadow pass switches.
+        assert_eq!(second.shadow_maps_rendered, 0);
         assert_eq!(second.pipeline_switches, 3);
     }
 }

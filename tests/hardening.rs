@@ -126,7 +126,8 @@ fn bad_components_made_through_the_api_are_errors_naming_the_entity() {
             renderer
                 .render(&mut w, 32, 24)
                 .unwrap_or_else(|e| panic!("{case}, fixed: {e}"));
-            assert_eq!(Renderer::stats(&w).instances, 4, "{case}");
+            // The showcase's floor, cube and two spheres, and the fixed entity.
+            assert_eq!(Renderer::stats(&w).instances, 5, "{case}");
         }
     }
 }

@@ -145,7 +145,16 @@ fn triangles_without_normals_get_area_weighted_ones() {
 fn showcase_parses() {
     let scene = lucent_scene::showcase::showcase().unwrap_or_else(|e| panic!("{e}"));
     let shadings: Vec<_> = scene.entities.iter().map(|e| e.material.shading).collect();
-    assert_eq!(shadings, [Shading::Flat, Shading::Gouraud, Shading::Phong]);
+    // The floor, then the lecture's three models.
+    assert_eq!(
+        shadings,
+        [
+            Shading::Phong,
+            Shading::Flat,
+            Shading::Gouraud,
+            Shading::Phong
+        ]
+    );
     assert_eq!(scene.lights.len(), 2);
 }
 

@@ -94,7 +94,8 @@ pub struct FrameStats {
     /// `SortedTriangles`, once per run).
     pub instances: usize,
     /// Triangles submitted: each draw's triangles (its range, or the whole mesh) times
-    /// its instances.
+    /// its instances. `draws`, `instances` and `triangles` count the camera's passes;
+    /// shadow maps count in `shadow_casters_drawn`.
     pub triangles: u64,
     /// Pipelines built this frame (lazily, on first use of a key).
     pub pipelines_created: usize,

@@ -1,5 +1,5 @@
 //! The built-in showcase scene: a flat cube, a Gouraud sphere and a Phong sphere side by
-//! side under a point and a directional light. Its source is `examples/showcase.ron`.
+//! side on a floor under a point and a directional light, both casting shadows. Its source is `examples/showcase.ron`.
 
 use crate::{SceneError, SceneFile};
 

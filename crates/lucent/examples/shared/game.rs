@@ -130,7 +130,8 @@ pub fn build(app: &mut App) {
     world.insert_resource(Ambient(Vec3::splat(0.3)));
     world.insert_resource(ClearColor(Vec4::new(0.02, 0.02, 0.06, 1.0)));
     world.spawn(DirectionalLight {
-        shadows: None,
+        // The ball's shadow shows the player its height.
+        shadows: Some(lucent::scene::ShadowSettings::default()),
         direction: Vec3::new(-0.4, -1.0, -0.5),
         intensity: Vec3::splat(0.9),
     });

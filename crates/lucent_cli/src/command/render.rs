@@ -68,6 +68,43 @@ pub(crate) struct RenderArgs {
     /// stdout with `-` (the summary line then goes to stderr).
     #[arg(long)]
     stats: Option<PathBuf>,
+    /// Shadows: `off` removes every light's shadows (to compare), `on` gives the first
+    /// four lights without shadow settings the defaults (docs/SPEC.md §9) [default: as
+    /// the scene says].
+    #[arg(long, value_enum)]
+    shadows: Option<ShadowsArg>,
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum ShadowsArg {
+    On,
+    Off,
+}
+
+/// `--shadows`: every light's shadow settings removed (`off`), or the defaults given to
+/// lights without any while fewer than four have shadows (`on`), in the light buffer's
+/// order (points, directionals, spots).
+fn set_shadows(world: &mut bevy_ecs::world::World, arg: ShadowsArg) {
+    use lucent::scene::{DirectionalLight, PointLight, ShadowSettings, SpotLight};
+    let mut shadowed = 0;
+    let mut apply = |shadows: &mut Option<ShadowSettings>| match arg {
+        ShadowsArg::Off => *shadows = None,
+        ShadowsArg::On => {
+            if shadows.is_none() && shadowed < lucent::scene::MAX_SHADOWED_LIGHTS {
+                *shadows = Some(ShadowSettings::default());
+            }
+            shadowed += usize::from(shadows.is_some());
+        }
+    };
+    for mut light in world.query::<&mut PointLight>().iter_mut(world) {
+        apply(&mut light.shadows);
+    }
+    for mut light in world.query::<&mut DirectionalLight>().iter_mut(world) {
+        apply(&mut light.shadows);
+    }
+    for mut light in world.query::<&mut SpotLight>().iter_mut(world) {
+        apply(&mut light.shadows);
+    }
 }
 
 impl RenderArgs {
@@ -315,6 +352,9 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
                     path.display()
                 );
             }
+            if let Some(shadows) = args.shadows {
+                set_shadows(&mut world, shadows);
+            }
             return Ok(world);
         }
         path => {
@@ -347,6 +387,9 @@ fn load_world(args: &RenderArgs) -> Result<bevy_ecs::world::World, Failure> {
     }
     if let Some(lighting) = args.lighting {
         lucent::gltf_world::override_lighting(&mut world, lighting.model());
+    }
+    if let Some(shadows) = args.shadows {
+        set_shadows(&mut world, shadows);
     }
     Ok(world)
 }

@@ -296,7 +296,7 @@ fn render_frames_prints_one_json_object_per_frame() {
         assert_eq!(lines.len(), 30, "{backend}: {stdout}");
         for (i, line) in lines.iter().enumerate() {
             assert_eq!(line["frame"], i as u64, "{backend}");
-            assert_eq!(line["draws"], 3, "{backend}: {line}");
+            assert_eq!(line["draws"], 4, "{backend}: {line}");
             for key in [
                 "instances",
                 "triangles",
@@ -317,12 +317,22 @@ fn render_frames_prints_one_json_object_per_frame() {
             }
         }
         // The camera orbits: every frame after the first uploads its new frame uniform
-        // (128 B) and the light buffer (2 lights × 96 B: positions are camera-relative),
-        // and nothing else (the entities keep still).
-        assert_eq!(lines[0]["pipelines_created"], 3);
+        // (128 B), the light buffer (2 lights × 96 B) and the shadow maps' views (6 cube
+        // faces + 2 cascades, × 96 B: all camera-relative), and redraws the 2 cascades
+        // (refitted to the camera: 2 × 128 B of pass uniform) but no cube face; at most
+        // the 2 shadowed lights' data (2 × 64 B: the cascade splits) and the cascades'
+        // caster lists (2 × 4 casters × 4 B) come on top. The entities keep still.
+        assert_eq!(lines[0]["pipelines_created"], 4);
         for line in &lines[1..] {
             assert_eq!(line["pipelines_created"], 0, "{backend}");
-            assert_eq!(line["bytes_uploaded"], 128 + 2 * 96, "{backend}: {line}");
+            let least = 128 + 2 * 96 + 8 * 96 + 2 * 128;
+            let bytes = line["bytes_uploaded"].as_u64().unwrap();
+            assert!(
+                (least..=least + 2 * 64 + 2 * 4 * 4).contains(&bytes),
+                "{backend}: {line}"
+            );
+            assert_eq!(line["shadow_maps_rendered"], 2, "{backend}: {line}");
+            assert_eq!(line["shadow_maps_reused"], 6, "{backend}: {line}");
         }
         // lavapipe and llvmpipe have timestamp queries: GPU pass times must appear
         // (for an earlier frame, named by gpu_frame).

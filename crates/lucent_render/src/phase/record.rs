@@ -27,13 +27,17 @@ pub(crate) struct DrawCounts {
 }
 
 impl DrawCounts {
-    /// Adds one recorded pass of `draws` draws to the frame's statistics.
-    fn add_to(self, stats: &mut FrameStats, label: &'static str, draws: usize) {
+    /// Adds one recorded pass of `draws` draws to the frame's statistics; a shadow map's
+    /// draws count as `shadow_casters_drawn`, not as the camera's draws.
+    fn add_to(self, stats: &mut FrameStats, label: &'static str, draws: usize, camera: bool) {
         stats.passes_run.push(label);
+        stats.pipeline_switches += self.switches;
+        if !camera {
+            return;
+        }
         stats.draws += draws;
         stats.instances += self.instances;
         stats.triangles += self.triangles;
-        stats.pipeline_switches += self.switches;
     }
 }
 
@@ -213,7 +217,8 @@ impl DrawRecorder<'_> {
             self.meshes,
             self.textures,
         )?;
-        counts.add_to(self.stats, label, items.len());
+        let camera = variant != DrawVariant::Shadow;
+        counts.add_to(self.stats, label, items.len(), camera);
         Ok(())
     }
 }

@@ -157,6 +157,7 @@ pub(crate) fn prepare_shadow_draws(
             .filter(|r| r.shadowing.casts_shadows && !r.blended)
     };
     let (mut rendered, mut reused, mut drawn, mut culled) = (0, 0, 0, 0);
+    let mut uniform_bytes = 0;
     for light in &inputs.lights {
         for (view_index, world) in light.world.iter().enumerate() {
             let index = light.first_layer as usize + view_index;
@@ -222,6 +223,7 @@ pub(crate) fn prepare_shadow_draws(
             device
                 .1
                 .write_buffer(&layer.uniform, 0, bytemuck::bytes_of(&uniform));
+            uniform_bytes += std::mem::size_of::<FrameUniform>() as u64;
             passes.plan.push(Planned {
                 layer: index,
                 resolution: light.settings.resolution,
@@ -236,6 +238,7 @@ pub(crate) fn prepare_shadow_draws(
     stats.shadow_maps_reused = reused;
     stats.shadow_casters_drawn = drawn;
     stats.shadow_casters_culled = culled;
+    stats.bytes_uploaded += uniform_bytes;
     if passes.plan.is_empty() {
         return Ok(());
     }
