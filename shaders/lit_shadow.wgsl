@@ -5,7 +5,10 @@
 // Bindings (group 0, beside the frame uniform and the lights)
 //   2: every shadow map, one layer each (reversed-Z depth), 3: a comparison sampler
 //      (nearest, `GreaterEqual`: 1 where the receiver is at least as near the light as
-//      the stored caster), 4: the shadowed lights, by slot, 5: the maps' views.
+//      the stored caster), 4: the shadowed lights, by slot, 5: the maps' views,
+//      6: the transmittance of the translucent casters in front of the opaque ones (RGB
+//      product), 7: the nearest translucent caster's depth (6 and 7 are 1 × 1
+//      placeholders unless a translucent caster casts: `light.z` says).
 // The shadow pass binds a group 0 of its own holding only a frame uniform whose
 // `view_proj` is the map's (camera-relative, as every pass draws).
 
@@ -19,7 +22,8 @@ struct ShadowLight {
     // manual bias's), z: texels per side of the light's maps, w: the light's share of a
     // layer's side (its resolution over the layers' size).
     bias: vec4<f32>,
-    // x: the light's index in `lights`, y: 1 for the automatic bias.
+    // x: the light's index in `lights`, y: 1 for the automatic bias, z: 1 when the
+    // transmittance maps are real.
     light: vec4<u32>,
 };
 
@@ -37,6 +41,11 @@ struct ShadowView {
 @group(0) @binding(3) var shadow_sampler: sampler_comparison;
 @group(0) @binding(4) var<storage, read> shadow_lights: array<ShadowLight>;
 @group(0) @binding(5) var<storage, read> shadow_views: array<ShadowView>;
+@group(0) @binding(6) var shadow_transmittance: texture_2d_array<f32>;
+@group(0) @binding(7) var shadow_translucent_depth: texture_depth_2d_array;
+
+// The transmittance pass writes the colour of Multiply casters (else 1 − α).
+override MULTIPLY: bool = false;
 
 // The cube face of direction d: the largest component's axis, +X, −X, +Y, −Y, +Z, −Z
 // (ties to the earlier axis), as lucent_scene::shadow_views::cube_face.
@@ -52,9 +61,10 @@ fn cube_face(d: vec3<f32>) -> u32 {
 }
 
 // V of shadow slot k at camera-relative p whose surface normal is `normal` (SPEC §9):
-// the mean of the depth comparisons over the filter's texels around p's texel, p
-// first moved along the normal (towards the light) by the bias.
-fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> f32 {
+// the mean over the filter's texels around p's texel of the depth comparison times, for
+// a receiver behind the nearest translucent caster, the translucent casters'
+// transmittance; p is first moved along the normal (towards the light) by the bias.
+fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
     let sl = shadow_lights[k];
     let light = lights[sl.light.x];
     let kind = u32(sl.layers.w);
@@ -70,13 +80,13 @@ fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> f32 {
             }
         }
         if index >= count {
-            return 1.0;
+            return vec3<f32>(1.0);
         }
     } else {
         let d = p - light.position.xyz;
         let d2 = dot(d, d);
         if d2 <= TINY {
-            return 1.0;
+            return vec3<f32>(1.0);
         }
         to_light = -d * inverseSqrt(d2);
         if kind == 2u {
@@ -111,11 +121,11 @@ fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> f32 {
     }
     let c = view.clip * vec4<f32>(q, 1.0);
     if c.w <= 0.0 {
-        return 1.0;
+        return vec3<f32>(1.0);
     }
     let ndc = c.xyz / c.w;
     if abs(ndc.x) > 1.0 || abs(ndc.y) > 1.0 || ndc.z > 1.0 || ndc.z < 0.0 {
-        return 1.0;
+        return vec3<f32>(1.0);
     }
     let res = sl.bias.z;
     let share = sl.bias.w;
@@ -125,15 +135,25 @@ fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> f32 {
     let size = res / share;
     let layer = i32(sl.layers.x) + i32(index);
     let r = i32(radius);
-    var lit_count = 0.0;
+    let translucent = sl.light.z == 1u;
+    var lit = vec3<f32>(0.0);
     for (var dy = -r; dy <= r; dy = dy + 1) {
         for (var dx = -r; dx <= r; dx = dx + 1) {
-            let at = (centre + vec2<f32>(f32(dx), f32(dy))) / size;
-            lit_count = lit_count + textureSampleCompareLevel(shadow_maps, shadow_sampler, at, layer, ndc.z);
+            let texel_at = centre + vec2<f32>(f32(dx), f32(dy));
+            let at = texel_at / size;
+            let opaque = textureSampleCompareLevel(shadow_maps, shadow_sampler, at, layer, ndc.z);
+            var through = vec3<f32>(1.0);
+            if translucent {
+                let front = textureSampleCompareLevel(shadow_translucent_depth, shadow_sampler, at, layer, ndc.z);
+                let xy = clamp(vec2<i32>(texel_at), vec2<i32>(0), vec2<i32>(i32(size) - 1));
+                let t = textureLoad(shadow_transmittance, xy, layer, 0).rgb;
+                through = mix(t, vec3<f32>(1.0), front);
+            }
+            lit = lit + opaque * through;
         }
     }
     let side = f32(2 * r + 1);
-    return lit_count / (side * side);
+    return lit / (side * side);
 }
 
 // `s` combined: rest + Σ V_k · parts[k] over the frame's shadow slots.
@@ -142,7 +162,7 @@ fn shadowed(s: Shaded, p: vec3<f32>, normal: vec3<f32>) -> Lit {
     if SHADOWS {
         for (var k = 0u; k < min(frame.light_count.w, 4u); k = k + 1u) {
             let v = visibility(k, p, normal);
-            out = add(out, s.parts[k], v);
+            out = lit(out.base + v * s.parts[k].base, out.specular + v * s.parts[k].specular);
         }
     }
     return out;
@@ -156,49 +176,65 @@ fn shadowed(s: Shaded, p: vec3<f32>, normal: vec3<f32>) -> Lit {
 struct ShadowVarying {
     @builtin(position) clip: vec4<f32>,
     @location(0) uv: vec2<f32>,
-    @location(1) alpha: f32,
+    // rgb: vertex colour, a: vertex alpha.
+    @location(1) tint: vec4<f32>,
     @location(2) @interpolate(flat, either) material: u32,
 };
 
-fn shadow_varying(instance: Instance, p: vec3<f32>, uv0: vec2<f32>, uv1: vec2<f32>, alpha: f32) -> ShadowVarying {
+fn shadow_varying(instance: Instance, p: vec3<f32>, uv0: vec2<f32>, uv1: vec2<f32>, tint: vec4<f32>) -> ShadowVarying {
     var out: ShadowVarying;
     out.clip = to_clip(p);
     out.material = instance.material.x;
     out.uv = vertex_uvs(materials[instance.material.x], uv0, uv1).xy;
-    out.alpha = alpha;
+    out.tint = tint;
     return out;
 }
 
 @vertex
 fn vs_shadow(in: SmoothVertex, @builtin(instance_index) instance_index: u32) -> ShadowVarying {
     let instance = instance_at(instance_index);
-    return shadow_varying(instance, world_point(instance, in.position), in.uv, in.uv, in.tint.a);
+    return shadow_varying(instance, world_point(instance, in.position), in.uv, in.uv, in.tint);
 }
 
 @vertex
 fn vs_shadow_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(instance_index) instance_index: u32) -> ShadowVarying {
     let instance = instance_at(instance_index);
-    return shadow_varying(instance, world_point(instance, in.position), in.uv, extra.uv1, in.tint.a);
+    return shadow_varying(instance, world_point(instance, in.position), in.uv, extra.uv1, in.tint);
 }
 
 @vertex
 fn vs_shadow_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> ShadowVarying {
     let instance = instance_at(instance_index);
     let d = deform(instance, vertex_index, vec4<f32>(0.0));
-    return shadow_varying(instance, d.position, in.uv, in.uv, in.tint.a);
+    return shadow_varying(instance, d.position, in.uv, in.uv, in.tint);
 }
 
 @vertex
 fn vs_shadow_deformed_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> ShadowVarying {
     let instance = instance_at(instance_index);
     let d = deform(instance, vertex_index, vec4<f32>(0.0));
-    return shadow_varying(instance, d.position, in.uv, extra.uv1, in.tint.a);
+    return shadow_varying(instance, d.position, in.uv, extra.uv1, in.tint);
+}
+
+// What a translucent caster lets through: its colour (Multiply) or 1 − α.
+@fragment
+fn fs_shadow_transmit(in: ShadowVarying) -> @location(0) vec4<f32> {
+    let material = materials[in.material];
+    var texel = vec4<f32>(1.0);
+    if TEXTURED {
+        texel = textureSampleLevel(diffuse_texture, diffuse_sampler, in.uv, 0.0);
+    }
+    if MULTIPLY {
+        return vec4<f32>(clamp(material.diffuse.rgb * in.tint.rgb * texel.rgb, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0);
+    }
+    let alpha = clamp(material.diffuse.w * in.tint.a * texel.a, 0.0, 1.0);
+    return vec4<f32>(vec3<f32>(1.0 - alpha), 1.0);
 }
 
 @fragment
 fn fs_shadow_mask(in: ShadowVarying) {
     let material = materials[in.material];
-    var alpha = material.diffuse.w * in.alpha;
+    var alpha = material.diffuse.w * in.tint.a;
     if TEXTURED {
         alpha = alpha * textureSampleLevel(diffuse_texture, diffuse_sampler, in.uv, 0.0).a;
     }

@@ -479,3 +479,79 @@ fn without_a_light_with_shadows_no_shadow_work_runs() {
         .unwrap_err();
     assert!(error.to_string().contains("at most 4"), "{error}");
 }
+
+/// A white floor under a light straight down (0.8) with ambient 0.1, and a 1.2 × 1.2
+/// pane 1.5 above it of `material` (RON), seen from low in front so the floor under the
+/// pane shows below it.
+fn pane_over_floor(material: &str) -> String {
+    format!(
+        "Scene(
+          ambient: (0.1, 0.1, 0.1),
+          camera: (projection: Perspective(fov_y_degrees: 40.0), position: (0.0, 0.9, 5.0), target: (0.0, 0.0, 0.0)),
+          lights: [Directional(direction: (0.0, -1.0, 0.0), intensity: (0.8, 0.8, 0.8), shadows: Some(()))],
+          entities: [
+            (name: \"floor\", mesh: Plane(size: 8.0),
+             material: (ambient: (1.0, 1.0, 1.0), diffuse: (1.0, 1.0, 1.0), specular: (0.0, 0.0, 0.0))),
+            (name: \"pane\", mesh: Plane(size: 1.2), transform: (translation: (0.0, 1.5, 0.0)),
+             material: {material}),
+          ],
+        )"
+    )
+}
+
+#[test]
+fn a_half_transparent_pane_halves_the_light_and_a_red_multiply_pane_passes_only_red() {
+    // Under the pane the floor gets 0.1 + 0.8·V: V = 1 − α = 0.5 for Blend (0.5 →
+    // 128/255 on every channel), V = (1, 0, 0) for a red Multiply pane (230, 26, 26).
+    // Beside it, 0.9 (230).
+    let cases = [
+        (
+            "blend",
+            "(diffuse: (0.2, 0.4, 0.9), alpha: 0.5, alpha_mode: Blend, two_sided: true)",
+            [128, 128, 128],
+        ),
+        (
+            "multiply",
+            "(diffuse: (1.0, 0.0, 0.0), alpha_mode: Multiply, two_sided: true)",
+            [230, 26, 26],
+        ),
+    ];
+    let camera = Camera {
+        projection: Projection::Perspective {
+            fov_y_degrees: 40.0,
+            near: 0.1,
+            far: 100.0,
+        },
+        position: Vec3::new(0.0, 0.9, 5.0),
+        target: Vec3::ZERO,
+        ..Camera::default()
+    };
+    for (case, material, under) in cases {
+        let ron = pane_over_floor(material);
+        let mut images = vec![(
+            "reference".to_owned(),
+            lucent_reference::render(&world(&ron), W, H).unwrap().rgba,
+        )];
+        for backend in backends() {
+            let image = strict(gpu(backend)).render(&mut world(&ron), W, H).unwrap();
+            images.push((backend.name().to_owned(), image));
+        }
+        for (point, want) in [
+            (Vec3::new(0.0, 0.0, 0.2), under),
+            (Vec3::new(-0.3, 0.0, -0.2), under),
+            (Vec3::new(1.5, 0.0, 0.5), [230, 230, 230]),
+        ] {
+            let at = camera.world_to_screen(point, (W, H)).unwrap();
+            for (name, image) in &images {
+                let got = image.get_pixel(at.x as u32, at.y as u32).0;
+                for c in 0..3 {
+                    assert!(
+                        (got[c] as i32 - want[c]).abs() <= 2,
+                        "{case} on {name}: floor at {point} is {got:?}, by hand {want:?}"
+                    );
+                }
+            }
+        }
+        check_against_reference(&format!("shadows-pane-{case}"), || world(&ron), W, H);
+    }
+}

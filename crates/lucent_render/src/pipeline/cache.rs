@@ -59,7 +59,8 @@ impl PipelineCache {
     /// Where `key`'s pipeline is kept: under the current target's format and samples,
     /// except the shadow pass's, which draws into single-sampled depth maps.
     fn slot(&self, key: PipelineKey) -> (wgpu::TextureFormat, u32, PipelineKey) {
-        if key.variant == super::key::DrawVariant::Shadow {
+        use super::key::DrawVariant;
+        if let DrawVariant::Shadow | DrawVariant::ShadowTransmit = key.variant {
             (COLOR_FORMAT, 1, key)
         } else {
             (self.format, self.samples, key)

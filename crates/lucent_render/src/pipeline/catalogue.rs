@@ -182,6 +182,17 @@ fn all_keys() -> Vec<PipelineKey> {
             keys.push(key);
         }
     }
+    for alpha in [Alpha::Blend, Alpha::Multiply] {
+        for (textured, maps) in [(false, false), (true, false), (true, true)] {
+            for (skinned, morphed) in [(false, false), (true, false), (false, true), (true, true)] {
+                let key = lit(Shading::Phong, alpha, Faces::Front, textured)
+                    .with_maps(maps)
+                    .with_deform(skinned, morphed)
+                    .in_variant(DrawVariant::ShadowTransmit);
+                keys.push(key);
+            }
+        }
+    }
     keys.sort();
     keys.dedup();
     keys

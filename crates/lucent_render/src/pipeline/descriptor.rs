@@ -82,8 +82,8 @@ pub(crate) fn build_pipeline(
     let layout = match (key.variant, key.deformed()) {
         (DrawVariant::PeelDepth { .. }, false) => &layouts.peel,
         (DrawVariant::PeelDepth { .. }, true) => &layouts.peel_deformed,
-        (DrawVariant::Shadow, false) => &layouts.shadow,
-        (DrawVariant::Shadow, true) => &layouts.shadow_deformed,
+        (DrawVariant::Shadow | DrawVariant::ShadowTransmit, false) => &layouts.shadow,
+        (DrawVariant::Shadow | DrawVariant::ShadowTransmit, true) => &layouts.shadow_deformed,
         (_, false) => &layouts.lit,
         (_, true) => &layouts.deformed,
     };
@@ -96,6 +96,7 @@ pub(crate) fn build_pipeline(
     };
     let (targets, depth_compare, depth_write) = targets_and_depth(key, format);
     let shadow = key.variant == DrawVariant::Shadow;
+    let transmit = key.variant == DrawVariant::ShadowTransmit;
     // The shadow pass: a slope-scaled depth bias of one texel's slope, away from the
     // light (reversed-Z: towards 0), SPEC §9; an opaque caster writes depth only.
     let bias = if shadow {
@@ -125,7 +126,11 @@ pub(crate) fn build_pipeline(
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
             front_face: wgpu::FrontFace::Ccw,
-            cull_mode: key.faces.cull_mode(),
+            cull_mode: if shadow || transmit {
+                None
+            } else {
+                key.faces.cull_mode()
+            },
             ..Default::default()
         },
         depth_stencil: Some(wgpu::DepthStencilState {
@@ -206,6 +211,28 @@ fn targets_and_depth(
         DrawVariant::PeelDepth { .. } | DrawVariant::Shadow => {
             (Vec::new(), wgpu::CompareFunction::Greater, true)
         }
+        // Translucent casters in front of the opaque ones multiply their transmittance
+        // into the map (the product is order independent).
+        DrawVariant::ShadowTransmit => (
+            vec![Some(wgpu::ColorTargetState {
+                format: crate::gpu::formats::COLOR_FORMAT,
+                blend: Some(wgpu::BlendState {
+                    color: wgpu::BlendComponent {
+                        src_factor: wgpu::BlendFactor::Zero,
+                        dst_factor: wgpu::BlendFactor::Src,
+                        operation: wgpu::BlendOperation::Add,
+                    },
+                    alpha: wgpu::BlendComponent {
+                        src_factor: wgpu::BlendFactor::Zero,
+                        dst_factor: wgpu::BlendFactor::One,
+                        operation: wgpu::BlendOperation::Add,
+                    },
+                }),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+            wgpu::CompareFunction::Greater,
+            false,
+        ),
         // Exactly the fragments of the layer, blended into the target.
         DrawVariant::PeelColor => (
             main_target(blend_state(key.alpha)),

@@ -139,6 +139,10 @@ pub enum DrawVariant {
     /// The shadow pass: a caster's depth into a shadow map (SPEC §9), both faces, no
     /// colour; `Mask` casters discard by their cutoff.
     Shadow,
+    /// The shadow pass of translucent casters: their transmittance (`1 − α`, or the
+    /// colour for `Multiply`) multiplied into a transmittance map, depth tested against
+    /// the opaque casters' map, not written.
+    ShadowTransmit,
 }
 
 /// Everything that distinguishes one render pipeline from another. Ordered so that
@@ -238,6 +242,23 @@ impl PipelineKey {
             self.maps = false;
             self.shadows = false;
         }
+        if variant == DrawVariant::ShadowTransmit {
+            // What places a vertex and what the transmittance reads (alpha or colour).
+            self.shading = Shading::Phong;
+            self.lighting = LightingModel::Phong;
+            self.unlit = true;
+            self.lights = LightKinds::NONE;
+            self.emissive_textured = false;
+            self.specular = false;
+            self.alpha = if self.alpha == Alpha::Multiply {
+                Alpha::Multiply
+            } else {
+                Alpha::Blend
+            };
+            self.maps = self.textured && self.maps;
+            self.faces = Faces::Both;
+            self.shadows = false;
+        }
         if variant == DrawVariant::Shadow {
             // Only what places a vertex and what a Mask caster's cut-out reads.
             let mask = self.alpha == Alpha::Mask;
@@ -303,14 +324,19 @@ impl PipelineKey {
 
     /// The (vertex, fragment) entry points of `lit.wgsl` for this key.
     pub fn entry_points(&self) -> (&'static str, &'static str) {
-        if self.variant == DrawVariant::Shadow {
+        if let DrawVariant::Shadow | DrawVariant::ShadowTransmit = self.variant {
             let vs = match (self.deformed(), self.maps) {
                 (false, false) => "vs_shadow",
                 (false, true) => "vs_shadow_maps",
                 (true, false) => "vs_shadow_deformed",
                 (true, true) => "vs_shadow_deformed_maps",
             };
-            return (vs, "fs_shadow_mask");
+            let fs = if self.variant == DrawVariant::Shadow {
+                "fs_shadow_mask"
+            } else {
+                "fs_shadow_transmit"
+            };
+            return (vs, fs);
         }
         let vs = match (self.shading, self.deformed(), self.maps) {
             (Shading::Flat, false, false) => "vs_flat",
@@ -344,7 +370,7 @@ impl PipelineKey {
     }
 
     /// The pipeline-overridable constants of `lit.wgsl` for this key.
-    pub fn constants(&self) -> [(&'static str, f64); 15] {
+    pub fn constants(&self) -> [(&'static str, f64); 16] {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         [
             ("TWO_SIDED", flag(self.faces.two_sided())),
@@ -368,6 +394,7 @@ impl PipelineKey {
             ("MAPS", flag(self.maps)),
             ("SHADOWS", flag(self.shadows)),
             ("PREMULTIPLIED", flag(self.alpha == Alpha::Premultiplied)),
+            ("MULTIPLY", flag(self.alpha == Alpha::Multiply)),
             (
                 "ALPHA",
                 match self.alpha {

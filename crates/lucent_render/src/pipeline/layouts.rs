@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! group 0  frame      frame uniform, lights, shadow maps, their comparison sampler,
-//!                     the shadowed lights and the maps' views (the shadow pass: its
+//!                     the shadowed lights, the maps' views, the transmittance maps
+//!                     and the nearest translucent caster's depth (the shadow pass: its
 //!                     own group 0 of the map's frame uniform only)
 //! group 1  instances  instance data, materials, draw list, poses
 //! group 2  textures   diffuse, emissive, normal, metallic-roughness and occlusion
@@ -93,6 +94,20 @@ impl BindGroupLayouts {
             },
             count: None,
         };
+        let transmittance = wgpu::BindGroupLayoutEntry {
+            binding: 6,
+            visibility: S::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2Array,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let translucent_depth = wgpu::BindGroupLayoutEntry {
+            binding: 7,
+            ..shadow_maps
+        };
         let shadow_sampler = wgpu::BindGroupLayoutEntry {
             binding: 3,
             visibility: S::FRAGMENT,
@@ -110,6 +125,8 @@ impl BindGroupLayouts {
                     shadow_sampler,
                     storage(4, S::FRAGMENT),
                     storage(5, S::FRAGMENT),
+                    transmittance,
+                    translucent_depth,
                 ],
             ),
             shadow_frame: layout(device, "shadow frame", &[uniform]),

@@ -10,8 +10,11 @@
 //! orbiting camera renders no spot or point map after its first frame, and no work at
 //! all runs while no light has shadows.
 //!
-//! Casters are the `Opaque` and `Mask` entities that cast shadows; blended ones cast
-//! none yet (SPEC §9 says what the exact answer is).
+//! Opaque and `Mask` casters draw their depth. While a translucent caster (`Blend`,
+//! `Premultiplied`, `Multiply`) casts, each drawn layer also gets two more passes: the
+//! translucent casters' nearest depth, and their transmittance multiplied into a
+//! colour layer cleared to white, depth tested against the opaque casters' depth (so
+//! only those in front of every opaque caster count; the product needs no sort).
 
 use super::Technique;
 use crate::assets::Instances;
@@ -83,7 +86,11 @@ struct Layer {
 struct Planned {
     layer: usize,
     resolution: u32,
+    /// Opaque and mask casters, their depth.
     items: Vec<DrawItem>,
+    /// Translucent casters: their depth, and their transmittance.
+    translucent_depth: Vec<DrawItem>,
+    transmit: Vec<DrawItem>,
     /// Where its entries start in the shadow draw list.
     base: u32,
     timed_as: &'static str,
@@ -121,6 +128,9 @@ impl ShadowPasses {
     }
 }
 
+/// What makes casters share a draw: translucent or not, key, mesh, textures.
+type Group = (bool, PipelineKey, MeshHandle, crate::assets::TextureSet);
+
 /// The pass name each kind of map is timed under (`FrameStats::gpu_us`).
 fn timed_as(kind: ShadowLayoutKind) -> &'static str {
     match kind {
@@ -151,10 +161,11 @@ pub(crate) fn prepare_shadow_draws(
     let mut dirty = instances.dirty_slots.clone();
     dirty.sort_unstable();
     dirty.dedup();
+    // `Add` transmits everything: it casts nothing.
     let casts = |slot: u32| {
         instances
             .record(slot)
-            .filter(|r| r.shadowing.casts_shadows && !r.blended)
+            .filter(|r| r.shadowing.casts_shadows && r.key.alpha != crate::pipeline::Alpha::Add)
     };
     let (mut rendered, mut reused, mut drawn, mut culled) = (0, 0, 0, 0);
     let mut uniform_bytes = 0;
@@ -182,10 +193,7 @@ pub(crate) fn prepare_shadow_draws(
             }
             rendered += 1;
             // Every caster inside the view, grouped into instanced draws.
-            let mut groups: HashMap<
-                (PipelineKey, MeshHandle, crate::assets::TextureSet),
-                Vec<u32>,
-            > = HashMap::default();
+            let mut groups: HashMap<Group, Vec<u32>> = HashMap::default();
             let mut inside = Vec::new();
             for (slot, entry) in instances.cull.iter().enumerate() {
                 let Some(record) = casts(slot as u32) else {
@@ -197,24 +205,47 @@ pub(crate) fn prepare_shadow_draws(
                 }
                 inside.push(slot as u32);
                 let key = record.key.in_variant(DrawVariant::Shadow);
-                groups
-                    .entry((key, record.mesh, record.texture))
-                    .or_default()
-                    .push(slot as u32);
+                let group = (record.blended, key, record.mesh, record.texture);
+                groups.entry(group).or_default().push(slot as u32);
             }
             drawn += inside.len();
             let base = list.len() as u32;
-            let mut items = Vec::with_capacity(groups.len());
+            let (mut items, mut translucent_depth, mut transmit) =
+                (Vec::new(), Vec::new(), Vec::new());
             let mut sorted: Vec<_> = groups.into_iter().collect();
             sorted.sort_unstable_by_key(|g| g.0);
-            for ((key, mesh, texture), slots) in sorted {
+            for ((blended, key, mesh, texture), slots) in sorted {
                 let record = instances
                     .record(slots[0])
                     .ok_or_else(|| missing("a caster's record"))?;
                 preparer.prepare(record, key, mesh, texture, true)?;
                 let start = list.len() as u32 - base;
                 list.extend_from_slice(&slots);
-                DrawItem::push_run(&mut items, key, mesh, texture, start, slots.len(), true);
+                let count = slots.len();
+                if blended {
+                    let transmit_key = record.key.in_variant(DrawVariant::ShadowTransmit);
+                    preparer.prepare(record, transmit_key, mesh, texture, true)?;
+                    DrawItem::push_run(
+                        &mut translucent_depth,
+                        key,
+                        mesh,
+                        texture,
+                        start,
+                        count,
+                        true,
+                    );
+                    DrawItem::push_run(
+                        &mut transmit,
+                        transmit_key,
+                        mesh,
+                        texture,
+                        start,
+                        count,
+                        true,
+                    );
+                } else {
+                    DrawItem::push_run(&mut items, key, mesh, texture, start, count, true);
+                }
             }
             let layer = &mut passes.layers[index];
             layer.casters = inside;
@@ -228,6 +259,8 @@ pub(crate) fn prepare_shadow_draws(
                 layer: index,
                 resolution: light.settings.resolution,
                 items,
+                translucent_depth,
+                transmit,
                 base,
                 timed_as: timed_as(light.layout.kind),
             });
@@ -304,33 +337,71 @@ pub(crate) fn shadow_pass(
     let (mut recorder, encoder) = context.recorder()?;
     for planned in &passes.plan {
         let layer = &passes.layers[planned.layer];
-        let target = maps
-            .layers
-            .get(planned.layer)
-            .ok_or_else(|| missing("a shadow map layer"))?;
-        let depth = wgpu::RenderPassDepthStencilAttachment {
-            view: target,
+        fn view(
+            array: &crate::view::shadows::LayerArray,
+            layer: usize,
+        ) -> Result<&wgpu::TextureView, RenderError> {
+            array
+                .layers
+                .get(layer)
+                .ok_or_else(|| missing("a shadow map layer"))
+        }
+        let depth_target = |view, load| wgpu::RenderPassDepthStencilAttachment {
+            view,
             depth_ops: Some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(0.0),
+                load,
                 store: wgpu::StoreOp::Store,
             }),
             stencil_ops: None,
         };
-        let targets = PassTargets {
-            color: &[],
-            depth: Some(depth),
-            occlusion: None,
-        };
-        let mut pass = recorder.begin_pass(encoder, "shadow map", planned.timed_as, targets);
         let side = planned.resolution as f32;
-        pass.set_viewport(0.0, 0.0, side, side, 0.0, 1.0);
-        recorder.draw_with(
-            &mut pass,
-            "shadow",
+        let groups = (&layer.group, instance_group);
+        // Depth of the opaque (and mask) casters, cleared to the far plane (0).
+        let mut passes_here = vec![(
+            depth_target(view(&maps.depth, planned.layer)?, wgpu::LoadOp::Clear(0.0)),
+            None,
             &planned.items,
-            (planned.base, DrawVariant::Shadow),
-            (&layer.group, instance_group),
-        )?;
+            DrawVariant::Shadow,
+        )];
+        if maps.translucent {
+            // The nearest translucent caster's depth; then their transmittance, white
+            // where none is in front of the opaque casters.
+            passes_here.push((
+                depth_target(
+                    view(&maps.translucent_depth, planned.layer)?,
+                    wgpu::LoadOp::Clear(0.0),
+                ),
+                None,
+                &planned.translucent_depth,
+                DrawVariant::Shadow,
+            ));
+            passes_here.push((
+                depth_target(view(&maps.depth, planned.layer)?, wgpu::LoadOp::Load),
+                Some(view(&maps.transmittance, planned.layer)?),
+                &planned.transmit,
+                DrawVariant::ShadowTransmit,
+            ));
+        }
+        for (depth, color, items, variant) in passes_here {
+            let color = color.map(|view| wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                    store: wgpu::StoreOp::Store,
+                },
+            });
+            let color = [color];
+            let targets = PassTargets {
+                color: if color[0].is_some() { &color } else { &[] },
+                depth: Some(depth),
+                occlusion: None,
+            };
+            let mut pass = recorder.begin_pass(encoder, "shadow map", planned.timed_as, targets);
+            pass.set_viewport(0.0, 0.0, side, side, 0.0, 1.0);
+            recorder.draw_with(&mut pass, "shadow", items, (planned.base, variant), groups)?;
+        }
     }
     Ok(())
 }

@@ -211,8 +211,17 @@ pub(crate) fn prepare_lights(
             .filter(|c| c.kind != crate::assets::instances::SlotKind::Free)
             .map(|c| c.bounds),
     );
-    stats.bytes_uploaded +=
-        shadows.prepare(&gpu.device, &gpu.queue, &frame_view, &candidates, scene);
+    // Translucent casters need the transmittance maps (SPEC §9).
+    let translucent = instances.records.iter().flatten().any(|r| {
+        r.blended && r.shadowing.casts_shadows && r.key.alpha != crate::pipeline::Alpha::Add
+    });
+    stats.bytes_uploaded += shadows.prepare(
+        &gpu.device,
+        &gpu.queue,
+        &frame_view,
+        &candidates,
+        (scene, translucent),
+    );
     let mut lights: Vec<LightUniform> =
         points.iter().map(|l| LightUniform::point(l, eye)).collect();
     let point_count = lights.len() as u32;
@@ -308,7 +317,7 @@ pub(crate) fn prepare_lights(
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&maps.sampled),
+                    resource: wgpu::BindingResource::TextureView(&maps.depth.sampled),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
@@ -321,6 +330,14 @@ pub(crate) fn prepare_lights(
                 wgpu::BindGroupEntry {
                     binding: 5,
                     resource: shadow_views.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(&maps.transmittance.sampled),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: wgpu::BindingResource::TextureView(&maps.translucent_depth.sampled),
                 },
             ],
         }));

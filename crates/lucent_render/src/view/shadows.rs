@@ -8,6 +8,7 @@
 //! and one-element buffers, which group 0 needs bound.
 
 use crate::gpu::data::{ShadowLightData, ShadowViewData};
+use crate::gpu::formats::DEPTH_FORMAT;
 use bevy_ecs::prelude::*;
 use glam::{DMat4, Mat4};
 use lucent_scene::shadow_views::{ShadowCaster, ShadowLayout, ShadowLayoutKind};
@@ -28,15 +29,26 @@ pub(crate) struct ShadowedLight {
     pub relative: Vec<Mat4>,
 }
 
-/// The map array: one depth layer per view, each `size` texels square.
+/// One array of layers, each `size` texels square: sampled whole, drawn per layer.
+pub(crate) struct LayerArray {
+    pub sampled: wgpu::TextureView,
+    /// One render-attachment view per layer.
+    pub layers: Vec<wgpu::TextureView>,
+}
+
+/// The map arrays: per view, the opaque casters' depth, and — while a translucent
+/// caster casts — the translucent casters' transmittance (their product, RGB) and the
+/// nearest one's depth; 1 × 1 placeholders otherwise.
 pub(crate) struct ShadowMaps {
     pub size: u32,
     pub count: u32,
     /// Counts the arrays made: a new one holds nothing yet.
     pub generation: u64,
-    pub sampled: wgpu::TextureView,
-    /// One render-attachment view per layer.
-    pub layers: Vec<wgpu::TextureView>,
+    pub depth: LayerArray,
+    /// Whether `transmittance` and `translucent_depth` are real (not placeholders).
+    pub translucent: bool,
+    pub transmittance: LayerArray,
+    pub translucent_depth: LayerArray,
 }
 
 /// What group 0 binds for shadows, and the shadowed lights the technique renders.
@@ -74,7 +86,7 @@ impl ShadowInputs {
         queue: &wgpu::Queue,
         view: &super::frame::FrameView,
         candidates: &[Candidate],
-        scene: Option<Aabb>,
+        (scene, translucent): (Option<Aabb>, bool),
     ) -> u64 {
         self.replaced = false;
         self.lights.clear();
@@ -121,13 +133,32 @@ impl ShadowInputs {
         if count.is_multiple_of(6) {
             count += 1;
         }
+        let translucent = translucent && !self.lights.is_empty();
         if self
             .maps
             .as_ref()
-            .is_none_or(|m| m.size != size || m.count != count)
+            .is_none_or(|m| m.size != size || m.count != count || m.translucent != translucent)
         {
             let generation = self.maps.as_ref().map_or(0, |m| m.generation + 1);
-            self.maps = Some(make_maps(device, size, count, generation));
+            self.maps = Some(ShadowMaps {
+                size,
+                count,
+                generation,
+                depth: make_array(device, size, count, DEPTH_FORMAT),
+                translucent,
+                transmittance: make_array(
+                    device,
+                    if translucent { size } else { 1 },
+                    if translucent { count } else { 2 },
+                    TRANSMITTANCE_FORMAT,
+                ),
+                translucent_depth: make_array(
+                    device,
+                    if translucent { size } else { 1 },
+                    if translucent { count } else { 2 },
+                    DEPTH_FORMAT,
+                ),
+            });
             self.replaced = true;
         }
         if self.sampler.is_none() {
@@ -138,8 +169,11 @@ impl ShadowInputs {
             }));
             self.replaced = true;
         }
-        let lights: Vec<ShadowLightData> =
-            self.lights.iter().map(|l| light_data(l, size)).collect();
+        let lights: Vec<ShadowLightData> = self
+            .lights
+            .iter()
+            .map(|l| light_data(l, size, translucent))
+            .collect();
         let views: Vec<ShadowViewData> = self
             .lights
             .iter()
@@ -181,7 +215,7 @@ impl ShadowInputs {
     }
 }
 
-fn light_data(l: &ShadowedLight, size: u32) -> ShadowLightData {
+fn light_data(l: &ShadowedLight, size: u32, translucent: bool) -> ShadowLightData {
     let mut splits = [0.0f32; 4];
     for (s, d) in splits.iter_mut().zip(&l.layout.splits) {
         *s = *d as f32;
@@ -204,11 +238,19 @@ fn light_data(l: &ShadowedLight, size: u32) -> ShadowLightData {
         ],
         splits,
         bias: [normal, depth, res, res / size as f32],
-        light: [l.light as u32, auto, 0, 0],
+        light: [l.light as u32, auto, u32::from(translucent), 0],
     }
 }
 
-fn make_maps(device: &wgpu::Device, size: u32, count: u32, generation: u64) -> ShadowMaps {
+/// The format of the transmittance maps: RGB products of `1 − α` and colours.
+pub(crate) const TRANSMITTANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+fn make_array(
+    device: &wgpu::Device,
+    size: u32,
+    count: u32,
+    format: wgpu::TextureFormat,
+) -> LayerArray {
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("shadow maps"),
         size: wgpu::Extent3d {
@@ -219,7 +261,7 @@ fn make_maps(device: &wgpu::Device, size: u32, count: u32, generation: u64) -> S
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: crate::gpu::formats::DEPTH_FORMAT,
+        format,
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
         view_formats: &[],
     });
@@ -239,13 +281,7 @@ fn make_maps(device: &wgpu::Device, size: u32, count: u32, generation: u64) -> S
             })
         })
         .collect();
-    ShadowMaps {
-        size,
-        count,
-        generation,
-        sampled,
-        layers,
-    }
+    LayerArray { sampled, layers }
 }
 
 /// Writes `bytes` into the storage buffer of `slot` (grown, and `replaced` set, when it
