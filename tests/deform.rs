@@ -56,7 +56,7 @@ fn lit_world(camera: Vec3) -> World {
 /// Two joints: joint 0 at the origin, joint 1 its child at x = 1 turned `bend` about z.
 /// The strip's entity itself is placed far away: a skinned mesh ignores its own
 /// transform (glTF), so that must not show.
-fn bent_strip(shading: Shading, bend: f32, columns: u32) -> (World, Entity) {
+pub(crate) fn bent_strip(shading: Shading, bend: f32, columns: u32) -> (World, Entity) {
     let mut w = lit_world(Vec3::new(1.0, 0.4, 4.0));
     let mut meshes = Meshes::default();
     let mesh = meshes.add(strip(columns));
@@ -174,7 +174,7 @@ fn morph_quad() -> Mesh {
         .unwrap()
 }
 
-fn morphed(shading: Shading, weight: f32) -> (World, Entity) {
+pub(crate) fn morphed(shading: Shading, weight: f32) -> (World, Entity) {
     let mut w = lit_world(Vec3::new(0.6, 0.6, 3.0));
     let mut meshes = Meshes::default();
     let mesh = meshes.add(morph_quad());

@@ -555,3 +555,79 @@ fn a_half_transparent_pane_halves_the_light_and_a_red_multiply_pane_passes_only_
         check_against_reference(&format!("shadows-pane-{case}"), || world(&ron), W, H);
     }
 }
+
+/// `world` with a wall facing +Z behind its geometry (at z = −0.7) and a directional
+/// light with shadows travelling into the wall.
+fn with_wall(mut world: World) -> World {
+    let wall = world
+        .resource_mut::<Meshes>()
+        .add(primitives::plane(6.0).unwrap());
+    world.spawn((
+        wall,
+        Material::colored(Vec3::splat(0.8), Shading::Phong),
+        Transform::from_translation(Vec3::new(1.0, 0.0, -0.7))
+            .with_rotation(glam::Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)),
+    ));
+    world.spawn(
+        DirectionalLight {
+            direction: Vec3::new(0.25, -0.35, -1.0),
+            intensity: Vec3::splat(0.7),
+            shadows: None,
+        }
+        .with_shadows(ShadowSettings::default()),
+    );
+    world
+}
+
+#[test]
+fn skinned_and_morphed_casters_cast_their_pose() {
+    // A strip bent by its skeleton and a quad moved by its morph target, each at two
+    // poses, against the reference (which casts rays at the posed triangles).
+    for bend in [0.3, 1.2] {
+        let reports = check_against_reference(
+            &format!("shadows-skinned-{bend}"),
+            || with_wall(crate::deform::bent_strip(Shading::Phong, bend, 9).0),
+            W,
+            H,
+        );
+        assert!(reports.iter().all(|r| r.shadow_band > 0.0));
+    }
+    for weight in [0.0, 1.0] {
+        check_against_reference(
+            &format!("shadows-morphed-{weight}"),
+            || with_wall(crate::deform::morphed(Shading::Gouraud, weight).0),
+            W,
+            H,
+        );
+    }
+}
+
+#[test]
+fn entities_that_do_not_cast_or_do_not_receive_leave_the_floor_lit() {
+    // The ball over the floor of the directional disc test: without casting, or with a
+    // floor that does not receive, the floor under the ball is lit (0.9 → 230).
+    let light =
+        "Directional(direction: (0.0, -1.0, 0.0), intensity: (0.8, 0.8, 0.8), shadows: Some(()))";
+    let camera = ball_camera();
+    let under = camera
+        .world_to_screen(Vec3::new(0.2, 0.0, 0.1), (W, H))
+        .unwrap();
+    for (entity, flag) in [("ball", "casts_shadows"), ("floor", "receives_shadows")] {
+        let ron = ball_over_floor(light).replace(
+            &format!("(name: \"{entity}\","),
+            &format!("(name: \"{entity}\", {flag}: false,"),
+        );
+        assert!(ron.contains(flag));
+        let mut images = vec![lucent_reference::render(&world(&ron), W, H).unwrap().rgba];
+        for backend in backends() {
+            images.push(strict(gpu(backend)).render(&mut world(&ron), W, H).unwrap());
+        }
+        for image in &images {
+            let got = image.get_pixel(under.x as u32, under.y as u32).0[0];
+            assert!(
+                got.abs_diff(230) <= 2,
+                "{entity} {flag}: false: floor is {got}"
+            );
+        }
+    }
+}
