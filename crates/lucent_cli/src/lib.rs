@@ -22,5 +22,6 @@ pub mod accuracy;
 pub mod diff;
 pub mod gameplay;
 pub mod scale;
+pub mod shadows;
 pub mod transparency;
 pub mod viewer;

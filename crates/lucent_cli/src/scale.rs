@@ -5,14 +5,16 @@
 //! `side³` grid (`side = ⌈∛N⌉`) of spacing 1 centred on the origin, one shared mesh,
 //! four colours picked by a hash of the index, exactly `⌊N·F⌋` of them `Blend` with
 //! alpha 0.5 spread evenly, one directional and one point light, and a 60° camera
-//! orbiting the grid by 0.5° per frame (so the transparent order changes every frame).
+//! orbiting the grid by 0.5° per frame (so the transparent order changes every frame);
+//! with `--shadows`, both lights cast shadows with the default settings (the anchor's
+//! `--shadows 1`).
 
 use bevy_ecs::world::World;
 use glam::{Vec3, Vec4};
 use lucent::render::{FrameStats, MemoryStats, RenderError, Renderer};
 use lucent::scene::{
     Ambient, Camera, ClearColor, DirectionalLight, Material, Meshes, PointLight, Projection,
-    Shading, Transform, primitives,
+    Shading, ShadowSettings, Transform, primitives,
 };
 use std::time::Instant;
 
@@ -36,6 +38,8 @@ pub struct ScaleScene {
     pub entities: u32,
     /// Share of the cubes that are `Blend` (alpha 0.5).
     pub transparent_fraction: f32,
+    /// Both lights cast shadows (`ShadowSettings::default()`; the anchor's `--shadows 1`).
+    pub shadows: bool,
     side: u32,
 }
 
@@ -46,8 +50,14 @@ impl ScaleScene {
         Self {
             entities,
             transparent_fraction: transparent_fraction.clamp(0.0, 1.0),
+            shadows: false,
             side,
         }
+    }
+
+    /// This scene with both lights casting shadows, or not.
+    pub fn with_shadows(self, shadows: bool) -> Self {
+        Self { shadows, ..self }
     }
 
     /// The camera at `frame`: on a circle of radius `1.6·side + 3` at height `side/2`,
@@ -104,15 +114,16 @@ impl ScaleScene {
             })
             .collect();
         world.spawn_batch(batch);
+        let shadows = self.shadows.then(ShadowSettings::default);
         world.spawn(DirectionalLight {
-            shadows: None,
+            shadows,
             direction: -Vec3::new(1.0, 2.0, 1.5),
             intensity: Vec3::splat(0.6),
         });
-        world.spawn(PointLight::new(
-            Vec3::new(0.0, half + 2.0, 0.0),
-            Vec3::splat(0.6),
-        ));
+        world.spawn(PointLight {
+            shadows,
+            ..PointLight::new(Vec3::new(0.0, half + 2.0, 0.0), Vec3::splat(0.6))
+        });
         world.spawn(self.camera(0));
         world
     }
@@ -208,10 +219,28 @@ pub fn time_frames(
     warmup: u32,
     frames: u32,
 ) -> Result<Timed, RenderError> {
+    time_frames_with(
+        renderer,
+        world,
+        (width, height),
+        (warmup, frames),
+        |_, _| {},
+    )
+}
+
+/// [`time_frames`] with `before(renderer, world)` run before every frame.
+pub fn time_frames_with(
+    renderer: &mut Renderer,
+    world: &mut World,
+    (width, height): (u32, u32),
+    (warmup, frames): (u32, u32),
+    mut before: impl FnMut(&mut Renderer, &mut World),
+) -> Result<Timed, RenderError> {
     renderer.set_frames_in_flight(1);
     let (mut wall, mut gpu, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
     let mut triangles = 0;
     for frame in 0..warmup + frames {
+        before(renderer, world);
         let start = Instant::now();
         renderer.render_frame(world, width, height)?;
         let elapsed = start.elapsed().as_secs_f64() * 1e3;

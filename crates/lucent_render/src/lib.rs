@@ -141,6 +141,12 @@ impl Renderer {
         self.options
     }
 
+    /// Makes the next frame of `world` draw every shadow map again instead of reusing
+    /// the ones nothing changed in (SPEC §9): what `lucent bench shadows` times.
+    pub fn redraw_shadow_maps(&self, world: &mut World) {
+        (techniques::shadows::TECHNIQUE.forget)(world);
+    }
+
     /// How many frames may be queued on the GPU at once (at least 1). With 2, the
     /// default, [`Renderer::render_frame`] returns as soon as the frame is submitted and
     /// the frame before it has finished, so the CPU prepares frame k + 1 while the GPU

@@ -28,6 +28,11 @@ pub(crate) enum BenchCommand {
     /// cubes; the hierarchy against a scan of every box) and churn (1 000 cubes spawned
     /// and 1 000 despawned per frame with 20 000 alive, rendered at 320×180).
     Gameplay(GameplayArgs),
+    /// Shadow maps against the exact answer: a ball over a floor under each light kind,
+    /// a cube's contact, grazing light, a grid of cubes, a window frame and glass panes,
+    /// for every resolution, filter and cascade count: frame time, acne and leaks
+    /// outside the band, mean error, contact gap; a table, a CSV and a plot.
+    Shadows(super::bench_shadows::ShadowsArgs),
 }
 
 #[derive(clap::Args)]
@@ -122,6 +127,10 @@ pub(crate) struct ScaleArgs {
     /// Keep opaque instances in a fixed order instead of front to back.
     #[arg(long)]
     no_front_to_back: bool,
+    /// Both lights cast shadows (docs/SPEC.md §9's defaults: 1024-texel maps, 3 × 3
+    /// PCF, 2 cascades), as the anchor's `--shadows 1`.
+    #[arg(long)]
+    shadows: bool,
 }
 
 /// `WxH` with both sides at least 1.
@@ -146,6 +155,7 @@ pub(crate) fn run(command: BenchCommand) -> Result<(), Failure> {
         BenchCommand::Accuracy(args) => bench_accuracy(args),
         BenchCommand::Transparency(args) => bench_transparency(args),
         BenchCommand::Gameplay(args) => bench_gameplay(args),
+        BenchCommand::Shadows(args) => super::bench_shadows::bench_shadows(args),
     }
 }
 
@@ -229,7 +239,7 @@ fn bench_gameplay(args: GameplayArgs) -> Result<(), Failure> {
 }
 
 /// A progress bar over `len` `unit`s.
-fn progress_bar(len: u64, unit: &str) -> Result<indicatif::ProgressBar, Failure> {
+pub(super) fn progress_bar(len: u64, unit: &str) -> Result<indicatif::ProgressBar, Failure> {
     let bar = indicatif::ProgressBar::new(len);
     let template = format!("{{bar:40}} {{pos}}/{{len}} {unit} {{msg}} [{{elapsed}}]");
     bar.set_style(
@@ -274,8 +284,9 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     let gpu = GpuContext::new(choice)?;
     let adapter = gpu.adapter.to_string();
     println!(
-        "lucent bench scale on {adapter}: {frames} frames after {warmup} of warm-up, {} frame(s) in flight",
-        args.frames_in_flight
+        "lucent bench scale on {adapter}: {frames} frames after {warmup} of warm-up, {} frame(s) in flight{}",
+        args.frames_in_flight,
+        if args.shadows { ", shadows on" } else { "" }
     );
     let per_config = (warmup + frames + (frames / 2).max(3)) as u64;
     let bar = progress_bar(per_config * (counts.len() * sizes.len()) as u64, "frames")?;
@@ -283,7 +294,7 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     for &(width, height) in &sizes {
         for &n in &counts {
             bar.set_message(format!("N = {n}, {width}×{height}"));
-            let scene = ScaleScene::new(n, args.transparent_fraction);
+            let scene = ScaleScene::new(n, args.transparent_fraction).with_shadows(args.shadows);
             let mut renderer = Renderer::new(gpu.clone());
             renderer.set_frames_in_flight(args.frames_in_flight);
             renderer.set_options(lucent::render::RenderOptions {
@@ -329,7 +340,7 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
 }
 
 /// Writes `header` and one line per row to `path` (whole or not at all).
-fn write_csv(
+pub(super) fn write_csv(
     path: &std::path::Path,
     header: &str,
     rows: impl Iterator<Item = String>,
@@ -345,7 +356,7 @@ fn write_csv(
     Ok(())
 }
 
-fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
+pub(super) fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
     match path {
         Some(path)
             if path

@@ -1,4 +1,4 @@
-//! `lucent bench scale | accuracy | transparency | gameplay`: tables, CSV, plots and bad
+//! `lucent bench scale | accuracy | transparency | gameplay | shadows`: tables, CSV, plots and bad
 //! flags.
 
 use super::{gpu_backends, lucent, lucent_ok, scratch};
@@ -201,5 +201,53 @@ fn bench_gameplay_prints_its_ray_cast_and_churn_tables() {
         let out = lucent(&args, &dir);
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_shadows_quick_measures_maps_against_the_exact_answer() {
+    let dir = scratch("bench-shadows");
+    for backend in gpu_backends() {
+        let args = [
+            "bench",
+            "shadows",
+            "--quick",
+            "--csv",
+            "s.csv",
+            "--plot",
+            "s.png",
+            "--backend",
+            &backend,
+        ];
+        let (stdout, _) = lucent_ok(&args, &dir, &backend);
+        assert!(
+            stdout.contains("| cube contact | 1024 | pcf3 | 2 |"),
+            "{stdout}"
+        );
+        let csv = std::fs::read_to_string(dir.join("s.csv")).unwrap();
+        // scene, resolution, filter, cascades, frame ms, gpu timed, shadow ms, acne,
+        // leaks, band, mean error, contact gap.
+        let rows: Vec<Vec<&str>> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect())
+            .collect();
+        assert_eq!(rows.len(), 8, "{csv}");
+        for row in &rows {
+            // No acne or leaks outside the band with the automatic bias.
+            assert_eq!((row[7], row[8]), ("0.000", "0.000"), "{backend}: {row:?}");
+        }
+        // Finer maps: a narrower band and a smaller error, for every scene.
+        for pair in rows.chunks(2) {
+            let value = |row: &[&str], k: usize| row[k].parse::<f64>().unwrap();
+            assert!(value(&pair[1], 9) <= value(&pair[0], 9), "{pair:?}");
+            assert!(value(&pair[1], 10) <= value(&pair[0], 10), "{pair:?}");
+        }
+        let gap = rows.iter().find(|r| r[0] == "cube contact").unwrap()[11];
+        assert!(gap.parse::<u32>().unwrap() <= 1, "contact gap {gap}");
+        assert!(dir.join("s.png").exists());
+    }
+    let out = lucent(&["bench", "shadows", "--plot", "s.jpg"], &dir);
+    assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
