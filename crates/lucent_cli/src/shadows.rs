@@ -190,7 +190,7 @@ fn window(world: &mut World) -> Result<(), String> {
     let rgba: Vec<u8> = (0..256)
         .flat_map(|i| {
             let (x, y) = (i % 16, i / 16);
-            let bar = |v: u32| v < 2 || v >= 14 || (7..9).contains(&v);
+            let bar = |v: u32| !(2..14).contains(&v) || (7..9).contains(&v);
             [120, 80, 40, if bar(x) || bar(y) { 255 } else { 0 }]
         })
         .collect();
