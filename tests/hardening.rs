@@ -371,7 +371,7 @@ fn every_example_scene_parses() {
 /// alters them, so the README never shows a stale picture.
 #[test]
 fn regression_pin_the_images_in_docs_are_what_the_code_renders_now() {
-    for name in ["showcase", "glass", "lights"] {
+    for name in ["showcase", "glass", "lights", "shadows"] {
         let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs");
         let expected = image::open(docs.join(format!("{name}.png")))
             .unwrap_or_else(|e| panic!("docs/{name}.png: {e}"))
@@ -436,7 +436,7 @@ fn regression_pin_the_images_in_docs_are_what_the_code_renders_now() {
 /// (the glTF one, BoxTextured, in `gltf.rs`).
 #[test]
 fn every_docs_scene_matches_the_reference() {
-    for name in ["showcase", "glass", "lights"] {
+    for name in ["showcase", "glass", "lights", "shadows"] {
         let scene = SceneFile::load(&examples().join(format!("{name}.ron")))
             .unwrap_or_else(|e| panic!("{e}"));
         let make = || {
