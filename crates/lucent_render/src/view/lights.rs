@@ -204,17 +204,23 @@ pub(crate) fn prepare_lights(
         None => glam::Vec3::ZERO,
     };
     let candidates = shadow_candidates(&points, &directionals, &spots, &mut checks)?;
-    let scene = super::shadows::scene_box(
-        instances
-            .cull
-            .iter()
-            .filter(|c| c.kind != crate::assets::instances::SlotKind::Free)
-            .map(|c| c.bounds),
-    );
-    // Translucent casters need the transmittance maps (SPEC §9).
-    let translucent = instances.records.iter().flatten().any(|r| {
-        r.blended && r.shadowing.casts_shadows && r.key.alpha != crate::pipeline::Alpha::Add
-    });
+    // The scene's box and whether a translucent caster casts: only with shadows (each
+    // is a pass over every instance).
+    let (scene, translucent) = if candidates.is_empty() {
+        (None, false)
+    } else {
+        let scene = super::shadows::scene_box(
+            instances
+                .cull
+                .iter()
+                .filter(|c| c.kind != crate::assets::instances::SlotKind::Free)
+                .map(|c| c.bounds),
+        );
+        let translucent = instances.records.iter().flatten().any(|r| {
+            r.blended && r.shadowing.casts_shadows && r.key.alpha != crate::pipeline::Alpha::Add
+        });
+        (scene, translucent)
+    };
     stats.bytes_uploaded += shadows.prepare(
         &gpu.device,
         &gpu.queue,
