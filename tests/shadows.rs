@@ -478,6 +478,20 @@ fn without_a_light_with_shadows_no_shadow_work_runs() {
         .render(&mut five, 64, 48)
         .unwrap_err();
     assert!(error.to_string().contains("at most 4"), "{error}");
+    // Not strict: the first four keep their shadows (six cube faces each), the frame
+    // reports the rest.
+    let mut forgiving = Renderer::new(gpu(backends()[0]));
+    forgiving.render(&mut five, 64, 48).unwrap();
+    let stats = Renderer::stats(&five);
+    assert_eq!(stats.shadow_maps_rendered, 4 * 6);
+    assert!(
+        stats
+            .skipped
+            .iter()
+            .any(|s| s.entity == "the scene's lights"),
+        "{:?}",
+        stats.skipped
+    );
 }
 
 /// A white floor under a light straight down (0.8) with ambient 0.1, and a 1.2 × 1.2
