@@ -86,7 +86,7 @@ fn deform(instance: Instance, v: u32, tangent: vec4<f32>) -> Deformed {
 
 // Deformed: the corners are the deformed vertices of the triangle's indices, so the
 // geometric normal is the deformed triangle's (vertex i of the flat stream is index i).
-fn flat_deformed(in: FlatVertex, uv1: vec2<f32>, vertex_index: u32, instance_index: u32) -> FlatVarying {
+fn flat_deformed(in: FlatVertex, uv1: vec2<f32>, vertex_index: u32, instance_index: u32) -> FlatLit {
     let instance = instance_at(instance_index);
     let first = vertex_index - vertex_index % 3u;
     let none = vec4<f32>(0.0);
@@ -99,17 +99,27 @@ fn flat_deformed(in: FlatVertex, uv1: vec2<f32>, vertex_index: u32, instance_ind
     } else if vertex_index % 3u == 2u {
         own = p2;
     }
-    return flat_varying(instance, own, p0, p1, p2, in.uv, uv1, in.tint0);
+    return flat_lit(instance, own, p0, p1, p2, in.uv, uv1, in.tint0);
 }
 
 @vertex
 fn vs_flat_deformed(in: FlatVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatVarying {
-    return flat_deformed(in, in.uv, vertex_index, instance_index);
+    return flat_deformed(in, in.uv, vertex_index, instance_index).v;
+}
+
+@vertex
+fn vs_flat_deformed_shadowed(in: FlatVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatShadowedVarying {
+    return flat_joined(flat_deformed(in, in.uv, vertex_index, instance_index));
 }
 
 @vertex
 fn vs_flat_deformed_maps(in: FlatVertex, extra: FlatExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatVarying {
-    return flat_deformed(in, extra.uv1, vertex_index, instance_index);
+    return flat_deformed(in, extra.uv1, vertex_index, instance_index).v;
+}
+
+@vertex
+fn vs_flat_deformed_maps_shadowed(in: FlatVertex, extra: FlatExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> FlatShadowedVarying {
+    return flat_joined(flat_deformed(in, extra.uv1, vertex_index, instance_index));
 }
 
 @vertex
@@ -120,10 +130,24 @@ fn vs_gouraud_deformed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u3
 }
 
 @vertex
+fn vs_gouraud_deformed_shadowed(in: SmoothVertex, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> GouraudShadowedVarying {
+    let instance = instance_at(instance_index);
+    let d = deform(instance, vertex_index, vec4<f32>(0.0));
+    return gouraud_joined(gouraud_lit(instance, d.position, d.normal, in, in.uv));
+}
+
+@vertex
 fn vs_gouraud_deformed_maps(in: SmoothVertex, extra: SmoothExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> GouraudVarying {
     let instance = instance_at(instance_index);
     let d = deform(instance, vertex_index, vec4<f32>(0.0));
     return gouraud_varying(instance, d.position, d.normal, in, extra.uv1);
+}
+
+@vertex
+fn vs_gouraud_deformed_maps_shadowed(in: SmoothVertex, extra: SmoothExtra, @builtin(vertex_index) vertex_index: u32, @builtin(instance_index) instance_index: u32) -> GouraudShadowedVarying {
+    let instance = instance_at(instance_index);
+    let d = deform(instance, vertex_index, vec4<f32>(0.0));
+    return gouraud_joined(gouraud_lit(instance, d.position, d.normal, in, extra.uv1));
 }
 
 @vertex

@@ -21,6 +21,16 @@ fn fs_gouraud_weighted(in: GouraudVarying, @builtin(front_facing) front_facing: 
 }
 
 @fragment
+fn fs_flat_shadowed_weighted(in: FlatVarying, s: ShadowVaryings, @builtin(front_facing) front_facing: bool) -> Weighted {
+    return weighted(flat_shadowed_color(in, s, front_facing), in.clip.z);
+}
+
+@fragment
+fn fs_gouraud_shadowed_weighted(in: GouraudVarying, s: ShadowVaryings, @builtin(front_facing) front_facing: bool) -> Weighted {
+    return weighted(gouraud_shadowed_color(in, s, front_facing), in.clip.z);
+}
+
+@fragment
 fn fs_phong_weighted(in: PhongVarying, @builtin(front_facing) front_facing: bool) -> Weighted {
     return weighted(phong_color(in, front_facing), in.clip.z);
 }

@@ -57,7 +57,7 @@ pub struct AdapterSummary {
     /// Driver name and version, as reported.
     pub driver: String,
     /// Varyings (vec4 locations) a vertex stage may pass to a fragment stage: flat and
-    /// Gouraud shadows need `lucent_render::SHADOW_VARYINGS` of them.
+    /// Gouraud pipelines receiving shadows use 26 (docs/SPEC.md §9).
     pub inter_stage_variables: u32,
 }
 

@@ -338,33 +338,48 @@ impl PipelineKey {
             };
             return (vs, fs);
         }
-        let vs = match (self.shading, self.deformed(), self.maps) {
-            (Shading::Flat, false, false) => "vs_flat",
-            (Shading::Gouraud, false, false) => "vs_gouraud",
-            (Shading::Phong, false, false) => "vs_phong",
-            (Shading::Flat, true, false) => "vs_flat_deformed",
-            (Shading::Gouraud, true, false) => "vs_gouraud_deformed",
-            (Shading::Phong, true, false) => "vs_phong_deformed",
-            (Shading::Flat, false, true) => "vs_flat_maps",
-            (Shading::Gouraud, false, true) => "vs_gouraud_maps",
-            (Shading::Phong, false, true) => "vs_phong_maps",
-            (Shading::Flat, true, true) => "vs_flat_deformed_maps",
-            (Shading::Gouraud, true, true) => "vs_gouraud_deformed_maps",
-            (Shading::Phong, true, true) => "vs_phong_deformed_maps",
+        // Flat and Gouraud receivers draw through entry points of their own, which
+        // carry each shadowed light's share (lit_flat_gouraud.wgsl).
+        let shadowed = self.shadows && self.shading != Shading::Phong;
+        let vs = match (self.shading, self.deformed(), self.maps, shadowed) {
+            (Shading::Flat, false, false, false) => "vs_flat",
+            (Shading::Gouraud, false, false, false) => "vs_gouraud",
+            (Shading::Phong, false, false, _) => "vs_phong",
+            (Shading::Flat, true, false, false) => "vs_flat_deformed",
+            (Shading::Gouraud, true, false, false) => "vs_gouraud_deformed",
+            (Shading::Phong, true, false, _) => "vs_phong_deformed",
+            (Shading::Flat, false, true, false) => "vs_flat_maps",
+            (Shading::Gouraud, false, true, false) => "vs_gouraud_maps",
+            (Shading::Phong, false, true, _) => "vs_phong_maps",
+            (Shading::Flat, true, true, false) => "vs_flat_deformed_maps",
+            (Shading::Gouraud, true, true, false) => "vs_gouraud_deformed_maps",
+            (Shading::Phong, true, true, _) => "vs_phong_deformed_maps",
+            (Shading::Flat, false, false, true) => "vs_flat_shadowed",
+            (Shading::Gouraud, false, false, true) => "vs_gouraud_shadowed",
+            (Shading::Flat, true, false, true) => "vs_flat_deformed_shadowed",
+            (Shading::Gouraud, true, false, true) => "vs_gouraud_deformed_shadowed",
+            (Shading::Flat, false, true, true) => "vs_flat_maps_shadowed",
+            (Shading::Gouraud, false, true, true) => "vs_gouraud_maps_shadowed",
+            (Shading::Flat, true, true, true) => "vs_flat_deformed_maps_shadowed",
+            (Shading::Gouraud, true, true, true) => "vs_gouraud_deformed_maps_shadowed",
         };
         // Phong's MAPS pipelines have varyings of their own (every slot's coordinates).
         let maps = self.maps && self.shading == Shading::Phong;
-        let fs = match (self.variant, self.shading) {
-            (DrawVariant::PeelDepth { first: true }, _) => "fs_peel_first",
-            (DrawVariant::PeelDepth { first: false }, _) => "fs_peel",
-            (DrawVariant::WeightedAccum, Shading::Flat) => "fs_flat_weighted",
-            (DrawVariant::WeightedAccum, Shading::Gouraud) => "fs_gouraud_weighted",
-            (DrawVariant::WeightedAccum, Shading::Phong) if maps => "fs_phong_maps_weighted",
-            (DrawVariant::WeightedAccum, Shading::Phong) => "fs_phong_weighted",
-            (_, Shading::Flat) => "fs_flat",
-            (_, Shading::Gouraud) => "fs_gouraud",
-            (_, Shading::Phong) if maps => "fs_phong_maps",
-            (_, Shading::Phong) => "fs_phong",
+        let fs = match (self.variant, self.shading, shadowed) {
+            (DrawVariant::PeelDepth { first: true }, _, _) => "fs_peel_first",
+            (DrawVariant::PeelDepth { first: false }, _, _) => "fs_peel",
+            (DrawVariant::WeightedAccum, Shading::Flat, false) => "fs_flat_weighted",
+            (DrawVariant::WeightedAccum, Shading::Gouraud, false) => "fs_gouraud_weighted",
+            (DrawVariant::WeightedAccum, Shading::Flat, true) => "fs_flat_shadowed_weighted",
+            (DrawVariant::WeightedAccum, Shading::Gouraud, true) => "fs_gouraud_shadowed_weighted",
+            (DrawVariant::WeightedAccum, Shading::Phong, _) if maps => "fs_phong_maps_weighted",
+            (DrawVariant::WeightedAccum, Shading::Phong, _) => "fs_phong_weighted",
+            (_, Shading::Flat, false) => "fs_flat",
+            (_, Shading::Gouraud, false) => "fs_gouraud",
+            (_, Shading::Flat, true) => "fs_flat_shadowed",
+            (_, Shading::Gouraud, true) => "fs_gouraud_shadowed",
+            (_, Shading::Phong, _) if maps => "fs_phong_maps",
+            (_, Shading::Phong, _) => "fs_phong",
         };
         (vs, fs)
     }
