@@ -124,13 +124,16 @@ fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
         return vec3<f32>(1.0);
     }
     let ndc = c.xyz / c.w;
-    if abs(ndc.x) > 1.0 || abs(ndc.y) > 1.0 || ndc.z > 1.0 || ndc.z < 0.0 {
+    // Nearer than the near plane or past the far one: no caster can be in front.
+    if ndc.z > 1.0 || ndc.z < 0.0 {
         return vec3<f32>(1.0);
     }
     let res = sl.bias.z;
     let share = sl.bias.w;
     // Texel coordinates in the light's square, the centre texel, then the layer's uv.
-    let st = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * res;
+    // Clamped to the map: the margin keeps every lookup the map shades inside it, so
+    // this only guards rounding.
+    let st = clamp(vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * res, vec2<f32>(0.0), vec2<f32>(res - 0.5));
     let centre = floor(st) + vec2<f32>(0.5);
     let size = res / share;
     let layer = i32(sl.layers.x) + i32(index);
@@ -145,7 +148,7 @@ fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
             var through = vec3<f32>(1.0);
             if translucent {
                 let front = textureSampleCompareLevel(shadow_translucent_depth, shadow_sampler, at, layer, ndc.z);
-                let xy = clamp(vec2<i32>(texel_at), vec2<i32>(0), vec2<i32>(i32(size) - 1));
+                let xy = clamp(vec2<i32>(texel_at), vec2<i32>(0), vec2<i32>(i32(res) - 1));
                 let t = textureLoad(shadow_transmittance, xy, layer, 0).rgb;
                 through = mix(t, vec3<f32>(1.0), front);
             }
@@ -161,8 +164,13 @@ fn shadowed(s: Shaded, p: vec3<f32>, normal: vec3<f32>) -> Lit {
     var out = s.rest;
     if SHADOWS {
         for (var k = 0u; k < min(frame.light_count.w, 4u); k = k + 1u) {
-            let v = visibility(k, p, normal);
-            out = lit(out.base + v * s.parts[k].base, out.specular + v * s.parts[k].specular);
+            // A light that adds nothing here (facing away, outside its cone) needs no
+            // lookup.
+            let part = s.parts[k];
+            if any(part.base != vec3<f32>(0.0)) || any(part.specular != vec3<f32>(0.0)) {
+                let v = visibility(k, p, normal);
+                out = lit(out.base + v * part.base, out.specular + v * part.specular);
+            }
         }
     }
     return out;

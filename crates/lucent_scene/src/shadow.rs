@@ -32,12 +32,13 @@ pub enum ShadowBias {
     /// From the receiver's slope to the light and the map's texel size: no scene
     /// should need anything else.
     Auto,
-    /// An override: `depth` in shadow-map texels of the caster's slope-scaled depth
-    /// bias, `normal` in texels of the receiver's offset along its normal.
+    /// An override of the receiver's offset before the lookup: `normal` texels along
+    /// its normal plus `depth` texels towards the light (the shadow pass's slope-scaled
+    /// depth bias of one texel's slope stays).
     Manual {
-        /// Slope-scaled depth bias, in texels (≥ 0).
+        /// Offset towards the light, in texels (≥ 0).
         depth: f32,
-        /// Normal offset, in texels (≥ 0).
+        /// Offset along the normal, in texels (≥ 0).
         normal: f32,
     },
 }

@@ -105,8 +105,14 @@ impl ShadowLayout {
         scene: &Aabb,
     ) -> ShadowLayout {
         let res = settings.resolution as f64;
-        // Texels of margin: the filter's reach plus one.
-        let margin = settings.filter.radius() as f64 + 1.0;
+        // Texels of margin: the receiver's offset (at most its bias's), the filter's
+        // reach, and one.
+        let r = settings.filter.radius() as f64;
+        let offset = match settings.bias {
+            crate::ShadowBias::Auto => std::f64::consts::SQRT_2 * (r + 0.5) + 0.5,
+            crate::ShadowBias::Manual { depth, normal } => (depth + normal) as f64,
+        };
+        let margin = (offset + r + 1.0).ceil();
         let grow = 1.0 + 2.0 * margin / res;
         let corners = box_corners(scene);
         match light {
@@ -210,7 +216,9 @@ fn perspective(
         .iter()
         .map(|c| (*c - origin).length())
         .fold(0.0, f64::max);
-    let far = (far_distance * 1.01).max(1e-3);
+    // Rounded up to a step of 2^(1/8): an entity moving inside the scene's box does not
+    // move the map.
+    let far = step((far_distance * 1.01).max(1e-3), true);
     let near = far * 1e-4;
     let right = perpendicular(axis);
     let up = right.cross(axis);
@@ -227,6 +235,12 @@ fn perspective(
     }
 }
 
+/// `x` rounded up (or down) to a power of `2^(1/8)`.
+fn step(x: f64, up: bool) -> f64 {
+    let k = 8.0 * x.max(1e-6).log2();
+    2f64.powf(if up { k.ceil() } else { k.floor() } / 8.0)
+}
+
 /// The camera's view depth range covering the scene, rounded outwards to steps of
 /// `2^(1/8)`, so a camera that moves a little keeps its cascades' sizes (and texels).
 fn depth_range(camera: &Camera, corners: &[DVec3; 8]) -> (f64, f64) {
@@ -241,10 +255,6 @@ fn depth_range(camera: &Camera, corners: &[DVec3; 8]) -> (f64, f64) {
     let (lo, hi) = depths.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), d| {
         (lo.min(d), hi.max(d))
     });
-    let step = |x: f64, up: bool| {
-        let k = 8.0 * x.max(1e-6).log2();
-        2f64.powf(if up { k.ceil() } else { k.floor() } / 8.0)
-    };
     let n = step(lo.max(near), false).max(near);
     let f = step(hi.min(far), true).min(far).max(n * 1.0001 + 1e-6);
     (n, f)
@@ -320,8 +330,12 @@ fn cascades(
             let texel = 2.0 * radius / res;
             let snap = |x: f64| (x / texel).floor() * texel;
             let (cx, cy) = (snap(centre.dot(right)), snap(centre.dot(up)));
-            let z_far = centre.dot(direction) + radius;
-            let z_near = caster_near.min(centre.dot(direction) - radius) - texel;
+            // Both planes on whole texels (the near one on 16), like the centre.
+            let z_far = ((centre.dot(direction) + radius) / texel).ceil() * texel;
+            let quantum = 16.0 * texel;
+            let z_near = ((caster_near.min(centre.dot(direction) - radius) - texel) / quantum)
+                .floor()
+                * quantum;
             let depth = (z_far - z_near).max(1e-9);
             // Rows: x = (p·right − cx)/r, y = (p·up − cy)/r, z = (z_far − p·dir)/depth.
             let view_projection = DMat4::from_cols(
@@ -421,6 +435,9 @@ mod tests {
         // maps move by whole texels only.
         let b = fit(0.013);
         let p = DVec3::new(0.4, 0.0, 0.3);
+        // A camera that moves less than a texel keeps every matrix bit for bit.
+        let c = fit(0.0001);
+        assert_eq!(a.views, c.views, "a sub-texel move refitted the cascades");
         for (va, vb) in a.views.iter().zip(&b.views) {
             assert_eq!(va.texel, vb.texel);
             let res = settings.resolution as f64;

@@ -77,6 +77,11 @@ impl GpuTimer {
 
     /// The timestamp writes of the next pass, or `None` when no slot is free this frame
     /// (that frame then goes untimed).
+    /// Passes this frame can still time.
+    pub fn free_passes(&self) -> u32 {
+        MAX_PASSES.saturating_sub(self.passes.len() as u32)
+    }
+
     pub fn pass_writes(
         &mut self,
         name: &'static str,

@@ -182,6 +182,35 @@ impl DrawRecorder<'_> {
         })
     }
 
+    /// [`DrawRecorder::begin_pass`] timed only while `reserve` timestamp pairs stay free
+    /// for the passes after it (the shadow maps: many, and before the camera's).
+    pub(crate) fn begin_pass_reserving<'e>(
+        &mut self,
+        encoder: &'e mut wgpu::CommandEncoder,
+        label: &str,
+        timed_as: &'static str,
+        targets: PassTargets<'_>,
+        reserve: u32,
+    ) -> wgpu::RenderPass<'e> {
+        let room = self
+            .timer
+            .as_ref()
+            .is_some_and(|t| t.free_passes() > reserve);
+        let timestamp_writes = if room {
+            self.timer.as_mut().and_then(|t| t.pass_writes(timed_as))
+        } else {
+            None
+        };
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some(label),
+            color_attachments: targets.color,
+            depth_stencil_attachment: targets.depth,
+            timestamp_writes,
+            occlusion_query_set: targets.occlusion,
+            multiview_mask: None,
+        })
+    }
+
     /// Records `items` as `variant` into `pass` (groups 0 and 1 set here) and adds what
     /// it drew to the statistics under `label`.
     pub(crate) fn draw(
@@ -217,7 +246,7 @@ impl DrawRecorder<'_> {
             self.meshes,
             self.textures,
         )?;
-        let camera = variant != DrawVariant::Shadow;
+        let camera = !matches!(variant, DrawVariant::Shadow | DrawVariant::ShadowTransmit);
         counts.add_to(self.stats, label, items.len(), camera);
         Ok(())
     }

@@ -270,7 +270,7 @@ impl PipelineKey {
             self.emissive_textured = false;
             self.specular = false;
             self.alpha = if mask { Alpha::Mask } else { Alpha::Opaque };
-            self.maps = mask && self.maps;
+            self.maps = self.textured && self.maps;
             self.faces = Faces::Both;
             self.shadows = false;
         }

@@ -129,7 +129,12 @@ impl ShadowPasses {
 }
 
 /// What makes casters share a draw: translucent or not, key, mesh, textures.
-type Group = (bool, PipelineKey, MeshHandle, crate::assets::TextureSet);
+type Group = (
+    bool,
+    PipelineKey,
+    MeshHandle,
+    Option<crate::assets::TextureSet>,
+);
 
 /// The pass name each kind of map is timed under (`FrameStats::gpu_us`).
 fn timed_as(kind: ShadowLayoutKind) -> &'static str {
@@ -205,7 +210,14 @@ pub(crate) fn prepare_shadow_draws(
                 }
                 inside.push(slot as u32);
                 let key = record.key.in_variant(DrawVariant::Shadow);
-                let group = (record.blended, key, record.mesh, record.texture);
+                // Only mask and translucent casters read their textures: opaque ones of
+                // one mesh share a draw whatever their textures.
+                let texture = if key.textured || record.blended {
+                    Some(record.texture)
+                } else {
+                    None
+                };
+                let group = (record.blended, key, record.mesh, texture);
                 groups.entry(group).or_default().push(slot as u32);
             }
             drawn += inside.len();
@@ -214,10 +226,11 @@ pub(crate) fn prepare_shadow_draws(
                 (Vec::new(), Vec::new(), Vec::new());
             let mut sorted: Vec<_> = groups.into_iter().collect();
             sorted.sort_unstable_by_key(|g| g.0);
-            for ((blended, key, mesh, texture), slots) in sorted {
+            for ((blended, key, mesh, _), slots) in sorted {
                 let record = instances
                     .record(slots[0])
                     .ok_or_else(|| missing("a caster's record"))?;
+                let texture = record.texture;
                 preparer.prepare(record, key, mesh, texture, true)?;
                 let start = list.len() as u32 - base;
                 list.extend_from_slice(&slots);
@@ -398,7 +411,8 @@ pub(crate) fn shadow_pass(
                 depth: Some(depth),
                 occlusion: None,
             };
-            let mut pass = recorder.begin_pass(encoder, "shadow map", planned.timed_as, targets);
+            let mut pass =
+                recorder.begin_pass_reserving(encoder, "shadow map", planned.timed_as, targets, 8);
             pass.set_viewport(0.0, 0.0, side, side, 0.0, 1.0);
             recorder.draw_with(&mut pass, "shadow", items, (planned.base, variant), groups)?;
         }

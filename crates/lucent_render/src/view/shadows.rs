@@ -91,9 +91,14 @@ impl ShadowInputs {
         self.replaced = false;
         self.lights.clear();
         let eye = view.camera.position.as_dvec3();
+        // A map no larger than the adapter's textures (2048 on downlevel ones).
+        let largest = device.limits().max_texture_dimension_2d;
         if let Some(scene) = scene {
             let mut first_layer = 0;
-            for &(light, caster, settings) in candidates.iter().take(MAX_SHADOWED_LIGHTS) {
+            for &(light, caster, mut settings) in candidates.iter().take(MAX_SHADOWED_LIGHTS) {
+                while settings.resolution > largest && settings.resolution > 1 {
+                    settings.resolution /= 2;
+                }
                 let layout =
                     ShadowLayout::fit(caster, &settings, &view.placed, view.aspect as f64, &scene);
                 let world: Vec<Mat4> = layout
