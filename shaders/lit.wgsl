@@ -210,29 +210,43 @@ fn add(a: Lit, b: Lit, weight: f32) -> Lit {
     return lit(a.base + weight * b.base, a.specular + weight * b.specular);
 }
 
-// A lit colour with each shadowed light's share apart (SPEC §9): `parts[k]` is the
-// light of shadow slot k; `rest` holds ambient and every other light. Without SHADOWS
-// everything is in `rest` and the parts are compiled out.
+// A lit colour with each shadowed light's share apart (SPEC §9): `p0`…`p3` are the
+// lights of shadow slots 0…3; `rest` holds ambient and every other light. Without
+// SHADOWS everything is in `rest` and the parts are compiled out. (Fields, not an
+// array: a dynamically indexed local array lives in memory on software GPUs.)
 struct Shaded {
     rest: Lit,
-    parts: array<Lit, 4>,
+    p0: Lit,
+    p1: Lit,
+    p2: Lit,
+    p3: Lit,
 };
 
 fn unshadowed(rest: Lit) -> Shaded {
-    var out: Shaded;
-    out.rest = rest;
-    for (var k = 0u; k < 4u; k = k + 1u) {
-        out.parts[k] = lit(vec3<f32>(0.0), vec3<f32>(0.0));
+    let zero = lit(vec3<f32>(0.0), vec3<f32>(0.0));
+    return Shaded(rest, zero, zero, zero, zero);
+}
+
+// Slot k's share.
+fn part(s: Shaded, k: u32) -> Lit {
+    switch k {
+        case 0u: { return s.p0; }
+        case 1u: { return s.p1; }
+        case 2u: { return s.p2; }
+        default: { return s.p3; }
     }
-    return out;
 }
 
 // `s` plus `weight · l` of `light`, in its slot's part or in `rest`.
 fn accumulate(s: Shaded, light: Light, l: Lit, weight: f32) -> Shaded {
     var out = s;
     if SHADOWS && light.shadow.x >= 0.0 {
-        let k = u32(light.shadow.x);
-        out.parts[k] = add(out.parts[k], l, weight);
+        switch u32(light.shadow.x) {
+            case 0u: { out.p0 = add(out.p0, l, weight); }
+            case 1u: { out.p1 = add(out.p1, l, weight); }
+            case 2u: { out.p2 = add(out.p2, l, weight); }
+            default: { out.p3 = add(out.p3, l, weight); }
+        }
     } else {
         out.rest = add(out.rest, l, weight);
     }

@@ -36,14 +36,14 @@ struct Carried {
 
 fn carry(s: Shaded) -> Carried {
     var out: Carried;
-    out.b0 = s.parts[0].base;
-    out.s0 = s.parts[0].specular;
-    out.b1 = s.parts[1].base;
-    out.s1 = s.parts[1].specular;
-    out.b2 = s.parts[2].base;
-    out.s2 = s.parts[2].specular;
-    out.b3 = s.parts[3].base;
-    out.s3 = s.parts[3].specular;
+    out.b0 = s.p0.base;
+    out.s0 = s.p0.specular;
+    out.b1 = s.p1.base;
+    out.s1 = s.p1.specular;
+    out.b2 = s.p2.base;
+    out.s2 = s.p2.specular;
+    out.b3 = s.p3.base;
+    out.s3 = s.p3.specular;
     return out;
 }
 
@@ -52,10 +52,10 @@ fn carry(s: Shaded) -> Carried {
 fn arrive(rest: Lit, c: Carried, p: vec3<f32>, normal: vec3<f32>) -> Lit {
     var s = unshadowed(rest);
     if SHADOWS {
-        s.parts[0] = lit(c.b0, c.s0);
-        s.parts[1] = lit(c.b1, c.s1);
-        s.parts[2] = lit(c.b2, c.s2);
-        s.parts[3] = lit(c.b3, c.s3);
+        s.p0 = lit(c.b0, c.s0);
+        s.p1 = lit(c.b1, c.s1);
+        s.p2 = lit(c.b2, c.s2);
+        s.p3 = lit(c.b3, c.s3);
     }
     return shadowed(s, p, normal);
 }

@@ -42,6 +42,8 @@ struct ShadowView {
 @group(0) @binding(4) var<storage, read> shadow_lights: array<ShadowLight>;
 @group(0) @binding(5) var<storage, read> shadow_views: array<ShadowView>;
 @group(0) @binding(6) var shadow_transmittance: texture_2d_array<f32>;
+// The same comparison, filtered bilinearly: each PCF tap weighs 2 × 2 texels.
+@group(0) @binding(8) var shadow_filtered: sampler_comparison;
 @group(0) @binding(7) var shadow_translucent_depth: texture_depth_2d_array;
 
 // The transmittance pass writes the colour of Multiply casters (else 1 − α).
@@ -61,8 +63,8 @@ fn cube_face(d: vec3<f32>) -> u32 {
 }
 
 // V of shadow slot k at camera-relative p whose surface normal is `normal` (SPEC §9):
-// the mean over the filter's texels around p's texel of the depth comparison times, for
-// a receiver behind the nearest translucent caster, the translucent casters'
+// the filtered depth comparison around p, times —
+// for a receiver behind the nearest translucent caster of p's texel — that texel's
 // transmittance; p is first moved along the normal (towards the light) by the bias.
 fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
     let sl = shadow_lights[k];
@@ -138,38 +140,46 @@ fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
     let size = res / share;
     let layer = i32(sl.layers.x) + i32(index);
     let r = i32(radius);
-    let translucent = sl.light.z == 1u;
-    var lit = vec3<f32>(0.0);
-    for (var dy = -r; dy <= r; dy = dy + 1) {
-        for (var dx = -r; dx <= r; dx = dx + 1) {
-            let texel_at = centre + vec2<f32>(f32(dx), f32(dy));
-            let at = texel_at / size;
-            let opaque = textureSampleCompareLevel(shadow_maps, shadow_sampler, at, layer, ndc.z);
-            var through = vec3<f32>(1.0);
-            if translucent {
-                let front = textureSampleCompareLevel(shadow_translucent_depth, shadow_sampler, at, layer, ndc.z);
-                let xy = clamp(vec2<i32>(texel_at), vec2<i32>(0), vec2<i32>(i32(res) - 1));
-                let t = textureLoad(shadow_transmittance, xy, layer, 0).rgb;
-                through = mix(t, vec3<f32>(1.0), front);
+    var lit = 0.0;
+    if r == 0 {
+        // At the texel's centre the bilinear weights are (1, 0, 0, 0): one comparison.
+        // (GL pairs a texture with one sampler, so the map is always read through the
+        // filtered one.)
+        lit = textureSampleCompareLevel(shadow_maps, shadow_filtered, centre / size, layer, ndc.z);
+    } else {
+        // Pcf(k), r = (k − 1)/2: 2r × 2r bilinear taps half a texel apart around p, so
+        // the (2r + 1)² texels nearest it count with tent weights (SPEC §9).
+        for (var dy = 0; dy < 2 * r; dy = dy + 1) {
+            for (var dx = 0; dx < 2 * r; dx = dx + 1) {
+                let offset = vec2<f32>(f32(dx), f32(dy)) - vec2<f32>(f32(r) - 0.5);
+                let at = (st + offset) / size;
+                lit = lit + textureSampleCompareLevel(shadow_maps, shadow_filtered, at, layer, ndc.z);
             }
-            lit = lit + opaque * through;
         }
+        lit = lit / f32(4 * r * r);
     }
-    let side = f32(2 * r + 1);
-    return lit / (side * side);
+    // Behind the nearest translucent caster at the centre texel: its transmittance.
+    var through = vec3<f32>(1.0);
+    if sl.light.z == 1u && lit > 0.0 {
+        let front = textureSampleCompareLevel(shadow_translucent_depth, shadow_sampler, centre / size, layer, ndc.z);
+        let xy = clamp(vec2<i32>(centre), vec2<i32>(0), vec2<i32>(i32(res) - 1));
+        let t = textureLoad(shadow_transmittance, xy, layer, 0).rgb;
+        through = mix(t, vec3<f32>(1.0), front);
+    }
+    return through * lit;
 }
 
-// `s` combined: rest + Σ V_k · parts[k] over the frame's shadow slots.
+// `s` combined: rest + Σ V_k · (slot k's share) over the frame's shadow slots.
 fn shadowed(s: Shaded, p: vec3<f32>, normal: vec3<f32>) -> Lit {
     var out = s.rest;
     if SHADOWS {
         for (var k = 0u; k < min(frame.light_count.w, 4u); k = k + 1u) {
             // A light that adds nothing here (facing away, outside its cone) needs no
             // lookup.
-            let part = s.parts[k];
-            if any(part.base != vec3<f32>(0.0)) || any(part.specular != vec3<f32>(0.0)) {
+            let share = part(s, k);
+            if any(share.base != vec3<f32>(0.0)) || any(share.specular != vec3<f32>(0.0)) {
                 let v = visibility(k, p, normal);
-                out = lit(out.base + v * part.base, out.specular + v * part.specular);
+                out = lit(out.base + v * share.base, out.specular + v * share.specular);
             }
         }
     }

@@ -146,3 +146,74 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
             + 2 * 3 * 4
     );
 }
+
+/// GL pairs each texture with one sampler and limits what a GLSL 4.5 shader may do:
+/// every shadow-receiving and shadow-pass variant must translate to GLSL (a texture
+/// read through two samplers, say, fails here rather than on the GL backend at run time).
+#[test]
+fn every_shadow_variant_translates_to_glsl() {
+    let module = validate("lit.wgsl", lucent_render::LIT_WGSL);
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .expect("validated above");
+    let mut done = std::collections::HashSet::new();
+    let shadowish = |k: &PipelineKey| {
+        k.shadows
+            || matches!(
+                k.variant,
+                lucent_render::DrawVariant::Shadow | lucent_render::DrawVariant::ShadowTransmit
+            )
+    };
+    let mut checked = 0;
+    for key in PipelineKey::all().filter(shadowish) {
+        let (vs, fs) = key.entry_points();
+        let mut constants = naga::back::PipelineConstants::default();
+        for (name, value) in key.constants() {
+            constants.insert(name.to_owned(), value);
+        }
+        for (name, stage) in [
+            (vs, naga::ShaderStage::Vertex),
+            (fs, naga::ShaderStage::Fragment),
+        ] {
+            let signature: Vec<u64> = key.constants().iter().map(|c| c.1.to_bits()).collect();
+            if !done.insert((name, signature)) {
+                continue;
+            }
+            let (m, i) = naga::back::pipeline_constants::process_overrides(
+                &module,
+                &info,
+                Some((stage, name)),
+                &constants,
+            )
+            .unwrap_or_else(|e| panic!("{key:?} {name}: {e}"));
+            let options = naga::back::glsl::Options {
+                version: naga::back::glsl::Version::Desktop(450),
+                ..Default::default()
+            };
+            let pipeline = naga::back::glsl::PipelineOptions {
+                shader_stage: stage,
+                entry_point: name.into(),
+                multiview: None,
+            };
+            let mut out = String::new();
+            naga::back::glsl::Writer::new(
+                &mut out,
+                &m,
+                &i,
+                &options,
+                &pipeline,
+                naga::proc::BoundsCheckPolicies::default(),
+            )
+            .and_then(|mut w| w.write().map(|_| ()))
+            .unwrap_or_else(|e| panic!("{key:?} {name}: GLSL: {e}"));
+            checked += 1;
+        }
+    }
+    assert!(
+        checked > 50,
+        "only {checked} shadow entry points translated"
+    );
+}

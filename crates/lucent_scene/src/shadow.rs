@@ -9,8 +9,9 @@ use bevy_ecs::component::Component;
 pub enum ShadowFilter {
     /// One depth comparison with the texel containing the point: lit or shadowed.
     Hard,
-    /// Percentage-closer filtering: the mean of the comparisons with the `kernel × kernel`
-    /// texels centred on the point's texel (`kernel` odd, 1..=7; `Pcf(1)` is `Hard`).
+    /// Percentage-closer filtering over the `kernel × kernel` texels nearest the point,
+    /// tent-weighted (bilinear lookups; `kernel` odd, 1..=7; `Pcf(1)` is `Hard`; SPEC
+    /// §9).
     Pcf(u32),
 }
 

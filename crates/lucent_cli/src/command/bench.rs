@@ -329,6 +329,26 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
             systems.join(", ")
         );
     }
+    if results.iter().any(|r| r.last.gpu_us.is_some()) {
+        println!();
+        println!("GPU µs by pass (the last frame's timestamps):");
+        for r in &results {
+            let passes: Vec<String> = r
+                .last
+                .gpu_us
+                .iter()
+                .flat_map(|t| &t.0)
+                .map(|(n, us)| format!("{n} {us:.0}"))
+                .collect();
+            println!(
+                "  N = {} {}×{}: {}",
+                r.entities,
+                r.width,
+                r.height,
+                passes.join(", ")
+            );
+        }
+    }
     if let Some(path) = &args.csv {
         write_csv(
             path,

@@ -127,6 +127,10 @@ impl BindGroupLayouts {
                     storage(5, S::FRAGMENT),
                     transmittance,
                     translucent_depth,
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 8,
+                        ..shadow_sampler
+                    },
                 ],
             ),
             shadow_frame: layout(device, "shadow frame", &[uniform]),

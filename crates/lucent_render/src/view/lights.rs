@@ -301,9 +301,10 @@ pub(crate) fn prepare_lights(
     );
     if bindings.bind_group.is_none() {
         let shadow = &*shadows;
-        let (Some(maps), Some(sampler), Some(shadow_lights), Some(shadow_views)) = (
+        let (Some(maps), Some(sampler), Some(filtered), Some(shadow_lights), Some(shadow_views)) = (
             &shadow.maps,
             &shadow.sampler,
+            &shadow.filtered,
             &shadow.light_buffer,
             &shadow.view_buffer,
         ) else {
@@ -344,6 +345,10 @@ pub(crate) fn prepare_lights(
                 wgpu::BindGroupEntry {
                     binding: 7,
                     resource: wgpu::BindingResource::TextureView(&maps.translucent_depth.sampled),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: wgpu::BindingResource::Sampler(filtered),
                 },
             ],
         }));

@@ -57,6 +57,8 @@ pub(crate) struct ShadowInputs {
     pub lights: Vec<ShadowedLight>,
     pub maps: Option<ShadowMaps>,
     pub sampler: Option<wgpu::Sampler>,
+    /// The same comparison filtered bilinearly (the PCF taps).
+    pub filtered: Option<wgpu::Sampler>,
     pub light_buffer: Option<wgpu::Buffer>,
     pub view_buffer: Option<wgpu::Buffer>,
     light_contents: Vec<u8>,
@@ -166,10 +168,17 @@ impl ShadowInputs {
             });
             self.replaced = true;
         }
-        if self.sampler.is_none() {
+        if self.sampler.is_none() || self.filtered.is_none() {
             self.sampler = Some(device.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("shadow comparison"),
                 compare: Some(wgpu::CompareFunction::GreaterEqual),
+                ..Default::default()
+            }));
+            self.filtered = Some(device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("shadow comparison, filtered"),
+                compare: Some(wgpu::CompareFunction::GreaterEqual),
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
                 ..Default::default()
             }));
             self.replaced = true;
