@@ -15,12 +15,13 @@ fn pipelines_and_uploads_happen_once_and_only_when_needed() {
             .unwrap_or_else(|e| panic!("{e}"));
         let first = Renderer::stats(&w);
         // A Phong floor, one flat cube, one Gouraud and one Phong sphere: three
-        // pipelines (the floor draws like the Phong sphere) plus the shadow pass's one
-        // for opaque casters, and four mesh streams (the flat cube's, and the smooth
-        // ones of the floor, of the two identical spheres' shared mesh, and of the cube
-        // for the shadow pass, which draws every caster's smooth stream).
-        assert_eq!(first.pipelines_created, 4, "{first:?}");
-        assert_eq!(first.pipelines_cached, 4, "{first:?}");
+        // pipelines (the floor draws like the Phong sphere) plus the shadow pass's two
+        // for opaque casters (both faces for the open floor, back faces only for the
+        // closed cube and spheres), and four mesh streams (the flat cube's, and the
+        // smooth ones of the floor, of the two identical spheres' shared mesh, and of the
+        // cube for the shadow pass, which draws every caster's smooth stream).
+        assert_eq!(first.pipelines_created, 5, "{first:?}");
+        assert_eq!(first.pipelines_cached, 5, "{first:?}");
         assert_eq!(first.mesh_uploads, 4, "{first:?}");
         assert_eq!((first.draws, first.instances), (4, 4), "{first:?}");
         assert!(
@@ -34,7 +35,7 @@ fn pipelines_and_uploads_happen_once_and_only_when_needed() {
         let second = Renderer::stats(&w);
         assert_eq!(second.mesh_uploads, 0, "meshes are uploaded once");
         assert_eq!(second.pipelines_created, 0, "no new pipelines");
-        assert_eq!(second.pipelines_cached, 4);
+        assert_eq!(second.pipelines_cached, 5);
         // Grouped by pipeline: one switch per pipeline; the shadow maps are reused (the
         // camera kept still), so no shadow pass switches.
         assert_eq!(second.shadow_maps_rendered, 0);

@@ -141,6 +141,8 @@ fn every_pipeline_variant_specialises_validates_and_compiles_to_spirv() {
             // order-dependent; the shadow pass: 4 (alpha, texture, maps) × 4 deformations.
             + 3 * 3 * 2 * (4 * 3 + 2 + 1)
             + 4 * 4
+            // The back faces only of closed opaque casters.
+            + 1
             // The transmittance pass of translucent casters: 2 alpha groups (blend,
             // multiply) × 3 (texture, maps) × 4 deformations.
             + 2 * 3 * 4

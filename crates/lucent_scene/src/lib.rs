@@ -50,6 +50,7 @@ mod slots;
 mod surface;
 mod tangents;
 mod texture;
+mod topology;
 mod transform;
 mod visibility;
 

@@ -140,6 +140,8 @@ pub struct Mesh {
     pub(crate) skin: Option<std::sync::Arc<MeshSkin>>,
     /// Morph targets (see `crate::deform`); empty for most meshes.
     pub(crate) morph_targets: std::sync::Arc<Vec<MorphTarget>>,
+    /// Whether the triangles close a surface ([`Mesh::is_closed`]).
+    closed: bool,
 }
 
 impl Mesh {
@@ -194,6 +196,7 @@ impl Mesh {
             });
         }
         let bounds = Aabb::from_points(&positions);
+        let closed = crate::topology::closed(&positions, &indices);
         Ok(Self {
             name: mesh,
             positions,
@@ -207,7 +210,16 @@ impl Mesh {
             bounds,
             skin: None,
             morph_targets: Default::default(),
+            closed,
         })
+    }
+
+    /// Whether the triangles close a surface: with vertices at equal positions welded,
+    /// every edge is used by exactly two triangles, once in each direction. A shadow
+    /// pass may then draw only the faces turned away from the light (a ray into the
+    /// mesh also leaves it).
+    pub fn is_closed(&self) -> bool {
+        self.closed
     }
 
     /// Builds a mesh whose vertex normals are the area-weighted average of the normals

@@ -202,6 +202,25 @@ pub fn sphere(radius: f32, sectors: u32, stacks: u32) -> Result<Mesh, MeshError>
 mod tests {
     use super::*;
 
+    #[test]
+    fn cubes_and_spheres_are_closed_planes_and_quads_are_not() {
+        assert!(cube(1.0).unwrap().is_closed());
+        assert!(sphere(1.0, 16, 8).unwrap().is_closed());
+        assert!(!plane(1.0).unwrap().is_closed());
+        assert!(!quad(1.0, 2.0).unwrap().is_closed());
+        // A cube with one face's winding flipped is not consistently closed.
+        let c = cube(1.0).unwrap();
+        let mut indices = c.indices().to_vec();
+        indices.swap(0, 1);
+        let flipped = Mesh::new(
+            "flipped",
+            c.positions().to_vec(),
+            c.normals().to_vec(),
+            indices,
+        );
+        assert!(!flipped.unwrap().is_closed());
+    }
+
     fn assert_outward(mesh: &Mesh) {
         for tri in mesh.indices().chunks_exact(3) {
             let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| mesh.positions()[i as usize]);

@@ -322,7 +322,9 @@ fn render_frames_prints_one_json_object_per_frame() {
         // (refitted to the camera: 2 × 128 B of pass uniform) but no cube face; at most
         // the 2 shadowed lights' data (2 × 64 B: the cascade splits) and the cascades'
         // caster lists (2 × 4 casters × 4 B) come on top. The entities keep still.
-        assert_eq!(lines[0]["pipelines_created"], 4);
+        // The three models' pipelines and the shadow pass's two: both faces (the open
+        // floor), back faces only (the closed cube and spheres).
+        assert_eq!(lines[0]["pipelines_created"], 5);
         for line in &lines[1..] {
             assert_eq!(line["pipelines_created"], 0, "{backend}");
             let least = 128 + 2 * 96 + 8 * 96 + 2 * 128;

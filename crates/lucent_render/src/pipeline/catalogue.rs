@@ -180,6 +180,13 @@ fn all_keys() -> Vec<PipelineKey> {
                 .with_deform(skinned, morphed)
                 .in_variant(DrawVariant::Shadow);
             keys.push(key);
+            // Closed opaque casters draw their back faces only.
+            if alpha == Alpha::Opaque && !skinned && !morphed {
+                keys.push(PipelineKey {
+                    faces: Faces::Back,
+                    ..key
+                });
+            }
         }
     }
     for alpha in [Alpha::Blend, Alpha::Multiply] {

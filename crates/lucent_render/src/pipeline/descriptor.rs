@@ -126,7 +126,8 @@ pub(crate) fn build_pipeline(
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
             front_face: wgpu::FrontFace::Ccw,
-            cull_mode: if shadow || transmit {
+            // Translucent casters multiply every face they have.
+            cull_mode: if transmit {
                 None
             } else {
                 key.faces.cull_mode()

@@ -271,7 +271,11 @@ impl PipelineKey {
             self.specular = false;
             self.alpha = if mask { Alpha::Mask } else { Alpha::Opaque };
             self.maps = self.textured && self.maps;
-            self.faces = Faces::Both;
+            // Both faces, or the back faces only of a closed caster (an entity's own
+            // key is never `Back`; the shadow pass sets it).
+            if self.faces != Faces::Back {
+                self.faces = Faces::Both;
+            }
             self.shadows = false;
         }
         self

@@ -209,7 +209,17 @@ pub(crate) fn prepare_shadow_draws(
                     continue;
                 }
                 inside.push(slot as u32);
-                let key = record.key.in_variant(DrawVariant::Shadow);
+                let mut key = record.key.in_variant(DrawVariant::Shadow);
+                // A closed, undeformed caster draws only its faces turned away from the
+                // light into the depth maps (its transmittance takes every face): every
+                // ray into it also leaves it, so no receiver outside it can tell, and
+                // half the fragments are spared.
+                if key.alpha == crate::pipeline::Alpha::Opaque
+                    && !key.deformed()
+                    && preparer.mesh(record.mesh).is_some_and(|m| m.is_closed())
+                {
+                    key.faces = crate::pipeline::Faces::Back;
+                }
                 // Only mask and translucent casters read their textures: opaque ones of
                 // one mesh share a draw whatever their textures.
                 let texture = if key.textured || record.blended {
