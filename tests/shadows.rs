@@ -645,3 +645,18 @@ fn entities_that_do_not_cast_or_do_not_receive_leave_the_floor_lit() {
         }
     }
 }
+
+#[test]
+fn a_blend_and_a_multiply_pane_of_one_mesh_each_cast_their_own_shadow() {
+    // The glass scene of `lucent bench shadows`: the panes share one mesh, so their
+    // transmittances must not share a draw (a Blend pipeline would make the Multiply
+    // pane's shadow black).
+    let world = || {
+        lucent_cli::shadows::ShadowScene::Glass
+            .world(ShadowSettings::default())
+            .unwrap()
+    };
+    for report in check_against_reference("shadows-glass-panes", world, W, H) {
+        assert_eq!(report.off_edge_outliers, 0, "{}", report.case);
+    }
+}

@@ -128,9 +128,10 @@ impl ShadowPasses {
     }
 }
 
-/// What makes casters share a draw: translucent or not, key, mesh, textures.
+/// What makes casters share a draw: the transmittance pipeline of a translucent one,
+/// the depth pipeline, the mesh, the textures (mask and translucent casters).
 type Group = (
-    bool,
+    Option<PipelineKey>,
     PipelineKey,
     MeshHandle,
     Option<crate::assets::TextureSet>,
@@ -227,7 +228,12 @@ pub(crate) fn prepare_shadow_draws(
                 } else {
                     None
                 };
-                let group = (record.blended, key, record.mesh, texture);
+                // Translucent casters group by their transmittance pipeline too (a
+                // Blend and a Multiply caster of one mesh draw apart).
+                let transmit = record
+                    .blended
+                    .then(|| record.key.in_variant(DrawVariant::ShadowTransmit));
+                let group = (transmit, key, record.mesh, texture);
                 groups.entry(group).or_default().push(slot as u32);
             }
             drawn += inside.len();
@@ -236,7 +242,7 @@ pub(crate) fn prepare_shadow_draws(
                 (Vec::new(), Vec::new(), Vec::new());
             let mut sorted: Vec<_> = groups.into_iter().collect();
             sorted.sort_unstable_by_key(|g| g.0);
-            for ((blended, key, mesh, _), slots) in sorted {
+            for ((transmit_key, key, mesh, _), slots) in sorted {
                 let record = instances
                     .record(slots[0])
                     .ok_or_else(|| missing("a caster's record"))?;
@@ -245,8 +251,7 @@ pub(crate) fn prepare_shadow_draws(
                 let start = list.len() as u32 - base;
                 list.extend_from_slice(&slots);
                 let count = slots.len();
-                if blended {
-                    let transmit_key = record.key.in_variant(DrawVariant::ShadowTransmit);
+                if let Some(transmit_key) = transmit_key {
                     preparer.prepare(record, transmit_key, mesh, texture, true)?;
                     DrawItem::push_run(
                         &mut translucent_depth,
