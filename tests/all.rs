@@ -23,7 +23,8 @@
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
 //! - `scene_file`: scene-file loading and its errors (CPU only);
 //! - `shading`: GPU images checked against the lighting equation worked by hand.
-//! - `shadows`: SPEC §9 — discs by hand, every model against the reference, grazing light, contact, swimming, mask casters, reused maps (GPU);
+//! - `shadows`: SPEC §9 — discs by hand, every model against the reference, grazing light, contact, swimming, reused maps (GPU);
+//! - `shadow_casters`: mask, translucent, skinned and morphed casters (GPU);
 //! - `stress`: degenerate geometry, extreme materials, lights and cameras, tie jitter (GPU);
 //! - `textures`: diffuse textures and vertex colours (GPU), texture loading errors;
 //! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU);
@@ -59,6 +60,7 @@ mod scale;
 mod scene_file;
 mod shaders;
 mod shading;
+mod shadow_casters;
 mod shadows;
 mod stress;
 mod textures;

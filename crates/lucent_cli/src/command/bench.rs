@@ -3,6 +3,7 @@
 //! `lucent_cli::accuracy`); this module parses the flags, drives them with a progress
 //! bar and prints the tables.
 
+use super::bench_io::{progress_bar, require_csv, write_csv};
 use crate::failure::{Backend, Failure};
 use clap::Subcommand;
 use lucent::render::{GpuContext, Renderer};
@@ -238,17 +239,6 @@ fn bench_gameplay(args: GameplayArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// A progress bar over `len` `unit`s.
-pub(super) fn progress_bar(len: u64, unit: &str) -> Result<indicatif::ProgressBar, Failure> {
-    let bar = indicatif::ProgressBar::new(len);
-    let template = format!("{{bar:40}} {{pos}}/{{len}} {unit} {{msg}} [{{elapsed}}]");
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&template)
-            .map_err(|e| Failure::other(e.to_string()))?,
-    );
-    Ok(bar)
-}
-
 fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     use lucent_cli::scale::{ScaleResult, ScaleScene, TABLE_HEADER, measure};
     if args.frames == Some(0) {
@@ -357,39 +347,6 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
         )?;
     }
     Ok(())
-}
-
-/// Writes `header` and one line per row to `path` (whole or not at all).
-pub(super) fn write_csv(
-    path: &std::path::Path,
-    header: &str,
-    rows: impl Iterator<Item = String>,
-) -> Result<(), Failure> {
-    let mut text = String::from(header);
-    text.push('\n');
-    for row in rows {
-        text.push_str(&row);
-        text.push('\n');
-    }
-    lucent::write_text(&text, path).map_err(Failure::input)?;
-    println!("wrote {}", path.display());
-    Ok(())
-}
-
-pub(super) fn require_csv(path: &Option<PathBuf>) -> Result<(), Failure> {
-    match path {
-        Some(path)
-            if path
-                .extension()
-                .is_none_or(|e| !e.eq_ignore_ascii_case("csv")) =>
-        {
-            Err(Failure::input(format!(
-                "{}: the CSV output path must end in .csv",
-                path.display()
-            )))
-        }
-        _ => Ok(()),
-    }
 }
 
 fn bench_transparency(args: TransparencyArgs) -> Result<(), Failure> {

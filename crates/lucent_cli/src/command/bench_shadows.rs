@@ -1,7 +1,7 @@
 //! `lucent bench shadows`: every scene of `lucent_cli::shadows` under every map setting,
 //! against the exact answer, as a table, a CSV and a plot of error against time.
 
-use super::bench::{progress_bar, require_csv, write_csv};
+use super::bench_io::{progress_bar, require_csv, write_csv};
 
 use crate::failure::{Backend, Failure};
 use lucent::render::{GpuContext, RenderOptions, Renderer};

@@ -1,6 +1,7 @@
 //! One module per subcommand: its arguments and its `run`.
 
 pub(crate) mod bench;
+pub(crate) mod bench_io;
 pub(crate) mod bench_shadows;
 pub(crate) mod diff;
 pub(crate) mod info;
