@@ -40,6 +40,10 @@ pub enum ShadowScene {
     Window,
     /// A red `Multiply` pane and a 50 % `Blend` pane casting onto a floor.
     Glass,
+    /// Two 50 % `Blend` panes stacked over a floor: the lower pane, a receiver between
+    /// two translucent casters, is the case SPEC §9's transmittance map gets wrong (it
+    /// tints the lower pane by both panes, the exact answer by the upper one only).
+    StackedGlass,
 }
 
 impl ShadowScene {
@@ -60,6 +64,7 @@ impl ShadowScene {
                 Grid,
                 Window,
                 Glass,
+                StackedGlass,
             ]
         }
     }
@@ -77,6 +82,7 @@ impl ShadowScene {
             ShadowScene::Grid => "cube grid",
             ShadowScene::Window => "window frame",
             ShadowScene::Glass => "glass panes",
+            ShadowScene::StackedGlass => "stacked glass",
         }
     }
 
@@ -128,7 +134,7 @@ impl ShadowScene {
                 "Spot(position: (0.3, 4.0, 0.4), direction: (0.0, -1.0, 0.0), cutoff_degrees: 40.0, intensity: (0.9, 0.9, 0.9))".into(),
                 vec![floor],
             ),
-            ShadowScene::Glass => (
+            ShadowScene::Glass | ShadowScene::StackedGlass => (
                 "Directional(direction: (-0.2, -1.0, -0.3), intensity: (0.8, 0.8, 0.8))".into(),
                 vec![floor],
             ),
@@ -143,6 +149,7 @@ impl ShadowScene {
             ShadowScene::Grid => grid(&mut world)?,
             ShadowScene::Window => window(&mut world)?,
             ShadowScene::Glass => glass(&mut world)?,
+            ShadowScene::StackedGlass => stacked(&mut world)?,
             _ => {}
         }
         set_settings(&mut world, settings);
@@ -239,6 +246,24 @@ fn glass(world: &mut World) -> Result<(), String> {
         },
         Transform::from_translation(Vec3::new(0.7, 1.0, 0.2)),
     ));
+    Ok(())
+}
+
+fn stacked(world: &mut World) -> Result<(), String> {
+    let pane = mesh(world, lucent::scene::primitives::plane(1.4))?;
+    for (y, color) in [
+        (1.6, Vec3::new(0.9, 0.9, 0.3)),
+        (0.8, Vec3::new(0.3, 0.9, 0.9)),
+    ] {
+        world.spawn((
+            pane,
+            Material {
+                two_sided: true,
+                ..Material::colored(color, Shading::Phong).blended(0.5)
+            },
+            Transform::from_translation(Vec3::new(0.0, y, 0.0)),
+        ));
+    }
     Ok(())
 }
 
