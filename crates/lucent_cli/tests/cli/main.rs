@@ -114,6 +114,7 @@ fn bad_flags_exit_2() {
         &["render", "--height", "-4"],
         &["render", "--backend", "metal"],
         &["render", "--shading", "toon"],
+        &["render", "--shadows", "maybe"],
         &["render", "--out", "picture.jpg"],
         &["frobnicate"],
     ] {
@@ -161,6 +162,49 @@ fn reference_backend_renders_the_showcase_without_a_gpu() {
         image == expected.rgba,
         "lucent render --backend reference wrote something else than the reference draws"
     );
+}
+
+#[test]
+fn shadows_off_renders_the_scene_as_if_no_light_had_shadows() {
+    // The reference backend needs no GPU: `--shadows off` draws exactly what the
+    // reference draws for the showcase with every light's shadows removed, and that
+    // differs from the showcase as it is (its lights cast shadows).
+    let dir = scratch("shadows-off");
+    let render = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "render",
+            "--backend",
+            "reference",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        let status = lucent(&args, &dir).status.code();
+        assert_eq!(status, Some(0), "{args:?}");
+        image::open(dir.join(out)).expect("a PNG").to_rgba8()
+    };
+    let off = render(&["--shadows", "off"], "off.png");
+    let on = render(&[], "on.png");
+    let mut world = lucent::world_from(&lucent::load_scene(None).expect("the showcase"));
+    let mut q = world.query::<&mut lucent::scene::PointLight>();
+    for mut l in q.iter_mut(&mut world) {
+        l.shadows = None;
+    }
+    let mut q = world.query::<&mut lucent::scene::DirectionalLight>();
+    for mut l in q.iter_mut(&mut world) {
+        l.shadows = None;
+    }
+    let expected = lucent::reference::render(&world, 160, 120).expect("reference");
+    assert!(
+        off == expected.rgba,
+        "--shadows off is not the unshadowed showcase"
+    );
+    assert!(on != off, "the showcase's shadows changed nothing");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
