@@ -47,26 +47,25 @@ pub enum ShadowScene {
 }
 
 impl ShadowScene {
-    /// Every scene; `quick` keeps one per kind of map and the contact case.
-    pub fn all(quick: bool) -> Vec<ShadowScene> {
-        use ShadowScene::*;
-        if quick {
-            vec![BallDirectional, BallSpot, BallPoint, Contact]
-        } else {
-            vec![
-                BallDirectional,
-                BallSpot,
-                BallPoint,
-                Contact,
-                Grazing2,
-                Grazing45,
-                Grazing88,
-                Grid,
-                Window,
-                Glass,
-                StackedGlass,
-            ]
-        }
+    /// Every scene, the four of `--quick` (one per kind of map, and the contact case)
+    /// first.
+    pub const ALL: [ShadowScene; 11] = [
+        ShadowScene::BallDirectional,
+        ShadowScene::BallSpot,
+        ShadowScene::BallPoint,
+        ShadowScene::Contact,
+        ShadowScene::Grazing2,
+        ShadowScene::Grazing45,
+        ShadowScene::Grazing88,
+        ShadowScene::Grid,
+        ShadowScene::Window,
+        ShadowScene::Glass,
+        ShadowScene::StackedGlass,
+    ];
+
+    /// Every scene; `quick` keeps the first four of [`ShadowScene::ALL`].
+    pub fn all(quick: bool) -> &'static [ShadowScene] {
+        if quick { &Self::ALL[..4] } else { &Self::ALL }
     }
 
     /// The scene's name in tables.

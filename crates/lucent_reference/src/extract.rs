@@ -143,23 +143,6 @@ pub struct Snapshot {
     pub sample: (f64, f64),
 }
 
-impl Snapshot {
-    /// Per light (as `lights`), its shadow slot: lights with shadows are numbered in
-    /// order from 0 (at most `lucent_scene::MAX_SHADOWED_LIGHTS`).
-    pub fn shadow_slots(&self) -> Vec<Option<usize>> {
-        let mut next = 0;
-        self.shadows
-            .iter()
-            .map(|s| {
-                s.map(|_| {
-                    next += 1;
-                    next - 1
-                })
-            })
-            .collect()
-    }
-}
-
 /// Reads the scene components of `world` into a snapshot for an image of `aspect`.
 pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     let cameras: Vec<(bevy_ecs::entity::Entity, Camera)> =

@@ -229,8 +229,9 @@ pub fn shade_surface(
     shade_parts(p, normal, tint, material, surface, scene, &[]).rest
 }
 
-/// [`shade_surface`] with the light `i` kept apart in [`LitParts::shadowed`]`[k]` where
-/// `slots[i] = Some(k)` (lights past the end of `slots` go to `rest`).
+/// [`shade_surface`] with each light that has shadows (`shadows[i]` is `Some`) kept
+/// apart in [`LitParts::shadowed`]`[k]`, `k` counting those lights in order (SPEC §9's
+/// slots); lights past the end of `shadows` go to `rest`.
 pub fn shade_parts(
     p: DVec3,
     normal: DVec3,
@@ -238,7 +239,7 @@ pub fn shade_parts(
     material: &MaterialF64,
     surface: &SurfaceF64,
     (ambient, lights, view): (DVec3, &[LightF64], &ViewF64),
-    slots: &[Option<usize>],
+    shadows: &[Option<lucent_scene::ShadowSettings>],
 ) -> LitParts {
     let rho_d = tint * material.diffuse;
     let mut parts = LitParts::default();
@@ -252,9 +253,13 @@ pub fn shade_parts(
         return parts;
     };
     let v = view.view_vector(p);
+    let mut slot = 0;
     for (i, light) in lights.iter().enumerate() {
-        let color = match slots.get(i) {
-            Some(Some(k)) => &mut parts.shadowed[*k],
+        let color = match shadows.get(i) {
+            Some(Some(_)) => {
+                slot += 1;
+                &mut parts.shadowed[slot - 1]
+            }
             _ => &mut parts.rest,
         };
         match *light {

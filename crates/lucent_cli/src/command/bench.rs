@@ -303,31 +303,13 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
     for r in &results {
         println!("{}", r.row());
     }
-    println!();
-    println!("Lucent CPU µs per frame by system (median):");
-    for r in &results {
-        let systems: Vec<String> = r
-            .cpu_by_system
-            .iter()
-            .map(|(n, us)| format!("{n} {us:.0}"))
-            .collect();
-        println!(
-            "  N = {} {}×{}: {}",
-            r.entities,
-            r.width,
-            r.height,
-            systems.join(", ")
-        );
-    }
-    if results.iter().any(|r| r.last.gpu_us.is_some()) {
+    // One line per configuration of `name µs` pairs.
+    let by = |title: &str, times: &dyn Fn(&ScaleResult) -> Vec<(&'static str, f64)>| {
         println!();
-        println!("GPU µs by pass (the last frame's timestamps):");
+        println!("{title}");
         for r in &results {
-            let passes: Vec<String> = r
-                .last
-                .gpu_us
+            let parts: Vec<String> = times(r)
                 .iter()
-                .flat_map(|t| &t.0)
                 .map(|(n, us)| format!("{n} {us:.0}"))
                 .collect();
             println!(
@@ -335,9 +317,21 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
                 r.entities,
                 r.width,
                 r.height,
-                passes.join(", ")
+                parts.join(", ")
             );
         }
+    };
+    by("Lucent CPU µs per frame by system (median):", &|r| {
+        r.cpu_by_system.clone()
+    });
+    if results.iter().any(|r| r.last.gpu_us.is_some()) {
+        by("GPU µs by pass (the last frame's timestamps):", &|r| {
+            r.last
+                .gpu_us
+                .iter()
+                .flat_map(|t| t.0.iter().copied())
+                .collect()
+        });
     }
     if let Some(path) = &args.csv {
         write_csv(

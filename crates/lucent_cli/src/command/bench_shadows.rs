@@ -49,7 +49,7 @@ pub(crate) fn bench_shadows(args: ShadowsArgs) -> Result<(), Failure> {
     let adapter = gpu.adapter.to_string();
     let scenes = ShadowScene::all(args.quick);
     let mut jobs = Vec::new();
-    for &scene in &scenes {
+    for &scene in scenes {
         for &resolution in resolutions {
             for &filter in filters {
                 let cascade_set: &[u32] = if scene.directional() { cascades } else { &[1] };

@@ -63,10 +63,10 @@ pub(super) fn shade_fragment(
                 roughness_metallic,
                 ambient_occlusion: texels.ambient_occlusion(material.maps.occlusion_strength),
             };
-            let slots = if tri.receives_shadows && !s.casters.is_empty() {
-                s.shadow_slots()
+            let shadows: &[_] = if tri.receives_shadows && !s.casters.is_empty() {
+                &s.shadows
             } else {
-                Vec::new()
+                &[]
             };
             shadowed(&shade_parts(
                 mix(|v| v.world),
@@ -75,7 +75,7 @@ pub(super) fn shade_fragment(
                 material,
                 &surface,
                 (s.ambient, &s.lights, &s.view),
-                &slots,
+                shadows,
             ))
         }
     }

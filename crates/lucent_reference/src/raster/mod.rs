@@ -162,14 +162,14 @@ fn setup_draw(
     let shading = material.shading;
     let two_sided = material.two_sided;
     // Each shadowed light apart (SPEC §9), for a draw that receives shadows.
-    let slots = if draw.receives_shadows {
-        s.shadow_slots()
+    let shadows: &[_] = if draw.receives_shadows {
+        &s.shadows
     } else {
-        Vec::new()
+        &[]
     };
     let scene = (s.ambient, s.lights.as_slice(), &s.view);
     let light = |p: DVec3, n: DVec3, tint: DVec3| {
-        shade_parts(p, n, tint, material, &SurfaceF64::PLAIN, scene, &slots)
+        shade_parts(p, n, tint, material, &SurfaceF64::PLAIN, scene, shadows)
     };
     let (vertex_front, vertex_back): (Vec<LitParts>, Vec<LitParts>) = if shading == Shading::Gouraud
     {

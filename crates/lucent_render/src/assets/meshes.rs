@@ -212,19 +212,13 @@ impl GpuMeshes {
             buffer("morph offsets", bytemuck::cast_slice(&deltas)),
             buffer("mesh indices", bytemuck::cast_slice(mesh.indices())),
         ];
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
-        entry.deform = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some(mesh.name()),
+        let [a, b, c] = &buffers;
+        entry.deform = Some(crate::pipeline::layouts::buffer_group(
+            device,
+            mesh.name(),
             layout,
-            entries: &entries,
-        }));
+            &[a, b, c],
+        ));
         let bytes = buffers.iter().map(|b| b.size()).sum();
         entry.bytes += bytes;
         MeshUpload { streams: 1, bytes }

@@ -171,15 +171,7 @@ impl DrawRecorder<'_> {
         timed_as: &'static str,
         targets: PassTargets<'_>,
     ) -> wgpu::RenderPass<'e> {
-        let timestamp_writes = self.timer.as_mut().and_then(|t| t.pass_writes(timed_as));
-        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(label),
-            color_attachments: targets.color,
-            depth_stencil_attachment: targets.depth,
-            timestamp_writes,
-            occlusion_query_set: targets.occlusion,
-            multiview_mask: None,
-        })
+        self.begin_pass_reserving(encoder, label, timed_as, targets, 0)
     }
 
     /// [`DrawRecorder::begin_pass`] timed only while `reserve` timestamp pairs stay free

@@ -52,6 +52,29 @@ pub(crate) fn layout(
     })
 }
 
+/// A bind group of `layout` whose binding i is the whole of `buffers[i]` (the
+/// instance, deformation and shadow-pass frame groups).
+pub(crate) fn buffer_group(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}
+
 /// The layouts of groups 0–4 (see the module docs).
 pub(crate) struct BindGroupLayouts {
     pub frame: wgpu::BindGroupLayout,

@@ -5,6 +5,7 @@ use crate::assets::instances::InstanceRecord;
 use crate::assets::{MeshBuffers, TextureBindings, TextureSet};
 use crate::error::{RenderError, missing};
 use crate::gpu::RenderDevice;
+use crate::pipeline::layouts::buffer_group;
 use crate::pipeline::{PipelineKey, Pipelines};
 use crate::stats::FrameStats;
 use bevy_ecs::prelude::*;
@@ -32,37 +33,15 @@ impl DrawPreparer<'_> {
 
     /// A group 1 (instances, materials, a draw list, poses) over `buffers`.
     pub(crate) fn instance_group(&self, buffers: &[wgpu::Buffer; 4]) -> wgpu::BindGroup {
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
-            })
-            .collect();
-        self.device
-            .0
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("instances"),
-                layout: &self.pipelines.0.layouts.instance,
-                entries: &entries,
-            })
+        let [a, b, c, d] = buffers;
+        let layout = &self.pipelines.0.layouts.instance;
+        buffer_group(&self.device.0.device, "instances", layout, &[a, b, c, d])
     }
 
     /// The shadow pass's group 0 over a map's frame `uniform`.
     pub(crate) fn shadow_frame_group(&self, uniform: &wgpu::Buffer) -> wgpu::BindGroup {
-        self.device
-            .0
-            .device
-            .create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("shadow frame"),
-                layout: &self.pipelines.0.layouts.shadow_frame,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                }],
-            })
+        let layout = &self.pipelines.0.layouts.shadow_frame;
+        buffer_group(&self.device.0.device, "shadow frame", layout, &[uniform])
     }
 
     /// The scene's mesh behind `handle`.

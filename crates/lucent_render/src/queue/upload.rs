@@ -48,28 +48,12 @@ pub(crate) fn upload_instances(
         ) else {
             return Err(missing("an instance buffer"));
         };
-        list.bind_group = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("instances"),
-            layout: &pipelines.0.layouts.instance,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: data.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: materials.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: slots.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: poses.as_entire_binding(),
-                },
-            ],
-        }));
+        list.bind_group = Some(crate::pipeline::layouts::buffer_group(
+            &gpu.device,
+            "instances",
+            &pipelines.0.layouts.instance,
+            &[data, materials, slots, poses],
+        ));
     }
     Ok(())
 }
