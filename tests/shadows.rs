@@ -285,12 +285,12 @@ fn stepping(x: f32) -> World {
 #[test]
 fn a_camera_stepping_over_a_static_scene_does_not_make_the_shadows_swim() {
     // 6 world units over 96 rows: a pixel is 1/16 unit. Moving the camera by k/16 in x
-    // moves the image k pixels left; a fixed floor point keeps its shadow state except
-    // inside the band (cascades refit to the camera, snapped to whole texels).
+    // moves the image k pixels left. The cascades refit to the camera but snap to whole
+    // texels, so they hold the same depths at the same world places: the shifted image
+    // is the same image, shadow edges (the band) included. Without the snapping the
+    // edges move by fractions of a texel and this fails (checked).
     const SIDE: u32 = 96;
     let pixel = 6.0 / SIDE as f32;
-    let reference = lucent_reference::render(&stepping(0.0), SIDE, SIDE).unwrap();
-    let band = reference.shadow_band();
     for backend in backends() {
         let mut renderer = strict(gpu(backend));
         let first = renderer.render(&mut stepping(0.0), SIDE, SIDE).unwrap();
@@ -306,16 +306,15 @@ fn a_camera_stepping_over_a_static_scene_does_not_make_the_shadows_swim() {
             let mut swum = Vec::new();
             for y in 0..SIDE {
                 for x in k..SIDE {
-                    let i = (y * SIDE + x) as usize;
                     let (was, now) = (first.get_pixel(x, y).0, image.get_pixel(x - k, y).0);
-                    if !band[i] && (0..3).any(|c| was[c].abs_diff(now[c]) > 2) {
+                    if (0..3).any(|c| was[c].abs_diff(now[c]) > 2) {
                         swum.push((x, y, was, now));
                     }
                 }
             }
             assert!(
                 swum.is_empty(),
-                "{} after {k} steps: {} pixels changed outside the band, e.g. {:?}",
+                "{} after {k} steps: {} pixels changed, e.g. {:?}",
                 backend.name(),
                 swum.len(),
                 &swum[..swum.len().min(4)]

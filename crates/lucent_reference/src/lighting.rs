@@ -255,8 +255,10 @@ pub fn shade_parts(
     let v = view.view_vector(p);
     let mut slot = 0;
     for (i, light) in lights.iter().enumerate() {
+        // Past the slots (more lights with shadows than a frame may have, which
+        // `extract` refuses): shaded unshadowed.
         let color = match shadows.get(i) {
-            Some(Some(_)) => {
+            Some(Some(_)) if slot < lucent_scene::MAX_SHADOWED_LIGHTS => {
                 slot += 1;
                 &mut parts.shadowed[slot - 1]
             }

@@ -27,6 +27,7 @@ pub(super) fn mark(
     for (k, (light, settings)) in lights
         .filter_map(|(l, s)| Some((l, s.as_ref()?)))
         .enumerate()
+        .take(v.len())
     {
         out.state |= quantise(v[k]) << (2 * k);
         let Some(layout) = s.shadow_maps.get(k) else {

@@ -93,7 +93,7 @@ fn visibility(p: DVec3, receives_shadows: bool, s: &Snapshot) -> Visibility {
     }
     let mut k = 0;
     for (light, shadows) in s.lights.iter().zip(&s.shadows) {
-        if shadows.is_some() {
+        if shadows.is_some() && k < v.len() {
             v[k] = s.casters.visibility(p, light);
             k += 1;
         }
