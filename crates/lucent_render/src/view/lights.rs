@@ -206,20 +206,30 @@ pub(crate) fn prepare_lights(
     let candidates = shadow_candidates(&points, &directionals, &spots, &mut checks)?;
     // The scene's box and whether a translucent caster casts: only with shadows (each
     // is a pass over every instance).
+    // The scene's box and whether a translucent caster casts: passes over every
+    // instance, so only with shadows and only when an instance changed since.
     let (scene, translucent) = if candidates.is_empty() {
         (None, false)
     } else {
-        let scene = super::shadows::scene_box(
-            instances
-                .cull
-                .iter()
-                .filter(|c| c.kind != crate::assets::instances::SlotKind::Free)
-                .map(|c| c.bounds),
-        );
-        let translucent = instances.records.iter().flatten().any(|r| {
-            r.blended && r.shadowing.casts_shadows && r.key.alpha != crate::pipeline::Alpha::Add
-        });
-        (scene, translucent)
+        match shadows.scene {
+            Some(known) if instances.dirty_slots.is_empty() => known,
+            _ => {
+                let scene = super::shadows::scene_box(
+                    instances
+                        .cull
+                        .iter()
+                        .filter(|c| c.kind != crate::assets::instances::SlotKind::Free)
+                        .map(|c| c.bounds),
+                );
+                let translucent = instances.records.iter().flatten().any(|r| {
+                    r.blended
+                        && r.shadowing.casts_shadows
+                        && r.key.alpha != crate::pipeline::Alpha::Add
+                });
+                shadows.scene = Some((scene, translucent));
+                (scene, translucent)
+            }
+        }
     };
     stats.bytes_uploaded += shadows.prepare(
         &gpu.device,

@@ -65,6 +65,9 @@ pub(crate) struct ShadowInputs {
     view_contents: Vec<u8>,
     /// A texture or buffer was replaced this frame: group 0 must be rebuilt.
     pub replaced: bool,
+    /// The box of everything drawn and whether a translucent caster casts, as of the
+    /// last frame an instance changed (`prepare_lights` keeps it).
+    pub scene: Option<(Option<Aabb>, bool)>,
 }
 
 /// A light that asks for shadows: its index in the light buffer, what it is, and its
