@@ -61,6 +61,7 @@ mod scene_file;
 mod shaders;
 mod shading;
 mod shadow_casters;
+mod shadow_model;
 mod shadows;
 mod stress;
 mod textures;

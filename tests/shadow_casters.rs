@@ -14,7 +14,7 @@ use lucent_scene::{
 
 /// A floor under a directional light with a `Mask(0.5)` quad above it whose texture's
 /// alpha is a 4 × 4 checkerboard: the shadow is the board's opaque squares.
-fn masked_board() -> World {
+pub(crate) fn masked_board() -> World {
     let mut world = World::new();
     let mut meshes = Meshes::default();
     let floor = meshes.add(primitives::plane(6.0).unwrap());
@@ -77,7 +77,7 @@ fn a_mask_caster_cuts_its_cutout_out_of_the_shadow() {
 /// A white floor under a light straight down (0.8) with ambient 0.1, and a 1.2 × 1.2
 /// pane 1.5 above it of `material` (RON), seen from low in front so the floor under the
 /// pane shows below it.
-fn pane_over_floor(material: &str) -> String {
+pub(crate) fn pane_over_floor(material: &str) -> String {
     format!(
         "Scene(
           ambient: (0.1, 0.1, 0.1),

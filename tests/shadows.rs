@@ -13,7 +13,7 @@ use lucent_scene::{Camera, Projection, SceneFile, Transform};
 
 /// A white floor (ρ_a = ρ_d = 1, no specular), a ball of radius 0.5 with its centre
 /// 1.5 above it, ambient 0.1, the camera low in front; `light` is a RON light.
-fn ball_over_floor(light: &str) -> String {
+pub(crate) fn ball_over_floor(light: &str) -> String {
     format!(
         "Scene(
           ambient: (0.1, 0.1, 0.1),
@@ -110,7 +110,7 @@ fn a_ball_under_a_point_light_casts_the_disc_of_its_tangent_cone() {
 
 /// A floor, a ball, a cube and a two-sided quad under a spot, a point and a directional
 /// light, each with shadows.
-const THREE_LIGHTS: &str = "Scene(
+pub(crate) const THREE_LIGHTS: &str = "Scene(
   ambient: (0.1, 0.1, 0.12),
   camera: (projection: Perspective(fov_y_degrees: 45.0), position: (0.0, 3.0, 6.0), target: (0.0, 0.3, 0.0)),
   lights: [
@@ -146,7 +146,7 @@ fn every_shading_model_with_shadows_matches_the_reference_outside_the_band() {
 /// A floor and a unit cube resting on it under a directional light at `elevation`
 /// degrees above the horizon, travelling towards −X, bright enough that the lit floor
 /// is ambient + 0.6 at every angle; seen from above.
-fn grazing(elevation: f64) -> World {
+pub(crate) fn grazing(elevation: f64) -> World {
     grazing_scene(elevation, true)
 }
 

@@ -116,6 +116,46 @@ pub fn check_against_reference_with(
     height: u32,
     max_edge_share: f64,
 ) -> Vec<Report> {
+    check_against(
+        case,
+        make_world,
+        width,
+        height,
+        max_edge_share,
+        lucent_reference::render_with,
+    )
+}
+
+/// [`check_against_reference`] against SPEC §9's shadow-map model
+/// (`lucent_reference::render_shadow_model`): the visibility the scene's shadow
+/// settings should give, so SPEC §5 holds with no band (the model's undecided
+/// fragments join the edge mask).
+pub fn check_against_shadow_model(
+    case: &str,
+    make_world: impl Fn() -> World,
+    width: u32,
+    height: u32,
+) -> Vec<Report> {
+    let render = lucent_reference::render_shadow_model;
+    check_against(case, make_world, width, height, MAX_EDGE_SHARE, render)
+}
+
+type ReferenceRender =
+    fn(
+        &World,
+        u32,
+        u32,
+        lucent_reference::LodRule,
+    ) -> Result<lucent_reference::ReferenceImage, lucent_reference::ExtractError>;
+
+fn check_against(
+    case: &str,
+    make_world: impl Fn() -> World,
+    width: u32,
+    height: u32,
+    max_edge_share: f64,
+    render: ReferenceRender,
+) -> Vec<Report> {
     let reference_world = make_world();
     let mut references = std::collections::HashMap::new();
     let mut reports = Vec::new();
@@ -125,7 +165,7 @@ pub fn check_against_reference_with(
         // The level-of-detail rule of this adapter (only textures can tell).
         let rule = lucent_reference::LodRule::for_adapter(&gpu.adapter.name);
         let (expected, edges) = references.entry(rule).or_insert_with(|| {
-            let image = lucent_reference::render_with(&reference_world, width, height, rule)
+            let image = render(&reference_world, width, height, rule)
                 .unwrap_or_else(|e| panic!("{case}: reference render failed: {e}"));
             let edges = image.edge_mask();
             (image, edges)

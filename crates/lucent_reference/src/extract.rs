@@ -125,6 +125,9 @@ pub struct Snapshot {
     /// Per shadow slot, the maps the GPU fits for that light (the same
     /// `lucent_scene::shadow_views` fitting): what sizes SPEC §9's band.
     pub shadow_maps: Vec<lucent_scene::shadow_views::ShadowLayout>,
+    /// SPEC §9's shadow-map model: where set, `V` is what these maps give (see
+    /// [`crate::render_shadow_model`]) instead of the exact answer.
+    pub shadow_model: Option<std::sync::Arc<crate::shadow_map::MapModel>>,
     /// All opaque draws (in the GPU's opaque order), then all blended draws in the
     /// camera's transparent order.
     pub draws: Vec<DrawF64>,
@@ -192,6 +195,11 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 .and_then(|()| material.validate())
                 .map_err(invalid)?;
             let model = world_matrix(world, entity, transform).map_err(invalid)?;
+            // As the GPU's key: skinned or morphed (the mesh has what the entity asks).
+            let deforms = (world.get::<lucent_scene::SkinnedMesh>(entity).is_some()
+                && mesh.skin().is_some())
+                || (world.get::<lucent_scene::MorphWeights>(entity).is_some()
+                    && !mesh.morph_targets().is_empty());
             let deformed =
                 crate::deform::deform(world, entity, mesh, model, |e, t| world_matrix(world, e, t))
                     .map_err(invalid)?;
@@ -254,6 +262,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                 entity: entity.index_u32(),
                 casts_shadows: shadowing.casts_shadows,
                 receives_shadows: shadowing.receives_shadows,
+                closed: mesh.is_closed() && !deforms,
             });
         }
     }
@@ -268,6 +277,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         shadows,
         casters,
         shadow_maps,
+        shadow_model: None,
         view,
         ambient: world
             .get_resource::<Ambient>()

@@ -41,6 +41,7 @@ pub mod lights;
 pub mod raster;
 pub mod sampling;
 pub mod shadow;
+pub mod shadow_map;
 pub mod surface;
 
 use bevy_ecs::world::World;
@@ -116,7 +117,8 @@ impl ReferenceImage {
 
 impl ReferenceImage {
     /// SPEC §9's band: pixels within their fragments' band radius of a pixel whose
-    /// exact shadow state differs, where a shadow map may put the edge elsewhere.
+    /// exact shadow state differs, where a shadow map may put the edge elsewhere (for
+    /// [`render_shadow_model`]: the pixels whose visibility the model cannot decide).
     pub fn shadow_band(&self) -> Vec<bool> {
         shadow::band(&self.shadow, self.width as usize, self.height as usize)
     }
@@ -224,6 +226,33 @@ fn draw(
     exact: bool,
 ) -> Result<ReferenceImage, ExtractError> {
     let snapshot = snapshot(world, width, height, lod, exact)?;
+    Ok(raster::rasterise(&snapshot, width, height))
+}
+
+/// SPEC §9's shadow-map model: like [`render_with`], but each shadowed light's `V` is
+/// what its shadow maps under the light's `ShadowSettings` give ([`shadow_map`]: the
+/// maps rasterised at texel centres in `f64`, looked up as the GPU's shader does)
+/// instead of the exact ray cast. A GPU image is held to SPEC §5 against it everywhere
+/// but where the model cannot decide a fragment's visibility: those pixels alone make
+/// its [`ReferenceImage::shadow_band`].
+pub fn render_shadow_model(
+    world: &World,
+    width: u32,
+    height: u32,
+    lod: LodRule,
+) -> Result<ReferenceImage, ExtractError> {
+    let mut snapshot = snapshot(world, width, height, lod, false)?;
+    if snapshot.shadows.iter().any(Option::is_some) {
+        let model = shadow_map::MapModel::new(&shadow_map::ShadowScene {
+            lights: &snapshot.lights,
+            shadows: &snapshot.shadows,
+            layouts: &snapshot.shadow_maps,
+            casters: &snapshot.casters,
+            eye: snapshot.view.position,
+            forward: snapshot.view.forward,
+        });
+        snapshot.shadow_model = Some(std::sync::Arc::new(model));
+    }
     Ok(raster::rasterise(&snapshot, width, height))
 }
 

@@ -16,7 +16,7 @@ use lucent_scene::{AlphaMode, TextureSlot};
 
 /// What one crossed surface lets through.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Transmit {
+pub(crate) enum Transmit {
     Opaque,
     /// `(material α, cutoff)`.
     Mask(f64, f64),
@@ -28,18 +28,18 @@ enum Transmit {
 
 /// One shadow-casting draw in world space.
 #[derive(Debug)]
-struct Caster {
-    transmit: Transmit,
+pub(crate) struct Caster {
+    pub(crate) transmit: Transmit,
     /// World-space box of its vertices.
     min: DVec3,
     max: DVec3,
-    draw: DrawF64,
+    pub(crate) draw: DrawF64,
 }
 
 /// The triangles rays are cast against, built once per snapshot from its draws.
 #[derive(Debug, Default)]
 pub struct Casters {
-    casters: Vec<Caster>,
+    pub(crate) casters: Vec<Caster>,
 }
 
 /// Hits closer than this fraction of `1 + |p|` to the segment's ends are the receiver
@@ -164,11 +164,11 @@ fn intersect(p: DVec3, d: DVec3, [a, b, c]: [DVec3; 3]) -> Option<(f64, f64, f64
     Some((e2.dot(r) * inv, b1, b2))
 }
 
-/// The transmittance of `caster`'s triangle `idx` at barycentric weights `w`.
-fn transmittance(caster: &Caster, idx: [usize; 3], w: [f64; 3]) -> DVec3 {
+/// The diffuse texel of `caster`'s triangle `idx` at barycentric weights `w` (white
+/// without a texture), at level 0.
+fn texel_at(caster: &Caster, idx: [usize; 3], w: [f64; 3]) -> glam::DVec4 {
     let d = &caster.draw;
-    let mix = |f: &dyn Fn(usize) -> f64| w[0] * f(idx[0]) + w[1] * f(idx[1]) + w[2] * f(idx[2]);
-    let texel = || match &d.material.texture {
+    match &d.material.texture {
         None => glam::DVec4::ONE,
         Some(texture) => {
             let transform = d.material.maps.uv(TextureSlot::Diffuse);
@@ -182,21 +182,36 @@ fn transmittance(caster: &Caster, idx: [usize; 3], w: [f64; 3]) -> DVec3 {
                 LodRule::Log2,
             )
         }
-    };
-    let alpha = |material_alpha: f64| material_alpha * mix(&|i| d.alphas[i]) * texel().w;
+    }
+}
+
+/// The alpha of `caster`'s triangle `idx` at barycentric weights `w`: the material's
+/// (`material_alpha`) times the vertices' times the diffuse texture's.
+pub(crate) fn alpha_at(caster: &Caster, idx: [usize; 3], w: [f64; 3], material_alpha: f64) -> f64 {
+    let d = &caster.draw;
+    let vertex = w[0] * d.alphas[idx[0]] + w[1] * d.alphas[idx[1]] + w[2] * d.alphas[idx[2]];
+    material_alpha * vertex * texel_at(caster, idx, w).w
+}
+
+/// The transmittance of `caster`'s triangle `idx` at barycentric weights `w`.
+pub(crate) fn transmittance(caster: &Caster, idx: [usize; 3], w: [f64; 3]) -> DVec3 {
+    let d = &caster.draw;
     match caster.transmit {
         Transmit::Opaque => DVec3::ZERO,
         Transmit::Mask(material_alpha, cutoff) => {
-            if alpha(material_alpha) >= cutoff {
+            if alpha_at(caster, idx, w, material_alpha) >= cutoff {
                 DVec3::ZERO
             } else {
                 DVec3::ONE
             }
         }
-        Transmit::Over(material_alpha) => DVec3::splat(1.0 - alpha(material_alpha).clamp(0.0, 1.0)),
+        Transmit::Over(material_alpha) => {
+            DVec3::splat(1.0 - alpha_at(caster, idx, w, material_alpha).clamp(0.0, 1.0))
+        }
         Transmit::Multiply => {
             let tint = w[0] * d.colors[idx[0]] + w[1] * d.colors[idx[1]] + w[2] * d.colors[idx[2]];
-            (d.material.diffuse * tint * texel().truncate()).clamp(DVec3::ZERO, DVec3::ONE)
+            (d.material.diffuse * tint * texel_at(caster, idx, w).truncate())
+                .clamp(DVec3::ZERO, DVec3::ONE)
         }
     }
 }
@@ -211,12 +226,16 @@ pub struct ShadowMark {
     /// How far (pixels, Chebyshev) from an edge of the exact state a shadow map may put
     /// it: 0 where no shadowed light reaches.
     pub radius: f32,
+    /// The shadow-map model ([`crate::shadow_map`]) cannot decide a fragment's
+    /// visibility: the pixel is in the band whatever its neighbours.
+    pub undecided: bool,
 }
 
 /// What a pixel without shadowed light carries: lit, no band.
 pub const UNSHADOWED: ShadowMark = ShadowMark {
     state: 0,
     radius: 0.0,
+    undecided: false,
 };
 
 /// The widest band, in pixels.
@@ -231,6 +250,7 @@ impl ShadowMark {
                 .wrapping_mul(0x9E37_79B9)
                 .wrapping_add(over.state),
             radius: self.radius.max(over.radius),
+            undecided: self.undecided || over.undecided,
         }
     }
 }
@@ -247,12 +267,12 @@ pub(crate) fn quantise(v: DVec3) -> u32 {
 }
 
 /// Pixels within their radius (Chebyshev, in pixels) of a pixel whose 8-neighbour has
-/// another shadow state.
+/// another shadow state, and the undecided ones.
 pub fn band(marks: &[ShadowMark], width: usize, height: usize) -> Vec<bool> {
     let far = u32::MAX / 2;
     let mut d = vec![far; marks.len()];
     if marks.iter().all(|m| m.radius == 0.0) {
-        return vec![false; marks.len()];
+        return marks.iter().map(|m| m.undecided).collect();
     }
     for y in 0..height {
         for x in 0..width {
@@ -313,7 +333,7 @@ pub fn band(marks: &[ShadowMark], width: usize, height: usize) -> Vec<bool> {
     marks
         .iter()
         .zip(&d)
-        .map(|(m, &dist)| m.radius > 0.0 && dist as f32 <= m.radius)
+        .map(|(m, &dist)| m.undecided || (m.radius > 0.0 && dist as f32 <= m.radius))
         .collect()
 }
 
@@ -339,6 +359,7 @@ mod tests {
             .map(|x| ShadowMark {
                 state: u32::from(x >= 5),
                 radius: 2.0,
+                undecided: false,
             })
             .collect();
         let band = band(&marks, 9, 1);

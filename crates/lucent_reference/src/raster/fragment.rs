@@ -26,20 +26,22 @@ pub(super) fn shade_fragment(
     let mix = |f: fn(&Varying) -> DVec3| {
         (f(&a.varying) * qa + f(&b.varying) * qb + f(&c.varying) * qc) / q
     };
-    // SPEC §9: every shadowed light's share times its visibility at this fragment.
-    let v = visibility(mix(|v| v.world), tri.receives_shadows, s);
-    let shadowed = |parts: &LitParts| (parts.combine(&v), v);
+    let p = mix(|v| v.world);
     let gouraud = |side: fn(&Varying) -> &LitParts| {
         LitParts::mix(
             [side(&a.varying), side(&b.varying), side(&c.varying)],
             [qa, qb, qc],
         )
     };
-    match (tri.shading, tri.front) {
-        (Shading::Flat, true) => shadowed(&a.varying.front),
-        (Shading::Flat, false) => shadowed(&a.varying.back),
-        (Shading::Gouraud, true) => shadowed(&gouraud(|v| &v.front)),
-        (Shading::Gouraud, false) => shadowed(&gouraud(|v| &v.back)),
+    // The parts, and the normal the shader offsets its shadow lookups along: the
+    // geometric one (flat), the interpolated vertex normal (Gouraud), the shading
+    // normal (Phong).
+    let geometric = || (b.varying.world - a.varying.world).cross(c.varying.world - a.varying.world);
+    let (parts, normal) = match (tri.shading, tri.front) {
+        (Shading::Flat, true) => (a.varying.front, geometric()),
+        (Shading::Flat, false) => (a.varying.back, geometric()),
+        (Shading::Gouraud, true) => (gouraud(|v| &v.front), mix(|v| v.normal)),
+        (Shading::Gouraud, false) => (gouraud(|v| &v.back), mix(|v| v.normal)),
         (Shading::Phong, front) => {
             let mut normal = mix(|v| v.normal);
             if let Some(n) = texels.normal {
@@ -68,37 +70,69 @@ pub(super) fn shade_fragment(
             } else {
                 &[]
             };
-            shadowed(&shade_parts(
-                mix(|v| v.world),
-                if front { normal } else { -normal },
+            let normal = if front { normal } else { -normal };
+            let parts = shade_parts(
+                p,
+                normal,
                 mix(|v| v.tint),
                 material,
                 &surface,
                 (s.ambient, &s.lights, &s.view),
                 shadows,
-            ))
+            );
+            (parts, normal)
         }
-    }
+    };
+    // SPEC §9: every shadowed light's share times its visibility at this fragment.
+    let v = visibility(p, normal, &parts, tri.receives_shadows, s);
+    (parts.combine(&v.v), v)
 }
 
 /// `V_k` of each shadow slot at a fragment.
-pub(super) type Visibility = [DVec3; lucent_scene::MAX_SHADOWED_LIGHTS];
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Visibility {
+    /// By slot.
+    pub v: [DVec3; lucent_scene::MAX_SHADOWED_LIGHTS],
+    /// The shadow-map model cannot decide a slot whose light reaches the fragment.
+    pub uncertain: bool,
+}
 
-/// `V_k(p)` of each shadow slot for a fragment at `p` (SPEC §9): 1 for a draw
-/// that does not receive shadows and for unused slots.
-fn visibility(p: DVec3, receives_shadows: bool, s: &Snapshot) -> Visibility {
-    let mut v = [DVec3::ONE; lucent_scene::MAX_SHADOWED_LIGHTS];
+/// `V_k(p)` of each shadow slot for a fragment at `p` whose lookups offset along
+/// `normal` (SPEC §9): 1 for a draw that does not receive shadows and for unused slots;
+/// the exact answer, or the shadow-map model's where the snapshot has one (only for
+/// slots whose light reaches the fragment, as the shader looks up only those).
+fn visibility(
+    p: DVec3,
+    normal: DVec3,
+    parts: &LitParts,
+    receives_shadows: bool,
+    s: &Snapshot,
+) -> Visibility {
+    let mut out = Visibility {
+        v: [DVec3::ONE; lucent_scene::MAX_SHADOWED_LIGHTS],
+        uncertain: false,
+    };
     if !receives_shadows || s.casters.is_empty() {
-        return v;
+        return out;
     }
     let mut k = 0;
     for (light, shadows) in s.lights.iter().zip(&s.shadows) {
-        if shadows.is_some() && k < v.len() {
-            v[k] = s.casters.visibility(p, light);
+        if shadows.is_some() && k < out.v.len() {
+            let share = parts.shadowed[k];
+            let reaches = share.base != DVec3::ZERO || share.specular != DVec3::ZERO;
+            match &s.shadow_model {
+                Some(model) if reaches => {
+                    let m = model.visibility(&s.casters, k, p, normal);
+                    out.v[k] = m.v;
+                    out.uncertain |= m.uncertain;
+                }
+                Some(_) => {}
+                None => out.v[k] = s.casters.visibility(p, light),
+            }
             k += 1;
         }
     }
-    v
+    out
 }
 
 /// Every texel of the fragment at pixel `(x, y)` with perspective-correct weights `q`:

@@ -410,11 +410,17 @@ fn cover(band: &mut Band, tri: &ScreenTriangle, s: &Snapshot, draws: &[DrawF64])
             if map_sensitive(tri, q3, material, &texels, s, color) {
                 band.ambiguous[i] = true;
             }
-            let mark = if tri.receives_shadows && !s.shadow_maps.is_empty() {
+            // The shadow-map model has no band (SPEC §9), only its undecided lookups.
+            let mark = if s.shadow_model.is_some() {
+                crate::shadow::ShadowMark {
+                    undecided: visibility.uncertain,
+                    ..crate::shadow::UNSHADOWED
+                }
+            } else if tri.receives_shadows && !s.shadow_maps.is_empty() {
                 let p = (a.varying.world * qa + b.varying.world * qb + c.varying.world * qc) / q;
                 let n =
                     (b.varying.world - a.varying.world).cross(c.varying.world - a.varying.world);
-                band::mark(s, p, n, &visibility, band.height)
+                band::mark(s, p, n, &visibility.v, band.height)
             } else {
                 crate::shadow::UNSHADOWED
             };
