@@ -392,6 +392,50 @@ fn a_static_scene_under_an_orbiting_camera_renders_no_spot_or_point_map_after_it
 }
 
 #[test]
+fn cascades_wider_than_the_scene_are_not_redrawn_while_the_camera_orbits() {
+    // A sun with two cascades over a ball on an 8 × 8 floor. Seen whole from 14 away,
+    // both slices' spheres are wider than the scene's, so both cascades take the
+    // scene's sphere: nothing is drawn after the first frame. On a 60 × 60 floor seen
+    // from 4 away both slices are the smaller: both cascades follow the camera (the
+    // unit test in `lucent_scene::shadow_views` has one of each).
+    let stage = |floor: f32| {
+        world(&format!(
+            "Scene(
+              camera: (position: (0.0, 3.0, 14.0), target: (0.0, 0.0, 0.0)),
+              lights: [Directional(direction: (0.3, -1.0, -0.2), intensity: (0.8, 0.8, 0.8), shadows: Some((cascades: 2)))],
+              entities: [
+                (mesh: Plane(size: {floor})),
+                (mesh: Sphere(radius: 0.5), transform: (translation: (0.0, 0.5, 0.0))),
+              ],
+            )"
+        ))
+    };
+    for backend in backends() {
+        for (floor, distance, redrawn) in [(8.0, 14.0, 0), (60.0, 4.0, 2)] {
+            let mut renderer = strict(gpu(backend));
+            let mut world = stage(floor);
+            for frame in 0..4 {
+                let angle = frame as f32 * 0.3;
+                let mut q = world.query::<&mut Camera>();
+                for mut camera in q.iter_mut(&mut world) {
+                    camera.position =
+                        Vec3::new(distance * angle.sin(), 3.0, distance * angle.cos());
+                }
+                renderer.render(&mut world, 96, 72).unwrap();
+                let stats = Renderer::stats(&world);
+                let want = if frame == 0 { 2 } else { redrawn };
+                assert_eq!(
+                    (stats.shadow_maps_rendered, stats.shadow_maps_reused),
+                    (want, 2 - want),
+                    "{} floor {floor}, frame {frame}",
+                    backend.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn without_a_light_with_shadows_no_shadow_work_runs() {
     let mut unshadowed = world(&ball_over_floor(
         "Directional(direction: (0.0, -1.0, 0.0), intensity: (0.8, 0.8, 0.8))",

@@ -286,7 +286,8 @@ fn slice_corners(camera: &Camera, aspect: f64, d0: f64, d1: f64) -> [DVec3; 8] {
 
 /// A directional light's cascades: the camera's depth range over the scene split by
 /// [`CASCADE_LAMBDA`]; each slice's bounding sphere (its radius independent of the
-/// camera's rotation) in an orthographic map along the light, its centre snapped to
+/// camera's rotation), or the scene's where that is smaller, in an orthographic map
+/// along the light, its centre snapped to
 /// whole texels so the shadow does not swim when the camera moves, reaching towards the
 /// light over every caster.
 fn cascades(
@@ -314,6 +315,12 @@ fn cascades(
         .iter()
         .map(|c| c.dot(direction))
         .fold(f64::INFINITY, f64::min);
+    // The sphere around everything drawn, its radius rounded up to a step of 2^(1/8):
+    // a slice whose own sphere is larger takes it instead — it holds every point the
+    // slice can shade with texels no larger, and it does not move with the camera, so
+    // the cascade is not drawn again while the scene's box stays put.
+    let scene_centre = (corners[0] + corners[7]) * 0.5;
+    let scene_radius = step((corners[7] - corners[0]).length() * 0.5, true);
     let mut d0 = n;
     let views = splits
         .iter()
@@ -325,8 +332,12 @@ fn cascades(
                 .iter()
                 .map(|c| (*c - centre).length())
                 .fold(0.0, f64::max)
-                .max(1e-6)
-                * grow;
+                .max(1e-6);
+            let (centre, radius) = if scene_radius <= radius {
+                (scene_centre, scene_radius * grow)
+            } else {
+                (centre, radius * grow)
+            };
             let texel = 2.0 * radius / res;
             let snap = |x: f64| (x / texel).floor() * texel;
             let (cx, cy) = (snap(centre.dot(right)), snap(centre.dot(up)));
@@ -456,6 +467,39 @@ mod tests {
         let v = &a.views[0];
         let top = p + DVec3::Y;
         assert!(depth(v, top) > depth(v, p));
+    }
+
+    #[test]
+    fn a_cascade_wider_than_the_scene_fits_the_scene_and_stays_put_under_an_orbit() {
+        // The scene's box (10 × 2 × 10, radius √51 ≈ 7.14) seen from 9 away: the
+        // far slice's sphere is wider, so that cascade is the scene's sphere — the same
+        // matrix from anywhere on the orbit — while the near one follows the camera.
+        let settings = ShadowSettings::default();
+        let light = ShadowCaster::Directional {
+            direction: DVec3::new(0.3, -1.0, 0.2).normalize(),
+        };
+        let orbit = |angle: f32| {
+            let eye = Vec3::new(9.0 * angle.sin(), 4.0, 9.0 * angle.cos());
+            let camera = Camera {
+                position: eye,
+                target: Vec3::ZERO,
+                ..Camera::default()
+            };
+            ShadowLayout::fit(light, &settings, &camera, 1.5, &scene())
+        };
+        let (a, b) = (orbit(0.0), orbit(0.4));
+        assert_eq!(
+            a.views[1], b.views[1],
+            "the far cascade moved with the camera"
+        );
+        assert_ne!(a.views[0], b.views[0]);
+        let radius = step(51f64.sqrt(), true);
+        assert!(a.views[1].texel * settings.resolution as f64 / 2.0 >= radius);
+        // Every corner of the scene lies inside that map.
+        for corner in box_corners(&scene()) {
+            let c = a.views[1].view_projection * corner.extend(1.0);
+            assert!(c.x.abs() < 1.0 && c.y.abs() < 1.0 && (0.0..=1.0).contains(&c.z));
+        }
     }
 
     #[test]

@@ -243,8 +243,16 @@ fn bench_shadows_quick_measures_maps_against_the_exact_answer() {
             assert!(value(&pair[1], 9) <= value(&pair[0], 9), "{pair:?}");
             assert!(value(&pair[1], 10) <= value(&pair[0], 10), "{pair:?}");
         }
-        let gap = rows.iter().find(|r| r[0] == "cube contact").unwrap()[11];
-        assert!(gap.parse::<u32>().unwrap() <= 1, "contact gap {gap}");
+        // The cube meets its shadow within a pixel at the default 1024 texels, within
+        // two at 256 (BENCHMARKS.md).
+        for (resolution, most) in [("256", 2), ("1024", 1)] {
+            let row = rows
+                .iter()
+                .find(|r| r[0] == "cube contact" && r[1] == resolution)
+                .unwrap();
+            let gap = row[11].parse::<u32>().unwrap();
+            assert!(gap <= most, "{backend}: contact gap {gap} at {resolution}");
+        }
         assert!(dir.join("s.png").exists());
     }
     let out = lucent(&["bench", "shadows", "--plot", "s.jpg"], &dir);

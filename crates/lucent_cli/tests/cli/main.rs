@@ -362,23 +362,24 @@ fn render_frames_prints_one_json_object_per_frame() {
         }
         // The camera orbits: every frame after the first uploads its new frame uniform
         // (128 B), the light buffer (2 lights × 96 B) and the shadow maps' views (6 cube
-        // faces + 2 cascades, × 96 B: all camera-relative), and redraws the 2 cascades
-        // (refitted to the camera: 2 × 128 B of pass uniform) but no cube face; at most
-        // the 2 shadowed lights' data (2 × 64 B: the cascade splits) and the cascades'
-        // caster lists (2 × 4 casters × 4 B) come on top. The entities keep still.
+        // faces + 2 cascades, × 96 B: all camera-relative), and redraws the near cascade
+        // (refitted to the camera: 128 B of pass uniform) but no cube face and not the
+        // far cascade (wider than the scene: it takes the scene's sphere, which stays);
+        // at most the 2 shadowed lights' data (2 × 64 B: the cascade splits) and the
+        // cascade's caster list (4 casters × 4 B) come on top. The entities keep still.
         // The three models' pipelines and the shadow pass's two: both faces (the open
         // floor), back faces only (the closed cube and spheres).
         assert_eq!(lines[0]["pipelines_created"], 5);
         for line in &lines[1..] {
             assert_eq!(line["pipelines_created"], 0, "{backend}");
-            let least = 128 + 2 * 96 + 8 * 96 + 2 * 128;
+            let least = 128 + 2 * 96 + 8 * 96 + 128;
             let bytes = line["bytes_uploaded"].as_u64().unwrap();
             assert!(
-                (least..=least + 2 * 64 + 2 * 4 * 4).contains(&bytes),
+                (least..=least + 2 * 64 + 4 * 4).contains(&bytes),
                 "{backend}: {line}"
             );
-            assert_eq!(line["shadow_maps_rendered"], 2, "{backend}: {line}");
-            assert_eq!(line["shadow_maps_reused"], 6, "{backend}: {line}");
+            assert_eq!(line["shadow_maps_rendered"], 1, "{backend}: {line}");
+            assert_eq!(line["shadow_maps_reused"], 7, "{backend}: {line}");
         }
         // lavapipe and llvmpipe have timestamp queries: GPU pass times must appear
         // (for an earlier frame, named by gpu_frame).
