@@ -35,6 +35,9 @@ fn exempt_shares(world: &World) -> (f64, f64) {
     (share(&model_mask), share(&exact_mask))
 }
 
+/// The most of the image the model's edges and undecided pixels may exempt.
+const MAX_EXEMPT: f64 = 0.10;
+
 /// The ball scene under a slanted sun whose shadows have `setting` (RON).
 fn sun_over_ball(setting: &str) -> String {
     ball_over_floor(&format!(
@@ -62,17 +65,20 @@ fn check(case: &str, make: impl Fn() -> World) -> Vec<Report> {
         model * 100.0,
         exact * 100.0
     );
+    // Far fewer than the exact answer (whose band covers up to 80 % at grazing light),
+    // and few in any case.
     assert!(
-        model < exact,
-        "{case}: the model exempts {:.2}% of the pixels, the exact answer's edges and band {:.2}%",
+        model < exact && model <= MAX_EXEMPT,
+        "{case}: the model exempts {:.2}% of the pixels (at most {:.0}%), the exact answer's edges and band {:.2}%",
         model * 100.0,
+        MAX_EXEMPT * 100.0,
         exact * 100.0
     );
     reports
 }
 
 #[test]
-fn every_shading_model_with_shadows_matches_the_shadow_map_model_everywhere() {
+fn every_shading_model_with_shadows_matches_the_shadow_map_model_off_its_undecided_pixels() {
     let scene = SceneFile::parse(THREE_LIGHTS, "three lights").unwrap();
     for shading in lucent_scene::Shading::ALL {
         let mut scene = scene.clone();
@@ -91,8 +97,9 @@ fn every_shading_model_with_shadows_matches_the_shadow_map_model_everywhere() {
 
 #[test]
 fn every_filter_resolution_and_cascade_count_matches_the_shadow_map_model() {
-    // The ball over the floor under a slanted sun and a point light, each setting on
-    // both lights: the coarse maps' blocky edges must be where the model puts them.
+    // The ball over the floor under a slanted sun, a point light and a spot, each
+    // setting on every light: the coarse maps' blocky edges must be where the model
+    // puts them.
     let settings = [
         "resolution: 64, filter: Hard, cascades: 1",
         "resolution: 256, filter: Pcf(3), cascades: 1",
@@ -103,7 +110,9 @@ fn every_filter_resolution_and_cascade_count_matches_the_shadow_map_model() {
     for (i, setting) in settings.iter().enumerate() {
         let lights = format!(
             "Directional(direction: (0.5, -1.0, -0.3), intensity: (0.5, 0.5, 0.5), shadows: Some(({setting}))),
-             Point(position: (-1.0, 3.0, 1.0), intensity: (0.5, 0.5, 0.5), shadows: Some(({setting})))"
+             Point(position: (-1.0, 3.0, 1.0), intensity: (0.4, 0.4, 0.4), shadows: Some(({setting}))),
+             Spot(position: (1.5, 3.5, 1.5), direction: (-0.4, -1.0, -0.4), cutoff_degrees: 35.0,
+                  intensity: (0.4, 0.4, 0.4), shadows: Some(({setting})))"
         );
         let ron = ball_over_floor(&lights);
         check(&format!("shadow-model-settings-{i}"), || world(&ron));
@@ -120,6 +129,17 @@ fn translucent_and_masked_casters_match_the_shadow_map_model() {
         let ron = pane_over_floor(material);
         check("shadow-model-pane", || world(&ron));
     }
+    // A closed glass ball: its translucent depth holds the faces turned from the light
+    // (as the GPU draws them), its transmittance both.
+    let ball = ball_over_floor(
+        "Directional(direction: (0.3, -1.0, -0.2), intensity: (0.8, 0.8, 0.8), shadows: Some(()))",
+    )
+    .replace(
+        "material: (ambient: (1.0, 0.5, 0.5), diffuse: (1.0, 0.5, 0.5), specular: (0.0, 0.0, 0.0))",
+        "material: (ambient: (0.3, 0.6, 1.0), diffuse: (0.3, 0.6, 1.0), alpha: 0.4, alpha_mode: Blend, two_sided: true)",
+    );
+    assert!(ball.contains("alpha_mode: Blend"));
+    check("shadow-model-glass-ball", || world(&ball));
     let glass = || {
         lucent_cli::shadows::ShadowScene::Glass
             .world(lucent_scene::ShadowSettings::default())

@@ -118,7 +118,7 @@ pub struct DrawF64 {
     /// Shadows fall on it: each shadowed light's `V` multiplies its terms.
     pub receives_shadows: bool,
     /// Its mesh closes a surface (`lucent_scene::Mesh::is_closed`) and is neither
-    /// skinned nor morphed: as an opaque caster the GPU draws only the faces turned
-    /// from the light into its depth maps (the shadow-map model does the same).
+    /// skinned nor morphed: as a caster other than `Mask` the GPU draws only the faces
+    /// turned from the light into its depth maps (the shadow-map model does the same).
     pub closed: bool,
 }

@@ -43,6 +43,7 @@ pub mod sampling;
 pub mod shadow;
 pub mod shadow_map;
 pub mod surface;
+mod view;
 
 use bevy_ecs::world::World;
 use encoding::TargetEncoding;
@@ -243,13 +244,13 @@ pub fn render_shadow_model(
 ) -> Result<ReferenceImage, ExtractError> {
     let mut snapshot = snapshot(world, width, height, lod, false)?;
     if snapshot.shadows.iter().any(Option::is_some) {
-        let model = shadow_map::MapModel::new(&shadow_map::ShadowScene {
+        let model = shadow_map::MapModel::new(&shadow_map::MapInputs {
             lights: &snapshot.lights,
             shadows: &snapshot.shadows,
             layouts: &snapshot.shadow_maps,
             casters: &snapshot.casters,
-            eye: snapshot.view.position,
-            forward: snapshot.view.forward,
+            view: &snapshot.view,
+            height: height as f64,
         });
         snapshot.shadow_model = Some(std::sync::Arc::new(model));
     }

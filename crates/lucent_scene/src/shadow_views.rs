@@ -339,7 +339,9 @@ fn cascades(
                 (centre, radius * grow)
             };
             let texel = 2.0 * radius / res;
-            let snap = |x: f64| (x / texel).floor() * texel;
+            // To the nearest whole texel: a scene centred on an axis (x = 0) stays clear
+            // of a rounding boundary, so an ulp between two boxes moves nothing.
+            let snap = |x: f64| (x / texel + 0.5).floor() * texel;
             let (cx, cy) = (snap(centre.dot(right)), snap(centre.dot(up)));
             // Both planes on whole texels (the near one on 16), like the centre.
             let z_far = ((centre.dot(direction) + radius) / texel).ceil() * texel;

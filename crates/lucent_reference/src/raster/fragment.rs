@@ -122,7 +122,7 @@ fn visibility(
             let reaches = share.base != DVec3::ZERO || share.specular != DVec3::ZERO;
             match &s.shadow_model {
                 Some(model) if reaches => {
-                    let m = model.visibility(&s.casters, k, p, normal);
+                    let m = model.visibility(k, p, normal);
                     out.v[k] = m.v;
                     out.uncertain |= m.uncertain;
                 }

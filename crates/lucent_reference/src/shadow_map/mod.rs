@@ -2,28 +2,37 @@
 //! `f64`, so a GPU image can be held to SPEC §5 against what its maps should give (and
 //! to the exact answer of [`crate::shadow`] for the error).
 //!
-//! Each map of `lucent_scene::shadow_views` is rasterised at its texel centres: every
-//! caster triangle (clipped to the map's depth range) covers the centres inside it, its
-//! reversed-Z depth moved away from the light by its slope (the shadow pass's
-//! slope-scaled bias), the nearest kept; `Mask` casters cut by their alpha, closed
-//! undeformed opaque casters only with their faces turned from the light (as the GPU
-//! draws them). Translucent casters give a nearest-depth map and the product of the
-//! transmittances of those in front of the opaque depth. A receiver's lookup then
-//! follows the shader step by step: the normal offset, the cascade or face, the
-//! bilinear PCF taps and the comparisons.
+//! Each map of `lucent_scene::shadow_views` is rasterised at its texel centres
+//! (`raster.rs`): every caster triangle (clipped to the map's depth range) covers the
+//! centres inside it, its reversed-Z depth moved away from the light by its slope (the
+//! shadow pass's slope-scaled bias), the nearest kept; `Mask` casters cut by their
+//! alpha; closed undeformed casters (other than `Mask`) only with their faces turned
+//! from the light in the depth maps, as the GPU draws them. Translucent casters give a
+//! nearest-depth map and the product of the transmittances (every face) of those in
+//! front of the opaque depth. A receiver's lookup then follows the shader step by step:
+//! the normal offset, the cascade or face, the bilinear PCF taps and the comparisons.
 //!
-//! What the model cannot decide it says: a comparison whose depths lie within the
-//! rounding of each other (or within the latitude graphics APIs give the slope bias,
-//! `max(|∂z/∂x|, |∂z/∂y|)` to `|∇z|`), a texel centre within [`COVERAGE_AMBIGUITY`] of
-//! a caster's edge, a `Mask` alpha within rounding of its cutoff, a nearest lookup on a
-//! texel border, a cascade split or cube-face border: a fragment whose visibility one
-//! of these moves is [`ModelVisibility::uncertain`], exempt like a coverage edge.
+//! What the model cannot decide it says:
+//! - a comparison whose depths lie within the rounding of each other, or within the
+//!   latitude graphics APIs give the slope bias (`max(|∂z/∂x|, |∂z/∂y|)` to `|∇z|`);
+//! - a texel centre within [`COVERAGE_AMBIGUITY`] of a caster's edge (of a boundary
+//!   edge: covered or not; of an inner one: by either side, with its own bias);
+//! - a `Mask` alpha within rounding of its cutoff;
+//! - a lookup that the GPU's position error (its vertex snapping, its `f32`) could move
+//!   across a texel border, a cascade split or a cube-face border, or whose filtered
+//!   value it could move by more than 1/255.
+//!
+//! A fragment whose visibility one of these moves is [`ModelVisibility::uncertain`],
+//! exempt like a coverage edge. Not modelled: the transmittance's 8-bit storage (up to
+//! ±1/510 per pane, within SPEC §5's 2/255).
 
 use crate::lights::LightF64;
 use crate::shadow::Casters;
+use crate::view::ViewF64;
 use glam::{DVec2, DVec3};
 use lucent_scene::shadow_views::{ShadowLayout, ShadowLayoutKind, ShadowMapView};
 use lucent_scene::{ShadowBias, ShadowSettings};
+use std::sync::Arc;
 
 mod raster;
 
@@ -37,12 +46,17 @@ pub const COVERAGE_AMBIGUITY: f64 = 1.0 / 64.0;
 /// fragment is uncertain.
 const VISIBILITY_AMBIGUITY: f64 = 1.0 / 512.0;
 
+/// How much the filtered comparison may move as the lookup strays by the GPU's position
+/// error before the fragment is uncertain (an error within SPEC §5's own 1/255).
+const POSITION_AMBIGUITY: f64 = 1.0 / 255.0;
+
 /// A fragment's visibility under the model.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ModelVisibility {
     /// `V` (RGB in [0, 1]).
     pub v: DVec3,
-    /// Whether rounding may move `V` by more than 1/512.
+    /// Whether rounding may move `V` by more than 1/512 (by more than 1/255 through
+    /// the GPU's position error).
     pub uncertain: bool,
 }
 
@@ -78,7 +92,7 @@ struct SlotModel {
 
 /// What the model is built from (a snapshot's lights, maps and casters).
 #[derive(Clone, Copy, Debug)]
-pub struct ShadowScene<'a> {
+pub struct MapInputs<'a> {
     /// Every light.
     pub lights: &'a [LightF64],
     /// Per light, its shadow settings.
@@ -86,24 +100,31 @@ pub struct ShadowScene<'a> {
     /// Per shadow slot, its maps as the GPU fits them.
     pub layouts: &'a [ShadowLayout],
     /// The shadow-casting triangles.
-    pub casters: &'a Casters,
-    /// The camera's position and unit view axis (cascades are chosen by view depth).
-    pub eye: DVec3,
-    /// See `eye`.
-    pub forward: DVec3,
+    pub casters: &'a Arc<Casters>,
+    /// The camera: cascades are chosen by view depth, and a pixel's world size bounds
+    /// how far a GPU's interpolated position may stray.
+    pub view: &'a ViewF64,
+    /// The image's height in pixels.
+    pub height: f64,
 }
 
 /// Every shadow slot's maps, rasterised once per snapshot.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct MapModel {
     slots: Vec<SlotModel>,
-    eye: DVec3,
-    forward: DVec3,
+    casters: Arc<Casters>,
+    view: ViewF64,
+    height: f64,
 }
+
+/// How far (in pixels) a GPU's interpolated fragment position may lie from the exact
+/// one: vertices snapped to 1/256 of a pixel move the interpolation plane by up to half
+/// that; twice it.
+const POSITION_SLACK_PIXELS: f64 = 1.0 / 256.0;
 
 impl MapModel {
     /// The maps of every shadowed light of `s`.
-    pub fn new(s: &ShadowScene) -> Self {
+    pub fn new(s: &MapInputs) -> Self {
         let lights = s.lights.iter().zip(s.shadows);
         let slots = lights
             .filter_map(|(l, settings)| Some((*l, (*settings)?)))
@@ -122,35 +143,36 @@ impl MapModel {
             .collect();
         Self {
             slots,
-            eye: s.eye,
-            forward: s.forward,
+            casters: s.casters.clone(),
+            view: *s.view,
+            height: s.height,
         }
     }
 
     /// `V` of shadow slot `k` at `p` with surface normal `normal` (either side), as the
     /// shader computes it from slot `k`'s maps; lit past the slots the model has.
-    pub fn visibility(
-        &self,
-        casters: &Casters,
-        k: usize,
-        p: DVec3,
-        normal: DVec3,
-    ) -> ModelVisibility {
+    pub fn visibility(&self, k: usize, p: DVec3, normal: DVec3) -> ModelVisibility {
         let Some(slot) = self.slots.get(k) else {
             return CERTAIN_LIT;
         };
+        let (eye, forward) = (self.view.position, self.view.forward);
+        // How far the GPU's position may stray: its vertex snapping, and f32 rounding.
+        let slack = POSITION_SLACK_PIXELS * self.view.pixel_size(p, self.height)
+            + 2e-6 * (p - eye).length()
+            + 1e-7;
         let layout = &slot.layout;
         let mut uncertain = false;
         let (index, to_light) = match slot.light {
             LightF64::Directional { direction, .. } => {
-                let depth = (p - self.eye).dot(self.forward);
-                let Some(index) = layout.select(p, self.eye, self.forward) else {
-                    return CERTAIN_LIT;
+                let depth = (p - eye).dot(forward);
+                let near_split = |split: f64| (depth - split).abs() <= slack + 1e-6 * split.abs();
+                uncertain |= layout.splits.iter().any(|&split| near_split(split));
+                let Some(index) = layout.select(p, eye, forward) else {
+                    return ModelVisibility {
+                        v: DVec3::ONE,
+                        uncertain,
+                    };
                 };
-                uncertain |= layout
-                    .splits
-                    .iter()
-                    .any(|&split| (depth - split).abs() <= 1e-6 * split.abs().max(1.0));
                 (index, -direction)
             }
             LightF64::Point { position, .. } | LightF64::Spot { position, .. } => {
@@ -158,11 +180,11 @@ impl MapModel {
                 if d.length_squared() <= 1e-12 {
                     return CERTAIN_LIT;
                 }
-                let index = layout.select(p, self.eye, self.forward).unwrap_or(0);
+                let index = layout.select(p, eye, forward).unwrap_or(0);
                 if layout.kind == ShadowLayoutKind::Cube {
                     let mut a = d.abs().to_array();
                     a.sort_by(f64::total_cmp);
-                    uncertain |= a[2] - a[1] <= 1e-6 * a[2];
+                    uncertain |= a[2] - a[1] <= 2.0 * slack + 1e-6 * a[2];
                 }
                 (index, -d.normalize())
             }
@@ -185,62 +207,47 @@ impl MapModel {
                 p + n * ((1.4143 * (r + 0.5) * sine + 0.5) * texel)
             }
         };
-        let Some((st, z)) = project(view, q, slot.settings.resolution as f64) else {
+        let res = slot.settings.resolution as f64;
+        let Some((st, z)) = project(view, q, res) else {
             return ModelVisibility {
                 v: DVec3::ONE,
                 uncertain,
             };
         };
-        let eps = map.rounding(z);
+        // The depth and texel position the GPU may compute instead.
+        let along = if view.perspective {
+            (q - view.origin).normalize_or_zero()
+        } else {
+            view.axis
+        };
+        let moved = project(view, q + along * slack, res).map_or(z, |(_, z)| z);
+        let eps = map.rounding(z) + (moved - z).abs();
+        let reach = 1e-3 + slack / texel.max(1e-300);
+        let casters = &*self.casters;
         let lit = |x: i64, y: i64| -> (f64, f64) {
             match map.texel(casters, x, y) {
                 None => (0.0, 1.0),
                 Some(t) => compare(t.opaque, z, eps),
             }
         };
-        let (mut lo, mut hi) = (0.0, 0.0);
-        if r == 0.0 {
+        let (lo, hi, moves) = if r == 0.0 {
             // One comparison at the texel holding st (either, on a border).
             let (mut a, mut b) = (1.0f64, 0.0f64);
-            for (x, y) in nearest(st) {
+            for (x, y) in nearest(st, reach) {
                 let (l, h) = lit(x, y);
                 a = a.min(l);
                 b = b.max(h);
             }
-            (lo, hi) = (a, b);
+            (a, b, 0.0)
         } else {
-            let taps = 2 * r as i64;
-            for dy in 0..taps {
-                for dx in 0..taps {
-                    let at = st + DVec2::new(dx as f64, dy as f64) - DVec2::splat(r - 0.5);
-                    // The bilinear comparison: the 2 × 2 texels around `at`.
-                    let base = at - DVec2::splat(0.5);
-                    let (i, f) = (base.floor(), base - base.floor());
-                    for (ox, oy, w) in [
-                        (0, 0, (1.0 - f.x) * (1.0 - f.y)),
-                        (1, 0, f.x * (1.0 - f.y)),
-                        (0, 1, (1.0 - f.x) * f.y),
-                        (1, 1, f.x * f.y),
-                    ] {
-                        if w == 0.0 {
-                            continue;
-                        }
-                        let (a, b) = lit(i.x as i64 + ox, i.y as i64 + oy);
-                        lo += w * a;
-                        hi += w * b;
-                    }
-                }
-            }
-            let count = (taps * taps) as f64;
-            lo /= count;
-            hi /= count;
-        }
-        uncertain |= hi - lo > VISIBILITY_AMBIGUITY;
+            pcf(st, r, reach, lit)
+        };
+        uncertain |= hi - lo > VISIBILITY_AMBIGUITY || moves > POSITION_AMBIGUITY;
         // Behind the nearest translucent caster at the centre texel: its transmittance.
         let mut through = DVec3::ONE;
         if hi > 0.0 {
             let mut first = true;
-            for (x, y) in nearest(st) {
+            for (x, y) in nearest(st, reach) {
                 let Some(t) = map.texel(casters, x, y) else {
                     uncertain = true;
                     continue;
@@ -270,6 +277,40 @@ impl MapModel {
     }
 }
 
+/// `Pcf(k)`'s filtered comparison at `st`, `r = (k − 1)/2`: `2r × 2r` bilinear taps
+/// (each over the 2 × 2 texels around it) half a texel apart, as the shader takes
+/// them, with `lit(x, y)` each texel's comparison as a range. Returns the range of the
+/// average and how much moving `st` by `reach` texels may change it.
+fn pcf(st: DVec2, r: f64, reach: f64, lit: impl Fn(i64, i64) -> (f64, f64)) -> (f64, f64, f64) {
+    let (mut lo, mut hi, mut slope) = (0.0, 0.0, 0.0);
+    let taps = 2 * r as i64;
+    for dy in 0..taps {
+        for dx in 0..taps {
+            let at = st + DVec2::new(dx as f64, dy as f64) - DVec2::splat(r - 0.5);
+            let base = at - DVec2::splat(0.5);
+            let (i, f) = (base.floor(), base - base.floor());
+            let texel = |ox: i64, oy: i64| lit(i.x as i64 + ox, i.y as i64 + oy);
+            let [c00, c10, c01, c11] = [texel(0, 0), texel(1, 0), texel(0, 1), texel(1, 1)];
+            for (c, w) in [
+                (c00, (1.0 - f.x) * (1.0 - f.y)),
+                (c10, f.x * (1.0 - f.y)),
+                (c01, (1.0 - f.x) * f.y),
+                (c11, f.x * f.y),
+            ] {
+                lo += w * c.0;
+                hi += w * c.1;
+            }
+            // The bilinear value's gradient in st, from the texels' middle readings.
+            let m = |c: (f64, f64)| 0.5 * (c.0 + c.1);
+            let gx = (1.0 - f.y) * (m(c10) - m(c00)) + f.y * (m(c11) - m(c01));
+            let gy = (1.0 - f.x) * (m(c01) - m(c00)) + f.x * (m(c11) - m(c10));
+            slope += gx.abs() + gy.abs();
+        }
+    }
+    let count = (taps * taps) as f64;
+    (lo / count, hi / count, slope / count * reach)
+}
+
 /// The texel coordinates (clamped as the shader clamps them) and reversed-Z depth of
 /// `q` in `view`; `None` behind the map or outside its depth range (lit).
 fn project(view: &ShadowMapView, q: DVec3, res: f64) -> Option<(DVec2, f64)> {
@@ -286,16 +327,17 @@ fn project(view: &ShadowMapView, q: DVec3, res: f64) -> Option<(DVec2, f64)> {
     Some((st, ndc.z))
 }
 
-/// The texels a nearest lookup at `st` may read: the one holding it, and its neighbour
-/// across a border `st` lies within rounding of.
-fn nearest(st: DVec2) -> Vec<(i64, i64)> {
+/// The texels a nearest lookup at `st` may read: the one holding it, and its
+/// neighbours across a border `st` lies within `reach` (texels) of.
+fn nearest(st: DVec2, reach: f64) -> Vec<(i64, i64)> {
     let near = |v: f64| -> Vec<i64> {
         let i = v.floor();
         let f = v - i;
         let mut out = vec![i as i64];
-        if f < 1e-3 {
+        if f < reach {
             out.push(i as i64 - 1);
-        } else if f > 1.0 - 1e-3 {
+        }
+        if f > 1.0 - reach {
             out.push(i as i64 + 1);
         }
         out

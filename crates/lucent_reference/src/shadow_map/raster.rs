@@ -40,11 +40,65 @@ struct MapTriangle {
     /// The caster triangle's vertex indices.
     corners: [u32; 3],
     role: Role,
+    /// Whether it writes the (opaque or translucent) depth map: not the front faces of
+    /// a closed caster, which only a translucent one's transmittance takes.
+    in_depth: bool,
     /// Per edge (`k`: the edge opposite corner `k`), whether it bounds what the caster
     /// covers in this map: no neighbour drawn into the map continues it on its other
     /// side (clipped pieces count every edge). A centre near an inner edge is covered
-    /// by one of the two triangles either way, as watertight rasterisation covers it.
+    /// by one of the two triangles either way, as watertight rasterisation covers it —
+    /// but which one, rounding decides.
     boundary: [bool; 3],
+}
+
+/// How a triangle covers a texel centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Coverage {
+    /// Inside, clear of every edge by more than [`COVERAGE_AMBIGUITY`].
+    Sure,
+    /// Within [`COVERAGE_AMBIGUITY`] of an inner edge only: it or its neighbour across
+    /// that edge covers the centre.
+    Shared,
+    /// Within [`COVERAGE_AMBIGUITY`] of a boundary edge: it may or may not.
+    Open,
+}
+
+/// The stored depth a texel may hold, gathered over the triangles covering it.
+#[derive(Clone, Copy, Debug)]
+struct DepthBounds {
+    stored: Stored,
+    /// The least biased depth of the [`Coverage::Shared`] covers: one of them covers
+    /// the centre — unless an [`Coverage::Open`] one is near (a silhouette's corner).
+    shared_lo: Option<f64>,
+    open: bool,
+}
+
+impl DepthBounds {
+    const EMPTY: DepthBounds = DepthBounds {
+        stored: Stored { lo: 0.0, hi: 0.0 },
+        shared_lo: None,
+        open: false,
+    };
+
+    /// A cover at depth `z` whose slope bias reads `m_lo..=m_hi`.
+    fn take(&mut self, z: f64, (m_lo, m_hi): (f64, f64), coverage: Coverage) {
+        self.stored.hi = self.stored.hi.max(z - m_lo);
+        match coverage {
+            Coverage::Sure => self.stored.lo = self.stored.lo.max(z - m_hi),
+            Coverage::Shared => {
+                self.shared_lo = Some(self.shared_lo.map_or(z - m_hi, |lo| lo.min(z - m_hi)));
+            }
+            Coverage::Open => self.open = true,
+        }
+    }
+
+    fn finish(self) -> Stored {
+        let shared = if self.open { None } else { self.shared_lo };
+        Stored {
+            lo: self.stored.lo.max(shared.unwrap_or(0.0)),
+            hi: self.stored.hi,
+        }
+    }
 }
 
 /// One map's triangles, binned by texel.
@@ -53,6 +107,8 @@ pub(crate) struct MapRaster {
     res: usize,
     bins_x: usize,
     bins: Vec<Vec<u32>>,
+    /// Each bin's texels, computed at their first read.
+    cache: Vec<std::sync::OnceLock<Box<[Texel]>>>,
     triangles: Vec<MapTriangle>,
     /// Perspective (depth rounding is relative) or orthographic (absolute).
     perspective: bool,
@@ -65,6 +121,9 @@ impl MapRaster {
             res,
             bins_x,
             bins: vec![Vec::new(); bins_x * bins_x],
+            cache: (0..bins_x * bins_x)
+                .map(|_| std::sync::OnceLock::new())
+                .collect(),
             triangles: Vec::new(),
             perspective: view.perspective,
         };
@@ -74,7 +133,9 @@ impl MapRaster {
                 Transmit::Mask(..) => Role::Mask,
                 Transmit::Over(_) | Transmit::Multiply => Role::Translucent,
             };
-            let back_only = role == Role::Opaque && caster.draw.closed;
+            // A closed caster draws only its faces turned from the light into the depth
+            // maps (a translucent one takes every face into its transmittance).
+            let back_only = role != Role::Mask && caster.draw.closed;
             let mut triangles = Vec::new();
             for tri in caster.draw.indices.chunks_exact(3) {
                 let corners = [tri[0], tri[1], tri[2]];
@@ -106,7 +167,8 @@ impl MapRaster {
     }
 
     /// The pieces of caster triangle `corners` the map rasterises (clipped to its depth
-    /// range, front faces dropped for `back_only`), appended to `out`.
+    /// range; for `back_only`, front faces dropped from the depth maps), appended to
+    /// `out`.
     #[allow(clippy::too_many_arguments)]
     fn project(
         &self,
@@ -153,7 +215,8 @@ impl MapRaster {
             // Texel space has y down: counter-clockwise in the map's NDC (front, as
             // the pipeline's `FrontFace::Ccw`) is a negative area here.
             let area = (xy[1] - xy[0]).perp_dot(xy[2] - xy[0]);
-            if area == 0.0 || !area.is_finite() || (back_only && area < 0.0) {
+            let in_depth = !(back_only && area < 0.0);
+            if area == 0.0 || !area.is_finite() || (!in_depth && role != Role::Translucent) {
                 continue;
             }
             let z = [a.1, b.1, c.1];
@@ -172,6 +235,7 @@ impl MapRaster {
                 caster,
                 corners,
                 role,
+                in_depth,
                 boundary: [!whole; 3],
             };
             out.push(t);
@@ -201,19 +265,29 @@ impl MapRaster {
         if x < 0 || y < 0 || x as usize >= self.res || y as usize >= self.res {
             return None;
         }
+        let (x, y) = (x as usize, y as usize);
+        let bin = (y / BIN) * self.bins_x + x / BIN;
+        let texels = self.cache[bin].get_or_init(|| {
+            let (x0, y0) = ((bin % self.bins_x) * BIN, (bin / self.bins_x) * BIN);
+            (0..BIN * BIN)
+                .map(|i| self.texel_at(casters, bin, x0 + i % BIN, y0 + i / BIN))
+                .collect()
+        });
+        Some(texels[(y % BIN) * BIN + x % BIN])
+    }
+
+    /// [`Self::texel`], computed: the covers of the triangles in `bin`.
+    fn texel_at(&self, casters: &Casters, bin: usize, x: usize, y: usize) -> Texel {
         let centre = DVec2::new(x as f64 + 0.5, y as f64 + 0.5);
-        let bin = &self.bins[(y as usize / BIN) * self.bins_x + x as usize / BIN];
-        let empty = Stored { lo: 0.0, hi: 0.0 };
-        let (mut opaque, mut front) = (empty, empty);
-        // Translucent covers: (depth, transmittance, sure).
-        let mut translucent: Vec<(f64, DVec3, bool)> = Vec::new();
-        for &id in bin {
+        let (mut opaque, mut front) = (DepthBounds::EMPTY, DepthBounds::EMPTY);
+        // Translucent covers: (caster, depth, slope, transmittance, coverage).
+        let mut translucent: Vec<(u32, f64, f64, DVec3, Coverage)> = Vec::new();
+        for &id in &self.bins[bin] {
             let t = &self.triangles[id as usize];
-            let Some((lambda, margin)) = t.cover(centre) else {
+            let Some((lambda, mut coverage)) = t.cover(centre) else {
                 continue;
             };
             let z = lambda[0] * t.z[0] + lambda[1] * t.z[1] + lambda[2] * t.z[2];
-            let mut sure = margin > COVERAGE_AMBIGUITY;
             let caster = &casters.casters[t.caster as usize];
             // The caster triangle's weights at the centre, perspective-correct.
             let weights = || {
@@ -229,76 +303,111 @@ impl MapRaster {
                         let alpha =
                             crate::shadow::alpha_at(caster, corners, weights(), material_alpha);
                         if (alpha - cutoff).abs() < crate::raster::MASK_AMBIGUITY {
-                            sure = false;
+                            coverage = Coverage::Open;
                         } else if alpha < cutoff {
                             continue;
                         }
                     }
-                    let (m_lo, m_hi) = t.slope;
-                    if sure {
-                        opaque.lo = opaque.lo.max(z - m_hi);
-                    }
-                    opaque.hi = opaque.hi.max(z - m_lo);
+                    opaque.take(z, t.slope, coverage);
                 }
                 Role::Translucent => {
-                    let (m_lo, m_hi) = t.slope;
-                    if sure {
-                        front.lo = front.lo.max(z - m_hi);
+                    if t.in_depth {
+                        front.take(z, t.slope, coverage);
                     }
-                    front.hi = front.hi.max(z - m_lo);
                     let through = crate::shadow::transmittance(caster, corners, weights());
-                    translucent.push((z, through, sure));
+                    translucent.push((t.caster, z, t.slope.1, through, coverage));
                 }
             }
         }
-        // The transmittance pass: unbiased depths tested against the opaque map.
-        let eps = self.rounding(opaque.hi);
-        let mut transmittance = DVec3::ONE;
-        let mut transmittance_sure = true;
-        for (z, through, sure) in translucent {
-            if z > opaque.hi + eps {
-                transmittance *= through;
-                transmittance_sure &= sure;
-            } else if z >= opaque.lo - eps && through != DVec3::ONE {
-                transmittance_sure = false;
-            }
-        }
-        Some(Texel {
+        let opaque = opaque.finish();
+        let (transmittance, transmittance_sure) = transmittance(&translucent, opaque, self);
+        Texel {
             opaque,
-            front,
+            front: front.finish(),
             transmittance,
             transmittance_sure,
-        })
+        }
     }
 }
 
+/// The transmittance pass at one texel: the product of the translucent covers
+/// (`(caster, depth, slope, transmittance, coverage)`) in front of the opaque depth,
+/// unbiased depths tested against the biased `opaque`; and whether rounding cannot
+/// change it. Shared covers of one caster at one depth (the two sides of an inner
+/// edge) count once, when they agree.
+fn transmittance(
+    covers: &[(u32, f64, f64, DVec3, Coverage)],
+    opaque: Stored,
+    raster: &MapRaster,
+) -> (DVec3, bool) {
+    let eps = raster.rounding(opaque.hi);
+    let mut product = DVec3::ONE;
+    let mut sure = true;
+    let mut counted: Vec<usize> = Vec::new();
+    for &(caster, z, slope, through, coverage) in covers {
+        let in_front = if z > opaque.hi + eps {
+            true
+        } else if z < opaque.lo - eps {
+            false
+        } else {
+            sure &= through == DVec3::ONE;
+            continue;
+        };
+        if !in_front {
+            continue;
+        }
+        match coverage {
+            Coverage::Sure => product *= through,
+            Coverage::Open => sure &= through == DVec3::ONE,
+            Coverage::Shared => {
+                let near = |&(c, w, s, _, k): &(u32, f64, f64, DVec3, Coverage)| {
+                    c == caster
+                        && k == Coverage::Shared
+                        && (w - z).abs() <= 2.0 * COVERAGE_AMBIGUITY * (s + slope) + eps
+                };
+                let group: Vec<usize> = (0..covers.len()).filter(|&j| near(&covers[j])).collect();
+                if counted.iter().any(|j| group.contains(j)) {
+                    continue;
+                }
+                let agree = group
+                    .iter()
+                    .all(|&j| (covers[j].3 - through).abs().max_element() <= 1e-9);
+                sure &= agree && group.len() > 1;
+                product *= through;
+                counted.extend(group);
+            }
+        }
+    }
+    (product, sure)
+}
+
 impl MapTriangle {
-    /// The screen-space weights of `p` and its distance (texels) from the nearest
-    /// boundary edge, inside positive: `None` when `p` is outside by more than
-    /// [`COVERAGE_AMBIGUITY`] from a boundary edge, or outside an inner edge (the
-    /// neighbour covers it; a centre exactly on an inner edge belongs to one side, as
-    /// the top-left rule gives it).
-    fn cover(&self, p: DVec2) -> Option<([f64; 3], f64)> {
+    /// The screen-space weights of `p` and how the triangle covers it; `None` when `p`
+    /// lies outside an edge by more than [`COVERAGE_AMBIGUITY`] (texels).
+    fn cover(&self, p: DVec2) -> Option<([f64; 3], Coverage)> {
         let mut lambda = [0.0; 3];
-        let mut margin = f64::INFINITY;
+        let mut coverage = Coverage::Sure;
         let sign = self.area.signum();
         for (k, weight) in lambda.iter_mut().enumerate() {
             let (a, b) = (self.xy[(k + 1) % 3], self.xy[(k + 2) % 3]);
             let e = (b - a).perp_dot(p - a);
             *weight = e / self.area;
             // Inside has the area's sign.
-            let inside = e * sign;
-            if self.boundary[k] {
-                margin = margin.min(inside / (b - a).length().max(1e-300));
-            } else {
-                let d = (b - a) * sign;
-                let owns = d.y < 0.0 || (d.y == 0.0 && d.x > 0.0);
-                if inside < 0.0 || (inside == 0.0 && !owns) {
-                    return None;
-                }
+            let inside = e * sign / (b - a).length().max(1e-300);
+            if inside < -COVERAGE_AMBIGUITY {
+                return None;
+            }
+            if inside <= COVERAGE_AMBIGUITY {
+                coverage = if self.boundary[k] {
+                    Coverage::Open
+                } else if coverage == Coverage::Sure {
+                    Coverage::Shared
+                } else {
+                    coverage
+                };
             }
         }
-        (margin > -COVERAGE_AMBIGUITY).then_some((lambda, margin))
+        Some((lambda, coverage))
     }
 }
 

@@ -1,6 +1,7 @@
 //! Shadow maps (SPEC §9): for every view of every light with shadows (the layers
 //! `view/shadows.rs` fitted), the casters whose world box meets the view's frustum are
-//! drawn, depth only and both faces, into the view's layer before the opaque pass.
+//! drawn, depth only, into the view's layer before the opaque pass: both faces, or only
+//! those turned from the light for a closed, undeformed caster other than `Mask`.
 //!
 //! Only what changed is drawn again: a layer is re-rendered when its view moved (a
 //! cascade refitted to the camera, a light that moved), when the array was made anew,
