@@ -67,3 +67,4 @@ mod stress;
 mod textures;
 mod transparency;
 mod transparency_modes;
+mod ui;

@@ -43,6 +43,7 @@ pub mod sampling;
 pub mod shadow;
 pub mod shadow_map;
 pub mod surface;
+mod ui;
 mod view;
 
 use bevy_ecs::world::World;
@@ -199,6 +200,8 @@ pub fn render_msaa4(
             std::array::from_fn(|c| samples.iter().map(|s| s.linear[i][c]).sum::<f64>() / 4.0);
         out.ambiguous[i] = samples.iter().any(|s| s.ambiguous[i]);
     }
+    // The screen-space layer draws on the resolved image (SPEC §10).
+    ui::composite(world, &mut out, snapshot.output)?;
     Ok(out)
 }
 
@@ -227,7 +230,9 @@ fn draw(
     exact: bool,
 ) -> Result<ReferenceImage, ExtractError> {
     let snapshot = snapshot(world, width, height, lod, exact)?;
-    Ok(raster::rasterise(&snapshot, width, height))
+    let mut image = raster::rasterise(&snapshot, width, height);
+    ui::composite(world, &mut image, snapshot.output)?;
+    Ok(image)
 }
 
 /// SPEC §9's shadow-map model: like [`render_with`], but each shadowed light's `V` is
@@ -254,7 +259,9 @@ pub fn render_shadow_model(
         });
         snapshot.shadow_model = Some(std::sync::Arc::new(model));
     }
-    Ok(raster::rasterise(&snapshot, width, height))
+    let mut image = raster::rasterise(&snapshot, width, height);
+    ui::composite(world, &mut image, snapshot.output)?;
+    Ok(image)
 }
 
 /// The exact answer for transparency: like [`render_with`], but every blended fragment

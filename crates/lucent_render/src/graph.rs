@@ -58,6 +58,7 @@ pub fn build_schedule() -> Schedule {
             RenderSet::Queue,
             RenderSet::Opaque,
             RenderSet::Transparent,
+            RenderSet::Overlay,
             RenderSet::Submit,
         )
             .chain(),

@@ -43,7 +43,7 @@ pub use error::RenderError;
 pub use gpu::formats::{COLOR_FORMAT, DEPTH_FORMAT, color_format};
 pub use gpu::fullscreen::fullscreen_pipeline;
 pub use gpu::readback::{padded_row, read_mapped, read_texture_into};
-pub use gpu::shaders::{LIT_WGSL, OIT_WGSL};
+pub use gpu::shaders::{LIT_WGSL, OIT_WGSL, UI_WGSL};
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};
 pub use graph::{RenderFrame, RenderSet};
 pub use options::RenderOptions;

@@ -150,6 +150,11 @@ pub struct FrameStats {
     pub shadow_casters_drawn: usize,
     /// Casters left out of this frame's shadow maps: outside the map's view.
     pub shadow_casters_culled: usize,
+    /// Glyph bitmaps uploaded into the screen-space layer's atlas this frame (SPEC §10:
+    /// each glyph once, while the atlas holds it).
+    pub ui_glyphs_uploaded: usize,
+    /// Quads the screen-space layer drew (rectangles and glyphs).
+    pub ui_quads: usize,
     /// Entities (and the Ambient resource) left out of this frame because a component
     /// breaks its rule — a non-finite transform, a bad material, an unknown mesh or
     /// texture, an invalid light — each with the reason; the rest of the frame is drawn.

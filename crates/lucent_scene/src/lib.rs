@@ -52,6 +52,7 @@ mod tangents;
 mod texture;
 mod topology;
 mod transform;
+mod ui;
 mod visibility;
 
 pub use aabb::{Aabb, Ray};
@@ -85,6 +86,7 @@ pub use texture::{
     linear_to_srgb, srgb_to_linear,
 };
 pub use transform::Transform;
+pub use ui::{Anchor, FontHandle, ScreenPosition, Text, TextAlign, UiRect};
 pub use visibility::{
     InheritedVisibility, Visibility, is_visible, propagate_visibility, resolve_visibility,
 };

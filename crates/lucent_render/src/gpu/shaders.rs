@@ -24,3 +24,6 @@ pub const LIT_WGSL: &str = concat!(
 
 /// The WGSL source of the weighted blended composite (`shaders/oit.wgsl`).
 pub const OIT_WGSL: &str = include_str!("../../shaders/oit.wgsl");
+
+/// The WGSL source of the screen-space layer (`shaders/ui.wgsl`).
+pub const UI_WGSL: &str = include_str!("../../shaders/ui.wgsl");

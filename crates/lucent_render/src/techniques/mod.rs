@@ -8,6 +8,7 @@
 //! | [`shadows`] | `TechniqueSet::Prepare` | `TechniqueSet::Prepare` (before the opaque pass) |
 //! | [`depth_peeling`] | `TechniqueSet::Prepare` | `RenderSet::Transparent` |
 //! | [`weighted_blended`] | `TechniqueSet::Prepare` | `RenderSet::Transparent` |
+//! | [`ui`] | `RenderSet::Overlay` | `RenderSet::Overlay` (over the resolved frame) |
 //!
 //! Adding a technique is a module with a [`Technique`] constant and one
 //! line in [`TECHNIQUES`]: the schedule (`graph.rs`), the renderer's setup
@@ -21,6 +22,7 @@ use bevy_ecs::world::World;
 
 pub mod depth_peeling;
 pub mod shadows;
+pub mod ui;
 pub mod weighted_blended;
 
 /// How a technique joins the frame.
@@ -38,8 +40,9 @@ pub(crate) struct Technique {
 }
 
 /// Every technique, in the order their systems are added.
-pub(crate) const TECHNIQUES: [Technique; 3] = [
+pub(crate) const TECHNIQUES: [Technique; 4] = [
     shadows::TECHNIQUE,
     depth_peeling::TECHNIQUE,
     weighted_blended::TECHNIQUE,
+    ui::TECHNIQUE,
 ];

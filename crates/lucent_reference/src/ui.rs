@@ -1,0 +1,108 @@
+//! SPEC §10 in the reference: the screen-space layer over the finished 3D image. Each
+//! quad of `lucent_text::screen_quads` — the same layout and the same glyph coverage
+//! bitmaps the GPU's atlas holds — covers the pixels whose centres lie inside it and
+//! blends its colour (a glyph's alpha times its coverage) into the 8-bit target with
+//! `Blend`, one quad after another.
+
+use crate::ReferenceImage;
+use crate::composite::blend;
+use crate::encoding::TargetEncoding;
+use crate::error::ExtractError;
+use bevy_ecs::world::World;
+use lucent_scene::{AlphaMode, OutputEncoding, ScreenPosition, Text, UiRect};
+use lucent_text::{Fonts, ScreenElement, ScreenItem, TextEngine, screen_quads};
+
+/// Draws `world`'s screen-space layer over `image` (encoded as `output`).
+pub(crate) fn composite(
+    world: &World,
+    image: &mut ReferenceImage,
+    output: OutputEncoding,
+) -> Result<(), ExtractError> {
+    let Some(mut q) = world.try_query::<(
+        bevy_ecs::entity::Entity,
+        &ScreenPosition,
+        Option<&Text>,
+        Option<&UiRect>,
+    )>() else {
+        return Ok(());
+    };
+    let mut items: Vec<ScreenItem> = Vec::new();
+    for (entity, position, text, rect) in q.iter(world) {
+        if !lucent_scene::is_visible(world, entity) {
+            continue;
+        }
+        let element = match (text, rect) {
+            (Some(text), _) => ScreenElement::Text(text),
+            (None, Some(rect)) => ScreenElement::Rect(rect),
+            (None, None) => continue,
+        };
+        items.push(ScreenItem {
+            entity: entity.index_u32(),
+            position: *position,
+            element,
+        });
+        // A rectangle beside a text on one entity: drawn first, under it.
+        if let (Some(_), Some(rect)) = (text, rect) {
+            let last = items.len() - 1;
+            items.insert(
+                last,
+                ScreenItem {
+                    entity: entity.index_u32(),
+                    position: *position,
+                    element: ScreenElement::Rect(rect),
+                },
+            );
+        }
+    }
+    if items.is_empty() {
+        return Ok(());
+    }
+    let default_fonts = Fonts::default();
+    let fonts = world.get_resource::<Fonts>().unwrap_or(&default_fonts);
+    let invalid =
+        |entity: String, reason: String| ExtractError::InvalidComponent { entity, reason };
+    let mut engine =
+        TextEngine::new(fonts).map_err(|e| invalid("the Fonts resource".into(), e.to_string()))?;
+    let (w, h) = (image.width as i32, image.height as i32);
+    let window = glam::Vec2::new(w as f32, h as f32);
+    let quads = screen_quads(&mut engine, &mut items, window)
+        .map_err(|e| invalid(format!("{}", e.entity), e.reason))?;
+    for quad in quads {
+        let bitmap = quad.glyph.and_then(|key| engine.bitmap(key));
+        let (x0, y0) = (quad.origin.x, quad.origin.y);
+        // Pixel centres inside [origin, origin + size): columns x with x + ½ < x0 + w.
+        let x1 = x0 + (quad.size.x as f64 - 0.5).ceil().max(0.0) as i32;
+        let y1 = y0 + (quad.size.y as f64 - 0.5).ceil().max(0.0) as i32;
+        for y in y0.max(0)..y1.min(h) {
+            for x in x0.max(0)..x1.min(w) {
+                let coverage = match &bitmap {
+                    Some(b) => {
+                        b.coverage[((y - y0) as u32 * b.width + (x - x0) as u32) as usize] as f64
+                            / 255.0
+                    }
+                    None => 1.0,
+                };
+                let color = quad.color.as_dvec4().to_array().map(|c| c.clamp(0.0, 1.0));
+                let alpha = color[3] * coverage;
+                let i = (y * w + x) as usize;
+                // What the target holds (the resolved bytes, under multisampling).
+                let held = image.rgba.get_pixel(x as u32, y as u32).0;
+                let dst: [f64; 4] = std::array::from_fn(|c| {
+                    let v = held[c] as f64 / 255.0;
+                    match output {
+                        OutputEncoding::Srgb if c != 3 => lucent_scene::srgb_to_linear(v),
+                        _ => v,
+                    }
+                });
+                let out: [f64; 4] = std::array::from_fn(|c| {
+                    let src = if c == 3 { alpha } else { color[c] };
+                    output.stored(blend(AlphaMode::Blend, alpha, src, dst[c], c == 3), c == 3)
+                });
+                image.linear[i] = out;
+                let pixel = image.rgba.get_pixel_mut(x as u32, y as u32);
+                pixel.0 = std::array::from_fn(|c| output.encode(out[c], c == 3));
+            }
+        }
+    }
+    Ok(())
+}

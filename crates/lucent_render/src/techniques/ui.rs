@@ -1,0 +1,485 @@
+//! The screen-space layer (SPEC §10): every `Text` and `UiRect` with a
+//! `ScreenPosition`, laid out by `lucent_text` into quads, drawn over the finished
+//! frame (after the transparent phase, into the resolved colour target) in one pass
+//! with `Blend`.
+//!
+//! Glyph bitmaps live in one `R8Unorm` atlas: a glyph is rasterised and uploaded the
+//! first time it is drawn and kept (`FrameStats::ui_glyphs_uploaded`); only when the
+//! atlas fills up is it cleared and refilled with the glyphs of this frame. The
+//! quads' vertices are uploaded when anything about the layer changed (an element,
+//! the target's size, the fonts) — a layer that did not change costs no work and no
+//! upload.
+
+use super::Technique;
+use crate::error::RenderError;
+use crate::gpu::RenderDevice;
+use crate::gpu::shaders::UI_WGSL;
+use crate::phase::record::{PassContext, PassTargets};
+use crate::schedule::{RenderSet, timed};
+use crate::view::target::Target;
+use bevy_ecs::prelude::*;
+use lucent_scene::{InheritedVisibility, ScreenPosition, Text, UiRect};
+use lucent_text::{Fonts, GlyphKey, ScreenElement, ScreenItem, ScreenQuad, TextEngine};
+use rustc_hash::FxHashMap as HashMap;
+use std::hash::{Hash, Hasher};
+
+/// The screen-space layer in the frame.
+pub(crate) const TECHNIQUE: Technique = Technique {
+    install: |world| world.insert_resource(UiLayer::default()),
+    add_systems,
+    after_readback: |_, _| Ok(()),
+    forget: |world| {
+        if let Some(mut layer) = world.get_resource_mut::<UiLayer>() {
+            layer.signature = None;
+        }
+    },
+};
+
+fn add_systems(schedule: &mut Schedule) {
+    schedule.add_systems(
+        (timed!(prepare_ui), timed!(ui_pass).run_if(has_quads))
+            .chain()
+            .in_set(RenderSet::Overlay),
+    );
+}
+
+/// Side of the glyph atlas in texels.
+const ATLAS: u32 = 2048;
+
+/// One vertex of a quad: clip position, colour, and the quad's pixel and atlas corners.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct UiVertex {
+    clip: [f32; 2],
+    color: [f32; 4],
+    quad: [i32; 4],
+}
+
+/// The glyph atlas: a texture packed in shelves.
+struct Atlas {
+    texture: wgpu::Texture,
+    group: wgpu::BindGroup,
+    /// Where each glyph's bitmap is.
+    slots: HashMap<GlyphKey, [u32; 2]>,
+    /// The shelf being filled: its top, height and the next free column.
+    shelf: (u32, u32, u32),
+}
+
+impl Atlas {
+    /// A place for a `w × h` bitmap, or `None` when the atlas is full.
+    fn allocate(&mut self, w: u32, h: u32) -> Option<[u32; 2]> {
+        let (mut top, mut height, mut x) = self.shelf;
+        if w > ATLAS || h > ATLAS {
+            return None;
+        }
+        if x + w > ATLAS {
+            top += height;
+            height = 0;
+            x = 0;
+        }
+        if top + h > ATLAS {
+            return None;
+        }
+        self.shelf = (top, height.max(h), x + w);
+        Some([x, top])
+    }
+}
+
+/// The layer's state between frames.
+#[derive(Resource, Default)]
+pub(crate) struct UiLayer {
+    engine: Option<TextEngine>,
+    atlas: Option<Atlas>,
+    pipeline: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
+    layout: Option<wgpu::BindGroupLayout>,
+    vertices: Option<wgpu::Buffer>,
+    count: u32,
+    /// What the vertices were made from (`None`: make them again).
+    signature: Option<u64>,
+}
+
+fn has_quads(layer: Res<UiLayer>) -> bool {
+    layer.count > 0
+}
+
+/// The elements' hash with the target's size: equal means nothing to redo.
+fn signature(items: &[ScreenItem<'_>], size: (u32, u32)) -> u64 {
+    let mut h = std::hash::DefaultHasher::new();
+    size.hash(&mut h);
+    for item in items {
+        item.entity.hash(&mut h);
+        let p = item.position;
+        (p.anchor, p.offset.to_array().map(f32::to_bits), p.z).hash(&mut h);
+        match item.element {
+            ScreenElement::Rect(r) => {
+                (
+                    0u8,
+                    r.size.to_array().map(f32::to_bits),
+                    r.color.to_array().map(f32::to_bits),
+                )
+                    .hash(&mut h);
+            }
+            ScreenElement::Text(t) => {
+                (
+                    1u8,
+                    &t.text,
+                    t.font.0,
+                    t.size.to_bits(),
+                    t.line_height.to_bits(),
+                )
+                    .hash(&mut h);
+                (
+                    t.color.to_array().map(f32::to_bits),
+                    t.align,
+                    t.wrap_width.map(f32::to_bits),
+                )
+                    .hash(&mut h);
+            }
+        }
+    }
+    h.finish()
+}
+
+type UiQuery<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static ScreenPosition,
+        Option<&'static Text>,
+        Option<&'static UiRect>,
+        Option<&'static InheritedVisibility>,
+    ),
+>;
+
+/// Lays the layer out again when it changed: the glyphs new to the atlas uploaded,
+/// the quads' vertices written.
+pub(crate) fn prepare_ui(
+    elements: UiQuery,
+    fonts: Option<Res<Fonts>>,
+    target: Res<Target>,
+    device: Res<RenderDevice>,
+    mut layer: ResMut<UiLayer>,
+    mut stats: ResMut<crate::stats::FrameStats>,
+) -> Result<(), RenderError> {
+    let mut items = Vec::new();
+    for (entity, position, text, rect, visible) in &elements {
+        if visible.is_some_and(|v| !v.0) {
+            continue;
+        }
+        let entity = entity.index_u32();
+        let position = *position;
+        // A rectangle and a text on one entity: the rectangle first, under it.
+        if let Some(rect) = rect {
+            let element = ScreenElement::Rect(rect);
+            items.push(ScreenItem {
+                entity,
+                position,
+                element,
+            });
+        }
+        if let Some(text) = text {
+            let element = ScreenElement::Text(text);
+            items.push(ScreenItem {
+                entity,
+                position,
+                element,
+            });
+        }
+    }
+    let layer = &mut *layer;
+    if items.is_empty() {
+        layer.count = 0;
+        layer.signature = None;
+        return Ok(());
+    }
+    let target = target
+        .0
+        .as_ref()
+        .ok_or_else(|| crate::error::missing("target"))?;
+    let size = (target.width, target.height);
+    let fonts_changed = fonts.as_ref().is_some_and(|f| f.is_changed());
+    if fonts_changed || layer.engine.is_none() {
+        let default_fonts = Fonts::default();
+        let fonts = fonts.as_deref().unwrap_or(&default_fonts);
+        let engine = TextEngine::new(fonts).map_err(|e| RenderError::InvalidComponent {
+            entity: "the Fonts resource".to_owned(),
+            reason: e.to_string(),
+        })?;
+        layer.engine = Some(engine);
+        layer.atlas = None;
+        layer.signature = None;
+    }
+    let signature = signature(&items, size);
+    if layer.signature == Some(signature) {
+        return Ok(());
+    }
+    let gpu = &device.0;
+    let engine = layer
+        .engine
+        .as_mut()
+        .ok_or_else(|| crate::error::missing("text engine"))?;
+    let window = glam::Vec2::new(size.0 as f32, size.1 as f32);
+    let quads = lucent_text::screen_quads(engine, &mut items, window).map_err(|e| {
+        RenderError::InvalidComponent {
+            entity: format!("{}", e.entity),
+            reason: e.reason,
+        }
+    })?;
+    let layout = layer
+        .layout
+        .get_or_insert_with(|| atlas_layout(&gpu.device))
+        .clone();
+    let atlas = layer
+        .atlas
+        .get_or_insert_with(|| new_atlas(&gpu.device, &layout));
+    let mut uploaded = place_glyphs(engine, atlas, &quads, &gpu.queue);
+    if uploaded.is_none() {
+        // Full: start it again with this frame's glyphs only.
+        *atlas = new_atlas(&gpu.device, &layout);
+        uploaded = place_glyphs(engine, atlas, &quads, &gpu.queue);
+    }
+    let (glyphs, glyph_bytes) = uploaded.ok_or_else(|| RenderError::InvalidComponent {
+        entity: "the screen-space layer".to_owned(),
+        reason: format!("its glyphs do not fit a {ATLAS}×{ATLAS} atlas"),
+    })?;
+    let vertices = vertices(&quads, atlas, window);
+    let bytes: &[u8] = bytemuck::cast_slice(&vertices);
+    let fits = layer
+        .vertices
+        .as_ref()
+        .is_some_and(|b| b.size() >= bytes.len() as u64);
+    if !fits {
+        layer.vertices = Some(gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ui vertices"),
+            size: (bytes.len() as u64).next_power_of_two().max(256),
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        }));
+    }
+    if let Some(buffer) = &layer.vertices {
+        gpu.queue.write_buffer(buffer, 0, bytes);
+    }
+    layer.count = vertices.len() as u32;
+    layer.signature = Some(signature);
+    stats.ui_glyphs_uploaded = glyphs;
+    stats.bytes_uploaded += bytes.len() as u64 + glyph_bytes;
+    Ok(())
+}
+
+/// Uploads the glyphs of `quads` the atlas lacks: how many and their bytes, or `None`
+/// when the atlas is full.
+fn place_glyphs(
+    engine: &mut TextEngine,
+    atlas: &mut Atlas,
+    quads: &[ScreenQuad],
+    queue: &wgpu::Queue,
+) -> Option<(usize, u64)> {
+    let (mut count, mut bytes) = (0, 0);
+    for key in quads.iter().filter_map(|q| q.glyph) {
+        if atlas.slots.contains_key(&key) {
+            continue;
+        }
+        let bitmap = engine.bitmap(key)?;
+        let [x, y] = atlas.allocate(bitmap.width, bitmap.height)?;
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &atlas.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x, y, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            &bitmap.coverage,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(bitmap.width),
+                rows_per_image: Some(bitmap.height),
+            },
+            wgpu::Extent3d {
+                width: bitmap.width,
+                height: bitmap.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        atlas.slots.insert(key, [x, y]);
+        count += 1;
+        bytes += bitmap.coverage.len() as u64;
+    }
+    Some((count, bytes))
+}
+
+/// Six vertices (two triangles) per quad, in clip space of a `window`-sized target.
+fn vertices(quads: &[ScreenQuad], atlas: &Atlas, window: glam::Vec2) -> Vec<UiVertex> {
+    let mut out = Vec::with_capacity(6 * quads.len());
+    for q in quads {
+        let slot = q.glyph.and_then(|k| atlas.slots.get(&k)).copied();
+        let [ax, ay] = slot.map_or([-1, -1], |[x, y]| [x as i32, y as i32]);
+        let quad = [q.origin.x, q.origin.y, ax, ay];
+        let lo = q.origin.as_vec2();
+        let hi = lo + q.size;
+        let clip = |x: f32, y: f32| [2.0 * x / window.x - 1.0, 1.0 - 2.0 * y / window.y];
+        let color = q.color.to_array();
+        for (x, y) in [
+            (lo.x, lo.y),
+            (lo.x, hi.y),
+            (hi.x, lo.y),
+            (hi.x, lo.y),
+            (lo.x, hi.y),
+            (hi.x, hi.y),
+        ] {
+            out.push(UiVertex {
+                clip: clip(x, y),
+                color,
+                quad,
+            });
+        }
+    }
+    out
+}
+
+fn atlas_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("ui atlas"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        }],
+    })
+}
+
+fn new_atlas(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Atlas {
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("glyph atlas"),
+        size: wgpu::Extent3d {
+            width: ATLAS,
+            height: ATLAS,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::R8Unorm,
+        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ui atlas"),
+        layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: wgpu::BindingResource::TextureView(&view),
+        }],
+    });
+    Atlas {
+        texture,
+        group,
+        slots: HashMap::default(),
+        shelf: (0, 0, 0),
+    }
+}
+
+fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    format: wgpu::TextureFormat,
+) -> wgpu::RenderPipeline {
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("ui.wgsl"),
+        source: wgpu::ShaderSource::Wgsl(UI_WGSL.into()),
+    });
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("ui"),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    });
+    let blend = wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::SrcAlpha,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("ui"),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_ui"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<UiVertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4, 2 => Sint32x4],
+            })],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_ui"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: Some(wgpu::BlendState {
+                    color: blend,
+                    alpha: blend,
+                }),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// Draws the layer's quads over the resolved colour target.
+pub(crate) fn ui_pass(
+    mut layer: ResMut<UiLayer>,
+    device: Res<RenderDevice>,
+    mut context: PassContext,
+) -> Result<(), RenderError> {
+    let layer = &mut *layer;
+    let (mut recorder, encoder) = context.recorder()?;
+    let target = recorder.target;
+    let format = target.format;
+    if layer.pipeline.as_ref().is_none_or(|(f, _)| *f != format) {
+        let layout = layer
+            .layout
+            .get_or_insert_with(|| atlas_layout(&device.0.device));
+        layer.pipeline = Some((format, pipeline(&device.0.device, layout, format)));
+    }
+    let missing = crate::error::missing;
+    let (_, pipeline) = layer
+        .pipeline
+        .as_ref()
+        .ok_or_else(|| missing("ui pipeline"))?;
+    let atlas = layer.atlas.as_ref().ok_or_else(|| missing("glyph atlas"))?;
+    let vertices = layer
+        .vertices
+        .as_ref()
+        .ok_or_else(|| missing("ui vertices"))?;
+    let color = [Some(crate::gpu::texture::color_attachment(
+        &target.color_view,
+        None,
+        wgpu::LoadOp::Load,
+    ))];
+    let targets = PassTargets {
+        color: &color,
+        ..Default::default()
+    };
+    let mut pass = recorder.begin_pass(encoder, "ui", "ui", targets);
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, &atlas.group, &[]);
+    pass.set_vertex_buffer(0, vertices.slice(..));
+    pass.draw(0..layer.count, 0..1);
+    drop(pass);
+    recorder.stats.passes_run.push("ui");
+    recorder.stats.ui_quads = layer.count as usize / 6;
+    Ok(())
+}

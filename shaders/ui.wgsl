@@ -1,0 +1,35 @@
+// The screen-space layer (SPEC §10): rectangles and glyphs as quads over the finished
+// frame, blended with SPEC's Blend (SrcAlpha, OneMinusSrcAlpha). Positions arrive in
+// clip space (the CPU places quads on whole pixels); a glyph quad reads its coverage
+// from the atlas texel under the pixel, exactly (no filtering): texel = pixel − the
+// quad's top-left pixel + the glyph's place in the atlas.
+
+@group(0) @binding(0) var atlas: texture_2d<f32>;
+
+struct UiVarying {
+    @builtin(position) position: vec4<f32>,
+    // RGBA, straight alpha.
+    @location(0) color: vec4<f32>,
+    // xy: the quad's top-left pixel; zw: its glyph's top-left texel in the atlas
+    // (z < 0: a rectangle).
+    @location(1) @interpolate(flat) quad: vec4<i32>,
+};
+
+@vertex
+fn vs_ui(@location(0) clip: vec2<f32>, @location(1) color: vec4<f32>, @location(2) quad: vec4<i32>) -> UiVarying {
+    var out: UiVarying;
+    out.position = vec4<f32>(clip, 0.0, 1.0);
+    out.color = color;
+    out.quad = quad;
+    return out;
+}
+
+@fragment
+fn fs_ui(in: UiVarying) -> @location(0) vec4<f32> {
+    var alpha = in.color.a;
+    if in.quad.z >= 0 {
+        let texel = vec2<i32>(floor(in.position.xy)) - in.quad.xy + in.quad.zw;
+        alpha = alpha * textureLoad(atlas, texel, 0).r;
+    }
+    return vec4<f32>(in.color.rgb, alpha);
+}

@@ -1,0 +1,210 @@
+//! The screen-space layer (SPEC §10): a glyph's pixels are its bitmap's coverage, text
+//! and rectangles over a 3D frame match the reference, anchors hold across a resize, a
+//! static layer uploads nothing and a changed character at most its glyph (GPU, both
+//! backends).
+
+use crate::support::accuracy::check_against_reference;
+use crate::support::{backends, gpu, strict, world};
+use bevy_ecs::world::World;
+use glam::{IVec2, Vec2, Vec4};
+use lucent_render::Renderer;
+use lucent_scene::{Anchor, ScreenPosition, Text, TextAlign, UiRect};
+use lucent_text::{Fonts, TextEngine};
+
+/// A camera over nothing, cleared to black (linear output).
+fn empty_stage() -> World {
+    world(
+        "Scene(
+          camera: (position: (0.0, 0.0, 5.0), target: (0.0, 0.0, 0.0)),
+          entities: [],
+        )",
+    )
+}
+
+#[test]
+fn a_glyphs_pixels_are_its_bitmaps_coverage() {
+    // White text at full alpha over black: Blend leaves coverage/255 in every channel,
+    // which the 8-bit target stores as the coverage byte itself.
+    let text = Text::new("Ag&").with_size(40.0);
+    let position = ScreenPosition::new(Anchor::TopLeft, Vec2::new(7.0, 5.0));
+    let mut engine = TextEngine::new(&Fonts::default()).unwrap();
+    let layout = engine.layout(&text).unwrap();
+    let origin = position.place(
+        Vec2::new(layout.width, layout.height),
+        Vec2::new(96.0, 64.0),
+    );
+    assert_eq!(origin, IVec2::new(7, 5));
+    for backend in backends() {
+        let mut w = empty_stage();
+        w.spawn((text.clone(), position));
+        let image = strict(gpu(backend)).render(&mut w, 96, 64).unwrap();
+        // Each pixel's non-zero coverages, glyph by glyph (boxes may overlap by a
+        // bearing: such pixels blend twice and are left out).
+        let mut coverage: std::collections::HashMap<(i32, i32), Vec<u8>> = Default::default();
+        for glyph in &layout.glyphs {
+            let bitmap = engine.bitmap(glyph.key).unwrap();
+            for y in 0..bitmap.height as i32 {
+                for x in 0..bitmap.width as i32 {
+                    let c = bitmap.coverage[(y as u32 * bitmap.width + x as u32) as usize];
+                    if c > 0 {
+                        let at = origin + IVec2::new(glyph.x + x, glyph.y + y);
+                        coverage.entry((at.x, at.y)).or_default().push(c);
+                    }
+                }
+            }
+        }
+        let mut checked = 0;
+        for (x, y, pixel) in image.enumerate_pixels() {
+            let got = pixel.0;
+            match coverage.get(&(x as i32, y as i32)).map(Vec::as_slice) {
+                None => assert_eq!(
+                    got[..3],
+                    [0, 0, 0],
+                    "{}: ({x}, {y}) lies off every glyph",
+                    backend.name()
+                ),
+                Some([want]) => {
+                    assert!(
+                        got[0] == *want && got[1] == *want && got[2] == *want,
+                        "{}: pixel ({x}, {y}) is {got:?}, the bitmap says {want}",
+                        backend.name()
+                    );
+                    checked += 1;
+                }
+                Some(_) => {}
+            }
+        }
+        assert!(checked > 300, "{checked} glyph pixels checked");
+    }
+}
+
+/// The showcase with a score line, a translucent panel under a centred title, a
+/// health bar and wrapped right-aligned text over it.
+fn hud() -> World {
+    let mut w = world(lucent_scene::showcase::SHOWCASE_RON);
+    w.spawn((
+        UiRect {
+            size: Vec2::new(150.0, 36.0),
+            color: Vec4::new(0.05, 0.05, 0.2, 0.6),
+        },
+        ScreenPosition {
+            z: -1,
+            ..ScreenPosition::new(Anchor::Top, Vec2::new(0.0, 6.0))
+        },
+    ));
+    w.spawn((
+        Text {
+            align: TextAlign::Center,
+            ..Text::new("LUCENT\nlevel 1")
+                .with_size(14.0)
+                .with_color(Vec4::new(1.0, 0.9, 0.3, 1.0))
+        },
+        ScreenPosition::new(Anchor::Top, Vec2::new(0.0, 8.0)),
+    ));
+    w.spawn((
+        Text::new("Score 1280").with_size(16.0),
+        ScreenPosition::new(Anchor::TopLeft, Vec2::new(6.0, 6.0)),
+    ));
+    w.spawn((
+        UiRect {
+            size: Vec2::new(60.5, 7.0),
+            color: Vec4::new(0.9, 0.1, 0.1, 0.85),
+        },
+        ScreenPosition::new(Anchor::BottomLeft, Vec2::new(8.0, -8.0)),
+    ));
+    w.spawn((
+        Text {
+            align: TextAlign::Right,
+            wrap_width: Some(90.0),
+            ..Text::new("lives 3 of 5, keep going")
+                .with_size(12.0)
+                .with_color(Vec4::new(0.6, 1.0, 0.7, 0.8))
+        },
+        ScreenPosition::new(Anchor::BottomRight, Vec2::new(-6.0, -6.0)),
+    ));
+    w
+}
+
+#[test]
+fn text_and_rectangles_over_a_3d_frame_match_the_reference() {
+    let reports = check_against_reference("ui-hud", hud, 256, 192);
+    for report in reports {
+        assert_eq!(report.off_edge_outliers, 0, "{}", report.case);
+    }
+}
+
+#[test]
+fn a_bottom_right_text_keeps_its_distance_from_the_corner_when_the_window_grows() {
+    let lit_box = |image: &image::RgbaImage| {
+        let (mut max_x, mut max_y) = (0, 0);
+        for (x, y, p) in image.enumerate_pixels() {
+            if p.0[0] > 0 {
+                (max_x, max_y) = (max_x.max(x), max_y.max(y));
+            }
+        }
+        (image.width() - max_x, image.height() - max_y)
+    };
+    for backend in backends() {
+        let mut gaps = Vec::new();
+        let mut renderer = strict(gpu(backend));
+        let mut w = empty_stage();
+        w.spawn((
+            UiRect {
+                size: Vec2::new(20.0, 10.0),
+                color: Vec4::ONE,
+            },
+            ScreenPosition::new(Anchor::BottomRight, Vec2::new(-9.0, -4.0)),
+        ));
+        for (width, height) in [(96, 64), (160, 120)] {
+            let image = renderer.render(&mut w, width, height).unwrap();
+            gaps.push(lit_box(&image));
+        }
+        // The rectangle's last column is 9 + 1 from the right, its last row 4 + 1 up.
+        assert_eq!(gaps, vec![(10, 5), (10, 5)], "{}", backend.name());
+    }
+}
+
+#[test]
+fn a_static_layer_uploads_nothing_and_a_changed_character_at_most_its_glyph() {
+    for backend in backends() {
+        let mut renderer = strict(gpu(backend));
+        let mut w = empty_stage();
+        let score = w
+            .spawn((
+                Text::new("Score 19"),
+                ScreenPosition::new(Anchor::TopLeft, Vec2::new(4.0, 4.0)),
+            ))
+            .id();
+        renderer.render(&mut w, 128, 48).unwrap();
+        let first = Renderer::stats(&w).clone();
+        // S, c, o, r, e, 1, 9 (the space draws nothing).
+        assert_eq!(first.ui_glyphs_uploaded, 7, "{}", backend.name());
+        assert_eq!(first.ui_quads, 7);
+        assert!(first.passes_run.contains(&"ui"));
+        renderer.render(&mut w, 128, 48).unwrap();
+        let still = Renderer::stats(&w).clone();
+        assert_eq!(still.ui_glyphs_uploaded, 0);
+        assert_eq!(
+            still.bytes_uploaded,
+            0,
+            "{}: a static frame uploads nothing",
+            backend.name()
+        );
+        // One character changes: its glyph (new) and the string's vertices.
+        w.get_mut::<Text>(score).unwrap().text = "Score 18".to_owned();
+        renderer.render(&mut w, 128, 48).unwrap();
+        let changed = Renderer::stats(&w).clone();
+        assert_eq!(changed.ui_glyphs_uploaded, 1, "{}", backend.name());
+        let vertices = 7 * 6 * 40;
+        assert!(
+            changed.bytes_uploaded <= vertices + 64 * 64,
+            "{}: {} bytes",
+            backend.name(),
+            changed.bytes_uploaded
+        );
+        // Back to a digit the atlas holds: nothing new.
+        w.get_mut::<Text>(score).unwrap().text = "Score 91".to_owned();
+        renderer.render(&mut w, 128, 48).unwrap();
+        assert_eq!(Renderer::stats(&w).ui_glyphs_uploaded, 0);
+    }
+}
