@@ -24,6 +24,7 @@ pub use lucent_gltf as gltf;
 pub use lucent_reference as reference;
 pub use lucent_render as render;
 pub use lucent_scene as scene;
+pub use lucent_text as text;
 
 pub mod prelude;
 

@@ -6,10 +6,10 @@
 
 use bevy_ecs::prelude::*;
 use lucent::app::{App, FixedUpdate, Input, Key, Time, Update};
-use lucent::scene::glam::{Vec3, Vec4};
+use lucent::scene::glam::{Vec2, Vec3, Vec4};
 use lucent::scene::{
-    Ambient, Camera, ClearColor, DirectionalLight, Material, MeshHandle, Meshes, Shading,
-    Transform, primitives,
+    Ambient, Anchor, Camera, ClearColor, DirectionalLight, Material, MeshHandle, Meshes,
+    ScreenPosition, Shading, Text, Transform, primitives,
 };
 
 /// Ship speed along −z, units per second.
@@ -151,8 +151,39 @@ pub fn build(app: &mut App) {
         ..Camera::default()
     });
     world.insert_resource(game);
+    // The score, and what happened, in the top-left corner.
+    world.spawn((
+        Text::new(scoreboard(&Game::new())).with_size(18.0),
+        ScreenPosition::new(Anchor::TopLeft, Vec2::new(10.0, 8.0)),
+        Scoreboard,
+    ));
     app.add_systems(FixedUpdate, fly);
-    app.add_systems(Update, (restart, show).chain());
+    app.add_systems(Update, (restart, show, show_score).chain());
+}
+
+/// The text entity that shows the score.
+#[derive(Component)]
+pub struct Scoreboard;
+
+/// What the scoreboard says for `game`.
+pub fn scoreboard(game: &Game) -> String {
+    let state = match game.state {
+        State::Playing => "",
+        State::Won => " - all gates passed!",
+        State::Lost => " - crashed, R to restart",
+    };
+    format!("gates {} / {GATES}{state}", game.score)
+}
+
+/// The scoreboard follows the game (its text is set only when it changes, so a frame
+/// that scores nothing uploads nothing).
+fn show_score(game: Res<Game>, mut boards: Query<&mut Text, With<Scoreboard>>) {
+    let says = scoreboard(&game);
+    for mut text in &mut boards {
+        if text.text != says {
+            text.text = says.clone();
+        }
+    }
 }
 
 /// Gate k: two transparent panes leaving a gap around `gap`.

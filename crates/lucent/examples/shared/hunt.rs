@@ -145,10 +145,45 @@ pub fn build(app: &mut App, model: &Path) -> Result<(), String> {
         .id();
     model.spawn(world, Some(corner));
     world.insert_resource(Hunt::default());
+    // The score in the top-right corner, on a dark panel drawn under it (lower `z`).
+    world.spawn((
+        UiRect {
+            size: Vec2::new(232.0, 28.0),
+            color: Vec4::new(0.0, 0.0, 0.0, 0.5),
+        },
+        ScreenPosition {
+            z: -1,
+            ..ScreenPosition::new(Anchor::TopRight, Vec2::new(-4.0, 4.0))
+        },
+    ));
+    world.spawn((
+        Text::new(scoreboard(&Hunt::default())).with_size(16.0),
+        ScreenPosition::new(Anchor::TopRight, Vec2::new(-12.0, 8.0)),
+        Scoreboard,
+    ));
     app.add_systems(PreUpdate, autopilot);
     app.add_systems(FixedUpdate, walk);
-    app.add_systems(Update, (open_clicked_crate, blink));
+    app.add_systems(Update, (open_clicked_crate, blink, show_score).chain());
     Ok(())
+}
+
+/// The text entity that shows the score.
+#[derive(Component)]
+pub struct Scoreboard;
+
+/// What the scoreboard says for `hunt`.
+pub fn scoreboard(hunt: &Hunt) -> String {
+    format!("crates {} / {CRATES}  missed {}", hunt.opened, hunt.missed)
+}
+
+/// The scoreboard follows the hunt (set only when it changes).
+fn show_score(hunt: Res<Hunt>, mut boards: Query<&mut Text, With<Scoreboard>>) {
+    let says = scoreboard(&hunt);
+    for mut text in &mut boards {
+        if text.text != says {
+            text.text = says.clone();
+        }
+    }
 }
 
 /// Lets the scripted player drive the input.
