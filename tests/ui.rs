@@ -78,10 +78,16 @@ fn a_glyphs_pixels_are_its_bitmaps_coverage() {
     }
 }
 
-/// The showcase with a score line, a translucent panel under a centred title, a
-/// health bar and wrapped right-aligned text over it.
+/// The showcase with the HUD of [`spawn_hud`] over it.
 fn hud() -> World {
     let mut w = world(lucent_scene::showcase::SHOWCASE_RON);
+    spawn_hud(&mut w);
+    w
+}
+
+/// A score line, a translucent panel under a centred title, a health bar and wrapped
+/// right-aligned text.
+fn spawn_hud(w: &mut World) {
     w.spawn((
         UiRect {
             size: Vec2::new(150.0, 36.0),
@@ -122,7 +128,6 @@ fn hud() -> World {
         },
         ScreenPosition::new(Anchor::BottomRight, Vec2::new(-6.0, -6.0)),
     ));
-    w
 }
 
 #[test]
@@ -134,7 +139,7 @@ fn text_and_rectangles_over_a_3d_frame_match_the_reference() {
 }
 
 #[test]
-fn a_bottom_right_text_keeps_its_distance_from_the_corner_when_the_window_grows() {
+fn a_bottom_right_rectangle_keeps_its_distance_from_the_corner_when_the_window_grows() {
     let lit_box = |image: &image::RgbaImage| {
         let (mut max_x, mut max_y) = (0, 0);
         for (x, y, p) in image.enumerate_pixels() {
@@ -206,5 +211,116 @@ fn a_static_layer_uploads_nothing_and_a_changed_character_at_most_its_glyph() {
         w.get_mut::<Text>(score).unwrap().text = "Score 91".to_owned();
         renderer.render(&mut w, 128, 48).unwrap();
         assert_eq!(Renderer::stats(&w).ui_glyphs_uploaded, 0);
+    }
+}
+
+#[test]
+fn the_layer_alone_matches_the_reference_to_a_level_or_two_in_every_output_and_with_msaa() {
+    // Over a plain clear colour the reference's compositing is the whole image: every
+    // pixel within 2/255 and all but 1 % within 1/255 (measured on Mesa: 17–22 of the
+    // 24 000 pixels 2/255 off), in a linear and an sRGB target, single-sampled and
+    // multisampled (the layer draws after the resolve).
+    for (output, msaa) in [
+        (lucent_scene::OutputEncoding::Linear, 1),
+        (lucent_scene::OutputEncoding::Srgb, 1),
+        (lucent_scene::OutputEncoding::Linear, 4),
+    ] {
+        let make = || {
+            let mut w = World::new();
+            w.insert_resource(lucent_scene::ClearColor(Vec4::new(0.2, 0.3, 0.4, 1.0)));
+            w.spawn(lucent_scene::Camera {
+                output,
+                msaa,
+                ..lucent_scene::Camera::default()
+            });
+            spawn_hud(&mut w);
+            w
+        };
+        let rule = lucent_reference::LodRule::Log2;
+        let expected = if msaa == 4 {
+            lucent_reference::render_msaa4(&make(), 200, 120, rule).unwrap()
+        } else {
+            lucent_reference::render(&make(), 200, 120).unwrap()
+        };
+        for backend in backends() {
+            let actual = strict(gpu(backend)).render(&mut make(), 200, 120).unwrap();
+            let diff = lucent_cli::diff::pixel_differences(&expected.rgba, &actual);
+            let worst = diff.iter().copied().max().unwrap();
+            let off_by_two = diff.iter().filter(|d| **d > 1).count();
+            eprintln!(
+                "{output:?} msaa {msaa} on {}: worst {worst}/255, {off_by_two} pixels over 1/255",
+                backend.name()
+            );
+            assert!(
+                worst <= 2 && off_by_two * 100 <= diff.len(),
+                "{output:?} msaa {msaa} on {}: worst {worst}/255, {off_by_two} pixels over 1/255",
+                backend.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn hidden_elements_are_not_drawn_and_a_broken_one_is_left_out_unless_strict() {
+    for backend in backends() {
+        let mut w = empty_stage();
+        w.spawn((
+            UiRect {
+                size: Vec2::new(30.0, 20.0),
+                color: Vec4::ONE,
+            },
+            ScreenPosition::new(Anchor::TopLeft, Vec2::new(2.0, 2.0)),
+            lucent_scene::Visibility::Hidden,
+        ));
+        let parent = w.spawn(lucent_scene::Visibility::Hidden).id();
+        w.spawn((
+            Text::new("hidden"),
+            ScreenPosition::new(Anchor::Center, Vec2::ZERO),
+            lucent_scene::ChildOf(parent),
+        ));
+        let image = strict(gpu(backend)).render(&mut w, 96, 64).unwrap();
+        assert!(
+            image.pixels().all(|p| p.0[..3] == [0, 0, 0]),
+            "{}: something hidden was drawn",
+            backend.name()
+        );
+        let reference = lucent_reference::render(&w, 96, 64).unwrap();
+        assert!(reference.rgba.pixels().all(|p| p.0[..3] == [0, 0, 0]));
+        // A text with a NaN colour beside a good one.
+        let bad = w
+            .spawn((
+                Text::new("bad").with_color(Vec4::new(f32::NAN, 0.0, 0.0, 1.0)),
+                ScreenPosition::new(Anchor::TopLeft, Vec2::ZERO),
+                bevy_ecs::name::Name::new("bad label"),
+            ))
+            .id();
+        w.spawn((
+            UiRect {
+                size: Vec2::new(10.0, 10.0),
+                color: Vec4::ONE,
+            },
+            ScreenPosition::new(Anchor::BottomRight, Vec2::ZERO),
+        ));
+        let err = strict(gpu(backend)).render(&mut w, 96, 64).unwrap_err();
+        assert!(err.to_string().contains("bad label"), "{err}");
+        let mut forgiving = Renderer::new(gpu(backend));
+        let image = forgiving.render(&mut w, 96, 64).unwrap();
+        let skipped = &Renderer::stats(&w).skipped;
+        assert!(
+            skipped
+                .iter()
+                .any(|s| s.entity.contains("bad label") && s.reason.contains("colour")),
+            "{skipped:?}"
+        );
+        assert_eq!(
+            image.get_pixel(95, 63).0[..3],
+            [255, 255, 255],
+            "the good rectangle is drawn"
+        );
+        assert!(
+            lucent_reference::render(&w, 96, 64).is_err(),
+            "the reference refuses it"
+        );
+        w.despawn(bad);
     }
 }

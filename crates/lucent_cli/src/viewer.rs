@@ -191,10 +191,43 @@ pub fn viewer_framed(path: &Path, framing: lucent::gltf::Framing) -> Result<App,
         loads: 1,
         last_poll: 0.0,
     });
-    app.world_mut()
-        .insert_resource(WindowStatus(status(transparency, None, None)));
+    // The file and the mode on screen too (SPEC §10), in the bottom-left corner.
+    app.world_mut().spawn((
+        lucent::scene::Text::new("").with_size(14.0),
+        lucent::scene::ScreenPosition::new(
+            lucent::scene::Anchor::BottomLeft,
+            lucent::scene::glam::Vec2::new(8.0, -6.0),
+        ),
+        StatusLabel,
+    ));
+    show_status(app.world_mut(), status(transparency, None, None));
     app.add_systems(Update, (watch, keys).chain());
     Ok(app)
+}
+
+/// The text entity that shows the file and the mode.
+#[derive(Component)]
+pub struct StatusLabel;
+
+/// Shows `status` in the window's title and, with the file's name, in the label.
+fn show_status(world: &mut World, status: String) {
+    let name = world
+        .get_resource::<Viewer>()
+        .and_then(|v| v.path.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_default();
+    let says = format!("{name} — {status}");
+    for mut text in world
+        .query_filtered::<&mut lucent::scene::Text, With<StatusLabel>>()
+        .iter_mut(world)
+    {
+        if text.text != says {
+            text.text = says.clone();
+        }
+    }
+    match world.get_resource_mut::<WindowStatus>() {
+        Some(mut current) => current.0 = status,
+        None => world.insert_resource(WindowStatus(status)),
+    }
 }
 
 fn status(mode: TransparencyMode, shading: Option<Shading>, error: Option<&str>) -> String {
@@ -246,7 +279,7 @@ pub fn watch(world: &mut World) {
         apply(world, shading, transparency);
     }
     let error = world.resource::<Viewer>().error.clone();
-    world.resource_mut::<WindowStatus>().0 = status(transparency, shading, error.as_deref());
+    show_status(world, status(transparency, shading, error.as_deref()));
 }
 
 /// Forces `shading` (when set) on every material and `transparency` on the camera.
@@ -339,5 +372,5 @@ pub fn keys(world: &mut World) {
     }
     apply(world, shading, transparency);
     let error = world.resource::<Viewer>().error.clone();
-    world.resource_mut::<WindowStatus>().0 = status(transparency, shading, error.as_deref());
+    show_status(world, status(transparency, shading, error.as_deref()));
 }

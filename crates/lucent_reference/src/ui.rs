@@ -10,7 +10,7 @@ use crate::encoding::TargetEncoding;
 use crate::error::ExtractError;
 use bevy_ecs::world::World;
 use lucent_scene::{AlphaMode, OutputEncoding, ScreenPosition, Text, UiRect};
-use lucent_text::{Fonts, ScreenElement, ScreenItem, TextEngine, screen_quads};
+use lucent_text::{Fonts, ScreenItem, TextEngine, push_items, screen_quads};
 
 /// Draws `world`'s screen-space layer over `image` (encoded as `output`).
 pub(crate) fn composite(
@@ -28,30 +28,8 @@ pub(crate) fn composite(
     };
     let mut items: Vec<ScreenItem> = Vec::new();
     for (entity, position, text, rect) in q.iter(world) {
-        if !lucent_scene::is_visible(world, entity) {
-            continue;
-        }
-        let element = match (text, rect) {
-            (Some(text), _) => ScreenElement::Text(text),
-            (None, Some(rect)) => ScreenElement::Rect(rect),
-            (None, None) => continue,
-        };
-        items.push(ScreenItem {
-            entity: entity.index_u32(),
-            position: *position,
-            element,
-        });
-        // A rectangle beside a text on one entity: drawn first, under it.
-        if let (Some(_), Some(rect)) = (text, rect) {
-            let last = items.len() - 1;
-            items.insert(
-                last,
-                ScreenItem {
-                    entity: entity.index_u32(),
-                    position: *position,
-                    element: ScreenElement::Rect(rect),
-                },
-            );
+        if lucent_scene::is_visible(world, entity) {
+            push_items(&mut items, entity.index_u32(), *position, text, rect);
         }
     }
     if items.is_empty() {
@@ -70,9 +48,9 @@ pub(crate) fn composite(
     for quad in quads {
         let bitmap = quad.glyph.and_then(|key| engine.bitmap(key));
         let (x0, y0) = (quad.origin.x, quad.origin.y);
-        // Pixel centres inside [origin, origin + size): columns x with x + ½ < x0 + w.
-        let x1 = x0 + (quad.size.x as f64 - 0.5).ceil().max(0.0) as i32;
-        let y1 = y0 + (quad.size.y as f64 - 0.5).ceil().max(0.0) as i32;
+        // Whole pixels: [origin, origin + size).
+        let x1 = x0 + quad.size.x as i32;
+        let y1 = y0 + quad.size.y as i32;
         for y in y0.max(0)..y1.min(h) {
             for x in x0.max(0)..x1.min(w) {
                 let coverage = match &bitmap {

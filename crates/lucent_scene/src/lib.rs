@@ -86,7 +86,9 @@ pub use texture::{
     linear_to_srgb, srgb_to_linear,
 };
 pub use transform::Transform;
-pub use ui::{Anchor, FontHandle, ScreenPosition, Text, TextAlign, UiRect};
+pub use ui::{
+    Anchor, FontHandle, MAX_SCREEN_EXTENT, MAX_TEXT_SIZE, ScreenPosition, Text, TextAlign, UiRect,
+};
 pub use visibility::{
     InheritedVisibility, Visibility, is_visible, propagate_visibility, resolve_visibility,
 };

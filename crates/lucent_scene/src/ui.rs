@@ -57,8 +57,11 @@ impl Anchor {
 /// Where a [`Text`] or [`UiRect`] sits on the window: its own `anchor` point is put at
 /// the window's `anchor` point plus `offset` (pixels, `x` right, `y` down), rounded to
 /// whole pixels; so it stays put against that corner or edge when the window is
-/// resized. Higher `z` draws later (over lower); equal `z` in entity order.
+/// resized. Higher `z` draws later (over lower); equal `z` in entity order. It brings
+/// an `InheritedVisibility`, so `Visibility::Hidden` on the entity or a parent hides
+/// it.
 #[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[require(crate::InheritedVisibility)]
 pub struct ScreenPosition {
     /// The point of the window and of the element that meet.
     pub anchor: Anchor,
@@ -78,6 +81,18 @@ impl ScreenPosition {
         }
     }
 
+    /// Why this position cannot be used, if it cannot: its offset must be finite and
+    /// within [`MAX_SCREEN_EXTENT`] pixels.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.offset.is_finite() && self.offset.abs().max_element() <= MAX_SCREEN_EXTENT) {
+            return Err(format!(
+                "screen offset {} must be finite and within ±{MAX_SCREEN_EXTENT} pixels",
+                self.offset
+            ));
+        }
+        Ok(())
+    }
+
     /// The top-left pixel of a box of `size` pixels placed on a `window` of pixels
     /// (SPEC §10: rounded half up to whole pixels).
     pub fn place(&self, size: Vec2, window: Vec2) -> glam::IVec2 {
@@ -86,6 +101,12 @@ impl ScreenPosition {
         (at + Vec2::splat(0.5)).floor().as_ivec2()
     }
 }
+
+/// The largest offset, rectangle side and wrap width, in pixels.
+pub const MAX_SCREEN_EXTENT: f32 = 65_536.0;
+
+/// The largest text size in pixels (a glyph must fit the GPU's 2048² atlas).
+pub const MAX_TEXT_SIZE: f32 = 512.0;
 
 /// How a text's lines sit in its box.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -7,6 +7,10 @@ use std::sync::Arc;
 /// Fira Mono Medium (Mozilla / Telefonica), built into the crate: handle 0.
 const DEFAULT_FONT: &[u8] = include_bytes!("../fonts/FiraMono-Medium.ttf");
 
+/// The built-in font's bytes, shared by every `Fonts` (one allocation, one identity).
+static DEFAULT_BYTES: std::sync::LazyLock<Arc<Vec<u8>>> =
+    std::sync::LazyLock::new(|| Arc::new(DEFAULT_FONT.to_vec()));
+
 /// The built-in font's licence: the SIL Open Font License 1.1.
 pub const DEFAULT_FONT_LICENSE: &str = include_str!("../fonts/FiraMono-LICENSE");
 
@@ -53,7 +57,7 @@ impl Default for Fonts {
         Self {
             fonts: vec![FontData {
                 name: "Fira Mono Medium (built in)".to_owned(),
-                bytes: Arc::new(DEFAULT_FONT.to_vec()),
+                bytes: DEFAULT_BYTES.clone(),
             }],
         }
     }
@@ -94,6 +98,23 @@ impl Fonts {
         self.load(&path.display().to_string(), bytes)
     }
 
+    /// Equal for two `Fonts` holding the same loaded fonts (clones included), different
+    /// once a font is added: what a renderer compares to know its shaped text and
+    /// glyphs still hold.
+    pub fn signature(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::hash::DefaultHasher::new();
+        for font in &self.fonts {
+            (
+                Arc::as_ptr(&font.bytes) as usize,
+                font.bytes.len(),
+                &font.name,
+            )
+                .hash(&mut h);
+        }
+        h.finish()
+    }
+
     /// How many fonts there are (the built-in one included).
     pub fn len(&self) -> usize {
         self.fonts.len()
@@ -118,8 +139,12 @@ mod tests {
         assert!(err.to_string().contains("junk.ttf"), "{err}");
         let err = fonts.load("empty", vec![0, 1, 0, 0, 9]).unwrap_err();
         assert!(matches!(err, FontError::NotAFont { .. }), "{err}");
+        let before = fonts.signature();
+        assert_eq!(before, Fonts::default().signature());
         let again = fonts.load("fira", DEFAULT_FONT.to_vec()).unwrap();
         assert_eq!(again, FontHandle(1));
+        assert_ne!(fonts.signature(), before);
+        assert_eq!(fonts.clone().signature(), fonts.signature());
         let missing = fonts.load_file(std::path::Path::new("/no/such/font.ttf"));
         assert!(matches!(missing, Err(FontError::Io { .. })));
     }

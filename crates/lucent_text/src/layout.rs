@@ -229,6 +229,12 @@ impl TextEngine {
         })
     }
 
+    /// Forgets every bitmap made (an atlas that was cleared makes them again): the
+    /// cache does not outgrow what is drawn.
+    pub fn forget_bitmaps(&mut self) {
+        self.bitmaps.clear();
+    }
+
     /// The coverage bitmap of glyph `key`, made on first use; `None` for a glyph with
     /// nothing to draw (a space).
     pub fn bitmap(&mut self, key: GlyphKey) -> Option<Arc<GlyphBitmap>> {

@@ -9,8 +9,9 @@
 //! atlas and the reference composites the same bytes, so both draw the same glyphs.
 //!
 //! Only the world's fonts are known (no system fonts): a text renders the same on
-//! every machine. Glyphs sit on whole pixels: each glyph's pen position is rounded to
-//! the nearest one, so a glyph has one bitmap per font and size wherever it stands.
+//! every machine. Glyphs sit on whole pixels: each glyph's pen is rounded to the nearest
+//! one across (and its baseline truncated, as cosmic-text does), so a glyph has one
+//! bitmap per font and size wherever it stands.
 
 #![warn(missing_docs)]
 
@@ -20,7 +21,9 @@ mod screen;
 
 pub use fonts::{DEFAULT_FONT_LICENSE, FontError, Fonts};
 pub use layout::{GlyphBitmap, GlyphKey, PlacedGlyph, TextEngine, TextLayout};
-pub use screen::{ScreenElement, ScreenError, ScreenItem, ScreenQuad, screen_quads};
+pub use screen::{
+    ScreenElement, ScreenError, ScreenItem, ScreenQuad, check_item, push_items, screen_quads,
+};
 
 #[cfg(test)]
 mod tests;

@@ -31,8 +31,8 @@ pub struct ScreenItem<'a> {
 pub struct ScreenQuad {
     /// Its top-left pixel corner (whole pixels, `y` down).
     pub origin: IVec2,
-    /// Its size in pixels: it covers the pixels whose centres lie inside
-    /// `[origin, origin + size)` (a glyph's: exactly its bitmap).
+    /// Its size in whole pixels: it covers `[origin, origin + size)` (a rectangle's:
+    /// the pixels whose centres it covers; a glyph's: exactly its bitmap).
     pub size: Vec2,
     /// RGBA, straight alpha; a glyph's alpha is further multiplied by its coverage.
     pub color: Vec4,
@@ -50,8 +50,52 @@ pub struct ScreenError {
     pub reason: String,
 }
 
+/// Adds an entity's screen-space elements to `items`: its rectangle, then (over it) its
+/// text. Both renderers collect through this.
+pub fn push_items<'a>(
+    items: &mut Vec<ScreenItem<'a>>,
+    entity: u32,
+    position: ScreenPosition,
+    text: Option<&'a Text>,
+    rect: Option<&'a UiRect>,
+) {
+    if let Some(rect) = rect {
+        let element = ScreenElement::Rect(rect);
+        items.push(ScreenItem {
+            entity,
+            position,
+            element,
+        });
+    }
+    if let Some(text) = text {
+        let element = ScreenElement::Text(text);
+        items.push(ScreenItem {
+            entity,
+            position,
+            element,
+        });
+    }
+}
+
+/// Why `item` cannot be drawn with `fonts` fonts loaded, if it cannot.
+pub fn check_item(item: &ScreenItem<'_>, fonts: usize) -> Result<(), String> {
+    item.position.validate()?;
+    match item.element {
+        ScreenElement::Rect(rect) => rect.validate(),
+        ScreenElement::Text(text) => {
+            text.validate()?;
+            if text.font.0 as usize >= fonts {
+                return Err(FontError::Missing(text.font.0, fonts).to_string());
+            }
+            Ok(())
+        }
+    }
+}
+
 /// The quads of `items` on a window of `window` pixels, in drawing order: by `z`, then
-/// entity; a text's glyphs in its layout's order.
+/// entity; a text's glyphs in its layout's order. A rectangle's quad spans the whole
+/// pixels whose centres it covers (`⌈w − ½⌉` columns, `⌈h − ½⌉` rows), so no pixel
+/// centre lies on a quad's edge.
 pub fn screen_quads(
     engine: &mut TextEngine,
     items: &mut [ScreenItem<'_>],
@@ -66,15 +110,18 @@ pub fn screen_quads(
         };
         match item.element {
             ScreenElement::Rect(rect) => {
+                item.position.validate().map_err(fail)?;
                 rect.validate().map_err(fail)?;
+                let covered = (rect.size - Vec2::splat(0.5)).ceil().max(Vec2::ZERO);
                 quads.push(ScreenQuad {
                     origin: item.position.place(rect.size, window),
-                    size: rect.size,
+                    size: covered,
                     color: rect.color,
                     glyph: None,
                 });
             }
             ScreenElement::Text(text) => {
+                item.position.validate().map_err(fail)?;
                 text.validate().map_err(fail)?;
                 let layout = engine
                     .layout(text)

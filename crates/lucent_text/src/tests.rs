@@ -3,8 +3,9 @@
 use super::*;
 use lucent_scene::{Text, TextAlign};
 
-/// `(units per em, the first horizontal advance)` of a TrueType font, read from its
-/// `head`, `hhea` and `hmtx` tables without a font library.
+/// `(units per em, number of horizontal metrics, the first advance)` of a TrueType
+/// font, read from its `head`, `hhea` and `hmtx` tables without a font library. The
+/// first advance is every glyph's in a monospaced font (Fira Mono: checked below).
 fn metrics(font: &[u8]) -> (u16, u16, u16) {
     let u16_at = |at: usize| u16::from_be_bytes([font[at], font[at + 1]]);
     let u32_at =
@@ -30,8 +31,9 @@ fn engine() -> TextEngine {
 #[test]
 fn pens_advance_by_the_fonts_own_advance_and_lines_by_the_line_height() {
     let font = include_bytes!("../fonts/FiraMono-Medium.ttf");
-    let (units_per_em, _, advance) = metrics(font);
-    // Fira Mono: every glyph advances by the same width.
+    let (units_per_em, count, advance) = metrics(font);
+    // Fira Mono: every glyph advances by the same width (one metric or all equal).
+    assert!(count >= 1);
     let step = 20.0 * advance as f32 / units_per_em as f32;
     let text = Text {
         text: "ab\ncde".to_owned(),

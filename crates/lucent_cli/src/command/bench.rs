@@ -34,6 +34,9 @@ pub(crate) enum BenchCommand {
     /// for every resolution, filter and cascade count: frame time, acne and leaks
     /// outside the band, mean error, contact gap; a table, a CSV and a plot.
     Shadows(super::bench_shadows::ShadowsArgs),
+    /// Screen-space text: 1 000 labels changing every frame, then never: the CPU the
+    /// layer costs per frame, its GPU pass and its uploads.
+    Text(super::bench_text::TextArgs),
 }
 
 #[derive(clap::Args)]
@@ -157,6 +160,7 @@ pub(crate) fn run(command: BenchCommand) -> Result<(), Failure> {
         BenchCommand::Transparency(args) => bench_transparency(args),
         BenchCommand::Gameplay(args) => bench_gameplay(args),
         BenchCommand::Shadows(args) => super::bench_shadows::bench_shadows(args),
+        BenchCommand::Text(args) => super::bench_text::bench_text(args),
     }
 }
 

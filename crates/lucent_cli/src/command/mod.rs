@@ -3,6 +3,7 @@
 pub(crate) mod bench;
 pub(crate) mod bench_io;
 pub(crate) mod bench_shadows;
+mod bench_text;
 pub(crate) mod diff;
 pub(crate) mod info;
 pub(crate) mod inspect;

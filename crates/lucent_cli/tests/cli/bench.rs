@@ -1,4 +1,4 @@
-//! `lucent bench scale | accuracy | transparency | gameplay | shadows`: tables, CSV, plots and bad
+//! `lucent bench scale | accuracy | transparency | gameplay | shadows | text`: tables, CSV, plots and bad
 //! flags.
 
 use super::{gpu_backends, lucent, lucent_ok, scratch};
@@ -256,6 +256,36 @@ fn bench_shadows_quick_measures_maps_against_the_exact_answer() {
         assert!(dir.join("s.png").exists());
     }
     let out = lucent(&["bench", "shadows", "--plot", "s.jpg"], &dir);
+    assert_eq!(out.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_text_quick_measures_labels_changing_and_still() {
+    let dir = scratch("bench-text");
+    for backend in gpu_backends() {
+        let args = ["bench", "text", "--quick", "--backend", &backend];
+        let (stdout, _) = lucent_ok(&args, &dir, &backend);
+        let row = |changing: &str| {
+            stdout
+                .lines()
+                .find(|l| l.starts_with(&format!("| 100 | {changing} |")))
+                .unwrap_or_else(|| panic!("no {changing} row in {stdout}"))
+                .split('|')
+                .map(|c| c.trim().to_owned())
+                .collect::<Vec<_>>()
+        };
+        let (changing, still) = (row("every frame"), row("never"));
+        // Cells after the leading empty one: labels, changing, wall, CPU, GPU, bytes,
+        // glyphs, quads.
+        assert_eq!(
+            still[6], "0",
+            "{backend}: a still layer uploads nothing: {stdout}"
+        );
+        assert!(changing[6].parse::<u64>().unwrap() > 0, "{stdout}");
+        assert_eq!(changing[8], still[8], "the same quads");
+    }
+    let out = lucent(&["bench", "text", "--labels", "0"], &dir);
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -62,18 +62,32 @@ fn view_opens_a_window_under_xvfb_and_fails_clearly_without_one() {
         if !readable {
             continue;
         }
-        // What the window showed is the showcase as the library draws it offscreen at
-        // the window's size (nobody touched the orbit camera).
+        // What the window showed is the viewer's world (the showcase and its status
+        // label) as the library draws it offscreen at the window's size (nobody
+        // touched the orbit camera).
         let image = image::open(&shot).expect("a screenshot").to_rgba8();
         let mut world =
             lucent::world_from(&lucent::load_scene(Some(&showcase_path())).expect("scene"));
+        let mut app = viewer(&showcase_path()).expect("the viewer");
+        let label: Vec<_> = app
+            .world_mut()
+            .query_filtered::<
+                (&lucent::scene::Text, &lucent::scene::ScreenPosition),
+                lucent::ecs::query::With<lucent_cli::viewer::StatusLabel>,
+            >()
+            .iter(app.world())
+            .map(|(t, p)| (t.clone(), *p))
+            .collect();
+        assert_eq!(label.len(), 1);
+        world.spawn(label[0].clone());
+        let world = &mut world;
         let choice = match backend.as_str() {
             "vulkan" => lucent::render::BackendChoice::Vulkan,
             _ => lucent::render::BackendChoice::Gl,
         };
         let gpu = lucent::render::GpuContext::new(choice).expect("the backend");
         let expected = lucent::render::Renderer::new(gpu)
-            .render(&mut world, image.width(), image.height())
+            .render(world, image.width(), image.height())
             .expect("renders");
         let diff = lucent_cli::diff::compare(&expected, &image).expect("same size");
         assert!(
@@ -173,6 +187,17 @@ fn the_viewer_reloads_a_changed_file_keeps_the_last_good_scene_and_obeys_its_key
             .resource::<lucent::app::WindowStatus>()
             .0
             .contains("ERROR")
+    );
+    // The label on screen says it too, with the file's name.
+    let label: Vec<String> = app
+        .world_mut()
+        .query_filtered::<&lucent::scene::Text, lucent::ecs::query::With<lucent_cli::viewer::StatusLabel>>()
+        .iter(app.world())
+        .map(|t| t.text.clone())
+        .collect();
+    assert!(
+        label.len() == 1 && label[0].starts_with("scene.ron — ") && label[0].contains("ERROR"),
+        "{label:?}"
     );
     assert_eq!(diffuse(&mut app), vec![0.75]);
     // Fixed: back to normal.

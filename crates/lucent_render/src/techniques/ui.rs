@@ -6,9 +6,9 @@
 //! Glyph bitmaps live in one `R8Unorm` atlas: a glyph is rasterised and uploaded the
 //! first time it is drawn and kept (`FrameStats::ui_glyphs_uploaded`); only when the
 //! atlas fills up is it cleared and refilled with the glyphs of this frame. The
-//! quads' vertices are uploaded when anything about the layer changed (an element,
-//! the target's size, the fonts) — a layer that did not change costs no work and no
-//! upload.
+//! whole layer's vertices are laid out and uploaded again when anything about it
+//! changed (an element, the target's size, the fonts); a layer that did not change
+//! costs one pass over its elements (a hash) and no upload.
 
 use super::Technique;
 use crate::error::RenderError;
@@ -96,6 +96,8 @@ pub(crate) struct UiLayer {
     count: u32,
     /// What the vertices were made from (`None`: make them again).
     signature: Option<u64>,
+    /// The fonts the engine and the atlas were made with (`Fonts::signature`).
+    fonts: Option<u64>,
 }
 
 fn has_quads(layer: Res<UiLayer>) -> bool {
@@ -153,41 +155,63 @@ type UiQuery<'w, 's> = Query<
 >;
 
 /// Lays the layer out again when it changed: the glyphs new to the atlas uploaded,
-/// the quads' vertices written.
+/// the quads' vertices written. An element that breaks its rule is the frame's error
+/// under `RenderOptions::strict`, else left out and reported (`FrameStats::skipped`).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn prepare_ui(
     elements: UiQuery,
+    names: Query<&bevy_ecs::name::Name>,
     fonts: Option<Res<Fonts>>,
+    options: Option<Res<crate::options::RenderOptions>>,
     target: Res<Target>,
     device: Res<RenderDevice>,
     mut layer: ResMut<UiLayer>,
-    mut stats: ResMut<crate::stats::FrameStats>,
+    (mut reported, mut stats): (
+        ResMut<crate::stats::Reported>,
+        ResMut<crate::stats::FrameStats>,
+    ),
 ) -> Result<(), RenderError> {
+    let layer = &mut *layer;
+    let default_fonts;
+    let fonts = match fonts.as_deref() {
+        Some(fonts) => fonts,
+        None => {
+            default_fonts = Fonts::default();
+            &default_fonts
+        }
+    };
+    // The fonts by what they hold: a font added, or the resource inserted or removed,
+    // even in a frame without elements, makes the engine and the atlas anew.
+    let fonts_signature = fonts.signature();
+    if layer.fonts != Some(fonts_signature) {
+        layer.engine = None;
+        layer.atlas = None;
+        layer.signature = None;
+        layer.fonts = Some(fonts_signature);
+    }
+    let strict = options.is_some_and(|o| o.strict);
     let mut items = Vec::new();
     for (entity, position, text, rect, visible) in &elements {
         if visible.is_some_and(|v| !v.0) {
             continue;
         }
-        let entity = entity.index_u32();
-        let position = *position;
-        // A rectangle and a text on one entity: the rectangle first, under it.
-        if let Some(rect) = rect {
-            let element = ScreenElement::Rect(rect);
-            items.push(ScreenItem {
-                entity,
-                position,
-                element,
-            });
-        }
-        if let Some(text) = text {
-            let element = ScreenElement::Text(text);
-            items.push(ScreenItem {
-                entity,
-                position,
-                element,
-            });
+        let start = items.len();
+        lucent_text::push_items(&mut items, entity.index_u32(), *position, text, rect);
+        let problem = items[start..]
+            .iter()
+            .find_map(|item| lucent_text::check_item(item, fonts.len()).err());
+        if let Some(reason) = problem {
+            let who = lucent_scene::entity_label(entity, names.get(entity).ok());
+            if strict {
+                return Err(RenderError::InvalidComponent {
+                    entity: who,
+                    reason,
+                });
+            }
+            reported.skip(&mut stats, who, reason);
+            items.truncate(start);
         }
     }
-    let layer = &mut *layer;
     if items.is_empty() {
         layer.count = 0;
         layer.signature = None;
@@ -198,21 +222,16 @@ pub(crate) fn prepare_ui(
         .as_ref()
         .ok_or_else(|| crate::error::missing("target"))?;
     let size = (target.width, target.height);
-    let fonts_changed = fonts.as_ref().is_some_and(|f| f.is_changed());
-    if fonts_changed || layer.engine.is_none() {
-        let default_fonts = Fonts::default();
-        let fonts = fonts.as_deref().unwrap_or(&default_fonts);
+    let signature = signature(&items, size);
+    if layer.signature == Some(signature) {
+        return Ok(());
+    }
+    if layer.engine.is_none() {
         let engine = TextEngine::new(fonts).map_err(|e| RenderError::InvalidComponent {
             entity: "the Fonts resource".to_owned(),
             reason: e.to_string(),
         })?;
         layer.engine = Some(engine);
-        layer.atlas = None;
-        layer.signature = None;
-    }
-    let signature = signature(&items, size);
-    if layer.signature == Some(signature) {
-        return Ok(());
     }
     let gpu = &device.0;
     let engine = layer
@@ -222,7 +241,7 @@ pub(crate) fn prepare_ui(
     let window = glam::Vec2::new(size.0 as f32, size.1 as f32);
     let quads = lucent_text::screen_quads(engine, &mut items, window).map_err(|e| {
         RenderError::InvalidComponent {
-            entity: format!("{}", e.entity),
+            entity: format!("entity {}", e.entity),
             reason: e.reason,
         }
     })?;
@@ -233,16 +252,32 @@ pub(crate) fn prepare_ui(
     let atlas = layer
         .atlas
         .get_or_insert_with(|| new_atlas(&gpu.device, &layout));
-    let mut uploaded = place_glyphs(engine, atlas, &quads, &gpu.queue);
-    if uploaded.is_none() {
-        // Full: start it again with this frame's glyphs only.
+    let (mut glyphs, mut glyph_bytes) = (0, 0);
+    let mut placed = place_glyphs(
+        engine,
+        atlas,
+        &quads,
+        &gpu.queue,
+        (&mut glyphs, &mut glyph_bytes),
+    );
+    if !placed {
+        // Full: start it again with this frame's glyphs only (and their bitmaps only).
         *atlas = new_atlas(&gpu.device, &layout);
-        uploaded = place_glyphs(engine, atlas, &quads, &gpu.queue);
+        engine.forget_bitmaps();
+        placed = place_glyphs(
+            engine,
+            atlas,
+            &quads,
+            &gpu.queue,
+            (&mut glyphs, &mut glyph_bytes),
+        );
     }
-    let (glyphs, glyph_bytes) = uploaded.ok_or_else(|| RenderError::InvalidComponent {
-        entity: "the screen-space layer".to_owned(),
-        reason: format!("its glyphs do not fit a {ATLAS}×{ATLAS} atlas"),
-    })?;
+    if !placed {
+        return Err(RenderError::InvalidComponent {
+            entity: "the screen-space layer".to_owned(),
+            reason: format!("its glyphs do not fit a {ATLAS}×{ATLAS} atlas"),
+        });
+    }
     let vertices = vertices(&quads, atlas, window);
     let bytes: &[u8] = bytemuck::cast_slice(&vertices);
     let fits = layer
@@ -267,21 +302,26 @@ pub(crate) fn prepare_ui(
     Ok(())
 }
 
-/// Uploads the glyphs of `quads` the atlas lacks: how many and their bytes, or `None`
-/// when the atlas is full.
+/// Uploads the glyphs of `quads` the atlas lacks, counting them and their bytes into
+/// `counts`; `false` when the atlas is full.
 fn place_glyphs(
     engine: &mut TextEngine,
     atlas: &mut Atlas,
     quads: &[ScreenQuad],
     queue: &wgpu::Queue,
-) -> Option<(usize, u64)> {
-    let (mut count, mut bytes) = (0, 0);
+    (count, bytes): (&mut usize, &mut u64),
+) -> bool {
     for key in quads.iter().filter_map(|q| q.glyph) {
         if atlas.slots.contains_key(&key) {
             continue;
         }
-        let bitmap = engine.bitmap(key)?;
-        let [x, y] = atlas.allocate(bitmap.width, bitmap.height)?;
+        // Quads are made only for glyphs with a bitmap.
+        let Some(bitmap) = engine.bitmap(key) else {
+            continue;
+        };
+        let Some([x, y]) = atlas.allocate(bitmap.width, bitmap.height) else {
+            return false;
+        };
         queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture: &atlas.texture,
@@ -302,10 +342,10 @@ fn place_glyphs(
             },
         );
         atlas.slots.insert(key, [x, y]);
-        count += 1;
-        bytes += bitmap.coverage.len() as u64;
+        *count += 1;
+        *bytes += bitmap.coverage.len() as u64;
     }
-    Some((count, bytes))
+    true
 }
 
 /// Six vertices (two triangles) per quad, in clip space of a `window`-sized target.
