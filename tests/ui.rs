@@ -324,3 +324,51 @@ fn hidden_elements_are_not_drawn_and_a_broken_one_is_left_out_unless_strict() {
         w.despawn(bad);
     }
 }
+
+#[test]
+fn a_screenshot_writes_the_next_frame_whole_or_not_at_all() {
+    use lucent::app::App;
+    let dir = crate::support::output_dir("ui-screenshot");
+    for backend in backends() {
+        let mut app = App::new();
+        app.set_size(64, 48).unwrap();
+        app.set_backend(backend);
+        app.world_mut().spawn(lucent_scene::Camera::default());
+        app.world_mut().spawn((
+            Text::new("shot").with_size(14.0),
+            ScreenPosition::new(Anchor::Center, Vec2::ZERO),
+        ));
+        let shot = dir.join(format!("{}.png", backend.name()));
+        let _ = std::fs::remove_file(&shot);
+        app.step(0.0).unwrap();
+        assert!(
+            !shot.exists() && app.last_screenshot().is_none(),
+            "no request, no file"
+        );
+        app.screenshot(&shot);
+        app.step(1.0 / 60.0).unwrap();
+        assert_eq!(app.last_screenshot(), Some(&Ok(shot.clone())));
+        let written = image::open(&shot).unwrap().to_rgba8();
+        assert_eq!(
+            written,
+            app.read_image().unwrap(),
+            "{}: the frame drawn",
+            backend.name()
+        );
+        assert!(written.pixels().any(|p| p.0[0] > 0), "the text is in it");
+        // Once: the next frame writes nothing.
+        std::fs::remove_file(&shot).unwrap();
+        app.step(1.0 / 60.0).unwrap();
+        assert!(!shot.exists());
+        // A folder that does not exist: an error, and no file.
+        let bad = dir.join("no such folder").join("x.png");
+        app.screenshot(&bad);
+        app.step(1.0 / 60.0).unwrap();
+        assert!(
+            matches!(app.last_screenshot(), Some(Err(_))),
+            "{:?}",
+            app.last_screenshot()
+        );
+        assert!(!bad.exists());
+    }
+}

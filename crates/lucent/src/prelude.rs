@@ -5,7 +5,7 @@
 
 pub use crate::app::{
     App, FixedUpdate, FlyController, Input, Key, MouseButton, OrbitController, PostUpdate,
-    PreUpdate, Startup, Time, Update, WindowSize,
+    PreUpdate, ScreenshotRequest, Startup, Time, Update, WindowSize,
 };
 pub use crate::gltf::{ImportOptions, Model};
 pub use crate::scene::glam::{Mat4, Quat, Vec2, Vec3, Vec4};

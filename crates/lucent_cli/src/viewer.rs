@@ -2,7 +2,8 @@
 //!
 //! An orbit camera ([`OrbitController`]: drag, arrow keys, wheel); 1 / 2 / 3 switch
 //! every material to flat, Gouraud or Phong shading (0 back to the file's); T cycles
-//! the transparency modes; the window title shows the mode and the frame statistics.
+//! the transparency modes; the window title shows the mode and the frame statistics;
+//! F12 writes the next frame to `lucent-view-N.png`.
 //! The file is checked for changes twice a second: a changed file is loaded again
 //! (scene files, with their textures and glTF models, or a glTF model), and a file
 //! that fails to load leaves the last good scene on screen with the error in the title
@@ -342,6 +343,15 @@ pub fn keys(world: &mut World) {
     .find(|&(key, _)| pressed(key))
     .map(|(_, s)| s);
     let (cycle, restore) = (pressed(Key::T), pressed(Key::Digit0));
+    if pressed(Key::F12) {
+        // F12: the next frame to `lucent-view-N.png` in the working folder.
+        let n = (1..)
+            .find(|n| !Path::new(&format!("lucent-view-{n}.png")).exists())
+            .unwrap_or(1);
+        let path = PathBuf::from(format!("lucent-view-{n}.png"));
+        eprintln!("lucent view: F12: the next frame to {}", path.display());
+        world.insert_resource(lucent::app::ScreenshotRequest(path));
+    }
     if shading_key.is_none() && !cycle && !restore {
         return;
     }

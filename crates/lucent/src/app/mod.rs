@@ -113,7 +113,14 @@ pub struct App {
     frame_time: Option<f32>,
     screenshot: Option<RgbaImage>,
     wants_screenshot: bool,
+    /// What the last [`ScreenshotRequest`] did: the file written, or why not.
+    last_screenshot: Option<Result<std::path::PathBuf, String>>,
 }
+
+/// A request in the world for the next drawn frame to be written to this PNG file (by
+/// [`App::screenshot`], or by a system: `lucent view`'s F12). Taken when served.
+#[derive(Resource, Clone, Debug, PartialEq, Eq)]
+pub struct ScreenshotRequest(pub std::path::PathBuf);
 
 impl Default for App {
     fn default() -> Self {
@@ -170,6 +177,7 @@ impl App {
             frame_time: None,
             screenshot: None,
             wants_screenshot: false,
+            last_screenshot: None,
             render_options: lucent_render::RenderOptions::default(),
         }
     }
@@ -298,6 +306,37 @@ impl App {
         self.screenshot.as_ref()
     }
 
+    /// Writes the next frame drawn (headless or in the window) to `path` as a PNG, once:
+    /// written whole or not at all (a temporary file renamed), the result in
+    /// [`App::last_screenshot`].
+    pub fn screenshot(&mut self, path: impl Into<std::path::PathBuf>) -> &mut Self {
+        self.world.insert_resource(ScreenshotRequest(path.into()));
+        self
+    }
+
+    /// What the last screenshot did: the file written, or why it was not.
+    pub fn last_screenshot(&self) -> Option<&Result<std::path::PathBuf, String>> {
+        self.last_screenshot.as_ref()
+    }
+
+    /// Serves a [`ScreenshotRequest`] after a frame was drawn: reads the frame back
+    /// (waiting for it) and writes it.
+    pub(crate) fn serve_screenshot(&mut self) {
+        let Some(ScreenshotRequest(path)) = self.world.remove_resource::<ScreenshotRequest>()
+        else {
+            return;
+        };
+        let result = self
+            .read_image()
+            .map_err(|e| e.to_string())
+            .and_then(|image| crate::write_png(&image, &path).map_err(|e| e.to_string()))
+            .map(|()| path.clone());
+        if let Err(e) = &result {
+            eprintln!("lucent: screenshot {}: {e}", path.display());
+        }
+        self.last_screenshot = Some(result);
+    }
+
     /// The last frame's image, read back from the renderer (after [`App::step`] or a
     /// windowed run); waits for it.
     pub fn read_image(&mut self) -> Result<RgbaImage, AppError> {
@@ -372,6 +411,7 @@ impl App {
         if let Some(renderer) = self.renderer.as_mut() {
             renderer.render_frame(&mut self.world, width, height)?;
         }
+        self.serve_screenshot();
         self.end_frame();
         Ok(())
     }

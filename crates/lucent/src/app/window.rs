@@ -218,6 +218,7 @@ impl Runner {
         presenter.window.pre_present_notify();
         gpu.queue.present(frame);
         gpu.check_errors()?;
+        self.app.serve_screenshot();
         presenter.update_title(&self.app, now, delta);
         self.app.end_frame();
         Ok(())

@@ -188,6 +188,17 @@ fn the_viewer_reloads_a_changed_file_keeps_the_last_good_scene_and_obeys_its_key
             .0
             .contains("ERROR")
     );
+    // F12 asks for the next frame as `lucent-view-N.png` (served by the app).
+    app.world_mut().resource_mut::<Input>().press(Key::F12);
+    lucent_cli::viewer::keys(app.world_mut());
+    let request = app
+        .world_mut()
+        .remove_resource::<lucent::app::ScreenshotRequest>();
+    assert!(
+        request.is_some_and(|r| r.0.to_string_lossy().starts_with("lucent-view-")),
+        "F12 asked for no screenshot"
+    );
+    app.world_mut().resource_mut::<Input>().end_frame();
     // The label on screen says it too, with the file's name.
     let label: Vec<String> = app
         .world_mut()
