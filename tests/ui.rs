@@ -195,18 +195,28 @@ fn a_static_layer_uploads_nothing_and_a_changed_character_at_most_its_glyph() {
             "{}: a static frame uploads nothing",
             backend.name()
         );
-        // One character changes: its glyph (new) and the string's vertices.
+        // One character changes: its glyph (new) and its one quad's vertices (6 × 40
+        // bytes), not the rest of the string's.
         w.get_mut::<Text>(score).unwrap().text = "Score 18".to_owned();
         renderer.render(&mut w, 128, 48).unwrap();
         let changed = Renderer::stats(&w).clone();
         assert_eq!(changed.ui_glyphs_uploaded, 1, "{}", backend.name());
-        let vertices = 7 * 6 * 40;
+        assert_eq!(
+            changed.ui_vertex_bytes_uploaded,
+            6 * 40,
+            "{}",
+            backend.name()
+        );
         assert!(
-            changed.bytes_uploaded <= vertices + 64 * 64,
+            changed.bytes_uploaded <= 6 * 40 + 64 * 64,
             "{}: {} bytes",
             backend.name(),
             changed.bytes_uploaded
         );
+        // A longer string: the quads from the change on.
+        w.get_mut::<Text>(score).unwrap().text = "Score 188".to_owned();
+        renderer.render(&mut w, 128, 48).unwrap();
+        assert_eq!(Renderer::stats(&w).ui_vertex_bytes_uploaded, 6 * 40);
         // Back to a digit the atlas holds: nothing new.
         w.get_mut::<Text>(score).unwrap().text = "Score 91".to_owned();
         renderer.render(&mut w, 128, 48).unwrap();

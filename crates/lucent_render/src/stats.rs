@@ -155,6 +155,9 @@ pub struct FrameStats {
     pub ui_glyphs_uploaded: usize,
     /// Quads the screen-space layer drew (rectangles and glyphs).
     pub ui_quads: usize,
+    /// Bytes of the layer's vertices uploaded this frame: only the quads that changed
+    /// (240 bytes each).
+    pub ui_vertex_bytes_uploaded: u64,
     /// Entities (and the Ambient resource) left out of this frame because a component
     /// breaks its rule — a non-finite transform, a bad material, an unknown mesh or
     /// texture, an invalid light — each with the reason; the rest of the frame is drawn.

@@ -5,10 +5,11 @@
 //!
 //! Glyph bitmaps live in one `R8Unorm` atlas: a glyph is rasterised and uploaded the
 //! first time it is drawn and kept (`FrameStats::ui_glyphs_uploaded`); only when the
-//! atlas fills up is it cleared and refilled with the glyphs of this frame. The
-//! whole layer's vertices are laid out and uploaded again when anything about it
-//! changed (an element, the target's size, the fonts); a layer that did not change
-//! costs one pass over its elements (a hash) and no upload.
+//! atlas fills up is it cleared and refilled with the glyphs of this frame. The layer
+//! is laid out again when anything about it changed (an element, the target's size,
+//! the fonts), and only the quads whose vertices differ from what the buffer holds are
+//! uploaded (`FrameStats::ui_vertex_bytes_uploaded`); a layer that did not change costs
+//! one pass over its elements (a hash) and no upload.
 
 use super::Technique;
 use crate::error::RenderError;
@@ -98,6 +99,8 @@ pub(crate) struct UiLayer {
     signature: Option<u64>,
     /// The fonts the engine and the atlas were made with (`Fonts::signature`).
     fonts: Option<u64>,
+    /// What `vertices` holds, byte for byte (written again only where it differs).
+    uploaded: Vec<u8>,
 }
 
 fn has_quads(layer: Res<UiLayer>) -> bool {
@@ -291,14 +294,41 @@ pub(crate) fn prepare_ui(
             usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         }));
+        layer.uploaded.clear();
     }
+    // Only the quads that differ from what the buffer holds: a changed character is
+    // one quad, a longer string the quads from it on.
+    let mut uploaded = 0u64;
     if let Some(buffer) = &layer.vertices {
-        gpu.queue.write_buffer(buffer, 0, bytes);
+        let old: &[u8] = &layer.uploaded;
+        let quad = 6 * std::mem::size_of::<UiVertex>();
+        let mut at = 0;
+        while at < bytes.len() {
+            let end = (at + quad).min(bytes.len());
+            if old.get(at..end) == Some(&bytes[at..end]) {
+                at = end;
+                continue;
+            }
+            // A run of changed quads, written at once.
+            let mut stop = end;
+            while stop < bytes.len() {
+                let next = (stop + quad).min(bytes.len());
+                if old.get(stop..next) == Some(&bytes[stop..next]) {
+                    break;
+                }
+                stop = next;
+            }
+            gpu.queue.write_buffer(buffer, at as u64, &bytes[at..stop]);
+            uploaded += (stop - at) as u64;
+            at = stop;
+        }
     }
+    layer.uploaded = bytes.to_vec();
+    stats.ui_vertex_bytes_uploaded = uploaded;
     layer.count = vertices.len() as u32;
     layer.signature = Some(signature);
     stats.ui_glyphs_uploaded = glyphs;
-    stats.bytes_uploaded += bytes.len() as u64 + glyph_bytes;
+    stats.bytes_uploaded += uploaded + glyph_bytes;
     Ok(())
 }
 
