@@ -147,7 +147,7 @@ fn visibility(k: u32, p: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
         // filtered one.)
         lit = textureSampleCompareLevel(shadow_maps, shadow_filtered, centre / size, layer, ndc.z);
     } else {
-        // Pcf(k), r = (k − 1)/2: 2r × 2r bilinear taps half a texel apart around p, so
+        // Pcf(k), r = (k − 1)/2: 2r × 2r bilinear taps one texel apart around p, so
         // the (2r + 1)² texels nearest it count with tent weights (SPEC §9).
         for (var dy = 0; dy < 2 * r; dy = dy + 1) {
             for (var dx = 0; dx < 2 * r; dx = dx + 1) {

@@ -7,7 +7,7 @@
 
 use crate::shadow_casters::{masked_board, pane_over_floor};
 use crate::shadows::{H, THREE_LIGHTS, W, ball_over_floor, grazing};
-use crate::support::accuracy::{Report, check_against_shadow_model};
+use crate::support::accuracy::{Report, check_against_shadow_model, shaded};
 use crate::support::{backends, gpu, strict, world};
 use bevy_ecs::world::World;
 use lucent_reference::LodRule;
@@ -81,17 +81,8 @@ fn check(case: &str, make: impl Fn() -> World) -> Vec<Report> {
 fn every_shading_model_with_shadows_matches_the_shadow_map_model_off_its_undecided_pixels() {
     let scene = SceneFile::parse(THREE_LIGHTS, "three lights").unwrap();
     for shading in lucent_scene::Shading::ALL {
-        let mut scene = scene.clone();
-        scene.override_shading(shading);
-        let make = || {
-            let mut world = World::new();
-            scene.spawn(&mut world);
-            world
-        };
-        check(
-            &format!("shadow-model-three-lights-{}", shading.name()),
-            make,
-        );
+        let case = format!("shadow-model-three-lights-{}", shading.name());
+        check(&case, shaded(&scene, shading));
     }
 }
 

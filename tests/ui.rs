@@ -207,11 +207,15 @@ fn a_static_layer_uploads_nothing_and_a_changed_character_at_most_its_glyph() {
             "{}",
             backend.name()
         );
-        assert!(
-            changed.bytes_uploaded <= 6 * 40 + 64 * 64,
-            "{}: {} bytes",
-            backend.name(),
-            changed.bytes_uploaded
+        // Exactly: the quad and the new glyph's bitmap.
+        let mut engine = TextEngine::new(&Fonts::default()).unwrap();
+        let layout = engine.layout(&Text::new("Score 18")).unwrap();
+        let eight = engine.bitmap(layout.glyphs[6].key).unwrap();
+        assert_eq!(
+            changed.bytes_uploaded,
+            6 * 40 + eight.coverage.len() as u64,
+            "{}",
+            backend.name()
         );
         // A longer string: the quads from the change on.
         w.get_mut::<Text>(score).unwrap().text = "Score 188".to_owned();
@@ -227,7 +231,7 @@ fn a_static_layer_uploads_nothing_and_a_changed_character_at_most_its_glyph() {
 #[test]
 fn the_layer_alone_matches_the_reference_to_a_level_or_two_in_every_output_and_with_msaa() {
     // Over a plain clear colour the reference's compositing is the whole image: every
-    // pixel within 2/255 and all but 1 % within 1/255 (measured on Mesa: 17–22 of the
+    // pixel within 2/255 and all but 0.2 % within 1/255 (measured on Mesa: 17–22 of the
     // 24 000 pixels 2/255 off), in a linear and an sRGB target, single-sampled and
     // multisampled (the layer draws after the resolve).
     for (output, msaa) in [
@@ -262,7 +266,7 @@ fn the_layer_alone_matches_the_reference_to_a_level_or_two_in_every_output_and_w
                 backend.name()
             );
             assert!(
-                worst <= 2 && off_by_two * 100 <= diff.len(),
+                worst <= 2 && off_by_two * 500 <= diff.len(),
                 "{output:?} msaa {msaa} on {}: worst {worst}/255, {off_by_two} pixels over 1/255",
                 backend.name()
             );
@@ -332,6 +336,18 @@ fn hidden_elements_are_not_drawn_and_a_broken_one_is_left_out_unless_strict() {
             "the reference refuses it"
         );
         w.despawn(bad);
+        // A text past the size limit (its glyphs would not fit the atlas): left out
+        // too, not the frame's end.
+        w.spawn((
+            Text::new("W").with_size(600.0),
+            ScreenPosition::new(Anchor::TopLeft, Vec2::ZERO),
+        ));
+        forgiving.render(&mut w, 96, 64).unwrap();
+        let skipped = &Renderer::stats(&w).skipped;
+        assert!(
+            skipped.iter().any(|s| s.reason.contains("text size 600")),
+            "{skipped:?}"
+        );
     }
 }
 

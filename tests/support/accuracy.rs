@@ -19,17 +19,25 @@ pub fn check_all_shadings(
 ) -> Vec<Report> {
     let mut reports = Vec::new();
     for shading in lucent_scene::Shading::ALL {
-        let mut scene = scene.clone();
-        scene.override_shading(shading);
-        let make = || {
-            let mut world = World::new();
-            scene.spawn(&mut world);
-            world
-        };
         let case = format!("{case}-{}", shading.name());
+        let make = shaded(scene, shading);
         reports.extend(check_against_reference(&case, make, width, height));
     }
     reports
+}
+
+/// Makes worlds of `scene` with every material overridden to `shading`.
+pub fn shaded(
+    scene: &lucent_scene::SceneFile,
+    shading: lucent_scene::Shading,
+) -> impl Fn() -> World {
+    let mut scene = scene.clone();
+    scene.override_shading(shading);
+    move || {
+        let mut world = World::new();
+        scene.spawn(&mut world);
+        world
+    }
 }
 
 /// SPEC §5 limits.

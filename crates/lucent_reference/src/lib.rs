@@ -230,7 +230,17 @@ fn draw(
     exact: bool,
 ) -> Result<ReferenceImage, ExtractError> {
     let snapshot = snapshot(world, width, height, lod, exact)?;
-    let mut image = raster::rasterise(&snapshot, width, height);
+    finish(world, &snapshot, width, height)
+}
+
+/// The snapshot rasterised, with the screen-space layer over it (SPEC §10).
+fn finish(
+    world: &World,
+    snapshot: &extract::Snapshot,
+    width: u32,
+    height: u32,
+) -> Result<ReferenceImage, ExtractError> {
+    let mut image = raster::rasterise(snapshot, width, height);
     ui::composite(world, &mut image, snapshot.output)?;
     Ok(image)
 }
@@ -259,9 +269,7 @@ pub fn render_shadow_model(
         });
         snapshot.shadow_model = Some(std::sync::Arc::new(model));
     }
-    let mut image = raster::rasterise(&snapshot, width, height);
-    ui::composite(world, &mut image, snapshot.output)?;
-    Ok(image)
+    finish(world, &snapshot, width, height)
 }
 
 /// The exact answer for transparency: like [`render_with`], but every blended fragment

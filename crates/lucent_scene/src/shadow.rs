@@ -44,6 +44,16 @@ pub enum ShadowBias {
     },
 }
 
+impl ShadowBias {
+    /// `ShadowBias::Auto`'s normal offset in texels for a filter of radius `r` texels
+    /// on a receiver whose normal makes an angle of sine `sine` with the map's axis
+    /// (SPEC §9): `√2·(r + ½)·sin φ + ½`, with √2 rounded up to 1.4143 as the shader
+    /// writes it.
+    pub fn auto_offset_texels(r: f64, sine: f64) -> f64 {
+        1.4143 * (r + 0.5) * sine + 0.5
+    }
+}
+
 /// A light's shadow map (SPEC §9). Without it (`shadows: None`, the default) a light
 /// casts no shadow and costs nothing.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -109,7 +109,7 @@ impl ShadowLayout {
         // reach, and one.
         let r = settings.filter.radius() as f64;
         let offset = match settings.bias {
-            crate::ShadowBias::Auto => std::f64::consts::SQRT_2 * (r + 0.5) + 0.5,
+            crate::ShadowBias::Auto => crate::ShadowBias::auto_offset_texels(r, 1.0),
             crate::ShadowBias::Manual { depth, normal } => (depth + normal) as f64,
         };
         let margin = (offset + r + 1.0).ceil();

@@ -176,22 +176,27 @@ impl Text {
         self
     }
 
-    /// Why this text cannot be laid out, if it cannot.
+    /// Why this text cannot be laid out, if it cannot: size in (0,
+    /// [`MAX_TEXT_SIZE`]], line height in (0, 16], wrap width in (0,
+    /// [`MAX_SCREEN_EXTENT`]], a finite colour.
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.size.is_finite() && self.size > 0.0 && self.size <= 4096.0) {
+        if !(self.size.is_finite() && self.size > 0.0 && self.size <= MAX_TEXT_SIZE) {
             return Err(format!(
-                "text size {} must be in (0, 4096] pixels",
+                "text size {} must be in (0, {MAX_TEXT_SIZE}] pixels",
                 self.size
             ));
         }
-        if !(self.line_height.is_finite() && self.line_height > 0.0) {
-            return Err(format!("line height {} must be positive", self.line_height));
+        if !(self.line_height.is_finite() && self.line_height > 0.0 && self.line_height <= 16.0) {
+            return Err(format!(
+                "line height {} must be in (0, 16]",
+                self.line_height
+            ));
         }
         if let Some(w) = self.wrap_width
-            && !(w.is_finite() && w > 0.0)
+            && !(w.is_finite() && w > 0.0 && w <= MAX_SCREEN_EXTENT)
         {
             return Err(format!(
-                "wrap width {w} must be a positive number of pixels"
+                "wrap width {w} must be in (0, {MAX_SCREEN_EXTENT}] pixels"
             ));
         }
         if !self.color.is_finite() {
@@ -214,9 +219,12 @@ pub struct UiRect {
 impl UiRect {
     /// Why this rectangle cannot be drawn, if it cannot.
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.size.is_finite() && self.size.min_element() >= 0.0) {
+        if !(self.size.is_finite()
+            && self.size.min_element() >= 0.0
+            && self.size.max_element() <= MAX_SCREEN_EXTENT)
+        {
             return Err(format!(
-                "rectangle size {} must be finite and ≥ 0",
+                "rectangle size {} must be finite, ≥ 0 and at most {MAX_SCREEN_EXTENT}",
                 self.size
             ));
         }
@@ -250,6 +258,18 @@ mod tests {
             glam::IVec2::new(35, 20)
         );
         assert!(Text::new("x").with_size(0.0).validate().is_err());
+        assert!(Text::new("x").with_size(600.0).validate().is_err());
+        assert!(Text::new("x").with_size(MAX_TEXT_SIZE).validate().is_ok());
+        let tall = Text {
+            line_height: 17.0,
+            ..Text::new("x")
+        };
+        assert!(tall.validate().is_err());
+        let big = UiRect {
+            size: Vec2::new(1e6, 1.0),
+            color: Vec4::ONE,
+        };
+        assert!(big.validate().is_err());
         assert!(
             UiRect {
                 size: Vec2::new(-1.0, 2.0),

@@ -20,7 +20,18 @@ fn metrics(font: &[u8]) -> (u16, u16, u16) {
     };
     let units_per_em = u16_at(find(b"head") + 18);
     let metrics_count = u16_at(find(b"hhea") + 34);
-    let advance = u16_at(find(b"hmtx"));
+    let hmtx = find(b"hmtx");
+    let advance = u16_at(hmtx);
+    // Every glyph that advances at all advances by the first width (monospaced).
+    let widths: std::collections::BTreeSet<u16> = (0..metrics_count as usize)
+        .map(|k| u16_at(hmtx + 4 * k))
+        .filter(|&w| w != 0)
+        .collect();
+    assert_eq!(
+        widths.into_iter().collect::<Vec<_>>(),
+        vec![advance],
+        "not monospaced"
+    );
     (units_per_em, metrics_count, advance)
 }
 
@@ -33,7 +44,7 @@ fn pens_advance_by_the_fonts_own_advance_and_lines_by_the_line_height() {
     let font = include_bytes!("../fonts/FiraMono-Medium.ttf");
     let (units_per_em, count, advance) = metrics(font);
     // Fira Mono: every glyph advances by the same width (one metric or all equal).
-    assert!(count >= 1);
+    assert!(count >= 1, "no horizontal metrics");
     let step = 20.0 * advance as f32 / units_per_em as f32;
     let text = Text {
         text: "ab\ncde".to_owned(),
@@ -93,13 +104,8 @@ fn words_wrap_at_the_width_and_lines_align_in_the_box() {
         let want: Vec<i32> = (0..4)
             .map(|k| (start + k as f32 * step).round() as i32)
             .collect();
-        // Rounding of a centre at half a pixel may go either way.
-        let near = second.iter().zip(&want).all(|(a, b)| (a - b).abs() <= 1);
-        assert!(
-            near && second.len() == 4,
-            "{align:?}: {second:?}, by hand {want:?}"
-        );
-        assert_eq!(layout.width, width);
+        // Whole pixels by hand (12 px steps): no rounding to allow for.
+        assert_eq!(second, want, "{align:?}: by hand");
     }
 }
 

@@ -48,7 +48,7 @@ pub(super) fn mark(
         let sin = (1.0 - along * along).sqrt();
         let r = settings.filter.radius() as f64;
         let offset = match settings.bias {
-            lucent_scene::ShadowBias::Auto => 1.4143 * (r + 0.5) * sin + 0.5,
+            lucent_scene::ShadowBias::Auto => lucent_scene::ShadowBias::auto_offset_texels(r, sin),
             lucent_scene::ShadowBias::Manual { depth, normal } => (depth + normal) as f64,
         };
         let texel = map.texel_at(p);

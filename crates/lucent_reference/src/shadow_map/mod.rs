@@ -204,7 +204,7 @@ impl MapModel {
             ShadowBias::Auto => {
                 let along = n.dot(view.axis).abs().min(1.0);
                 let sine = (1.0 - along * along).max(0.0).sqrt();
-                p + n * ((1.4143 * (r + 0.5) * sine + 0.5) * texel)
+                p + n * (ShadowBias::auto_offset_texels(r, sine) * texel)
             }
         };
         let res = slot.settings.resolution as f64;
@@ -278,7 +278,7 @@ impl MapModel {
 }
 
 /// `Pcf(k)`'s filtered comparison at `st`, `r = (k − 1)/2`: `2r × 2r` bilinear taps
-/// (each over the 2 × 2 texels around it) half a texel apart, as the shader takes
+/// (each over the 2 × 2 texels around it) one texel apart, as the shader takes
 /// them, with `lit(x, y)` each texel's comparison as a range. Returns the range of the
 /// average and how much moving `st` by `reach` texels may change it.
 fn pcf(st: DVec2, r: f64, reach: f64, lit: impl Fn(i64, i64) -> (f64, f64)) -> (f64, f64, f64) {

@@ -21,7 +21,7 @@ const FLAT_EXTRA_ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_arra
 
 /// The blend state of `alpha`'s equation (see `lucent_scene::AlphaMode`): the colour's
 /// factors apply to alpha too, except for Multiply, which keeps the target's alpha.
-fn blend_state(alpha: Alpha) -> Option<wgpu::BlendState> {
+pub(crate) fn blend_state(alpha: Alpha) -> Option<wgpu::BlendState> {
     let factors = match alpha {
         Alpha::Opaque | Alpha::Mask => None,
         // SPEC §4: glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA).

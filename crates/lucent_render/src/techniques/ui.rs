@@ -101,6 +101,8 @@ pub(crate) struct UiLayer {
     fonts: Option<u64>,
     /// What `vertices` holds, byte for byte (written again only where it differs).
     uploaded: Vec<u8>,
+    /// The fonts of a world without a `Fonts` resource (made once).
+    default_fonts: Option<Fonts>,
 }
 
 fn has_quads(layer: Res<UiLayer>) -> bool {
@@ -175,13 +177,9 @@ pub(crate) fn prepare_ui(
     ),
 ) -> Result<(), RenderError> {
     let layer = &mut *layer;
-    let default_fonts;
     let fonts = match fonts.as_deref() {
         Some(fonts) => fonts,
-        None => {
-            default_fonts = Fonts::default();
-            &default_fonts
-        }
+        None => layer.default_fonts.get_or_insert_with(Fonts::default),
     };
     // The fonts by what they hold: a font added, or the resource inserted or removed,
     // even in a frame without elements, makes the engine and the atlas anew.
@@ -267,6 +265,8 @@ pub(crate) fn prepare_ui(
         // Full: start it again with this frame's glyphs only (and their bitmaps only).
         *atlas = new_atlas(&gpu.device, &layout);
         engine.forget_bitmaps();
+        // Only what the new atlas holds counts (the bytes sent to the old one too).
+        glyphs = 0;
         placed = place_glyphs(
             engine,
             atlas,
@@ -469,11 +469,6 @@ fn pipeline(
         bind_group_layouts: &[Some(layout)],
         immediate_size: 0,
     });
-    let blend = wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::SrcAlpha,
-        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-        operation: wgpu::BlendOperation::Add,
-    };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("ui"),
         layout: Some(&pipeline_layout),
@@ -496,10 +491,8 @@ fn pipeline(
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format,
-                blend: Some(wgpu::BlendState {
-                    color: blend,
-                    alpha: blend,
-                }),
+                // SPEC §4's Blend, as the blended materials draw it.
+                blend: crate::pipeline::descriptor::blend_state(crate::pipeline::Alpha::Blend),
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
