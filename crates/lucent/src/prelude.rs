@@ -10,11 +10,12 @@ pub use crate::app::{
 pub use crate::gltf::{ImportOptions, Model};
 pub use crate::scene::glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 pub use crate::scene::{
-    Aabb, AlphaMode, Ambient, Anchor, AnimationPlayer, Attenuation, Camera, ChildOf, Children,
-    ClearColor, DirectionalLight, GlobalTransform, Lighting, Material, Mesh, MeshHandle, Meshes,
-    MorphWeights, PointLight, Projection, Ray, RayCast, RayCastSettings, RayHit, ScreenPosition,
-    Shading, SkinnedMesh, SpotLight, Text, TextAlign, Texture, TextureHandle, Textures, Transform,
-    UiRect, Visibility, WorldBounds, primitives,
+    Aabb, AlphaMode, Ambient, Anchor, AnimationPlayer, Attenuation, Camera, CameraViewport,
+    ChildOf, Children, ClearColor, DirectionalLight, GlobalTransform, Lighting, Material, Mesh,
+    MeshHandle, Meshes, MorphWeights, PointLight, Projection, Ray, RayCast, RayCastSettings,
+    RayHit, RenderLayers, ScreenPosition, Shading, SkinnedMesh, SpotLight, Text, TextAlign,
+    Texture, TextureHandle, Textures, Transform, UiRect, ViewRect, Visibility, WorldBounds,
+    primitives,
 };
 pub use crate::text::Fonts;
 pub use bevy_ecs::prelude::*;

@@ -4,8 +4,9 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ExtractError {
-    /// The world does not hold exactly one `Camera`; the number it holds.
-    #[error("the scene has {0} cameras; exactly one is needed")]
+    /// The world holds no `Camera` (or `extract` was asked for the one camera of a
+    /// world with several); the number it holds.
+    #[error("the scene has {0} cameras; one is needed here (a render needs at least one)")]
     CameraCount(usize),
     /// The camera failed `Camera::validate`; the reason.
     #[error("invalid camera: {0}")]

@@ -4,8 +4,8 @@ use crate::frames::{entity_frame, label, world_matrix};
 use bevy_ecs::world::World;
 use glam::{DVec3, DVec4};
 use lucent_scene::{
-    Ambient, Camera, ClearColor, Material, MeshHandle, Meshes, OutputEncoding, Textures, Transform,
-    TransparencyMode,
+    Ambient, Camera, ClearColor, Material, MeshHandle, Meshes, OutputEncoding, RenderLayers,
+    Textures, Transform, TransparencyMode,
 };
 
 pub use crate::draws::{DrawF64, MaterialF64};
@@ -51,18 +51,43 @@ pub struct Snapshot {
     /// Where in each pixel coverage and depth are sampled, from its top-left corner in
     /// pixels: the centre `(½, ½)`, or one of a multisample pattern's positions.
     pub sample: (f64, f64),
+    /// What the image starts from, per pixel (row-major, linear RGBA), instead of
+    /// `clear`: a view that does not clear starts from what earlier views left
+    /// (SPEC §11).
+    pub background: Option<std::sync::Arc<Vec<[f64; 4]>>>,
 }
 
-/// Reads the scene components of `world` into a snapshot for an image of `aspect`.
+/// Reads the scene components of `world` into a snapshot for an image of `aspect`,
+/// seen by its one camera (an error for none or several: see [`extract_view`]).
 pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
-    let cameras: Vec<(bevy_ecs::entity::Entity, Camera)> =
-        match world.try_query::<(bevy_ecs::entity::Entity, &Camera)>() {
-            Some(mut q) => q.iter(world).map(|(e, c)| (e, *c)).collect(),
-            None => Vec::new(),
-        };
-    let [(camera_entity, camera)] = cameras[..] else {
+    let cameras: Vec<bevy_ecs::entity::Entity> = match world
+        .try_query_filtered::<bevy_ecs::entity::Entity, bevy_ecs::query::With<Camera>>()
+    {
+        Some(mut q) => q.iter(world).collect(),
+        None => Vec::new(),
+    };
+    let [camera] = cameras[..] else {
         return Err(ExtractError::CameraCount(cameras.len()));
     };
+    extract_view(world, camera, aspect)
+}
+
+/// [`extract`] through the camera of entity `camera_entity` (SPEC §11): only the
+/// entities on a layer of its `RenderLayers` are drawn, though every shadow caster
+/// casts.
+pub fn extract_view(
+    world: &World,
+    camera_entity: bevy_ecs::entity::Entity,
+    aspect: f64,
+) -> Result<Snapshot, ExtractError> {
+    let camera = *world
+        .get::<Camera>(camera_entity)
+        .ok_or(ExtractError::CameraCount(0))?;
+    let layers = world
+        .get::<RenderLayers>(camera_entity)
+        .copied()
+        .unwrap_or_default();
+    let mut hidden = std::collections::HashSet::new();
     // The camera's values are in its entity's frame (SPEC §6).
     let frame = entity_frame(world, camera_entity)
         .map_err(|_| ExtractError::BadCamera(lucent_scene::BAD_CAMERA_TRANSFORM))?;
@@ -125,6 +150,13 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
                     }),
                 );
             let center = bounds.center().as_dvec3();
+            let on_layers = world
+                .get::<RenderLayers>(entity)
+                .copied()
+                .unwrap_or_default();
+            if !on_layers.intersects(layers) {
+                hidden.insert(entity.index_u32());
+            }
             let needs = material.uv_sets_read();
             let set = |set: u8| match mesh.uv_set(set) {
                 Some(uvs) => Ok(uvs.iter().map(|uv| uv.as_dvec2()).collect()),
@@ -180,6 +212,8 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
     } else {
         crate::shadow::Casters::default()
     });
+    // Off the camera's layers: casting, but not drawn.
+    draws.retain(|d| !hidden.contains(&d.entity));
     Ok(Snapshot {
         shadows,
         casters,
@@ -203,6 +237,7 @@ pub fn extract(world: &World, aspect: f64) -> Result<Snapshot, ExtractError> {
         transparency: camera.transparency,
         sample: (0.5, 0.5),
         exact: false,
+        background: None,
     })
 }
 

@@ -45,6 +45,7 @@ pub mod shadow_map;
 pub mod surface;
 mod ui;
 mod view;
+mod views;
 
 use bevy_ecs::world::World;
 use encoding::TargetEncoding;
@@ -139,7 +140,7 @@ pub fn render_with(
     height: u32,
     lod: LodRule,
 ) -> Result<ReferenceImage, ExtractError> {
-    draw(world, width, height, lod, false)
+    draw(world, (width, height), lod, false, Sampling::Centre)
 }
 
 /// wgpu's 4× multisample positions (Vulkan's standard pattern), in pixels from each
@@ -165,7 +166,49 @@ pub fn render_msaa4(
     height: u32,
     lod: LodRule,
 ) -> Result<ReferenceImage, ExtractError> {
-    let mut snapshot = snapshot(world, width, height, lod, false)?;
+    draw(world, (width, height), lod, false, Sampling::Msaa4)
+}
+
+/// How each view's pixels are sampled.
+#[derive(Clone, Copy)]
+enum Sampling {
+    /// Pixel centres, shadows exact.
+    Centre,
+    /// [`MSAA4_SAMPLES`], resolved.
+    Msaa4,
+    /// Pixel centres, shadows by SPEC §9's shadow-map model.
+    ShadowModel,
+}
+
+/// One view's image as `sampling` draws it (without the screen-space layer).
+fn sampled(
+    mut snapshot: extract::Snapshot,
+    width: u32,
+    height: u32,
+    sampling: Sampling,
+) -> ReferenceImage {
+    match sampling {
+        Sampling::Centre => raster::rasterise(&snapshot, width, height),
+        Sampling::Msaa4 => msaa4(snapshot, width, height),
+        Sampling::ShadowModel => {
+            if snapshot.shadows.iter().any(Option::is_some) {
+                let model = shadow_map::MapModel::new(&shadow_map::MapInputs {
+                    lights: &snapshot.lights,
+                    shadows: &snapshot.shadows,
+                    layouts: &snapshot.shadow_maps,
+                    casters: &snapshot.casters,
+                    view: &snapshot.view,
+                    height: height as f64,
+                });
+                snapshot.shadow_model = Some(std::sync::Arc::new(model));
+            }
+            raster::rasterise(&snapshot, width, height)
+        }
+    }
+}
+
+/// The four samples of [`MSAA4_SAMPLES`] drawn and resolved.
+fn msaa4(mut snapshot: extract::Snapshot, width: u32, height: u32) -> ReferenceImage {
     let samples: Vec<ReferenceImage> = MSAA4_SAMPLES
         .iter()
         .map(|&sample| {
@@ -200,9 +243,7 @@ pub fn render_msaa4(
             std::array::from_fn(|c| samples.iter().map(|s| s.linear[i][c]).sum::<f64>() / 4.0);
         out.ambiguous[i] = samples.iter().any(|s| s.ambiguous[i]);
     }
-    // The screen-space layer draws on the resolved image (SPEC §10).
-    ui::composite(world, &mut out, snapshot.output)?;
-    Ok(out)
+    out
 }
 
 /// The f64 snapshot of `world` for a `width × height` image (refusing an empty size).
@@ -222,26 +263,34 @@ fn snapshot(
     Ok(snapshot)
 }
 
+/// The frame: its one camera's image, or its views composed (SPEC §11), then the
+/// screen-space layer over it (SPEC §10, on the resolved image).
 fn draw(
     world: &World,
-    width: u32,
-    height: u32,
+    (width, height): (u32, u32),
     lod: LodRule,
     exact: bool,
+    sampling: Sampling,
 ) -> Result<ReferenceImage, ExtractError> {
-    let snapshot = snapshot(world, width, height, lod, exact)?;
-    finish(world, &snapshot, width, height)
-}
-
-/// The snapshot rasterised, with the screen-space layer over it (SPEC §10).
-fn finish(
-    world: &World,
-    snapshot: &extract::Snapshot,
-    width: u32,
-    height: u32,
-) -> Result<ReferenceImage, ExtractError> {
-    let mut image = raster::rasterise(snapshot, width, height);
-    ui::composite(world, &mut image, snapshot.output)?;
+    let (mut image, output) = match lucent_scene::frame_views(world, (width, height)) {
+        Some(views) => views::compose(
+            world,
+            &views,
+            (width, height),
+            |mut s| {
+                s.lod = lod;
+                s.exact = exact;
+                s
+            },
+            |s, w, h| sampled(s, w, h, sampling),
+        )?,
+        None => {
+            let snapshot = snapshot(world, width, height, lod, exact)?;
+            let output = snapshot.output;
+            (sampled(snapshot, width, height, sampling), output)
+        }
+    };
+    ui::composite(world, &mut image, output)?;
     Ok(image)
 }
 
@@ -257,19 +306,7 @@ pub fn render_shadow_model(
     height: u32,
     lod: LodRule,
 ) -> Result<ReferenceImage, ExtractError> {
-    let mut snapshot = snapshot(world, width, height, lod, false)?;
-    if snapshot.shadows.iter().any(Option::is_some) {
-        let model = shadow_map::MapModel::new(&shadow_map::MapInputs {
-            lights: &snapshot.lights,
-            shadows: &snapshot.shadows,
-            layouts: &snapshot.shadow_maps,
-            casters: &snapshot.casters,
-            view: &snapshot.view,
-            height: height as f64,
-        });
-        snapshot.shadow_model = Some(std::sync::Arc::new(model));
-    }
-    finish(world, &snapshot, width, height)
+    draw(world, (width, height), lod, false, Sampling::ShadowModel)
 }
 
 /// The exact answer for transparency: like [`render_with`], but every blended fragment
@@ -282,5 +319,5 @@ pub fn render_exact(
     height: u32,
     lod: LodRule,
 ) -> Result<ReferenceImage, ExtractError> {
-    draw(world, width, height, lod, true)
+    draw(world, (width, height), lod, true, Sampling::Centre)
 }

@@ -18,17 +18,15 @@ pub(crate) fn composite(
     image: &mut ReferenceImage,
     output: OutputEncoding,
 ) -> Result<(), ExtractError> {
-    let Some(mut q) = world.try_query::<(
-        bevy_ecs::entity::Entity,
-        &ScreenPosition,
-        Option<&Text>,
-        Option<&UiRect>,
-    )>() else {
+    // The optional components are read per entity: `try_query` finds nothing when one
+    // was never registered in the world (a HUD of text without rectangles).
+    let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &ScreenPosition)>() else {
         return Ok(());
     };
     let mut items: Vec<ScreenItem> = Vec::new();
-    for (entity, position, text, rect) in q.iter(world) {
+    for (entity, position) in q.iter(world) {
         if lucent_scene::is_visible(world, entity) {
+            let (text, rect) = (world.get::<Text>(entity), world.get::<UiRect>(entity));
             push_items(&mut items, entity.index_u32(), *position, text, rect);
         }
     }

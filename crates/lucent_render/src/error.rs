@@ -40,8 +40,8 @@ pub enum RenderError {
         /// Which limit it breaks.
         reason: String,
     },
-    /// The world holds no camera or more than one.
-    #[error("the scene has {count} cameras; exactly one is needed")]
+    /// The world holds no camera (several are drawn as views: SPEC §11).
+    #[error("the scene has {count} cameras; at least one is needed")]
     CameraCount {
         /// Cameras found.
         count: usize,

@@ -13,6 +13,10 @@
 //! RenderSet::Opaque       opaque_pass       (clear; depth Greater — reversed-Z —, writes on)
 //! RenderSet::Transparent  transparent_pass  (sorting modes: depth Greater, writes off, blend;
 //!                         skipped if empty) or the camera's technique's pass
+//! RenderSet::Compose      paste_view        (a frame of several views: the view copied
+//!                         into the frame's image; load_view_background before the
+//!                         opaque pass gives a view that does not clear what lies there)
+//! RenderSet::Overlay      prepare_ui, ui_pass (the screen-space layer, after the last view)
 //! RenderSet::Submit       submit            (one command buffer; no wait, no readback)
 //! ```
 //!
@@ -27,6 +31,7 @@ use crate::assets::sync_instances;
 use crate::passes::opaque::opaque_pass;
 use crate::passes::submit::submit;
 use crate::passes::transparent::{sorting_mode, transparent_pass};
+use crate::passes::views::{load_view_background, paste_view};
 use crate::queue::cull::cull_instances;
 use crate::queue::inputs::track_queue_inputs;
 use crate::queue::opaque::queue_opaque;
@@ -58,6 +63,7 @@ pub fn build_schedule() -> Schedule {
             RenderSet::Queue,
             RenderSet::Opaque,
             RenderSet::Transparent,
+            RenderSet::Compose,
             RenderSet::Overlay,
             RenderSet::Submit,
         )
@@ -126,7 +132,12 @@ pub fn build_schedule() -> Schedule {
             .in_set(RenderSet::Queue)
             .before(TechniqueSet::Prepare),
     );
-    schedule.add_systems(timed!(opaque_pass).in_set(RenderSet::Opaque));
+    schedule.add_systems(
+        (timed!(load_view_background), timed!(opaque_pass))
+            .chain()
+            .in_set(RenderSet::Opaque),
+    );
+    schedule.add_systems(timed!(paste_view).in_set(RenderSet::Compose));
     schedule.add_systems(
         timed!(transparent_pass)
             .run_if(sorting_mode)

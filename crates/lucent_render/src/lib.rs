@@ -27,6 +27,7 @@
 // The stages, each importing only from those above it in this list (ARCHITECTURE.md).
 mod assets;
 mod error;
+mod frame_views;
 mod gpu;
 pub mod graph;
 mod options;
@@ -50,7 +51,7 @@ pub use options::RenderOptions;
 pub use pipeline::{Alpha, DrawVariant, Faces, LightKinds, PipelineCache, PipelineKey};
 pub use queue::frustum::Frustum;
 pub use queue::sort;
-pub use stats::{AssetMemory, FrameStats, MemoryStats, Skipped, Timings};
+pub use stats::{AssetMemory, FrameStats, MemoryStats, Skipped, Timings, ViewStats};
 
 /// The resources of a rendered world that systems of your own (see
 /// [`Renderer::attach`]) may read: the device, the frame's size, its first error and
@@ -170,29 +171,47 @@ impl Renderer {
         world.insert_resource(FrameRequest { width, height });
         world.insert_resource(FrameErrors::default());
         world.insert_resource(self.options);
+        let max_side = self.gpu.device.limits().max_texture_dimension_2d;
+        let views = frame_views::plan(world, (width, height), max_side);
+        frame_views::tidy(world, views.is_some());
         // The scope is thread-local: it catches exactly this frame's validation errors,
         // even while other threads render with the same device.
         let scope = self
             .gpu
             .device
             .push_error_scope(wgpu::ErrorFilter::Validation);
-        world.run_schedule(RenderFrame);
+        let planned = match &views {
+            None => {
+                world.run_schedule(RenderFrame);
+                Ok(world.resource_mut::<passes::submit::Submitted>().0.take())
+            }
+            Some(views) => frame_views::run(world, views, (width, height)),
+        };
         let validation = pollster::block_on(scope.pop());
         // Change detection and removal events are per frame, as in a Bevy app.
         world.clear_trackers();
-        if let Some(index) = world.resource_mut::<passes::submit::Submitted>().0.take() {
-            self.in_flight.push_back(index);
-        }
-        let failure = match (world.resource_mut::<FrameErrors>().0.take(), validation) {
-            (Some(error), _) => Some(error),
-            (None, Some(error)) => Some(RenderError::Validation(error.to_string())),
-            (None, None) => None,
+        let failure = match planned {
+            Ok(index) => {
+                self.in_flight.extend(index);
+                None
+            }
+            Err(error) => Some(error),
+        };
+        let failure = match (
+            failure,
+            world.resource_mut::<FrameErrors>().0.take(),
+            validation,
+        ) {
+            (Some(error), _, _) | (None, Some(error), _) => Some(error),
+            (None, None, Some(error)) => Some(RenderError::Validation(error.to_string())),
+            (None, None, None) => None,
         };
         if let Some(error) = failure {
             // Drop a half-recorded frame, keep the scene changes it did not get to
             // upload, and queue everything afresh next frame.
             world.resource_mut::<FrameEncoder>().0 = None;
             forget_queue_results(world);
+            frame_views::for_each_stashed(world, forget_queue_results);
             world.insert_resource(LastFrameFailed(true));
             if let Some(mut timer) = world.get_resource_mut::<gpu::timing::GpuTimer>() {
                 timer.passes.clear();
@@ -238,9 +257,7 @@ impl Renderer {
                 "the last frame failed, so there is no image to read".into(),
             ));
         }
-        let target = world
-            .get_resource::<Target>()
-            .and_then(|t| t.0.as_ref())
+        let target = frame_image(world)
             .ok_or_else(|| RenderError::Readback("no frame has been rendered yet".into()))?;
         let image = target.read(&self.gpu)?;
         self.in_flight.clear();
@@ -278,10 +295,7 @@ impl Renderer {
     /// `Rgba8UnormSrgb` for an sRGB camera), for presenting it: a window blits it to
     /// its surface. Wait for the frame (or submit after it on the same queue) first.
     pub fn color_target(world: &World) -> Option<&wgpu::Texture> {
-        world
-            .get_resource::<Target>()
-            .and_then(|t| t.0.as_ref())
-            .map(|t| &t.color)
+        frame_image(world).map(|t| &t.color)
     }
 
     /// Statistics of the last frame rendered into `world`.
@@ -394,6 +408,8 @@ impl Renderer {
         world.insert_resource(assets::SeenRemovals::default());
         world.insert_resource(TextureBindings(textures));
         world.insert_resource(Target::default());
+        world.insert_resource(view::select::FrameTarget::default());
+        world.insert_resource(frame_views::ViewStashes::default());
         world.insert_resource(PreparedView::default());
         world.insert_resource(FrameLightKinds::default());
         world.insert_resource(view::shadows::ShadowInputs::default());
@@ -436,6 +452,15 @@ impl Renderer {
                 material.set_changed();
             }
         }
+    }
+}
+
+/// The target holding the last frame's image: the frame's image of a frame of several
+/// views, else the one view's target.
+fn frame_image(world: &World) -> Option<&view::target::RenderTarget> {
+    match world.get_resource::<view::select::FrameTarget>() {
+        Some(frame) if frame.active => frame.target.as_ref(),
+        _ => world.get_resource::<Target>().and_then(|t| t.0.as_ref()),
     }
 }
 

@@ -25,6 +25,8 @@ pub enum RenderSet {
     Opaque,
     /// The transparent phase: the technique of the camera's transparency mode.
     Transparent,
+    /// In a frame of several views: the drawn view copied into the frame's image.
+    Compose,
     /// The screen-space layer over the finished frame (SPEC §10).
     Overlay,
     /// Hand the frame's commands to the GPU.

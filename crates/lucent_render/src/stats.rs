@@ -164,6 +164,67 @@ pub struct FrameStats {
     /// Listed every frame until fixed (printed once on stderr). Empty under
     /// [`crate::RenderOptions::strict`], where the first such problem fails the frame.
     pub skipped: Vec<Skipped>,
+    /// In a frame of several views (SPEC §11: more than one camera, or a camera with a
+    /// `CameraViewport` that is not the whole target, cleared): each camera's own
+    /// statistics, in drawing order; the fields above are then their sums (lists
+    /// joined, the skipped entities once each; `frame`, `gpu_us` and `gpu_frame` are the
+    /// first view's, whose passes alone are timed; the screen-space layer counts in the
+    /// last view). Empty in a frame one camera draws over the whole target.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub views: Vec<ViewStats>,
+}
+
+/// One camera's share of a frame of several views (see [`FrameStats::views`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ViewStats {
+    /// The camera, as [`FrameStats::skipped`] names entities.
+    pub camera: String,
+    /// Its rectangle on the target: x, y (top-left corner), width, height in pixels.
+    pub rect: [u32; 4],
+    /// What its pass of the frame did (its own `views` empty).
+    pub stats: FrameStats,
+}
+
+impl FrameStats {
+    /// Adds `other`'s counts to these, joins its lists (its skipped entities once
+    /// each) and keeps the larger light count; `frame`, the GPU times and `views` are
+    /// left as they are.
+    pub(crate) fn add(&mut self, other: &FrameStats) {
+        self.draws += other.draws;
+        self.instances += other.instances;
+        self.triangles += other.triangles;
+        self.pipelines_created += other.pipelines_created;
+        self.pipelines_cached = self.pipelines_cached.max(other.pipelines_cached);
+        self.bytes_uploaded += other.bytes_uploaded;
+        self.entities_visible += other.entities_visible;
+        self.entities_culled += other.entities_culled;
+        self.cull_tests += other.cull_tests;
+        self.transparent_sorted |= other.transparent_sorted;
+        self.passes_run.extend_from_slice(&other.passes_run);
+        self.passes_skipped.extend_from_slice(&other.passes_skipped);
+        self.peel_overflow = match (self.peel_overflow, other.peel_overflow) {
+            (Some(a), Some(b)) => Some(a || b),
+            (a, b) => a.or(b),
+        };
+        for &(name, us) in &other.cpu_us.0 {
+            self.cpu_us.add(name, us);
+        }
+        self.pipeline_switches += other.pipeline_switches;
+        self.lights = self.lights.max(other.lights);
+        self.mesh_uploads += other.mesh_uploads;
+        self.shadow_maps_rendered += other.shadow_maps_rendered;
+        self.shadow_maps_reused += other.shadow_maps_reused;
+        self.shadow_casters_drawn += other.shadow_casters_drawn;
+        self.shadow_casters_culled += other.shadow_casters_culled;
+        self.ui_glyphs_uploaded += other.ui_glyphs_uploaded;
+        self.ui_quads += other.ui_quads;
+        self.ui_vertex_bytes_uploaded += other.ui_vertex_bytes_uploaded;
+        for skipped in &other.skipped {
+            if !self.skipped.contains(skipped) {
+                self.skipped.push(skipped.clone());
+            }
+        }
+    }
 }
 
 /// One entity a frame left out (see [`FrameStats::skipped`]).

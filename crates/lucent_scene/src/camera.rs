@@ -108,8 +108,8 @@ pub enum OutputEncoding {
 
 /// A camera looking from `position` at `target`, with `up` fixing the roll.
 ///
-/// A scene renders through exactly one camera; renderers report an error for none or
-/// several. `position`, `target` and `up` are in the frame of the camera's entity, whose
+/// A scene renders through at least one camera (an error for none); several are drawn
+/// as views in their `CameraViewport` order (SPEC §11). `position`, `target` and `up` are in the frame of the camera's entity, whose
 /// `Transform` it requires (SPEC §6; [`Camera::placed`], [`Camera::at_entity`]).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 #[require(crate::Transform)]

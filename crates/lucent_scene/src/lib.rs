@@ -53,6 +53,7 @@ mod texture;
 mod topology;
 mod transform;
 mod ui;
+mod views;
 mod visibility;
 
 pub use aabb::{Aabb, Ray};
@@ -88,6 +89,10 @@ pub use texture::{
 pub use transform::Transform;
 pub use ui::{
     Anchor, FontHandle, MAX_SCREEN_EXTENT, MAX_TEXT_SIZE, ScreenPosition, Text, TextAlign, UiRect,
+};
+pub use views::{
+    CameraView, CameraViewport, PixelRect, RenderLayers, ViewRect, camera_count, camera_views,
+    frame_views,
 };
 pub use visibility::{
     InheritedVisibility, Visibility, is_visible, propagate_visibility, resolve_visibility,

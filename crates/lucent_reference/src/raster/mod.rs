@@ -505,8 +505,10 @@ pub fn rasterise(s: &Snapshot, width: u32, height: u32) -> ReferenceImage {
                 .then(a.triangle.cmp(&b.triangle))
         });
     }
-    let clear = s.clear.to_array();
-    let mut color = vec![clear; w * h];
+    let mut color = match &s.background {
+        Some(background) if background.len() == w * h => background.to_vec(),
+        _ => vec![s.clear.to_array(); w * h],
+    };
     // Reversed-Z: cleared to the far plane, 0.
     let mut depth = vec![0.0f64; w * h];
     let mut entity = vec![0u32; w * h];

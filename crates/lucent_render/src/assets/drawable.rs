@@ -88,3 +88,15 @@ fn missing_for_textures(
             texture: h.0,
         })
 }
+
+/// Removals of any component that makes an entity drawable.
+#[derive(bevy_ecs::system::SystemParam)]
+pub(crate) struct Removals<'w, 's> {
+    pub meshes: bevy_ecs::prelude::RemovedComponents<'w, 's, MeshHandle>,
+    pub transforms: bevy_ecs::prelude::RemovedComponents<'w, 's, Transform>,
+    pub materials: bevy_ecs::prelude::RemovedComponents<'w, 's, Material>,
+    pub skins: bevy_ecs::prelude::RemovedComponents<'w, 's, SkinnedMesh>,
+    pub weights: bevy_ecs::prelude::RemovedComponents<'w, 's, MorphWeights>,
+    pub shadowing: bevy_ecs::prelude::RemovedComponents<'w, 's, lucent_scene::Shadowing>,
+    pub layers: bevy_ecs::prelude::RemovedComponents<'w, 's, lucent_scene::RenderLayers>,
+}

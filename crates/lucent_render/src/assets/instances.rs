@@ -13,7 +13,7 @@
 //! What it does not do: decide visibility or order (that is `queue`), or upload meshes
 //! (that is `mesh_buffers`, on first use by a visible draw).
 
-use super::drawable::Deform;
+use super::drawable::{Deform, Removals};
 use crate::error::RenderError;
 use crate::gpu::array::GpuArray;
 use crate::gpu::data::{InstanceData, MaterialData};
@@ -21,7 +21,6 @@ use crate::pipeline::{Alpha, Faces, LightKinds, PipelineKey};
 use bevy_ecs::entity::EntityHashMap;
 use bevy_ecs::name::Name;
 use bevy_ecs::prelude::*;
-use bevy_ecs::system::SystemParam;
 use lucent_scene::{
     Aabb, GlobalTransform, InheritedVisibility, Material, MeshHandle, Meshes, MorphWeights,
     SkinPose, SkinnedMesh, Textures, Transform, WorldBounds,
@@ -43,6 +42,8 @@ pub(crate) struct InstanceRecord {
     pub bounds: Aabb,
     /// `lucent_scene::Shadowing`: it casts shadows, and shadows fall on it.
     pub shadowing: lucent_scene::Shadowing,
+    /// `lucent_scene::RenderLayers`: the cameras that draw it.
+    pub layers: u32,
     material_slot: u32,
     /// Joint matrices and morph weights of a deformed instance.
     pose: Option<super::poses::PoseRange>,
@@ -131,6 +132,8 @@ pub(crate) struct CullEntry {
     /// Instances with equal classes draw alike (same pipeline key without lights,
     /// mesh, texture and sidedness), so consecutive ones can share an instanced draw.
     pub class: u32,
+    /// The entity's render layers (a camera draws it when they meet its own).
+    pub layers: u32,
 }
 
 /// Whether a slot is free, opaque or blended.
@@ -333,6 +336,7 @@ impl Instances {
                         bounds: record.bounds,
                         kind: SlotKind::Free,
                         class: 0,
+                        layers: 0,
                     });
                 }
                 self.slots.insert(record.entity, slot);
@@ -346,6 +350,7 @@ impl Instances {
             .or_insert(next);
         self.cull[slot as usize] = CullEntry {
             class,
+            layers: record.layers,
             bounds: record.bounds,
             kind: if record.blended {
                 SlotKind::Blended
@@ -363,7 +368,8 @@ impl Instances {
                     || old.key != record.key
                     || old.mesh != record.mesh
                     || old.texture != record.texture
-                    || old.shadowing != record.shadowing;
+                    || old.shadowing != record.shadowing
+                    || old.layers != record.layers;
                 self.note_change(&old, membership);
                 self.note_change(&record, membership);
             }
@@ -373,17 +379,6 @@ impl Instances {
         let data = InstanceData::new(transform, material_slot, fields);
         self.data.set(slot, data, data);
     }
-}
-
-/// Removals of any component that makes an entity drawable.
-#[derive(SystemParam)]
-pub(crate) struct Removals<'w, 's> {
-    meshes: RemovedComponents<'w, 's, MeshHandle>,
-    transforms: RemovedComponents<'w, 's, Transform>,
-    materials: RemovedComponents<'w, 's, Material>,
-    skins: RemovedComponents<'w, 's, SkinnedMesh>,
-    weights: RemovedComponents<'w, 's, MorphWeights>,
-    shadowing: RemovedComponents<'w, 's, lucent_scene::Shadowing>,
 }
 
 /// Brings the instance store up to date with the entities added, changed or removed
@@ -415,6 +410,7 @@ pub(crate) fn sync_instances(
             Option<&InheritedVisibility>,
             Option<&Name>,
             Option<&lucent_scene::Shadowing>,
+            Option<&lucent_scene::RenderLayers>,
         ),
     )>,
     changed: Query<
@@ -433,6 +429,7 @@ pub(crate) fn sync_instances(
                 Changed<MorphWeights>,
                 Changed<InheritedVisibility>,
                 Changed<lucent_scene::Shadowing>,
+                Changed<lucent_scene::RenderLayers>,
             )>,
         ),
     >,
@@ -458,7 +455,8 @@ pub(crate) fn sync_instances(
             .skins
             .read()
             .chain(removals.weights.read())
-            .chain(removals.shadowing.read()),
+            .chain(removals.shadowing.read())
+            .chain(removals.layers.read()),
     );
     // Meshes or textures removed from their stores (unchecked): the entities still
     // drawing them are checked again (and left out, or fail a strict frame).
@@ -491,7 +489,7 @@ pub(crate) fn sync_instances(
             global,
             material,
             bounds,
-            (skin, pose, weights, visibility, name, shadowing),
+            (skin, pose, weights, visibility, name, shadowing, layers),
         )) = drawables.get(entity)
         else {
             continue;
@@ -534,6 +532,7 @@ pub(crate) fn sync_instances(
         let (mut record, pose_data) =
             record_of(entity, mesh, data, global, material, bounds, deform);
         record.shadowing = shadowing.copied().unwrap_or_default();
+        record.layers = layers.copied().unwrap_or_default().0;
         record.key = record.key.with_shadows(record.shadowing.receives_shadows);
         instances.upsert(record, global, material, pose_data);
     }
@@ -588,6 +587,7 @@ fn record_of<'a>(
         two_sided: material.two_sided,
         bounds,
         shadowing: lucent_scene::Shadowing::BOTH,
+        layers: lucent_scene::RenderLayers::default().0,
         material_slot: 0,
         pose: None,
     };

@@ -21,9 +21,9 @@ pub(crate) struct GpuArray<T> {
 /// What one [`GpuArray::flush`] did.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Flush {
+    /// Bytes written. (A new buffer may have been made: bind groups compare the
+    /// buffers they were made over with [`GpuArray::buffer`].)
     pub bytes: u64,
-    /// A new buffer was made: bind groups that use it must be rebuilt.
-    pub reallocated: bool,
 }
 
 impl<T: Pod + PartialEq> GpuArray<T> {
@@ -132,7 +132,6 @@ impl<T: Pod + PartialEq> GpuArray<T> {
             self.dirty.clear();
             return Flush {
                 bytes: std::mem::size_of_val(self.cpu.as_slice()) as u64,
-                reallocated: true,
             };
         }
         let Some(buffer) = &self.buffer else {
@@ -156,10 +155,7 @@ impl<T: Pod + PartialEq> GpuArray<T> {
                 bytes += data.len() as u64;
             }
         }
-        Flush {
-            bytes,
-            reallocated: false,
-        }
+        Flush { bytes }
     }
 }
 

@@ -3,23 +3,23 @@
 
 use crate::error::RenderError;
 use crate::phase::items::OpaquePhase;
-use crate::phase::record::PassContext;
+use crate::phase::record::{MainLoad, PassContext};
+use crate::view::frame::PreparedView;
 use bevy_ecs::prelude::*;
 use lucent_scene::ClearColor;
 
-/// Clears the target and draws the opaque phase. It always runs: with nothing opaque in
-/// view it is the frame's clear.
+/// Clears the target (the colour only for a view that clears: SPEC §11) and draws the
+/// opaque phase. It always runs: with nothing opaque in view it is the frame's clear.
 pub(crate) fn opaque_pass(
     clear: Option<Res<ClearColor>>,
+    view: Res<PreparedView>,
     phase: Res<OpaquePhase>,
     mut context: PassContext,
 ) -> Result<(), RenderError> {
-    let c = clear.map(|c| c.0).unwrap_or(ClearColor::default().0);
-    let clear = wgpu::Color {
-        r: c.x as f64,
-        g: c.y as f64,
-        b: c.z as f64,
-        a: c.w as f64,
+    let load = if view.get()?.loads {
+        MainLoad::ClearDepth
+    } else {
+        MainLoad::Clear(super::views::clear_color(clear.as_deref()))
     };
-    context.record_main("opaque", Some(clear), &phase.0, 0)
+    context.record_main("opaque", load, &phase.0, 0)
 }

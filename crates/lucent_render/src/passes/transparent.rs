@@ -6,7 +6,7 @@
 use crate::assets::Instances;
 use crate::error::RenderError;
 use crate::phase::items::TransparentPhase;
-use crate::phase::record::PassContext;
+use crate::phase::record::{MainLoad, PassContext};
 use crate::view::frame::PreparedView;
 use bevy_ecs::prelude::*;
 
@@ -27,5 +27,5 @@ pub(crate) fn transparent_pass(
         return Ok(());
     }
     let base = context.list.transparent_base();
-    context.record_main("transparent", None, &phase.0, base)
+    context.record_main("transparent", MainLoad::Load, &phase.0, base)
 }

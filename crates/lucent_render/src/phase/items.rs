@@ -68,8 +68,10 @@ pub(crate) struct DrawList {
     /// `opaque` then `transparent`, the upload step's scratch list.
     pub combined: Vec<u32>,
     pub gpu: GpuArray<u32>,
-    /// Group 1: instance data, materials, this list and the poses.
-    pub bind_group: Option<wgpu::BindGroup>,
+    /// Group 1: instance data, materials, this list and the poses, with the buffers it
+    /// was made over (remade when one is replaced — also by another view's upload, in
+    /// a frame of several views, as the instance buffers are shared).
+    pub bind_group: Option<(wgpu::BindGroup, [wgpu::Buffer; 4])>,
 }
 
 impl DrawList {

@@ -121,9 +121,31 @@ pub(crate) fn record_draws(
     Ok(recorded)
 }
 
+/// How a main pass starts its colour and depth targets.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum MainLoad {
+    /// Colour cleared to this value, depth to 0 (the far plane under reversed-Z).
+    Clear(wgpu::Color),
+    /// Colour kept (what earlier views left), depth cleared to 0.
+    ClearDepth,
+    /// Both kept: what earlier passes of the view drew.
+    Load,
+}
+
 /// The command encoder the passes of this frame record into.
 #[derive(Resource, Default)]
 pub(crate) struct FrameEncoder(pub Option<wgpu::CommandEncoder>);
+
+impl FrameEncoder {
+    /// The frame's encoder, made on first use.
+    pub fn get(&mut self, device: &wgpu::Device) -> &mut wgpu::CommandEncoder {
+        self.0.get_or_insert_with(|| {
+            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            })
+        })
+    }
+}
 
 /// What every pass reads: targets, pipelines, GPU meshes and textures, the bind
 /// groups, the draw list and the frame's encoder.
@@ -250,12 +272,7 @@ impl PassContext<'_> {
     pub(crate) fn recorder(
         &mut self,
     ) -> Result<(DrawRecorder<'_>, &mut wgpu::CommandEncoder), RenderError> {
-        let device = &self.device.0.device;
-        let encoder = self.encoder.0.get_or_insert_with(|| {
-            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("frame"),
-            })
-        });
+        let encoder = self.encoder.get(&self.device.0.device);
         let recorder = DrawRecorder {
             target: self.target.0.as_ref().ok_or_else(|| missing("target"))?,
             frame_group: self
@@ -267,6 +284,7 @@ impl PassContext<'_> {
                 .list
                 .bind_group
                 .as_ref()
+                .map(|(group, _)| group)
                 .ok_or_else(|| missing("instance bind group"))?,
             pipelines: &self.pipelines.0,
             meshes: &self.mesh_buffers.0,
@@ -278,18 +296,18 @@ impl PassContext<'_> {
     }
 
     /// Records one pass on the frame's colour and depth targets drawing `items` as
-    /// their ordinary variant: cleared to `clear` (colour) and 0 (depth: the far plane
-    /// under reversed-Z), or loading what earlier passes drew when `clear` is `None`.
+    /// their ordinary variant, each target cleared or loaded as `load` says.
     pub(crate) fn record_main(
         &mut self,
         label: &'static str,
-        clear: Option<wgpu::Color>,
+        load: MainLoad,
         items: &[DrawItem],
         base: u32,
     ) -> Result<(), RenderError> {
-        let (color_load, depth_load) = match clear {
-            Some(color) => (wgpu::LoadOp::Clear(color), wgpu::LoadOp::Clear(0.0)),
-            None => (wgpu::LoadOp::Load, wgpu::LoadOp::Load),
+        let (color_load, depth_load) = match load {
+            MainLoad::Clear(color) => (wgpu::LoadOp::Clear(color), wgpu::LoadOp::Clear(0.0)),
+            MainLoad::ClearDepth => (wgpu::LoadOp::Load, wgpu::LoadOp::Clear(0.0)),
+            MainLoad::Load => (wgpu::LoadOp::Load, wgpu::LoadOp::Load),
         };
         let (mut recorder, encoder) = self.recorder()?;
         let target = recorder.target;

@@ -67,9 +67,15 @@ impl VisibleInstances {
 }
 
 /// What `entry` is under `frustum` seen from `eye`.
-fn test(entry: &crate::assets::instances::CullEntry, frustum: &Frustum, eye: glam::Vec3) -> Seen {
+fn test(
+    entry: &crate::assets::instances::CullEntry,
+    frustum: &Frustum,
+    (eye, layers): (glam::Vec3, u32),
+) -> Seen {
     match entry.kind {
         SlotKind::Free => Seen::Nothing,
+        // Not on a layer of the camera's: as good as outside its view.
+        _ if entry.layers & layers == 0 => Seen::Culled,
         _ if !frustum.intersects(&relative_bounds(&entry.bounds, eye)) => Seen::Culled,
         SlotKind::Blended => Seen::Blended,
         SlotKind::Opaque => Seen::Opaque,
@@ -86,12 +92,13 @@ pub(crate) fn cull_instances(
     mut visible: ResMut<VisibleInstances>,
     mut stats: ResMut<FrameStats>,
 ) -> Result<(), RenderError> {
-    let view = inputs.get()?.view.camera;
+    let frame_view = inputs.get()?.view;
+    let view = frame_view.camera;
     let visible = &mut *visible;
     // Camera-relative, as the shaders draw: far from the origin the planes of the
     // absolute matrix lose their precision.
     let frustum = Frustum::from_view_projection(&view.view_projection_relative);
-    let eye = view.position;
+    let eye = (view.position, frame_view.layers);
     let slots = instances.cull.len();
     if inputs.changed {
         std::mem::swap(&mut visible.opaque, &mut visible.previous_opaque);

@@ -11,7 +11,7 @@ use bevy_ecs::prelude::*;
 
 /// Sends this frame's changes to the GPU: the instances and materials that changed,
 /// the span of the draw list that differs from last frame's, and (re)builds the
-/// instance bind group when a buffer grew.
+/// instance bind group when a buffer it binds was replaced.
 pub(crate) fn upload_instances(
     device: Res<RenderDevice>,
     pipelines: Res<Pipelines>,
@@ -38,22 +38,27 @@ pub(crate) fn upload_instances(
     // for a frame that fails before.
     stats.pipelines_cached = pipelines.0.built_count();
     stats.bytes_uploaded += a.bytes + b.bytes + c.bytes + d.bytes;
-    let reallocated = a.reallocated || b.reallocated || c.reallocated || d.reallocated;
-    if reallocated || list.bind_group.is_none() {
-        let (Some(data), Some(materials), Some(slots), Some(poses)) = (
-            instances.data.buffer(),
-            instances.materials.gpu.buffer(),
-            list.gpu.buffer(),
-            instances.poses.gpu.buffer(),
-        ) else {
-            return Err(missing("an instance buffer"));
-        };
-        list.bind_group = Some(crate::pipeline::layouts::buffer_group(
+    let (Some(data), Some(materials), Some(slots), Some(poses)) = (
+        instances.data.buffer(),
+        instances.materials.gpu.buffer(),
+        list.gpu.buffer(),
+        instances.poses.gpu.buffer(),
+    ) else {
+        return Err(missing("an instance buffer"));
+    };
+    let current = [data, materials, slots, poses];
+    let stale = list
+        .bind_group
+        .as_ref()
+        .is_none_or(|(_, made_over)| made_over.iter().zip(current).any(|(m, c)| m != c));
+    if stale {
+        let group = crate::pipeline::layouts::buffer_group(
             &gpu.device,
             "instances",
             &pipelines.0.layouts.instance,
-            &[data, materials, slots, poses],
-        ));
+            &current,
+        );
+        list.bind_group = Some((group, current.map(Clone::clone)));
     }
     Ok(())
 }

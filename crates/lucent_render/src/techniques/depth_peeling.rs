@@ -44,6 +44,7 @@ use lucent_scene::TransparencyMode;
 /// Depth peeling in the frame: its resource, systems and read-back hook.
 pub(crate) const TECHNIQUE: Technique = Technique {
     install: |world| world.insert_resource(DepthPeeling::default()),
+    per_view: |world, stash| stash.exchange_default::<DepthPeeling>(world),
     add_systems,
     after_readback,
     forget: |_| {},

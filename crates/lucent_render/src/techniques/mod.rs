@@ -17,6 +17,7 @@
 
 use crate::error::RenderError;
 use crate::gpu::GpuContext;
+use crate::view::select::ViewStash;
 use bevy_ecs::schedule::Schedule;
 use bevy_ecs::world::World;
 
@@ -37,6 +38,10 @@ pub(crate) struct Technique {
     pub after_readback: fn(&mut World, &GpuContext) -> Result<(), RenderError>,
     /// A frame failed: forget what was kept from earlier frames (drawn again next).
     pub forget: fn(&mut World),
+    /// Exchanges its per-camera state with a stash's, in a frame of several views
+    /// (`frame_views.rs`); a technique of the whole frame (the screen-space layer) has
+    /// none.
+    pub per_view: fn(&mut World, &mut ViewStash),
 }
 
 /// Every technique, in the order their systems are added.

@@ -38,6 +38,7 @@ use rustc_hash::FxHashMap as HashMap;
 /// Shadows in the frame: their resource and systems.
 pub(crate) const TECHNIQUE: Technique = Technique {
     install: |world| world.insert_resource(ShadowPasses::default()),
+    per_view: |world, stash| stash.exchange_default::<ShadowPasses>(world),
     add_systems,
     after_readback: |_, _| Ok(()),
     forget: |world| {

@@ -17,6 +17,8 @@ use crate::gpu::RenderDevice;
 use crate::gpu::shaders::UI_WGSL;
 use crate::phase::record::{PassContext, PassTargets};
 use crate::schedule::{RenderSet, timed};
+use crate::view::frame::ViewSelect;
+use crate::view::select::{FrameTarget, overlay_now, overlay_target};
 use crate::view::target::Target;
 use bevy_ecs::prelude::*;
 use lucent_scene::{InheritedVisibility, ScreenPosition, Text, UiRect};
@@ -27,6 +29,7 @@ use std::hash::{Hash, Hasher};
 /// The screen-space layer in the frame.
 pub(crate) const TECHNIQUE: Technique = Technique {
     install: |world| world.insert_resource(UiLayer::default()),
+    per_view: |_, _| {},
     add_systems,
     after_readback: |_, _| Ok(()),
     forget: |world| {
@@ -40,6 +43,7 @@ fn add_systems(schedule: &mut Schedule) {
     schedule.add_systems(
         (timed!(prepare_ui), timed!(ui_pass).run_if(has_quads))
             .chain()
+            .run_if(overlay_now)
             .in_set(RenderSet::Overlay),
     );
 }
@@ -168,7 +172,7 @@ pub(crate) fn prepare_ui(
     names: Query<&bevy_ecs::name::Name>,
     fonts: Option<Res<Fonts>>,
     options: Option<Res<crate::options::RenderOptions>>,
-    target: Res<Target>,
+    (target, frame, select): (Res<Target>, Res<FrameTarget>, Option<Res<ViewSelect>>),
     device: Res<RenderDevice>,
     mut layer: ResMut<UiLayer>,
     (mut reported, mut stats): (
@@ -218,10 +222,7 @@ pub(crate) fn prepare_ui(
         layer.signature = None;
         return Ok(());
     }
-    let target = target
-        .0
-        .as_ref()
-        .ok_or_else(|| crate::error::missing("target"))?;
+    let target = overlay_target(&target, &frame, select.as_deref())?;
     let size = (target.width, target.height);
     let signature = signature(&items, size);
     if layer.signature == Some(signature) {
@@ -505,11 +506,18 @@ fn pipeline(
 pub(crate) fn ui_pass(
     mut layer: ResMut<UiLayer>,
     device: Res<RenderDevice>,
+    (frame, select): (Res<FrameTarget>, Option<Res<ViewSelect>>),
     mut context: PassContext,
 ) -> Result<(), RenderError> {
     let layer = &mut *layer;
     let (mut recorder, encoder) = context.recorder()?;
-    let target = recorder.target;
+    let target = match select {
+        Some(_) => frame
+            .target
+            .as_ref()
+            .ok_or_else(|| crate::error::missing("frame image"))?,
+        None => recorder.target,
+    };
     let format = target.format;
     if layer.pipeline.as_ref().is_none_or(|(f, _)| *f != format) {
         let layout = layer

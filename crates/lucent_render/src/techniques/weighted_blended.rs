@@ -25,7 +25,7 @@ use crate::gpu::fullscreen::fullscreen_pipeline;
 use crate::gpu::shaders::OIT_WGSL;
 use crate::gpu::texture::{Attachment, color_attachment};
 use crate::phase::items::{DrawItem, TransparentPhase};
-use crate::phase::record::{PassContext, PassTargets};
+use crate::phase::record::{MainLoad, PassContext, PassTargets};
 use crate::pipeline::layouts::{layout, texture};
 use crate::pipeline::{DrawVariant, Pipelines};
 use crate::schedule::{RenderSet, TechniqueSet, frame_ok, timed};
@@ -39,6 +39,7 @@ use std::collections::HashMap;
 /// Weighted blending in the frame: its resource and systems.
 pub(crate) const TECHNIQUE: Technique = Technique {
     install: |world| world.insert_resource(WeightedBlended::default()),
+    per_view: |world, stash| stash.exchange_default::<WeightedBlended>(world),
     add_systems,
     after_readback: |_, _| Ok(()),
     forget: |_| {},
@@ -304,7 +305,7 @@ pub(crate) fn weighted_blended_pass(
         recorder.stats.draws += composite.len();
     }
     if !weighted.rest.is_empty() {
-        context.record_main("transparent", None, &weighted.rest, base)?;
+        context.record_main("transparent", MainLoad::Load, &weighted.rest, base)?;
     }
     Ok(())
 }

@@ -18,6 +18,25 @@ pub struct FrameRequest {
     pub height: u32,
 }
 
+/// Present while the schedule draws one camera of a frame with several views (or one
+/// camera with a viewport): which camera, where, and its place among the views.
+#[derive(Resource, Clone, Copy, Debug)]
+pub(crate) struct ViewSelect {
+    pub view: lucent_scene::CameraView,
+    /// The first view drawn this frame (it clears the frame's image first).
+    pub first: bool,
+    /// The last view drawn this frame (the screen-space layer draws after it).
+    pub last: bool,
+}
+
+/// The size the current view draws at: its rectangle's, or the frame's.
+pub(crate) fn view_size(request: &FrameRequest, select: Option<&ViewSelect>) -> (u32, u32) {
+    match select {
+        Some(s) => (s.view.rect.width, s.view.rect.height),
+        None => (request.width, request.height),
+    }
+}
+
 /// Whether the last `render_frame` into this world failed (then there is no image to
 /// read back: the target holds an older frame).
 #[derive(Resource, Clone, Copy, Default, Debug)]
@@ -39,6 +58,11 @@ pub(crate) struct FrameView {
     pub transparency: TransparencyMode,
     pub format: wgpu::TextureFormat,
     pub samples: u32,
+    /// The camera's render layers: it draws the instances whose layers meet them.
+    pub layers: u32,
+    /// The view starts from what earlier views left under its rectangle (a
+    /// `CameraViewport` that does not clear) instead of the clear colour.
+    pub loads: bool,
 }
 
 impl FrameView {
@@ -89,14 +113,17 @@ type CameraEntity = (
     Option<&'static GlobalTransform>,
     Option<&'static lucent_scene::Transform>,
     Option<&'static bevy_ecs::name::Name>,
+    Option<&'static lucent_scene::RenderLayers>,
 );
 
-/// Reads the one camera, checks it, and computes the frame's view. The requested size
-/// is checked first (as the reference renderer does), so a bad size is `BadSize`
-/// whatever the camera.
+/// Reads the one camera (or, in a frame of several views, the selected one), checks it,
+/// and computes the frame's view. The requested size is checked first (as the
+/// reference renderer does), so a bad size is `BadSize` whatever the camera.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn prepare_view(
     mut prepared: ResMut<PreparedView>,
     request: Res<FrameRequest>,
+    select: Option<Res<ViewSelect>>,
     device: Res<RenderDevice>,
     cameras: Query<CameraEntity>,
     options: Option<Res<crate::options::RenderOptions>>,
@@ -113,11 +140,15 @@ pub(crate) fn prepare_view(
             reason: format!("each side must lie in 1..={max} on this adapter"),
         });
     }
-    let count = cameras.iter().len();
-    let (entity, camera, frame, local, name) = match cameras.single() {
-        Ok(found) => found,
-        Err(_) => return Err(RenderError::CameraCount { count }),
+    let found = match select.as_deref() {
+        Some(select) => cameras.get(select.view.entity).ok(),
+        None => cameras.single().ok(),
     };
+    let Some((entity, camera, frame, local, name, layers)) = found else {
+        let count = cameras.iter().len();
+        return Err(RenderError::CameraCount { count });
+    };
+    let (width, height) = view_size(&request, select.as_deref());
     // The camera's values are in its entity's frame (SPEC §6), whose transforms follow
     // the rule of a mesh entity's.
     let frame = frame.copied().unwrap_or_default();
@@ -144,14 +175,28 @@ pub(crate) fn prepare_view(
             }
         }
     };
+    let mut loads = select.as_deref().is_some_and(|s| !s.view.clear);
+    if loads && camera.msaa > 1 {
+        // A multisampled target cannot be loaded from the frame's single-sampled image.
+        let reason = "a camera whose viewport does not clear cannot be multisampled \
+                      (msaa 4): it clears instead";
+        if options.as_deref().is_some_and(|o| o.strict) {
+            return Err(RenderError::BadCamera { reason });
+        }
+        let who = lucent_scene::entity_label(entity, name);
+        reported.skip(&mut stats, who, reason.to_owned());
+        loads = false;
+    }
     let aspect = width as f32 / height as f32;
     let view = FrameView {
+        loads,
         camera: camera.view(aspect),
         placed: camera,
         aspect,
         transparency: camera.transparency,
         format: color_format(camera.output),
         samples: camera.msaa,
+        layers: layers.copied().unwrap_or_default().0,
     };
     prepared.0 = Some(view);
     prepared.1 = Some((view, width, height));

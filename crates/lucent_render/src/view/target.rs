@@ -43,7 +43,8 @@ impl RenderTarget {
         use wgpu::TextureUsages as U;
         let size = (width, height);
         // Sampled when a window presents it.
-        let color_usage = U::RENDER_ATTACHMENT | U::COPY_SRC | U::TEXTURE_BINDING;
+        // Copied into and out of in a frame of several views.
+        let color_usage = U::RENDER_ATTACHMENT | U::COPY_SRC | U::COPY_DST | U::TEXTURE_BINDING;
         let color = Attachment::new(device, "color target", size, format, 1, color_usage);
         // Sampled by depth peeling's depth passes (single-sampled targets only:
         // peeling refuses multisampling).
@@ -125,12 +126,13 @@ pub(crate) struct Target(pub Option<RenderTarget>);
 /// that format.
 pub(crate) fn prepare_target(
     request: Res<FrameRequest>,
+    select: Option<Res<super::frame::ViewSelect>>,
     device: Res<RenderDevice>,
     view: Res<PreparedView>,
     mut pipelines: ResMut<Pipelines>,
     mut target: ResMut<Target>,
 ) -> Result<(), RenderError> {
-    let FrameRequest { width, height } = *request;
+    let (width, height) = super::frame::view_size(&request, select.as_deref());
     let view = view.get()?;
     let (format, samples) = (view.format, view.samples);
     // Draws prepared for another format regroup on their own: the format is part of

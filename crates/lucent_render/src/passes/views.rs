@@ -1,0 +1,116 @@
+//! A frame of several views (SPEC §11): a view that does not clear starts from the
+//! frame's image under its rectangle, and every view is copied into that image once
+//! drawn, the first after the image is cleared.
+
+use crate::error::{RenderError, missing};
+use crate::gpu::RenderDevice;
+use crate::phase::record::FrameEncoder;
+use crate::view::frame::PreparedView;
+use crate::view::frame::ViewSelect;
+use crate::view::select::FrameTarget;
+use crate::view::target::Target;
+use bevy_ecs::prelude::*;
+use lucent_scene::ClearColor;
+
+/// The clear colour as wgpu takes it (linear values; an sRGB target encodes them).
+pub(crate) fn clear_color(clear: Option<&ClearColor>) -> wgpu::Color {
+    let c = clear.map_or(ClearColor::default().0, |c| c.0);
+    wgpu::Color {
+        r: c.x as f64,
+        g: c.y as f64,
+        b: c.z as f64,
+        a: c.w as f64,
+    }
+}
+
+/// A rectangle's origin and extent as wgpu copies take them.
+fn copy_of(texture: &wgpu::Texture, x: u32, y: u32) -> wgpu::TexelCopyTextureInfo<'_> {
+    wgpu::TexelCopyTextureInfo {
+        texture,
+        mip_level: 0,
+        origin: wgpu::Origin3d { x, y, z: 0 },
+        aspect: wgpu::TextureAspect::All,
+    }
+}
+
+/// For a view that does not clear: copies the frame's image under its rectangle into
+/// the view's colour target before the opaque pass loads it.
+pub(crate) fn load_view_background(
+    select: Option<Res<ViewSelect>>,
+    view: Res<PreparedView>,
+    frame: Res<FrameTarget>,
+    target: Res<Target>,
+    device: Res<RenderDevice>,
+    mut encoder: ResMut<FrameEncoder>,
+) -> Result<(), RenderError> {
+    let Some(select) = select else {
+        return Ok(());
+    };
+    if !view.get()?.loads {
+        return Ok(());
+    }
+    let image = frame
+        .target
+        .as_ref()
+        .ok_or_else(|| missing("frame image"))?;
+    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
+    let rect = select.view.rect;
+    let encoder = encoder.get(&device.0.device);
+    encoder.copy_texture_to_texture(
+        copy_of(&image.color, rect.x, rect.y),
+        copy_of(&target.color, 0, 0),
+        extent(rect),
+    );
+    Ok(())
+}
+
+fn extent(rect: lucent_scene::PixelRect) -> wgpu::Extent3d {
+    wgpu::Extent3d {
+        width: rect.width,
+        height: rect.height,
+        depth_or_array_layers: 1,
+    }
+}
+
+/// Copies the drawn view into the frame's image at its rectangle (the first view clears
+/// the image to the clear colour before).
+pub(crate) fn paste_view(
+    select: Option<Res<ViewSelect>>,
+    clear: Option<Res<ClearColor>>,
+    frame: Res<FrameTarget>,
+    target: Res<Target>,
+    device: Res<RenderDevice>,
+    mut encoder: ResMut<FrameEncoder>,
+    mut stats: ResMut<crate::stats::FrameStats>,
+) -> Result<(), RenderError> {
+    let Some(select) = select else {
+        return Ok(());
+    };
+    let image = frame
+        .target
+        .as_ref()
+        .ok_or_else(|| missing("frame image"))?;
+    let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
+    let encoder = encoder.get(&device.0.device);
+    if select.first {
+        let color = [Some(crate::gpu::texture::color_attachment(
+            &image.color_view,
+            None,
+            wgpu::LoadOp::Clear(clear_color(clear.as_deref())),
+        ))];
+        drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("clear frame image"),
+            color_attachments: &color,
+            ..Default::default()
+        }));
+        stats.passes_run.push("clear frame image");
+    }
+    let rect = select.view.rect;
+    encoder.copy_texture_to_texture(
+        copy_of(&target.color, 0, 0),
+        copy_of(&image.color, rect.x, rect.y),
+        extent(rect),
+    );
+    stats.passes_run.push("paste view");
+    Ok(())
+}
