@@ -15,6 +15,8 @@ mod game;
 mod gouraud_vs_phong;
 #[path = "../crates/lucent/examples/shared/lights.rs"]
 mod lights;
+#[path = "../crates/lucent/examples/shared/split_screen.rs"]
+mod split_screen;
 #[path = "../crates/lucent/examples/shared/transparency.rs"]
 mod transparency;
 
@@ -49,6 +51,51 @@ fn every_example_renders_its_last_headless_frame_as_the_reference_does() {
     check_example("transparency", transparency::build, 5, (160, 120));
     check_example("lights", |app| lights::build(app).unwrap(), 3, (200, 125));
     check_example("game", game::build, 40, (160, 120));
+    check_example("split_screen", split_screen::build, 20, (192, 96));
+}
+
+#[test]
+fn the_split_screen_race_scores_an_orb_per_player_who_drives_through_one() {
+    // Red is placed half a unit behind an orb (within reach: 0.7) and drives forward:
+    // the orb is collected, red scores 1, blue 0, and red's label shows it.
+    let mut app = App::new();
+    split_screen::build(&mut app);
+    app.update(0.0);
+    let world = app.world_mut();
+    let orb = world
+        .query_filtered::<&lucent::scene::Transform, bevy_ecs::prelude::With<split_screen::Orb>>()
+        .iter(world)
+        .next()
+        .unwrap()
+        .translation;
+    let mut karts = world.query::<(&split_screen::Player, &mut lucent::scene::Transform)>();
+    for (player, mut transform) in karts.iter_mut(world) {
+        if player.index == 0 {
+            // Half a reach short of the orb along −z, heading 0 (looking along −z).
+            transform.translation = orb + lucent::scene::glam::Vec3::Z * 0.5;
+        }
+    }
+    app.world_mut().resource_mut::<Input>().press(Key::W);
+    for _ in 0..6 {
+        app.update(1.0 / 60.0);
+        app.end_frame();
+    }
+    let world = app.world_mut();
+    let scores: Vec<(usize, u32)> = world
+        .query::<&split_screen::Player>()
+        .iter(world)
+        .map(|p| (p.index, p.score))
+        .collect();
+    assert!(
+        scores.contains(&(0, 1)) && scores.contains(&(1, 0)),
+        "{scores:?}"
+    );
+    let shown: Vec<String> = world
+        .query::<&lucent::scene::Text>()
+        .iter(world)
+        .map(|t| t.text.clone())
+        .collect();
+    assert!(shown.contains(&"1".to_owned()), "{shown:?}");
 }
 
 #[test]
