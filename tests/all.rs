@@ -2,6 +2,7 @@
 //! - `analytic`: the exact ray–sphere oracle and the convergence of Phong (CPU + GPU);
 //! - `analytic_models`: Blinn-Phong and Cook-Torrance on that sphere against the papers' formulas (CPU + GPU);
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
+//! - `camera_frames`: SPEC §11 over several frames — order changes, a camera leaving the target, mixed encodings — and world labels (GPU);
 //! - `cameras`: SPEC §11 — split screen against pasted singles, picture-in-picture, render layers, per-view transparency and statistics (GPU);
 //! - `assets`: SPEC §6 — hierarchy, emissive, texture and vertex alpha, mask (GPU);
 //! - `deform`: skinning and morph targets — hand-computed vertices and bounds, GPU vs reference, errors (GPU);
@@ -37,6 +38,7 @@ mod accuracy;
 mod analytic;
 mod analytic_models;
 mod assets;
+mod camera_frames;
 mod cameras;
 mod deform;
 mod example_hunt;

@@ -9,7 +9,7 @@ use crate::support::{backends, gpu, strict, world};
 use bevy_ecs::prelude::*;
 use glam::{Vec2, Vec3, Vec4};
 use image::RgbaImage;
-use lucent_render::{RenderError, RenderOptions, Renderer};
+use lucent_render::{RenderError, Renderer};
 use lucent_scene::{
     Anchor, Camera, CameraViewport, Meshes, RenderLayers, ScreenPosition, Text, Transform,
     TransparencyMode, ViewRect, primitives,
@@ -26,7 +26,7 @@ fn half(right: bool) -> ViewRect {
 }
 
 /// The scene's one camera.
-fn camera_of(w: &mut World) -> Entity {
+pub(crate) fn camera_of(w: &mut World) -> Entity {
     w.query_filtered::<Entity, With<Camera>>()
         .single(w)
         .unwrap()
@@ -74,7 +74,7 @@ fn panes(left: TransparencyMode, right: TransparencyMode) -> World {
 
 /// The showcase through its camera on the left and an orbited one on the right, with a
 /// score line over both.
-fn split_showcase() -> World {
+pub(crate) fn split_showcase() -> World {
     let mut w = world(lucent_scene::showcase::SHOWCASE_RON);
     let a = camera_of(&mut w);
     w.entity_mut(a).insert(CameraViewport {
@@ -109,7 +109,7 @@ fn only_camera(mut w: World, keep: Entity) -> World {
 }
 
 /// The cameras of `w` in drawing order.
-fn cameras_in_order(w: &World, size: (u32, u32)) -> Vec<Entity> {
+pub(crate) fn cameras_in_order(w: &World, size: (u32, u32)) -> Vec<Entity> {
     lucent_scene::camera_views(w, size)
         .iter()
         .map(|v| v.entity)
@@ -118,7 +118,7 @@ fn cameras_in_order(w: &World, size: (u32, u32)) -> Vec<Entity> {
 
 /// Each camera of the two-view world `make()` rendered alone at half width, pasted side
 /// by side.
-fn pasted_singles(
+pub(crate) fn pasted_singles(
     backend: lucent_render::BackendChoice,
     make: &impl Fn() -> World,
     width: u32,
@@ -180,7 +180,7 @@ fn split_screen_equals_two_single_camera_renders_pasted() {
 /// 240 small cubes over the showcase's spheres on layer 2, which only the left camera
 /// draws, and the showcase's entities moved: the instance buffers grow while the right view's
 /// draw list keeps its length.
-fn grow(w: &mut World) {
+pub(crate) fn grow(w: &mut World) {
     let left = cameras_in_order(w, (128, 64))[0];
     w.entity_mut(left).insert(RenderLayers::layer(0).with(2));
     let mut q = w.query_filtered::<&mut Transform, With<lucent_scene::MeshHandle>>();
@@ -284,7 +284,7 @@ const PIP: (u32, u32, u32, u32) = (6, 4, 40, 30);
 
 /// The showcase, and a green cube on layer 1 above the spheres that only a second
 /// camera, drawing layer 1 into a corner without clearing it, shows.
-fn picture_in_picture() -> World {
+pub(crate) fn picture_in_picture() -> World {
     let mut w = world(lucent_scene::showcase::SHOWCASE_RON);
     let main = camera_of(&mut w);
     let cube = primitives::cube(0.8).unwrap();
@@ -412,10 +412,11 @@ fn view_errors_are_typed_and_forgiven_outside_strict() {
             "{}: {error}",
             backend.name()
         );
-        // …reported and cleared otherwise.
+        // …reported and cleared otherwise: the inset's corner is the clear colour
+        // (0.05, 0.05, 0.08) → (13, 13, 20), not the main view's floor.
         let mut renderer = Renderer::new(gpu(backend));
         let mut w = make();
-        renderer.render(&mut w, 64, 48).unwrap();
+        let image = renderer.render(&mut w, 128, 64).unwrap();
         assert!(
             Renderer::stats(&w)
                 .skipped
@@ -423,6 +424,20 @@ fn view_errors_are_typed_and_forgiven_outside_strict() {
                 .any(|s| s.reason.contains("does not clear")),
             "{}",
             backend.name()
+        );
+        let corner = image.get_pixel(PIP.0, PIP.1 + PIP.3 - 1).0;
+        assert!(
+            corner[..3]
+                .iter()
+                .zip([13u8, 13, 20])
+                .all(|(a, b)| a.abs_diff(b) <= 1),
+            "{}: {corner:?}",
+            backend.name()
+        );
+        let expected = lucent_reference::render(&w, 128, 64).unwrap();
+        assert_eq!(
+            expected.rgba.get_pixel(PIP.0, PIP.1 + PIP.3 - 1).0[..3],
+            corner[..3]
         );
         // A viewport entirely off the target: no view to draw.
         let mut w = world(lucent_scene::showcase::SHOWCASE_RON);
@@ -437,7 +452,6 @@ fn view_errors_are_typed_and_forgiven_outside_strict() {
             ..Default::default()
         });
         let mut renderer = Renderer::new(gpu(backend));
-        renderer.set_options(RenderOptions::default());
         let error = renderer.render(&mut w, 64, 48).unwrap_err();
         assert!(error.to_string().contains("viewport"), "{error}");
         assert!(lucent_reference::render(&w, 64, 48).is_err());

@@ -15,7 +15,7 @@ pub use crate::scene::{
     MeshHandle, Meshes, MorphWeights, PointLight, Projection, Ray, RayCast, RayCastSettings,
     RayHit, RenderLayers, ScreenPosition, Shading, SkinnedMesh, SpotLight, Text, TextAlign,
     Texture, TextureHandle, Textures, Transform, UiRect, ViewRect, Visibility, WorldBounds,
-    primitives,
+    WorldLabel, primitives,
 };
 pub use crate::text::Fonts;
 pub use bevy_ecs::prelude::*;

@@ -21,8 +21,8 @@ pub struct Spawned {
     /// nodes whose mesh has several), in spawn order; **the root is not included**, so
     /// `entities.len() == summary().entities`.
     pub entities: Vec<Entity>,
-    /// Cameras spawned: 1 if the scene has any (only the first; a scene renders
-    /// through exactly one), else 0. [`Model::cameras`] has them all.
+    /// Cameras spawned: 1 if the scene has any (only the first: every camera of a world
+    /// draws, so more would split the image), else 0. [`Model::cameras`] has them all.
     pub cameras: usize,
     /// Lights spawned (every light of the scene).
     pub lights: usize,

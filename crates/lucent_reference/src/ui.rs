@@ -12,6 +12,48 @@ use bevy_ecs::world::World;
 use lucent_scene::{AlphaMode, OutputEncoding, ScreenPosition, Text, UiRect};
 use lucent_text::{Fonts, ScreenItem, TextEngine, push_items, screen_quads};
 
+/// The visible `WorldLabel`s of `world` placed on a `window`-sized image, each through
+/// its camera's view (SPEC §10), with the world matrices this renderer composes.
+fn labels(world: &World, window: (u32, u32)) -> Vec<(bevy_ecs::entity::Entity, ScreenPosition)> {
+    let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &lucent_scene::WorldLabel)>()
+    else {
+        return Vec::new();
+    };
+    let views = lucent_scene::camera_views(world, window);
+    let frame = |e| {
+        crate::frames::entity_frame(world, e)
+            .ok()
+            .map(|m| lucent_scene::GlobalTransform(m.as_mat4()))
+    };
+    let mut out = Vec::new();
+    for (entity, label) in q.iter(world) {
+        let screen = world.get::<ScreenPosition>(entity).is_some();
+        if screen || !lucent_scene::is_visible(world, entity) {
+            continue;
+        }
+        let view = match label.camera {
+            Some(camera) => views.iter().find(|v| v.entity == camera),
+            None => views.first(),
+        };
+        let Some(view) = view else { continue };
+        let (Some(camera), Some(camera_frame), Some(global)) = (
+            world.get::<lucent_scene::Camera>(view.entity),
+            frame(view.entity),
+            frame(entity),
+        ) else {
+            continue;
+        };
+        let camera = camera.placed(&camera_frame);
+        if camera.validate().is_err() {
+            continue;
+        }
+        if let Some(position) = label.screen_position(&global, &camera, view.rect, window) {
+            out.push((entity, position));
+        }
+    }
+    out
+}
+
 /// Draws `world`'s screen-space layer over `image` (encoded as `output`).
 pub(crate) fn composite(
     world: &World,
@@ -20,15 +62,18 @@ pub(crate) fn composite(
 ) -> Result<(), ExtractError> {
     // The optional components are read per entity: `try_query` finds nothing when one
     // was never registered in the world (a HUD of text without rectangles).
-    let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &ScreenPosition)>() else {
-        return Ok(());
-    };
     let mut items: Vec<ScreenItem> = Vec::new();
-    for (entity, position) in q.iter(world) {
-        if lucent_scene::is_visible(world, entity) {
-            let (text, rect) = (world.get::<Text>(entity), world.get::<UiRect>(entity));
-            push_items(&mut items, entity.index_u32(), *position, text, rect);
+    if let Some(mut q) = world.try_query::<(bevy_ecs::entity::Entity, &ScreenPosition)>() {
+        for (entity, position) in q.iter(world) {
+            if lucent_scene::is_visible(world, entity) {
+                let (text, rect) = (world.get::<Text>(entity), world.get::<UiRect>(entity));
+                push_items(&mut items, entity.index_u32(), *position, text, rect);
+            }
         }
+    }
+    for (entity, position) in labels(world, (image.width, image.height)) {
+        let (text, rect) = (world.get::<Text>(entity), world.get::<UiRect>(entity));
+        push_items(&mut items, entity.index_u32(), position, text, rect);
     }
     if items.is_empty() {
         return Ok(());

@@ -55,7 +55,12 @@ pub(crate) fn compose(
         let r = view.rect;
         let aspect = r.width as f64 / r.height as f64;
         let mut snapshot = prepare(crate::extract::extract_view(world, view.entity, aspect)?);
-        if !view.clear {
+        // A multisampled view that does not clear clears instead (as the GPU does, and
+        // reports, outside strict mode).
+        let msaa = world
+            .get::<lucent_scene::Camera>(view.entity)
+            .is_some_and(|c| c.msaa > 1);
+        if !view.clear && !msaa {
             snapshot.background = Some(std::sync::Arc::new(background(
                 &frame,
                 view,

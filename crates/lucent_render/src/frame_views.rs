@@ -25,10 +25,14 @@ use crate::view::target::{RenderTarget, Target};
 use bevy_ecs::prelude::*;
 use lucent_scene::CameraView;
 
-/// Each camera's copies of the per-view resources but the first view's (which live in
-/// the world).
+/// Each camera's copies of the per-view resources but the one whose live in the world
+/// (`resident`: the first view drawn last frame, or the one camera). Only cameras drawn
+/// in the last frame keep theirs: a stash that missed a frame would miss its changes.
 #[derive(Resource, Default)]
-pub(crate) struct ViewStashes(std::collections::HashMap<Entity, ViewStash>);
+pub(crate) struct ViewStashes {
+    stashes: std::collections::HashMap<Entity, ViewStash>,
+    resident: Option<Entity>,
+}
 
 /// The views of a frame of `size` when it is a frame of views: more than one camera,
 /// or one that does not draw the whole target cleared. `None` for the one-camera frame
@@ -58,40 +62,49 @@ pub(crate) fn exchange(world: &mut World, stash: &mut ViewStash) {
     stash.exchange_default::<FrameStats>(world);
     stash.exchange_default::<crate::stats::Reported>(world);
     stash.exchange_default::<FrameCount>(world);
-    // Only the first view's passes are timed (one timestamp ring per world).
-    stash.exchange::<crate::gpu::timing::GpuTimer>(world, || None);
     for technique in &TECHNIQUES {
         (technique.per_view)(world, stash);
     }
 }
 
-/// Runs `f` on every stashed view's resources (each exchanged into the world and back).
-pub(crate) fn for_each_stashed(world: &mut World, mut f: impl FnMut(&mut World)) {
+/// Runs `f` on every stashed view's resources (each exchanged into the world and back),
+/// with the view's camera.
+pub(crate) fn for_each_stashed(world: &mut World, mut f: impl FnMut(&mut World, Entity)) {
     let Some(mut stashes) = world.remove_resource::<ViewStashes>() else {
         return;
     };
-    for stash in stashes.0.values_mut() {
+    for (&camera, stash) in stashes.stashes.iter_mut() {
         exchange(world, stash);
-        f(world);
+        f(world, camera);
         exchange(world, stash);
     }
     world.insert_resource(stashes);
 }
 
-/// Frees the stashes of cameras that no longer exist, and in a frame without views the
-/// frame's image.
-pub(crate) fn tidy(world: &mut World, views: bool) {
-    if !views && let Some(mut frame) = world.get_resource_mut::<FrameTarget>() {
+/// The camera whose per-view resources live in the world (see [`ViewStashes`]).
+pub(crate) fn resident(world: &World) -> Option<Entity> {
+    world.get_resource::<ViewStashes>().and_then(|s| s.resident)
+}
+
+/// Before a one-camera frame: the frame's image and every stash freed, the camera made
+/// the world's resident (a view kept from another camera forgets its last good view).
+pub(crate) fn single(world: &mut World) {
+    if let Some(mut frame) = world.get_resource_mut::<FrameTarget>() {
         frame.target = None;
         frame.active = false;
     }
-    let Some(mut stashes) = world.remove_resource::<ViewStashes>() else {
+    let camera = world
+        .try_query_filtered::<Entity, With<lucent_scene::Camera>>()
+        .and_then(|mut q| q.single(world).ok());
+    let Some(mut stashes) = world.get_resource_mut::<ViewStashes>() else {
         return;
     };
-    stashes
-        .0
-        .retain(|&entity, _| world.get::<lucent_scene::Camera>(entity).is_some());
-    world.insert_resource(stashes);
+    stashes.stashes.clear();
+    let moved = stashes.resident != camera;
+    stashes.resident = camera;
+    if moved && let Some(mut view) = world.get_resource_mut::<PreparedView>() {
+        view.forget_last_good();
+    }
 }
 
 /// Draws a frame of `views` at `size`: each camera's pass of the schedule, then the
@@ -110,6 +123,22 @@ pub(crate) fn run(
     };
     ensure_image(world, first.entity, size);
     let mut stashes = world.remove_resource::<ViewStashes>().unwrap_or_default();
+    // Only this frame's cameras keep a stash: one not drawn would miss its changes.
+    stashes
+        .stashes
+        .retain(|camera, _| views.iter().any(|v| v.entity == *camera));
+    if stashes.resident != Some(first.entity) {
+        // The first camera's resources come into the world (fresh for a new one); the
+        // old resident's go to its stash, if it is drawn this frame.
+        let mut incoming = stashes.stashes.remove(&first.entity).unwrap_or_default();
+        exchange(world, &mut incoming);
+        if let Some(old) = stashes.resident
+            && views.iter().any(|v| v.entity == old)
+        {
+            stashes.stashes.insert(old, incoming);
+        }
+        stashes.resident = Some(first.entity);
+    }
     let mut last = None;
     let mut shares = Vec::with_capacity(views.len());
     for (i, view) in views.iter().enumerate() {
@@ -118,10 +147,15 @@ pub(crate) fn run(
             first: i == 0,
             last: i + 1 == views.len(),
         });
-        let stash = (i > 0).then(|| stashes.0.entry(view.entity).or_default());
+        let stash = (i > 0).then(|| stashes.stashes.entry(view.entity).or_default());
         if let Some(stash) = stash {
             exchange(world, stash);
+            // Only the first view's passes are timed (one timestamp ring per world).
+            let timer = world.remove_resource::<crate::gpu::timing::GpuTimer>();
             world.run_schedule(RenderFrame);
+            if let Some(timer) = timer {
+                world.insert_resource(timer);
+            }
             shares.push((*view, world.resource::<FrameStats>().clone()));
             exchange(world, stash);
         } else {
@@ -179,6 +213,7 @@ fn combine(world: &World, shares: Vec<(CameraView, FrameStats)>) -> FrameStats {
         let name = world.get::<bevy_ecs::name::Name>(view.entity);
         let r = view.rect;
         total.views.push(ViewStats {
+            entity: view.entity,
             camera: lucent_scene::entity_label(view.entity, name),
             rect: [r.x, r.y, r.width, r.height],
             stats: stats.clone(),

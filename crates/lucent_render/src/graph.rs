@@ -6,7 +6,7 @@
 //! RenderSet::Prepare      begin_frame, animate, propagate_transforms,
 //!                         propagate_visibility, update_skins,
 //!                         update_world_bounds, sync_instances,
-//!                         prepare_view (the one camera read), prepare_target, prepare_lights
+//!                         prepare_view (the camera read), prepare_target, prepare_lights
 //! RenderSet::Queue        track_queue_inputs, cull_instances, queue_opaque,
 //!                         queue_transparent, upload_instances;
 //!                         then TechniqueSet::Prepare (each technique's prepare system)
@@ -14,10 +14,11 @@
 //! RenderSet::Transparent  transparent_pass  (sorting modes: depth Greater, writes off, blend;
 //!                         skipped if empty) or the camera's technique's pass
 //! RenderSet::Compose      paste_view        (a frame of several views: the view copied
-//!                         into the frame's image; load_view_background before the
-//!                         opaque pass gives a view that does not clear what lies there)
+//!                         into the frame's image; begin_view before the opaque pass
+//!                         clears that image in the first view and gives a view that
+//!                         does not clear what lies under it)
 //! RenderSet::Overlay      prepare_ui, ui_pass (the screen-space layer, after the last view)
-//! RenderSet::Submit       submit            (one command buffer; no wait, no readback)
+//! RenderSet::Submit       submit            (one command buffer per view; no wait, no readback)
 //! ```
 //!
 //! Systems return `Result<(), RenderError>`; `record_error` stores the first failure in
@@ -31,7 +32,7 @@ use crate::assets::sync_instances;
 use crate::passes::opaque::opaque_pass;
 use crate::passes::submit::submit;
 use crate::passes::transparent::{sorting_mode, transparent_pass};
-use crate::passes::views::{load_view_background, paste_view};
+use crate::passes::views::{begin_view, paste_view};
 use crate::queue::cull::cull_instances;
 use crate::queue::inputs::track_queue_inputs;
 use crate::queue::opaque::queue_opaque;
@@ -133,7 +134,7 @@ pub fn build_schedule() -> Schedule {
             .before(TechniqueSet::Prepare),
     );
     schedule.add_systems(
-        (timed!(load_view_background), timed!(opaque_pass))
+        (timed!(begin_view), timed!(opaque_pass))
             .chain()
             .in_set(RenderSet::Opaque),
     );

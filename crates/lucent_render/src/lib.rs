@@ -146,6 +146,9 @@ impl Renderer {
     /// the ones nothing changed in (SPEC §9): what `lucent bench shadows` times.
     pub fn redraw_shadow_maps(&self, world: &mut World) {
         (techniques::shadows::TECHNIQUE.forget)(world);
+        frame_views::for_each_stashed(world, |world, _| {
+            (techniques::shadows::TECHNIQUE.forget)(world)
+        });
     }
 
     /// How many frames may be queued on the GPU at once (at least 1). With 2, the
@@ -173,7 +176,9 @@ impl Renderer {
         world.insert_resource(self.options);
         let max_side = self.gpu.device.limits().max_texture_dimension_2d;
         let views = frame_views::plan(world, (width, height), max_side);
-        frame_views::tidy(world, views.is_some());
+        if views.is_none() {
+            frame_views::single(world);
+        }
         // The scope is thread-local: it catches exactly this frame's validation errors,
         // even while other threads render with the same device.
         let scope = self
@@ -211,7 +216,7 @@ impl Renderer {
             // upload, and queue everything afresh next frame.
             world.resource_mut::<FrameEncoder>().0 = None;
             forget_queue_results(world);
-            frame_views::for_each_stashed(world, forget_queue_results);
+            frame_views::for_each_stashed(world, |world, _| forget_queue_results(world));
             world.insert_resource(LastFrameFailed(true));
             if let Some(mut timer) = world.get_resource_mut::<gpu::timing::GpuTimer>() {
                 timer.passes.clear();
@@ -262,12 +267,52 @@ impl Renderer {
         let image = target.read(&self.gpu)?;
         self.in_flight.clear();
         self.harvest_timings(world);
-        // The frame is done: what the techniques' GPU work reported can be read.
+        // The frame is done: what the techniques' GPU work reported can be read, in
+        // every view of a frame of views (each view's statistics, then the sums).
         for technique in &TECHNIQUES {
             (technique.after_readback)(world, &self.gpu)?;
         }
+        if world
+            .get_resource::<view::select::FrameTarget>()
+            .is_some_and(|f| f.active)
+        {
+            self.read_back_views(world)?;
+        }
         self.gpu.check_errors()?;
         Ok(image)
+    }
+
+    /// In a frame of views: each stashed view's read-back, and the statistics' views and
+    /// sums updated with what it reported.
+    fn read_back_views(&self, world: &mut World) -> Result<(), RenderError> {
+        let mut reported = Vec::new();
+        let mut result = Ok(());
+        frame_views::for_each_stashed(world, |world, camera| {
+            for technique in &TECHNIQUES {
+                if result.is_ok() {
+                    result = (technique.after_readback)(world, &self.gpu);
+                }
+            }
+            reported.push((camera, world.resource::<FrameStats>().peel_overflow));
+        });
+        result?;
+        let resident = frame_views::resident(world);
+        let mut stats = world.resource_mut::<FrameStats>();
+        let first = stats.peel_overflow;
+        for view in &mut stats.views {
+            if Some(view.entity) == resident {
+                view.stats.peel_overflow = first;
+            } else if let Some(&(_, overflow)) = reported.iter().find(|(c, _)| *c == view.entity) {
+                view.stats.peel_overflow = overflow;
+            }
+        }
+        let any = stats
+            .views
+            .iter()
+            .filter_map(|v| v.stats.peel_overflow)
+            .reduce(|a, b| a || b);
+        stats.peel_overflow = any;
+        Ok(())
     }
 
     /// Waits until the GPU has finished every submitted frame.
@@ -317,7 +362,8 @@ impl Renderer {
     /// The floating-point values this renderer computed on the CPU for the last frame of
     /// `world` that are not finite (NaN or ±∞): in the instance and material buffers'
     /// mirrors, the frame uniform, the light buffer and the transparent sort keys.
-    /// Validation keeps it at 0; the stress tests check that it does.
+    /// Validation keeps it at 0; the stress tests check that it does. (In a frame of
+    /// several views: the first view's uniform, lights and sort keys.)
     pub fn non_finite_cpu_values(world: &World) -> usize {
         let floats = |bytes: &[u8]| {
             bytes
@@ -364,7 +410,8 @@ impl Renderer {
         }
     }
 
-    /// Memory held for `world`'s entities (instance store, transparent order, draw list).
+    /// Memory held for `world`'s entities (instance store, transparent order, draw list;
+    /// in a frame of several views, the first view's order and list).
     pub fn memory(world: &World) -> MemoryStats {
         let Some(instances) = world.get_resource::<Instances>() else {
             return MemoryStats::default();

@@ -177,6 +177,9 @@ pub struct FrameStats {
 /// One camera's share of a frame of several views (see [`FrameStats::views`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ViewStats {
+    /// The camera's entity.
+    #[serde(skip)]
+    pub entity: bevy_ecs::entity::Entity,
     /// The camera, as [`FrameStats::skipped`] names entities.
     pub camera: String,
     /// Its rectangle on the target: x, y (top-left corner), width, height in pixels.

@@ -91,8 +91,8 @@ pub use ui::{
     Anchor, FontHandle, MAX_SCREEN_EXTENT, MAX_TEXT_SIZE, ScreenPosition, Text, TextAlign, UiRect,
 };
 pub use views::{
-    CameraView, CameraViewport, PixelRect, RenderLayers, ViewRect, camera_count, camera_views,
-    frame_views,
+    CameraView, CameraViewport, PixelRect, RenderLayers, ViewRect, WorldLabel, camera_count,
+    camera_views, frame_views, order_views,
 };
 pub use visibility::{
     InheritedVisibility, Visibility, is_visible, propagate_visibility, resolve_visibility,

@@ -186,11 +186,81 @@ pub struct CameraView {
 
 impl CameraView {
     /// Whether this view alone makes the frame as a single camera does: the whole
-    /// target, cleared, every layer an entity without `RenderLayers` is on.
+    /// target, cleared (its layers still choose what it draws).
     pub fn is_whole_target(&self, size: (u32, u32)) -> bool {
         self.clear
             && (self.rect.x, self.rect.y, self.rect.width, self.rect.height)
                 == (0, 0, size.0, size.1)
+    }
+}
+
+/// Cameras in drawing order (by [`CameraViewport::order`], ties by entity) with their
+/// rectangles on a `size` target, from each camera's entity, viewport and layers;
+/// cameras whose rectangle is empty there are left out. ([`camera_views`] for a world;
+/// a renderer's system passes what its query found.)
+pub fn order_views<'a>(
+    cameras: impl Iterator<Item = (Entity, Option<&'a CameraViewport>, Option<&'a RenderLayers>)>,
+    size: (u32, u32),
+) -> Vec<CameraView> {
+    let mut views: Vec<CameraView> = cameras
+        .filter_map(|(entity, viewport, layers)| {
+            let viewport = viewport.copied().unwrap_or_default();
+            Some(CameraView {
+                entity,
+                order: viewport.order,
+                rect: viewport.rect.pixels(size)?,
+                clear: viewport.clear,
+                layers: layers.copied().unwrap_or_default(),
+            })
+        })
+        .collect();
+    views.sort_by_key(|v| (v.order, v.entity));
+    views
+}
+
+/// A screen-space element (the `Text` or `UiRect` on the same entity) pinned to a point
+/// of the world: the entity's world position plus `offset`, projected through a
+/// camera's view, is where the element's bottom centre goes (SPEC §10), so it follows
+/// the entity and always faces the viewer. It is drawn only while that point lies in
+/// front of the camera and inside the camera's rectangle. An entity with a
+/// `ScreenPosition` too is placed by that instead.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[require(crate::Transform, crate::InheritedVisibility)]
+pub struct WorldLabel {
+    /// World units added to the entity's world position (e.g. above a head).
+    pub offset: glam::Vec3,
+    /// The camera whose view places it; `None`: the first camera drawn.
+    pub camera: Option<Entity>,
+    /// Drawing order among screen-space elements (as `ScreenPosition::z`).
+    pub z: i32,
+}
+
+impl WorldLabel {
+    /// The label's place on a `window`-sized target as a [`crate::ScreenPosition`], for
+    /// an entity at `global` seen by `camera` (placed in world space, valid) drawing
+    /// `rect`; `None` when the point lies behind the camera or outside the rectangle.
+    pub fn screen_position(
+        &self,
+        global: &crate::GlobalTransform,
+        camera: &Camera,
+        rect: PixelRect,
+        window: (u32, u32),
+    ) -> Option<crate::ScreenPosition> {
+        let point = global.0.w_axis.truncate() + self.offset;
+        let p = camera.world_to_screen(point, (rect.width, rect.height))?;
+        let inside =
+            p.x >= 0.0 && p.y >= 0.0 && p.x <= rect.width as f32 && p.y <= rect.height as f32;
+        if !inside {
+            return None;
+        }
+        let at = p + glam::Vec2::new(rect.x as f32, rect.y as f32);
+        let anchor = crate::Anchor::Bottom;
+        let window = glam::Vec2::new(window.0 as f32, window.1 as f32);
+        Some(crate::ScreenPosition {
+            anchor,
+            offset: at - window * anchor.fraction(),
+            z: self.z,
+        })
     }
 }
 
@@ -204,27 +274,14 @@ pub fn camera_views(world: &World, size: (u32, u32)) -> Vec<CameraView> {
     else {
         return Vec::new();
     };
-    let mut views: Vec<CameraView> = query
-        .iter(world)
-        .filter_map(|entity| {
-            let viewport = world
-                .get::<CameraViewport>(entity)
-                .copied()
-                .unwrap_or_default();
-            Some(CameraView {
-                entity,
-                order: viewport.order,
-                rect: viewport.rect.pixels(size)?,
-                clear: viewport.clear,
-                layers: world
-                    .get::<RenderLayers>(entity)
-                    .copied()
-                    .unwrap_or_default(),
-            })
-        })
-        .collect();
-    views.sort_by_key(|v| (v.order, v.entity));
-    views
+    let cameras = query.iter(world).map(|entity| {
+        (
+            entity,
+            world.get::<CameraViewport>(entity),
+            world.get::<RenderLayers>(entity),
+        )
+    });
+    order_views(cameras, size)
 }
 
 /// The views of a frame of `size` when it is a frame of views: more than one camera, or

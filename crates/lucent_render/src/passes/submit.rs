@@ -1,4 +1,5 @@
-//! The end of a frame: its one command buffer handed to the GPU, without waiting.
+//! The end of a frame (of each view, in a frame of several): its command buffer handed
+//! to the GPU, without waiting.
 
 use crate::error::{RenderError, missing};
 use crate::gpu::RenderDevice;

@@ -1,6 +1,6 @@
-//! A frame of several views (SPEC §11): a view that does not clear starts from the
-//! frame's image under its rectangle, and every view is copied into that image once
-//! drawn, the first after the image is cleared.
+//! A frame of several views (SPEC §11): the first view clears the frame's image, a
+//! view that does not clear starts from that image under its rectangle, and every view
+//! is copied into the image once drawn.
 
 use crate::error::{RenderError, missing};
 use crate::gpu::RenderDevice;
@@ -33,29 +33,42 @@ fn copy_of(texture: &wgpu::Texture, x: u32, y: u32) -> wgpu::TexelCopyTextureInf
     }
 }
 
-/// For a view that does not clear: copies the frame's image under its rectangle into
-/// the view's colour target before the opaque pass loads it.
-pub(crate) fn load_view_background(
+/// Before a view's opaque pass: the first view clears the frame's image to the clear
+/// colour; a view that does not clear copies the image under its rectangle into its
+/// colour target, which the opaque pass then loads.
+pub(crate) fn begin_view(
     select: Option<Res<ViewSelect>>,
-    view: Res<PreparedView>,
-    frame: Res<FrameTarget>,
-    target: Res<Target>,
+    (view, clear): (Res<PreparedView>, Option<Res<ClearColor>>),
+    (frame, target): (Res<FrameTarget>, Res<Target>),
     device: Res<RenderDevice>,
-    mut encoder: ResMut<FrameEncoder>,
+    (mut encoder, mut stats): (ResMut<FrameEncoder>, ResMut<crate::stats::FrameStats>),
 ) -> Result<(), RenderError> {
     let Some(select) = select else {
         return Ok(());
     };
-    if !view.get()?.loads {
-        return Ok(());
-    }
     let image = frame
         .target
         .as_ref()
         .ok_or_else(|| missing("frame image"))?;
+    let encoder = encoder.get(&device.0.device);
+    if select.first {
+        let color = [Some(crate::gpu::texture::color_attachment(
+            &image.color_view,
+            None,
+            wgpu::LoadOp::Clear(clear_color(clear.as_deref())),
+        ))];
+        drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("clear frame image"),
+            color_attachments: &color,
+            ..Default::default()
+        }));
+        stats.passes_run.push("clear frame image");
+    }
+    if !view.get()?.loads {
+        return Ok(());
+    }
     let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
     let rect = select.view.rect;
-    let encoder = encoder.get(&device.0.device);
     encoder.copy_texture_to_texture(
         copy_of(&image.color, rect.x, rect.y),
         copy_of(&target.color, 0, 0),
@@ -72,11 +85,9 @@ fn extent(rect: lucent_scene::PixelRect) -> wgpu::Extent3d {
     }
 }
 
-/// Copies the drawn view into the frame's image at its rectangle (the first view clears
-/// the image to the clear colour before).
+/// Copies the drawn view into the frame's image at its rectangle.
 pub(crate) fn paste_view(
     select: Option<Res<ViewSelect>>,
-    clear: Option<Res<ClearColor>>,
     frame: Res<FrameTarget>,
     target: Res<Target>,
     device: Res<RenderDevice>,
@@ -91,22 +102,8 @@ pub(crate) fn paste_view(
         .as_ref()
         .ok_or_else(|| missing("frame image"))?;
     let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
-    let encoder = encoder.get(&device.0.device);
-    if select.first {
-        let color = [Some(crate::gpu::texture::color_attachment(
-            &image.color_view,
-            None,
-            wgpu::LoadOp::Clear(clear_color(clear.as_deref())),
-        ))];
-        drop(encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("clear frame image"),
-            color_attachments: &color,
-            ..Default::default()
-        }));
-        stats.passes_run.push("clear frame image");
-    }
     let rect = select.view.rect;
-    encoder.copy_texture_to_texture(
+    encoder.get(&device.0.device).copy_texture_to_texture(
         copy_of(&target.color, 0, 0),
         copy_of(&image.color, rect.x, rect.y),
         extent(rect),

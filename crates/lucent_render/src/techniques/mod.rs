@@ -22,6 +22,7 @@ use bevy_ecs::schedule::Schedule;
 use bevy_ecs::world::World;
 
 pub mod depth_peeling;
+pub mod labels;
 pub mod shadows;
 pub mod ui;
 pub mod weighted_blended;

@@ -168,7 +168,7 @@ type UiQuery<'w, 's> = Query<
 /// under `RenderOptions::strict`, else left out and reported (`FrameStats::skipped`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn prepare_ui(
-    elements: UiQuery,
+    (elements, labels): (UiQuery, super::labels::Labels),
     names: Query<&bevy_ecs::name::Name>,
     fonts: Option<Res<Fonts>>,
     options: Option<Res<crate::options::RenderOptions>>,
@@ -196,12 +196,17 @@ pub(crate) fn prepare_ui(
     }
     let strict = options.is_some_and(|o| o.strict);
     let mut items = Vec::new();
-    for (entity, position, text, rect, visible) in &elements {
-        if visible.is_some_and(|v| !v.0) {
-            continue;
-        }
+    let window = overlay_target(&target, &frame, select.as_deref())
+        .ok()
+        .map(|t| (t.width, t.height));
+    let screen = elements
+        .iter()
+        .filter(|(.., visible)| visible.is_none_or(|v| v.0))
+        .map(|(entity, position, text, rect, _)| (entity, *position, text, rect));
+    let placed = window.map(|w| labels.placed(w)).unwrap_or_default();
+    for (entity, position, text, rect) in screen.chain(placed) {
         let start = items.len();
-        lucent_text::push_items(&mut items, entity.index_u32(), *position, text, rect);
+        lucent_text::push_items(&mut items, entity.index_u32(), position, text, rect);
         let problem = items[start..]
             .iter()
             .find_map(|item| lucent_text::check_item(item, fonts.len()).err());

@@ -46,7 +46,7 @@ pub(crate) struct LastFrameFailed(pub bool);
 #[derive(Resource, Clone, Copy, Default, Debug)]
 pub(crate) struct FrameCount(pub u64);
 
-/// What this frame draws with, from its one camera: the view (matrices, eye, forward
+/// What this frame (or view) draws with, from its camera: the view (matrices, eye, forward
 /// axis), the transparency mode, and the colour target's format and sample count.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct FrameView {
@@ -82,6 +82,11 @@ impl PreparedView {
     /// The frame's view, or an ordering error before `prepare_view` ran.
     pub fn get(&self) -> Result<&FrameView, RenderError> {
         self.0.as_ref().ok_or_else(|| missing("the camera view"))
+    }
+
+    /// Forgets the last good view (it was another camera's).
+    pub fn forget_last_good(&mut self) {
+        self.1 = None;
     }
 
     /// The camera's transparency mode this frame, once `prepare_view` ran.
