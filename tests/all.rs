@@ -30,6 +30,7 @@
 //! - `stress`: degenerate geometry, extreme materials, lights and cameras, tie jitter (GPU);
 //! - `textures`: diffuse textures and vertex colours (GPU), texture loading errors;
 //! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU);
+//! - `ui_images`: SPEC §10's images in rectangles — texels by hand, tinted over a 3D frame against the reference, one upload, errors (GPU);
 //! - `transparency_modes`: other blend functions, the exact per-fragment answer, `SortedTriangles` (GPU).
 
 mod support;
@@ -72,3 +73,4 @@ mod textures;
 mod transparency;
 mod transparency_modes;
 mod ui;
+mod ui_images;

@@ -165,7 +165,7 @@ fn play(pilot: impl Fn(&game::Game) -> Option<Key>, steps: u32) -> game::Game {
 }
 
 #[test]
-fn the_game_is_won_by_steering_through_every_gap_and_lost_by_flying_straight() {
+fn the_game_is_won_by_steering_through_every_gap_and_costs_a_life_per_pane_flying_straight() {
     use game::{GATES, SPACING, SPEED, State};
     // Long enough to reach the last gate: distance = SPEED · steps / 60.
     let steps = ((SPACING * (GATES as f32 + 1.0) / SPEED) * 60.0) as u32;
@@ -184,26 +184,58 @@ fn the_game_is_won_by_steering_through_every_gap_and_lost_by_flying_straight() {
     let won = play(pilot, steps);
     assert_eq!(won.state, State::Won, "{won:?}");
     assert_eq!(won.score as usize, GATES);
+    assert_eq!(won.lives, game::LIVES, "the pilot touches no pane");
     // Deterministic: the same input gives the same state, to the bit.
     assert_eq!(play(pilot, steps), won);
-    // Flying straight: through every gap whose span holds x = 0, lost at the first that
-    // does not (worked out from the course itself).
+    // Flying straight: through every gap whose span holds x = 0, a life lost at each
+    // other (worked out from the course itself); with three misses or more, lost at the
+    // third, else to the end with a life for each miss spared.
     let course = game::Game::new();
-    let first_miss = course
+    let misses: Vec<usize> = course
         .gaps
         .iter()
-        .position(|&gap| gap.abs() + game::SHIP > game::GAP)
-        .expect("the course has a gate off the centre line");
-    let straight = play(|_| None, steps);
-    assert_eq!(straight.state, State::Lost, "{straight:?}");
-    assert_eq!(straight.score as usize, first_miss);
-    assert_eq!(straight.x, 0.0);
-    // It stops where it hit: at gate first_miss's distance (within one step).
-    let at = SPACING * (first_miss + 1) as f32;
+        .enumerate()
+        .filter(|(_, gap)| gap.abs() + game::SHIP > game::GAP)
+        .map(|(k, _)| k)
+        .collect();
     assert!(
-        (straight.distance - at).abs() <= SPEED / 60.0 + 1e-4,
-        "{}",
-        straight.distance
+        !misses.is_empty(),
+        "the course has a gate off the centre line"
+    );
+    let straight = play(|_| None, steps);
+    assert_eq!(straight.x, 0.0);
+    match misses.get(game::LIVES as usize - 1) {
+        Some(&last) => {
+            assert_eq!(straight.state, State::Lost, "{straight:?}");
+            assert_eq!(straight.lives, 0);
+            assert_eq!(straight.score as usize, last + 1 - game::LIVES as usize);
+            // It stops where it hit: at that gate's distance (within one step).
+            let at = SPACING * (last + 1) as f32;
+            assert!(
+                (straight.distance - at).abs() <= SPEED / 60.0 + 1e-4,
+                "{}",
+                straight.distance
+            );
+        }
+        None => {
+            assert_eq!(straight.state, State::Won, "{straight:?}");
+            assert_eq!(straight.lives, game::LIVES - misses.len() as u32);
+            assert_eq!(straight.score as usize, GATES - misses.len());
+        }
+    }
+    // The scoreboard says both.
+    assert_eq!(
+        game::scoreboard(&straight),
+        format!(
+            "gates {} / {GATES}  lives {}{}",
+            straight.score,
+            straight.lives,
+            if straight.state == State::Lost {
+                " - crashed, R to restart"
+            } else {
+                " - made it to the end!"
+            }
+        )
     );
 }
 

@@ -14,8 +14,8 @@ pub use crate::scene::{
     ChildOf, Children, ClearColor, DirectionalLight, GlobalTransform, Lighting, Material, Mesh,
     MeshHandle, Meshes, MorphWeights, PointLight, Projection, Ray, RayCast, RayCastSettings,
     RayHit, RenderLayers, ScreenPosition, Shading, SkinnedMesh, SpotLight, Text, TextAlign,
-    Texture, TextureHandle, Textures, Transform, UiRect, ViewRect, Visibility, WorldBounds,
-    WorldLabel, primitives,
+    Texture, TextureHandle, Textures, Transform, UiImage, UiRect, ViewRect, Visibility,
+    WorldBounds, WorldLabel, primitives,
 };
 pub use crate::text::Fonts;
 pub use bevy_ecs::prelude::*;

@@ -54,6 +54,36 @@ fn labels(world: &World, window: (u32, u32)) -> Vec<(bevy_ecs::entity::Entity, S
     out
 }
 
+/// The `UiImage` of `entity`, if any.
+fn image_of(
+    world: &World,
+    entity: bevy_ecs::entity::Entity,
+) -> Option<lucent_scene::TextureHandle> {
+    world.get::<lucent_scene::UiImage>(entity).map(|i| i.0)
+}
+
+/// The base-level texel of `texture` that pixel `(px, py)` of an image quad shows
+/// (SPEC §10: the one under the pixel's centre), decoded to linear RGBA.
+fn image_texel(
+    texture: &lucent_scene::Texture,
+    quad: &lucent_text::ScreenQuad,
+    (px, py): (i32, i32),
+) -> [f64; 4] {
+    let (w, h) = (texture.width(), texture.height());
+    let tx = lucent_scene::image_texel(px as u32, quad.size.x as u32, w);
+    let ty = lucent_scene::image_texel(py as u32, quad.size.y as u32, h);
+    let at = 4 * (ty * w + tx) as usize;
+    let srgb = texture.color_space() == lucent_scene::ColorSpace::Srgb;
+    std::array::from_fn(|c| {
+        let v = texture.rgba()[at + c] as f64 / 255.0;
+        if srgb && c != 3 {
+            lucent_scene::srgb_to_linear(v)
+        } else {
+            v
+        }
+    })
+}
+
 /// Draws `world`'s screen-space layer over `image` (encoded as `output`).
 pub(crate) fn composite(
     world: &World,
@@ -67,12 +97,14 @@ pub(crate) fn composite(
         for (entity, position) in q.iter(world) {
             if lucent_scene::is_visible(world, entity) {
                 let (text, rect) = (world.get::<Text>(entity), world.get::<UiRect>(entity));
+                let rect = (rect, image_of(world, entity));
                 push_items(&mut items, entity.index_u32(), *position, text, rect);
             }
         }
     }
     for (entity, position) in labels(world, (image.width, image.height)) {
         let (text, rect) = (world.get::<Text>(entity), world.get::<UiRect>(entity));
+        let rect = (rect, image_of(world, entity));
         push_items(&mut items, entity.index_u32(), position, text, rect);
     }
     if items.is_empty() {
@@ -88,8 +120,17 @@ pub(crate) fn composite(
     let window = glam::Vec2::new(w as f32, h as f32);
     let quads = screen_quads(&mut engine, &mut items, window)
         .map_err(|e| invalid(format!("{}", e.entity), e.reason))?;
+    let store = world.get_resource::<lucent_scene::Textures>();
     for quad in quads {
         let bitmap = quad.glyph.and_then(|key| engine.bitmap(key));
+        let texture = match quad.image {
+            Some(handle) => Some(
+                store
+                    .and_then(|s| s.get(handle))
+                    .ok_or(ExtractError::MissingTexture(handle.0))?,
+            ),
+            None => None,
+        };
         let (x0, y0) = (quad.origin.x, quad.origin.y);
         // Whole pixels: [origin, origin + size).
         let x1 = x0 + quad.size.x as i32;
@@ -103,7 +144,13 @@ pub(crate) fn composite(
                     }
                     None => 1.0,
                 };
-                let color = quad.color.as_dvec4().to_array().map(|c| c.clamp(0.0, 1.0));
+                let mut color = quad.color.as_dvec4().to_array().map(|c| c.clamp(0.0, 1.0));
+                if let Some(texture) = texture {
+                    let texel = image_texel(texture, &quad, (x - x0, y - y0));
+                    for (c, t) in color.iter_mut().zip(texel) {
+                        *c *= t;
+                    }
+                }
                 let alpha = color[3] * coverage;
                 let i = (y * w + x) as usize;
                 // What the target holds (the resolved bytes, under multisampling).

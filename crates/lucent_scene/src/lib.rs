@@ -88,7 +88,8 @@ pub use texture::{
 };
 pub use transform::Transform;
 pub use ui::{
-    Anchor, FontHandle, MAX_SCREEN_EXTENT, MAX_TEXT_SIZE, ScreenPosition, Text, TextAlign, UiRect,
+    Anchor, FontHandle, MAX_SCREEN_EXTENT, MAX_TEXT_SIZE, ScreenPosition, Text, TextAlign, UiImage,
+    UiRect, image_texel,
 };
 pub use views::{
     CameraView, CameraViewport, PixelRect, RenderLayers, ViewRect, WorldLabel, camera_count,

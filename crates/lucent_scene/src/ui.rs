@@ -235,9 +235,34 @@ impl UiRect {
     }
 }
 
+/// The image a [`UiRect`] on the same entity shows: an icon, a portrait. Each pixel
+/// of the rectangle shows the base-level texel under its centre (nearest, no
+/// filtering: [`image_texel`]), decoded as the texture's colour space says, times the
+/// rectangle's colour (a tint; white shows the image as it is).
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct UiImage(pub crate::TextureHandle);
+
+/// Which of `texels` texels along one axis the pixel `pixel` (counted from the
+/// rectangle's first, of `pixels`) shows: the one under the pixel's centre,
+/// `⌊(2·pixel + 1)·texels / (2·pixels)⌋`, in integers (as both renderers compute it).
+pub fn image_texel(pixel: u32, pixels: u32, texels: u32) -> u32 {
+    let texel = (2 * pixel as u64 + 1) * texels as u64 / (2 * pixels.max(1) as u64);
+    (texel as u32).min(texels.saturating_sub(1))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn image_texels_are_under_pixel_centres() {
+        // 4 pixels over 2 texels: centres at 1/8, 3/8, 5/8, 7/8 of the width.
+        let along: Vec<u32> = (0..4).map(|p| image_texel(p, 4, 2)).collect();
+        assert_eq!(along, vec![0, 0, 1, 1]);
+        // 3 pixels over 8 texels: centres at 8/6, 4, 40/6 texels.
+        let along: Vec<u32> = (0..3).map(|p| image_texel(p, 3, 8)).collect();
+        assert_eq!(along, vec![1, 4, 6]);
+    }
 
     #[test]
     fn a_box_keeps_its_distance_from_its_corner_when_the_window_grows() {

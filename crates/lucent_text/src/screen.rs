@@ -4,13 +4,13 @@
 use crate::fonts::FontError;
 use crate::layout::{GlyphKey, TextEngine};
 use glam::{IVec2, Vec2, Vec4};
-use lucent_scene::{ScreenPosition, Text, UiRect};
+use lucent_scene::{ScreenPosition, Text, TextureHandle, UiRect};
 
 /// One screen-space element to draw.
 #[derive(Clone, Copy, Debug)]
 pub enum ScreenElement<'a> {
-    /// A filled rectangle.
-    Rect(&'a UiRect),
+    /// A filled rectangle, showing the image of its entity's `UiImage` if it has one.
+    Rect(&'a UiRect, Option<TextureHandle>),
     /// A text.
     Text(&'a Text),
 }
@@ -38,6 +38,8 @@ pub struct ScreenQuad {
     pub color: Vec4,
     /// The glyph whose coverage it draws; `None` for a rectangle.
     pub glyph: Option<GlyphKey>,
+    /// The image a rectangle shows (`lucent_scene::UiImage`), tinted by `color`.
+    pub image: Option<TextureHandle>,
 }
 
 /// Why an element cannot be drawn: its entity's index and the reason.
@@ -57,10 +59,10 @@ pub fn push_items<'a>(
     entity: u32,
     position: ScreenPosition,
     text: Option<&'a Text>,
-    rect: Option<&'a UiRect>,
+    (rect, image): (Option<&'a UiRect>, Option<TextureHandle>),
 ) {
     if let Some(rect) = rect {
-        let element = ScreenElement::Rect(rect);
+        let element = ScreenElement::Rect(rect, image);
         items.push(ScreenItem {
             entity,
             position,
@@ -81,7 +83,7 @@ pub fn push_items<'a>(
 pub fn check_item(item: &ScreenItem<'_>, fonts: usize) -> Result<(), String> {
     item.position.validate()?;
     match item.element {
-        ScreenElement::Rect(rect) => rect.validate(),
+        ScreenElement::Rect(rect, _) => rect.validate(),
         ScreenElement::Text(text) => {
             text.validate()?;
             if text.font.0 as usize >= fonts {
@@ -109,7 +111,7 @@ pub fn screen_quads(
             reason,
         };
         match item.element {
-            ScreenElement::Rect(rect) => {
+            ScreenElement::Rect(rect, image) => {
                 item.position.validate().map_err(fail)?;
                 rect.validate().map_err(fail)?;
                 let covered = (rect.size - Vec2::splat(0.5)).ceil().max(Vec2::ZERO);
@@ -118,6 +120,7 @@ pub fn screen_quads(
                     size: covered,
                     color: rect.color,
                     glyph: None,
+                    image,
                 });
             }
             ScreenElement::Text(text) => {
@@ -138,6 +141,7 @@ pub fn screen_quads(
                         size: Vec2::new(bitmap.width as f32, bitmap.height as f32),
                         color: text.color,
                         glyph: Some(glyph.key),
+                        image: None,
                     });
                 }
             }

@@ -1,6 +1,6 @@
 //! Gates: steer a ship (Left/Right or A/D) through the gaps of transparent gates
-//! flying at you. Each gate passed scores a point; touching a gate's pane loses; all
-//! of them passed wins. R restarts. The logic runs in `FixedUpdate` (60 steps a
+//! flying at you. Each gate flown through scores a point; touching a gate's pane costs
+//! one of three lives, and the last one loses; reaching the end alive wins. R restarts. The logic runs in `FixedUpdate` (60 steps a
 //! second), so a run is the same whatever the frame rate; the `Game` resource is the
 //! whole state, which the tests drive with scripted input.
 
@@ -26,6 +26,8 @@ pub const SHIP: f32 = 0.3;
 pub const SPACING: f32 = 10.0;
 /// Gates in a run.
 pub const GATES: usize = 8;
+/// Lives at the start of a run.
+pub const LIVES: u32 = 3;
 
 /// Where the game is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,8 +49,12 @@ pub struct Game {
     pub distance: f32,
     /// The centre of each gate's gap (gate k at z = −SPACING·(k + 1)).
     pub gaps: Vec<f32>,
-    /// Gates passed.
+    /// Gates flown through.
     pub score: u32,
+    /// Gates reached, through or not.
+    pub passed: usize,
+    /// Lives left: each pane touched costs one.
+    pub lives: u32,
     /// Playing, won or lost.
     pub state: State,
 }
@@ -71,13 +77,15 @@ impl Game {
             distance: 0.0,
             gaps,
             score: 0,
+            passed: 0,
+            lives: LIVES,
             state: State::Playing,
         }
     }
 
     /// The gate the ship reaches next, if any.
     pub fn next_gate(&self) -> Option<usize> {
-        let k = self.score as usize;
+        let k = self.passed;
         (k < self.gaps.len()).then_some(k)
     }
 
@@ -91,13 +99,16 @@ impl Game {
         if let Some(k) = self.next_gate()
             && self.distance >= SPACING * (k + 1) as f32
         {
+            self.passed += 1;
             if (self.x - self.gaps[k]).abs() + SHIP <= GAP {
                 self.score += 1;
-                if self.next_gate().is_none() {
-                    self.state = State::Won;
-                }
             } else {
+                self.lives -= 1;
+            }
+            if self.lives == 0 {
                 self.state = State::Lost;
+            } else if self.next_gate().is_none() {
+                self.state = State::Won;
             }
         }
     }
@@ -169,10 +180,13 @@ pub struct Scoreboard;
 pub fn scoreboard(game: &Game) -> String {
     let state = match game.state {
         State::Playing => "",
-        State::Won => " - all gates passed!",
+        State::Won => " - made it to the end!",
         State::Lost => " - crashed, R to restart",
     };
-    format!("gates {} / {GATES}{state}", game.score)
+    format!(
+        "gates {} / {GATES}  lives {}{state}",
+        game.score, game.lives
+    )
 }
 
 /// The scoreboard follows the game (its text is set only when it changes, so a frame
@@ -243,11 +257,7 @@ fn show(
         camera.target = Vec3::new(game.x * 0.5, 0.0, z - 6.0);
     }
     for (pane, mut material) in &mut panes {
-        let alpha = if pane.0 < game.score as usize {
-            0.1
-        } else {
-            0.45
-        };
+        let alpha = if pane.0 < game.passed { 0.1 } else { 0.45 };
         if material.alpha != alpha {
             material.alpha = alpha;
         }

@@ -192,6 +192,11 @@ impl GpuTextures {
         bytes
     }
 
+    /// The view of `handle`'s texture, once uploaded.
+    pub fn view(&self, handle: TextureHandle) -> Option<&wgpu::TextureView> {
+        self.views.get(&handle).map(|(view, _)| view)
+    }
+
     /// Frees the textures for which `keep` is false, and the bind groups naming them.
     pub fn retain(&mut self, keep: impl Fn(TextureHandle) -> bool) {
         self.views.retain(|&h, _| keep(h));

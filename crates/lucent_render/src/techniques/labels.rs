@@ -6,11 +6,17 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use lucent_scene::{
     Camera, CameraViewport, GlobalTransform, InheritedVisibility, RenderLayers, ScreenPosition,
-    Text, UiRect, WorldLabel,
+    Text, TextureHandle, UiImage, UiRect, WorldLabel,
 };
 
-/// A placed element: entity, position, and its text and rectangle.
-pub(crate) type Placed<'a> = (Entity, ScreenPosition, Option<&'a Text>, Option<&'a UiRect>);
+/// A placed element: entity, position, its text and rectangle, the rectangle's image.
+pub(crate) type Placed<'a> = (
+    Entity,
+    ScreenPosition,
+    Option<&'a Text>,
+    Option<&'a UiRect>,
+    Option<TextureHandle>,
+);
 
 /// What a label's query reads.
 type LabelData = (
@@ -20,6 +26,7 @@ type LabelData = (
     Option<&'static Text>,
     Option<&'static UiRect>,
     Option<&'static InheritedVisibility>,
+    Option<&'static UiImage>,
 );
 
 /// What the cameras' query reads.
@@ -48,7 +55,7 @@ impl Labels<'_, '_> {
         let views =
             lucent_scene::order_views(self.cameras.iter().map(|(e, _, _, v, l)| (e, v, l)), window);
         let mut out = Vec::new();
-        for (entity, label, global, text, rect, visible) in &self.labels {
+        for (entity, label, global, text, rect, visible, image) in &self.labels {
             if visible.is_some_and(|v| !v.0) {
                 continue;
             }
@@ -65,7 +72,7 @@ impl Labels<'_, '_> {
                 continue;
             }
             if let Some(position) = label.screen_position(global, &camera, view.rect, window) {
-                out.push((entity, position, text, rect));
+                out.push((entity, position, text, rect, image.map(|i| i.0)));
             }
         }
         out

@@ -25,6 +25,8 @@ pub mod depth_peeling;
 pub mod labels;
 pub mod shadows;
 pub mod ui;
+pub mod ui_atlas;
+pub mod ui_image;
 pub mod weighted_blended;
 
 /// How a technique joins the frame.

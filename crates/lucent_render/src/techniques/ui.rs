@@ -12,6 +12,7 @@
 //! one pass over its elements (a hash) and no upload.
 
 use super::Technique;
+use super::ui_atlas::{ATLAS, Atlas, atlas_layout, new_atlas, place_glyphs};
 use crate::error::RenderError;
 use crate::gpu::RenderDevice;
 use crate::gpu::shaders::UI_WGSL;
@@ -21,9 +22,8 @@ use crate::view::frame::ViewSelect;
 use crate::view::select::{FrameTarget, overlay_now, overlay_target};
 use crate::view::target::Target;
 use bevy_ecs::prelude::*;
-use lucent_scene::{InheritedVisibility, ScreenPosition, Text, UiRect};
-use lucent_text::{Fonts, GlyphKey, ScreenElement, ScreenItem, ScreenQuad, TextEngine};
-use rustc_hash::FxHashMap as HashMap;
+use lucent_scene::{InheritedVisibility, ScreenPosition, Text, Textures, UiImage, UiRect};
+use lucent_text::{Fonts, ScreenElement, ScreenItem, ScreenQuad, TextEngine};
 use std::hash::{Hash, Hasher};
 
 /// The screen-space layer in the frame.
@@ -48,9 +48,6 @@ fn add_systems(schedule: &mut Schedule) {
     );
 }
 
-/// Side of the glyph atlas in texels.
-const ATLAS: u32 = 2048;
-
 /// One vertex of a quad: clip position, colour, and the quad's pixel and atlas corners.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -58,36 +55,6 @@ struct UiVertex {
     clip: [f32; 2],
     color: [f32; 4],
     quad: [i32; 4],
-}
-
-/// The glyph atlas: a texture packed in shelves.
-struct Atlas {
-    texture: wgpu::Texture,
-    group: wgpu::BindGroup,
-    /// Where each glyph's bitmap is.
-    slots: HashMap<GlyphKey, [u32; 2]>,
-    /// The shelf being filled: its top, height and the next free column.
-    shelf: (u32, u32, u32),
-}
-
-impl Atlas {
-    /// A place for a `w × h` bitmap, or `None` when the atlas is full.
-    fn allocate(&mut self, w: u32, h: u32) -> Option<[u32; 2]> {
-        let (mut top, mut height, mut x) = self.shelf;
-        if w > ATLAS || h > ATLAS {
-            return None;
-        }
-        if x + w > ATLAS {
-            top += height;
-            height = 0;
-            x = 0;
-        }
-        if top + h > ATLAS {
-            return None;
-        }
-        self.shelf = (top, height.max(h), x + w);
-        Some([x, top])
-    }
 }
 
 /// The layer's state between frames.
@@ -107,6 +74,10 @@ pub(crate) struct UiLayer {
     uploaded: Vec<u8>,
     /// The fonts of a world without a `Fonts` resource (made once).
     default_fonts: Option<Fonts>,
+    /// The rectangles' images (group 1).
+    images: super::ui_image::Images,
+    /// The vertices as runs of one image each.
+    runs: Vec<(std::ops::Range<u32>, Option<lucent_scene::TextureHandle>)>,
 }
 
 fn has_quads(layer: Res<UiLayer>) -> bool {
@@ -122,11 +93,12 @@ fn signature(items: &[ScreenItem<'_>], size: (u32, u32)) -> u64 {
         let p = item.position;
         (p.anchor, p.offset.to_array().map(f32::to_bits), p.z).hash(&mut h);
         match item.element {
-            ScreenElement::Rect(r) => {
+            ScreenElement::Rect(r, image) => {
                 (
                     0u8,
                     r.size.to_array().map(f32::to_bits),
                     r.color.to_array().map(f32::to_bits),
+                    image.map(|h| h.0),
                 )
                     .hash(&mut h);
             }
@@ -160,6 +132,7 @@ type UiQuery<'w, 's> = Query<
         Option<&'static Text>,
         Option<&'static UiRect>,
         Option<&'static InheritedVisibility>,
+        Option<&'static UiImage>,
     ),
 >;
 
@@ -175,6 +148,10 @@ pub(crate) fn prepare_ui(
     (target, frame, select): (Res<Target>, Res<FrameTarget>, Option<Res<ViewSelect>>),
     device: Res<RenderDevice>,
     mut layer: ResMut<UiLayer>,
+    (mut bindings, store): (
+        ResMut<crate::assets::TextureBindings>,
+        Option<Res<Textures>>,
+    ),
     (mut reported, mut stats): (
         ResMut<crate::stats::Reported>,
         ResMut<crate::stats::FrameStats>,
@@ -201,15 +178,26 @@ pub(crate) fn prepare_ui(
         .map(|t| (t.width, t.height));
     let screen = elements
         .iter()
-        .filter(|(.., visible)| visible.is_none_or(|v| v.0))
-        .map(|(entity, position, text, rect, _)| (entity, *position, text, rect));
+        .filter(|(.., visible, _)| visible.is_none_or(|v| v.0))
+        .map(|(entity, position, text, rect, _, image)| {
+            (entity, *position, text, rect, image.map(|i| i.0))
+        });
     let placed = window.map(|w| labels.placed(w)).unwrap_or_default();
-    for (entity, position, text, rect) in screen.chain(placed) {
+    for (entity, position, text, rect, image) in screen.chain(placed) {
         let start = items.len();
-        lucent_text::push_items(&mut items, entity.index_u32(), position, text, rect);
+        lucent_text::push_items(
+            &mut items,
+            entity.index_u32(),
+            position,
+            text,
+            (rect, image),
+        );
+        let unknown = image.filter(|&h| store.as_deref().is_none_or(|s| s.get(h).is_none()));
         let problem = items[start..]
             .iter()
-            .find_map(|item| lucent_text::check_item(item, fonts.len()).err());
+            .find_map(|item| lucent_text::check_item(item, fonts.len()).err())
+            .or(unknown
+                .map(|h| format!("its UiImage's texture {} is not in the texture store", h.0)));
         if let Some(reason) = problem {
             let who = lucent_scene::entity_label(entity, names.get(entity).ok());
             if strict {
@@ -287,6 +275,14 @@ pub(crate) fn prepare_ui(
             reason: format!("its glyphs do not fit a {ATLAS}×{ATLAS} atlas"),
         });
     }
+    let image_bytes = layer.images.ensure(
+        (&gpu.device, &gpu.queue),
+        &layout,
+        &mut bindings.0,
+        store.as_deref(),
+        &quads,
+    )?;
+    layer.runs = super::ui_image::runs(&quads);
     let vertices = vertices(&quads, atlas, window);
     let bytes: &[u8] = bytemuck::cast_slice(&vertices);
     let fits = layer
@@ -334,54 +330,8 @@ pub(crate) fn prepare_ui(
     layer.count = vertices.len() as u32;
     layer.signature = Some(signature);
     stats.ui_glyphs_uploaded = glyphs;
-    stats.bytes_uploaded += uploaded + glyph_bytes;
+    stats.bytes_uploaded += uploaded + glyph_bytes + image_bytes;
     Ok(())
-}
-
-/// Uploads the glyphs of `quads` the atlas lacks, counting them and their bytes into
-/// `counts`; `false` when the atlas is full.
-fn place_glyphs(
-    engine: &mut TextEngine,
-    atlas: &mut Atlas,
-    quads: &[ScreenQuad],
-    queue: &wgpu::Queue,
-    (count, bytes): (&mut usize, &mut u64),
-) -> bool {
-    for key in quads.iter().filter_map(|q| q.glyph) {
-        if atlas.slots.contains_key(&key) {
-            continue;
-        }
-        // Quads are made only for glyphs with a bitmap.
-        let Some(bitmap) = engine.bitmap(key) else {
-            continue;
-        };
-        let Some([x, y]) = atlas.allocate(bitmap.width, bitmap.height) else {
-            return false;
-        };
-        queue.write_texture(
-            wgpu::TexelCopyTextureInfo {
-                texture: &atlas.texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d { x, y, z: 0 },
-                aspect: wgpu::TextureAspect::All,
-            },
-            &bitmap.coverage,
-            wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(bitmap.width),
-                rows_per_image: Some(bitmap.height),
-            },
-            wgpu::Extent3d {
-                width: bitmap.width,
-                height: bitmap.height,
-                depth_or_array_layers: 1,
-            },
-        );
-        atlas.slots.insert(key, [x, y]);
-        *count += 1;
-        *bytes += bitmap.coverage.len() as u64;
-    }
-    true
 }
 
 /// Six vertices (two triangles) per quad, in clip space of a `window`-sized target.
@@ -390,7 +340,16 @@ fn vertices(quads: &[ScreenQuad], atlas: &Atlas, window: glam::Vec2) -> Vec<UiVe
     for q in quads {
         let slot = q.glyph.and_then(|k| atlas.slots.get(&k)).copied();
         let [ax, ay] = slot.map_or([-1, -1], |[x, y]| [x as i32, y as i32]);
-        let quad = [q.origin.x, q.origin.y, ax, ay];
+        // An image's quad: z = −(width + 2) < −1 and w = height, in pixels.
+        let quad = match q.image {
+            Some(_) => [
+                q.origin.x,
+                q.origin.y,
+                -(q.size.x as i32) - 2,
+                q.size.y as i32,
+            ],
+            None => [q.origin.x, q.origin.y, ax, ay],
+        };
         let lo = q.origin.as_vec2();
         let hi = lo + q.size;
         let clip = |x: f32, y: f32| [2.0 * x / window.x - 1.0, 1.0 - 2.0 * y / window.y];
@@ -413,54 +372,6 @@ fn vertices(quads: &[ScreenQuad], atlas: &Atlas, window: glam::Vec2) -> Vec<UiVe
     out
 }
 
-fn atlas_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("ui atlas"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        }],
-    })
-}
-
-fn new_atlas(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Atlas {
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("glyph atlas"),
-        size: wgpu::Extent3d {
-            width: ATLAS,
-            height: ATLAS,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::R8Unorm,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("ui atlas"),
-        layout,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: wgpu::BindingResource::TextureView(&view),
-        }],
-    });
-    Atlas {
-        texture,
-        group,
-        slots: HashMap::default(),
-        shelf: (0, 0, 0),
-    }
-}
-
 fn pipeline(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
@@ -472,7 +383,8 @@ fn pipeline(
     });
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("ui"),
-        bind_group_layouts: &[Some(layout)],
+        // Group 0: the glyph atlas; group 1: a rectangle's image (same layout).
+        bind_group_layouts: &[Some(layout), Some(layout)],
         immediate_size: 0,
     });
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -553,7 +465,14 @@ pub(crate) fn ui_pass(
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, &atlas.group, &[]);
     pass.set_vertex_buffer(0, vertices.slice(..));
-    pass.draw(0..layer.count, 0..1);
+    for (range, image) in &layer.runs {
+        let group = layer
+            .images
+            .group(*image)
+            .ok_or_else(|| missing("a ui image group"))?;
+        pass.set_bind_group(1, group, &[]);
+        pass.draw(range.clone(), 0..1);
+    }
     drop(pass);
     recorder.stats.passes_run.push("ui");
     recorder.stats.ui_quads = layer.count as usize / 6;
