@@ -30,7 +30,8 @@ fn vs_ui(@location(0) clip: vec2<f32>, @location(1) color: vec4<f32>, @location(
 
 @fragment
 fn fs_ui(in: UiVarying) -> @location(0) vec4<f32> {
-    var color = in.color;
+    // Colours are clamped to [0, 1] first, as the reference does.
+    var color = clamp(in.color, vec4<f32>(0.0), vec4<f32>(1.0));
     if in.quad.z >= 0 {
         let texel = vec2<i32>(floor(in.position.xy)) - in.quad.xy + in.quad.zw;
         color.a = color.a * textureLoad(atlas, texel, 0).r;

@@ -28,6 +28,7 @@
 //! - `shadows`: SPEC §9 — discs by hand, every model against the reference, grazing light, contact, swimming, reused maps (GPU);
 //! - `shadow_casters`: mask, translucent, skinned and morphed casters (GPU);
 //! - `stress`: degenerate geometry, extreme materials, lights and cameras, tie jitter (GPU);
+//! - `test_kit`: the public test kit's own behaviour — failures write their three images, blessing, missing goldens, frame expectations (CPU + GPU);
 //! - `textures`: diffuse textures and vertex colours (GPU), texture loading errors;
 //! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU);
 //! - `ui_images`: SPEC §10's images in rectangles — texels by hand, tinted over a 3D frame against the reference, one upload, errors (GPU);
@@ -69,6 +70,7 @@ mod shadow_casters;
 mod shadow_model;
 mod shadows;
 mod stress;
+mod test_kit;
 mod textures;
 mod transparency;
 mod transparency_modes;

@@ -238,6 +238,15 @@ fn world_labels_in_views_match_the_reference() {
         let w = split_showcase();
         let right = cameras_in_order(&w, (128, 64))[1];
         let (mut w, _) = labelled(w, None);
+        // The text's entity and the right camera are children of moved parents: both
+        // renderers place them in world space.
+        let holder = w
+            .spawn(Transform::from_translation(Vec3::new(0.4, 0.0, 0.2)))
+            .id();
+        let rig = w
+            .spawn(Transform::from_translation(Vec3::new(0.0, 0.3, 0.0)))
+            .id();
+        w.entity_mut(right).insert(lucent_scene::ChildOf(rig));
         w.spawn((
             Text::new("ball").with_size(10.0),
             lucent_scene::WorldLabel {
@@ -245,6 +254,7 @@ fn world_labels_in_views_match_the_reference() {
                 camera: Some(right),
                 z: 1,
             },
+            lucent_scene::ChildOf(holder),
         ));
         w
     };

@@ -82,9 +82,24 @@ fn each_pixel_of_an_image_shows_the_texel_under_its_centre() {
             "right of the image"
         );
         let first = Renderer::stats(&w);
+        // The texture's 32 bytes and the quad's vertices (besides the 3D frame's
+        // uniforms); then, with the rectangle moved, its vertices alone: the texture is
+        // not sent again.
         assert!(
-            first.bytes_uploaded >= 32,
-            "the texture's 32 bytes go up once"
+            first.bytes_uploaded >= 32 + first.ui_vertex_bytes_uploaded,
+            "{}",
+            backend.name()
+        );
+        let mut q = w.query::<&mut ScreenPosition>();
+        q.single_mut(&mut w).unwrap().offset.x += 2.0;
+        renderer.render(&mut w, 24, 12).unwrap();
+        let moved = Renderer::stats(&w);
+        assert!(moved.ui_vertex_bytes_uploaded > 0);
+        assert_eq!(
+            moved.bytes_uploaded,
+            moved.ui_vertex_bytes_uploaded,
+            "{}",
+            backend.name()
         );
         renderer.render(&mut w, 24, 12).unwrap();
         assert_eq!(Renderer::stats(&w).bytes_uploaded, 0, "{}", backend.name());

@@ -1,71 +1,16 @@
-//! Shared helpers of Lucent's integration tests: GPU access per backend (failing loudly
-//! when an adapter is missing), scene construction, pixel access and image dumps.
+//! Shared helpers of Lucent's integration tests. The harness itself is the public test
+//! kit, `lucent_test` (backends, devices, the SPEC §5 comparison, goldens, frame
+//! expectations), so every run of this suite exercises what users test with; what is
+//! left here is this suite's own: scenes from RON text, pixel access, vendored data.
 
-pub mod accuracy;
+pub use lucent_test::reference as accuracy;
+pub use lucent_test::{backends, gpu, output_dir, parse_backends, strict};
 
 use bevy_ecs::world::World;
 use image::RgbaImage;
-use lucent_render::{BackendChoice, GpuContext};
+use lucent_render::BackendChoice;
 use lucent_scene::SceneFile;
 use std::path::PathBuf;
-use std::sync::OnceLock;
-
-/// The backends every GPU test must run on: `LUCENT_TEST_BACKENDS` (comma-separated,
-/// `vulkan` and/or `gl`), by default both. CI uses the default.
-pub fn backends() -> Vec<BackendChoice> {
-    let spec = std::env::var("LUCENT_TEST_BACKENDS").unwrap_or_else(|_| "vulkan,gl".into());
-    parse_backends(&spec)
-}
-
-/// The backends named in `spec` (comma-separated); panics on an unknown name or on a
-/// list that names none, which would let every GPU test pass without rendering.
-pub fn parse_backends(spec: &str) -> Vec<BackendChoice> {
-    let list = spec
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| match s {
-            "vulkan" => BackendChoice::Vulkan,
-            "gl" => BackendChoice::Gl,
-            other => panic!("LUCENT_TEST_BACKENDS: unknown backend `{other}` (use vulkan, gl)"),
-        })
-        .collect::<Vec<_>>();
-    // An empty list would make every GPU test pass without rendering anything.
-    assert!(
-        !list.is_empty(),
-        "LUCENT_TEST_BACKENDS=`{spec}` names no backend (use vulkan, gl)"
-    );
-    list
-}
-
-/// A renderer on `gpu` in strict mode (`RenderOptions::strict`): the suite's frames fail
-/// at the first entity they cannot draw, so no test passes by leaving one out.
-pub fn strict(gpu: GpuContext) -> lucent_render::Renderer {
-    let mut renderer = lucent_render::Renderer::new(gpu);
-    renderer.set_options(lucent_render::RenderOptions {
-        strict: true,
-        ..Default::default()
-    });
-    renderer
-}
-
-/// The shared device of `backend`. Panics — never skips — when there is no adapter.
-pub fn gpu(backend: BackendChoice) -> GpuContext {
-    static VULKAN: OnceLock<Result<GpuContext, String>> = OnceLock::new();
-    static GL: OnceLock<Result<GpuContext, String>> = OnceLock::new();
-    let cell = match backend {
-        BackendChoice::Vulkan => &VULKAN,
-        BackendChoice::Gl => &GL,
-        BackendChoice::Auto => panic!("tests name their backend explicitly"),
-    };
-    match cell.get_or_init(|| GpuContext::new(backend).map_err(|e| e.to_string())) {
-        Ok(gpu) => gpu.clone(),
-        Err(e) => panic!(
-            "GPU test needs the {} backend and found none: {e}",
-            backend.name()
-        ),
-    }
-}
 
 /// Parses a scene written as RON text into a fresh world.
 pub fn world(ron: &str) -> World {
@@ -96,15 +41,6 @@ pub fn render_each(ron: &str, width: u32, height: u32) -> Vec<(String, RgbaImage
             (gpu(backend).adapter.to_string(), image)
         })
         .collect()
-}
-
-/// `target/test-output/<name>`, created on demand.
-pub fn output_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../target/test-output")
-        .join(name);
-    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-    dir
 }
 
 /// RGB of pixel `(x, y)` (row 0 at the top).

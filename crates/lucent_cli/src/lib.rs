@@ -19,7 +19,8 @@
 #![warn(missing_docs)]
 
 pub mod accuracy;
-pub mod diff;
+/// Image comparison metrics (the test kit's: `lucent_test::diff`).
+pub use lucent_test::diff;
 pub mod gameplay;
 pub mod scale;
 pub mod shadows;

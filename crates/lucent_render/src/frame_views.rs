@@ -17,8 +17,8 @@ use crate::queue::transparent::TransparentOrder;
 use crate::schedule::{FrameErrors, RenderFrame};
 use crate::stats::{FrameStats, ViewStats};
 use crate::techniques::TECHNIQUES;
+use crate::view::frame::PreparedView;
 use crate::view::frame::ViewSelect;
-use crate::view::frame::{FrameCount, PreparedView};
 use crate::view::lights::{FrameBindings, FrameLightKinds};
 use crate::view::select::{FrameTarget, ViewStash};
 use crate::view::target::{RenderTarget, Target};
@@ -61,7 +61,6 @@ pub(crate) fn exchange(world: &mut World, stash: &mut ViewStash) {
     stash.exchange_default::<TransparentPhase>(world);
     stash.exchange_default::<FrameStats>(world);
     stash.exchange_default::<crate::stats::Reported>(world);
-    stash.exchange_default::<FrameCount>(world);
     for technique in &TECHNIQUES {
         (technique.per_view)(world, stash);
     }

@@ -268,14 +268,19 @@ impl Renderer {
         self.in_flight.clear();
         self.harvest_timings(world);
         // The frame is done: what the techniques' GPU work reported can be read, in
-        // every view of a frame of views (each view's statistics, then the sums).
+        // every view of a frame of views (each view's statistics, then the sums; the
+        // first view's own value first, as a second read of a frame reports nothing new).
+        let views = world
+            .get_resource::<view::select::FrameTarget>()
+            .is_some_and(|f| f.active);
+        if views {
+            let mut stats = world.resource_mut::<FrameStats>();
+            stats.peel_overflow = stats.views.first().and_then(|v| v.stats.peel_overflow);
+        }
         for technique in &TECHNIQUES {
             (technique.after_readback)(world, &self.gpu)?;
         }
-        if world
-            .get_resource::<view::select::FrameTarget>()
-            .is_some_and(|f| f.active)
-        {
+        if views {
             self.read_back_views(world)?;
         }
         self.gpu.check_errors()?;

@@ -247,6 +247,12 @@ impl WorldLabel {
         window: (u32, u32),
     ) -> Option<crate::ScreenPosition> {
         let point = global.0.w_axis.truncate() + self.offset;
+        // Behind the camera's plane (also under an orthographic projection, whose
+        // clip w is always 1): not drawn.
+        let forward = (camera.target - camera.position).normalize_or_zero();
+        if (point - camera.position).dot(forward) <= 0.0 {
+            return None;
+        }
         let p = camera.world_to_screen(point, (rect.width, rect.height))?;
         let inside =
             p.x >= 0.0 && p.y >= 0.0 && p.x <= rect.width as f32 && p.y <= rect.height as f32;

@@ -1,5 +1,6 @@
-//! The screen-space layer (SPEC §10): every `Text` and `UiRect` with a
-//! `ScreenPosition`, laid out by `lucent_text` into quads, drawn over the finished
+//! The screen-space layer (SPEC §10): every `Text` and `UiRect` (with its `UiImage`)
+//! placed by a `ScreenPosition` or a `WorldLabel` (`labels.rs`), laid out by
+//! `lucent_text` into quads, drawn over the finished
 //! frame (after the transparent phase, into the resolved colour target) in one pass
 //! with `Blend`.
 //!
@@ -192,7 +193,10 @@ pub(crate) fn prepare_ui(
             text,
             (rect, image),
         );
-        let unknown = image.filter(|&h| store.as_deref().is_none_or(|s| s.get(h).is_none()));
+        // (An image without a rectangle shows nothing, so it is not checked.)
+        let unknown = image
+            .filter(|_| rect.is_some())
+            .filter(|&h| store.as_deref().is_none_or(|s| s.get(h).is_none()));
         let problem = items[start..]
             .iter()
             .find_map(|item| lucent_text::check_item(item, fonts.len()).err())

@@ -95,8 +95,10 @@ impl PreparedView {
     }
 }
 
-/// Starts the frame's statistics and its CPU clock.
+/// Starts the frame's (or view's) statistics and its CPU clock; the frame count moves
+/// once per frame, after its last view (so every view of a frame has its number).
 pub(crate) fn begin_frame(
+    select: Option<Res<ViewSelect>>,
     mut count: ResMut<FrameCount>,
     mut stats: ResMut<FrameStats>,
     mut clock: ResMut<FrameClock>,
@@ -107,7 +109,9 @@ pub(crate) fn begin_frame(
         frame: count.0,
         ..FrameStats::default()
     };
-    count.0 += 1;
+    if select.is_none_or(|s| s.last) {
+        count.0 += 1;
+    }
     clock.0 = std::time::Instant::now();
 }
 

@@ -1,24 +1,24 @@
-//! The accuracy harness: renders a scene on a GPU backend and on the CPU reference and
+//! Held to the contract: the accuracy harness renders a scene on a GPU backend and on the CPU reference and
 //! holds the GPU image to SPEC §5 — at least 99.9 % of pixels with every channel within
 //! 2/255, and none further than 8/255 away except on the reference's coverage edges.
 //! On failure it writes `actual.png`, `expected.png` and `difference.png` under
 //! `target/test-output/<case>/` and names them in the panic message.
 
-use super::{backends, gpu, output_dir};
+use crate::diff::{ImageDiff, compare, pixel_differences};
+use crate::{backends, gpu};
 use bevy_ecs::world::World;
-use lucent_cli::diff::{ImageDiff, compare, difference_image, pixel_differences};
-use lucent_render::Renderer;
+use lucent::render::Renderer;
 
 /// [`check_against_reference`] for `scene` with every material overridden to each
 /// shading model in turn.
 pub fn check_all_shadings(
     case: &str,
-    scene: &lucent_scene::SceneFile,
+    scene: &lucent::scene::SceneFile,
     width: u32,
     height: u32,
 ) -> Vec<Report> {
     let mut reports = Vec::new();
-    for shading in lucent_scene::Shading::ALL {
+    for shading in lucent::scene::Shading::ALL {
         let case = format!("{case}-{}", shading.name());
         let make = shaded(scene, shading);
         reports.extend(check_against_reference(&case, make, width, height));
@@ -28,8 +28,8 @@ pub fn check_all_shadings(
 
 /// Makes worlds of `scene` with every material overridden to `shading`.
 pub fn shaded(
-    scene: &lucent_scene::SceneFile,
-    shading: lucent_scene::Shading,
+    scene: &lucent::scene::SceneFile,
+    shading: lucent::scene::Shading,
 ) -> impl Fn() -> World {
     let mut scene = scene.clone();
     scene.override_shading(shading);
@@ -40,9 +40,11 @@ pub fn shaded(
     }
 }
 
-/// SPEC §5 limits.
+/// SPEC §5: a pixel is "within" when every channel is within this many 1/255 steps.
 pub const WITHIN: u8 = 2;
+/// SPEC §5: the share of pixels that must be within [`WITHIN`].
 pub const MIN_SHARE_WITHIN: f64 = 0.999;
+/// SPEC §5: no pixel off the edge mask may be further than this many 1/255 steps.
 pub const MAX_OFF_EDGE: u8 = 8;
 /// The most of the covered pixels the edge mask may exempt: past it a comparison holds
 /// too little (a scene of sub-pixel objects is nearly all "edge"), and the case must be
@@ -52,7 +54,9 @@ pub const MAX_EDGE_SHARE: f64 = 0.30;
 /// The measured agreement of one GPU image with the reference.
 #[derive(Debug)]
 pub struct Report {
+    /// The case and the adapter it ran on.
     pub case: String,
+    /// The metrics over the whole image.
     pub diff: ImageDiff,
     /// Share of the pixels the reference covers (not background) whose every channel is
     /// within 2/255: the share above, without the easy background pixels.
@@ -130,12 +134,12 @@ pub fn check_against_reference_with(
         width,
         height,
         max_edge_share,
-        lucent_reference::render_with,
+        lucent::reference::render_with,
     )
 }
 
 /// [`check_against_reference`] against SPEC §9's shadow-map model
-/// (`lucent_reference::render_shadow_model`): the visibility the scene's shadow
+/// (`lucent::reference::render_shadow_model`): the visibility the scene's shadow
 /// settings should give, so SPEC §5 holds with no band (the model's undecided
 /// fragments join the edge mask).
 pub fn check_against_shadow_model(
@@ -144,7 +148,7 @@ pub fn check_against_shadow_model(
     width: u32,
     height: u32,
 ) -> Vec<Report> {
-    let render = lucent_reference::render_shadow_model;
+    let render = lucent::reference::render_shadow_model;
     check_against(case, make_world, width, height, MAX_EDGE_SHARE, render)
 }
 
@@ -153,8 +157,8 @@ type ReferenceRender =
         &World,
         u32,
         u32,
-        lucent_reference::LodRule,
-    ) -> Result<lucent_reference::ReferenceImage, lucent_reference::ExtractError>;
+        lucent::reference::LodRule,
+    ) -> Result<lucent::reference::ReferenceImage, lucent::reference::ExtractError>;
 
 fn check_against(
     case: &str,
@@ -171,16 +175,16 @@ fn check_against(
         let gpu = gpu(backend);
         let label = format!("{case}-{}", backend.name());
         // The level-of-detail rule of this adapter (only textures can tell).
-        let rule = lucent_reference::LodRule::for_adapter(&gpu.adapter.name);
+        let rule = lucent::reference::LodRule::for_adapter(&gpu.adapter.name);
         let (expected, edges) = references.entry(rule).or_insert_with(|| {
             let image = render(&reference_world, width, height, rule)
                 .unwrap_or_else(|e| panic!("{case}: reference render failed: {e}"));
             let edges = image.edge_mask();
             (image, edges)
         });
-        let (expected, edges): (&lucent_reference::ReferenceImage, &[bool]) = (expected, edges);
+        let (expected, edges): (&lucent::reference::ReferenceImage, &[bool]) = (expected, edges);
         let mut world = make_world();
-        let actual = crate::support::strict(gpu.clone())
+        let actual = crate::strict(gpu.clone())
             .render(&mut world, width, height)
             .unwrap_or_else(|e| panic!("{label}: render on {} failed: {e}", gpu.adapter));
         // No NaN or infinity in anything the renderer computed on the CPU.
@@ -199,7 +203,7 @@ fn check_against(
 pub fn check_image(
     label: &str,
     adapter: &str,
-    expected: &lucent_reference::ReferenceImage,
+    expected: &lucent::reference::ReferenceImage,
     edges: &[bool],
     actual: &image::RgbaImage,
 ) -> Report {
@@ -211,7 +215,7 @@ pub fn check_image(
 pub fn check_image_with(
     label: &str,
     adapter: &str,
-    expected: &lucent_reference::ReferenceImage,
+    expected: &lucent::reference::ReferenceImage,
     edges: &[bool],
     actual: &image::RgbaImage,
     max_edge_share: f64,
@@ -300,27 +304,12 @@ pub fn check_image_with(
     .filter_map(|(failed, name)| failed.then_some(name))
     .collect();
     if !broken.is_empty() {
-        let dir = output_dir(label);
-        let paths = [
-            dir.join("actual.png"),
-            dir.join("expected.png"),
-            dir.join("difference.png"),
-        ];
-        let images = [
-            actual.clone(),
-            expected.rgba.clone(),
-            difference_image(&expected.rgba, actual, MAX_OFF_EDGE),
-        ];
-        for (path, image) in paths.iter().zip(&images) {
-            lucent::write_png(image, path).unwrap_or_else(|e| panic!("{e}"));
-        }
+        let written = crate::golden::write_failure(label, &expected.rgba, actual)
+            .unwrap_or_else(|e| format!("(the images could not be written: {e})"));
         panic!(
-            "{report}\nbroken: {broken:?}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 (of all pixels and of the covered ones off edges) and no pixel > {MAX_OFF_EDGE}/255 off edges; the edge mask may exempt at most {:.0}% of the covered pixels.\nwrote {}\n      {}\n      {}",
+            "{report}\nbroken: {broken:?}\nSPEC §5 needs ≥ {:.1}% within {WITHIN}/255 (of all pixels and of the covered ones off edges) and no pixel > {MAX_OFF_EDGE}/255 off edges; the edge mask may exempt at most {:.0}% of the covered pixels.\nwrote {written}",
             MIN_SHARE_WITHIN * 100.0,
             max_edge_share * 100.0,
-            paths[0].display(),
-            paths[1].display(),
-            paths[2].display()
         );
     }
     report
@@ -331,7 +320,7 @@ pub fn check_image_with(
 pub fn check_exact(
     label: &str,
     adapter: &str,
-    exact: &lucent_reference::ReferenceImage,
+    exact: &lucent::reference::ReferenceImage,
     actual: &image::RgbaImage,
 ) -> Report {
     check_image(label, adapter, exact, &exact.edge_mask(), actual)
