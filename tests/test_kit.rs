@@ -32,14 +32,13 @@ fn panic_message(f: impl FnOnce() + std::panic::UnwindSafe) -> String {
         .unwrap_or_default()
 }
 
-/// The three paths a failure message names, each of which must exist.
+/// The image paths a failure message names (one per line after `wrote `), each of which
+/// must exist.
 fn written_images(message: &str) -> Vec<std::path::PathBuf> {
     let paths: Vec<std::path::PathBuf> = message
-        .split_whitespace()
-        .filter(|w| {
-            w.ends_with(".png")
-                && (w.contains("actual") || w.contains("expected") || w.contains("difference"))
-        })
+        .lines()
+        .map(|line| line.trim().trim_start_matches("wrote ").trim())
+        .filter(|line| line.ends_with(".png"))
         .map(std::path::PathBuf::from)
         .collect();
     for path in &paths {
@@ -74,7 +73,8 @@ fn a_wrong_image_fails_the_reference_check_with_its_three_images_written() {
 
 #[test]
 fn blessing_writes_a_golden_image_the_next_run_passes_and_a_change_fails() {
-    let dir = lucent_test::output_dir("kit-golden-folder");
+    // A folder of this process alone, emptied first and removed at the end.
+    let dir = lucent_test::output_dir(&format!("kit-golden-folder-{}", std::process::id()));
     let _ = std::fs::remove_file(dir.join("pane.png"));
     let image = lucent_reference::render(&scene(), 64, 48).unwrap().rgba;
     // Missing, not blessing: the message says how to make it.
@@ -109,6 +109,21 @@ fn blessing_writes_a_golden_image_the_next_run_passes_and_a_change_fails() {
     let small = image::RgbaImage::new(8, 8);
     let message = Golden::in_dir(&dir).check(&small, "pane").unwrap_err();
     assert!(message.contains("sizes differ"), "{message}");
+    assert_eq!(written_images(&message).len(), 2, "{message}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn lucent_bless_is_one_to_write_and_anything_unclear_is_refused() {
+    assert!(lucent_test::blessing_from(Some("1")));
+    assert!(lucent_test::blessing_from(Some("true")));
+    for off in [None, Some(""), Some("0"), Some("false")] {
+        assert!(!lucent_test::blessing_from(off), "{off:?}");
+    }
+    let message = panic_message(|| {
+        lucent_test::blessing_from(Some("yes"));
+    });
+    assert!(message.contains("LUCENT_BLESS"), "{message}");
 }
 
 #[test]
@@ -124,8 +139,9 @@ fn frame_expectations_fail_on_frames_that_break_them() {
             .max_draws(1)
             .check(&first)
             .unwrap_err();
-        // Uploads, pipelines, the sort (still), the pass and the draws.
-        assert_eq!(broken.len(), 5, "{}: {broken:?}", backend.name());
+        // Uploads, pipelines, the sort, culling and a first frame (still), the pass
+        // and the draws.
+        assert_eq!(broken.len(), 7, "{}: {broken:?}", backend.name());
         FrameExpect::new()
             .with_pass("opaque")
             .with_pass("transparent")
@@ -136,6 +152,19 @@ fn frame_expectations_fail_on_frames_that_break_them() {
         FrameExpect::still()
             .max_draws(2)
             .assert(&Renderer::stats(&w));
+        // A technique's passes count under their name (`transparent: …`).
+        let mut peeled = scene();
+        let mut q = peeled.query::<&mut lucent_scene::Camera>();
+        q.single_mut(&mut peeled).unwrap().transparency =
+            lucent_scene::TransparencyMode::DepthPeeling { layers: 2 };
+        renderer.render(&mut peeled, 64, 48).unwrap();
+        let broken = FrameExpect::new()
+            .without_pass("transparent")
+            .check(&Renderer::stats(&peeled))
+            .unwrap_err();
+        assert_eq!(broken.len(), 1, "{broken:?}");
+        // A world never rendered is not a still frame.
+        assert!(FrameExpect::still().check(&Default::default()).is_err());
         let still = Renderer::stats(&w);
         let message = panic_message(move || FrameExpect::new().max_triangles(1).assert(&still));
         assert!(message.contains("triangles"), "{message}");

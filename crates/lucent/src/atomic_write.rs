@@ -92,7 +92,11 @@ fn write_atomically(
     })?;
     let mut temp_name = std::ffi::OsString::from(".");
     temp_name.push(file_name);
-    temp_name.push(format!(".{}.tmp", std::process::id()));
+    // Unique per process and per call: threads of one test binary may write the same
+    // file at once.
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    temp_name.push(format!(".{}-{call}.tmp", std::process::id()));
     let temp = path.with_file_name(temp_name);
 
     let result = (|| {

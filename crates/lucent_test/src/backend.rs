@@ -66,13 +66,18 @@ pub fn strict(gpu: GpuContext) -> Renderer {
 /// test binary (`target/debug/deps/…` → `target`), or `LUCENT_TEST_OUTPUT` when set, or
 /// the system's temporary folder.
 pub fn output_dir(name: &str) -> PathBuf {
+    try_output_dir(name).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// [`output_dir`], or why the folder cannot be made.
+pub(crate) fn try_output_dir(name: &str) -> Result<PathBuf, String> {
     let base = std::env::var_os("LUCENT_TEST_OUTPUT")
         .map(PathBuf::from)
         .or_else(|| target_dir().map(|t| t.join("test-output")))
         .unwrap_or_else(|| std::env::temp_dir().join("lucent-test-output"));
     let dir = base.join(name);
-    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
-    dir
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(dir)
 }
 
 /// The cargo target folder the running test binary was built into.

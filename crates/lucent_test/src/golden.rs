@@ -5,6 +5,17 @@ use crate::diff::{ImageDiff, compare, difference_image};
 use image::RgbaImage;
 use std::path::{Path, PathBuf};
 
+/// Whether `LUCENT_BLESS` set to `value` asks to write golden images: `1` (or `true`)
+/// does; unset, `0`, `false` or empty does not; anything else is a mistake worth a
+/// panic rather than a silent comparison.
+pub fn blessing_from(value: Option<&str>) -> bool {
+    match value.map(str::trim) {
+        None | Some("" | "0" | "false") => false,
+        Some("1" | "true") => true,
+        Some(other) => panic!("LUCENT_BLESS=`{other}`: use 1 to write golden images, or unset it"),
+    }
+}
+
 /// When an image matches its golden one: both limits must hold.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GoldenThresholds {
@@ -38,7 +49,7 @@ impl Golden {
     /// `env!("CARGO_MANIFEST_DIR")`, as [`crate::assert_matches_golden!`] does), blessing
     /// when the environment has `LUCENT_BLESS=1`.
     pub fn of_crate(manifest_dir: &str) -> Self {
-        let bless = std::env::var("LUCENT_BLESS").is_ok_and(|v| v == "1");
+        let bless = blessing_from(std::env::var("LUCENT_BLESS").ok().as_deref());
         Self::in_dir(Path::new(manifest_dir).join("tests/golden")).blessing(bless)
     }
 
@@ -126,13 +137,16 @@ pub(crate) fn write_failure(
     expected: &RgbaImage,
     actual: &RgbaImage,
 ) -> Result<String, String> {
-    let dir = crate::output_dir(label);
+    let dir = crate::backend::try_output_dir(label)?;
     let mut images = vec![
         ("actual.png", actual.clone()),
         ("expected.png", expected.clone()),
     ];
     if expected.dimensions() == actual.dimensions() {
         images.push(("difference.png", difference_image(expected, actual, 8)));
+    } else {
+        // No difference of images of two sizes: none left from an earlier run either.
+        let _ = std::fs::remove_file(dir.join("difference.png"));
     }
     let mut paths = Vec::new();
     for (file, image) in images {

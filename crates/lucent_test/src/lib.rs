@@ -25,42 +25,39 @@
 //! It is a crate of its own, for `[dev-dependencies]`: FLIP (`nv-flip`) and the
 //! harness stay out of a game's build.
 //!
-//! ```no_run
-//! // tests/title_screen.rs of your game:
+//! ```
 //! use lucent::prelude::*;
 //!
+//! // A title screen of your game: a lit cube and a line of text.
 //! fn title_screen() -> World {
 //!     let mut world = World::new();
+//!     world.init_resource::<Meshes>();
 //!     let cube = world.resource_mut::<Meshes>().add(primitives::cube(1.0).unwrap());
 //!     world.spawn((cube, Material::colored(Vec3::new(0.9, 0.3, 0.1), Shading::Phong)));
 //!     world.spawn(PointLight::new(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
 //!     world.spawn(Camera::default());
-//!     world.spawn((Text::new("PRESS START"), ScreenPosition::new(Anchor::Bottom, Vec2::new(0.0, -8.0))));
+//!     world.spawn((
+//!         Text::new("PRESS START"),
+//!         ScreenPosition::new(Anchor::Bottom, Vec2::new(0.0, -8.0)),
+//!     ));
 //!     world
 //! }
 //!
-//! #[test]
-//! fn the_title_screen_renders_as_the_contract_says() {
-//!     lucent_test::assert_matches_reference("title", title_screen, (160, 120));
-//! }
-//!
-//! #[test]
-//! fn the_title_screen_looks_as_it_did() {
-//!     for backend in lucent_test::backends() {
-//!         let mut world = title_screen();
-//!         let image = lucent_test::strict(lucent_test::gpu(backend)).render(&mut world, 160, 120).unwrap();
-//!         lucent_test::assert_matches_golden!(&image, &format!("title-{}", backend.name()));
-//!     }
-//! }
-//!
-//! #[test]
-//! fn a_still_title_screen_costs_nothing() {
-//!     let mut world = title_screen();
-//!     let mut renderer = lucent_test::strict(lucent_test::gpu(lucent_test::backends()[0]));
-//!     renderer.render(&mut world, 160, 120).unwrap();
-//!     renderer.render(&mut world, 160, 120).unwrap();
-//!     lucent_test::FrameExpect::still().max_draws(1).assert(&lucent::render::Renderer::stats(&world));
-//! }
+//! // In a `#[test] fn` of your crate's `tests/`: the screen as the contract says, on
+//! // every backend…
+//! lucent_test::assert_matches_reference("doc-title", title_screen, (96, 64));
+//! // …and a still frame that uploads nothing and draws one cube.
+//! let mut world = title_screen();
+//! let mut renderer = lucent_test::strict(lucent_test::gpu(lucent_test::backends()[0]));
+//! renderer.render(&mut world, 96, 64).unwrap();
+//! renderer.render(&mut world, 96, 64).unwrap();
+//! lucent_test::FrameExpect::still()
+//!     .max_draws(1)
+//!     .without_pass("transparent")
+//!     .assert(&lucent::render::Renderer::stats(&world));
+//! // A golden image of your own (`tests/golden/title.png`, written by
+//! // `LUCENT_BLESS=1 cargo test`):
+//! // lucent_test::assert_matches_golden!(&image, "title");
 //! ```
 
 #![warn(missing_docs)]
@@ -72,7 +69,7 @@ pub mod reference;
 mod stats;
 
 pub use backend::{backends, gpu, output_dir, parse_backends, strict};
-pub use golden::{Golden, GoldenThresholds};
+pub use golden::{Golden, GoldenThresholds, blessing_from};
 pub use reference::{Report, check_against_reference, check_image};
 pub use stats::FrameExpect;
 

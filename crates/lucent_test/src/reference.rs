@@ -221,6 +221,11 @@ pub fn check_image_with(
     max_edge_share: f64,
 ) -> Report {
     let width = expected.rgba.width();
+    assert_eq!(
+        edges.len(),
+        expected.entity.len(),
+        "{label}: the edge mask has one entry per pixel"
+    );
     let diff = compare(&expected.rgba, actual).unwrap_or_else(|e| panic!("{label}: {e}"));
     let per_pixel = pixel_differences(&expected.rgba, actual);
     // SPEC §9: shadow maps may move a shadow's edge within the band; SPEC §5 holds

@@ -15,6 +15,7 @@ pub struct FrameExpect {
     passes_not_run: Vec<String>,
     sorted: Option<bool>,
     nothing_skipped: bool,
+    still: bool,
 }
 
 impl FrameExpect {
@@ -23,13 +24,15 @@ impl FrameExpect {
         Self::default()
     }
 
-    /// A frame in which nothing changed: it uploads nothing, builds no pipeline and
-    /// sorts nothing (SPEC §8).
+    /// A frame in which nothing changed, after at least one before it: it uploads
+    /// nothing, builds no pipeline, sorts nothing, tests no box against the frustum
+    /// and redraws no shadow map (SPEC §8).
     pub fn still() -> Self {
         Self {
             max_bytes_uploaded: Some(0),
             max_pipelines_created: Some(0),
             sorted: Some(false),
+            still: true,
             ..Self::default()
         }
     }
@@ -67,7 +70,8 @@ impl FrameExpect {
     }
 
     /// Runs the pass `name` (as `FrameStats::passes_run` names it: "opaque",
-    /// "transparent", "ui", …).
+    /// "transparent", "ui", …; a technique's passes `name: part`, such as
+    /// "transparent: peel colour", count as `name` too).
     pub fn with_pass(mut self, name: &str) -> Self {
         self.passes_run.push(name.to_owned());
         self
@@ -113,8 +117,14 @@ impl FrameExpect {
             stats.pipelines_created as u64,
             self.max_pipelines_created.map(|n| n as u64),
         );
+        let ran = |pass: &str| {
+            stats
+                .passes_run
+                .iter()
+                .any(|p| *p == pass || p.starts_with(&format!("{pass}:")))
+        };
         for pass in &self.passes_run {
-            if !stats.passes_run.iter().any(|p| p == pass) {
+            if !ran(pass) {
                 broken.push(format!(
                     "pass `{pass}` did not run ({:?})",
                     stats.passes_run
@@ -122,7 +132,7 @@ impl FrameExpect {
             }
         }
         for pass in &self.passes_not_run {
-            if stats.passes_run.iter().any(|p| p == pass) {
+            if ran(pass) {
                 broken.push(format!("pass `{pass}` ran, but the scene does not need it"));
             }
         }
@@ -133,6 +143,20 @@ impl FrameExpect {
                 "transparent_sorted is {}",
                 stats.transparent_sorted
             ));
+        }
+        if self.still {
+            if stats.frame == 0 {
+                broken.push("the first frame of a world cannot be still".to_owned());
+            }
+            if stats.cull_tests > 0 {
+                broken.push(format!("culling tested {} boxes", stats.cull_tests));
+            }
+            if stats.shadow_maps_rendered > 0 {
+                broken.push(format!(
+                    "{} shadow maps redrawn",
+                    stats.shadow_maps_rendered
+                ));
+            }
         }
         if self.nothing_skipped && !stats.skipped.is_empty() {
             broken.push(format!("entities left out: {:?}", stats.skipped));
