@@ -262,3 +262,29 @@ fn world_labels_in_views_match_the_reference() {
         assert_eq!(report.off_edge_outliers, 0, "{}", report.case);
     }
 }
+
+#[test]
+fn a_split_screen_scene_file_matches_the_reference() {
+    // Two cameras, a layer only the right one draws, and a score line, all from RON.
+    let make = || {
+        world(
+            r#"Scene(ambient: (0.2, 0.2, 0.2), clear_color: (0.1, 0.1, 0.15, 1.0),
+              camera: (position: (0.0, 1.0, 5.0),
+                       viewport: (rect: Fraction(x: 0.0, y: 0.0, width: 0.5, height: 1.0))),
+              cameras: [(position: (4.0, 1.0, 3.0), layers: [0, 1],
+                         viewport: (order: 1, rect: Fraction(x: 0.5, y: 0.0, width: 0.5, height: 1.0)))],
+              lights: [Point(position: (2.0, 3.0, 4.0), intensity: (0.9, 0.9, 0.9))],
+              entities: [
+                (mesh: Sphere(radius: 1.0, sectors: 16, stacks: 8),
+                 material: (diffuse: (0.8, 0.4, 0.2), shading: Gouraud)),
+                (mesh: Cube(size: 0.6), transform: (translation: (0.0, 1.5, 0.0)), layers: [1],
+                 material: (diffuse: (0.2, 0.8, 0.3), shading: Flat)),
+              ],
+              ui: [Text(text: "1 : 0", size: 12.0, anchor: Top, offset: (0.0, 2.0))],
+            )"#,
+        )
+    };
+    for report in check_against_reference("cameras-scene-file", make, 128, 64) {
+        assert_eq!(report.off_edge_outliers, 0, "{}", report.case);
+    }
+}

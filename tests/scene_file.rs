@@ -322,3 +322,82 @@ fn gltf_meshes_without_an_importer_are_errors_that_say_what_to_use() {
         "{e}"
     );
 }
+
+#[test]
+fn cameras_viewports_layers_and_ui_come_from_the_file() {
+    let scene = parse(
+        r#"Scene(
+          camera: (position: (0.0, 0.0, 5.0),
+                   viewport: (rect: Fraction(x: 0.0, y: 0.0, width: 0.5, height: 1.0))),
+          cameras: [(position: (0.0, 0.0, -5.0), layers: [0, 3],
+                     viewport: (order: 1, rect: Pixels(x: 40, y: 0, width: 40, height: 30),
+                                clear: false))],
+          entities: [(mesh: Cube(), layers: [3])],
+          ui: [
+            Text(text: "P1 0", size: 12.0, anchor: TopRight, offset: (-4.0, 2.0), z: 2),
+            Rect(size: (30.0, 4.0), color: (1.0, 0.0, 0.0, 0.5), anchor: Bottom),
+          ],
+        )"#,
+    )
+    .unwrap();
+    let mut world = bevy_ecs::world::World::new();
+    scene.spawn(&mut world);
+    let mut q = world.query::<(
+        &lucent_scene::Camera,
+        Option<&lucent_scene::CameraViewport>,
+        Option<&lucent_scene::RenderLayers>,
+    )>();
+    let mut cameras: Vec<_> = q
+        .iter(&world)
+        .map(|(c, v, l)| (c.position.z, v.copied(), l.copied()))
+        .collect();
+    cameras.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let half = lucent_scene::ViewRect::Fraction {
+        x: 0.0,
+        y: 0.0,
+        width: 0.5,
+        height: 1.0,
+    };
+    assert_eq!(cameras[1].1.unwrap().rect, half);
+    assert!(cameras[1].1.unwrap().clear && cameras[1].2.is_none());
+    let inset = cameras[0].1.unwrap();
+    assert_eq!((inset.order, inset.clear), (1, false));
+    assert_eq!(cameras[0].2, Some(lucent_scene::RenderLayers(0b1001)));
+    let mut q = world.query_filtered::<&lucent_scene::RenderLayers, bevy_ecs::query::With<lucent_scene::MeshHandle>>();
+    assert_eq!(q.single(&world).unwrap().0, 1 << 3);
+    let mut q = world.query::<(
+        &lucent_scene::ScreenPosition,
+        Option<&lucent_scene::Text>,
+        Option<&lucent_scene::UiRect>,
+    )>();
+    let ui: Vec<_> = q.iter(&world).collect();
+    assert_eq!(ui.len(), 2);
+    let text = ui.iter().find_map(|(p, t, _)| t.map(|t| (p, t))).unwrap();
+    assert_eq!(
+        (text.1.text.as_str(), text.1.size, text.0.z),
+        ("P1 0", 12.0, 2)
+    );
+    assert_eq!(text.0.anchor, lucent_scene::Anchor::TopRight);
+    let rect = ui.iter().find_map(|(p, _, r)| r.map(|r| (p, r))).unwrap();
+    assert_eq!(rect.1.size, glam::Vec2::new(30.0, 4.0));
+}
+
+#[test]
+fn bad_layers_viewports_and_ui_are_errors_naming_the_field() {
+    for (text, field) in [
+        (
+            "Scene(entities: [(mesh: Cube(), layers: [32])])",
+            "entities[0].layers",
+        ),
+        ("Scene(cameras: [(layers: [40])])", "cameras[0].layers"),
+        (
+            "Scene(camera: (viewport: (rect: Fraction(x: 0.0, y: 0.0, width: 0.0, height: 1.0))))",
+            "camera.viewport.rect",
+        ),
+        ("Scene(ui: [Text(text: \"x\", size: 0.0)])", "ui[0]"),
+        ("Scene(ui: [Rect(size: (-1.0, 2.0))])", "ui[0]"),
+    ] {
+        let message = error(text);
+        assert!(message.contains(field), "{text}: {message}");
+    }
+}

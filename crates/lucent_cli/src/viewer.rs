@@ -51,7 +51,7 @@ fn is_gltf(path: &Path) -> bool {
 /// render` frames and lights it; a file changing between the two reads fails the
 /// second, leaving the viewer without a scene until the next save).
 enum Loaded {
-    Scene(lucent::scene::SceneFile),
+    Scene(Box<lucent::scene::SceneFile>),
     Model,
 }
 
@@ -61,7 +61,7 @@ fn read(path: &Path) -> Result<Loaded, String> {
         Ok(Loaded::Model)
     } else {
         lucent::load_scene(Some(path))
-            .map(Loaded::Scene)
+            .map(|scene| Loaded::Scene(Box::new(scene)))
             .map_err(|e| e.to_string())
     }
 }

@@ -78,7 +78,9 @@ pub use mesh_store::{MeshHandle, Meshes};
 pub use names::entity_label;
 pub use placement::{BAD_CAMERA_TRANSFORM, world_camera};
 pub use raycast::{RayCast, RayCastSettings, RayHit, ray_cast};
-pub use scene_file::{ModelImporter, ModelPose, SceneError, SceneFile, SceneModel};
+pub use scene_file::{
+    CameraDescription, ModelImporter, ModelPose, SceneError, SceneFile, SceneModel, UiElement,
+};
 pub use shadow::{MAX_SHADOWED_LIGHTS, ShadowBias, ShadowFilter, ShadowSettings, Shadowing};
 pub use surface::{SurfaceMaps, TextureSlot, UvTransform};
 pub use texture::{

@@ -12,7 +12,7 @@ use glam::{Vec2, Vec4};
 pub struct FontHandle(pub u32);
 
 /// A point of a box: a corner, the middle of an edge, or its centre.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]
 pub enum Anchor {
     /// The top-left corner.
     #[default]
@@ -109,7 +109,7 @@ pub const MAX_SCREEN_EXTENT: f32 = 65_536.0;
 pub const MAX_TEXT_SIZE: f32 = 512.0;
 
 /// How a text's lines sit in its box.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Deserialize)]
 pub enum TextAlign {
     /// Against the left edge.
     #[default]

@@ -49,6 +49,10 @@
 //! | material `emissive_texture` | none; like `diffuse_texture`, multiplies `emissive` |
 //! | material `alpha_mode: Mask(cutoff)` | alpha test: fragments with alpha < cutoff are discarded |
 //! | camera `output` | `Linear` (or `Srgb`: the sRGB transfer function as the last step) |
+//! | camera `viewport` | none: the whole target, cleared, order 0; `(order: 1, rect: Fraction(x: 0.5, y: 0, width: 0.5, height: 1), clear: true)` (or `rect: Pixels(x, y, width, height)`, `Full`) — SPEC §11 |
+//! | camera `layers`, entity `layers` | none: layer 0; `[0, 2]` (each below 32): a camera draws the entities whose layers meet its own |
+//! | `cameras` | empty; more cameras, each written like `camera` |
+//! | `ui` | empty; `Text(text: "Score", size: 24, color: (1, 1, 1, 1), anchor: TopLeft, offset: (0, 0), z: 0, align: Left, wrap_width: None, line_height: 1.2)` and `Rect(size: (w, h), color, anchor, offset, z)` (SPEC §10) |
 //!
 //! `rotation_degrees: (x, y, z)` rotates first about the world X axis, then Y, then Z.
 //! Unknown fields are errors that name the field and its line. Values are checked when
@@ -192,6 +196,31 @@ pub struct EntityDescription {
     /// `casts_shadows` and `receives_shadows` (both `true` by default); spawned as a
     /// [`crate::Shadowing`] component only when one of them is false.
     pub shadowing: crate::Shadowing,
+    /// `layers: [0, 2]`: its [`crate::RenderLayers`] (none: layer 0).
+    pub layers: Option<crate::RenderLayers>,
+}
+
+/// A camera of a scene file with where it draws and what (SPEC §11).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraDescription {
+    /// The camera, validated.
+    pub camera: Camera,
+    /// `viewport: (order, rect, clear)`, if given.
+    pub viewport: Option<crate::CameraViewport>,
+    /// `layers: [..]`, if given.
+    pub layers: Option<crate::RenderLayers>,
+}
+
+/// An element of the screen-space layer of a scene file (`ui: [Text(..), Rect(..)]`,
+/// SPEC §10), validated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UiElement {
+    /// Where it sits.
+    pub position: crate::ScreenPosition,
+    /// Its text, for `Text(..)`.
+    pub text: Option<crate::Text>,
+    /// Its rectangle, for `Rect(..)`.
+    pub rect: Option<crate::UiRect>,
 }
 
 /// A loaded and validated scene file; [`SceneFile::spawn`] puts it into a `World`.
@@ -201,8 +230,16 @@ pub struct SceneFile {
     pub clear_color: Vec4,
     /// The [`Ambient`] intensity `I_a`: RGB, each component ≥ 0 (default black).
     pub ambient: Vec3,
-    /// The scene's one camera, validated.
+    /// The scene's (first) camera, validated.
     pub camera: Camera,
+    /// The first camera's `viewport`, if the file gives one.
+    pub camera_viewport: Option<crate::CameraViewport>,
+    /// The first camera's `layers`, if the file gives them.
+    pub camera_layers: Option<crate::RenderLayers>,
+    /// `cameras: [..]`: the cameras besides the first, in file order.
+    pub cameras: Vec<CameraDescription>,
+    /// `ui: [..]`: the screen-space layer's elements, in file order.
+    pub ui: Vec<UiElement>,
     /// The light sources, in file order.
     pub lights: Vec<Light>,
     /// The entities, in file order (which is also their spawn order).
@@ -291,7 +328,29 @@ impl SceneFile {
     pub fn spawn(&self, world: &mut World) {
         world.insert_resource(Ambient(self.ambient));
         world.insert_resource(ClearColor(self.clear_color));
-        world.spawn(self.camera);
+        let main = CameraDescription {
+            camera: self.camera,
+            viewport: self.camera_viewport,
+            layers: self.camera_layers,
+        };
+        for camera in std::iter::once(&main).chain(&self.cameras) {
+            let mut spawned = world.spawn(camera.camera);
+            if let Some(viewport) = camera.viewport {
+                spawned.insert(viewport);
+            }
+            if let Some(layers) = camera.layers {
+                spawned.insert(layers);
+            }
+        }
+        for element in &self.ui {
+            let mut spawned = world.spawn(element.position);
+            if let Some(text) = &element.text {
+                spawned.insert(text.clone());
+            }
+            if let Some(rect) = element.rect {
+                spawned.insert(rect);
+            }
+        }
         for light in &self.lights {
             match *light {
                 Light::Point(l) => world.spawn(l),
@@ -339,6 +398,9 @@ fn spawn_entity(
     }
     if entity.shadowing != crate::Shadowing::BOTH {
         spawned.insert(entity.shadowing);
+    }
+    if let Some(layers) = entity.layers {
+        spawned.insert(layers);
     }
     let id = spawned.id();
     if let Some(mesh) = &entity.mesh {

@@ -4,6 +4,7 @@
 use super::*;
 
 mod validate;
+mod views;
 
 pub type Rgb = (f32, f32, f32);
 pub type Rgba = (f32, f32, f32, f32);
@@ -48,10 +49,16 @@ pub struct Scene {
     ambient: Rgb,
     #[serde(default)]
     camera: CameraDesc,
+    /// Cameras besides `camera` (SPEC §11).
+    #[serde(default)]
+    cameras: Vec<CameraDesc>,
     #[serde(default)]
     lights: Vec<LightDesc>,
     #[serde(default)]
     entities: Vec<EntityDesc>,
+    /// The screen-space layer's elements (SPEC §10).
+    #[serde(default)]
+    ui: Vec<views::UiDesc>,
 }
 
 fn opaque_black() -> Rgba {
@@ -75,6 +82,10 @@ pub struct CameraDesc {
     output: OutputEncoding,
     #[serde(default = "default_msaa")]
     msaa: u32,
+    #[serde(default)]
+    viewport: Option<views::ViewportDesc>,
+    #[serde(default)]
+    layers: Option<Vec<u32>>,
 }
 
 fn default_msaa() -> u32 {
@@ -104,6 +115,8 @@ impl Default for CameraDesc {
             transparency: default_transparency(),
             output: OutputEncoding::default(),
             msaa: default_msaa(),
+            viewport: None,
+            layers: None,
         }
     }
 }
@@ -275,6 +288,8 @@ pub struct EntityDesc {
     casts_shadows: bool,
     #[serde(default = "yes")]
     receives_shadows: bool,
+    #[serde(default)]
+    layers: Option<Vec<u32>>,
 }
 
 fn yes() -> bool {

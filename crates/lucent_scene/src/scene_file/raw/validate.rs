@@ -3,7 +3,7 @@
 use super::*;
 
 /// Collects the checks of one file so each error names its field path.
-struct Checker<'a> {
+pub(super) struct Checker<'a> {
     origin: &'a str,
     /// Folder that texture paths are relative to.
     base: &'a Path,
@@ -28,7 +28,7 @@ enum PrimitiveKey {
 }
 
 impl Checker<'_> {
-    fn invalid(&self, field: &str, reason: impl Into<String>) -> SceneError {
+    pub(super) fn invalid(&self, field: &str, reason: impl Into<String>) -> SceneError {
         SceneError::Invalid {
             origin: self.origin.to_owned(),
             field: field.to_owned(),
@@ -36,7 +36,7 @@ impl Checker<'_> {
         }
     }
 
-    fn finite(&self, field: &str, values: &[f32]) -> Result<(), SceneError> {
+    pub(super) fn finite(&self, field: &str, values: &[f32]) -> Result<(), SceneError> {
         match values.iter().find(|v| !v.is_finite()) {
             Some(v) => Err(self.invalid(field, format!("{v} is not a finite number"))),
             None => Ok(()),
@@ -95,7 +95,19 @@ impl Scene {
             return Err(c.invalid("clear_color", format!("{cc:?} must lie in [0, 1]")));
         }
         let ambient = c.intensity("ambient", self.ambient)?;
-        let camera = self.camera.validate(&c)?;
+        let camera = self.camera.validate(&c, "camera")?;
+        let cameras = self
+            .cameras
+            .into_iter()
+            .enumerate()
+            .map(|(i, camera)| camera.validate(&c, &format!("cameras[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?;
+        let ui = self
+            .ui
+            .into_iter()
+            .enumerate()
+            .map(|(i, element)| c.ui(&format!("ui[{i}]"), element))
+            .collect::<Result<_, _>>()?;
         let lights = self
             .lights
             .into_iter()
@@ -117,7 +129,11 @@ impl Scene {
         Ok(SceneFile {
             clear_color,
             ambient,
-            camera,
+            camera: camera.camera,
+            camera_viewport: camera.viewport,
+            camera_layers: camera.layers,
+            cameras,
+            ui,
             lights,
             entities,
             textures: c
@@ -131,7 +147,7 @@ impl Scene {
 }
 
 impl CameraDesc {
-    fn validate(self, c: &Checker) -> Result<Camera, SceneError> {
+    fn validate(self, c: &Checker, field: &str) -> Result<CameraDescription, SceneError> {
         let projection = match self.projection {
             ProjectionDesc::Perspective {
                 fov_y_degrees,
@@ -148,17 +164,29 @@ impl CameraDesc {
         };
         let camera = Camera {
             projection,
-            position: c.vec3("camera.position", self.position)?,
-            target: c.vec3("camera.target", self.target)?,
-            up: c.vec3("camera.up", self.up)?,
+            position: c.vec3(&format!("{field}.position"), self.position)?,
+            target: c.vec3(&format!("{field}.target"), self.target)?,
+            up: c.vec3(&format!("{field}.up"), self.up)?,
             transparency: self.transparency,
             output: self.output,
             msaa: self.msaa,
         };
         camera
             .validate()
-            .map_err(|reason| c.invalid("camera", reason))?;
-        Ok(camera)
+            .map_err(|reason| c.invalid(field, reason))?;
+        let viewport = match self.viewport {
+            Some(v) => Some(c.viewport(&format!("{field}.viewport"), v)?),
+            None => None,
+        };
+        let layers = match &self.layers {
+            Some(layers) => Some(c.layers(&format!("{field}.layers"), layers)?),
+            None => None,
+        };
+        Ok(CameraDescription {
+            camera,
+            viewport,
+            layers,
+        })
     }
 }
 
@@ -442,7 +470,12 @@ impl EntityDesc {
             diffuse_texture: textured("diffuse_texture", m.diffuse_texture)?,
             emissive_texture: textured("emissive_texture", m.emissive_texture)?,
         };
+        let layers = match &self.layers {
+            Some(layers) => Some(c.layers(&format!("{field}.layers"), layers)?),
+            None => None,
+        };
         Ok(EntityDescription {
+            layers,
             shadowing: crate::Shadowing {
                 casts_shadows: self.casts_shadows,
                 receives_shadows: self.receives_shadows,
