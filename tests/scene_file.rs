@@ -396,8 +396,43 @@ fn bad_layers_viewports_and_ui_are_errors_naming_the_field() {
         ),
         ("Scene(ui: [Text(text: \"x\", size: 0.0)])", "ui[0]"),
         ("Scene(ui: [Rect(size: (-1.0, 2.0))])", "ui[0]"),
+        (
+            "Scene(ui: [Rect(size: (1.0, 2.0), color: (2.0, 0.0, 0.0, 1.0))])",
+            "ui[0].color",
+        ),
+        (
+            "Scene(ui: [Text(text: \"x\", offset: (1e9, 0.0))])",
+            "ui[0].offset",
+        ),
+        (
+            "Scene(entities: [(mesh: Cube(), layers: [])])",
+            "entities[0].layers",
+        ),
+        (
+            "Scene(camera: (viewport: (rect: Pixels(x: 0, y: 0, width: 0, height: 4))))",
+            "camera.viewport.rect",
+        ),
+        (
+            "Scene(camera: (viewport: (rect: Fraction(x: 2.0, y: 0.0, width: 0.5, height: 1.0))))",
+            "camera.viewport.rect",
+        ),
+        (
+            "Scene(camera: (msaa: 4, viewport: (clear: false)))",
+            "camera.viewport.clear",
+        ),
     ] {
         let message = error(text);
         assert!(message.contains(field), "{text}: {message}");
+    }
+    // Unknown fields inside the new variants are errors too.
+    for text in [
+        "Scene(ui: [Text(text: \"x\", colour: (1.0, 1.0, 1.0, 1.0))])",
+        "Scene(camera: (viewport: (rect: Pixels(x: 0, y: 0, width: 8, height: 8, wdith: 3))))",
+    ] {
+        let message = error(text);
+        assert!(
+            message.contains("colour") || message.contains("wdith"),
+            "{text}: {message}"
+        );
     }
 }

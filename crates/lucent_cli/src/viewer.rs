@@ -106,10 +106,12 @@ pub fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
     let old = app_world
         .remove_resource::<SceneEntities>()
         .unwrap_or_default();
-    let view: Option<OrbitController> = old
+    // The views the user orbited to, one per camera in spawn order.
+    let views: Vec<OrbitController> = old
         .0
         .iter()
-        .find_map(|&e| app_world.get::<OrbitController>(e).copied());
+        .filter_map(|&e| app_world.get::<OrbitController>(e).copied())
+        .collect();
     for entity in old.0 {
         // Children go with their parents; skip what is gone already.
         if app_world.get_entity(entity).is_ok() {
@@ -129,6 +131,7 @@ pub fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
         .filter(|e| {
             e.contains::<lucent::scene::Transform>()
                 || e.contains::<Camera>()
+                || e.contains::<lucent::scene::ScreenPosition>()
                 || e.contains::<lucent::scene::PointLight>()
                 || e.contains::<lucent::scene::SpotLight>()
                 || e.contains::<lucent::scene::DirectionalLight>()
@@ -141,16 +144,30 @@ pub fn reload(app_world: &mut World, path: &Path) -> Result<(), String> {
         .query_filtered::<Entity, With<Camera>>()
         .iter(app_world)
         .collect();
-    for entity in cameras {
+    for (k, entity) in cameras.into_iter().enumerate() {
         // A model's camera lives in its node's frame; the viewer orbits in world space,
-        // so the camera moves to an entity of its own, placed where the node put it.
+        // so the camera moves to an entity of its own, placed where the node put it,
+        // with its viewport and layers (several cameras: SPEC §11).
         let Some(camera) = lucent::scene::world_camera(app_world, entity) else {
             continue;
         };
-        app_world.entity_mut(entity).remove::<Camera>();
+        let mut old = app_world.entity_mut(entity);
+        old.remove::<Camera>();
+        let viewport = old.take::<lucent::scene::CameraViewport>();
+        let layers = old.take::<lucent::scene::RenderLayers>();
         // The view the user orbited to survives a save.
-        let orbit = view.unwrap_or_else(|| OrbitController::for_camera(&camera));
-        spawned.push(app_world.spawn((camera, orbit)).id());
+        let orbit = views
+            .get(k)
+            .copied()
+            .unwrap_or_else(|| OrbitController::for_camera(&camera));
+        let mut moved = app_world.spawn((camera, orbit));
+        if let Some(viewport) = viewport {
+            moved.insert(viewport);
+        }
+        if let Some(layers) = layers {
+            moved.insert(layers);
+        }
+        spawned.push(moved.id());
     }
     app_world.insert_resource(SceneEntities(spawned));
     lucent::scene::remove_unused_assets(app_world);

@@ -271,7 +271,7 @@ pub(crate) fn run(args: RenderArgs) -> Result<(), Failure> {
             let mut world = world;
             let mut lines = String::new();
             let start = Instant::now();
-            let mut camera0 = None;
+            let mut camera0 = std::collections::HashMap::new();
             for frame in 0..args.frames {
                 if args.orbit != 0.0 {
                     orbit(&mut world, &mut camera0, frame, args.orbit);
@@ -421,17 +421,17 @@ pub(crate) fn framing(
     })
 }
 
-/// Turns the world's camera to `frame · degrees` about its target, from where it was
-/// at frame 0.
+/// Turns each of the world's cameras to `frame · degrees` about its target, from where
+/// it was at frame 0.
 fn orbit(
     world: &mut bevy_ecs::world::World,
-    start: &mut Option<lucent::scene::Camera>,
+    start: &mut std::collections::HashMap<bevy_ecs::entity::Entity, lucent::scene::Camera>,
     frame: u32,
     degrees: f32,
 ) {
-    let mut query = world.query::<&mut lucent::scene::Camera>();
-    for mut camera in query.iter_mut(world) {
-        let first = *start.get_or_insert(*camera);
+    let mut query = world.query::<(bevy_ecs::entity::Entity, &mut lucent::scene::Camera)>();
+    for (entity, mut camera) in query.iter_mut(world) {
+        let first = *start.entry(entity).or_insert(*camera);
         *camera = first.orbited(degrees * frame as f32);
     }
 }

@@ -385,3 +385,53 @@ fn reloading_a_model_a_hundred_times_keeps_the_stores_and_the_gpu_copies_flat() 
         assert_eq!(first, last, "{backend}");
     }
 }
+
+#[test]
+fn the_viewer_keeps_each_cameras_viewport_and_view_and_no_ui_piles_up_on_reload() {
+    let dir = scratch("view-cameras");
+    let path = dir.join("split.ron");
+    std::fs::write(
+        &path,
+        r#"Scene(
+          camera: (position: (0.0, 0.0, 5.0),
+                   viewport: (rect: Fraction(x: 0.0, y: 0.0, width: 0.5, height: 1.0))),
+          cameras: [(position: (5.0, 0.0, 0.0), layers: [0, 1],
+                     viewport: (order: 1, rect: Fraction(x: 0.5, y: 0.0, width: 0.5, height: 1.0)))],
+          entities: [(mesh: Cube())],
+          ui: [Text(text: "split")],
+        )"#,
+    )
+    .unwrap();
+    let mut app = viewer(&path).unwrap();
+    let count = |app: &mut lucent::app::App| {
+        let world = app.world_mut();
+        let mut cameras = world.query::<(
+            &Camera,
+            Option<&lucent::scene::CameraViewport>,
+            Option<&lucent::scene::RenderLayers>,
+        )>();
+        let mut found: Vec<(f32, i32, Option<u32>)> = cameras
+            .iter(world)
+            .map(|(c, v, l)| (c.position.x, v.map_or(-1, |v| v.order), l.map(|l| l.0)))
+            .collect();
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let texts = world.query::<&lucent::scene::Text>().iter(world).count();
+        (found, texts)
+    };
+    let (cameras, texts) = count(&mut app);
+    assert_eq!(cameras, vec![(0.0, 0, None), (5.0, 1, Some(0b11))]);
+    // The file's text and the viewer's own label.
+    let labels = texts;
+    for _ in 0..3 {
+        lucent_cli::viewer::reload(app.world_mut(), &path).unwrap();
+    }
+    let (again, texts) = count(&mut app);
+    assert_eq!(
+        again, cameras,
+        "each camera keeps its viewport, layers and place"
+    );
+    assert_eq!(
+        texts, labels,
+        "the file's text is replaced, not added, on reload"
+    );
+}

@@ -49,9 +49,9 @@
 //! | material `emissive_texture` | none; like `diffuse_texture`, multiplies `emissive` |
 //! | material `alpha_mode: Mask(cutoff)` | alpha test: fragments with alpha < cutoff are discarded |
 //! | camera `output` | `Linear` (or `Srgb`: the sRGB transfer function as the last step) |
-//! | camera `viewport` | none: the whole target, cleared, order 0; `(order: 1, rect: Fraction(x: 0.5, y: 0, width: 0.5, height: 1), clear: true)` (or `rect: Pixels(x, y, width, height)`, `Full`) — SPEC §11 |
+//! | camera `viewport` | none: the whole target, cleared, order 0; `(order: 1, rect: Fraction(x: 0.5, y: 0, width: 0.5, height: 1), clear: true)` (or `rect: Pixels(x: 0, y: 0, width: 320, height: 240)`, `Full`) — SPEC §11 |
 //! | camera `layers`, entity `layers` | none: layer 0; `[0, 2]` (each below 32): a camera draws the entities whose layers meet its own |
-//! | `cameras` | empty; more cameras, each written like `camera` |
+//! | `cameras` | empty; more cameras, each written like `camera` (`camera` itself is always spawned too, with its defaults if the file leaves it out) |
 //! | `ui` | empty; `Text(text: "Score", size: 24, color: (1, 1, 1, 1), anchor: TopLeft, offset: (0, 0), z: 0, align: Left, wrap_width: None, line_height: 1.2)` and `Rect(size: (w, h), color, anchor, offset, z)` (SPEC §10) |
 //!
 //! `rotation_degrees: (x, y, z)` rotates first about the world X axis, then Y, then Z.
@@ -147,8 +147,8 @@ pub struct ModelPose {
 /// loaded (by a [`ModelImporter`]) and spawned as a subtree of its entity.
 pub trait SceneModel: Send + Sync + std::fmt::Debug {
     /// Spawns the model's entities into `world` as descendants of `parent` (`ChildOf`),
-    /// its animation player set to `pose`. The scene's own camera stays the only one: a
-    /// model's cameras are not spawned.
+    /// its animation player set to `pose`. A model's cameras are not spawned: the scene's
+    /// own cameras are the ones drawn.
     fn spawn_under(&self, world: &mut World, parent: Entity, pose: &ModelPose);
 
     /// Whether the model can take `pose` (its animation exists); the error text is

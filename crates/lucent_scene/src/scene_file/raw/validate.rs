@@ -178,6 +178,12 @@ impl CameraDesc {
             Some(v) => Some(c.viewport(&format!("{field}.viewport"), v)?),
             None => None,
         };
+        if viewport.is_some_and(|v| !v.clear) && camera.msaa > 1 {
+            return Err(c.invalid(
+                &format!("{field}.viewport.clear"),
+                "a camera that does not clear cannot be multisampled (msaa: 4)",
+            ));
+        }
         let layers = match &self.layers {
             Some(layers) => Some(c.layers(&format!("{field}.layers"), layers)?),
             None => None,

@@ -20,6 +20,7 @@ fn full() -> RectDesc {
 }
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum RectDesc {
     Full,
     Pixels {
@@ -86,6 +87,12 @@ pub enum UiDesc {
 impl validate::Checker<'_> {
     /// A layer list as a mask: each layer below 32.
     pub(super) fn layers(&self, field: &str, layers: &[u32]) -> Result<RenderLayers, SceneError> {
+        if layers.is_empty() {
+            return Err(self.invalid(
+                field,
+                "an empty layer list draws nothing (leave `layers` out for layer 0)",
+            ));
+        }
         let mut mask = 0u32;
         for &layer in layers {
             if layer >= 32 {
@@ -108,12 +115,20 @@ impl validate::Checker<'_> {
                 y,
                 width,
                 height,
-            } => ViewRect::Pixels {
-                x,
-                y,
-                width,
-                height,
-            },
+            } => {
+                if width == 0 || height == 0 {
+                    return Err(self.invalid(
+                        &format!("{field}.rect"),
+                        "a rectangle's width and height must be at least 1 pixel",
+                    ));
+                }
+                ViewRect::Pixels {
+                    x,
+                    y,
+                    width,
+                    height,
+                }
+            }
             RectDesc::Fraction {
                 x,
                 y,
@@ -125,6 +140,12 @@ impl validate::Checker<'_> {
                     return Err(self.invalid(
                         &format!("{field}.rect"),
                         "a fraction's width and height must be positive",
+                    ));
+                }
+                if x >= 1.0 || y >= 1.0 || x + width <= 0.0 || y + height <= 0.0 {
+                    return Err(self.invalid(
+                        &format!("{field}.rect"),
+                        "the rectangle lies off the target (fractions of it run from 0 to 1)",
                     ));
                 }
                 ViewRect::Fraction {
@@ -188,10 +209,29 @@ impl validate::Checker<'_> {
                 }),
             },
         };
-        let checked = element
+        let color = element
+            .text
+            .as_ref()
+            .map(|t| t.color)
+            .or(element.rect.map(|r| r.color))
+            .unwrap_or(Vec4::ONE);
+        self.finite(&format!("{field}.color"), &color.to_array())?;
+        if color.min_element() < 0.0 || color.max_element() > 1.0 {
+            return Err(self.invalid(
+                &format!("{field}.color"),
+                format!("{color} must lie in [0, 1]"),
+            ));
+        }
+        element
             .position
             .validate()
-            .and_then(|()| element.text.as_ref().map_or(Ok(()), crate::Text::validate))
+            .map_err(|reason| self.invalid(&format!("{field}.offset"), reason))?;
+        // Text and rectangle rules name the value they refuse (size, line height, wrap
+        // width).
+        let checked = element
+            .text
+            .as_ref()
+            .map_or(Ok(()), crate::Text::validate)
             .and_then(|()| element.rect.as_ref().map_or(Ok(()), UiRect::validate));
         checked.map_err(|reason| self.invalid(field, reason))?;
         Ok(element)
