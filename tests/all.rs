@@ -32,6 +32,12 @@
 //! - `textures`: diffuse textures and vertex colours (GPU), texture loading errors;
 //! - `transparency`: blending, back-to-front order, its stability and the `Unsorted` fudge (GPU);
 //! - `ui_images`: SPEC §10's images in rectangles — texels by hand, tinted over a 3D frame against the reference, one upload, errors (GPU);
+//! - `example_hunt`: the lantern-hunt example played by its scripted player, against the reference (GPU);
+//! - `forgiving`: entities that cannot be drawn are left out and named, the rest drawn as the reference does (GPU);
+//! - `placed`: lights and cameras placed by their entity's transform (SPEC §6) (GPU);
+//! - `ray_cast`: ray casts against triangles agree with the reference's rasterisation (GPU);
+//! - `shadow_model`: SPEC §9's shadow-map model against the GPU, no band (GPU);
+//! - `ui`: SPEC §10's screen-space layer — glyph coverage, HUD against the reference, anchors, uploads, screenshots (GPU);
 //! - `transparency_modes`: other blend functions, the exact per-fragment answer, `SortedTriangles` (GPU).
 
 mod support;
