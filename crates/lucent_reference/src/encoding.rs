@@ -15,6 +15,12 @@ pub(crate) trait TargetEncoding {
     fn encode(&self, v: f64, alpha: bool) -> u8;
     /// The linear value a later blend reads back after storing `v`.
     fn stored(&self, v: f64, alpha: bool) -> f64;
+    /// The linear value a blend (or a view that loads) reads from a stored byte.
+    fn decode(&self, byte: u8, alpha: bool) -> f64;
+    /// [`TargetEncoding::decode`] of a whole RGBA pixel.
+    fn decode_pixel(&self, pixel: [u8; 4]) -> [f64; 4] {
+        std::array::from_fn(|c| self.decode(pixel[c], c == 3))
+    }
 }
 
 impl TargetEncoding for OutputEncoding {
@@ -26,10 +32,14 @@ impl TargetEncoding for OutputEncoding {
     }
 
     fn stored(&self, v: f64, alpha: bool) -> f64 {
-        let byte = self.encode(v, alpha) as f64 / 255.0;
+        self.decode(self.encode(v, alpha), alpha)
+    }
+
+    fn decode(&self, byte: u8, alpha: bool) -> f64 {
+        let v = byte as f64 / 255.0;
         match self {
-            OutputEncoding::Srgb if !alpha => srgb_to_linear(byte),
-            _ => byte,
+            OutputEncoding::Srgb if !alpha => srgb_to_linear(v),
+            _ => v,
         }
     }
 }

@@ -218,24 +218,16 @@ fn msaa4(mut snapshot: extract::Snapshot, width: u32, height: u32) -> ReferenceI
         .collect();
     // The resolve averages what the samples store, in linear values (an sRGB target is
     // decoded first), and stores the mean once.
-    let srgb = snapshot.output == lucent_scene::OutputEncoding::Srgb;
-    let decode = |byte: u8, alpha: bool| {
-        let v = byte as f64 / 255.0;
-        if srgb && !alpha {
-            lucent_scene::srgb_to_linear(v)
-        } else {
-            v
-        }
-    };
+    let output = snapshot.output;
     let mut out = samples[0].clone();
     for (i, px) in out.rgba.pixels_mut().enumerate() {
         let (x, y) = (i as u32 % width, i as u32 / width);
         for c in 0..4 {
             let sum: f64 = samples
                 .iter()
-                .map(|s| decode(s.rgba.get_pixel(x, y).0[c], c == 3))
+                .map(|s| output.decode(s.rgba.get_pixel(x, y).0[c], c == 3))
                 .sum();
-            px.0[c] = snapshot.output.encode(sum / 4.0, c == 3);
+            px.0[c] = output.encode(sum / 4.0, c == 3);
         }
     }
     for (i, linear) in out.linear.iter_mut().enumerate() {

@@ -18,8 +18,9 @@ fn address(i: i64, n: i64, mode: AddressMode) -> i64 {
     }
 }
 
-/// One texel of `level`, decoded to linear RGBA.
-fn texel(texture: &Texture, level: &MipLevel, x: i64, y: i64) -> DVec4 {
+/// One texel of `level`, decoded to linear RGBA (coordinates outside it addressed as
+/// the texture's sampler says).
+pub(crate) fn texel(texture: &Texture, level: &MipLevel, x: i64, y: i64) -> DVec4 {
     let sampler = texture.sampler();
     let (w, h) = (level.width as i64, level.height as i64);
     let (x, y) = (

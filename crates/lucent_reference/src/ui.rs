@@ -69,19 +69,10 @@ fn image_texel(
     quad: &lucent_text::ScreenQuad,
     (px, py): (i32, i32),
 ) -> [f64; 4] {
-    let (w, h) = (texture.width(), texture.height());
-    let tx = lucent_scene::image_texel(px as u32, quad.size.x as u32, w);
-    let ty = lucent_scene::image_texel(py as u32, quad.size.y as u32, h);
-    let at = 4 * (ty * w + tx) as usize;
-    let srgb = texture.color_space() == lucent_scene::ColorSpace::Srgb;
-    std::array::from_fn(|c| {
-        let v = texture.rgba()[at + c] as f64 / 255.0;
-        if srgb && c != 3 {
-            lucent_scene::srgb_to_linear(v)
-        } else {
-            v
-        }
-    })
+    let base = &texture.levels()[0];
+    let tx = lucent_scene::image_texel(px as u32, quad.size.x as u32, base.width);
+    let ty = lucent_scene::image_texel(py as u32, quad.size.y as u32, base.height);
+    crate::sampling::texel(texture, base, tx as i64, ty as i64).to_array()
 }
 
 /// Draws `world`'s screen-space layer over `image` (encoded as `output`).
@@ -154,14 +145,7 @@ pub(crate) fn composite(
                 let alpha = color[3] * coverage;
                 let i = (y * w + x) as usize;
                 // What the target holds (the resolved bytes, under multisampling).
-                let held = image.rgba.get_pixel(x as u32, y as u32).0;
-                let dst: [f64; 4] = std::array::from_fn(|c| {
-                    let v = held[c] as f64 / 255.0;
-                    match output {
-                        OutputEncoding::Srgb if c != 3 => lucent_scene::srgb_to_linear(v),
-                        _ => v,
-                    }
-                });
+                let dst = output.decode_pixel(image.rgba.get_pixel(x as u32, y as u32).0);
                 let out: [f64; 4] = std::array::from_fn(|c| {
                     let src = if c == 3 { alpha } else { color[c] };
                     output.stored(blend(AlphaMode::Blend, alpha, src, dst[c], c == 3), c == 3)

@@ -77,19 +77,10 @@ pub(crate) fn compose(
 /// them back (an sRGB view decodes the bytes).
 fn background(frame: &ReferenceImage, view: &CameraView, output: OutputEncoding) -> Vec<[f64; 4]> {
     let r = view.rect;
-    let decode = |byte: u8, alpha: bool| {
-        let v = byte as f64 / 255.0;
-        if output == OutputEncoding::Srgb && !alpha {
-            lucent_scene::srgb_to_linear(v)
-        } else {
-            v
-        }
-    };
     let mut out = Vec::with_capacity((r.width * r.height) as usize);
     for y in r.y..r.y + r.height {
         for x in r.x..r.x + r.width {
-            let p = frame.rgba.get_pixel(x, y).0;
-            out.push(std::array::from_fn(|k| decode(p[k], k == 3)));
+            out.push(output.decode_pixel(frame.rgba.get_pixel(x, y).0));
         }
     }
     out

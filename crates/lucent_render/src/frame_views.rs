@@ -202,20 +202,20 @@ fn ensure_image(world: &mut World, first: Entity, size: (u32, u32)) {
 /// view's frame number and GPU times.
 fn combine(world: &World, shares: Vec<(CameraView, FrameStats)>) -> FrameStats {
     let mut total = FrameStats::default();
-    for (i, (view, stats)) in shares.iter().enumerate() {
+    for (i, (view, stats)) in shares.into_iter().enumerate() {
         if i == 0 {
             total.frame = stats.frame;
             total.gpu_us = stats.gpu_us.clone();
             total.gpu_frame = stats.gpu_frame;
         }
-        total.add(stats);
+        total.add(&stats);
         let name = world.get::<bevy_ecs::name::Name>(view.entity);
         let r = view.rect;
         total.views.push(ViewStats {
             entity: view.entity,
             camera: lucent_scene::entity_label(view.entity, name),
             rect: [r.x, r.y, r.width, r.height],
-            stats: stats.clone(),
+            stats,
         });
     }
     total

@@ -69,12 +69,23 @@ pub(crate) fn begin_view(
     }
     let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
     let rect = select.view.rect;
-    encoder.copy_texture_to_texture(
-        copy_of(&image.color, rect.x, rect.y),
-        copy_of(&target.color, 0, 0),
-        extent(rect),
+    copy_rect(
+        encoder,
+        (&image.color, rect.x, rect.y),
+        (&target.color, 0, 0),
+        rect,
     );
     Ok(())
+}
+
+/// Copies `rect`'s size from `from` at its corner to `to` at its corner.
+fn copy_rect(
+    encoder: &mut wgpu::CommandEncoder,
+    (from, fx, fy): (&wgpu::Texture, u32, u32),
+    (to, tx, ty): (&wgpu::Texture, u32, u32),
+    rect: lucent_scene::PixelRect,
+) {
+    encoder.copy_texture_to_texture(copy_of(from, fx, fy), copy_of(to, tx, ty), extent(rect));
 }
 
 fn extent(rect: lucent_scene::PixelRect) -> wgpu::Extent3d {
@@ -103,10 +114,12 @@ pub(crate) fn paste_view(
         .ok_or_else(|| missing("frame image"))?;
     let target = target.0.as_ref().ok_or_else(|| missing("target"))?;
     let rect = select.view.rect;
-    encoder.get(&device.0.device).copy_texture_to_texture(
-        copy_of(&target.color, 0, 0),
-        copy_of(&image.color, rect.x, rect.y),
-        extent(rect),
+    let to = (&image.color, rect.x, rect.y);
+    copy_rect(
+        encoder.get(&device.0.device),
+        (&target.color, 0, 0),
+        to,
+        rect,
     );
     stats.passes_run.push("paste view");
     Ok(())
