@@ -82,14 +82,27 @@ fn each_pixel_of_an_image_shows_the_texel_under_its_centre() {
             "right of the image"
         );
         let first = Renderer::stats(&w);
-        // The texture's 32 bytes and the quad's vertices (besides the 3D frame's
-        // uniforms); then, with the rectangle moved, its vertices alone: the texture is
-        // not sent again.
-        assert!(
-            first.bytes_uploaded >= 32 + first.ui_vertex_bytes_uploaded,
-            "{}",
-            backend.name()
-        );
+        // The texture's bytes over what the same frame without the image uploads
+        // (the 3D frame's uniforms and the quad); then, with the rectangle moved, its
+        // vertices alone: the texture is not sent again.
+        let mut plain = stage();
+        plain.spawn((
+            UiRect {
+                size: Vec2::new(10.0, 6.0),
+                color: Vec4::ONE,
+            },
+            ScreenPosition::new(Anchor::TopLeft, Vec2::new(3.0, 2.0)),
+        ));
+        strict(gpu(backend)).render(&mut plain, 24, 12).unwrap();
+        let without = Renderer::stats(&plain).bytes_uploaded;
+        // Every level of the texture's mip chain goes up (4×2, 2×1, 1×1: 44 bytes).
+        let texels: u64 = ramp(ColorSpace::Linear)
+            .levels()
+            .iter()
+            .map(|l| l.rgba.len() as u64)
+            .sum();
+        assert_eq!(texels, 44);
+        assert_eq!(first.bytes_uploaded, without + texels, "{}", backend.name());
         let mut q = w.query::<&mut ScreenPosition>();
         q.single_mut(&mut w).unwrap().offset.x += 2.0;
         renderer.render(&mut w, 24, 12).unwrap();

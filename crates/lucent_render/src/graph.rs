@@ -52,6 +52,13 @@ fn bookkeeping(kept: Option<bevy_ecs::prelude::Res<lucent_scene::SceneKeptCurren
     kept.is_none()
 }
 
+/// Whether this pass of the schedule is the frame's first (the only one, or the first
+/// view's): the world's bookkeeping and the instance store are brought up to date once a
+/// frame, not once per camera.
+fn first_view(select: Option<Res<crate::view::frame::ViewSelect>>) -> bool {
+    select.is_none_or(|s| s.first)
+}
+
 /// Builds the frame schedule: the core systems, then each technique's.
 pub fn build_schedule() -> Schedule {
     let mut schedule = Schedule::new(RenderFrame);
@@ -75,28 +82,34 @@ pub fn build_schedule() -> Schedule {
         (
             begin_frame,
             (
-                lucent_scene::animate.run_if(frame_ok).run_if(bookkeeping),
+                lucent_scene::animate
+                    .run_if(frame_ok)
+                    .run_if(bookkeeping)
+                    .run_if(first_view),
                 lap("animate"),
             )
                 .chain(),
             (
                 lucent_scene::propagate_transforms
                     .run_if(frame_ok)
-                    .run_if(bookkeeping),
+                    .run_if(bookkeeping)
+                    .run_if(first_view),
                 lap("propagate_transforms"),
             )
                 .chain(),
             (
                 lucent_scene::propagate_visibility
                     .run_if(frame_ok)
-                    .run_if(bookkeeping),
+                    .run_if(bookkeeping)
+                    .run_if(first_view),
                 lap("propagate_visibility"),
             )
                 .chain(),
             (
                 lucent_scene::update_skins
                     .run_if(frame_ok)
-                    .run_if(bookkeeping),
+                    .run_if(bookkeeping)
+                    .run_if(first_view),
                 lap("update_skins"),
             )
                 .chain(),
@@ -104,16 +117,19 @@ pub fn build_schedule() -> Schedule {
             (
                 lucent_scene::update_world_bounds
                     .run_if(frame_ok)
-                    .run_if(bookkeeping),
+                    .run_if(bookkeeping)
+                    .run_if(first_view),
                 lap("update_world_bounds"),
             )
                 .chain(),
             (
-                crate::assets::release_removed_assets.run_if(frame_ok),
+                crate::assets::release_removed_assets
+                    .run_if(frame_ok)
+                    .run_if(first_view),
                 lap("release_removed_assets"),
             )
                 .chain(),
-            timed!(sync_instances),
+            timed!(sync_instances).run_if(first_view),
             timed!(prepare_view),
             timed!(prepare_target),
             timed!(prepare_lights),
