@@ -4,6 +4,7 @@
 //! - `accuracy`: the GPU-vs-reference matrix of SPEC §5 (GPU);
 //! - `camera_frames`: SPEC §11 over several frames — order changes, a camera leaving the target, mixed encodings — and world labels (GPU);
 //! - `cameras`: SPEC §11 — split screen against pasted singles, picture-in-picture, render layers, per-view transparency and statistics (GPU);
+//! - `culling`: cluster back-face culling — images equal to drawing everything (every mode, MSAA, shadows, mirrors, skins, motion), triangles counted by hand (GPU);
 //! - `assets`: SPEC §6 — hierarchy, emissive, texture and vertex alpha, mask (GPU);
 //! - `deform`: skinning and morph targets — hand-computed vertices and bounds, GPU vs reference, errors (GPU);
 //! - `sampling`: sRGB textures and output, samplers and mipmaps, the level of detail (GPU);
@@ -48,6 +49,7 @@ mod analytic_models;
 mod assets;
 mod camera_frames;
 mod cameras;
+mod culling;
 mod deform;
 mod example_hunt;
 mod examples;

@@ -105,13 +105,30 @@ fn moving_one_of_ten_thousand_uploads_only_that_entity() {
         let opaque = pick(&mut w, false);
         w.get_mut::<Transform>(opaque).unwrap().translation.x += 0.25;
         let stats = frame(&mut renderer, &mut w, 64, 36);
+        // With cluster culling the opaque groups are queued again (the cube's kept
+        // faces follow it): the draw list's changed span is uploaded too.
+        let opaque_list = 4 * 5_000;
+        assert!(
+            stats.bytes_uploaded >= INSTANCE_BYTES
+                && stats.bytes_uploaded <= INSTANCE_BYTES + opaque_list,
+            "{}: an opaque move uploads its instance and at most the opaque list: {stats:?}",
+            backend.name()
+        );
+        assert!(!stats.transparent_sorted);
+        // Without it, the instance alone.
+        renderer.set_options(RenderOptions {
+            cull_backface_clusters: false,
+            ..renderer.options()
+        });
+        frame(&mut renderer, &mut w, 64, 36);
+        w.get_mut::<Transform>(opaque).unwrap().translation.x += 0.25;
+        let stats = frame(&mut renderer, &mut w, 64, 36);
         assert_eq!(
             stats.bytes_uploaded,
             INSTANCE_BYTES,
             "{}: an opaque move uploads its instance only: {stats:?}",
             backend.name()
         );
-        assert!(!stats.transparent_sorted);
 
         let blended = pick(&mut w, true);
         w.get_mut::<Transform>(blended).unwrap().translation.x += 0.25;
@@ -373,7 +390,9 @@ fn scene_file_primitives_share_one_mesh_and_instance() {
     for backend in backends() {
         let mut renderer = crate::support::strict(gpu(backend));
         let stats = frame(&mut renderer, &mut w, 64, 36);
-        assert_eq!(stats.draws, 1, "{}: {stats:?}", backend.name());
+        // One instanced draw per set of faces cluster culling keeps: each axis keeps
+        // its + face, its − face or neither, so at most 3³ sets.
+        assert!(stats.draws <= 27, "{}: {stats:?}", backend.name());
         assert_eq!(stats.instances, stats.entities_visible);
         // The second backend renders the same world with a device of its own: every
         // entity is uploaded again.

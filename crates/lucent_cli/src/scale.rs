@@ -173,8 +173,13 @@ pub struct ScaleResult {
     pub cpu_by_system: Vec<(&'static str, f64)>,
     /// Median GPU time per frame (both passes), µs, where timestamps exist.
     pub gpu_us: Option<f64>,
+    /// Whether cluster back-face culling was on (`RenderOptions::cull_backface_clusters`).
+    pub culling: bool,
     /// Draw calls per frame (median).
     pub draws: usize,
+    /// Triangles of the visible cubes per frame, and those submitted to the rasteriser
+    /// (medians).
+    pub triangles: (u64, u64),
     /// Bytes uploaded per frame (median).
     pub bytes_per_frame: u64,
     /// The renderer's memory for this world.
@@ -298,6 +303,7 @@ pub fn measure(
     let mut gpu = Vec::new();
     let mut draws = Vec::new();
     let mut bytes = Vec::new();
+    let mut triangles = (Vec::new(), Vec::new());
     let mut systems: Vec<(&'static str, Vec<f64>)> = Vec::new();
     let mut last = FrameStats::default();
     for frame in 0..warmup + frames {
@@ -319,6 +325,8 @@ pub fn measure(
         }
         draws.push(stats.draws as f64);
         bytes.push(stats.bytes_uploaded as f64);
+        triangles.0.push(stats.triangles as f64);
+        triangles.1.push(stats.triangles_submitted as f64);
         for &(name, us) in &stats.cpu_us.0 {
             match systems.iter_mut().find(|(n, _)| *n == name) {
                 Some((_, v)) => v.push(us),
@@ -353,7 +361,12 @@ pub fn measure(
             .map(|(name, mut v)| (name, median(&mut v)))
             .collect(),
         gpu_us: (!gpu.is_empty()).then(|| median(&mut gpu)),
+        culling: renderer.options().cull_backface_clusters,
         draws: median(&mut draws) as usize,
+        triangles: (
+            median(&mut triangles.0) as u64,
+            median(&mut triangles.1) as u64,
+        ),
         bytes_per_frame: median(&mut bytes) as u64,
         memory,
         last,
@@ -361,7 +374,7 @@ pub fn measure(
 }
 
 /// The table header of [`ScaleResult::row`].
-pub const TABLE_HEADER: &str = "| N | size | wall ms/frame (median) | p95 | clear-only frame ms | Lucent CPU µs/frame | submit µs | GPU µs (timestamps) | draws | bytes uploaded/frame | CPU B/entity | GPU B/entity |\n|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+pub const TABLE_HEADER: &str = "| N | size | cluster culling | wall ms/frame (median) | p95 | clear-only frame ms | Lucent CPU µs/frame | submit µs | GPU µs (timestamps) | draws | triangles/frame | submitted | bytes uploaded/frame | CPU B/entity | GPU B/entity |\n|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
 
 impl ScaleResult {
     /// The values of one row, formatted for a table (`csv = false`) or a CSV line.
@@ -380,6 +393,7 @@ impl ScaleResult {
         vec![
             self.entities.to_string(),
             size,
+            if self.culling { "on" } else { "off" }.to_owned(),
             format!("{:.3}", self.median_ms),
             format!("{:.3}", self.p95_ms),
             format!("{:.3}", self.empty_ms),
@@ -387,6 +401,8 @@ impl ScaleResult {
             format!("{:.1}", self.submit_us),
             gpu,
             self.draws.to_string(),
+            self.triangles.0.to_string(),
+            self.triangles.1.to_string(),
             self.bytes_per_frame.to_string(),
             format!("{:.1}", self.memory.cpu_per_entity()),
             format!("{:.1}", self.memory.gpu_per_entity()),
@@ -399,7 +415,7 @@ impl ScaleResult {
     }
 
     /// The CSV header of [`ScaleResult::csv`].
-    pub const CSV_HEADER: &'static str = "entities,width,height,median_ms,p95_ms,empty_ms,cpu_us,submit_us,gpu_us,draws,bytes_per_frame,cpu_bytes_per_entity,gpu_bytes_per_entity,cpu_us_by_system";
+    pub const CSV_HEADER: &'static str = "entities,width,height,cluster_culling,median_ms,p95_ms,empty_ms,cpu_us,submit_us,gpu_us,draws,triangles,triangles_submitted,bytes_per_frame,cpu_bytes_per_entity,gpu_bytes_per_entity,cpu_us_by_system";
 
     /// One CSV line; the per-system times as `name=µs` pairs separated by `;`.
     pub fn csv(&self) -> String {

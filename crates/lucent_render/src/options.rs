@@ -14,6 +14,14 @@ pub struct RenderOptions {
     /// `false` keeps them in a fixed order (fewer draw-list uploads while the camera
     /// moves, more overdraw).
     pub opaque_front_to_back: bool,
+    /// Leave out, per instance, the clusters of triangles (runs with a narrow normal
+    /// cone; see `FrameStats::clusters_culled_backface`) that face away from the
+    /// camera, before they reach the rasteriser — the default. Only where the GPU would
+    /// cull every one of those triangles itself (one-sided materials, the back or
+    /// front draw of a two-sided blended one; never skinned or morphed instances) and
+    /// only where its decision cannot be turned by rounding, so the image is the same
+    /// pixel for pixel. `false` submits every triangle (to compare).
+    pub cull_backface_clusters: bool,
     /// Fail the frame at the first entity that cannot be drawn (a non-finite transform,
     /// a bad material, an unknown mesh or texture, an invalid light), naming it — for
     /// tests and CI. Off by default: such an entity is left out, listed in
@@ -27,6 +35,7 @@ impl Default for RenderOptions {
         Self {
             batching: true,
             opaque_front_to_back: true,
+            cull_backface_clusters: true,
             strict: false,
         }
     }

@@ -93,10 +93,18 @@ pub struct FrameStats {
     /// Instances drawn, both phases (two-sided transparent instances count twice; under
     /// `SortedTriangles`, once per run).
     pub instances: usize,
-    /// Triangles submitted: each draw's triangles (its range, or the whole mesh) times
-    /// its instances. `draws`, `instances` and `triangles` count the camera's passes;
-    /// shadow maps count in `shadow_casters_drawn`.
+    /// Triangles of the camera's draws: each draw's triangles (its range, or the whole
+    /// mesh) times its instances, counted before cluster back-face culling — what
+    /// drawing every visible entity whole submits. `draws`, `instances`, `triangles`
+    /// and the two fields after it count the camera's passes; shadow maps count in
+    /// `shadow_casters_drawn`.
     pub triangles: u64,
+    /// Of `triangles`, those that reached the rasteriser: the rest were in clusters
+    /// that face away from the camera (see [`crate::RenderOptions::cull_backface_clusters`]).
+    pub triangles_submitted: u64,
+    /// Clusters (runs of triangles with a narrow normal cone) left out because every
+    /// triangle in them faces away from the camera, summed over instances.
+    pub clusters_culled_backface: usize,
     /// Pipelines built this frame (lazily, on first use of a key).
     pub pipelines_created: usize,
     /// Pipelines in the cache after this frame.
@@ -196,6 +204,8 @@ impl FrameStats {
         self.draws += other.draws;
         self.instances += other.instances;
         self.triangles += other.triangles;
+        self.triangles_submitted += other.triangles_submitted;
+        self.clusters_culled_backface += other.clusters_culled_backface;
         self.pipelines_created += other.pipelines_created;
         self.pipelines_cached = self.pipelines_cached.max(other.pipelines_cached);
         self.bytes_uploaded += other.bytes_uploaded;

@@ -131,10 +131,36 @@ pub(crate) struct ScaleArgs {
     /// Keep opaque instances in a fixed order instead of front to back.
     #[arg(long)]
     no_front_to_back: bool,
+    /// Cluster back-face culling: `on` (the default), `off` (every triangle reaches
+    /// the rasteriser), or `both` (each configuration twice, on then off).
+    #[arg(long, value_enum, default_value_t = Culling::On)]
+    cluster_culling: Culling,
     /// Both lights cast shadows (docs/SPEC.md §9's defaults: 1024-texel maps, 3 × 3
     /// PCF, 2 cascades), as the anchor's `--shadows 1`.
     #[arg(long)]
     shadows: bool,
+}
+
+/// Which runs of `bench scale` cull clusters.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Culling {
+    /// Culling on.
+    On,
+    /// Culling off.
+    Off,
+    /// Each configuration on, then off.
+    Both,
+}
+
+impl Culling {
+    /// The settings to run, in order.
+    fn runs(self) -> &'static [bool] {
+        match self {
+            Culling::On => &[true],
+            Culling::Off => &[false],
+            Culling::Both => &[true, false],
+        }
+    }
 }
 
 /// `WxH` with both sides at least 1.
@@ -283,17 +309,21 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
         if args.shadows { ", shadows on" } else { "" }
     );
     let per_config = (warmup + frames + (frames / 2).max(3)) as u64;
-    let bar = progress_bar(per_config * (counts.len() * sizes.len()) as u64, "frames")?;
+    let runs = args.cluster_culling.runs();
+    let configs = counts.len() * sizes.len() * runs.len();
+    let bar = progress_bar(per_config * configs as u64, "frames")?;
     let mut results: Vec<ScaleResult> = Vec::new();
     for &(width, height) in &sizes {
-        for &n in &counts {
-            bar.set_message(format!("N = {n}, {width}×{height}"));
+        for (&n, &culling) in counts.iter().flat_map(|n| runs.iter().map(move |c| (n, c))) {
+            let state = if culling { "on" } else { "off" };
+            bar.set_message(format!("N = {n}, {width}×{height}, culling {state}"));
             let scene = ScaleScene::new(n, args.transparent_fraction).with_shadows(args.shadows);
             let mut renderer = Renderer::new(gpu.clone());
             renderer.set_frames_in_flight(args.frames_in_flight);
             renderer.set_options(lucent::render::RenderOptions {
                 batching: !args.no_batching,
                 opaque_front_to_back: !args.no_front_to_back,
+                cull_backface_clusters: culling,
                 strict: true,
             });
             let result = measure(&mut renderer, &scene, width, height, warmup, frames, || {

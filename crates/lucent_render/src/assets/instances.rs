@@ -47,6 +47,8 @@ pub(crate) struct InstanceRecord {
     material_slot: u32,
     /// Joint matrices and morph weights of a deformed instance.
     pose: Option<super::poses::PoseRange>,
+    /// Its transform, for cluster culling (`None`: deformed, or a singular transform).
+    pub frame: Option<super::clusters::InstanceFrame>,
 }
 
 impl InstanceRecord {
@@ -590,6 +592,9 @@ fn record_of<'a>(
         layers: lucent_scene::RenderLayers::default().0,
         material_slot: 0,
         pose: None,
+        frame: (!skinned && !morphed)
+            .then(|| super::clusters::InstanceFrame::of(&global.0))
+            .flatten(),
     };
     (record, pose_data)
 }

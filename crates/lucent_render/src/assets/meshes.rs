@@ -3,24 +3,36 @@
 //! Meshes are immutable once stored, so each is uploaded at most once per vertex stream,
 //! and only the streams a visible material needs: the indexed smooth stream for Gouraud
 //! and Phong, the de-indexed flat stream (see `shaders/lit.wgsl`) for flat shading.
+//!
+//! A mesh's triangle clusters ([`MeshClusters`]) are built with its first stream; the
+//! streams hold the mesh's triangles, then its clusters' subsets (so a draw of any
+//! subset is a range of the stream). Draws of the whole mesh use the first
+//! `index_count` / `vertex_count` only. Each subset of the indexed stream has its own
+//! copies of the vertices it uses, packed after the mesh's: a software rasteriser
+//! shades every vertex between a draw's smallest and largest index, so a subset that
+//! indexed the mesh's own vertices would save triangles but not vertex work.
 
+use super::clusters::MeshClusters;
 use crate::gpu::data::{
     DeformVertex, FlatExtraVertex, FlatVertex, SmoothExtraVertex, SmoothVertex,
 };
 use lucent_scene::{Mesh, MeshHandle, Shading};
 use std::collections::HashMap;
+use std::sync::Arc;
 use wgpu::util::DeviceExt;
 
 /// The indexed stream shared by Gouraud and Phong.
 pub(crate) struct SmoothBuffers {
     pub vertices: wgpu::Buffer,
     pub indices: wgpu::Buffer,
+    /// Indices of the mesh itself (the buffer holds the subsets after them).
     pub index_count: u32,
 }
 
 /// The de-indexed stream of flat shading: three vertices per triangle.
 pub(crate) struct FlatBuffers {
     pub vertices: wgpu::Buffer,
+    /// Vertices of the mesh itself (the buffer holds the subsets after them).
     pub vertex_count: u32,
 }
 
@@ -37,6 +49,11 @@ pub(crate) struct GpuMesh {
     /// The second vertex buffer of `MAPS` pipelines for the flat stream: set 1 of each
     /// de-indexed vertex.
     pub flat_extra: Option<wgpu::Buffer>,
+    /// Its clusters; `None` for meshes with a skin or morph targets (their triangles
+    /// move on the GPU).
+    clusters: Option<Arc<MeshClusters>>,
+    /// The streams' layout (the mesh's triangles, then its subsets').
+    layout: Arc<StreamLayout>,
     /// Bytes of every buffer above.
     bytes: u64,
 }
@@ -70,14 +87,15 @@ impl GpuMeshes {
         shading: Shading,
     ) -> MeshUpload {
         let entry = self.meshes.entry(handle).or_default();
+        entry.cluster(mesh);
         let upload = match shading {
             Shading::Flat if entry.flat.is_none() => {
-                let (buffers, bytes) = upload_flat(device, mesh);
+                let (buffers, bytes) = upload_flat(device, mesh, &entry.layout.triangles);
                 entry.flat = Some(buffers);
                 MeshUpload { streams: 1, bytes }
             }
             Shading::Gouraud | Shading::Phong if entry.smooth.is_none() => {
-                let (buffers, bytes) = upload_smooth(device, mesh);
+                let (buffers, bytes) = upload_smooth(device, mesh, &entry.layout);
                 entry.smooth = Some(buffers);
                 MeshUpload { streams: 1, bytes }
             }
@@ -110,6 +128,7 @@ impl GpuMeshes {
         shading: Shading,
     ) -> MeshUpload {
         let entry = self.meshes.entry(handle).or_default();
+        entry.cluster(mesh);
         let uv1 = |i: usize| mesh.uvs1().map_or([0.0; 2], |uvs| uvs[i].to_array());
         let buffer = |contents: &[u8]| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -127,17 +146,16 @@ impl GpuMeshes {
         }
         let made = match shading {
             Shading::Flat => {
-                let vertices: Vec<FlatExtraVertex> = mesh
-                    .indices()
-                    .iter()
-                    .map(|&i| FlatExtraVertex {
+                let vertices: Vec<FlatExtraVertex> = ordered_indices(mesh, &entry.layout.triangles)
+                    .map(|i| FlatExtraVertex {
                         uv1: uv1(i as usize),
                     })
                     .collect();
                 buffer(bytemuck::cast_slice(&vertices))
             }
             Shading::Gouraud | Shading::Phong => {
-                let vertices: Vec<SmoothExtraVertex> = (0..mesh.positions().len())
+                let vertices: Vec<SmoothExtraVertex> = (entry.layout.vertices.iter())
+                    .map(|&i| i as usize)
                     .map(|i| SmoothExtraVertex {
                         uv1: uv1(i),
                         tangent: mesh.tangents().map_or([0.0; 4], |t| t[i].to_array()),
@@ -229,6 +247,12 @@ impl GpuMeshes {
         self.meshes.get(&handle)?.deform.as_ref()
     }
 
+    /// The clusters of `handle`, once one of its streams is on the GPU (`None` for a
+    /// deformable mesh).
+    pub fn clusters(&self, handle: MeshHandle) -> Option<Arc<MeshClusters>> {
+        self.meshes.get(&handle)?.clusters.clone()
+    }
+
     /// Whether the stream `shading` needs for `handle` is on the GPU.
     pub fn has(&self, handle: MeshHandle, shading: Shading) -> bool {
         self.stream(handle, shading).is_some()
@@ -243,8 +267,81 @@ impl GpuMeshes {
     }
 }
 
-fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> (SmoothBuffers, u64) {
-    let vertices: Vec<SmoothVertex> = (0..mesh.positions().len())
+impl GpuMesh {
+    /// Builds the clusters and the streams' layout on first use.
+    fn cluster(&mut self, mesh: &Mesh) {
+        if !self.layout.triangles.is_empty() {
+            return;
+        }
+        if mesh.skin().is_some() || !mesh.morph_targets().is_empty() {
+            self.layout = Arc::new(StreamLayout::of(mesh, None));
+            return;
+        }
+        let clusters = MeshClusters::build(mesh);
+        self.layout = Arc::new(StreamLayout::of(mesh, Some(&clusters)));
+        self.clusters = Some(Arc::new(clusters));
+    }
+}
+
+/// What the streams hold, in order: the mesh's triangles and vertices, then each
+/// subset's triangles and, for the indexed stream, its own vertex copies.
+#[derive(Default)]
+struct StreamLayout {
+    /// The mesh's triangle behind each triangle of the streams.
+    triangles: Vec<u32>,
+    /// The mesh's vertex behind each vertex of the indexed stream.
+    vertices: Vec<u32>,
+    /// The indexed stream's indices (into `vertices`).
+    indices: Vec<u32>,
+}
+
+impl StreamLayout {
+    fn of(mesh: &Mesh, clusters: Option<&MeshClusters>) -> Self {
+        let mesh_indices = mesh.indices();
+        let mut layout = Self {
+            triangles: (0..mesh.triangle_count() as u32).collect(),
+            vertices: (0..mesh.positions().len() as u32).collect(),
+            indices: mesh_indices.to_vec(),
+        };
+        let Some(clusters) = clusters else {
+            return layout;
+        };
+        layout.triangles = clusters.order.clone();
+        let mut copy: HashMap<u32, u32> = HashMap::new();
+        for range in clusters.subsets() {
+            if range.start == 0 {
+                continue; // The whole mesh: its own vertices.
+            }
+            copy.clear();
+            for &t in &clusters.order[range.start as usize..range.end as usize] {
+                for &v in &mesh_indices[3 * t as usize..3 * t as usize + 3] {
+                    let at = *copy.entry(v).or_insert_with(|| {
+                        layout.vertices.push(v);
+                        layout.vertices.len() as u32 - 1
+                    });
+                    layout.indices.push(at);
+                }
+            }
+        }
+        layout
+    }
+}
+
+/// The mesh's vertex indices in the streams' triangle `order`.
+fn ordered_indices<'a>(mesh: &'a Mesh, order: &'a [u32]) -> impl Iterator<Item = u32> + 'a {
+    let indices = mesh.indices();
+    order
+        .iter()
+        .flat_map(move |&t| indices[3 * t as usize..3 * t as usize + 3].iter().copied())
+}
+
+fn upload_smooth(
+    device: &wgpu::Device,
+    mesh: &Mesh,
+    layout: &StreamLayout,
+) -> (SmoothBuffers, u64) {
+    let vertices: Vec<SmoothVertex> = (layout.vertices.iter())
+        .map(|&i| i as usize)
         .map(|i| SmoothVertex {
             position: mesh.positions()[i].to_array(),
             normal: mesh.normals()[i].to_array(),
@@ -252,7 +349,9 @@ fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> (SmoothBuffers, u64) {
             tint: tint(mesh, i),
         })
         .collect();
-    let bytes = std::mem::size_of_val(vertices.as_slice()) + std::mem::size_of_val(mesh.indices());
+    let indices = &layout.indices;
+    let bytes =
+        std::mem::size_of_val(vertices.as_slice()) + std::mem::size_of_val(indices.as_slice());
     let buffers = SmoothBuffers {
         vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(mesh.name()),
@@ -261,7 +360,7 @@ fn upload_smooth(device: &wgpu::Device, mesh: &Mesh) -> (SmoothBuffers, u64) {
         }),
         indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(mesh.name()),
-            contents: bytemuck::cast_slice(mesh.indices()),
+            contents: bytemuck::cast_slice(indices),
             usage: wgpu::BufferUsages::INDEX,
         }),
         index_count: mesh.indices().len() as u32,
@@ -284,10 +383,12 @@ fn tint(mesh: &Mesh, i: usize) -> [f32; 4] {
 /// Every vertex of triangle `(i0, i1, i2)` carries `[p_i0, p_i1, p_i2]` in index order
 /// and the colour of `i0`, so the shader lights the triangle at its first vertex
 /// whichever vertex provokes.
-pub(crate) fn flat_vertices(mesh: &Mesh) -> Vec<FlatVertex> {
+pub(crate) fn flat_vertices(mesh: &Mesh, order: &[u32]) -> Vec<FlatVertex> {
     let p = mesh.positions();
-    mesh.indices()
-        .chunks_exact(3)
+    let indices = mesh.indices();
+    order
+        .iter()
+        .map(|&t| &indices[3 * t as usize..3 * t as usize + 3])
         .flat_map(|tri| {
             let corners = [tri[0], tri[1], tri[2]].map(|i| p[i as usize].to_array());
             let tint0 = tint(mesh, tri[0] as usize);
@@ -301,8 +402,8 @@ pub(crate) fn flat_vertices(mesh: &Mesh) -> Vec<FlatVertex> {
         .collect()
 }
 
-fn upload_flat(device: &wgpu::Device, mesh: &Mesh) -> (FlatBuffers, u64) {
-    let vertices = flat_vertices(mesh);
+fn upload_flat(device: &wgpu::Device, mesh: &Mesh, order: &[u32]) -> (FlatBuffers, u64) {
+    let vertices = flat_vertices(mesh, order);
     let bytes = std::mem::size_of_val(vertices.as_slice()) as u64;
     let buffers = FlatBuffers {
         vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -310,7 +411,7 @@ fn upload_flat(device: &wgpu::Device, mesh: &Mesh) -> (FlatBuffers, u64) {
             contents: bytemuck::cast_slice(&vertices),
             usage: wgpu::BufferUsages::VERTEX,
         }),
-        vertex_count: vertices.len() as u32,
+        vertex_count: 3 * mesh.triangle_count() as u32,
     };
     (buffers, bytes)
 }

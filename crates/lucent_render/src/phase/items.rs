@@ -15,11 +15,52 @@ pub(crate) struct DrawItem {
     /// The textures it samples (`key.textured`, `key.emissive_textured`).
     pub texture: TextureSet,
     pub instances: std::ops::Range<u32>,
-    /// A range of the mesh's triangles, or `None` for all of them.
+    /// A range of the mesh stream's triangles (the mesh's own, or one of its clusters'
+    /// subsets after them), or `None` for all of the mesh's.
     pub triangles: Option<std::ops::Range<u32>>,
+    /// What cluster culling left out of the instances this draw stands for. A draw
+    /// with no instances only carries this (it is not recorded).
+    pub culled: Culled,
+}
+
+/// Clusters and triangles that back-face culling kept from the rasteriser (summed over
+/// instances).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Culled {
+    pub clusters: usize,
+    pub triangles: u64,
+}
+
+impl Culled {
+    /// `count` instances' worth of `clusters` clusters with `triangles` triangles.
+    pub fn of(clusters: usize, triangles: u32, count: usize) -> Self {
+        Self {
+            clusters: clusters * count,
+            triangles: triangles as u64 * count as u64,
+        }
+    }
+}
+
+impl std::ops::AddAssign for Culled {
+    fn add_assign(&mut self, other: Self) {
+        self.clusters += other.clusters;
+        self.triangles += other.triangles;
+    }
 }
 
 impl DrawItem {
+    /// A draw of every triangle of `mesh` for no instance yet.
+    pub fn whole(key: PipelineKey, mesh: MeshHandle, texture: TextureSet) -> Self {
+        Self {
+            key,
+            mesh,
+            texture,
+            instances: 0..0,
+            triangles: None,
+            culled: Culled::default(),
+        }
+    }
+
     /// Appends the draws of `count` consecutive draw-list entries from `start`: one
     /// instanced draw, or one draw each without batching.
     pub fn push_run(
@@ -33,11 +74,8 @@ impl DrawItem {
     ) {
         let end = start + count as u32;
         let item = |instances| DrawItem {
-            key,
-            mesh,
-            texture,
             instances,
-            triangles: None,
+            ..DrawItem::whole(key, mesh, texture)
         };
         if batching {
             draws.push(item(start..end));

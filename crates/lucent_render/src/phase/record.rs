@@ -21,23 +21,28 @@ use lucent_scene::MeshHandle;
 /// What recording a list of draws did.
 #[derive(Default)]
 pub(crate) struct DrawCounts {
+    draws: usize,
     switches: usize,
     instances: usize,
+    /// Triangles submitted.
     triangles: u64,
+    culled: super::items::Culled,
 }
 
 impl DrawCounts {
     /// Adds one recorded pass of `draws` draws to the frame's statistics; a shadow map's
     /// draws count as `shadow_casters_drawn`, not as the camera's draws.
-    fn add_to(self, stats: &mut FrameStats, label: &'static str, draws: usize, camera: bool) {
+    fn add_to(self, stats: &mut FrameStats, label: &'static str, camera: bool) {
         stats.passes_run.push(label);
         stats.pipeline_switches += self.switches;
         if !camera {
             return;
         }
-        stats.draws += draws;
+        stats.draws += self.draws;
         stats.instances += self.instances;
-        stats.triangles += self.triangles;
+        stats.triangles_submitted += self.triangles;
+        stats.triangles += self.triangles + self.culled.triangles;
+        stats.clusters_culled_backface += self.culled.clusters;
     }
 }
 
@@ -60,6 +65,11 @@ pub(crate) fn record_draws(
     let mut bound_extra: Option<(MeshHandle, bool)> = None;
     let mut recorded = DrawCounts::default();
     for item in items {
+        recorded.culled += item.culled;
+        if item.instances.is_empty() {
+            continue;
+        }
+        recorded.draws += 1;
         let key = item.key.in_variant(variant);
         if bound != Some(key) {
             let pipeline = pipelines.built(key).ok_or_else(|| missing("pipeline"))?;
@@ -261,7 +271,7 @@ impl DrawRecorder<'_> {
             self.textures,
         )?;
         let camera = !matches!(variant, DrawVariant::Shadow | DrawVariant::ShadowTransmit);
-        counts.add_to(self.stats, label, items.len(), camera);
+        counts.add_to(self.stats, label, camera);
         Ok(())
     }
 }

@@ -44,6 +44,14 @@ impl DrawPreparer<'_> {
         buffer_group(&self.device.0.device, "shadow frame", layout, &[uniform])
     }
 
+    /// The clusters of `handle`, once a stream of it was prepared.
+    pub(crate) fn clusters(
+        &self,
+        handle: MeshHandle,
+    ) -> Option<std::sync::Arc<crate::assets::clusters::MeshClusters>> {
+        self.mesh_buffers.0.clusters(handle)
+    }
+
     /// The scene's mesh behind `handle`.
     pub(crate) fn mesh(&self, handle: MeshHandle) -> Option<&lucent_scene::Mesh> {
         self.meshes.as_deref().and_then(|m| m.get(handle))

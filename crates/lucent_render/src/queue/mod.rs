@@ -4,9 +4,11 @@
 //! track_queue_inputs  the frame's view, light kinds and options vs last frame's
 //! cull_instances      frustum test of every instance's world box → visible slots
 //! queue_opaque        visible opaque slots grouped by (pipeline, mesh, texture), front
-//!                     to back inside a group → one instanced draw per group
+//!                     to back inside a group → one instanced draw per group, or per
+//!                     run of clusters kept alike (`backface`)
 //! queue_transparent   visible blended slots back to front (radix sort, ties by entity);
-//!                     runs of equal (pipeline, mesh, texture) → one instanced draw each;
+//!                     runs of equal (pipeline, mesh, texture, kept clusters) → one
+//!                     instanced draw each;
 //!                     `SortedTriangles`: every visible blended triangle instead
 //! upload_instances    changed instances and materials, and the changed span of the
 //!                     draw list, to the GPU
@@ -18,6 +20,7 @@
 //! `sync_instances`. [`draw_preparer`] makes a queued draw's mesh stream, textures and
 //! pipeline ready on first use.
 
+pub mod backface;
 pub mod cull;
 pub mod draw_preparer;
 pub mod frustum;

@@ -1,6 +1,9 @@
 //! The opaque queue: visible opaque instances grouped into one instanced draw per
-//! (pipeline, mesh, texture), front to back inside a draw.
+//! (pipeline, mesh, texture), front to back inside a draw — or, with cluster culling,
+//! one per run of the mesh's clusters that the same instances keep
+//! ([`super::backface`]).
 
+use super::backface;
 use super::cull::VisibleInstances;
 use super::draw_preparer::DrawPreparer;
 use super::inputs::{Inputs, QueueInputs};
@@ -29,6 +32,8 @@ type GroupId = (PipelineKey, MeshHandle, TextureSet);
 pub(crate) struct OpaqueGroups {
     index: HashMap<GroupId, usize>,
     groups: Vec<Group>,
+    /// Per cluster, the members that keep it (scratch of `push_cluster_draws`).
+    buckets: Vec<Vec<u32>>,
 }
 
 /// Groups the visible opaque instances into one instanced draw per (pipeline, mesh,
@@ -36,11 +41,13 @@ pub(crate) struct OpaqueGroups {
 /// box centre first) so the depth test rejects hidden fragments early.
 ///
 /// Regrouped only when the camera, light kinds or options changed, an opaque instance
-/// was added, removed or changed pipeline, mesh or texture, or the visible set changed.
-/// An instance that merely moved keeps its place in the list (the draw list holds
-/// slots, so its new transform is all that is uploaded); the front-to-back order is then
-/// refreshed with the next camera move. The order only affects how much hidden work the
-/// depth test saves, never the image (short of exactly coplanar opaque surfaces).
+/// was added, removed or changed pipeline, mesh or texture, or the visible set changed
+/// — and, with cluster culling on, when an opaque instance moved (its kept clusters
+/// follow it). Without it, an instance that merely moved keeps its place in the list
+/// (the draw list holds slots, so its new transform is all that is uploaded); the
+/// front-to-back order is then refreshed with the next camera move. The order only
+/// affects how much hidden work the depth test saves, never the image (short of
+/// exactly coplanar opaque surfaces).
 pub(crate) fn queue_opaque(
     inputs: Res<QueueInputs>,
     instances: Res<Instances>,
@@ -50,14 +57,16 @@ pub(crate) fn queue_opaque(
     mut list: ResMut<DrawList>,
     mut phase: ResMut<OpaquePhase>,
 ) -> Result<(), RenderError> {
-    if !inputs.changed && !instances.opaque_membership_changed && !visible.opaque_changed {
-        return Ok(());
-    }
     let Inputs {
         view,
         lights,
         options,
     } = *inputs.get()?;
+    let moved = options.cull_backface_clusters && instances.opaque_moved;
+    if !inputs.changed && !instances.opaque_membership_changed && !visible.opaque_changed && !moved
+    {
+        return Ok(());
+    }
     let cache = &mut *cache;
     cache.index.clear();
     for group in &mut cache.groups {
@@ -110,6 +119,28 @@ pub(crate) fn queue_opaque(
             radsort::sort_by_key(&mut group.members, |&(depth, _)| depth + 0.0);
         }
         let key = group.key.ok_or_else(|| missing("a group's pipeline"))?;
+        let clusters = (options.cull_backface_clusters && backface::splits(&key))
+            .then(|| preparer.clusters(group.mesh))
+            .flatten();
+        if let Some(clusters) = clusters {
+            let group = backface::Group {
+                key,
+                mesh: group.mesh,
+                texture: group.texture,
+                members: &group.members,
+            };
+            backface::push_cluster_draws(
+                group,
+                &clusters,
+                &view.eye,
+                &instances,
+                &mut cache.buckets,
+                &mut list.opaque,
+                &mut phase.0,
+                options.batching,
+            )?;
+            continue;
+        }
         let start = list.opaque.len() as u32;
         list.opaque
             .extend(group.members.iter().map(|&(_, slot)| slot));

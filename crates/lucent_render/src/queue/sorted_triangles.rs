@@ -111,6 +111,7 @@ pub(crate) fn queue_sorted_triangles(
             texture: record.texture,
             instances: t.item..t.item + 1,
             triangles: Some(t.index..t.index + 1),
+            culled: Default::default(),
         });
         last = Some((t.item, t.index));
     }

@@ -7,6 +7,7 @@
 //! then does not matter), but their ordinary pipelines are not built here: the
 //! technique that draws them builds the variants it records (`techniques/`).
 
+use super::backface::cull_runs;
 use super::cull::VisibleInstances;
 use super::draw_preparer::DrawPreparer;
 use super::inputs::{Inputs, QueueInputs};
@@ -99,7 +100,8 @@ impl TransparentOrder {
 /// `TransparencyMode::Unsorted`) — only when the queue inputs changed or a blended
 /// instance was added, removed, moved or changed; otherwise last frame's order and
 /// draws are kept. Consecutive instances with the same pipeline, mesh and texture
-/// become one instanced draw, so the order is exactly the sorted one. A two-sided
+/// become one instanced draw, so the order is exactly the sorted one; with cluster
+/// culling, a draw leaves out the clusters none of its instances keeps. A two-sided
 /// instance draws its back faces, then its front faces, so a convex one (a glass
 /// sphere) composites correctly without user action.
 #[allow(clippy::too_many_arguments)]
@@ -154,7 +156,18 @@ pub(crate) fn queue_transparent(
         &mut preparer,
         &mut list,
         &mut phase.0,
-    )
+    )?;
+    if inputs.options.cull_backface_clusters {
+        let clusters = |mesh| preparer.clusters(mesh);
+        cull_runs(
+            &mut phase.0,
+            &list.transparent,
+            &instances,
+            clusters,
+            &inputs.view.eye,
+        )?;
+    }
+    Ok(())
 }
 
 /// The draws of `items` in their order: runs of instances of one class (pipeline, mesh,

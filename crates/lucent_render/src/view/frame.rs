@@ -63,6 +63,8 @@ pub(crate) struct FrameView {
     /// The view starts from what earlier views left under its rectangle (a
     /// `CameraViewport` that does not clear) instead of the clear colour.
     pub loads: bool,
+    /// The camera as cluster culling tests it (eye or direction, pixels per unit).
+    pub eye: crate::assets::clusters::WorldEye,
 }
 
 impl FrameView {
@@ -197,9 +199,21 @@ pub(crate) fn prepare_view(
         loads = false;
     }
     let aspect = width as f32 / height as f32;
+    let matrices = camera.view(aspect);
+    let eye = crate::assets::clusters::WorldEye {
+        at: if matrices.orthographic {
+            (-matrices.forward).as_dvec3()
+        } else {
+            matrices.position.as_dvec3()
+        },
+        orthographic: matrices.orthographic,
+        pixels: (matrices.projection.x_axis.x.abs() * width as f32 / 2.0)
+            .min(matrices.projection.y_axis.y.abs() * height as f32 / 2.0),
+    };
     let view = FrameView {
         loads,
-        camera: camera.view(aspect),
+        eye,
+        camera: matrices,
         placed: camera,
         aspect,
         transparency: camera.transparency,
