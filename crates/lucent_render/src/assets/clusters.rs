@@ -89,6 +89,26 @@ pub(crate) struct LocalEye {
     pub condition: f32,
     /// World length of a unit local length, at least.
     pub min_scale: f32,
+    /// Perspective only, once [`LocalEye::for_mesh`] set it: what the distance of the
+    /// eye from a flat cluster's plane times its smallest altitude must reach, from the
+    /// whole mesh's bounding sphere (farther than any cluster's), so a flat cluster's
+    /// test needs no square root; NaN otherwise.
+    pub flat_need: f32,
+}
+
+impl LocalEye {
+    /// This eye with [`LocalEye::flat_need`] set for `clusters`' mesh.
+    pub fn for_mesh(mut self, clusters: &MeshClusters) -> Self {
+        if !self.orthographic {
+            let (center, radius) = clusters.sphere;
+            let far = (center - self.at).length() + radius;
+            // Rounded up: the product of a few f32 roundings.
+            self.flat_need = MIN_ALTITUDE_PX * self.condition * self.condition * far * far
+                / self.pixels
+                * (1.0 + 1e-5);
+        }
+        self
+    }
 }
 
 /// What an instance's world matrix does to facing: the inverse of its linear part and
@@ -144,6 +164,7 @@ impl InstanceFrame {
             pixels: eye.pixels,
             condition: self.condition,
             min_scale: self.min_scale,
+            flat_need: f32::NAN,
         }
     }
 }
@@ -204,6 +225,15 @@ impl Cluster {
                 if back <= 0.0 && front <= 0.0 {
                     return Side::Either; // The eye is in the cluster's slab.
                 }
+                if !eye.flat_need.is_nan() {
+                    // back / far · altitude · pixels ≥ need (∝ far) without the root.
+                    let reach = back.max(front) * self.altitude;
+                    return match reach >= eye.flat_need {
+                        false => Side::Either,
+                        true if back > 0.0 => Side::Back,
+                        true => Side::Front,
+                    };
+                }
                 let far = to.length() + self.radius;
                 let need = MIN_ALTITUDE_PX * eye.condition * eye.condition * far;
                 (back / far, front / far, need)
@@ -262,6 +292,8 @@ pub(crate) struct MeshClusters {
     subsets: Vec<Range<u32>>,
     /// The mesh's triangles, then every subset's: the order of the GPU streams.
     pub order: Vec<u32>,
+    /// A sphere around every cluster's (centre, radius), for [`LocalEye::for_mesh`].
+    sphere: (Vec3, f32),
 }
 
 impl MeshClusters {
@@ -312,10 +344,20 @@ impl MeshClusters {
                 subsets.push(first..order.len() as u32);
             }
         }
+        let (lo, hi) = p.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), q| (lo.min(*q), hi.max(*q)),
+        );
+        let center = (lo + hi) / 2.0;
+        let radius = clusters
+            .iter()
+            .map(|c| (c.center - center).length() + c.radius)
+            .fold(0.0f32, f32::max);
         Self {
             clusters,
             subsets,
             order,
+            sphere: (center, radius * (1.0 + 1e-5)),
         }
     }
 

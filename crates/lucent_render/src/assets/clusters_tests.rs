@@ -25,6 +25,7 @@ fn eye(at: Vec3, orthographic: bool, pixels: f32) -> LocalEye {
         pixels,
         condition: 1.0,
         min_scale: 1.0,
+        flat_need: f32::NAN,
     }
 }
 
@@ -105,8 +106,15 @@ fn a_decided_side_holds_for_every_corner() {
                 at
             };
             let e = eye(at, orthographic, [20.0, 400.0, 4000.0][round % 3]);
+            let fast = e.for_mesh(&clusters);
             for cluster in &clusters.clusters {
                 let side = cluster.side(&e);
+                // The mesh-wide bound decides less, never otherwise.
+                let quick = cluster.side(&fast);
+                assert!(
+                    quick == side || quick == Side::Either,
+                    "{quick:?} vs {side:?}"
+                );
                 let f = facings(mesh, cluster, &e);
                 match side {
                     Side::Back => assert!(f.iter().all(|&x| x < 0.0), "{side:?} at {at}: {f:?}"),

@@ -49,22 +49,64 @@ fn dropped(record: &InstanceRecord, faces: Faces, key: &PipelineKey) -> Option<S
     })
 }
 
-/// The mask of `record`'s clusters a draw with `key` keeps (bit `c`: cluster `c`), or
-/// `None` when it keeps all of them by rule.
-fn kept_mask(
-    record: &InstanceRecord,
-    key: &PipelineKey,
-    clusters: &MeshClusters,
+/// A slot's kept clusters for both kinds of draw, packed: bits 0–15 the clusters a
+/// front-face draw keeps, bits 16–31 those a back-face draw keeps (meshes with subsets
+/// have at most 8 clusters); `KEEP_ALL` for an instance that keeps everything.
+const KEEP_ALL: u32 = u32::MAX;
+
+/// Computes the packed kept clusters of every slot in `slots` (ascending, so the
+/// instance records are read in memory order) whose mesh has subsets, into `masks` (by
+/// slot; other slots are left as they were). `clusters` gives a mesh's clusters.
+pub(crate) fn slot_masks<C: std::ops::Deref<Target = MeshClusters>>(
+    slots: impl Iterator<Item = u32>,
+    instances: &Instances,
+    mut clusters: impl FnMut(MeshHandle) -> Option<C>,
     eye: &WorldEye,
-) -> Option<u32> {
-    let (local, drop) = local_eye(record, key, eye)?;
-    let mut mask = 0;
-    for (c, cluster) in clusters.clusters.iter().enumerate() {
-        if cluster.side(&local) != drop {
-            mask |= 1 << c;
+    masks: &mut Vec<u32>,
+) {
+    masks.resize(instances.records.len(), KEEP_ALL);
+    let mut last: Option<(MeshHandle, Option<C>)> = None;
+    for slot in slots {
+        let Some(record) = instances.record(slot) else {
+            continue;
+        };
+        if last.as_ref().is_none_or(|(mesh, _)| *mesh != record.mesh) {
+            last = Some((record.mesh, clusters(record.mesh)));
         }
+        let mesh = last.as_ref().and_then(|(_, c)| c.as_deref());
+        masks[slot as usize] = match (mesh.filter(|c| c.has_subsets()), &record.frame) {
+            (Some(clusters), Some(frame)) => {
+                let local = frame.eye(eye).for_mesh(clusters);
+                let (mut front, mut back) = (0, 0);
+                for (c, cluster) in clusters.clusters.iter().enumerate() {
+                    match cluster.side(&local) {
+                        Side::Back => back |= 1 << c,
+                        Side::Front => front |= 1 << c,
+                        Side::Either => {}
+                    }
+                }
+                // A front-face draw keeps what is not back-facing, on screen.
+                let (front, back) = if frame.mirrored {
+                    (back, front)
+                } else {
+                    (front, back)
+                };
+                let all = (1u32 << clusters.clusters.len()) - 1;
+                (all & !back) | ((all & !front) << 16)
+            }
+            _ => KEEP_ALL,
+        };
     }
-    Some(mask)
+}
+
+/// The clusters a draw rasterising `faces` keeps of a slot's packed `mask` (`all`: every
+/// cluster of its mesh).
+fn kept_of(mask: u32, faces: Faces, all: u32) -> u32 {
+    match (mask, faces) {
+        (KEEP_ALL, _) | (_, Faces::Both) => all,
+        (mask, Faces::Front) => mask & 0xffff,
+        (mask, Faces::Back) => mask >> 16,
+    }
 }
 
 /// One opaque group's draw, as the queue hands it here.
@@ -82,19 +124,21 @@ pub(crate) fn splits(key: &PipelineKey) -> bool {
 }
 
 /// Appends one opaque group's draws with its members' back-facing clusters left out
-/// (see the module docs for how they are split). `buckets` is scratch kept between
-/// frames.
+/// (see the module docs for how they are split). `instances` comes with the slots'
+/// packed masks ([`slot_masks`]) for meshes with subsets; `buckets` is scratch kept
+/// between frames.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn push_cluster_draws(
     group: Group<'_>,
     clusters: &MeshClusters,
     eye: &WorldEye,
-    instances: &Instances,
+    instances: (&[u32], &Instances),
     buckets: &mut Vec<Vec<u32>>,
     list: &mut Vec<u32>,
     draws: &mut Vec<DrawItem>,
     batching: bool,
 ) -> Result<(), RenderError> {
+    let (masks, instances) = instances;
     let k = clusters.clusters.len();
     let all = if k >= 32 { u32::MAX } else { (1u32 << k) - 1 };
     let by_mask = clusters.has_subsets();
@@ -107,22 +151,16 @@ pub(crate) fn push_cluster_draws(
         bucket.clear();
     }
     for &(_, slot) in group.members {
-        let record = instances
-            .record(slot)
-            .ok_or_else(|| missing("a visible instance"))?;
-        let local = local_eye(record, &group.key, eye);
         if by_mask {
-            let mask = local.map_or(all, |(local, drop)| {
-                let mut mask = 0;
-                for (c, cluster) in clusters.clusters.iter().enumerate() {
-                    if cluster.side(&local) != drop {
-                        mask |= 1 << c;
-                    }
-                }
-                mask
-            });
-            buckets[mask as usize].push(slot);
+            let mask = *masks
+                .get(slot as usize)
+                .ok_or_else(|| missing("a visible instance's clusters"))?;
+            buckets[kept_of(mask, group.key.faces, all) as usize].push(slot);
         } else {
+            let record = instances
+                .record(slot)
+                .ok_or_else(|| missing("a visible instance"))?;
+            let local = local_eye(record, &group.key, clusters, eye);
             for (c, cluster) in clusters.clusters.iter().enumerate() {
                 if local.is_none_or(|(local, drop)| cluster.side(&local) != drop) {
                     buckets[c].push(slot);
@@ -217,14 +255,14 @@ fn left_out(clusters: &MeshClusters, mask: u32, count: usize) -> Culled {
 
 /// Narrows each blended draw of a mesh with subsets to the clusters at least one of
 /// its instances keeps (its instances and their order unchanged); `list` is the
-/// transparent draw list the draws' instance ranges index, `clusters` a mesh's
-/// clusters once its stream was prepared.
+/// transparent draw list the draws' instance ranges index, `masks` the slots' packed
+/// kept clusters ([`slot_masks`]), `clusters` a mesh's clusters once its stream was
+/// prepared.
 pub(crate) fn cull_runs<C: std::ops::Deref<Target = MeshClusters>>(
     draws: &mut [DrawItem],
     list: &[u32],
-    instances: &Instances,
+    masks: &[u32],
     clusters: impl Fn(MeshHandle) -> Option<C>,
-    eye: &WorldEye,
 ) -> Result<(), RenderError> {
     for draw in draws.iter_mut() {
         if draw.triangles.is_some() || !splits(&draw.key) {
@@ -236,10 +274,11 @@ pub(crate) fn cull_runs<C: std::ops::Deref<Target = MeshClusters>>(
         let all = (1u32 << clusters.clusters.len()) - 1;
         let mut kept = 0;
         for i in draw.instances.clone() {
-            let record = instances
-                .record(list[i as usize])
-                .ok_or_else(|| missing("a sorted instance"))?;
-            kept |= kept_mask(record, &draw.key, &clusters, eye).unwrap_or(all);
+            let slot = list[i as usize] as usize;
+            let mask = *masks
+                .get(slot)
+                .ok_or_else(|| missing("a sorted instance's clusters"))?;
+            kept |= kept_of(mask, draw.key.faces, all);
             if kept == all {
                 break;
             }
@@ -257,8 +296,9 @@ pub(crate) fn cull_runs<C: std::ops::Deref<Target = MeshClusters>>(
 fn local_eye(
     record: &InstanceRecord,
     key: &PipelineKey,
+    clusters: &MeshClusters,
     eye: &WorldEye,
 ) -> Option<(LocalEye, Side)> {
     let drop = dropped(record, key.faces, key)?;
-    Some((record.frame.as_ref()?.eye(eye), drop))
+    Some((record.frame.as_ref()?.eye(eye).for_mesh(clusters), drop))
 }

@@ -34,6 +34,8 @@ pub(crate) struct OpaqueGroups {
     groups: Vec<Group>,
     /// Per cluster, the members that keep it (scratch of `push_cluster_draws`).
     buckets: Vec<Vec<u32>>,
+    /// Each slot's kept clusters (`backface::slot_masks`), scratch.
+    masks: Vec<u32>,
 }
 
 /// Groups the visible opaque instances into one instanced draw per (pipeline, mesh,
@@ -108,6 +110,12 @@ pub(crate) fn queue_opaque(
         let depth = view.depth(record.bounds.center());
         group.members.push((depth, slot));
     }
+    if options.cull_backface_clusters {
+        // In slot order: the records are read in memory order.
+        let clusters = |mesh| preparer.clusters(mesh);
+        let slots = visible.opaque.iter().copied();
+        backface::slot_masks(slots, &instances, clusters, &view.eye, &mut cache.masks);
+    }
     let groups = &mut cache.groups[..used];
     groups.sort_unstable_by_key(|g| (g.key, g.mesh, g.texture));
     list.opaque.clear();
@@ -133,7 +141,7 @@ pub(crate) fn queue_opaque(
                 group,
                 &clusters,
                 &view.eye,
-                &instances,
+                (&cache.masks, &instances),
                 &mut cache.buckets,
                 &mut list.opaque,
                 &mut phase.0,

@@ -7,7 +7,7 @@
 //! then does not matter), but their ordinary pipelines are not built here: the
 //! technique that draws them builds the variants it records (`techniques/`).
 
-use super::backface::cull_runs;
+use super::backface::{cull_runs, slot_masks};
 use super::cull::VisibleInstances;
 use super::draw_preparer::DrawPreparer;
 use super::inputs::{Inputs, QueueInputs};
@@ -29,6 +29,8 @@ pub(crate) struct TransparentOrder {
     members: Vec<TransparentItem>,
     /// This frame's order.
     pub items: Vec<TransparentItem>,
+    /// Each slot's kept clusters (`backface::slot_masks`), scratch.
+    masks: Vec<u32>,
 }
 
 impl TransparentOrder {
@@ -158,14 +160,18 @@ pub(crate) fn queue_transparent(
         &mut phase.0,
     )?;
     if inputs.options.cull_backface_clusters {
+        // In slot order: the records are read in memory order.
+        let visible = &visible.blended_visible;
+        let slots = (0..visible.len() as u32).filter(|&s| visible[s as usize]);
         let clusters = |mesh| preparer.clusters(mesh);
-        cull_runs(
-            &mut phase.0,
-            &list.transparent,
+        slot_masks(
+            slots,
             &instances,
             clusters,
             &inputs.view.eye,
-        )?;
+            &mut order.masks,
+        );
+        cull_runs(&mut phase.0, &list.transparent, &order.masks, clusters)?;
     }
     Ok(())
 }
