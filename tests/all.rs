@@ -21,6 +21,7 @@
 //! - `materials`: normal, metallic-roughness and occlusion maps, UV transforms and set 1, by hand and against the reference (GPU);
 //! - `lights`: spot lights, attenuation, many lights, two-sided, Blinn-Phong, Cook-Torrance, unlit (GPU);
 //! - `msaa`: multisampled edges, unchanged interiors, and its errors (GPU);
+//! - `occlusion`: occlusion culling — images equal to drawing everything while the camera orbits, cuts and entities come out from behind others, hidden ones counted (GPU);
 //! - `oit`: `DepthPeeling` and `WeightedBlended` against the lecture, the exact answer and the reference (GPU);
 //! - `scale`: instancing, change-driven uploads, culling, shared meshes, `FrameStats` (GPU);
 //! - `shaders`: naga validation of every WGSL file and pipeline variant (CPU only);
@@ -66,6 +67,7 @@ mod lights;
 mod material_models;
 mod materials;
 mod msaa;
+mod occlusion;
 mod oit;
 mod placed;
 mod ray_cast;

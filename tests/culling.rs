@@ -25,6 +25,8 @@ fn on_and_off(
     [true, false].map(|on| {
         renderer.set_options(RenderOptions {
             cull_backface_clusters: on,
+            // Occlusion culling has tests of its own (`occlusion.rs`).
+            cull_occluded: false,
             ..renderer.options()
         });
         let image = renderer

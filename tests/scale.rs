@@ -40,9 +40,13 @@ fn no_blended_entity_means_no_transparent_pass_sort_or_blend_pipeline() {
         for f in 0..3 {
             scene.set_frame(&mut w, f);
             let stats = frame(&mut renderer, &mut w, 64, 36);
-            assert_eq!(
-                stats.passes_run,
-                ["opaque"],
+            // The camera moves every frame: occlusion culling tests the first opaque
+            // phase (and may draw a second).
+            assert!(
+                stats.passes_run[..2] == ["opaque", "occlusion"]
+                    && stats.passes_run[2..]
+                        .iter()
+                        .all(|p| *p == "opaque: revealed"),
                 "{}: {stats:?}",
                 backend.name()
             );
@@ -99,6 +103,12 @@ fn pick(w: &mut World, blended: bool) -> Entity {
 fn moving_one_of_ten_thousand_uploads_only_that_entity() {
     for backend in backends() {
         let (_, mut w, mut renderer) = setup(backend, 10_000, 0.5);
+        // What one move uploads to the instance store; occlusion culling would also
+        // re-test (and rewrite the draw list), as anything that moves may reveal.
+        renderer.set_options(RenderOptions {
+            cull_occluded: false,
+            ..renderer.options()
+        });
         frame(&mut renderer, &mut w, 64, 36);
         frame(&mut renderer, &mut w, 64, 36);
 

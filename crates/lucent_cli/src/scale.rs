@@ -167,14 +167,18 @@ pub struct ScaleResult {
     /// `submit`, whose time is the driver's (lavapipe runs the GPU work inside
     /// `vkQueueSubmit`).
     pub cpu_us: f64,
-    /// Median time of the `submit` system, µs.
+    /// Median time of the `submit` system and occlusion culling's readback (waiting for
+    /// the GPU), µs.
     pub submit_us: f64,
     /// Median CPU time per system, µs, in schedule order.
     pub cpu_by_system: Vec<(&'static str, f64)>,
     /// Median GPU time per frame (both passes), µs, where timestamps exist.
     pub gpu_us: Option<f64>,
-    /// Whether cluster back-face culling was on (`RenderOptions::cull_backface_clusters`).
-    pub culling: bool,
+    /// Whether cluster back-face culling (`RenderOptions::cull_backface_clusters`) and
+    /// occlusion culling (`RenderOptions::cull_occluded`) were on.
+    pub culling: (bool, bool),
+    /// Entities left out as hidden per frame (median).
+    pub occluded: usize,
     /// Draw calls per frame (median).
     pub draws: usize,
     /// Triangles of the visible cubes per frame, and those submitted to the rasteriser
@@ -304,6 +308,7 @@ pub fn measure(
     let mut draws = Vec::new();
     let mut bytes = Vec::new();
     let mut triangles = (Vec::new(), Vec::new());
+    let mut occluded = Vec::new();
     let mut systems: Vec<(&'static str, Vec<f64>)> = Vec::new();
     let mut last = FrameStats::default();
     for frame in 0..warmup + frames {
@@ -317,7 +322,10 @@ pub fn measure(
         }
         let stats = Renderer::stats(&world);
         wall.push(elapsed);
-        let submit_us = stats.cpu_us.get("submit").unwrap_or(0.0);
+        // Waiting for the GPU (the submit, and occlusion culling's mid-frame readback)
+        // is the driver's time, not Lucent's.
+        let submit_us = stats.cpu_us.get("submit").unwrap_or(0.0)
+            + stats.cpu_us.get("occlusion_readback").unwrap_or(0.0);
         cpu.push(stats.cpu_us.total() - submit_us);
         submit.push(submit_us);
         if let Some(g) = &stats.gpu_us {
@@ -326,6 +334,7 @@ pub fn measure(
         draws.push(stats.draws as f64);
         bytes.push(stats.bytes_uploaded as f64);
         triangles.0.push(stats.triangles as f64);
+        occluded.push(stats.entities_occluded as f64);
         triangles.1.push(stats.triangles_submitted as f64);
         for &(name, us) in &stats.cpu_us.0 {
             match systems.iter_mut().find(|(n, _)| *n == name) {
@@ -361,7 +370,11 @@ pub fn measure(
             .map(|(name, mut v)| (name, median(&mut v)))
             .collect(),
         gpu_us: (!gpu.is_empty()).then(|| median(&mut gpu)),
-        culling: renderer.options().cull_backface_clusters,
+        culling: (
+            renderer.options().cull_backface_clusters,
+            renderer.options().cull_occluded,
+        ),
+        occluded: median(&mut occluded) as usize,
         draws: median(&mut draws) as usize,
         triangles: (
             median(&mut triangles.0) as u64,
@@ -374,7 +387,17 @@ pub fn measure(
 }
 
 /// The table header of [`ScaleResult::row`].
-pub const TABLE_HEADER: &str = "| N | size | cluster culling | wall ms/frame (median) | p95 | clear-only frame ms | Lucent CPU µs/frame | submit µs | GPU µs (timestamps) | draws | triangles/frame | submitted | bytes uploaded/frame | CPU B/entity | GPU B/entity |\n|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+pub const TABLE_HEADER: &str = "| N | size | culling | wall ms/frame (median) | p95 | clear-only frame ms | Lucent CPU µs/frame | submit + readback µs | GPU µs (timestamps) | draws | occluded | triangles/frame | submitted | bytes uploaded/frame | CPU B/entity | GPU B/entity |\n|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|";
+
+/// How a row names its culling: `clusters+occlusion`, `clusters`, `occlusion` or `off`.
+pub fn culling_name(clusters: bool, occlusion: bool) -> &'static str {
+    match (clusters, occlusion) {
+        (true, true) => "clusters+occlusion",
+        (true, false) => "clusters",
+        (false, true) => "occlusion",
+        (false, false) => "off",
+    }
+}
 
 impl ScaleResult {
     /// The values of one row, formatted for a table (`csv = false`) or a CSV line.
@@ -393,7 +416,7 @@ impl ScaleResult {
         vec![
             self.entities.to_string(),
             size,
-            if self.culling { "on" } else { "off" }.to_owned(),
+            culling_name(self.culling.0, self.culling.1).to_owned(),
             format!("{:.3}", self.median_ms),
             format!("{:.3}", self.p95_ms),
             format!("{:.3}", self.empty_ms),
@@ -401,6 +424,7 @@ impl ScaleResult {
             format!("{:.1}", self.submit_us),
             gpu,
             self.draws.to_string(),
+            self.occluded.to_string(),
             self.triangles.0.to_string(),
             self.triangles.1.to_string(),
             self.bytes_per_frame.to_string(),
@@ -415,7 +439,7 @@ impl ScaleResult {
     }
 
     /// The CSV header of [`ScaleResult::csv`].
-    pub const CSV_HEADER: &'static str = "entities,width,height,cluster_culling,median_ms,p95_ms,empty_ms,cpu_us,submit_us,gpu_us,draws,triangles,triangles_submitted,bytes_per_frame,cpu_bytes_per_entity,gpu_bytes_per_entity,cpu_us_by_system";
+    pub const CSV_HEADER: &'static str = "entities,width,height,culling,median_ms,p95_ms,empty_ms,cpu_us,submit_us,gpu_us,draws,occluded,triangles,triangles_submitted,bytes_per_frame,cpu_bytes_per_entity,gpu_bytes_per_entity,cpu_us_by_system";
 
     /// One CSV line; the per-system times as `name=µs` pairs separated by `;`.
     pub fn csv(&self) -> String {

@@ -11,6 +11,9 @@
 //!                         queue_transparent, upload_instances;
 //!                         then TechniqueSet::Prepare (each technique's prepare system)
 //! RenderSet::Opaque       opaque_pass       (clear; depth Greater — reversed-Z —, writes on)
+//! RenderSet::Occlusion    occlusion_readback, occlusion_test, revealed_pass (one camera
+//!                         over the whole target: the first phase's depth read back,
+//!                         hidden entities left out, the second opaque phase)
 //! RenderSet::Transparent  transparent_pass  (sorting modes: depth Greater, writes off, blend;
 //!                         skipped if empty) or the camera's technique's pass
 //! RenderSet::Compose      paste_view        (a frame of several views: the view copied
@@ -70,6 +73,7 @@ pub fn build_schedule() -> Schedule {
             RenderSet::Prepare,
             RenderSet::Queue,
             RenderSet::Opaque,
+            RenderSet::Occlusion,
             RenderSet::Transparent,
             RenderSet::Compose,
             RenderSet::Overlay,

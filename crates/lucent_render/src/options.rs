@@ -22,6 +22,16 @@ pub struct RenderOptions {
     /// only where its decision cannot be turned by rounding, so the image is the same
     /// pixel for pixel. `false` submits every triangle (to compare).
     pub cull_backface_clusters: bool,
+    /// Leave out entities hidden behind opaque geometry — the default. Two phases: the
+    /// opaque entities not found hidden at the last test are drawn, their depth is
+    /// reduced and read back, every other visible entity's box is tested against it,
+    /// and the opaque ones found visible after all are drawn in a second pass, so
+    /// nothing pops in and nothing visible is skipped (blended entities hidden by the
+    /// first phase are left out too, under the sorting modes). Applies to a frame one
+    /// camera draws over the whole target, single-sampled, with at least 64 entities in
+    /// view; it costs one wait for the GPU in a frame where something moved, none in a
+    /// still frame. `false` to compare.
+    pub cull_occluded: bool,
     /// Fail the frame at the first entity that cannot be drawn (a non-finite transform,
     /// a bad material, an unknown mesh or texture, an invalid light), naming it — for
     /// tests and CI. Off by default: such an entity is left out, listed in
@@ -36,6 +46,7 @@ impl Default for RenderOptions {
             batching: true,
             opaque_front_to_back: true,
             cull_backface_clusters: true,
+            cull_occluded: true,
             strict: false,
         }
     }

@@ -23,6 +23,9 @@ pub enum RenderSet {
     Queue,
     /// The opaque phase.
     Opaque,
+    /// Occlusion culling's test of the first opaque phase's depth and its second phase
+    /// (`techniques/occlusion.rs`).
+    Occlusion,
     /// The transparent phase: the technique of the camera's transparency mode.
     Transparent,
     /// In a frame of several views: the drawn view copied into the frame's image.

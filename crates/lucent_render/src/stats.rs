@@ -117,6 +117,9 @@ pub struct FrameStats {
     pub entities_visible: usize,
     /// Drawable entities outside it: neither drawn nor sorted.
     pub entities_culled: usize,
+    /// Visible entities not drawn because opaque geometry already drawn hides them
+    /// (see [`crate::RenderOptions::cull_occluded`]).
+    pub entities_occluded: usize,
     /// Instances whose box culling tested this frame: every one when the camera, the
     /// light kinds or the options changed, only those added, removed or changed while
     /// the camera keeps still, none in a frame where nothing changed.
@@ -211,6 +214,7 @@ impl FrameStats {
         self.bytes_uploaded += other.bytes_uploaded;
         self.entities_visible += other.entities_visible;
         self.entities_culled += other.entities_culled;
+        self.entities_occluded += other.entities_occluded;
         self.cull_tests += other.cull_tests;
         self.transparent_sorted |= other.transparent_sorted;
         self.passes_run.extend_from_slice(&other.passes_run);

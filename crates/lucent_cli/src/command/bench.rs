@@ -135,6 +135,10 @@ pub(crate) struct ScaleArgs {
     /// the rasteriser), or `both` (each configuration twice, on then off).
     #[arg(long, value_enum, default_value_t = Culling::On)]
     cluster_culling: Culling,
+    /// Occlusion culling: `on` (the default), `off`, or `both` (each configuration
+    /// twice, on then off; with `--cluster-culling both`, all four pairs).
+    #[arg(long, value_enum, default_value_t = Culling::On)]
+    occlusion_culling: Culling,
     /// Both lights cast shadows (docs/SPEC.md §9's defaults: 1024-texel maps, 3 × 3
     /// PCF, 2 cascades), as the anchor's `--shadows 1`.
     #[arg(long)]
@@ -309,14 +313,21 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
         if args.shadows { ", shadows on" } else { "" }
     );
     let per_config = (warmup + frames + (frames / 2).max(3)) as u64;
-    let runs = args.cluster_culling.runs();
+    let runs: Vec<(bool, bool)> = args
+        .cluster_culling
+        .runs()
+        .iter()
+        .flat_map(|&c| args.occlusion_culling.runs().iter().map(move |&o| (c, o)))
+        .collect();
     let configs = counts.len() * sizes.len() * runs.len();
     let bar = progress_bar(per_config * configs as u64, "frames")?;
     let mut results: Vec<ScaleResult> = Vec::new();
     for &(width, height) in &sizes {
-        for (&n, &culling) in counts.iter().flat_map(|n| runs.iter().map(move |c| (n, c))) {
-            let state = if culling { "on" } else { "off" };
-            bar.set_message(format!("N = {n}, {width}×{height}, culling {state}"));
+        for (&n, &(culling, occlusion)) in
+            counts.iter().flat_map(|n| runs.iter().map(move |c| (n, c)))
+        {
+            let state = lucent_cli::scale::culling_name(culling, occlusion);
+            bar.set_message(format!("N = {n}, {width}×{height}, culling: {state}"));
             let scene = ScaleScene::new(n, args.transparent_fraction).with_shadows(args.shadows);
             let mut renderer = Renderer::new(gpu.clone());
             renderer.set_frames_in_flight(args.frames_in_flight);
@@ -324,6 +335,7 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
                 batching: !args.no_batching,
                 opaque_front_to_back: !args.no_front_to_back,
                 cull_backface_clusters: culling,
+                cull_occluded: occlusion,
                 strict: true,
             });
             let result = measure(&mut renderer, &scene, width, height, warmup, frames, || {

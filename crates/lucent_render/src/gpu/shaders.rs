@@ -25,5 +25,8 @@ pub const LIT_WGSL: &str = concat!(
 /// The WGSL source of the weighted blended composite (`shaders/oit.wgsl`).
 pub const OIT_WGSL: &str = include_str!("../../shaders/oit.wgsl");
 
+/// The WGSL source of occlusion culling's depth reduction (`shaders/occlusion.wgsl`).
+pub const OCCLUSION_WGSL: &str = include_str!("../../shaders/occlusion.wgsl");
+
 /// The WGSL source of the screen-space layer (`shaders/ui.wgsl`).
 pub const UI_WGSL: &str = include_str!("../../shaders/ui.wgsl");

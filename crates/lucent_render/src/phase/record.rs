@@ -277,6 +277,25 @@ impl DrawRecorder<'_> {
 }
 
 impl PassContext<'_> {
+    /// The device and its queue.
+    pub(crate) fn device(&self) -> &crate::gpu::GpuContext {
+        &self.device.0
+    }
+
+    /// Hands the commands recorded so far to the GPU (a mid-frame readback: occlusion
+    /// culling); later passes record into a new encoder.
+    pub(crate) fn submit_now(&mut self) -> Result<(), RenderError> {
+        let encoder = self
+            .encoder
+            .0
+            .take()
+            .ok_or_else(|| missing("the frame's commands"))?;
+        self.device.0.queue.submit([encoder.finish()]);
+        // What runs after records into a new one (the frame's submit expects one).
+        self.encoder.get(&self.device.0.device);
+        Ok(())
+    }
+
     /// Borrows what recording passes needs: a [`DrawRecorder`] and the frame's encoder
     /// (made on first use).
     pub(crate) fn recorder(

@@ -170,7 +170,7 @@ pub(crate) fn cull_instances(
 /// `bounds − eye`, grown by a few f32 steps of the larger of the box's and the eye's
 /// coordinates: the box was computed in f32 at its world position and the GPU rounds
 /// `t − eye`, so the drawn geometry may reach a rounding step past the box.
-fn relative_bounds(bounds: &lucent_scene::Aabb, eye: glam::Vec3) -> lucent_scene::Aabb {
+pub(crate) fn relative_bounds(bounds: &lucent_scene::Aabb, eye: glam::Vec3) -> lucent_scene::Aabb {
     let scale = bounds
         .min
         .abs()

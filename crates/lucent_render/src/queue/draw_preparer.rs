@@ -38,6 +38,11 @@ impl DrawPreparer<'_> {
         buffer_group(&self.device.0.device, "instances", layout, &[a, b, c, d])
     }
 
+    /// The layout of group 1 (instances, materials, a draw list, poses).
+    pub(crate) fn instance_layout(&self) -> &wgpu::BindGroupLayout {
+        &self.pipelines.0.layouts.instance
+    }
+
     /// The shadow pass's group 0 over a map's frame `uniform`.
     pub(crate) fn shadow_frame_group(&self, uniform: &wgpu::Buffer) -> wgpu::BindGroup {
         let layout = &self.pipelines.0.layouts.shadow_frame;

@@ -25,6 +25,7 @@ pub mod cull;
 pub mod draw_preparer;
 pub mod frustum;
 pub mod inputs;
+pub mod occlusion;
 pub mod opaque;
 pub mod sort;
 pub mod sorted_triangles;

@@ -7,13 +7,18 @@ use super::backface;
 use super::cull::VisibleInstances;
 use super::draw_preparer::DrawPreparer;
 use super::inputs::{Inputs, QueueInputs};
+use super::occlusion::OcclusionState;
 use crate::assets::{Instances, TextureSet};
 use crate::error::{RenderError, missing};
 use crate::phase::items::{DrawItem, DrawList, OpaquePhase};
 use crate::pipeline::PipelineKey;
+use crate::view::frame::ViewSelect;
 use bevy_ecs::prelude::*;
 use lucent_scene::MeshHandle;
 use rustc_hash::FxHashMap as HashMap;
+
+/// Fewer entities in view than this are not worth occlusion culling's wait for the GPU.
+pub(crate) const MIN_OCCLUSION_ENTITIES: usize = 64;
 
 /// One (pipeline, mesh, texture) group of visible opaque instances.
 struct Group {
@@ -56,8 +61,8 @@ pub(crate) fn queue_opaque(
     visible: Res<VisibleInstances>,
     mut cache: ResMut<OpaqueGroups>,
     mut preparer: DrawPreparer,
-    mut list: ResMut<DrawList>,
-    mut phase: ResMut<OpaquePhase>,
+    (mut list, mut phase): (ResMut<DrawList>, ResMut<OpaquePhase>),
+    (mut occlusion, select): (ResMut<OcclusionState>, Option<Res<ViewSelect>>),
 ) -> Result<(), RenderError> {
     let Inputs {
         view,
@@ -65,10 +70,30 @@ pub(crate) fn queue_opaque(
         options,
     } = *inputs.get()?;
     let moved = options.cull_backface_clusters && instances.opaque_moved;
-    if !inputs.changed && !instances.opaque_membership_changed && !visible.opaque_changed && !moved
+    // Occlusion culling: one camera over the whole target, single-sampled, enough in
+    // view to be worth a wait for the GPU. Anything that changed may hide or reveal
+    // something, so it re-queues and re-tests.
+    let in_view = visible.opaque.len() + visible.blended;
+    let occluding = options.cull_occluded
+        && view.samples == 1
+        && select.is_none()
+        && in_view >= MIN_OCCLUSION_ENTITIES;
+    let retest =
+        occluding && (!instances.dirty_slots.is_empty() || occlusion.changed || !occlusion.active);
+    if occlusion.active && !occluding {
+        occlusion.reset();
+    }
+    occlusion.active = occluding;
+    if !inputs.changed
+        && !instances.opaque_membership_changed
+        && !visible.opaque_changed
+        && !moved
+        && !retest
     {
         return Ok(());
     }
+    occlusion.pending = occluding;
+    occlusion.changed = false;
     let cache = &mut *cache;
     cache.index.clear();
     for group in &mut cache.groups {
@@ -79,6 +104,9 @@ pub(crate) fn queue_opaque(
     // Neighbouring slots mostly share a group: skip the hash when the id repeats.
     let mut last: Option<(GroupId, usize)> = None;
     for &slot in &visible.opaque {
+        if occluding && occlusion.is_hidden(slot) {
+            continue; // Left for the test after the first phase.
+        }
         let record = instances
             .record(slot)
             .ok_or_else(|| missing("a visible instance"))?;

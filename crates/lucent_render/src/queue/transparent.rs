@@ -115,12 +115,17 @@ pub(crate) fn queue_transparent(
     mut preparer: DrawPreparer,
     mut list: ResMut<DrawList>,
     mut phase: ResMut<TransparentPhase>,
+    mut occlusion: ResMut<super::occlusion::OcclusionState>,
 ) -> Result<(), RenderError> {
-    let dirty =
-        inputs.changed || instances.transparent_membership_changed || instances.transparent_moved;
+    // Under occlusion culling the test filters this phase: rebuilt whenever it re-tests.
+    let dirty = inputs.changed
+        || instances.transparent_membership_changed
+        || instances.transparent_moved
+        || (occlusion.active && occlusion.pending);
     if !dirty {
         return Ok(());
     }
+    occlusion.pending = occlusion.active;
     if instances.blended == 0 {
         // Nothing to order: empty once, then untouched while it stays so.
         if !phase.0.is_empty() || !list.transparent.is_empty() || !order.items.is_empty() {

@@ -38,6 +38,16 @@ pub(crate) fn upload_instances(
     // for a frame that fails before.
     stats.pipelines_cached = pipelines.0.built_count();
     stats.bytes_uploaded += a.bytes + b.bytes + c.bytes + d.bytes;
+    refresh_instance_group(&gpu.device, &pipelines.0.layouts.instance, instances, list)
+}
+
+/// (Re)builds the instance bind group (group 1) when a buffer it binds was replaced.
+pub(crate) fn refresh_instance_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    instances: &Instances,
+    list: &mut DrawList,
+) -> Result<(), RenderError> {
     let (Some(data), Some(materials), Some(slots), Some(poses)) = (
         instances.data.buffer(),
         instances.materials.gpu.buffer(),
@@ -52,12 +62,7 @@ pub(crate) fn upload_instances(
         .as_ref()
         .is_none_or(|(_, made_over)| made_over.iter().zip(current).any(|(m, c)| m != c));
     if stale {
-        let group = crate::pipeline::layouts::buffer_group(
-            &gpu.device,
-            "instances",
-            &pipelines.0.layouts.instance,
-            &current,
-        );
+        let group = crate::pipeline::layouts::buffer_group(device, "instances", layout, &current);
         list.bind_group = Some((group, current.map(Clone::clone)));
     }
     Ok(())

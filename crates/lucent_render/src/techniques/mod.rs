@@ -6,6 +6,7 @@
 //! | technique | prepares in | draws in |
 //! |---|---|---|
 //! | [`shadows`] | `TechniqueSet::Prepare` | `TechniqueSet::Prepare` (before the opaque pass) |
+//! | [`occlusion`] | `RenderSet::Occlusion` | `RenderSet::Occlusion` (after the first opaque pass) |
 //! | [`depth_peeling`] | `TechniqueSet::Prepare` | `RenderSet::Transparent` |
 //! | [`weighted_blended`] | `TechniqueSet::Prepare` | `RenderSet::Transparent` |
 //! | [`ui`] | `RenderSet::Overlay` | `RenderSet::Overlay` (over the resolved frame) |
@@ -23,6 +24,7 @@ use bevy_ecs::world::World;
 
 pub mod depth_peeling;
 pub mod labels;
+pub mod occlusion;
 pub mod shadows;
 pub mod ui;
 pub mod ui_atlas;
@@ -48,8 +50,9 @@ pub(crate) struct Technique {
 }
 
 /// Every technique, in the order their systems are added.
-pub(crate) const TECHNIQUES: [Technique; 4] = [
+pub(crate) const TECHNIQUES: [Technique; 5] = [
     shadows::TECHNIQUE,
+    occlusion::TECHNIQUE,
     depth_peeling::TECHNIQUE,
     weighted_blended::TECHNIQUE,
     ui::TECHNIQUE,
