@@ -200,25 +200,73 @@ fn a_camera_cut_draws_what_the_last_test_hid() {
     }
 }
 
+/// The entities of `world` whose transform passes `pick`.
+fn entities(world: &mut World, pick: impl Fn(&Transform) -> bool) -> Vec<Entity> {
+    world
+        .query::<(Entity, &Transform)>()
+        .iter(world)
+        .filter(|(_, t)| pick(t))
+        .map(|(e, _)| e)
+        .collect()
+}
+
 #[test]
-fn a_few_entities_are_not_worth_the_wait() {
+fn when_it_stops_applying_what_it_left_out_comes_back() {
     for backend in backends() {
-        let mut on = renderer(backend, true);
-        let mut world = wall_world(0.0);
-        let small: Vec<Entity> = world
-            .query::<(Entity, &Transform)>()
-            .iter(&world)
-            .filter(|(_, t)| t.scale == Vec3::splat(0.03))
-            .map(|(e, _)| e)
-            .collect();
-        let (_, stats) = render(&mut on, &mut world, (128, 96));
+        let (mut on, mut off) = (renderer(backend, true), renderer(backend, false));
+        let (mut culled, mut whole) = (wall_world(0.0), wall_world(0.0));
+        render(&mut on, &mut culled, (128, 96));
+        let (_, stats) = render(&mut on, &mut culled, (128, 96));
         assert!(stats.passes_run.contains(&"occlusion"), "{stats:?}");
-        for entity in small {
-            world.despawn(entity);
+        assert_eq!(
+            stats.entities_occluded, 2,
+            "the red cube and the blended one"
+        );
+        // Fewer than 64 entities in view, and the wall gone: nothing is left out any
+        // more, and both cubes behind it show (only the removals changed).
+        for world in [&mut culled, &mut whole] {
+            let gone = entities(world, |t| {
+                t.scale == Vec3::splat(0.03) || t.scale == Vec3::new(4.0, 3.0, 0.2)
+            });
+            for entity in gone {
+                world.despawn(entity);
+            }
         }
-        let (_, stats) = render(&mut on, &mut world, (128, 96));
+        let (a, stats) = render(&mut on, &mut culled, (128, 96));
+        let (b, _) = render(&mut off, &mut whole, (128, 96));
         assert!(!stats.passes_run.contains(&"occlusion"), "{stats:?}");
         assert_eq!(stats.entities_occluded, 0);
+        assert_eq!(stats.instances, 2, "{stats:?}");
+        assert_same("after it stops applying", &on, &a, &b);
+    }
+}
+
+#[test]
+fn hidden_blended_entities_leave_every_sorting_mode() {
+    let modes = [
+        TransparencyMode::SortedBackToFront,
+        TransparencyMode::Unsorted,
+        TransparencyMode::SortedTriangles,
+    ];
+    for backend in backends() {
+        for mode in modes {
+            let (mut on, mut off) = (renderer(backend, true), renderer(backend, false));
+            let (mut culled, mut whole) = (wall_world(3.5), wall_world(3.5));
+            for world in [&mut culled, &mut whole] {
+                set_camera(world, |c| c.transparency = mode);
+            }
+            render(&mut on, &mut culled, (128, 96));
+            let (a, stats) = render(&mut on, &mut culled, (128, 96));
+            let (b, _) = render(&mut off, &mut whole, (128, 96));
+            assert_same(&format!("{mode:?}"), &on, &a, &b);
+            // Only the blended cube is behind the wall (the red one is beside it), and
+            // the transparent pass has nothing left to draw.
+            assert_eq!(stats.entities_occluded, 1, "{mode:?}: {stats:?}");
+            assert!(
+                !stats.passes_run.contains(&"transparent"),
+                "{mode:?}: {stats:?}"
+            );
+        }
     }
 }
 

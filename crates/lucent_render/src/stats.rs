@@ -95,7 +95,8 @@ pub struct FrameStats {
     pub instances: usize,
     /// Triangles of the camera's draws: each draw's triangles (its range, or the whole
     /// mesh) times its instances, counted before cluster back-face culling — what
-    /// drawing every visible entity whole submits. `draws`, `instances`, `triangles`
+    /// drawing every drawn entity whole submits (entities left out as hidden,
+    /// `entities_occluded`, are not drawn and not counted). `draws`, `instances`, `triangles`
     /// and the two fields after it count the camera's passes; shadow maps count in
     /// `shadow_casters_drawn`.
     pub triangles: u64,

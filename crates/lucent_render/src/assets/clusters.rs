@@ -18,10 +18,10 @@
 //!
 //! Meshes with at most [`SUBSET_CLUSTERS`] clusters also get their **subsets**: for
 //! every set of kept clusters, the concatenation of their triangles, appended to the
-//! mesh's GPU streams after its own triangles. A blended instance then draws exactly
-//! its kept triangles in the mesh's order with one draw (and runs of instances that
-//! keep the same set stay one instanced draw), so blending sees the same sequence of
-//! fragments as drawing everything.
+//! mesh's GPU streams after its own triangles. An opaque group then draws each set of
+//! kept clusters that occurs as one instanced draw, and a blended run (its instances in
+//! back-to-front order) draws the clusters any of its instances keeps, in the mesh's
+//! order, so blending sees the same sequence of fragments as drawing everything.
 
 use glam::{DVec3, Vec3};
 use lucent_scene::Mesh;
@@ -245,7 +245,8 @@ impl Cluster {
                 // A cone: every view ray from the eye to the cluster lies within
                 // asin(r / L) of the centre's, every normal within the cone's angle of
                 // the axis, so sin φ ≥ cos of their sum (above 0 only under 90°).
-                let spread = (self.radius / distance).asin() + self.angle;
+                // f32 `acos` and `asin` may be ~6·10⁻⁴ rad off near ±1: padded.
+                let spread = (self.radius / distance).asin() + self.angle + 1e-3;
                 let towards = (self.axis.dot(to) / distance).clamp(-1.0, 1.0).acos();
                 let bound = |angle: f32| {
                     let total = angle + spread;

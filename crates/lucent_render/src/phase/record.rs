@@ -354,7 +354,8 @@ impl PassContext<'_> {
     /// is recorded in `FrameStats::passes_skipped` (`blended`: blended entities in the
     /// scene, visible or not).
     pub(crate) fn skip_empty(&mut self, phase: &TransparentPhase, blended: usize) -> bool {
-        if !phase.0.is_empty() {
+        // (Draws without instances carry only what culling left out.)
+        if phase.0.iter().any(|d| !d.instances.is_empty()) {
             return false;
         }
         let reason = if blended > 0 {

@@ -202,6 +202,8 @@ pub(crate) fn push_cluster_draws(
             } else {
                 clusters.subset(mask)
             };
+            // Nothing of them faces the camera: only the count is kept.
+            let members = if mask == 0 { &[][..] } else { members };
             push(triangles, members, culled);
         }
         return Ok(());
@@ -286,6 +288,10 @@ pub(crate) fn cull_runs<C: std::ops::Deref<Target = MeshClusters>>(
         if kept != all {
             draw.culled = left_out(&clusters, kept, draw.instances.len());
             draw.triangles = clusters.subset(kept);
+            if kept == 0 {
+                // Nothing faces the camera: only the count is kept (no draw recorded).
+                draw.instances = draw.instances.start..draw.instances.start;
+            }
         }
     }
     Ok(())

@@ -7,8 +7,8 @@
 //!                     to back inside a group → one instanced draw per group, or per
 //!                     run of clusters kept alike (`backface`)
 //! queue_transparent   visible blended slots back to front (radix sort, ties by entity);
-//!                     runs of equal (pipeline, mesh, texture, kept clusters) → one
-//!                     instanced draw each;
+//!                     runs of equal (pipeline, mesh, texture) → one instanced draw
+//!                     each, of the clusters any of its instances keeps;
 //!                     `SortedTriangles`: every visible blended triangle instead
 //! upload_instances    changed instances and materials, and the changed span of the
 //!                     draw list, to the GPU

@@ -19,6 +19,9 @@ pub(crate) struct OcclusionState {
     pub pending: bool,
     /// The last test changed `hidden`: the opaque queue must rebuild.
     pub changed: bool,
+    /// It stopped applying this frame: the transparent queue must rebuild the list the
+    /// last test filtered (the opaque queue rebuilds as it notices).
+    pub released: bool,
     /// The second phase: draws of the deferred instances the test found visible, and
     /// where their slots start in the draw list.
     pub revealed: Vec<DrawItem>,

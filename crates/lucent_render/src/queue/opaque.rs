@@ -50,7 +50,9 @@ pub(crate) struct OpaqueGroups {
 /// Regrouped only when the camera, light kinds or options changed, an opaque instance
 /// was added, removed or changed pipeline, mesh or texture, or the visible set changed
 /// — and, with cluster culling on, when an opaque instance moved (its kept clusters
-/// follow it). Without it, an instance that merely moved keeps its place in the list
+/// follow it); with occlusion culling on, whenever anything changed or the last test
+/// changed what is hidden, and when occlusion culling stops applying (what it left out
+/// comes back). Otherwise an instance that merely moved keeps its place in the list
 /// (the draw list holds slots, so its new transform is all that is uploaded); the
 /// front-to-back order is then refreshed with the next camera move. The order only
 /// affects how much hidden work the depth test saves, never the image (short of
@@ -80,8 +82,11 @@ pub(crate) fn queue_opaque(
         && in_view >= MIN_OCCLUSION_ENTITIES;
     let retest =
         occluding && (!instances.dirty_slots.is_empty() || occlusion.changed || !occlusion.active);
-    if occlusion.active && !occluding {
+    // Stops applying: every list it filtered is rebuilt whole, this frame.
+    let released = occlusion.active && !occluding;
+    if released {
         occlusion.reset();
+        occlusion.released = true;
     }
     occlusion.active = occluding;
     if !inputs.changed
@@ -89,6 +94,7 @@ pub(crate) fn queue_opaque(
         && !visible.opaque_changed
         && !moved
         && !retest
+        && !released
     {
         return Ok(());
     }

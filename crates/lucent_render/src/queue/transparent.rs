@@ -121,11 +121,13 @@ pub(crate) fn queue_transparent(
     let dirty = inputs.changed
         || instances.transparent_membership_changed
         || instances.transparent_moved
-        || (occlusion.active && occlusion.pending);
+        || (occlusion.active && occlusion.pending)
+        || occlusion.released;
     if !dirty {
         return Ok(());
     }
     occlusion.pending = occlusion.active;
+    occlusion.released = false;
     if instances.blended == 0 {
         // Nothing to order: empty once, then untouched while it stays so.
         if !phase.0.is_empty() || !list.transparent.is_empty() || !order.items.is_empty() {

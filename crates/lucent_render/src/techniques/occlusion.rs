@@ -12,8 +12,8 @@
 //! - each first-phase entity is tested too, and left out of the next frame's first
 //!   phase if hidden.
 //!
-//! Conservative: the first phase's depth is nearer than or equal to the final one at
-//! every pixel, so an entity whose nearest box corner is behind it under the whole of
+//! Conservative: the final depth is nearer than or equal to the first phase's at every
+//! pixel, so an entity whose nearest box corner is behind the first phase's under the whole of
 //! the box's screen rectangle (grown by a pixel) has no fragment that could pass the
 //! depth test; a box reaching the near plane is always drawn. So the image is the one
 //! drawing everything gives, pixel for pixel. A frame in which nothing moved keeps the
@@ -203,10 +203,13 @@ pub(crate) fn occlusion_test(
     state.revealed.clear();
     state.revealed_base = (list.opaque.len() + list.transparent.len()) as u32;
     let mut tail = Vec::with_capacity(keyed.len());
+    let batching = context.inputs.get()?.options.batching;
     for (i, &((key, mesh, texture), slot)) in keyed.iter().enumerate() {
         tail.push(slot);
         match state.revealed.last_mut() {
-            Some(last) if keyed[i - 1].0 == (key, mesh, texture) => last.instances.end += 1,
+            Some(last) if batching && keyed[i - 1].0 == (key, mesh, texture) => {
+                last.instances.end += 1
+            }
             _ => DrawItem::push_run(&mut state.revealed, key, mesh, texture, i as u32, 1, true),
         }
     }
@@ -245,7 +248,13 @@ fn drop_hidden_blended(
     before.push(count);
     for draw in draws.iter_mut() {
         let (start, end) = (draw.instances.start as usize, draw.instances.end as usize);
+        let (count, kept) = (end - start, (before[end] - before[start]) as usize);
         draw.instances = before[start]..before[end];
+        // What cluster culling left out is the same for each instance of a draw.
+        if let Some(each) = draw.culled.clusters.checked_div(count) {
+            draw.culled.clusters = each * kept;
+            draw.culled.triangles = draw.culled.triangles / count as u64 * kept as u64;
+        }
     }
     let mut i = 0;
     list.transparent.retain(|_| {
