@@ -69,9 +69,12 @@ fn the_many_cubes_are_the_same_with_hidden_ones_left_out() {
             assert_same(&format!("orbit frame {frame}"), &on, &a, &b);
             assert_eq!(whole.entities_occluded, 0);
             assert!(stats.passes_run.contains(&"occlusion"), "{stats:?}");
-            assert!(
-                stats.instances + stats.entities_occluded >= whole.instances,
-                "what is not drawn is counted: {stats:?}"
+            // Every visible entity is drawn once (first phase, second phase or
+            // transparent phase) or counted as occluded.
+            assert_eq!(
+                stats.instances + stats.entities_occluded,
+                whole.instances,
+                "{stats:?}"
             );
             most = most.max(stats.entities_occluded);
         }
@@ -156,11 +159,13 @@ fn an_entity_coming_out_from_behind_an_occluder_is_drawn_in_the_frame_it_shows()
             move_hidden_cube(&mut culled, x);
             move_hidden_cube(&mut whole, x);
             let (a, stats) = render(&mut on, &mut culled, (128, 96));
-            let (b, _) = render(&mut off, &mut whole, (128, 96));
+            let (b, drawn) = render(&mut off, &mut whole, (128, 96));
             assert_same(&format!("frame {frame}, cube at x = {x}"), &on, &a, &b);
             if frame == 1 {
-                // Both cubes behind the wall: the red one and the blended one.
+                // Both cubes behind the wall: the red one and the blended one, left
+                // out of every pass.
                 occluded_at_first = stats.entities_occluded;
+                assert_eq!(stats.instances, drawn.instances - 2, "{stats:?}");
             }
             if revealed_in.is_none() && stats.passes_run.contains(&"opaque: revealed") {
                 revealed_in = Some(frame);
@@ -290,22 +295,26 @@ fn every_transparency_mode_and_msaa_are_unchanged() {
                 &[1, 4]
             };
             for &msaa in samples {
-                for world in [&mut culled, &mut whole] {
-                    scene.set_frame(world, 40);
-                    set_camera(world, |c| {
-                        c.transparency = mode;
-                        c.msaa = msaa;
-                    });
+                // Two frames: the second starts from the first's test.
+                for frame in [40, 41] {
+                    for world in [&mut culled, &mut whole] {
+                        scene.set_frame(world, frame);
+                        set_camera(world, |c| {
+                            c.transparency = mode;
+                            c.msaa = msaa;
+                        });
+                    }
+                    let (a, stats) = render(&mut on, &mut culled, (128, 96));
+                    let (b, _) = render(&mut off, &mut whole, (128, 96));
+                    let case = format!("{mode:?}, msaa {msaa}, frame {frame}");
+                    assert_same(&case, &on, &a, &b);
+                    // Multisampled views are not culled (their depth is not read back).
+                    let tested = stats.passes_run.contains(&"occlusion");
+                    assert_eq!(tested, msaa == 1, "{case}");
+                    if msaa == 1 && frame == 41 {
+                        assert!(stats.entities_occluded > 0, "{case}: {stats:?}");
+                    }
                 }
-                let (a, stats) = render(&mut on, &mut culled, (128, 96));
-                let (b, _) = render(&mut off, &mut whole, (128, 96));
-                assert_same(&format!("{mode:?}, msaa {msaa}"), &on, &a, &b);
-                // Multisampled views are not culled (their depth is not read back).
-                assert_eq!(
-                    stats.passes_run.contains(&"occlusion"),
-                    msaa == 1,
-                    "{mode:?}"
-                );
             }
         }
     }

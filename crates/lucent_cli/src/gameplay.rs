@@ -242,14 +242,14 @@ pub fn measure_churn(
         }
         let stats = Renderer::stats(&world);
         spawn.push(spawned);
-        cpu.push(stats.cpu_us.total() - stats.cpu_us.get("submit").unwrap_or(0.0));
+        cpu.push(crate::scale::lucent_cpu_us(&stats));
         for (name, us) in stats.cpu_us.0.iter() {
             by_system.entry(name.to_string()).or_default().push(*us);
         }
     }
     let mut top: Vec<(String, f64)> = by_system
         .into_iter()
-        .filter(|(name, _)| name != "submit")
+        .filter(|(name, _)| !crate::scale::GPU_WAITS.contains(&name.as_str()))
         .map(|(name, mut v)| (name, median(&mut v)))
         .collect();
     top.sort_by(|a, b| b.1.total_cmp(&a.1));

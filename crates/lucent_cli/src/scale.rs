@@ -172,7 +172,7 @@ pub struct ScaleResult {
     pub submit_us: f64,
     /// Median CPU time per system, µs, in schedule order.
     pub cpu_by_system: Vec<(&'static str, f64)>,
-    /// Median GPU time per frame (both passes), µs, where timestamps exist.
+    /// Median GPU time per frame (every timed pass), µs, where timestamps exist.
     pub gpu_us: Option<f64>,
     /// Whether cluster back-face culling (`RenderOptions::cull_backface_clusters`) and
     /// occlusion culling (`RenderOptions::cull_occluded`) were on.
@@ -262,7 +262,7 @@ pub fn time_frames_with(
         if let Some(g) = &stats.gpu_us {
             gpu.push(g.total() / 1e3);
         }
-        cpu.push(stats.cpu_us.total() - stats.cpu_us.get("submit").unwrap_or(0.0));
+        cpu.push(lucent_cpu_us(&stats));
     }
     let image = renderer.read_image(world)?;
     let gpu_timed = gpu.len() * 2 >= frames as usize;
@@ -275,6 +275,17 @@ pub fn time_frames_with(
         triangles,
         image,
     })
+}
+
+/// The systems whose time is the GPU's, not Lucent's: `submit` (lavapipe draws inside
+/// `vkQueueSubmit`) and occlusion culling's mid-frame wait.
+pub const GPU_WAITS: [&str; 2] = ["submit", "occlusion_readback"];
+
+/// Lucent's own CPU time in a frame, µs: every render system but [`GPU_WAITS`]. (Wall
+/// time: the occlusion test spreads over the machine's cores when it has many boxes.)
+pub fn lucent_cpu_us(stats: &FrameStats) -> f64 {
+    let waits: f64 = GPU_WAITS.iter().filter_map(|n| stats.cpu_us.get(n)).sum();
+    stats.cpu_us.total() - waits
 }
 
 fn percentile(values: &mut [f64], p: f64) -> f64 {
@@ -322,11 +333,8 @@ pub fn measure(
         }
         let stats = Renderer::stats(&world);
         wall.push(elapsed);
-        // Waiting for the GPU (the submit, and occlusion culling's mid-frame readback)
-        // is the driver's time, not Lucent's.
-        let submit_us = stats.cpu_us.get("submit").unwrap_or(0.0)
-            + stats.cpu_us.get("occlusion_readback").unwrap_or(0.0);
-        cpu.push(stats.cpu_us.total() - submit_us);
+        let submit_us = stats.cpu_us.total() - lucent_cpu_us(&stats);
+        cpu.push(lucent_cpu_us(&stats));
         submit.push(submit_us);
         if let Some(g) = &stats.gpu_us {
             gpu.push(g.total());

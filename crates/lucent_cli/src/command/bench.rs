@@ -359,10 +359,11 @@ fn bench_scale(args: ScaleArgs) -> Result<(), Failure> {
                 .map(|(n, us)| format!("{n} {us:.0}"))
                 .collect();
             println!(
-                "  N = {} {}×{}: {}",
+                "  N = {} {}×{} ({}): {}",
                 r.entities,
                 r.width,
                 r.height,
+                lucent_cli::scale::culling_name(r.culling.0, r.culling.1),
                 parts.join(", ")
             );
         }

@@ -245,8 +245,8 @@ impl Cluster {
                 // A cone: every view ray from the eye to the cluster lies within
                 // asin(r / L) of the centre's, every normal within the cone's angle of
                 // the axis, so sin φ ≥ cos of their sum (above 0 only under 90°).
-                // f32 `acos` and `asin` may be ~6·10⁻⁴ rad off near ±1: padded.
-                let spread = (self.radius / distance).asin() + self.angle + 1e-3;
+                // f32 `acos` and `asin` may each be ~6·10⁻⁴ rad off near ±1: padded.
+                let spread = (self.radius / distance).asin() + self.angle + 2e-3;
                 let towards = (self.axis.dot(to) / distance).clamp(-1.0, 1.0).acos();
                 let bound = |angle: f32| {
                     let total = angle + spread;

@@ -49,6 +49,12 @@ impl std::ops::AddAssign for Culled {
 }
 
 impl DrawItem {
+    /// Whether the draw has no instance or no triangle: it carries only what culling
+    /// left out, and is not recorded.
+    pub fn submits_nothing(&self) -> bool {
+        self.instances.is_empty() || self.triangles.as_ref().is_some_and(|t| t.is_empty())
+    }
+
     /// A draw of every triangle of `mesh` for no instance yet.
     pub fn whole(key: PipelineKey, mesh: MeshHandle, texture: TextureSet) -> Self {
         Self {

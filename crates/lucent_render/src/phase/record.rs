@@ -66,7 +66,7 @@ pub(crate) fn record_draws(
     let mut recorded = DrawCounts::default();
     for item in items {
         recorded.culled += item.culled;
-        if item.instances.is_empty() {
+        if item.submits_nothing() {
             continue;
         }
         recorded.draws += 1;
@@ -354,8 +354,8 @@ impl PassContext<'_> {
     /// is recorded in `FrameStats::passes_skipped` (`blended`: blended entities in the
     /// scene, visible or not).
     pub(crate) fn skip_empty(&mut self, phase: &TransparentPhase, blended: usize) -> bool {
-        // (Draws without instances carry only what culling left out.)
-        if phase.0.iter().any(|d| !d.instances.is_empty()) {
+        // (Draws without instances or triangles carry only what culling left out.)
+        if phase.0.iter().any(|d| !d.submits_nothing()) {
             return false;
         }
         let reason = if blended > 0 {

@@ -287,11 +287,8 @@ pub(crate) fn cull_runs<C: std::ops::Deref<Target = MeshClusters>>(
         }
         if kept != all {
             draw.culled = left_out(&clusters, kept, draw.instances.len());
+            // (Nothing kept: an empty range, not recorded.)
             draw.triangles = clusters.subset(kept);
-            if kept == 0 {
-                // Nothing faces the camera: only the count is kept (no draw recorded).
-                draw.instances = draw.instances.start..draw.instances.start;
-            }
         }
     }
     Ok(())

@@ -75,7 +75,13 @@ pub(crate) fn queue_opaque(
     // Occlusion culling: one camera over the whole target, single-sampled, enough in
     // view to be worth a wait for the GPU. Anything that changed may hide or reveal
     // something, so it re-queues and re-tests.
-    let in_view = visible.opaque.len() + visible.blended;
+    // (Blended entities count only where the test may leave them out.)
+    let blended = if view.transparency.is_order_independent() {
+        0
+    } else {
+        visible.blended
+    };
+    let in_view = visible.opaque.len() + blended;
     let occluding = options.cull_occluded
         && view.samples == 1
         && select.is_none()

@@ -74,9 +74,10 @@ fn active(state: Res<OcclusionState>) -> bool {
     state.active
 }
 
-/// Reduces the first phase's depth, submits the frame's commands so far and waits for
-/// them (the time of this system is mostly the GPU's), then builds the pyramid; nothing
-/// in a frame whose queues kept last frame's lists.
+/// Reduces the first phase's depth, submits the frame's commands so far, waits for them
+/// and copies the reduced texels out (the time of this system is the GPU's but for a
+/// few µs of recording and that copy); nothing in a frame whose queues kept last
+/// frame's lists.
 pub(crate) fn occlusion_readback(
     state: Res<OcclusionState>,
     mut reduction: ResMut<Reduction>,
@@ -116,10 +117,10 @@ pub(crate) fn occlusion_readback(
         .readback
         .as_ref()
         .ok_or_else(|| missing("the depth readback"))?;
-    let pyramid = read_mapped(&device.device, buffer, |bytes| {
-        DepthPyramid::from_rows(bytes, size.0, size.1)
+    let texels = read_mapped(&device.device, buffer, |bytes| {
+        DepthPyramid::texels(bytes, size.0, size.1)
     })?;
-    reduction.pyramid = Some(pyramid);
+    reduction.blocks = Some((size.0, size.1, texels));
     Ok(())
 }
 
@@ -135,10 +136,11 @@ pub(crate) struct TestContext<'w> {
     transparent: ResMut<'w, TransparentPhase>,
 }
 
-/// The test (see the module docs) against the pyramid [`occlusion_readback`] built.
+/// Builds the pyramid on what [`occlusion_readback`] read and runs the test (see the
+/// module docs).
 pub(crate) fn occlusion_test(
     mut state: ResMut<OcclusionState>,
-    reduction: Res<Reduction>,
+    mut reduction: ResMut<Reduction>,
     mut context: TestContext,
     mut preparer: DrawPreparer,
 ) -> Result<(), RenderError> {
@@ -148,10 +150,11 @@ pub(crate) fn occlusion_test(
         return Ok(());
     }
     state.pending = false;
-    let pyramid = reduction
-        .pyramid
-        .as_ref()
-        .ok_or_else(|| missing("the depth pyramid"))?;
+    let (width, height, blocks) = reduction
+        .blocks
+        .take()
+        .ok_or_else(|| missing("the depth readback"))?;
+    let pyramid = &DepthPyramid::new(width, height, blocks);
     let target = context.target.0.as_ref().ok_or_else(|| missing("target"))?;
     let view = *context.view.get()?;
     let test = depth::BoxTest::new(&view, target.width, target.height, pyramid);
@@ -164,9 +167,15 @@ pub(crate) fn occlusion_test(
     // Every visible opaque entity, in slot order (the boxes are read in memory order):
     // one the first phase drew is left out of the next first phase if hidden; one it
     // left out (hidden at the last test) is drawn now unless still hidden.
-    for &slot in &context.visible.opaque {
-        let now = test.hidden(&instances.cull[slot as usize].bounds);
-        let was = std::mem::replace(&mut state.hidden[slot as usize], now);
+    let opaque = &context.visible.opaque;
+    let now_hidden = hidden_in_parallel(opaque, |slot| {
+        test.hidden(&instances.cull[slot as usize].bounds)
+    });
+    // Flags only for what was tested: a slot out of view, or freed, starts clear.
+    let mut next = vec![false; slots];
+    for (&slot, &now) in opaque.iter().zip(&now_hidden) {
+        next[slot as usize] = now;
+        let was = state.hidden[slot as usize];
         changed |= was != now;
         match (was, now) {
             (true, true) => occluded += 1,
@@ -178,13 +187,20 @@ pub(crate) fn occlusion_test(
     let list = &mut *context.list;
     if !view.transparency.is_order_independent() {
         let blended = &context.visible.blended_visible;
+        let slots: Vec<u32> = (0..blended.len() as u32)
+            .filter(|&s| blended[s as usize])
+            .collect();
+        let flags = hidden_in_parallel(&slots, |slot| {
+            test.hidden(&instances.cull[slot as usize].bounds)
+        });
         let mut behind = vec![false; blended.len()];
-        for (slot, _) in blended.iter().enumerate().filter(|(_, v)| **v) {
-            behind[slot] = test.hidden(&instances.cull[slot].bounds);
+        for (&slot, &flag) in slots.iter().zip(&flags) {
+            behind[slot as usize] = flag;
         }
         let hidden = |slot: u32| behind.get(slot as usize).copied().unwrap_or(false);
         occluded += drop_hidden_blended(list, &mut context.transparent.0, hidden);
     }
+    state.hidden = next;
     state.changed = changed;
     state.occluded = occluded;
     preparer.stats.entities_occluded = occluded;
@@ -223,6 +239,31 @@ pub(crate) fn occlusion_test(
     preparer.stats.bytes_uploaded += list.gpu.flush(&device, &queue).bytes;
     let layout = preparer.instance_layout();
     crate::queue::upload::refresh_instance_group(&device, layout, instances, list)
+}
+
+/// `hidden` of each of `slots`, in order, the slots split between the machine's cores
+/// when there are many (the GPU is idle meanwhile: the test follows a wait for it).
+fn hidden_in_parallel(slots: &[u32], hidden: impl Fn(u32) -> bool + Sync) -> Vec<bool> {
+    const PER_THREAD: usize = 4096;
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(slots.len() / PER_THREAD)
+        .max(1);
+    if threads == 1 {
+        return slots.iter().map(|&s| hidden(s)).collect();
+    }
+    let chunk = slots.len().div_ceil(threads);
+    let hidden = &hidden;
+    std::thread::scope(|scope| {
+        let parts: Vec<_> = slots
+            .chunks(chunk)
+            .map(|part| scope.spawn(move || part.iter().map(|&s| hidden(s)).collect::<Vec<_>>()))
+            .collect();
+        parts
+            .into_iter()
+            .flat_map(|part| part.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
+            .collect()
+    })
 }
 
 /// Removes the blended slots `hidden` says are hidden from the transparent list and

@@ -20,8 +20,9 @@ pub(crate) struct Reduction {
     /// (depth target id, the reduced target, the bind group over the depth target).
     made_for: Option<(u64, Attachment, wgpu::BindGroup)>,
     pub readback: Option<wgpu::Buffer>,
-    /// The last readback's pyramid, for the test that follows it.
-    pub pyramid: Option<DepthPyramid>,
+    /// The last readback's reduced texels (width, height, row by row), for the test
+    /// that follows it.
+    pub blocks: Option<(u32, u32, Vec<f32>)>,
 }
 
 impl Reduction {
@@ -161,9 +162,9 @@ pub(crate) struct DepthPyramid {
 }
 
 impl DepthPyramid {
-    /// The pyramid of the `width × height` reduced texels in `bytes` (rows padded to
-    /// [`padded_row`]).
-    pub fn from_rows(bytes: &[u8], width: u32, height: u32) -> Self {
+    /// The `width × height` reduced texels in `bytes` (rows padded to [`padded_row`]),
+    /// as floats (the depth's bits, as the shader wrote them).
+    pub fn texels(bytes: &[u8], width: u32, height: u32) -> Vec<f32> {
         let row = padded_row(width) as usize;
         let mut base = Vec::with_capacity((width * height) as usize);
         for y in 0..height as usize {
@@ -173,6 +174,11 @@ impl DepthPyramid {
                     .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])),
             );
         }
+        base
+    }
+
+    /// The pyramid over `width × height` reduced texels.
+    pub fn new(width: u32, height: u32, base: Vec<f32>) -> Self {
         let mut levels = vec![(width, height, base)];
         while let Some((w, h, texels)) = levels.last()
             && (*w > 1 || *h > 1)
