@@ -227,7 +227,18 @@ fn when_it_stops_applying_what_it_left_out_comes_back() {
             stats.entities_occluded, 2,
             "the red cube and the blended one"
         );
-        // Fewer than 64 entities in view, and the wall gone: nothing is left out any
+        // Once on, it stays on down to 48 entities in view (57 here).
+        for world in [&mut culled, &mut whole] {
+            let few: Vec<Entity> = entities(world, |t| t.scale == Vec3::splat(0.03));
+            for &entity in &few[..10] {
+                world.despawn(entity);
+            }
+        }
+        let (a, stats) = render(&mut on, &mut culled, (128, 96));
+        let (b, _) = render(&mut off, &mut whole, (128, 96));
+        assert!(stats.passes_run.contains(&"occlusion"), "{stats:?}");
+        assert_same("57 in view", &on, &a, &b);
+        // Fewer than 48 entities in view, and the wall gone: nothing is left out any
         // more, and both cubes behind it show (only the removals changed).
         for world in [&mut culled, &mut whole] {
             let gone = entities(world, |t| {

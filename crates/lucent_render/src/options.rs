@@ -29,7 +29,7 @@ pub struct RenderOptions {
     /// nothing pops in and nothing visible is skipped (blended entities hidden by the
     /// first phase are left out too, under the sorting modes). Applies to a frame one
     /// camera draws over the whole target, single-sampled, with at least 64 entities in
-    /// view; it costs one wait for the GPU in a frame where the camera or any entity
+    /// view (once on, until fewer than 48 are); it costs one wait for the GPU in a frame where the camera or any entity
     /// changed (and in the frame after a test that changed what is hidden), none in a
     /// still frame. `false` to compare.
     pub cull_occluded: bool,

@@ -82,10 +82,15 @@ pub(crate) fn queue_opaque(
         visible.blended
     };
     let in_view = visible.opaque.len() + blended;
-    let occluding = options.cull_occluded
-        && view.samples == 1
-        && select.is_none()
-        && in_view >= MIN_OCCLUSION_ENTITIES;
+    // Starts at 64, stops below 48: a view hovering at the threshold does not switch
+    // every frame.
+    let threshold = if occlusion.active {
+        MIN_OCCLUSION_ENTITIES * 3 / 4
+    } else {
+        MIN_OCCLUSION_ENTITIES
+    };
+    let occluding =
+        options.cull_occluded && view.samples == 1 && select.is_none() && in_view >= threshold;
     let retest =
         occluding && (!instances.dirty_slots.is_empty() || occlusion.changed || !occlusion.active);
     // Stops applying: every list it filtered is rebuilt whole, this frame.

@@ -292,3 +292,66 @@ impl<'a> BoxTest<'a> {
         nearest * (1.0 + 1e-5) + 1e-7 < farthest
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pyramid over `w × h` blocks whose texel (x, y) holds `f(x, y)`.
+    fn pyramid(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> (DepthPyramid, Vec<f32>) {
+        let base: Vec<f32> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| f(x, y))
+            .collect();
+        (DepthPyramid::new(w, h, base.clone()), base)
+    }
+
+    #[test]
+    fn the_farthest_depth_never_exceeds_that_of_the_blocks_under_a_rectangle() {
+        let (w, h) = (13, 7);
+        // Pseudo-random depths in [0, 1).
+        let (p, base) = pyramid(w, h, |x, y| {
+            ((x * 7919 + y * 104729) % 1000) as f32 / 1000.0
+        });
+        let everywhere = base.iter().copied().fold(f32::INFINITY, f32::min);
+        for (x0, x1, y0, y1) in [
+            (0, 0, 0, 0),
+            (3, 9, 2, 2),
+            (0, 51, 0, 27),
+            (17, 30, 5, 22),
+            (50, 51, 26, 27),
+        ] {
+            // The blocks the pixels lie in, exactly.
+            let exact = (y0 / BLOCK..=y1 / BLOCK)
+                .flat_map(|by| (x0 / BLOCK..=x1 / BLOCK).map(move |bx| (bx, by)))
+                .map(|(bx, by)| base[(by * w + bx) as usize])
+                .fold(f32::INFINITY, f32::min);
+            let got = p.farthest((x0, x1), (y0, y1));
+            assert!(got <= exact, "({x0}..{x1}, {y0}..{y1}): {got} > {exact}");
+            assert!(got >= everywhere);
+            if x0 / BLOCK == x1 / BLOCK && y0 / BLOCK == y1 / BLOCK {
+                assert_eq!(got, exact, "one block is read as it is");
+            }
+        }
+        // The top level is the minimum of everything.
+        assert_eq!(
+            p.farthest((0, w * BLOCK - 1), (0, h * BLOCK - 1)),
+            everywhere
+        );
+    }
+
+    #[test]
+    fn texels_come_back_from_padded_rows() {
+        let (w, h) = (3u32, 2u32);
+        let row = padded_row(w) as usize;
+        let mut bytes = vec![0xffu8; row * h as usize];
+        for y in 0..h as usize {
+            for x in 0..w as usize {
+                let v = (y * 10 + x) as f32 / 100.0;
+                bytes[y * row + 4 * x..y * row + 4 * x + 4].copy_from_slice(&v.to_le_bytes());
+            }
+        }
+        let texels = DepthPyramid::texels(&bytes, w, h);
+        assert_eq!(texels, vec![0.0, 0.01, 0.02, 0.1, 0.11, 0.12]);
+    }
+}
