@@ -4,7 +4,7 @@
 //! mirrored, two-sided, orthographic and skinned instances, instances that move — and
 //! the triangles it keeps from the rasteriser are the ones counted by hand.
 
-use crate::support::{backends, gpu};
+use crate::support::{assert_identical, backends, gpu, set_cameras};
 use bevy_ecs::prelude::*;
 use glam::{Quat, Vec3, Vec4};
 use image::RgbaImage;
@@ -36,34 +36,6 @@ fn on_and_off(
     })
 }
 
-/// Asserts the two images are equal, byte for byte, naming the first difference.
-fn assert_same(case: &str, renderer: &Renderer, on: &RgbaImage, off: &RgbaImage) {
-    let differing = on
-        .pixels()
-        .zip(off.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
-    let first = on
-        .enumerate_pixels()
-        .zip(off.pixels())
-        .find(|((_, _, a), b)| a != b)
-        .map(|((x, y, a), b)| format!("first at ({x}, {y}): {a:?} culled, {b:?} whole"));
-    assert_eq!(
-        differing,
-        0,
-        "{case} on {}: {differing} pixels differ with culling on; {}",
-        renderer.gpu().adapter,
-        first.unwrap_or_default()
-    );
-}
-
-fn set_camera(world: &mut World, f: impl Fn(&mut Camera)) {
-    let mut query = world.query::<&mut Camera>();
-    for mut camera in query.iter_mut(world) {
-        f(&mut camera);
-    }
-}
-
 #[test]
 fn the_many_cubes_are_the_same_at_every_angle_with_half_the_triangles() {
     for (backend, fraction) in backends().into_iter().flat_map(|b| [(b, 0.0), (b, 0.5)]) {
@@ -73,7 +45,12 @@ fn the_many_cubes_are_the_same_at_every_angle_with_half_the_triangles() {
         for frame in [0, 90, 250, 400, 620] {
             scene.set_frame(&mut world, frame);
             let [(on, culled), (off, whole)] = on_and_off(&mut renderer, &mut world, (192, 108));
-            assert_same(&format!("orbit frame {frame}"), &renderer, &on, &off);
+            assert_identical(
+                &format!("orbit frame {frame}"),
+                &renderer.gpu().adapter,
+                &on,
+                &off,
+            );
             assert_eq!(
                 culled.triangles, whole.triangles,
                 "the same entities are drawn"
@@ -121,12 +98,17 @@ fn every_transparency_mode_msaa_and_shadows_are_unchanged() {
                 &[1, 4]
             };
             for &msaa in samples {
-                set_camera(&mut world, |c| {
+                set_cameras(&mut world, |c| {
                     c.transparency = mode;
                     c.msaa = msaa;
                 });
                 let [(on, culled), (off, _)] = on_and_off(&mut renderer, &mut world, (128, 96));
-                assert_same(&format!("{mode:?}, msaa {msaa}"), &renderer, &on, &off);
+                assert_identical(
+                    &format!("{mode:?}, msaa {msaa}"),
+                    &renderer.gpu().adapter,
+                    &on,
+                    &off,
+                );
                 assert!(culled.clusters_culled_backface > 0, "{mode:?}: {culled:?}");
             }
         }
@@ -189,7 +171,7 @@ fn a_cube_submits_the_faces_that_face_the_eye() {
         for (i, (camera, material, submitted, clusters)) in cases.into_iter().enumerate() {
             let mut world = one_cube(material, camera);
             let [(on, culled), (off, whole)] = on_and_off(&mut renderer, &mut world, (96, 96));
-            assert_same(&format!("case {i}"), &renderer, &on, &off);
+            assert_identical(&format!("case {i}"), &renderer.gpu().adapter, &on, &off);
             let twice = if material.two_sided && material.is_blended() {
                 2
             } else {
@@ -267,12 +249,17 @@ fn mirrored_stretched_two_sided_and_orthographic_instances_are_unchanged() {
         };
         for (case, projection) in [("perspective", None), ("orthographic", Some(orthographic))] {
             if let Some(p) = projection {
-                set_camera(&mut world, |c| c.projection = p);
+                set_cameras(&mut world, |c| c.projection = p);
             }
             for msaa in [1, 4] {
-                set_camera(&mut world, |c| c.msaa = msaa);
+                set_cameras(&mut world, |c| c.msaa = msaa);
                 let [(on, culled), (off, _)] = on_and_off(&mut renderer, &mut world, (160, 120));
-                assert_same(&format!("{case}, msaa {msaa}"), &renderer, &on, &off);
+                assert_identical(
+                    &format!("{case}, msaa {msaa}"),
+                    &renderer.gpu().adapter,
+                    &on,
+                    &off,
+                );
                 // Most triangles are the spheres', half of them two-sided opaque
                 // (nothing to leave out); clusters near a silhouette stay undecided.
                 assert!(
@@ -311,7 +298,12 @@ fn moving_instances_take_their_kept_clusters_along() {
             }
             let on = renderer.render(&mut culled_world, 128, 96).unwrap();
             let off = whole_renderer.render(&mut whole_world, 128, 96).unwrap();
-            assert_same(&format!("frame {frame}"), &renderer, &on, &off);
+            assert_identical(
+                &format!("frame {frame}"),
+                &renderer.gpu().adapter,
+                &on,
+                &off,
+            );
         }
     }
 }
@@ -322,7 +314,7 @@ fn skinned_instances_are_drawn_whole() {
         let mut renderer = crate::support::strict(gpu(backend));
         let (mut world, _) = crate::deform::bent_strip(Shading::Phong, 0.8, 8);
         let [(on, culled), (off, whole)] = on_and_off(&mut renderer, &mut world, (96, 96));
-        assert_same("skinned strip", &renderer, &on, &off);
+        assert_identical("skinned strip", &renderer.gpu().adapter, &on, &off);
         assert!(whole.triangles > 0);
         assert_eq!(culled.triangles, whole.triangles);
         assert_eq!(culled.triangles_submitted, culled.triangles, "{culled:?}");

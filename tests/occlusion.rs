@@ -4,7 +4,7 @@
 //! occluder between two frames (the second phase), a camera cut (no useful last test),
 //! blended entities behind opaque ones, every transparency mode, MSAA.
 
-use crate::support::{backends, gpu};
+use crate::support::{assert_identical, backends, gpu, set_cameras};
 use bevy_ecs::prelude::*;
 use glam::{Vec3, Vec4};
 use image::RgbaImage;
@@ -32,27 +32,6 @@ fn render(renderer: &mut Renderer, world: &mut World, size: (u32, u32)) -> (Rgba
     (image, Renderer::stats(world))
 }
 
-fn assert_same(case: &str, renderer: &Renderer, on: &RgbaImage, off: &RgbaImage) {
-    let differing = on
-        .pixels()
-        .zip(off.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
-    assert_eq!(
-        differing,
-        0,
-        "{case} on {}: {differing} pixels differ with occlusion culling on",
-        renderer.gpu().adapter
-    );
-}
-
-fn set_camera(world: &mut World, f: impl Fn(&mut Camera)) {
-    let mut query = world.query::<&mut Camera>();
-    for mut camera in query.iter_mut(world) {
-        f(&mut camera);
-    }
-}
-
 #[test]
 fn the_many_cubes_are_the_same_with_hidden_ones_left_out() {
     for backend in backends() {
@@ -66,7 +45,7 @@ fn the_many_cubes_are_the_same_with_hidden_ones_left_out() {
             scene.set_frame(&mut whole_world, frame);
             let (a, stats) = render(&mut on, &mut culled_world, (192, 108));
             let (b, whole) = render(&mut off, &mut whole_world, (192, 108));
-            assert_same(&format!("orbit frame {frame}"), &on, &a, &b);
+            assert_identical(&format!("orbit frame {frame}"), &on.gpu().adapter, &a, &b);
             assert_eq!(whole.entities_occluded, 0);
             assert!(stats.passes_run.contains(&"occlusion"), "{stats:?}");
             // Every visible entity is drawn once (first phase, second phase or
@@ -160,7 +139,12 @@ fn an_entity_coming_out_from_behind_an_occluder_is_drawn_in_the_frame_it_shows()
             move_hidden_cube(&mut whole, x);
             let (a, stats) = render(&mut on, &mut culled, (128, 96));
             let (b, drawn) = render(&mut off, &mut whole, (128, 96));
-            assert_same(&format!("frame {frame}, cube at x = {x}"), &on, &a, &b);
+            assert_identical(
+                &format!("frame {frame}, cube at x = {x}"),
+                &on.gpu().adapter,
+                &a,
+                &b,
+            );
             if frame == 1 {
                 // Both cubes behind the wall: the red one and the blended one, left
                 // out of every pass.
@@ -187,18 +171,18 @@ fn a_camera_cut_draws_what_the_last_test_hid() {
         assert_eq!(before.entities_occluded, 2);
         // Cut to the other side of the wall: what was hidden is now in front.
         for world in [&mut culled, &mut whole] {
-            set_camera(world, |c| c.position = Vec3::new(0.5, 0.3, -8.0));
+            set_cameras(world, |c| c.position = Vec3::new(0.5, 0.3, -8.0));
         }
         let (a, after) = render(&mut on, &mut culled, (128, 96));
         let (b, _) = render(&mut off, &mut whole, (128, 96));
-        assert_same("after the cut", &on, &a, &b);
+        assert_identical("after the cut", &on.gpu().adapter, &a, &b);
         assert!(after.passes_run.contains(&"opaque: revealed"), "{after:?}");
         // Once the flags settle (the frame after a test that changed them re-tests), a
         // still frame tests nothing and reads nothing back.
         render(&mut on, &mut culled, (128, 96));
         render(&mut on, &mut culled, (128, 96));
         let (c, still) = render(&mut on, &mut culled, (128, 96));
-        assert_same("the still frame after", &on, &c, &b);
+        assert_identical("the still frame after", &on.gpu().adapter, &c, &b);
         assert!(!still.passes_run.contains(&"occlusion"), "{still:?}");
         assert_eq!(still.bytes_uploaded, 0);
         assert_eq!(still.entities_occluded, after.entities_occluded);
@@ -237,7 +221,7 @@ fn when_it_stops_applying_what_it_left_out_comes_back() {
         let (a, stats) = render(&mut on, &mut culled, (128, 96));
         let (b, _) = render(&mut off, &mut whole, (128, 96));
         assert!(stats.passes_run.contains(&"occlusion"), "{stats:?}");
-        assert_same("57 in view", &on, &a, &b);
+        assert_identical("57 in view", &on.gpu().adapter, &a, &b);
         // Fewer than 48 entities in view, and the wall gone: nothing is left out any
         // more, and both cubes behind it show (only the removals changed).
         for world in [&mut culled, &mut whole] {
@@ -253,7 +237,7 @@ fn when_it_stops_applying_what_it_left_out_comes_back() {
         assert!(!stats.passes_run.contains(&"occlusion"), "{stats:?}");
         assert_eq!(stats.entities_occluded, 0);
         assert_eq!(stats.instances, 2, "{stats:?}");
-        assert_same("after it stops applying", &on, &a, &b);
+        assert_identical("after it stops applying", &on.gpu().adapter, &a, &b);
     }
 }
 
@@ -269,12 +253,12 @@ fn hidden_blended_entities_leave_every_sorting_mode() {
             let (mut on, mut off) = (renderer(backend, true), renderer(backend, false));
             let (mut culled, mut whole) = (wall_world(3.5), wall_world(3.5));
             for world in [&mut culled, &mut whole] {
-                set_camera(world, |c| c.transparency = mode);
+                set_cameras(world, |c| c.transparency = mode);
             }
             render(&mut on, &mut culled, (128, 96));
             let (a, stats) = render(&mut on, &mut culled, (128, 96));
             let (b, _) = render(&mut off, &mut whole, (128, 96));
-            assert_same(&format!("{mode:?}"), &on, &a, &b);
+            assert_identical(&format!("{mode:?}"), &on.gpu().adapter, &a, &b);
             // Only the blended cube is behind the wall (the red one is beside it), and
             // the transparent pass has nothing left to draw.
             assert_eq!(stats.entities_occluded, 1, "{mode:?}: {stats:?}");
@@ -310,7 +294,7 @@ fn every_transparency_mode_and_msaa_are_unchanged() {
                 for frame in [40, 41] {
                     for world in [&mut culled, &mut whole] {
                         scene.set_frame(world, frame);
-                        set_camera(world, |c| {
+                        set_cameras(world, |c| {
                             c.transparency = mode;
                             c.msaa = msaa;
                         });
@@ -318,7 +302,7 @@ fn every_transparency_mode_and_msaa_are_unchanged() {
                     let (a, stats) = render(&mut on, &mut culled, (128, 96));
                     let (b, _) = render(&mut off, &mut whole, (128, 96));
                     let case = format!("{mode:?}, msaa {msaa}, frame {frame}");
-                    assert_same(&case, &on, &a, &b);
+                    assert_identical(&case, &on.gpu().adapter, &a, &b);
                     // Multisampled views are not culled (their depth is not read back).
                     let tested = stats.passes_run.contains(&"occlusion");
                     assert_eq!(tested, msaa == 1, "{case}");

@@ -20,6 +20,37 @@ pub fn world(ron: &str) -> World {
     world
 }
 
+/// Asserts `a` and `b` are the same image, byte for byte, naming `case`, the adapter,
+/// how many pixels differ and the first of them (`a` first, as "with", `b` "without").
+pub fn assert_identical(
+    case: &str,
+    adapter: &impl std::fmt::Display,
+    a: &RgbaImage,
+    b: &RgbaImage,
+) {
+    assert_eq!(a.dimensions(), b.dimensions(), "{case} on {adapter}: sizes");
+    let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    let first = a
+        .enumerate_pixels()
+        .zip(b.pixels())
+        .find(|((_, _, p), q)| p != q)
+        .map(|((x, y, p), q)| format!("first at ({x}, {y}): {p:?} with, {q:?} without"));
+    assert_eq!(
+        differing,
+        0,
+        "{case} on {adapter}: {differing} pixels differ; {}",
+        first.unwrap_or_default()
+    );
+}
+
+/// Applies `f` to every camera of `world`.
+pub fn set_cameras(world: &mut World, f: impl Fn(&mut lucent_scene::Camera)) {
+    let mut query = world.query::<&mut lucent_scene::Camera>();
+    for mut camera in query.iter_mut(world) {
+        f(&mut camera);
+    }
+}
+
 /// Renders `world` once on `backend`; a render error fails the test.
 pub fn render(backend: BackendChoice, world: &mut World, width: u32, height: u32) -> RgbaImage {
     let gpu = gpu(backend);

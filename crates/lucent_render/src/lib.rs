@@ -42,7 +42,7 @@ mod view;
 
 pub use error::RenderError;
 pub use gpu::formats::{COLOR_FORMAT, DEPTH_FORMAT, color_format};
-pub use gpu::fullscreen::fullscreen_pipeline;
+pub use gpu::fullscreen::{fullscreen_pipeline, texture_layout};
 pub use gpu::readback::{padded_row, read_mapped, read_texture_into};
 pub use gpu::shaders::{LIT_WGSL, OIT_WGSL, UI_WGSL};
 pub use gpu::{AdapterSummary, BackendChoice, GpuContext, list_adapters};

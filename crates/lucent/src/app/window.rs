@@ -113,19 +113,7 @@ impl Runner {
             label: Some("blit.wgsl"),
             source: wgpu::ShaderSource::Wgsl(BLIT_WGSL.into()),
         });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("blit"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            }],
-        });
+        let layout = lucent_render::texture_layout(device, "blit");
         let mut renderer = Renderer::new(gpu);
         renderer.set_options(self.app.render_options);
         self.app.renderer = Some(renderer);

@@ -291,7 +291,8 @@ pub(crate) struct MeshClusters {
     /// By mask of kept clusters: the range of the GPU streams' triangles that holds
     /// exactly those clusters' triangles in order. Empty without subsets.
     subsets: Vec<Range<u32>>,
-    /// The mesh's triangles, then every subset's: the order of the GPU streams.
+    /// The mesh's triangles, then every subset's: the order of the GPU streams (moved
+    /// into their layout when they are built).
     pub order: Vec<u32>,
     /// A sphere around every cluster's (centre, radius), for [`LocalEye::for_mesh`].
     sphere: (Vec3, f32),

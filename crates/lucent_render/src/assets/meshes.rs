@@ -277,8 +277,8 @@ impl GpuMesh {
             self.layout = Arc::new(StreamLayout::of(mesh, None));
             return;
         }
-        let clusters = MeshClusters::build(mesh);
-        self.layout = Arc::new(StreamLayout::of(mesh, Some(&clusters)));
+        let mut clusters = MeshClusters::build(mesh);
+        self.layout = Arc::new(StreamLayout::of(mesh, Some(&mut clusters)));
         self.clusters = Some(Arc::new(clusters));
     }
 }
@@ -296,7 +296,9 @@ struct StreamLayout {
 }
 
 impl StreamLayout {
-    fn of(mesh: &Mesh, clusters: Option<&MeshClusters>) -> Self {
+    /// The layout of `mesh` with `clusters`' subsets (their triangle order is moved
+    /// here: the streams are its only user).
+    fn of(mesh: &Mesh, clusters: Option<&mut MeshClusters>) -> Self {
         let mesh_indices = mesh.indices();
         let mut layout = Self {
             triangles: (0..mesh.triangle_count() as u32).collect(),
@@ -306,14 +308,14 @@ impl StreamLayout {
         let Some(clusters) = clusters else {
             return layout;
         };
-        layout.triangles = clusters.order.clone();
+        layout.triangles = std::mem::take(&mut clusters.order);
         let mut copy: HashMap<u32, u32> = HashMap::new();
         for range in clusters.subsets() {
             if range.start == 0 {
                 continue; // The whole mesh: its own vertices.
             }
             copy.clear();
-            for &t in &clusters.order[range.start as usize..range.end as usize] {
+            for &t in &layout.triangles[range.start as usize..range.end as usize] {
                 for &v in &mesh_indices[3 * t as usize..3 * t as usize + 3] {
                     let at = *copy.entry(v).or_insert_with(|| {
                         layout.vertices.push(v);

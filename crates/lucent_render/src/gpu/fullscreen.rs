@@ -2,6 +2,25 @@
 //! module's `vs_fullscreen` entry point (weighted blending's composite, a window's
 //! blit).
 
+/// The layout of a group of one 2D texture the fragment stage reads with `textureLoad`
+/// (unfilterable float: depth targets read this way too, as GLSL has no `textureLoad`
+/// of a depth texture) — what a full-screen pass reads its source through.
+pub fn texture_layout(device: &wgpu::Device, label: &str) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        }],
+    })
+}
+
 /// A pipeline drawing `vs_fullscreen` and `fragment` of `module` into one colour
 /// target (no depth, one sample), with bind groups laid out by `groups`. Draw it with
 /// `draw(0..3, 0..1)`.

@@ -34,20 +34,8 @@ impl Reduction {
     /// Makes the pipeline, the reduced target and the readback buffer for `target` (once
     /// per target).
     pub fn ensure(&mut self, device: &wgpu::Device, target: &RenderTarget) {
-        let (pipeline, layout) = self.pipeline.get_or_insert_with(|| {
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("occlusion depth"),
-                entries: &[wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                }],
-            });
+        let (_, layout) = self.pipeline.get_or_insert_with(|| {
+            let layout = crate::gpu::fullscreen::texture_layout(device, "occlusion depth");
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("occlusion.wgsl"),
                 source: wgpu::ShaderSource::Wgsl(crate::gpu::shaders::OCCLUSION_WGSL.into()),
@@ -61,7 +49,6 @@ impl Reduction {
             );
             (pipeline, layout)
         });
-        let _ = pipeline;
         if self
             .made_for
             .as_ref()

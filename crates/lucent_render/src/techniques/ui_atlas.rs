@@ -84,19 +84,7 @@ pub(crate) fn place_glyphs(
 }
 
 pub(crate) fn atlas_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("ui atlas"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        }],
-    })
+    crate::gpu::fullscreen::texture_layout(device, "ui atlas")
 }
 
 pub(crate) fn new_atlas(device: &wgpu::Device, layout: &wgpu::BindGroupLayout) -> Atlas {
