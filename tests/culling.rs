@@ -210,7 +210,9 @@ fn mixed_world() -> World {
     ];
     for i in 0..24 {
         let mesh = if i % 3 == 0 { sphere } else { cube };
-        let scale = match i % 4 {
+        // Independent of the material's and mesh's indices, so every material is seen
+        // mirrored too.
+        let scale = match (i / 6) % 4 {
             0 => Vec3::ONE,
             1 => Vec3::new(-1.0, 1.0, 1.0),
             2 => Vec3::new(1.6, 0.5, 0.9),
@@ -297,6 +299,7 @@ fn moving_instances_take_their_kept_clusters_along() {
                 }
             }
             let on = renderer.render(&mut culled_world, 128, 96).unwrap();
+            let culled = Renderer::stats(&culled_world);
             let off = whole_renderer.render(&mut whole_world, 128, 96).unwrap();
             assert_identical(
                 &format!("frame {frame}"),
@@ -304,7 +307,46 @@ fn moving_instances_take_their_kept_clusters_along() {
                 &on,
                 &off,
             );
+            assert!(
+                culled.clusters_culled_backface > 0,
+                "frame {frame}: {culled:?}"
+            );
         }
+    }
+}
+
+#[test]
+fn a_big_mesh_draws_only_its_runs_of_front_facing_clusters() {
+    for backend in backends() {
+        let mut renderer = crate::support::strict(gpu(backend));
+        let mut world = World::new();
+        world.insert_resource(Ambient(Vec3::splat(0.2)));
+        let mut meshes = Meshes::default();
+        // 512 sectors × 64 stacks: 64 512 triangles, far more clusters than a subset
+        // table holds, in rings long enough (each splits into about two runs of kept
+        // clusters) that the runs are worth their draws.
+        let sphere = meshes.add(primitives::sphere(1.0, 512, 64).unwrap());
+        world.insert_resource(meshes);
+        let material = Material::colored(Vec3::new(0.8, 0.5, 0.3), Shading::Phong);
+        world.spawn((sphere, Transform::default(), material));
+        world.spawn(PointLight::new(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
+        world.spawn(Camera {
+            position: Vec3::new(0.5, 0.8, 3.5),
+            target: Vec3::ZERO,
+            ..Camera::default()
+        });
+        // Large enough that the thin triangles (1/512 of a turn wide) are over a pixel
+        // tall on screen where they face the eye, so the altitude rule decides most.
+        let [(on, culled), (off, whole)] = on_and_off(&mut renderer, &mut world, (512, 512));
+        assert_identical("a big sphere", &renderer.gpu().adapter, &on, &off);
+        assert_eq!(whole.draws, 1);
+        // Per run of kept clusters: several draws, and much of the far half left out
+        // (65 % submitted on both backends here).
+        assert!(culled.draws > 1, "{culled:?}");
+        assert!(
+            culled.triangles_submitted * 10 < culled.triangles * 8,
+            "{culled:?}"
+        );
     }
 }
 

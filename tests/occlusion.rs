@@ -162,6 +162,26 @@ fn an_entity_coming_out_from_behind_an_occluder_is_drawn_in_the_frame_it_shows()
 }
 
 #[test]
+fn an_occluder_moving_away_under_a_still_camera_shows_what_it_hid() {
+    for backend in backends() {
+        let (mut on, mut off) = (renderer(backend, true), renderer(backend, false));
+        let (mut culled, mut whole) = (wall_world(0.0), wall_world(0.0));
+        render(&mut on, &mut culled, (128, 96));
+        let (_, before) = render(&mut on, &mut culled, (128, 96));
+        assert_eq!(before.entities_occluded, 2);
+        // Only the wall moves: up, out of the way of both cubes behind it.
+        for world in [&mut culled, &mut whole] {
+            let wall = entities(world, |t| t.scale == Vec3::new(4.0, 3.0, 0.2));
+            world.get_mut::<Transform>(wall[0]).unwrap().translation.y = 4.0;
+        }
+        let (a, after) = render(&mut on, &mut culled, (128, 96));
+        let (b, _) = render(&mut off, &mut whole, (128, 96));
+        assert_identical("the wall moved away", &on.gpu().adapter, &a, &b);
+        assert_eq!(after.entities_occluded, 0, "{after:?}");
+    }
+}
+
+#[test]
 fn a_camera_cut_draws_what_the_last_test_hid() {
     for backend in backends() {
         let (mut on, mut off) = (renderer(backend, true), renderer(backend, false));

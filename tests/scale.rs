@@ -399,10 +399,14 @@ fn scene_file_primitives_share_one_mesh_and_instance() {
     );
     for backend in backends() {
         let mut renderer = crate::support::strict(gpu(backend));
+        // Cluster culling would draw each set of kept faces apart (tested in
+        // `culling.rs`): here, the sharing alone.
+        renderer.set_options(RenderOptions {
+            cull_backface_clusters: false,
+            ..renderer.options()
+        });
         let stats = frame(&mut renderer, &mut w, 64, 36);
-        // One instanced draw per set of faces cluster culling keeps: each axis keeps
-        // its + face, its − face or neither, so at most 3³ sets.
-        assert!(stats.draws <= 27, "{}: {stats:?}", backend.name());
+        assert_eq!(stats.draws, 1, "{}: {stats:?}", backend.name());
         assert_eq!(stats.instances, stats.entities_visible);
         // The second backend renders the same world with a device of its own: every
         // entity is uploaded again.

@@ -94,6 +94,8 @@ pub(crate) struct LocalEye {
     /// whole mesh's bounding sphere (farther than any cluster's), so a flat cluster's
     /// test needs no square root; NaN otherwise.
     pub flat_need: f32,
+    /// The near plane's distance in mesh units, at most (see [`WorldEye::near`]).
+    pub near: f32,
 }
 
 impl LocalEye {
@@ -101,7 +103,11 @@ impl LocalEye {
     pub fn for_mesh(mut self, clusters: &MeshClusters) -> Self {
         if !self.orthographic {
             let (center, radius) = clusters.sphere;
-            let far = (center - self.at).length() + radius;
+            let distance = (center - self.at).length();
+            if distance - radius <= self.near {
+                return self; // Near the near plane: each cluster tests it.
+            }
+            let far = distance + radius;
             // Rounded up: the product of a few f32 roundings.
             self.flat_need = MIN_ALTITUDE_PX * self.condition * self.condition * far * far
                 / self.pixels
@@ -165,6 +171,8 @@ impl InstanceFrame {
             condition: self.condition,
             min_scale: self.min_scale,
             flat_need: f32::NAN,
+            // A local distance beyond this is beyond `near` in the world.
+            near: eye.near / self.min_scale * (1.0 + 1e-3),
         }
     }
 }
@@ -204,6 +212,10 @@ pub(crate) struct WorldEye {
     /// Pixels per world unit at unit distance (perspective) or everywhere
     /// (orthographic), the smaller of the two axes'.
     pub pixels: f32,
+    /// The near plane's distance (perspective; 0 for orthographic): a triangle it cuts
+    /// is clipped into pieces the altitude bound does not cover, so a cluster reaching
+    /// it is never decided.
+    pub near: f32,
 }
 
 impl Cluster {
@@ -234,11 +246,15 @@ impl Cluster {
                         true => Side::Front,
                     };
                 }
-                let far = to.length() + self.radius;
+                let distance = to.length();
+                if distance - self.radius <= eye.near {
+                    return Side::Either;
+                }
+                let far = distance + self.radius;
                 let need = MIN_ALTITUDE_PX * eye.condition * eye.condition * far;
                 (back / far, front / far, need)
             } else if let distance = to.length()
-                && distance > self.radius
+                && distance - self.radius > eye.near
             {
                 let far = distance + self.radius;
                 let need = MIN_ALTITUDE_PX * eye.condition * eye.condition * far;

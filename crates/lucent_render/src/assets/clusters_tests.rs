@@ -26,6 +26,7 @@ fn eye(at: Vec3, orthographic: bool, pixels: f32) -> LocalEye {
         condition: 1.0,
         min_scale: 1.0,
         flat_need: f32::NAN,
+        near: if orthographic { 0.0 } else { 0.1 },
     }
 }
 
@@ -215,6 +216,7 @@ fn an_instance_frame_knows_its_stretch() {
             at: (m.transform_point3(glam::Vec3::new(0.3, 0.2, -0.1))).as_dvec3(),
             orthographic: false,
             pixels: 1.0,
+            near: 0.1,
         };
         assert!((f.eye(&eye).at - glam::Vec3::new(0.3, 0.2, -0.1)).length() < 1e-2);
     }
@@ -226,4 +228,20 @@ fn an_instance_frame_knows_its_stretch() {
     let want = (2f32.sqrt() + 1.0) / (2f32.sqrt() - 1.0);
     assert!((f.condition - want).abs() < 1e-3 * want, "{f:?}");
     assert!(InstanceFrame::of(&glam::Mat4::from_scale(glam::Vec3::new(1.0, 0.0, 1.0))).is_none());
+}
+
+#[test]
+fn a_cluster_reaching_the_near_plane_is_not_decided() {
+    let cube = primitives::cube(1.0).unwrap();
+    let c = MeshClusters::build(&cube);
+    let px = &c.clusters[0]; // the +x face
+    let behind = |near: f32| LocalEye {
+        near,
+        ..eye(Vec3::new(-3.0, 0.0, 0.0), false, 100.0)
+    };
+    assert_eq!(px.side(&behind(0.1)), Side::Back);
+    // The face's nearest point is 3.5 − 0.71 from the eye.
+    assert_eq!(px.side(&behind(3.0)), Side::Either);
+    assert_eq!(px.side(&behind(3.0).for_mesh(&c)), Side::Either);
+    assert_eq!(px.side(&behind(0.1).for_mesh(&c)), Side::Back);
 }

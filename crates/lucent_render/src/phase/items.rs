@@ -127,6 +127,17 @@ impl DrawList {
         (lists as u64 + cpu, gpu)
     }
 
+    /// Marks for upload the list the GPU reads: `opaque`, `transparent`, then `tail`
+    /// (occlusion culling's second phase); only the span that differs from the last one
+    /// is written.
+    pub fn stage(&mut self, tail: &[u32]) {
+        self.combined.clear();
+        self.combined.extend_from_slice(&self.opaque);
+        self.combined.extend_from_slice(&self.transparent);
+        self.combined.extend_from_slice(tail);
+        self.gpu.replace(&self.combined);
+    }
+
     /// Where the transparent phase's entries start in the list.
     pub fn transparent_base(&self) -> u32 {
         self.opaque.len() as u32

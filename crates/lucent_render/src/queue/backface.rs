@@ -181,8 +181,8 @@ pub(crate) fn push_cluster_draws(
             members.len(),
             batching,
         );
-        if members.is_empty() {
-            // Nothing kept: a draw that only carries the count.
+        if draws.len() == first {
+            // Nothing kept (and no empty draw made): a draw that only carries the count.
             draws.push(DrawItem::whole(group.key, group.mesh, group.texture));
         }
         for draw in &mut draws[first..] {

@@ -26,11 +26,7 @@ pub(crate) fn upload_instances(
     let b = instances.materials.gpu.flush(&gpu.device, &gpu.queue);
     let d = instances.poses.gpu.flush(&gpu.device, &gpu.queue);
     if list.rebuilt {
-        // Only the span that differs from last frame's list is marked for upload.
-        list.combined.clear();
-        list.combined.extend_from_slice(&list.opaque);
-        list.combined.extend_from_slice(&list.transparent);
-        list.gpu.replace(&list.combined);
+        list.stage(&[]);
         list.rebuilt = false;
     }
     let c = list.gpu.flush(&gpu.device, &gpu.queue);

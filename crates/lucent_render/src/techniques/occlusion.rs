@@ -230,11 +230,7 @@ pub(crate) fn occlusion_test(
         }
     }
     // The draw list with the filtered blended slots and the second phase's.
-    list.combined.clear();
-    list.combined.extend_from_slice(&list.opaque);
-    list.combined.extend_from_slice(&list.transparent);
-    list.combined.extend_from_slice(&tail);
-    list.gpu.replace(&list.combined);
+    list.stage(&tail);
     let (device, queue) = preparer.device();
     preparer.stats.bytes_uploaded += list.gpu.flush(&device, &queue).bytes;
     let layout = preparer.instance_layout();
@@ -316,4 +312,21 @@ pub(crate) fn revealed_pass(
     }
     let base = state.revealed_base;
     context.record_main("opaque: revealed", MainLoad::Load, &state.revealed, base)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_parallel_test_gives_each_slot_its_own_answer_in_order() {
+        // Enough slots for several threads, in an order that is not ascending.
+        let slots: Vec<u32> = (0..20_000u32).map(|i| (i * 7919) % 20_011).collect();
+        let hidden = |slot: u32| slot.is_multiple_of(3) || slot % 7 == 1;
+        let expected: Vec<bool> = slots.iter().map(|&s| hidden(s)).collect();
+        assert_eq!(super::hidden_in_parallel(&slots, hidden), expected);
+        assert_eq!(
+            super::hidden_in_parallel(&slots[..10], hidden),
+            expected[..10]
+        );
+        assert!(super::hidden_in_parallel(&[], hidden).is_empty());
+    }
 }

@@ -207,6 +207,10 @@ pub(crate) fn prepare_view(
             matrices.position.as_dvec3()
         },
         orthographic: matrices.orthographic,
+        near: match camera.projection {
+            lucent_scene::Projection::Perspective { near, .. } => near,
+            lucent_scene::Projection::Orthographic { .. } => 0.0,
+        },
         pixels: (matrices.projection.x_axis.x.abs() * width as f32 / 2.0)
             .min(matrices.projection.y_axis.y.abs() * height as f32 / 2.0),
     };
